@@ -1,0 +1,147 @@
+"""Coercion and checks shared by the public functions.
+
+Every public function passes its array arguments through here first, so the messages
+follow one pattern, ``param: expected X, got Y``, and name the public parameter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from ._typing import ArrayLike, FloatArray
+from .errors import ParameterError, ShapeError
+
+__all__ = [
+    "as_float_array",
+    "as_trajectory",
+    "check_choice",
+    "check_fraction",
+    "check_nonnegative",
+    "check_positive",
+    "first_nonfinite_frame",
+]
+
+
+def as_float_array(value: ArrayLike, name: str) -> FloatArray:
+    """Return ``value`` as a C-contiguous float64 array owned by the caller.
+
+    Booleans, strings, objects and complex numbers are refused: silently turning them
+    into floats would hide a mistake.
+    """
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError) as exc:  # ragged nested lists
+        raise ShapeError(f"{name}: expected a rectangular numeric array, got {exc}") from None
+    if array.dtype == object:
+        try:
+            array = array.astype(np.float64)
+        except (ValueError, TypeError):
+            raise ParameterError(
+                f"{name}: expected a numeric array, got dtype object with non-numeric items"
+            ) from None
+    if array.dtype.kind not in "iuf":
+        raise ParameterError(f"{name}: expected a numeric array, got dtype {array.dtype}")
+    return np.array(array, dtype=np.float64, order="C", copy=True)
+
+
+def first_nonfinite_frame(array: FloatArray) -> int | None:
+    """Index along axis 0 of the first row holding NaN or infinity, or None."""
+    bad = ~np.isfinite(array.reshape(array.shape[0], -1)).all(axis=1)
+    hits = np.flatnonzero(bad)
+    return int(hits[0]) if hits.size else None
+
+
+def as_trajectory(
+    value: ArrayLike,
+    name: str = "trajectory",
+    *,
+    dims: Iterable[int] = (2, 3),
+    min_frames: int = 2,
+    allow_nan: bool = False,
+) -> FloatArray:
+    """Coerce a ``(n_frames, n_dims)`` trajectory to float64 and check it.
+
+    Parameters
+    ----------
+    value : array_like of shape (n_frames, n_dims)
+        The trajectory.
+    name : str
+        The public parameter name used in messages.
+    dims : iterable of int
+        Accepted values of ``n_dims``.
+    min_frames : int
+        Fewest frames accepted.
+    allow_nan : bool
+        Accept NaN rows (dropped tracker frames); infinities are always refused.
+
+    Raises
+    ------
+    ShapeError
+        Wrong number of dimensions, wrong ``n_dims`` or too few frames.
+    ParameterError
+        Non-numeric data, or non-finite values (the message names the first bad frame).
+    """
+    array = as_float_array(value, name)
+    allowed = tuple(dims)
+    if array.ndim != 2:
+        raise ShapeError(
+            f"{name}: expected a 2-d array of shape (n_frames, n_dims), got shape {array.shape}"
+        )
+    if array.shape[1] not in allowed:
+        choices = " or ".join(str(d) for d in allowed)
+        raise ShapeError(f"{name}: expected n_dims {choices}, got shape {array.shape}")
+    if array.shape[0] < min_frames:
+        raise ShapeError(
+            f"{name}: expected at least {min_frames} frames, got shape {array.shape}"
+        )
+    checked = np.where(np.isnan(array), 0.0, array) if allow_nan else array
+    frame = first_nonfinite_frame(checked)
+    if frame is not None:
+        raise ParameterError(
+            f"{name}: expected finite values, got {array[frame].tolist()} at frame {frame}"
+        )
+    return array
+
+
+def check_positive(value: float, name: str) -> float:
+    """Return ``value`` as float if it is finite and > 0, else raise ParameterError."""
+    number = _as_real(value, name)
+    if not number > 0.0:
+        raise ParameterError(f"{name}: expected a finite number > 0, got {value!r}")
+    return number
+
+
+def check_nonnegative(value: float, name: str) -> float:
+    """Return ``value`` as float if it is finite and >= 0, else raise ParameterError."""
+    number = _as_real(value, name)
+    if not number >= 0.0:
+        raise ParameterError(f"{name}: expected a finite number >= 0, got {value!r}")
+    return number
+
+
+def check_fraction(value: float, name: str) -> float:
+    """Return ``value`` as float if it lies in (0, 1], else raise ParameterError."""
+    number = _as_real(value, name)
+    if not 0.0 < number <= 1.0:
+        raise ParameterError(f"{name}: expected a number in (0, 1], got {value!r}")
+    return number
+
+
+def check_choice(value: str, name: str, choices: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``choices``, else raise ParameterError."""
+    options = tuple(choices)
+    if not isinstance(value, str) or value not in options:
+        listed = ", ".join(repr(c) for c in options)
+        raise ParameterError(f"{name}: expected one of {listed}, got {value!r}")
+    return value
+
+
+def _as_real(value: float, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ParameterError(f"{name}: expected a real number, got {value!r}")
+    number = float(value)
+    if not np.isfinite(number):
+        raise ParameterError(f"{name}: expected a finite number, got {value!r}")
+    return number
