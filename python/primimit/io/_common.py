@@ -1,0 +1,276 @@
+"""Helpers shared by the readers: safe file access, error messages and final checks.
+
+Every file is untrusted input. Readers check the file's size before reading it, never
+unpickle, and report any problem as `TrackingFormatError` with the file and the line (text
+formats) or frame (per-frame formats), following STYLE.md's message pattern with the path
+last.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._typing import FloatArray
+from ..errors import TrackingFormatError
+from ._joints import resolve_joints
+from ._model import Tracking
+
+__all__ = [
+    "MAX_BYTES",
+    "MAX_VALUES",
+    "check_size",
+    "estimate_fps",
+    "fail",
+    "finish",
+    "load_json",
+    "read_text",
+]
+
+MAX_BYTES = 2 * 1024**3
+"""Largest file a reader accepts (2 GiB); larger files are refused before reading."""
+
+MAX_VALUES = 400_000_000
+"""Most float64 values a reader allocates for one recording (3.2 GB)."""
+
+_COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
+
+
+def fail(message: str, path: str | os.PathLike[str], where: str | None = None) -> TrackingFormatError:
+    """Build the error for a malformed file: ``message at <where>: <path>``."""
+    location = f" at {where}" if where else ""
+    return TrackingFormatError(f"{message}{location}: {os.fspath(path)}")
+
+
+def check_size(path: Path, max_bytes: int = MAX_BYTES) -> int:
+    """Return the size of ``path`` in bytes, refusing missing, special or oversized files."""
+    try:
+        stat = path.stat()
+    except OSError as exc:
+        raise fail(f"cannot open the file ({exc.strerror})", path) from None
+    if not path.is_file():
+        raise fail("expected a regular file", path)
+    if stat.st_size > max_bytes:
+        raise fail(f"file too large: expected at most {max_bytes} bytes, got {stat.st_size}", path)
+    return int(stat.st_size)
+
+
+def check_values(n_values: int, path: Path, where: str | None = None) -> None:
+    """Refuse to allocate more than `MAX_VALUES` numbers for one recording."""
+    if n_values > MAX_VALUES:
+        raise fail(f"recording too large: {n_values} values exceed {MAX_VALUES}", path, where)
+
+
+def read_text(path: Path) -> str:
+    """Read a whole text file as UTF-8 (a BOM is dropped), after the size check."""
+    check_size(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise fail(f"cannot read the file ({exc.strerror})", path) from None
+    if b"\x00" in data:
+        offset = data.index(b"\x00")
+        line = data.count(b"\n", 0, offset) + 1
+        raise fail("expected a text file, got a NUL byte", path, f"line {line}")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise fail("expected UTF-8 text, got undecodable bytes", path, f"line {line}") from None
+
+
+def load_json(path: Path) -> Any:
+    """Parse a JSON file; syntax errors name the line."""
+    text = read_text(path)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise fail(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
+    except RecursionError:
+        raise fail("invalid JSON (nested too deeply)", path) from None
+
+
+def estimate_fps(timestamps_s: FloatArray) -> float:
+    """Estimate the nominal frame rate from the median frame step.
+
+    A rate within 2 % of a common camera rate (24, 25, 30, 60, ... fps) snaps to it, since
+    consumer trackers jitter around their set rate (MSRC-12 Kinect: median step 33.2 ms).
+    """
+    steps = np.diff(timestamps_s)
+    if steps.size == 0:
+        return 30.0
+    rate = 1.0 / float(np.median(steps))
+    for common in _COMMON_RATES:
+        if abs(rate - common) <= 0.02 * common:
+            return common
+    return rate
+
+
+def check_timestamps(timestamps_s: FloatArray, path: Path, line_of: Any = None) -> None:
+    """Refuse non-finite or non-increasing timestamps, naming the frame (or line)."""
+    bad = ~np.isfinite(timestamps_s)
+    if bad.any():
+        frame = int(np.flatnonzero(bad)[0])
+        where = line_of(frame) if line_of else f"frame {frame}"
+        raise fail("expected finite timestamps, got NaN or infinity", path, where)
+    steps = np.diff(timestamps_s)
+    if steps.size and not (steps > 0).all():
+        frame = int(np.flatnonzero(steps <= 0)[0]) + 1
+        kind = "going backwards" if steps[frame - 1] < 0 else "repeated"
+        where = line_of(frame) if line_of else f"frame {frame}"
+        raise fail(
+            f"expected increasing timestamps, got {kind} ({timestamps_s[frame - 1]!r} then "
+            f"{timestamps_s[frame]!r})",
+            path,
+            where,
+        )
+
+
+def finish(
+    tracking: Tracking,
+    path: Path,
+    *,
+    require_hands: bool = True,
+    joints_where: str = "the joint list",
+) -> Tracking:
+    """Final checks common to every reader.
+
+    A recording must have at least one frame, at least one tracked joint, and (unless
+    ``require_hands`` is False) a left and a right wrist or hand joint that is tracked in at
+    least one frame: attention needs them, and a file without them is almost always the
+    wrong file.
+    """
+    if tracking.n_frames == 0:
+        raise fail("expected at least one frame, got none", path)
+    finite = np.isfinite(tracking.positions).all(axis=2)
+    if not finite.any():
+        raise fail(
+            f"every joint is missing in every frame (frames 0-{tracking.n_frames - 1})", path
+        )
+    if not require_hands:
+        return tracking
+    roles = resolve_joints(tracking.joint_names, tracking.format)
+    for side in ("left", "right"):
+        names = [roles[r] for r in (f"{side}_hand", f"{side}_wrist") if r in roles]
+        if not names:
+            raise fail(
+                f"skeleton has no {side} hand or wrist joint among {list(tracking.joint_names)}",
+                path,
+                joints_where,
+            )
+        if not any(finite[:, tracking.index(n)].any() for n in names):
+            raise fail(
+                f"joint {names[0]} ({side} hand) is missing in every frame "
+                f"(frames 0-{tracking.n_frames - 1})",
+                path,
+            )
+    return tracking
+
+
+def read_csv(path: Path) -> tuple[list[str], FloatArray, list[int], dict[str, str]]:
+    """Read a comma-separated table of numbers with a header row.
+
+    Lines starting with ``#`` before the header are metadata, ``# key: value`` or
+    ``# key = value``. Empty cells are NaN (a sample the tracker did not deliver).
+
+    Returns
+    -------
+    header : list of str
+        Column names, stripped.
+    values : ndarray of shape (n_rows, n_columns)
+        The numbers.
+    line_numbers : list of int
+        The file line of each row, for messages.
+    meta : dict of str to str
+        The metadata comments, keys lower-cased.
+    """
+    text = read_text(path)
+    meta: dict[str, str] = {}
+    header: list[str] | None = None
+    header_line = 0
+    rows: list[list[str]] = []
+    numbers: list[int] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            body = stripped.lstrip("#").strip()
+            for sep in (":", "="):
+                key, found, value = body.partition(sep)
+                if found:
+                    meta[key.strip().lower()] = value.strip()
+                    break
+            continue
+        cells = [c.strip().strip('"') for c in stripped.split(",")]
+        if header is None:
+            header, header_line = cells, number
+            continue
+        if len(cells) != len(header):
+            raise fail(
+                f"expected {len(header)} comma-separated cells as in the header (line "
+                f"{header_line}), got {len(cells)}",
+                path,
+                f"line {number}",
+            )
+        rows.append(["nan" if c == "" else c for c in cells])
+        numbers.append(number)
+    if header is None:
+        raise fail("expected a header row, got an empty file", path)
+    check_values(len(rows) * len(header), path)
+    try:
+        values = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
+    except ValueError:
+        for cells, number in zip(rows, numbers):
+            for name, cell in zip(header, cells):
+                try:
+                    float(cell)
+                except ValueError:
+                    raise fail(
+                        f"expected a number in column {name!r}, got {cell[:20]!r}",
+                        path,
+                        f"line {number}",
+                    ) from None
+        raise fail("cannot parse the table", path) from None
+    if np.isinf(values).any():
+        row = int(np.flatnonzero(np.isinf(values).any(axis=1))[0])
+        raise fail("expected finite numbers, got infinity", path, f"line {numbers[row]}")
+    return header, values, numbers, meta
+
+
+def load_npz(path: Path) -> dict[str, np.ndarray]:
+    """Load every array of an ``.npz`` archive without pickle, after checking sizes.
+
+    Each member's header is read first, and an array whose declared size exceeds
+    `MAX_VALUES` float64 values (or whose dtype holds Python objects) is refused before
+    anything is allocated.
+    """
+    check_size(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for info in archive.infolist():
+                if not info.filename.endswith(".npy"):
+                    continue
+                with archive.open(info) as member:
+                    version = np.lib.format.read_magic(member)
+                    if version == (1, 0):
+                        shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+                    else:
+                        shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+                if dtype.hasobject:
+                    raise fail(f"array {info.filename[:-4]!r} holds Python objects", path)
+                if int(np.prod(shape, dtype=object)) * max(dtype.itemsize, 1) > 8 * MAX_VALUES:
+                    raise fail(f"array {info.filename[:-4]!r} too large: shape {shape}", path)
+        with np.load(path, allow_pickle=False) as npz:
+            return {key: np.asarray(npz[key]) for key in npz.files}
+    except TrackingFormatError:
+        raise
+    except (ValueError, OSError, EOFError, KeyError, RuntimeError, NotImplementedError,
+            zipfile.BadZipFile, zlib.error) as exc:  # fmt: skip
+        raise fail(f"expected an .npz archive, got an unreadable file ({exc})", path) from None

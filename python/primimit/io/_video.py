@@ -1,0 +1,41 @@
+"""Video input: MediaPipe Pose run over the frames, the paper's own Perception step.
+
+This needs the optional ``video`` extra (``pip install 'primimit[video]'``), which pins
+``mediapipe==0.10.14``: that wheel carries the pose models for ``model_complexity=1`` and
+runs offline; later releases download models at run time.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from ._model import Tracking
+
+__all__ = ["INSTALL_HINT", "VIDEO_SUFFIXES", "read_video"]
+
+INSTALL_HINT = "pip install 'primimit[video]'"
+VIDEO_SUFFIXES = (".mp4", ".mkv", ".avi", ".mov", ".webm", ".m4v", ".mpg", ".mpeg")
+"""File names ending in these are treated as video by `read_tracking`."""
+
+
+def _import_mediapipe() -> Any:
+    try:
+        import mediapipe  # type: ignore[import-not-found, unused-ignore]
+    except ImportError:
+        raise ImportError(
+            f"reading video needs the optional 'video' extra (MediaPipe Pose): {INSTALL_HINT}"
+        ) from None
+    return mediapipe
+
+
+def read_video(path: str | os.PathLike[str], **options: Any) -> Tracking:
+    """Track the upper body in a video with MediaPipe Pose.
+
+    Raises
+    ------
+    ImportError
+        MediaPipe is not installed; the message gives the install command.
+    """
+    _import_mediapipe()
+    raise NotImplementedError("TODO(#6): video reader")  # replaced below when implemented
