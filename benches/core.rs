@@ -1,1 +1,119 @@
-fn main() {}
+//! Criterion benches of the core, one group per module; throughput in frames (gradients),
+//! so results read as frames/s. Inputs are seeded and built outside the timed closures.
+//!
+//! The realistic case is a 60 s motion at 30 fps against 24 descriptions; the large case
+//! is 10^6 frames (issue #2's speed goal: N = 24 descriptions of lengths 15..60, d = 2).
+
+// A bench may unwrap its own well-formed inputs and cast small seeded sizes.
+#![allow(
+    clippy::unwrap_used,
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss
+)]
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use ndarray::Array2;
+
+use primimit::encoding::GradientStream;
+use primimit::response::{self, Kernel, PrimitiveBank, ResponseConfig};
+use primimit::segment;
+
+/// A small deterministic generator (`SplitMix64`), so the bench needs no RNG crate.
+struct SplitMix(u64);
+impl SplitMix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A smooth random hand path of `frames` positions (pixels) and 24 descriptions of lengths
+/// 15..60 cut from another such path.
+fn inputs(frames: usize, seed: u64) -> (Array2<f64>, PrimitiveBank) {
+    let mut rng = SplitMix(seed);
+    let path = |rng: &mut SplitMix, n: usize| {
+        let mut out = Array2::zeros((n, 2));
+        let (mut heading, mut x, mut y) = (0.0_f64, 0.0, 0.0);
+        for t in 0..n {
+            heading += (rng.next() - 0.5) * 0.6;
+            x += heading.cos() * 2.0 + (rng.next() - 0.5);
+            y += heading.sin() * 2.0 + (rng.next() - 0.5);
+            out[[t, 0]] = x;
+            out[[t, 1]] = y;
+        }
+        out
+    };
+    let trajectory = path(&mut rng, frames);
+    let source = path(&mut rng, 3000);
+    let descriptions: Vec<Array2<f64>> = (0..24)
+        .map(|i| {
+            let len = 15 + (rng.next() * 46.0) as usize;
+            let start = i * 100;
+            let cut =
+                source.slice_axis(ndarray::Axis(0), ndarray::Slice::from(start..=start + len));
+            primimit::encoding::encode(cut, 0.0).unwrap()
+        })
+        .collect();
+    let views: Vec<_> = descriptions.iter().map(|d| d.view()).collect();
+    (trajectory, PrimitiveBank::new(&views).unwrap())
+}
+
+fn bench_response(c: &mut Criterion) {
+    let mut group = c.benchmark_group("response");
+    group.sample_size(10);
+    for frames in [1_800_usize, 10_000, 1_000_000] {
+        let (trajectory, bank) = inputs(frames + 1, 7);
+        let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
+        group.throughput(Throughput::Elements(frames as u64));
+        for (name, kernel, threads) in [
+            ("fast_ql_2threads", Kernel::Fast, 2),
+            ("fast_ql_1thread", Kernel::Fast, 1),
+            ("direct_ql_2threads", Kernel::Direct, 2),
+        ] {
+            if kernel == Kernel::Direct && frames > 10_000 {
+                continue; // minutes per sample; the Python table times it on 10^6 once
+            }
+            let config = ResponseConfig::new(kernel, threads).unwrap();
+            group.bench_with_input(BenchmarkId::new(name, frames), &stream, |b, s| {
+                b.iter(|| response::best_response(s, &bank, &config).unwrap());
+            });
+        }
+        let config = ResponseConfig::new(Kernel::Fast, 2).unwrap();
+        group.bench_with_input(
+            BenchmarkId::new("fast_full_2threads", frames),
+            &stream,
+            |b, s| {
+                b.iter(|| response::responses(s, &bank, &config).unwrap());
+            },
+        );
+    }
+    group.finish();
+}
+
+fn bench_encoding_and_segments(c: &mut Criterion) {
+    let (trajectory, bank) = inputs(1_000_001, 11);
+    let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
+    let best = response::best_response(&stream, &bank, &ResponseConfig::default()).unwrap();
+    let mut group = c.benchmark_group("encoding");
+    group
+        .sample_size(10)
+        .throughput(Throughput::Elements(1_000_000));
+    group.bench_function("encode/1000000", |b| {
+        b.iter(|| GradientStream::encode(trajectory.view(), 0.0).unwrap());
+    });
+    group.finish();
+    let mut group = c.benchmark_group("segment");
+    group
+        .sample_size(10)
+        .throughput(Throughput::Elements(1_000_000));
+    group.bench_function("segment/1000000", |b| {
+        b.iter(|| segment::segment(&best.best, &best.response, 0.2).unwrap());
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_response, bench_encoding_and_segments);
+criterion_main!(benches);

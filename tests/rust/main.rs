@@ -1,1 +1,14 @@
-//! tests
+//! Integration tests of the pure-Rust core, one module per area.
+
+// Tests may unwrap and panic (STYLE.md section 4), and cast small test indices freely.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::cast_possible_truncation,
+    clippy::cast_possible_wrap,
+    clippy::cast_sign_loss,
+    clippy::cast_lossless
+)]
+
+mod response;

@@ -1,0 +1,221 @@
+//! Unit gradients of a trajectory: Eq. 1 (and Eq. 4 for descriptions) of the paper.
+//!
+//! `E(t) = (M(t+1) - M(t)) / ||M(t+1) - M(t)||` for `t = 0 .. T-2`. A step whose length is
+//! zero or below `min_step` becomes the zero vector, meaning "no motion"; the result is never
+//! NaN. Units cancel: gradients are dimensionless, whatever the trajectory's units.
+//!
+//! [`GradientStream`] stores the gradients component-major (one contiguous `Vec` per
+//! dimension), the layout the response kernels read: consecutive window starts are
+//! consecutive memory.
+
+use ndarray::{Array2, ArrayView2, Axis};
+
+use crate::error::{Error, Result};
+
+/// Checks a `(n_frames, n_dims)` trajectory: `n_dims` 2 or 3, at least two frames, finite.
+///
+/// # Errors
+/// [`Error::Shape`] for a wrong `n_dims` or fewer than two frames, [`Error::NonFinite`]
+/// naming the first frame holding NaN or infinity.
+pub fn check_trajectory(name: &'static str, trajectory: ArrayView2<'_, f64>) -> Result<()> {
+    let (n_frames, n_dims) = trajectory.dim();
+    if !(2..=3).contains(&n_dims) {
+        return Err(Error::shape(
+            name,
+            "shape (n_frames, n_dims) with n_dims 2 or 3",
+            &[n_frames, n_dims],
+        ));
+    }
+    if n_frames < 2 {
+        return Err(Error::shape(name, "at least 2 frames", &[n_frames, n_dims]));
+    }
+    check_finite(name, trajectory)
+}
+
+/// Fails with [`Error::NonFinite`] at the first row of `array` holding NaN or infinity.
+///
+/// # Errors
+/// [`Error::NonFinite`] naming the frame (row) and the value.
+pub fn check_finite(name: &'static str, array: ArrayView2<'_, f64>) -> Result<()> {
+    for (frame, row) in array.axis_iter(Axis(0)).enumerate() {
+        if let Some(&value) = row.iter().find(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { name, frame, value });
+        }
+    }
+    Ok(())
+}
+
+/// Checks `min_step`: finite and `>= 0`.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] otherwise.
+pub fn check_min_step(min_step: f64) -> Result<()> {
+    if min_step.is_finite() && min_step >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "min_step",
+            expected: "a finite number >= 0",
+            got: min_step,
+        })
+    }
+}
+
+/// The unit gradient of one step `delta`, written into `out` (same length).
+///
+/// Zero when the step's length is zero or below `min_step`.
+#[inline]
+fn unit_step(delta: &[f64], min_step: f64, out: &mut [f64]) {
+    let norm = delta.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.0 && norm >= min_step {
+        for (o, x) in out.iter_mut().zip(delta) {
+            *o = x / norm;
+        }
+    } else {
+        out.fill(0.0);
+    }
+}
+
+/// Unit gradients of a `(T, d)` trajectory: an array of shape `(T - 1, d)`.
+///
+/// # Errors
+/// As [`check_trajectory`] and [`check_min_step`].
+///
+/// # Examples
+/// ```
+/// use ndarray::array;
+/// let path = array![[0.0, 0.0], [3.0, 4.0], [3.0, 4.0], [3.0, 2.0]];
+/// let e = primimit::encoding::encode(path.view(), 0.0).unwrap();
+/// assert_eq!(e, array![[0.6, 0.8], [0.0, 0.0], [0.0, -1.0]]);
+/// ```
+pub fn encode(trajectory: ArrayView2<'_, f64>, min_step: f64) -> Result<Array2<f64>> {
+    GradientStream::encode(trajectory, min_step).map(|stream| stream.to_array())
+}
+
+/// Unit gradients of one end-point stream, `n_frames - 1` of them, component-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GradientStream {
+    pub(crate) comps: Vec<Vec<f64>>,
+    /// `||E(t)||^2` per gradient (1 or 0 for encoded streams).
+    pub(crate) energy: Vec<f64>,
+}
+
+impl GradientStream {
+    /// Encodes a `(T, d)` trajectory (Eq. 1) straight into the kernel layout, without an
+    /// intermediate `(T - 1, d)` array.
+    ///
+    /// # Errors
+    /// As [`encode`].
+    pub fn encode(trajectory: ArrayView2<'_, f64>, min_step: f64) -> Result<Self> {
+        check_trajectory("trajectory", trajectory)?;
+        check_min_step(min_step)?;
+        let (n_frames, n_dims) = trajectory.dim();
+        let n = n_frames - 1;
+        let mut comps = vec![vec![0.0; n]; n_dims];
+        let mut energy = vec![0.0; n];
+        let (mut delta, mut unit) = ([0.0; 3], [0.0; 3]);
+        for t in 0..n {
+            for k in 0..n_dims {
+                delta[k] = trajectory[[t + 1, k]] - trajectory[[t, k]];
+            }
+            unit_step(&delta[..n_dims], min_step, &mut unit[..n_dims]);
+            for k in 0..n_dims {
+                comps[k][t] = unit[k];
+                energy[t] += unit[k] * unit[k];
+            }
+        }
+        Ok(Self { comps, energy })
+    }
+
+    /// Wraps already computed gradients of shape `(n, d)`, `n >= 1`, `d` 2 or 3, finite.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] or [`Error::NonFinite`] naming `gradients`.
+    pub fn from_gradients(gradients: ArrayView2<'_, f64>) -> Result<Self> {
+        let (n, n_dims) = gradients.dim();
+        if n == 0 || !(2..=3).contains(&n_dims) {
+            return Err(Error::shape(
+                "gradients",
+                "shape (n, n_dims) with n >= 1 and n_dims 2 or 3",
+                &[n, n_dims],
+            ));
+        }
+        check_finite("gradients", gradients)?;
+        let comps: Vec<Vec<f64>> = (0..n_dims).map(|k| gradients.column(k).to_vec()).collect();
+        let energy = (0..n)
+            .map(|t| comps.iter().map(|c| c[t] * c[t]).sum())
+            .collect();
+        Ok(Self { comps, energy })
+    }
+
+    /// Number of gradients `n` (the trajectory's frames minus one).
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.energy.len()
+    }
+
+    /// Always false: a stream holds at least one gradient.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.energy.is_empty()
+    }
+
+    /// Number of dimensions `d`.
+    #[must_use]
+    pub fn n_dims(&self) -> usize {
+        self.comps.len()
+    }
+
+    /// The gradients as a `(n, d)` array.
+    #[must_use]
+    pub fn to_array(&self) -> Array2<f64> {
+        Array2::from_shape_fn((self.len(), self.n_dims()), |(t, k)| self.comps[k][t])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use ndarray::array;
+
+    #[test]
+    fn gradients_are_unit_or_zero() {
+        let path = array![
+            [0.0, 0.0, 0.0],
+            [1.0, 2.0, 2.0],
+            [1.0, 2.0, 2.0],
+            [1.0, 2.0, 2.5]
+        ];
+        let e = encode(path.view(), 0.0).unwrap();
+        assert_relative_eq!(e[[0, 0]], 1.0 / 3.0, epsilon = 1e-15);
+        assert_eq!(e.row(1).to_vec(), vec![0.0, 0.0, 0.0]);
+        assert_eq!(e.row(2).to_vec(), vec![0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn short_steps_below_min_step_are_still() {
+        let path = array![[0.0, 0.0], [0.1, 0.0], [2.0, 0.0]];
+        let e = encode(path.view(), 0.5).unwrap();
+        assert_eq!(e, array![[0.0, 0.0], [1.0, 0.0]]);
+    }
+
+    #[test]
+    fn bad_input_is_refused() {
+        let one = array![[0.0, 0.0]];
+        assert!(matches!(encode(one.view(), 0.0), Err(Error::Shape { .. })));
+        let nan = array![[0.0, 0.0], [1.0, 0.0], [f64::NAN, 0.0]];
+        assert!(matches!(
+            encode(nan.view(), 0.0),
+            Err(Error::NonFinite { frame: 2, .. })
+        ));
+        let path = array![[0.0, 0.0], [1.0, 0.0]];
+        assert!(matches!(
+            encode(path.view(), -1.0),
+            Err(Error::InvalidParameter {
+                name: "min_step",
+                ..
+            })
+        ));
+    }
+}
