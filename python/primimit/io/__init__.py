@@ -71,12 +71,12 @@ _SNIFF_BYTES = 4096
 
 
 def _sniff_json(head: str) -> str | None:
+    if '"primimit.motion"' in head:
+        return "synth"
     if '"people"' in head or '"pose_keypoints_2d"' in head:
         return "openpose"
     if '"landmarks"' in head or '"visibility"' in head:
         return "mediapipe"
-    if '"figure"' in head or '"truth"' in head:
-        return "synth"
     return None
 
 

@@ -15,6 +15,7 @@ group, MIT licence), which needs nothing but numpy.
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -81,7 +82,9 @@ def read_c3d(path: str | os.PathLike[str], *, require_hands: bool = True) -> Tra
     c3d = _import_c3d()
     check_size(path)
     try:
-        with path.open("rb") as handle:
+        with path.open("rb") as handle, warnings.catch_warnings():
+            # The package warns about absent analog channels, which this reader never uses.
+            warnings.simplefilter("ignore", UserWarning)
             reader = c3d.Reader(handle)
             n_points = int(reader.point_used)
             n_frames = int(reader.last_frame) - int(reader.first_frame) + 1

@@ -106,10 +106,8 @@ def estimate_fps(timestamps_s: FloatArray) -> float:
     if steps.size == 0:
         return 30.0
     rate = 1.0 / float(np.median(steps))
-    for common in _COMMON_RATES:
-        if abs(rate - common) <= 0.02 * common:
-            return common
-    return rate
+    nearest = min(_COMMON_RATES, key=lambda common: abs(rate - common))
+    return nearest if abs(rate - nearest) <= 0.02 * nearest else rate
 
 
 def check_timestamps(timestamps_s: FloatArray, path: Path, line_of: Any = None) -> None:
