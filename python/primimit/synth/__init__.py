@@ -40,7 +40,6 @@ from ._derive import (
 from ._distort import DISTORTION_KINDS, distort
 from ._figure import BODY, JOINT_NAMES, Body, Camera
 from ._motion import Motion
-from ._plot import plot_hand_paths, save_hand_path_plots
 from ._motions import (
     TEST_MOTIONS,
     TRAINING_DESCRIPTIONS,
@@ -50,6 +49,7 @@ from ._motions import (
     training_script,
 )
 from ._perform import perform
+from ._plot import plot_hand_paths, save_hand_path_plots
 from ._truth import KINDS, PRIMITIVE_KINDS, SEGMENT_TABLE_HEADER, TruthSegment
 from ._variability import TrackerNoise, Variability
 

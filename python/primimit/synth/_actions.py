@@ -235,7 +235,7 @@ def parse_action(spec: Action | Mapping[str, Any], index: int = 0) -> Action:
         raise ParameterError(f"action {index} ({kind}): {exc}") from None
 
 
-def _coerce_field(kind: str, index: int, key: str, value: Any) -> Any:
+def _coerce_field(kind: str, index: int, key: str, value: object) -> object:
     where = f"action {index} ({kind}): {key}"
     if key in _POINT_FIELDS:
         return _as_point(value, where)
@@ -260,15 +260,14 @@ def _coerce_field(kind: str, index: int, key: str, value: Any) -> Any:
     return float(value)
 
 
-def _as_point(value: Any, where: str) -> Point:
-    ok = (
+def _as_point(value: object, where: str) -> Point:
+    if (
         isinstance(value, list | tuple)
         and len(value) == 2
         and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
-    )
-    if not ok:
-        raise ParameterError(f"{where}: expected a point [outward_m, up_m], got {value!r}")
-    return (float(value[0]), float(value[1]))
+    ):
+        return (float(value[0]), float(value[1]))
+    raise ParameterError(f"{where}: expected a point [outward_m, up_m], got {value!r}")
 
 
 def check_kind(kind: str, where: str) -> None:

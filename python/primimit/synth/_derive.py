@@ -32,7 +32,7 @@ DEFAULT_SET_SEED = 0
 
 
 def default_training_motion(seed: int = DEFAULT_SET_SEED) -> Motion:
-    """The performance the default set is derived from (no dropouts, no glitches).
+    """Return the performance the default set is derived from (no dropouts or glitches).
 
     Examples
     --------
@@ -45,7 +45,7 @@ def default_training_motion(seed: int = DEFAULT_SET_SEED) -> Motion:
 
 
 def default_segment_table(motion: Motion) -> list[SegmentRow]:
-    """The manual segmentation: primitive segments named ``<arm>_<name>``, e.g. ``left_up``.
+    """Return the manual segmentation: primitive segments named ``<arm>_<name>``.
 
     Ordered by start frame, left before right at equal starts: the descriptions are then
     indexed in the order they appear in the training sequence, as in the paper (which gives

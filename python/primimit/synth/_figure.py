@@ -21,12 +21,12 @@ Elbow
 -----
 The arm is a 3-D two-link chain seen from the front. The wrist lies in the body plane
 unless it comes closer to the shoulder than the elbow's flexion limit allows (150 degrees,
-the normal range of motion in the American Academy of Orthopaedic Surgeons' tables), in which
-case it moves towards the camera just enough. The elbow is the point of the swivel circle that is furthest along a
-fixed "outward, down and back" direction. That direction is parallel to the shoulder-wrist
-axis only for a wrist close in front of the shoulder, inward and up, where no script goes:
-elsewhere the elbow is a continuous function of the wrist position, always on the same side,
-and never flips. Its projection is drawn.
+the normal range of motion in the American Academy of Orthopaedic Surgeons' tables), in
+which case it moves towards the camera just enough. The elbow is the point of the swivel
+circle that is furthest along a fixed "outward, down and back" direction. That direction
+is parallel to the shoulder-wrist axis only for a wrist close in front of the shoulder,
+inward and up, where no script goes: elsewhere the elbow is a continuous function of the
+wrist position, always on the same side, and never flips. Its projection is drawn.
 """
 
 from __future__ import annotations

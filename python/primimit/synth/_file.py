@@ -107,8 +107,9 @@ def save_motion(motion: Motion, path: str | os.PathLike[str]) -> Path:
         raise ParameterError(f"meta: expected JSON-serialisable values, got {exc}") from None
     if suffix == ".json":
         figure = motion.figure
-        values = np.where(np.isnan(figure), None, figure.astype(object)).tolist()
-        doc["figure"] = values
+        values = figure.astype(object)
+        values[np.isnan(figure)] = None  # JSON has no NaN: a dropped coordinate is null
+        doc["figure"] = values.tolist()
         doc["truth"] = _truth_json(motion)
         doc["meta"] = json.loads(meta_text)
         data = json.dumps(doc, allow_nan=False).encode("utf-8")
@@ -189,7 +190,7 @@ def _no_constant(name: str) -> float:
     raise TrackingFormatError(f"expected finite numbers or null, got {name}")
 
 
-def _coordinate(point: Any, frame: int, joint: int) -> tuple[float, float]:
+def _coordinate(point: object, frame: int, joint: int) -> tuple[float, float]:
     if isinstance(point, list) and len(point) == 2:
         x, y = point
         if x is None and y is None:
@@ -202,7 +203,7 @@ def _coordinate(point: Any, frame: int, joint: int) -> tuple[float, float]:
     )
 
 
-def _is_number(value: Any) -> bool:
+def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
@@ -253,7 +254,7 @@ def _build(doc: dict[str, Any], figure: FloatArray) -> Motion:
         if doc.get(key, value) != value:
             raise TrackingFormatError(f"{key}: expected {value!r}, got {doc.get(key)!r}")
     fps = doc.get("fps")
-    if not _is_number(fps):
+    if not isinstance(fps, int | float) or isinstance(fps, bool):
         raise TrackingFormatError(f"fps: expected a number, got {fps!r}")
     names = doc.get("joint_names")
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
@@ -279,11 +280,11 @@ def _build(doc: dict[str, Any], figure: FloatArray) -> Motion:
     )
 
 
-def _is_int(value: Any) -> bool:
+def _is_int(value: object) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and value > 0
 
 
-def _truth(raw: Any) -> tuple[TruthSegment, ...]:
+def _truth(raw: object) -> tuple[TruthSegment, ...]:
     if not isinstance(raw, list):
         raise TrackingFormatError("truth: expected a list of segments")
     out = []

@@ -123,7 +123,7 @@ class Motion:
         return {arm: self.joint(f"{arm}_wrist") for arm in ARMS}
 
     def joint(self, name: str) -> FloatArray:
-        """A copy of one joint's path, shape ``(n_frames, 2)``."""
+        """Return a copy of one joint's path, shape ``(n_frames, 2)``."""
         if name not in self.joint_names:
             raise ParameterError(f"name: expected one of {self.joint_names!r}, got {name!r}")
         return np.array(self.figure[:, self.joint_names.index(name)], copy=True)
@@ -143,13 +143,13 @@ class Motion:
         return frame_labels(self.truth, arm, self.n_frames)
 
     def frame_kinds(self, arm: str) -> npt.NDArray[np.str_]:
-        """The ground-truth kind of each frame of ``arm`` (``""`` where there is none)."""
+        """Return the ground-truth kind of each frame of ``arm`` (``""`` where none)."""
         labels = self.frame_labels(arm)
         kinds = np.array(["", *(seg.kind for seg in self.truth)], dtype="<U10")
         return kinds[labels + 1]
 
     def frame_names(self, arm: str) -> npt.NDArray[np.str_]:
-        """The ground-truth segment name of each frame of ``arm`` (``""`` where none)."""
+        """Return the ground-truth segment name of each frame of ``arm`` (``""`` if none)."""
         labels = self.frame_labels(arm)
         names = np.array(["", *(seg.name for seg in self.truth)], dtype=np.str_)
         return names[labels + 1]

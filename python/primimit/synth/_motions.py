@@ -8,6 +8,7 @@ below, and the hands hang at about (0.08, -0.55).
 from __future__ import annotations
 
 import math
+
 from .._validate import check_choice
 from ._actions import Action, Arc, Circle, FigureEight, Hold, Move, Reach
 from ._motion import Motion
@@ -44,7 +45,7 @@ TRAINING_DESCRIPTIONS = (
 
 
 def training_script() -> list[Action]:
-    """The training motion of Table 1 for one arm (both arms perform it, mirrored).
+    """Return the training motion of Table 1 for one arm (both arms perform it, mirrored).
 
     Vertical reach (up, down), horizontally outward reach (out, in), diagonally outward
     reach (diagonal up, diagonal down), a large circle, a small circle and a figure eight
@@ -53,7 +54,7 @@ def training_script() -> list[Action]:
 
     Examples
     --------
-    >>> sum(1 for a in training_script() if a.kind != "rest")
+    >>> sum(1 for a in training_script() if a.kind not in ("rest", "transition"))
     9
     """
     return [
@@ -88,7 +89,7 @@ def _finish(moves: list[Action]) -> list[Action]:
 
 
 def test_scripts(name: str) -> tuple[list[Action], list[Action] | None]:
-    """The left and right scripts of a test motion (right None: mirrored).
+    """Return the left and right scripts of a test motion (right None: mirrored).
 
     Parameters
     ----------
@@ -234,7 +235,7 @@ def training_motion(
     tracker: TrackerNoise | None = None,
     clean: bool = False,
 ) -> Motion:
-    """The training motion of Table 1, performed by both arms at once, with ground truth.
+    """Generate the training motion of Table 1, both arms at once, with ground truth.
 
     Per arm, twelve primitive segments named as in :data:`TRAINING_DESCRIPTIONS`: six
     lines (``up``, ``down``, ``out``, ``in``, ``diag_up``, ``diag_down``), two circles
@@ -278,17 +279,17 @@ def training_motion(
 
 def test_motion(
     name: str,
-    seed: int | None = 0,
+    seed: int | None = 0,  # noqa: PT028 - public API, not a test
     *,
-    speed: float = 1.0,
-    repeat: int = 1,
-    fps: float = 30.0,
-    image_size: tuple[int, int] = (320, 240),
-    variability: Variability | None = None,
-    tracker: TrackerNoise | None = None,
-    clean: bool = False,
+    speed: float = 1.0,  # noqa: PT028 - public API, not a test
+    repeat: int = 1,  # noqa: PT028 - public API, not a test
+    fps: float = 30.0,  # noqa: PT028 - public API, not a test
+    image_size: tuple[int, int] = (320, 240),  # noqa: PT028 - public API, not a test
+    variability: Variability | None = None,  # noqa: PT028 - public API, not a test
+    tracker: TrackerNoise | None = None,  # noqa: PT028 - public API, not a test
+    clean: bool = False,  # noqa: PT028 - public API, not a test
 ) -> Motion:
-    """One of the six test motions of Table 2, with ground truth.
+    """Generate one of the six test motions of Table 2, with ground truth.
 
     Parameters
     ----------
@@ -336,3 +337,8 @@ def test_motion(
         tracker=tracker,
         clean=clean,
     )
+
+
+# The public name starts with "test_": tell pytest it is not a test if a test module imports it.
+setattr(test_motion, "__test__", False)  # noqa: B010 - mypy rejects attribute assignment
+setattr(test_scripts, "__test__", False)  # noqa: B010

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import PrimimitError
 from ._figure import ARMS
 from ._motion import Motion
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = ["plot_hand_paths", "save_hand_path_plots"]
 
@@ -23,7 +26,7 @@ _KIND_COLOURS = {
 }
 
 
-def _pyplot() -> Any:
+def _pyplot() -> Any:  # noqa: ANN401 - the pyplot module, an optional dependency
     try:
         import matplotlib
 
@@ -34,7 +37,7 @@ def _pyplot() -> Any:
     return plt
 
 
-def plot_hand_paths(motion: Motion, ax: Any = None, *, show_figure: bool = True) -> Any:
+def plot_hand_paths(motion: Motion, ax: Axes | None = None, *, show_figure: bool = True) -> Axes:
     """Draw both wrists' paths in image coordinates, coloured by ground-truth kind.
 
     Parameters
@@ -77,7 +80,7 @@ def plot_hand_paths(motion: Motion, ax: Any = None, *, show_figure: bool = True)
     return ax
 
 
-def _draw_stick(ax: Any, motion: Motion) -> None:
+def _draw_stick(ax: Axes, motion: Motion) -> None:
     first = next((k for k in range(motion.n_frames) if np.isfinite(motion.figure[k]).all()), 0)
     joints = dict(zip(motion.joint_names, motion.figure[first], strict=True))
     bones = [("head", "neck"), ("left_shoulder", "right_shoulder"), ("left_hip", "right_hip")]

@@ -146,7 +146,7 @@ def _shift(path: PathFn, by: FloatArray) -> PathFn:
 
 
 def _first(path: PathFn) -> FloatArray:
-    return path(np.zeros(1))[0]
+    return np.asarray(path(np.zeros(1))[0], dtype=np.float64)
 
 
 def _last(path: PathFn) -> Point:
@@ -161,7 +161,7 @@ class _Checker:
         self.where = f"{arm} arm, action {index} ({type(action).__name__} {action.name!r})"
         self.body = body
 
-    def fail(self, field: str, expected: str, got: Any) -> ParameterError:
+    def fail(self, field: str, expected: str, got: object) -> ParameterError:
         return ParameterError(f"{self.where}: {field}: expected {expected}, got {got}")
 
     def positive(self, field: str, value: float) -> float:
@@ -323,16 +323,15 @@ def _stroke(
     return Stroke(duration_s, path, "minimum_jerk", 0.5, breaks, tuple(labels))
 
 
-def _point(check: _Checker, field: str, value: Any) -> Point:
-    ok = (
+def _point(check: _Checker, field: str, value: object) -> Point:
+    if (
         isinstance(value, list | tuple)
         and len(value) == 2
         and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
         and all(math.isfinite(v) for v in value)
-    )
-    if not ok:
-        raise check.fail(field, "a finite point (outward_m, up_m)", repr(value))
-    return (float(value[0]), float(value[1]))
+    ):
+        return (float(value[0]), float(value[1]))
+    raise check.fail(field, "a finite point (outward_m, up_m)", repr(value))
 
 
 def _pt(array: FloatArray) -> Point:

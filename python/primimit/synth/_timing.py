@@ -51,7 +51,8 @@ def minimum_jerk(tau: FloatArray) -> FloatArray:
     [0.0, 0.5, 1.0]
     """
     t = np.clip(tau, 0.0, 1.0)
-    return np.asarray(t * t * t * (10.0 + t * (-15.0 + 6.0 * t)), dtype=np.float64)
+    s = t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+    return np.asarray(np.clip(s, 0.0, 1.0), dtype=np.float64)  # rounding can pass 1 by 1 ulp
 
 
 def _smooth_integral(x: FloatArray) -> FloatArray:

@@ -107,7 +107,7 @@ class TruthSegment:
         return self.kind in PRIMITIVE_KINDS
 
     def row(self) -> SegmentRow:
-        """The segment as a segment-table row."""
+        """Return the segment as a segment-table row."""
         return (self.arm, self.start_frame, self.end_frame, self.name, self.kind)
 
 

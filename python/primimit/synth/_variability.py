@@ -88,7 +88,7 @@ class Variability:
 
     @classmethod
     def off(cls) -> Variability:
-        """A performer that follows the script exactly (a plotter)."""
+        """Return a performer that follows the script exactly (a plotter)."""
         return cls(
             amplitude_cv=0.0,
             duration_cv=0.0,
@@ -154,7 +154,7 @@ class TrackerNoise:
 
     @classmethod
     def off(cls) -> TrackerNoise:
-        """A perfect tracker."""
+        """Return a perfect tracker."""
         return cls(
             jitter_px=0.0, drift_px=0.0, timing_jitter_s=0.0, dropout_rate=0.0, glitch_rate=0.0
         )
