@@ -93,7 +93,7 @@ def kinect_text(
     """
     rng = np.random.default_rng(seed)
     skeleton = kinect_skeleton(n_frames, seed)
-    if glitch is not None:
+    if glitch is not None and glitch[0] < n_frames:
         skeleton[glitch[0], glitch[1]] += (0.0, -0.8, 0.0)
     steps = rng.choice([28_000, 33_000, 34_000, 40_000], size=n_frames, p=[0.2, 0.5, 0.25, 0.05])
     stamps = 1_442_201_121 + np.cumsum(steps)
@@ -213,7 +213,8 @@ def _mediapipe_array(n_frames: int) -> FloatArray:
         marks[:, index, 0] = path[:, 0] / 640.0
         marks[:, index, 1] = path[:, 1] / 480.0
         marks[:, index, 3] = 0.95
-    marks[5] = np.nan
+    if n_frames > 5:
+        marks[5] = np.nan
     return marks
 
 

@@ -213,7 +213,7 @@ def _guess_unit(joints: list[_Joint], path: Path) -> float:
             f"length_unit: cannot tell the BVH's unit from its skeleton (height {height:.3g} "
             f"units), assuming {unit}; pass length_unit= to set it: {os.fspath(path)}",
             PrimimitWarning,
-            stacklevel=3,
+            stacklevel=2,
         )
     return LENGTH_UNITS[unit]
 

@@ -220,7 +220,7 @@ def read_csv(path: Path) -> tuple[list[str], FloatArray, list[int], dict[str, st
         rows.append(["nan" if c == "" else c for c in cells])
         numbers.append(number)
     if header is None:
-        raise fail("expected a header row, got an empty file", path)
+        raise fail("expected a header row, got an empty file", path, "line 1")
     check_values(len(rows) * len(header), path)
     try:
         values = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))

@@ -107,7 +107,7 @@ def _parse(path: Path) -> tuple[FloatArray, list[int]]:
             lines.append(stripped)
             numbers.append(number)
     if not lines:
-        raise fail("expected Kinect skeleton rows, got an empty file", path)
+        raise fail("expected Kinect skeleton rows, got an empty file", path, "line 1")
     check_values(len(lines) * N_COLUMNS, path)
     try:
         table = np.loadtxt(lines, dtype=np.float64, ndmin=2, comments=None)

@@ -73,7 +73,7 @@ def _fps(fps: float | None, meta_value: Any, times: FloatArray | None, path: Pat
     warnings.warn(
         f"fps: the table has no time column and no fps entry, assuming 30: {os.fspath(path)}",
         PrimimitWarning,
-        stacklevel=3,
+        stacklevel=2,
     )
     return 30.0
 
