@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from ._motion import Motion
 from ._motions import training_motion
-from ._truth import PRIMITIVE_KINDS, SegmentRow
+from ._truth import PRIMITIVE_KINDS, SEGMENT_TABLE_HEADER, SegmentRow
 from ._variability import TrackerNoise
 
 if TYPE_CHECKING:
@@ -82,5 +82,16 @@ def derive_default_primitives(seed: int = DEFAULT_SET_SEED) -> PrimitiveSet:
     from ..primitives import PrimitiveSet
 
     motion = default_training_motion(seed)
-    table: Any = default_segment_table(motion)
-    return PrimitiveSet.from_segments(motion.endpoints, table)
+    table: list[dict[str, Any]] = [
+        dict(zip(SEGMENT_TABLE_HEADER, row, strict=True))
+        for row in default_segment_table(motion)
+    ]
+    provenance = {
+        "source": "primimit.synth.derive_default_primitives",
+        "motion": "training (Table 1), no dropouts or glitches",
+        "seed": seed,
+        "fps": motion.fps,
+        "image_size": f"{motion.image_size[0]}x{motion.image_size[1]}",
+        "units": "px",
+    }
+    return PrimitiveSet.from_segments(motion.endpoints, table, provenance=provenance)
