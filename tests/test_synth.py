@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -83,17 +85,21 @@ def test_motion_shapes_and_types(name: str) -> None:
         assert arm in ("left", "right")
         assert path.shape == (n, 2)
         assert path.dtype == np.float64
-        assert path.flags.c_contiguous and path.flags.writeable
+        assert path.flags.c_contiguous
+        assert path.flags.writeable
     finite = motion.figure[np.isfinite(motion.figure).all(axis=2)]
-    assert (finite[:, 0] > -5).all() and (finite[:, 0] < 325).all()
-    assert (finite[:, 1] > -5).all() and (finite[:, 1] < 245).all()
+    assert (finite[:, 0] > -5).all()
+    assert (finite[:, 0] < 325).all()
+    assert (finite[:, 1] > -5).all()
+    assert (finite[:, 1] < 245).all()
 
 
 def test_performer_faces_the_camera() -> None:
     motion = synth.training_motion(seed=0, clean=True)
     left, right = motion.endpoints["left"], motion.endpoints["right"]
     # The performer's left hand is on the image's right; "up" is towards y = 0.
-    assert (left[:, 0] > 160).all() and (right[:, 0] < 160).all()
+    assert (left[:, 0] > 160).all()
+    assert (right[:, 0] < 160).all()
     up = next(s for s in motion.truth if s.arm == "left" and s.name == "up")
     assert left[up.end_frame, 1] < left[up.start_frame, 1] - 100
 
@@ -101,7 +107,8 @@ def test_performer_faces_the_camera() -> None:
 def test_camera_size_and_fps_are_configurable() -> None:
     small = synth.training_motion(seed=0, clean=True)
     big = synth.training_motion(seed=0, clean=True, image_size=(640, 480), fps=60.0)
-    assert big.image_size == (640, 480) and big.fps == 60.0
+    assert big.image_size == (640, 480)
+    assert big.fps == 60.0
     assert big.n_frames == pytest.approx(2 * small.n_frames, abs=2)
     # Same pose at the same time, at twice the scale.
     assert np.allclose(big.figure[::2][: small.n_frames], 2.0 * small.figure, atol=1.0)
@@ -156,7 +163,7 @@ def test_truth_partitions_each_arm(name: str) -> None:
         segs = sorted((s for s in motion.truth if s.arm == arm), key=lambda s: s.start_frame)
         assert segs[0].start_frame == 0
         assert segs[-1].end_frame == motion.n_frames - 1
-        for a, b in zip(segs, segs[1:], strict=False):
+        for a, b in itertools.pairwise(segs):
             assert b.start_frame == a.end_frame + 1
         labels = motion.frame_labels(arm)
         assert (labels >= 0).all()
@@ -317,7 +324,8 @@ def test_minimum_jerk_hand_speed_is_bell_shaped() -> None:
     speed = np.hypot(*np.diff(path, axis=0).T)
     peak = int(np.argmax(speed))
     assert 0.3 * len(speed) < peak < 0.7 * len(speed)
-    assert speed[0] < 0.1 * speed[peak] and speed[-1] < 0.1 * speed[peak]
+    assert speed[0] < 0.1 * speed[peak]
+    assert speed[-1] < 0.1 * speed[peak]
 
 
 @settings(max_examples=50)
@@ -335,7 +343,7 @@ def test_timing_profiles_are_monotone(taus: list[float], ramp: float) -> None:
 
 
 def test_all_actions_perform() -> None:
-    script = [
+    script: list[synth.Action | dict[str, Any]] = [
         Hold(0.3),
         Reach((0.2, 0.3), duration_s=0.6, name="up"),
         Move((0.2, 0.0), duration_s=0.5),
@@ -347,7 +355,8 @@ def test_all_actions_perform() -> None:
     ]
     motion = synth.perform(script, [Hold(1.0)], seed=0)
     left = [(s.name, s.kind) for s in motion.truth if s.arm == "left"]
-    assert ("circle", "circle") in left and left.count(("circle", "circle")) == 2
+    assert ("circle", "circle") in left
+    assert left.count(("circle", "circle")) == 2
     assert [n for n, _ in left if n.startswith("arc_")] == ["arc_1", "arc_2", "arc_3", "arc_4"]
     assert ("curve", "line") in left
     right = [s for s in motion.truth if s.arm == "right"]

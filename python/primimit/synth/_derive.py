@@ -86,7 +86,7 @@ def derive_default_primitives(seed: int = DEFAULT_SET_SEED) -> PrimitiveSet:
         dict(zip(SEGMENT_TABLE_HEADER, row, strict=True))
         for row in default_segment_table(motion)
     ]
-    provenance = {
+    provenance: dict[str, str | int | float | bool | None] = {
         "source": "primimit.synth.derive_default_primitives",
         "motion": "training (Table 1), no dropouts or glitches",
         "seed": seed,
