@@ -17,7 +17,8 @@ from primimit.io import Tracking, clean, read_tracking
 def _fixtures() -> ModuleType:
     path = Path(__file__).parent / "data" / "tracking_fixtures.py"
     spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None and spec.loader is not None
+    assert spec is not None
+    assert spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -28,20 +29,32 @@ FX = _fixtures()
 
 def _image(scale: float = 1.0, shift: tuple[float, float] = (0.0, 0.0)) -> Tracking:
     joints = FX.image_pose(60)
-    names = ("left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist",
-             "right_wrist", "neck", "left_hip", "right_hip")  # fmt: skip
+    names = (
+        "left_shoulder",
+        "right_shoulder",
+        "left_elbow",
+        "right_elbow",
+        "left_wrist",
+        "right_wrist",
+        "neck",
+        "left_hip",
+        "right_hip",
+    )
     positions = np.stack([joints[n] for n in names], axis=1) * scale + shift
     return Tracking(positions, np.arange(60) / 30.0, 30.0, names, "px", "t", "table")
 
 
 def test_image_endpoints_in_shoulder_widths() -> None:
     att = attend(_image())
-    assert att.frame == "image" and att.axes is None and att.endpoint == "wrist"
+    assert att.frame == "image"
+    assert att.axes is None
+    assert att.endpoint == "wrist"
     assert att.scale == pytest.approx(80.0, abs=1.0)
     left = att.endpoints["left"]
     assert left.shape == (60, 2)
     # The performer's left hand circles on the image's right, above the shoulders (y < 0).
-    assert np.median(left[:, 0]) > 0 and np.median(att.endpoints["right"][:, 0]) < 0
+    assert np.median(left[:, 0]) > 0
+    assert np.median(att.endpoints["right"][:, 0]) < 0
     assert np.median(left[:, 1]) < 0
     assert att.measurements.shoulders["left"][0] == pytest.approx(40.0, abs=1.0)
     assert att.normalized.shoulder_width == pytest.approx(1.0)
@@ -51,12 +64,15 @@ def test_size_and_distance_invariance() -> None:
     near, far = attend(_image()), attend(_image(0.5, (100.0, 50.0)))
     for arm in ("left", "right"):
         assert np.allclose(near.endpoints[arm], far.endpoints[arm], atol=0.03)
-    assert far.measurements.arm_length["left"] == pytest.approx(0.5 * near.measurements.arm_length["left"], rel=0.05)
+    assert far.measurements.arm_length["left"] == pytest.approx(
+        0.5 * near.measurements.arm_length["left"], rel=0.05
+    )
 
 
 def test_normalize_choices() -> None:
     raw = attend(_image(), normalize=None)
-    assert raw.units == "px" and raw.scale == 1.0
+    assert raw.units == "px"
+    assert raw.scale == 1.0
     by_arm = attend(_image(), normalize="arm_length")
     assert by_arm.units == "arm_length"
     assert by_arm.scale == pytest.approx(np.mean(list(raw.measurements.arm_length.values())))
@@ -73,7 +89,8 @@ def test_mean_origin_ignores_shoulder_jitter() -> None:
 def test_kinect_3d_frontal_and_body_frames(tmp_path: Path) -> None:
     rec, _ = clean(read_tracking(FX.write_kinect(tmp_path)))
     frontal = attend(rec)
-    assert frontal.frame == "frontal" and frontal.endpoint == "hand"
+    assert frontal.frame == "frontal"
+    assert frontal.endpoint == "hand"
     assert frontal.axes is not None
     forward, left, up = frontal.axes
     assert forward @ (0.0, 0.0, -1.0) > 0.99  # facing the sensor
@@ -86,14 +103,16 @@ def test_kinect_3d_frontal_and_body_frames(tmp_path: Path) -> None:
     centre = np.mean(hand, axis=0) * frontal.scale
     assert centre == pytest.approx([0.3, 0.15], abs=0.02)
     body = attend(rec, projection="3d")
-    assert body.frame == "body" and body.endpoints["right"].shape[1] == 3
+    assert body.frame == "body"
+    assert body.endpoints["right"].shape[1] == 3
     assert np.median(body.endpoints["right"][:, 0]) * body.scale == pytest.approx(0.3, abs=0.03)
     assert body.measurements.shoulder_width == pytest.approx(0.34, abs=0.01)
 
 
 def test_bvh_uses_the_wrist_and_arm_joints(tmp_path: Path) -> None:
     att = attend(read_tracking(FX.write_bvh(tmp_path / "r.bvh")))
-    assert att.joints["left_shoulder"] == "LeftArm" and att.joints["left_wrist"] == "LeftHand"
+    assert att.joints["left_shoulder"] == "LeftArm"
+    assert att.joints["left_wrist"] == "LeftHand"
     assert att.measurements.upper_arm["left"] == pytest.approx(0.28, abs=1e-6)
     assert att.measurements.forearm["left"] == pytest.approx(0.25, abs=1e-6)
 
@@ -102,12 +121,16 @@ def test_joint_mapping_override_and_errors() -> None:
     rec = _image()
     hands = attend(rec, joints={"left_hand": "left_elbow", "right_hand": "right_elbow"})
     assert hands.endpoint == "hand"
-    assert np.allclose(hands.endpoints_in_data_units()["left"] + hands.shoulder_centre, rec.joint("left_elbow"))
+    assert np.allclose(
+        hands.endpoints_in_data_units()["left"] + hands.shoulder_centre, rec.joint("left_elbow")
+    )
     with pytest.raises(ParameterError, match="joints"):
         attend(rec, joints={"left_hand": "missing"})
     with pytest.raises(ParameterError, match="endpoint"):
         attend(rec, endpoint="finger")
-    legs = Tracking(np.zeros((3, 2, 2)), np.arange(3.0), 1.0, ("knee", "ankle"), "px", "t", "table")
+    legs = Tracking(
+        np.zeros((3, 2, 2)), np.arange(3.0), 1.0, ("knee", "ankle"), "px", "t", "table"
+    )
     with pytest.raises(ParameterError, match="shoulder"):
         attend(legs)
 
@@ -116,4 +139,6 @@ def test_synthetic_motion_is_accepted() -> None:
     synth = pytest.importorskip("primimit.synth")
     motion = synth.training_motion(seed=0)
     att = attend(motion, normalize=None)
-    assert np.allclose(att.endpoints["left"] + att.shoulder_centre, motion.endpoints["left"], equal_nan=True)
+    assert np.allclose(
+        att.endpoints["left"] + att.shoulder_centre, motion.endpoints["left"], equal_nan=True
+    )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import json
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -21,7 +20,8 @@ from primimit.io._model import Tracking
 def _fixtures() -> ModuleType:
     path = Path(__file__).parent / "data" / "tracking_fixtures.py"
     spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None and spec.loader is not None
+    assert spec is not None
+    assert spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -121,7 +121,10 @@ def test_timestamps_going_backwards(tmp_path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
     assert "backwards" in _raises(path, "line 10")
     table = tmp_path / "t.csv"
-    table.write_text("# units: px\ntime_s,l_wrist_x,l_wrist_y,r_wrist_x,r_wrist_y\n0,1,1,1,1\n1,1,1,1,1\n0.5,1,1,1,1\n")
+    table.write_text(
+        "# units: px\ntime_s,l_wrist_x,l_wrist_y,r_wrist_x,r_wrist_y\n"
+        "0,1,1,1,1\n1,1,1,1,1\n0.5,1,1,1,1\n"
+    )
     _raises(table, "line 5")
 
 
@@ -162,9 +165,30 @@ def _mutations(draw: st.DrawFn, size: int) -> list[tuple[str, int, bytes]]:
     for _ in range(draw(st.integers(1, 4))):
         kind = draw(st.sampled_from(["cut", "flip", "insert", "delete", "duplicate"]))
         at = draw(st.integers(0, max(size - 1, 0)))
-        blob = draw(st.sampled_from([b"", b" ", b"\n", b",", b"-", b"nan", b"1e309", b"{", b"]",
-                                     b"\x00", b"\xff", b"999999999999", b"End Site", b"JOINT x",
-                                     b"CHANNELS 7", b"Frames: 99999999", b'"people"', b"0"]))  # fmt: skip
+        blob = draw(
+            st.sampled_from(
+                [
+                    b"",
+                    b" ",
+                    b"\n",
+                    b",",
+                    b"-",
+                    b"nan",
+                    b"1e309",
+                    b"{",
+                    b"]",
+                    b"\x00",
+                    b"\xff",
+                    b"999999999999",
+                    b"End Site",
+                    b"JOINT x",
+                    b"CHANNELS 7",
+                    b"Frames: 99999999",
+                    b'"people"',
+                    b"0",
+                ]
+            )
+        )
         ops.append((kind, at, blob))
     return ops
 
@@ -186,7 +210,9 @@ def _mutate(data: bytes, ops: list[tuple[str, int, bytes]]) -> bytes:
 
 
 @pytest.mark.parametrize("name", sorted(_WRITERS))
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(data=st.data())
 def test_fuzz_text_readers_raise_only_tracking_format_error(
     tmp_path_factory: pytest.TempPathFactory, name: str, data: st.DataObject
@@ -197,12 +223,21 @@ def test_fuzz_text_readers_raise_only_tracking_format_error(
     mutated = _mutate(raw, data.draw(_mutations(len(raw))))
     original.write_bytes(mutated)
     fmt = {"mediapipe_csv": "mediapipe", "mediapipe_json": "mediapipe"}.get(name, name)
-    options: dict[str, object] = {"openpose": {"fps": 30}, "bvh": {"length_unit": "cm"},
-                                   "mediapipe": {"frame_size": (640, 480)}}.get(fmt, {})  # fmt: skip
+    per_format: dict[str, dict[str, object]] = {
+        "openpose": {"fps": 30},
+        "bvh": {"length_unit": "cm"},
+        "mediapipe": {"frame_size": (640, 480)},
+    }
+    options = per_format.get(fmt, {})
+    message: str | None
     try:
         rec = read_tracking(original, format=fmt, require_hands=False, **options)
     except TrackingFormatError as exc:
-        assert str(original) in str(exc)
+        message = str(exc)
+    else:
+        message = None
+    if message is not None:
+        assert str(original) in message
         return
     assert rec.n_frames >= 1
     assert rec.positions.dtype == np.float64

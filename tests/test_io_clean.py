@@ -13,8 +13,14 @@ from primimit.io import Annotation, Tracking, clean, split_gaps
 NAMES = ("LShoulder", "RShoulder", "LWrist", "RWrist")
 
 
-def _recording(n: int = 100, *, rate: float = 30.0, jitter_s: float = 0.0, seed: int = 0,
-               confidence: bool = False) -> Tracking:  # fmt: skip
+def _recording(
+    n: int = 100,
+    *,
+    rate: float = 30.0,
+    jitter_s: float = 0.0,
+    seed: int = 0,
+    confidence: bool = False,
+) -> Tracking:
     rng = np.random.default_rng(seed)
     t = np.arange(n) / rate + rng.uniform(-jitter_s, jitter_s, n) * (np.arange(n) > 0)
     t = np.sort(t)
@@ -31,17 +37,24 @@ def test_clean_recording_is_unchanged() -> None:
     rec = _recording()
     cleaned, report = clean(rec)
     assert np.array_equal(cleaned.positions, rec.positions)
-    assert not report.resampled and report.glitches == 0 and report.short_gaps == 0
-    assert report.pieces == ((0, 99),) and report.long_gaps == ()
-    assert report.smoothing == "none" and report.smoothing_lag_s == 0.0
+    assert not report.resampled
+    assert report.glitches == 0
+    assert report.short_gaps == 0
+    assert report.pieces == ((0, 99),)
+    assert report.long_gaps == ()
+    assert report.smoothing == "none"
+    assert report.smoothing_lag_s == 0.0
 
 
 def test_short_gap_is_interpolated_and_counted() -> None:
     rec = _recording()
     positions = rec.positions.copy()
     positions[40:43, 2] = np.nan  # 3 frames = 0.13 s between valid samples 39 and 43
-    cleaned, report = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"))
-    assert report.short_gaps == 1 and report.interpolated_samples == 3
+    cleaned, report = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose")
+    )
+    assert report.short_gaps == 1
+    assert report.interpolated_samples == 3
     assert report.missing_samples == 3
     expected = positions[39, 2] + (positions[43, 2] - positions[39, 2]) * 0.5
     assert cleaned.positions[41, 2] == pytest.approx(expected)
@@ -51,7 +64,9 @@ def test_long_gap_is_never_bridged() -> None:
     rec = _recording()
     positions = rec.positions.copy()
     positions[40:60, 3] = np.nan  # 0.7 s
-    cleaned, report = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"))
+    cleaned, report = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose")
+    )
     assert np.isnan(cleaned.positions[40:60, 3]).all()
     assert len(report.long_gaps) == 1
     gap = report.long_gaps[0]
@@ -67,13 +82,21 @@ def test_untracked_edges_are_trimmed() -> None:
     positions = rec.positions.copy()
     positions[:5] = np.nan
     positions[-3:, 2] = np.nan
-    notes = (Annotation(1, float(rec.timestamps_s[1]), "early"), Annotation(50, float(rec.timestamps_s[50]), "mid"))
-    cleaned, report = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose",
-                                     annotations=notes))  # fmt: skip
+    notes = (
+        Annotation(1, float(rec.timestamps_s[1]), "early"),
+        Annotation(50, float(rec.timestamps_s[50]), "mid"),
+    )
+    cleaned, report = clean(
+        Tracking(
+            positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose", annotations=notes
+        )
+    )
     assert report.untracked_frames == 5
     assert (report.trimmed_leading_frames, report.trimmed_trailing_frames) == (5, 3)
-    assert cleaned.n_frames == 92 and np.isfinite(cleaned.positions).all()
-    assert [a.label for a in cleaned.annotations] == ["mid"] and cleaned.annotations[0].frame == 45
+    assert cleaned.n_frames == 92
+    assert np.isfinite(cleaned.positions).all()
+    assert [a.label for a in cleaned.annotations] == ["mid"]
+    assert cleaned.annotations[0].frame == 45
     assert report.dropped_annotations == 1
 
 
@@ -84,7 +107,8 @@ def test_low_confidence_becomes_a_gap() -> None:
     conf[30, 2] = 0.1
     noisy = Tracking(rec.positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose", conf)
     _, report = clean(noisy)
-    assert report.low_confidence_samples == 1 and report.short_gaps == 1
+    assert report.low_confidence_samples == 1
+    assert report.short_gaps == 1
     _, report = clean(noisy, min_confidence=0.0)
     assert report.low_confidence_samples == 0
 
@@ -94,11 +118,15 @@ def test_glitch_is_detected_and_repaired() -> None:
     positions = rec.positions.copy()
     truth = positions[50, 2].copy()
     positions[50, 2] += (0.0, 60.0)  # 1.5 shoulder widths for one frame
-    cleaned, report = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"))
+    cleaned, report = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose")
+    )
     assert report.glitches == 1
     assert cleaned.positions[50, 2] == pytest.approx(truth, abs=0.5)
-    _, untouched = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"),
-                         repair_glitches=False)  # fmt: skip
+    _, untouched = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"),
+        repair_glitches=False,
+    )
     assert untouched.glitches == 0
 
 
@@ -115,7 +143,8 @@ def test_fast_smooth_motion_is_not_a_glitch() -> None:
 def test_irregular_timestamps_are_resampled() -> None:
     rec = _recording(300, jitter_s=0.008)
     cleaned, report = clean(rec)
-    assert report.resampled and cleaned.fps == 30.0
+    assert report.resampled
+    assert cleaned.fps == 30.0
     assert np.allclose(np.diff(cleaned.timestamps_s), 1 / 30.0)
     t = cleaned.timestamps_s
     expected = np.c_[140 + 20 * np.cos(2 * np.pi * t), 60 + 20 * np.sin(2 * np.pi * t)]
@@ -127,15 +156,18 @@ def test_a_long_time_step_is_a_long_gap() -> None:
     rec = _recording(60)
     t = rec.timestamps_s.copy()
     t[30:] += 0.5  # the device dropped 0.5 s without writing rows
-    cleaned, report = clean(Tracking(rec.positions, t, 30.0, NAMES, "px", "t", "openpose"))
-    assert report.resampled and report.max_step_s == pytest.approx(0.5 + 1 / 30)
+    _cleaned, report = clean(Tracking(rec.positions, t, 30.0, NAMES, "px", "t", "openpose"))
+    assert report.resampled
+    assert report.max_step_s == pytest.approx(0.5 + 1 / 30)
     assert len(report.long_gaps) == 4  # every joint
     assert len(report.pieces) == 2
 
 
 def test_rate_override() -> None:
     cleaned, report = clean(_recording(90), rate_hz=10.0)
-    assert report.resampled and cleaned.fps == 10.0 and cleaned.n_frames == 30
+    assert report.resampled
+    assert cleaned.fps == 10.0
+    assert cleaned.n_frames == 30
 
 
 @pytest.mark.parametrize("method", ["savgol", "moving_average", "ema"])
@@ -160,8 +192,9 @@ def test_smoothing_never_crosses_a_gap() -> None:
     rec = _recording()
     positions = rec.positions.copy()
     positions[50:80, 2] = np.nan
-    cleaned, _ = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"),
-                       smooth="savgol")  # fmt: skip
+    cleaned, _ = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"), smooth="savgol"
+    )
     assert np.isnan(cleaned.positions[50:80, 2]).all()
 
 
@@ -171,8 +204,11 @@ def test_savgol_keeps_a_quadratic_exactly() -> None:
     positions[:, 0], positions[:, 1] = (120.0, 100.0), (80.0, 100.0)
     positions[:, 2, 0] = 3 * t**2 - t
     positions[:, 3, 1] = -(t**2)
-    cleaned, _ = clean(Tracking(positions, t, 30.0, NAMES, "px", "t", "openpose"), smooth="savgol",
-                       repair_glitches=False)  # fmt: skip
+    cleaned, _ = clean(
+        Tracking(positions, t, 30.0, NAMES, "px", "t", "openpose"),
+        smooth="savgol",
+        repair_glitches=False,
+    )
     assert np.allclose(cleaned.positions, positions)
 
 
@@ -198,8 +234,10 @@ def test_report_accounts_for_every_sample(drop: list[int], jitter: float, max_ga
     rec = _recording(80, jitter_s=jitter, seed=3)
     positions = rec.positions.copy()
     positions[drop, 2] = np.nan
-    cleaned, report = clean(Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"),
-                            max_gap_s=max_gap)  # fmt: skip
+    cleaned, report = clean(
+        Tracking(positions, rec.timestamps_s, 30.0, NAMES, "px", "t", "openpose"),
+        max_gap_s=max_gap,
+    )
     assert report.missing_samples == len(set(drop))
     assert cleaned.n_frames == report.n_frames_out
     assert np.all(np.diff(cleaned.timestamps_s) > 0)

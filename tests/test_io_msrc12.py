@@ -32,7 +32,8 @@ def test_every_file_reads_cleans_and_attends_without_warnings() -> None:
         warnings.simplefilter("error")
         for path in FILES:
             rec = read_tracking(path)
-            assert rec.format == "kinect" and rec.n_joints == 20
+            assert rec.format == "kinect"
+            assert rec.n_joints == 20
             cleaned, report = clean(rec)
             assert report.n_frames_out > 500
             assert len(report.pieces) >= 1
@@ -52,7 +53,11 @@ def test_action_points_match_the_converted_npz() -> None:
         pytest.skip(f"{npz_path} not found")
     with np.load(npz_path, allow_pickle=False) as npz:
         names = [str(n) for n in npz["seq_names"]]
-        offsets, ap, apo = npz["seq_offsets"], npz["action_point_frame"], npz["action_point_offsets"]
+        offsets, ap, apo = (
+            npz["seq_offsets"],
+            npz["action_point_frame"],
+            npz["action_point_offsets"],
+        )
         positions = npz["positions"]
     for i, name in enumerate(names[:12]):
         rec = read_tracking(DATA / f"{name}.csv")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -27,7 +28,8 @@ from primimit.io import (
 def _fixtures() -> ModuleType:
     path = Path(__file__).parent / "data" / "tracking_fixtures.py"
     spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None and spec.loader is not None
+    assert spec is not None
+    assert spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -43,7 +45,9 @@ def test_kinect_reads_positions_timestamps_and_gaps(tmp_path: Path) -> None:
     path = FX.write_kinect(tmp_path)
     rec = read_kinect(path)
     assert rec.positions.shape == (120, 20, 3)
-    assert rec.units == "m" and rec.format == "kinect" and rec.fps == 30.0
+    assert rec.units == "m"
+    assert rec.format == "kinect"
+    assert rec.fps == 30.0
     assert np.isnan(rec.positions[:3]).all()  # untracked rows
     assert np.isnan(rec.positions[50, 7]).all()  # the dropped joint
     assert np.isfinite(rec.positions[50, 6]).all()
@@ -75,7 +79,8 @@ def test_openpose_folder_follows_the_main_person(tmp_path: Path) -> None:
     folder = FX.write_openpose_folder(tmp_path / "op")
     rec = read_openpose(folder, fps=30)
     assert rec.positions.shape == (60, 25, 2)
-    assert rec.confidence is not None and rec.confidence.shape == (60, 25)
+    assert rec.confidence is not None
+    assert rec.confidence.shape == (60, 25)
     truth = FX.image_pose(60)
     wrist = rec.joint("LWrist")
     assert np.isnan(wrist[10]).all()  # nobody in frame 10
@@ -86,9 +91,11 @@ def test_openpose_folder_follows_the_main_person(tmp_path: Path) -> None:
 
 def test_openpose_single_file_and_coco(tmp_path: Path) -> None:
     body = read_openpose(FX.write_openpose_file(tmp_path / "a.json"))
-    assert body.fps == 30 and body.frame_size == (640, 480)
+    assert body.fps == 30
+    assert body.frame_size == (640, 480)
     coco = read_openpose(FX.write_openpose_file(tmp_path / "b.json", model="COCO"))
-    assert coco.n_joints == 18 and coco.joint_names[-1] == "LEar"
+    assert coco.n_joints == 18
+    assert coco.joint_names[-1] == "LEar"
     assert np.allclose(coco.joint("RWrist"), body.joint("RWrist"), equal_nan=True)
 
 
@@ -118,8 +125,11 @@ def test_mediapipe_csv_to_pixels(tmp_path: Path, layout: str) -> None:
     truth = FX.image_pose(60)
     frames = np.arange(60) if layout == "wide" else np.delete(np.arange(60), 5)
     assert rec.n_frames == len(frames)
-    assert rec.frame_size == (640, 480) and rec.units == "px"
-    assert np.allclose(rec.joint("RIGHT_WRIST")[rec.n_frames - 1], truth["right_wrist"][59], atol=0.01)
+    assert rec.frame_size == (640, 480)
+    assert rec.units == "px"
+    assert np.allclose(
+        rec.joint("RIGHT_WRIST")[rec.n_frames - 1], truth["right_wrist"][59], atol=0.01
+    )
     assert rec.confidence is not None
     assert rec.confidence[0, rec.index("RIGHT_WRIST")] == pytest.approx(0.95)
     assert rec.fps == 30.0
@@ -128,7 +138,8 @@ def test_mediapipe_csv_to_pixels(tmp_path: Path, layout: str) -> None:
 def test_mediapipe_json_and_missing_frame_size(tmp_path: Path) -> None:
     rec = read_mediapipe(FX.write_mediapipe_json(tmp_path / "p.json"))
     assert np.isnan(rec.positions[5]).all()
-    assert rec.confidence is not None and rec.confidence[5].max() == 0.0
+    assert rec.confidence is not None
+    assert rec.confidence[5].max() == 0.0
     header = ",".join(f"{n}_{c}" for n in FX.MEDIAPIPE for c in "xy")
     bare = tmp_path / "bare.csv"
     bare.write_text(header + "\n" + ",".join(["0.5"] * 66) + "\n")
@@ -138,11 +149,19 @@ def test_mediapipe_json_and_missing_frame_size(tmp_path: Path) -> None:
 
 
 def test_mediapipe_real_landmark_file() -> None:
-    path = Path(__file__).parents[1] / ".." / "shared" / "data" / "video" / "tfjs_pose_1.mediapipe-pose.npz"
+    path = (
+        Path(__file__).parents[1]
+        / ".."
+        / "shared"
+        / "data"
+        / "video"
+        / "tfjs_pose_1.mediapipe-pose.npz"
+    )
     if not path.exists():
         pytest.skip(f"shared video landmarks not found at {path}")
     rec = read_tracking(path)
-    assert rec.format == "mediapipe" and rec.positions.shape == (120, 33, 2)
+    assert rec.format == "mediapipe"
+    assert rec.positions.shape == (120, 33, 2)
     raw = np.load(path, allow_pickle=False)["landmarks"]
     assert np.allclose(rec.joint("LEFT_WRIST"), raw[:, 15, :2] * 576, atol=1e-3)
 
@@ -152,7 +171,9 @@ def test_mediapipe_real_landmark_file() -> None:
 
 def test_bvh_many_joints_in_metres(tmp_path: Path) -> None:
     rec = read_bvh(FX.write_bvh(tmp_path / "rig.bvh"))
-    assert rec.n_joints == 64 and rec.units == "m" and rec.fps == 30.0
+    assert rec.n_joints == 64
+    assert rec.units == "m"
+    assert rec.fps == 30.0
     # Frame 0: the upper arm turns 25 degrees about its own x axis (along the arm, so the
     # forearm stays on the line), the forearm 20 degrees about y (the hand swings back).
     c, s = np.cos(np.radians(20)), np.sin(np.radians(20))
@@ -230,22 +251,17 @@ def test_bvh_unit_guess_and_override(tmp_path: Path) -> None:
 def test_c3d_markers_in_metres(tmp_path: Path) -> None:
     pytest.importorskip("c3d")
     rec = read_tracking(FX.write_c3d(tmp_path / "m.c3d"))
-    assert rec.format == "c3d" and rec.fps == 100.0 and rec.units == "m"
+    assert rec.format == "c3d"
+    assert rec.fps == 100.0
+    assert rec.units == "m"
     assert rec.joint("LSHO")[0].tolist() == pytest.approx([0.2, 0.0, 1.4])
     assert np.isnan(rec.joint("LWRA")[7]).all()
 
 
-def test_c3d_missing_package_names_the_install_command(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    import builtins
-
-    real_import = builtins.__import__
-
-    def fake_import(name: str, *args: object, **kwargs: object) -> object:
-        if name == "c3d":
-            raise ImportError("no c3d")
-        return real_import(name, *args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(builtins, "__import__", fake_import)
+def test_c3d_missing_package_names_the_install_command(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    monkeypatch.setitem(sys.modules, "c3d", None)  # makes "import c3d" fail
     path = tmp_path / "x.c3d"
     path.write_bytes(b"\x02\x50" + b"\x00" * 510)
     with pytest.raises(ImportError, match=r"pip install 'primimit\[c3d\]'"):
@@ -260,7 +276,8 @@ def test_table_round_trip(tmp_path: Path, suffix: str) -> None:
     original = read_kinect(FX.write_kinect(tmp_path), tags=False)
     path = write_table(original, tmp_path / f"copy{suffix}")
     again = read_tracking(path)
-    assert again.format == "table" and again.units == "m"
+    assert again.format == "table"
+    assert again.units == "m"
     assert again.joint_names == original.joint_names
     assert np.allclose(again.positions, original.positions, equal_nan=True)
     assert np.allclose(again.timestamps_s, original.timestamps_s)
@@ -274,9 +291,11 @@ def test_table_csv_units_and_confidence(tmp_path: Path) -> None:
         "RightHand_x,RightHand_y,RightHand_z\n1000,0,0,0.5,-1000,0,0\n"
     )
     rec = read_table(path)
-    assert rec.fps == 50.0 and rec.units == "m"
+    assert rec.fps == 50.0
+    assert rec.units == "m"
     assert rec.joint("LeftHand").tolist() == [[1.0, 0.0, 0.0]]
-    assert rec.confidence is not None and rec.confidence.tolist() == [[0.5, 1.0]]
+    assert rec.confidence is not None
+    assert rec.confidence.tolist() == [[0.5, 1.0]]
 
 
 # ---------------------------------------------------------------- dispatch
@@ -310,13 +329,21 @@ def test_synth_motion_files(tmp_path: Path) -> None:
     for suffix in (".json", ".npz"):
         path = motion.save(tmp_path / f"m{suffix}")
         rec = read_tracking(path)
-        assert rec.format == "synth" and rec.units == "px"
+        assert rec.format == "synth"
+        assert rec.units == "px"
         assert np.allclose(rec.joint("left_wrist"), motion.endpoints["left"], equal_nan=True)
 
 
 def test_tracking_validates_its_fields() -> None:
-    good = dict(positions=np.zeros((2, 1, 2)), timestamps_s=np.array([0.0, 1.0]), fps=1.0,
-                joint_names=("a",), units="px", source="s", format="table")  # fmt: skip
+    good = dict(
+        positions=np.zeros((2, 1, 2)),
+        timestamps_s=np.array([0.0, 1.0]),
+        fps=1.0,
+        joint_names=("a",),
+        units="px",
+        source="s",
+        format="table",
+    )
     Tracking(**good)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="units"):
         Tracking(**{**good, "units": "inch"})  # type: ignore[arg-type]

@@ -28,9 +28,8 @@ Humanoid Imitation." Proc. IEEE-RAS Humanoids 2000, Section 5.1.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -39,6 +38,7 @@ from ._validate import check_choice
 from .errors import ParameterError
 from .io._joints import resolve_joints
 from .io._model import Annotation, Tracking
+from .io._synth import MotionLike, motion_to_tracking
 
 __all__ = ["Attention", "BodyMeasurements", "attend"]
 
@@ -74,7 +74,7 @@ class BodyMeasurements:
     units: str
 
     def scaled(self, factor: float, units: str) -> BodyMeasurements:
-        """The same measurements multiplied by ``factor``, labelled ``units``."""
+        """Return the same measurements multiplied by ``factor``, labelled ``units``."""
         return BodyMeasurements(
             shoulders={k: v * factor for k, v in self.shoulders.items()},
             shoulder_width=self.shoulder_width * factor,
@@ -150,19 +150,18 @@ class Attention:
         return int(self.timestamps_s.shape[0])
 
     def endpoints_in_data_units(self) -> dict[str, FloatArray]:
-        """The end-points in the body frame but in the data's units (px or m)."""
+        """Return the end-points in the body frame but in the data's units (px or m)."""
         return {arm: path * self.scale for arm, path in self.endpoints.items()}
 
 
-def _as_tracking(data: Any) -> Tracking:
+def _as_tracking(data: object) -> Tracking:
     if isinstance(data, Tracking):
         return data
-    if hasattr(data, "figure") and hasattr(data, "joint_names") and hasattr(data, "fps"):
-        from .io._synth import motion_to_tracking
-
+    if isinstance(data, MotionLike):
         return motion_to_tracking(data, str(getattr(data, "name", "synth")))
     raise ParameterError(
-        f"tracking: expected a primimit.io.Tracking or a synthetic Motion, got {type(data).__name__}"
+        "tracking: expected a primimit.io.Tracking or a synthetic Motion, "
+        f"got {type(data).__name__}"
     )
 
 
@@ -179,8 +178,13 @@ def _lengths(a: FloatArray, b: FloatArray, planar: bool) -> float:
     return float(np.percentile(length, 90) if planar else np.median(length))
 
 
-def _body_axes(tracking: Tracking, roles: Mapping[str, str], left: FloatArray,
-               right: FloatArray, centre: FloatArray) -> FloatArray:  # fmt: skip
+def _body_axes(
+    tracking: Tracking,
+    roles: Mapping[str, str],
+    left: FloatArray,
+    right: FloatArray,
+    centre: FloatArray,
+) -> FloatArray:
     """Rows forward, left, up (unit vectors) from the median shoulder line and trunk."""
     lateral = np.nanmedian(left - right, axis=0)
     if "hip_centre" in roles:
@@ -208,7 +212,7 @@ def _body_axes(tracking: Tracking, roles: Mapping[str, str], left: FloatArray,
 
 
 def attend(
-    tracking: Tracking | Any,
+    tracking: Tracking | MotionLike,
     *,
     endpoint: str = "auto",
     normalize: str | None = "shoulder_width",
@@ -278,7 +282,8 @@ def attend(
     missing = [r for r in ("left_shoulder", "right_shoulder") if r not in roles]
     if missing:
         raise ParameterError(
-            f"joints: expected a joint for {missing}, got none among {list(tracking.joint_names)}; "
+            f"joints: expected a joint for {missing}, got none among "
+            f"{list(tracking.joint_names)}; "
             "pass joints={role: name}"
         )
     chosen = _endpoint_roles(roles, endpoint, list(tracking.joint_names))
@@ -350,12 +355,20 @@ def _endpoint_roles(roles: Mapping[str, str], endpoint: str, names: list[str]) -
     return chosen
 
 
-def _measure(tracking: Tracking, roles: Mapping[str, str], chosen: Mapping[str, str],
-             to_body: Any, planar: bool) -> BodyMeasurements:  # fmt: skip
+def _measure(
+    tracking: Tracking,
+    roles: Mapping[str, str],
+    chosen: Mapping[str, str],
+    to_body: Callable[[FloatArray], FloatArray],
+    planar: bool,
+) -> BodyMeasurements:
     def path(role: str) -> FloatArray | None:
         return tracking.joint(roles[role]) if role in roles else None
 
-    shoulders = {arm: np.nanmedian(to_body(tracking.joint(roles[f"{arm}_shoulder"])), axis=0) for arm in ARMS}
+    shoulders = {
+        arm: np.nanmedian(to_body(tracking.joint(roles[f"{arm}_shoulder"])), axis=0)
+        for arm in ARMS
+    }
     upper, fore, hand, reach = {}, {}, {}, {}
     nan = float("nan")
     for arm in ARMS:
@@ -363,13 +376,17 @@ def _measure(tracking: Tracking, roles: Mapping[str, str], chosen: Mapping[str, 
         elbow, wrist = path(f"{arm}_elbow"), path(f"{arm}_wrist")
         end = tracking.joint(chosen[arm])
         upper[arm] = _lengths(shoulder, elbow, planar) if elbow is not None else nan
-        fore[arm] = _lengths(elbow, wrist, planar) if elbow is not None and wrist is not None else nan
+        fore[arm] = (
+            _lengths(elbow, wrist, planar) if elbow is not None and wrist is not None else nan
+        )
         uses_hand = wrist is not None and chosen[arm] != roles.get(f"{arm}_wrist")
         hand[arm] = _lengths(wrist, end, planar) if uses_hand and wrist is not None else 0.0
         chain = upper[arm] + fore[arm] + hand[arm]
         # Without an elbow, the reach is the far end of the shoulder-to-end-point distance.
         reach[arm] = chain if np.isfinite(chain) else _lengths(shoulder, end, True)
-    width = np.linalg.norm(tracking.joint(roles["left_shoulder"]) - tracking.joint(roles["right_shoulder"]), axis=1)
+    width = np.linalg.norm(
+        tracking.joint(roles["left_shoulder"]) - tracking.joint(roles["right_shoulder"]), axis=1
+    )
     width = width[np.isfinite(width)]
     return BodyMeasurements(
         shoulders=shoulders,

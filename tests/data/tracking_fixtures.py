@@ -109,7 +109,9 @@ def kinect_text(
     return "\n".join(rows) + "\n"
 
 
-def write_kinect(folder: Path, name: str = "P9_9_5_p99", n_frames: int = 120, *, tags: bool = True) -> Path:
+def write_kinect(
+    folder: Path, name: str = "P9_9_5_p99", n_frames: int = 120, *, tags: bool = True
+) -> Path:
     """Write a Kinect stream and (optionally) its tagstream with three action points."""
     path = folder / f"{name}.csv"
     text = kinect_text(n_frames)
@@ -160,7 +162,9 @@ _OPENPOSE_MAP = {
 }  # fmt: skip
 
 
-def openpose_frames(n_frames: int = 60, *, model: str = "BODY_25", bystander: bool = True) -> list[dict[str, object]]:
+def openpose_frames(
+    n_frames: int = 60, *, model: str = "BODY_25", bystander: bool = True
+) -> list[dict[str, object]]:
     """OpenPose frame objects; a smaller bystander stands at the image's left edge."""
     joints = image_pose(n_frames)
     names = BODY_25 if model == "BODY_25" else COCO_18
@@ -195,8 +199,16 @@ def write_openpose_folder(folder: Path, n_frames: int = 60) -> Path:
 
 def write_openpose_file(path: Path, n_frames: int = 60, *, model: str = "BODY_25") -> Path:
     """One JSON file holding a list of OpenPose frames."""
-    path.write_text(json.dumps({"fps": 30, "width": 640, "height": 480,
-                                "frames": openpose_frames(n_frames, model=model)}))  # fmt: skip
+    path.write_text(
+        json.dumps(
+            {
+                "fps": 30,
+                "width": 640,
+                "height": 480,
+                "frames": openpose_frames(n_frames, model=model),
+            }
+        )
+    )
     return path
 
 
@@ -223,7 +235,9 @@ def write_mediapipe_csv(path: Path, n_frames: int = 60, *, layout: str = "wide")
     marks = _mediapipe_array(n_frames)
     lines = ["# width: 640", "# height: 480"]
     if layout == "wide":
-        header = ["frame", "timestamp_ms"] + [f"{n}_{c}" for n in MEDIAPIPE for c in ("x", "y", "z", "visibility")]
+        header = ["frame", "timestamp_ms"] + [
+            f"{n}_{c}" for n in MEDIAPIPE for c in ("x", "y", "z", "visibility")
+        ]
         lines.append(",".join(header))
         for i in range(n_frames):
             cells = [str(i), f"{i * 1000 / 30:.3f}"]
@@ -244,14 +258,25 @@ def write_mediapipe_csv(path: Path, n_frames: int = 60, *, layout: str = "wide")
 def write_mediapipe_json(path: Path, n_frames: int = 60) -> Path:
     """MediaPipe landmarks as JSON, ``{"fps", "width", "height", "frames"}``."""
     marks = _mediapipe_array(n_frames)
-    frames = []
+    frames: list[dict[str, object]] = []
     for i in range(n_frames):
         if np.isnan(marks[i]).all():
             frames.append({"timestamp_ms": i * 1000 / 30, "landmarks": None})
             continue
-        frames.append({"timestamp_ms": i * 1000 / 30,
-                       "landmarks": [{"x": float(m[0]), "y": float(m[1]), "z": float(m[2]),
-                                      "visibility": float(m[3])} for m in marks[i]]})  # fmt: skip
+        frames.append(
+            {
+                "timestamp_ms": i * 1000 / 30,
+                "landmarks": [
+                    {
+                        "x": float(m[0]),
+                        "y": float(m[1]),
+                        "z": float(m[2]),
+                        "visibility": float(m[3]),
+                    }
+                    for m in marks[i]
+                ],
+            }
+        )
     path.write_text(json.dumps({"fps": 30, "width": 640, "height": 480, "frames": frames}))
     return path
 
@@ -274,7 +299,13 @@ def _bvh_rig() -> list[tuple[str, str, tuple[float, float, float], str]]:
             (f"{side}ForeArm", f"{side}Arm", (sign * 28.0, 0.0, 0.0), "YXZ"),
             (f"{side}Hand", f"{side}ForeArm", (sign * 25.0, 0.0, 0.0), "ZXY"),
         ]
-        for finger, spread in (("Thumb", 2.0), ("Index", 1.0), ("Middle", 0.0), ("Ring", -1.0), ("Pinky", -2.0)):
+        for finger, spread in (
+            ("Thumb", 2.0),
+            ("Index", 1.0),
+            ("Middle", 0.0),
+            ("Ring", -1.0),
+            ("Pinky", -2.0),
+        ):
             parent = f"{side}Hand"
             for k in range(1, 4):
                 name = f"{side}Hand{finger}{k}"
@@ -312,10 +343,7 @@ def bvh_text(n_frames: int = 40, *, channel_order: str | None = None) -> str:
         lines.append(f"{pad}{{")
         lines.append(f"{pad}  OFFSET {offset[0]:.4f} {offset[1]:.4f} {offset[2]:.4f}")
         rotations = [f"{axis}rotation" for axis in order]
-        if not parent:
-            channels = ["Xposition", "Yposition", "Zposition", *rotations]
-        else:
-            channels = rotations
+        channels = ["Xposition", "Yposition", "Zposition", *rotations] if not parent else rotations
         lines.append(f"{pad}  CHANNELS {len(channels)} {' '.join(channels)}")
         columns.extend((name, c) for c in channels)
         kids = children.get(name, [])

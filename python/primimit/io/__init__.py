@@ -107,7 +107,9 @@ def _sniff_text(head: str) -> str | None:
     if looks_like_kinect(first):
         return "kinect"
     lowered = first.lower()
-    if "," in first and ("left_wrist_x" in lowered or "landmark" in lowered or "nose_x" in lowered):
+    if "," in first and (
+        "left_wrist_x" in lowered or "landmark" in lowered or "nose_x" in lowered
+    ):
         return "mediapipe"
     if "," in first and "_x" in lowered:
         return "table"
@@ -115,7 +117,7 @@ def _sniff_text(head: str) -> str | None:
 
 
 def guess_format(path: str | os.PathLike[str]) -> str:
-    """Guess a tracking file's format from its content, then its name.
+    r"""Guess a tracking file's format from its content, then its name.
 
     Parameters
     ----------
@@ -136,7 +138,7 @@ def guess_format(path: str | os.PathLike[str]) -> str:
     --------
     >>> import tempfile, pathlib
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "walk.bvh"
-    >>> _ = path.write_text("HIERARCHY\\nROOT Hips\\n")
+    >>> _ = path.write_text("HIERARCHY\nROOT Hips\n")
     >>> guess_format(path)
     'bvh'
     """
@@ -172,8 +174,7 @@ def guess_format(path: str | os.PathLike[str]) -> str:
     if suffix in by_suffix:
         return by_suffix[suffix]
     raise fail(
-        "cannot tell the tracking format from the file; pass format= one of "
-        + ", ".join(FORMATS),
+        "cannot tell the tracking format from the file; pass format= one of " + ", ".join(FORMATS),
         path,
         "line 1",
     )
@@ -183,9 +184,9 @@ def read_tracking(
     path: str | os.PathLike[str],
     *,
     format: str | None = None,
-    **options: Any,
+    **options: object,
 ) -> Tracking:
-    """Read a tracking file of any supported format into a `Tracking`.
+    r"""Read a tracking file of any supported format into a `Tracking`.
 
     Parameters
     ----------
@@ -219,7 +220,7 @@ def read_tracking(
     >>> import tempfile, pathlib
     >>> row = lambda t: " ".join([str(t)] + ["0.1 0.2 2.0 1"] * 20)
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "take.csv"
-    >>> _ = path.write_text(row(0) + "\\n" + row(33000) + "\\n")
+    >>> _ = path.write_text(row(0) + "\n" + row(33000) + "\n")
     >>> rec = read_tracking(path)
     >>> rec.format, rec.units, rec.n_joints
     ('kinect', 'm', 20)

@@ -68,7 +68,9 @@ class _Tokens:
 
     def next(self, what: str) -> str:
         if self.position >= len(self.items):
-            raise fail(f"unexpected end of file, expected {what}", self.path, f"line {self.line()}")
+            raise fail(
+                f"unexpected end of file, expected {what}", self.path, f"line {self.line()}"
+            )
         token = self.items[self.position][0]
         self.position += 1
         return token
@@ -113,7 +115,9 @@ def _parse_joint(
         if upper == "CHANNELS":
             count_text = tokens.next("the channel count")
             if not count_text.isdigit() or int(count_text) > 6:
-                raise fail(f"expected a channel count 0-6, got {count_text[:20]!r}", path, f"line {line}")
+                raise fail(
+                    f"expected a channel count 0-6, got {count_text[:20]!r}", path, f"line {line}"
+                )
             for _ in range(int(count_text)):
                 channel_line = tokens.line()
                 channel = tokens.next("a channel name")
@@ -139,7 +143,11 @@ def _parse_joint(
             tokens.expect("}")
             joints.append(_Joint(f"{name}_end", index, end_offset, first_channel=n_channels))
         else:
-            raise fail(f"expected CHANNELS, JOINT, End Site or '}}', got {word[:30]!r}", path, f"line {line}")
+            raise fail(
+                f"expected CHANNELS, JOINT, End Site or '}}', got {word[:30]!r}",
+                path,
+                f"line {line}",
+            )
 
 
 def _hierarchy(lines: list[str], path: Path) -> list[_Joint]:
@@ -195,7 +203,9 @@ def forward_kinematics(joints: list[_Joint], motion: FloatArray) -> FloatArray:
             positions[:, j], rotations[:, j] = local_t, local_r
         else:
             parent_r = rotations[:, joint.parent]
-            positions[:, j] = positions[:, joint.parent] + np.einsum("nij,nj->ni", parent_r, local_t)
+            positions[:, j] = positions[:, joint.parent] + np.einsum(
+                "nij,nj->ni", parent_r, local_t
+            )
             rotations[:, j] = parent_r @ local_r
     return positions
 
@@ -218,16 +228,22 @@ def _guess_unit(joints: list[_Joint], path: Path) -> float:
     return LENGTH_UNITS[unit]
 
 
-def _motion(lines: list[str], start: int, n_channels: int, path: Path) -> tuple[FloatArray, float, list[int]]:
+def _motion(
+    lines: list[str], start: int, n_channels: int, path: Path
+) -> tuple[FloatArray, float, list[int]]:
     """Parse ``Frames:``, ``Frame Time:`` and the frame rows after the MOTION line."""
     rest = [(i + 1, line.strip()) for i, line in enumerate(lines[start:], start=start)]
     rest = [(n, text) for n, text in rest if text]
     if len(rest) < 2:
-        raise fail("truncated MOTION section, expected 'Frames:' and 'Frame Time:'", path, f"line {start}")
+        raise fail(
+            "truncated MOTION section, expected 'Frames:' and 'Frame Time:'", path, f"line {start}"
+        )
     (frames_line, frames_text), (time_line, time_text) = rest[0], rest[1]
     key, _, value = frames_text.partition(":")
     if key.strip().lower() != "frames" or not value.strip().isdigit():
-        raise fail(f"expected 'Frames: <count>', got {frames_text[:40]!r}", path, f"line {frames_line}")
+        raise fail(
+            f"expected 'Frames: <count>', got {frames_text[:40]!r}", path, f"line {frames_line}"
+        )
     n_frames = int(value.strip())
     key, _, value = time_text.partition(":")
     try:
@@ -235,15 +251,23 @@ def _motion(lines: list[str], start: int, n_channels: int, path: Path) -> tuple[
     except ValueError:
         frame_time = float("nan")
     if key.strip().lower() != "frame time" or not (np.isfinite(frame_time) and frame_time > 0):
-        raise fail(f"expected 'Frame Time: <seconds>', got {time_text[:40]!r}", path, f"line {time_line}")
+        raise fail(
+            f"expected 'Frame Time: <seconds>', got {time_text[:40]!r}", path, f"line {time_line}"
+        )
     rows = rest[2:]
     if n_frames == 0:
         raise fail("expected at least one frame, got 'Frames: 0'", path, f"line {frames_line}")
     if len(rows) < n_frames:
         where = f"line {rows[-1][0] + 1 if rows else time_line + 1}"
-        raise fail(f"truncated file: 'Frames: {n_frames}' but {len(rows)} frame lines", path, where)
+        raise fail(
+            f"truncated file: 'Frames: {n_frames}' but {len(rows)} frame lines", path, where
+        )
     if len(rows) > n_frames:
-        raise fail(f"expected {n_frames} frame lines as 'Frames:' says, got more", path, f"line {rows[n_frames][0]}")
+        raise fail(
+            f"expected {n_frames} frame lines as 'Frames:' says, got more",
+            path,
+            f"line {rows[n_frames][0]}",
+        )
     check_values(n_frames * n_channels, path)
     numbers = [n for n, _ in rows]
     try:
@@ -254,14 +278,20 @@ def _motion(lines: list[str], start: int, n_channels: int, path: Path) -> tuple[
         for number, text in rows:
             tokens = text.split()
             if len(tokens) != n_channels:
-                raise fail(f"expected {n_channels} channel values, got {len(tokens)}", path, f"line {number}")
+                raise fail(
+                    f"expected {n_channels} channel values, got {len(tokens)}",
+                    path,
+                    f"line {number}",
+                )
             for token in tokens:
                 try:
                     ok = np.isfinite(float(token))
                 except ValueError:
                     ok = False
                 if not ok:
-                    raise fail(f"expected a finite number, got {token[:20]!r}", path, f"line {number}")
+                    raise fail(
+                        f"expected a finite number, got {token[:20]!r}", path, f"line {number}"
+                    )
         raise fail("cannot parse the frame lines", path)
     return motion, frame_time, numbers
 
@@ -324,7 +354,9 @@ def read_bvh(
     """
     path = Path(path)
     lines = read_text(path).splitlines()
-    motion_line = next((i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None)
+    motion_line = next(
+        (i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None
+    )
     if not lines or lines[0].strip().upper() != "HIERARCHY":
         raise fail("expected a BVH file starting with 'HIERARCHY'", path, "line 1")
     if motion_line is None:
@@ -338,12 +370,14 @@ def read_bvh(
         scale = _guess_unit(joints, path)
     elif isinstance(length_unit, str):
         if length_unit not in LENGTH_UNITS:
-            raise ParameterError(f"length_unit: expected one of {list(LENGTH_UNITS)}, got {length_unit!r}")
+            raise ParameterError(
+                f"length_unit: expected one of {list(LENGTH_UNITS)}, got {length_unit!r}"
+            )
         scale = LENGTH_UNITS[length_unit]
     else:
         scale = check_positive(length_unit, "length_unit")
     positions = forward_kinematics(joints, motion) * scale
-    times = np.arange(len(motion)) * frame_time
+    times = np.arange(len(motion), dtype=np.float64) * np.float64(frame_time)
     tracking = Tracking(
         positions=positions,
         timestamps_s=times,

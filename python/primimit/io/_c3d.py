@@ -14,9 +14,11 @@ group, MIT licence), which needs nothing but numpy.
 
 from __future__ import annotations
 
+import importlib
 import os
 import warnings
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -31,20 +33,20 @@ INSTALL_HINT = "pip install 'primimit[c3d]'"
 _TO_METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0, "in": 0.0254}
 
 
-def _import_c3d() -> Any:
+def _import_c3d() -> ModuleType:
     try:
-        import c3d  # type: ignore[import-untyped, unused-ignore]
+        module = importlib.import_module("c3d")
     except ImportError:
         raise ImportError(
             f"reading C3D files needs the optional 'c3d' package: {INSTALL_HINT} "
             "(or pip install c3d)"
         ) from None
-    return c3d
+    return module
 
 
-def _labels(reader: Any, count: int) -> tuple[str, ...]:
+def _labels(reader: object, count: int) -> tuple[str, ...]:
     try:
-        raw = [str(label).strip() for label in reader.point_labels]
+        raw = [str(label).strip() for label in getattr(reader, "point_labels", ())]
     except (AttributeError, TypeError, ValueError):
         raw = []
     names: list[str] = []
@@ -79,7 +81,7 @@ def read_c3d(path: str | os.PathLike[str], *, require_hands: bool = True) -> Tra
         The file is not a readable C3D file.
     """
     path = Path(path)
-    c3d = _import_c3d()
+    c3d: Any = _import_c3d()
     check_size(path)
     try:
         with path.open("rb") as handle, warnings.catch_warnings():
@@ -92,13 +94,17 @@ def read_c3d(path: str | os.PathLike[str], *, require_hands: bool = True) -> Tra
             check_values(max(n_frames, 0) * max(n_points, 0) * 4, path)
             units_param = reader.get("POINT:UNITS")
             units = units_param.string_value.strip().lower() if units_param is not None else "mm"
-            frames = [np.array(points[:, :4], dtype=np.float64) for _, points, _ in reader.read_frames()]
+            frames = [
+                np.array(points[:, :4], dtype=np.float64) for _, points, _ in reader.read_frames()
+            ]
     except TrackingFormatError:
         raise
     except (OSError, MemoryError) as exc:
         raise fail(f"cannot read the file ({exc})", path) from None
     except Exception as exc:  # the c3d package raises many kinds on malformed input
-        raise fail(f"expected a C3D file, got an unreadable one ({type(exc).__name__}: {exc})"[:200], path) from None
+        raise fail(
+            f"expected a C3D file, got an unreadable one ({type(exc).__name__}: {exc})"[:200], path
+        ) from None
     if not frames or n_points <= 0:
         raise fail("expected marker frames, got none", path)
     if not (np.isfinite(rate) and rate > 0):

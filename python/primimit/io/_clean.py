@@ -46,7 +46,9 @@ from ._smooth import FILTERS, filter_lag_frames, smooth_runs
 __all__ = ["CleaningReport", "Gap", "clean", "split_gaps"]
 
 _ARM_ROLES = tuple(
-    f"{side}_{part}" for side in ("left", "right") for part in ("shoulder", "elbow", "wrist", "hand")
+    f"{side}_{part}"
+    for side in ("left", "right")
+    for part in ("shoulder", "elbow", "wrist", "hand")
 )
 
 
@@ -159,17 +161,18 @@ class CleaningReport:
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Half-open ``[start, stop)`` runs of True in a 1-d boolean mask."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
-    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=False)]
 
 
 def _body_scale(tracking: Tracking) -> float:
-    """A robust body size in the data's units: median shoulder width, else skeleton size."""
+    """Estimate the body's size in the data's units: shoulder width, else skeleton size."""
     roles = resolve_joints(tracking.joint_names, tracking.format)
     positions = tracking.positions
     if "left_shoulder" in roles and "right_shoulder" in roles:
-        span = positions[:, tracking.index(roles["left_shoulder"])] - positions[
-            :, tracking.index(roles["right_shoulder"])
-        ]
+        span = (
+            positions[:, tracking.index(roles["left_shoulder"])]
+            - positions[:, tracking.index(roles["right_shoulder"])]
+        )
         width = np.linalg.norm(span, axis=1)
         width = width[np.isfinite(width) & (width > 0)]
         if width.size:
@@ -200,7 +203,7 @@ def _fill(
     Returns the gridded values, a mask of samples filled across a gap of missing input
     samples, the long gaps as half-open grid runs, and the number of short gaps bridged.
     """
-    valid = np.isfinite(values).all(axis=1)
+    valid = np.asarray(np.isfinite(values).all(axis=1))
     index = np.flatnonzero(valid)
     out = np.full((len(grid), values.shape[1]), np.nan)
     filled = np.zeros(len(grid), dtype=bool)
@@ -330,14 +333,20 @@ def clean(
     rate = check_positive(rate_hz if rate_hz is not None else tracking.fps, "rate_hz")
     min_confidence = check_nonnegative(min_confidence, "min_confidence")
     if min_confidence > 1.0:
-        raise ParameterError(f"min_confidence: expected a number in [0, 1], got {min_confidence!r}")
+        raise ParameterError(
+            f"min_confidence: expected a number in [0, 1], got {min_confidence!r}"
+        )
     max_gap_s = check_nonnegative(max_gap_s, "max_gap_s")
     if smooth is not None:
         check_choice(smooth, "smooth", FILTERS)
-        if isinstance(smooth_window, bool) or not isinstance(smooth_window, int) or (
-            smooth_window < 3 or smooth_window % 2 == 0
+        if (
+            isinstance(smooth_window, bool)
+            or not isinstance(smooth_window, int)
+            or (smooth_window < 3 or smooth_window % 2 == 0)
         ):
-            raise ParameterError(f"smooth_window: expected an odd integer >= 3, got {smooth_window!r}")
+            raise ParameterError(
+                f"smooth_window: expected an odd integer >= 3, got {smooth_window!r}"
+            )
         if not isinstance(smooth_order, int) or not 0 <= smooth_order < smooth_window:
             raise ParameterError(
                 f"smooth_order: expected an integer in [0, {smooth_window}), got {smooth_order!r}"
@@ -394,13 +403,18 @@ def clean(
     empty = {tracking.joint_names[j] for j in range(n_joints) if not np.isfinite(out[:, j]).any()}
     checked = _checked(tracking, joints, empty)
     checked_index = [tracking.index(n) for n in checked]
-    complete = np.isfinite(out[:, checked_index]).all(axis=2).all(axis=1)
+    complete = np.asarray(np.asarray(np.isfinite(out[:, checked_index]).all(axis=2)).all(axis=1))
     n_grid = len(grid)
     first, last = 0, n_grid
     if trim:
         hits = np.flatnonzero(complete)
         first, last = (int(hits[0]), int(hits[-1]) + 1) if hits.size else (0, 0)
-    out, grid, filled, complete = out[first:last], grid[first:last], filled[first:last], complete[first:last]
+    out, grid, filled, complete = (
+        out[first:last],
+        grid[first:last],
+        filled[first:last],
+        complete[first:last],
+    )
 
     confidence = None
     if tracking.confidence is not None:
@@ -506,16 +520,22 @@ def split_gaps(
     >>> [piece.n_frames for piece in split_gaps(rec)]
     [2, 2]
     """
-    empty = {n for j, n in enumerate(tracking.joint_names)
-             if not np.isfinite(tracking.positions[:, j]).any()}
+    empty = {
+        n
+        for j, n in enumerate(tracking.joint_names)
+        if not np.isfinite(tracking.positions[:, j]).any()
+    }
     index = [tracking.index(n) for n in _checked(tracking, joints, empty)]
-    complete = np.isfinite(tracking.positions[:, index]).all(axis=2).all(axis=1)
+    complete = np.asarray(
+        np.asarray(np.isfinite(tracking.positions[:, index]).all(axis=2)).all(axis=1)
+    )
     pieces = []
     for a, b in _runs(complete):
         if b - a < min_frames:
             continue
         notes = tuple(
-            dataclasses.replace(n, frame=n.frame - a) for n in tracking.annotations
+            dataclasses.replace(n, frame=n.frame - a)
+            for n in tracking.annotations
             if a <= n.frame < b
         )
         pieces.append(
@@ -523,7 +543,9 @@ def split_gaps(
                 tracking,
                 positions=tracking.positions[a:b].copy(),
                 timestamps_s=tracking.timestamps_s[a:b].copy(),
-                confidence=None if tracking.confidence is None else tracking.confidence[a:b].copy(),
+                confidence=None
+                if tracking.confidence is None
+                else tracking.confidence[a:b].copy(),
                 annotations=notes,
             )
         )

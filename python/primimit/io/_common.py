@@ -12,8 +12,8 @@ import json
 import os
 import zipfile
 import zlib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -42,7 +42,9 @@ MAX_VALUES = 400_000_000
 _COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
 
 
-def fail(message: str, path: str | os.PathLike[str], where: str | None = None) -> TrackingFormatError:
+def fail(
+    message: str, path: str | os.PathLike[str], where: str | None = None
+) -> TrackingFormatError:
     """Build the error for a malformed file: ``message at <where>: <path>``."""
     location = f" at {where}" if where else ""
     return TrackingFormatError(f"{message}{location}: {os.fspath(path)}")
@@ -85,7 +87,7 @@ def read_text(path: Path) -> str:
         raise fail("expected UTF-8 text, got undecodable bytes", path, f"line {line}") from None
 
 
-def load_json(path: Path) -> Any:
+def load_json(path: Path) -> object:
     """Parse a JSON file; syntax errors name the line."""
     text = read_text(path)
     try:
@@ -110,7 +112,9 @@ def estimate_fps(timestamps_s: FloatArray) -> float:
     return nearest if abs(rate - nearest) <= 0.02 * nearest else rate
 
 
-def check_timestamps(timestamps_s: FloatArray, path: Path, line_of: Any = None) -> None:
+def check_timestamps(
+    timestamps_s: FloatArray, path: Path, line_of: Callable[[int], str] | None = None
+) -> None:
     """Refuse non-finite or non-increasing timestamps, naming the frame (or line)."""
     bad = ~np.isfinite(timestamps_s)
     if bad.any():
@@ -137,7 +141,7 @@ def finish(
     require_hands: bool = True,
     joints_where: str = "the joint list",
 ) -> Tracking:
-    """Final checks common to every reader.
+    """Run the final checks common to every reader.
 
     A recording must have at least one frame, at least one tracked joint, and (unless
     ``require_hands`` is False) a left and a right wrist or hand joint that is tracked in at
@@ -146,7 +150,7 @@ def finish(
     """
     if tracking.n_frames == 0:
         raise fail("expected at least one frame, got none", path)
-    finite = np.isfinite(tracking.positions).all(axis=2)
+    finite = np.asarray(np.isfinite(tracking.positions).all(axis=2))
     if not finite.any():
         raise fail(
             f"every joint is missing in every frame (frames 0-{tracking.n_frames - 1})", path
@@ -225,8 +229,8 @@ def read_csv(path: Path) -> tuple[list[str], FloatArray, list[int], dict[str, st
     try:
         values = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
     except ValueError:
-        for cells, number in zip(rows, numbers):
-            for name, cell in zip(header, cells):
+        for cells, number in zip(rows, numbers, strict=False):
+            for name, cell in zip(header, cells, strict=False):
                 try:
                     float(cell)
                 except ValueError:
@@ -269,6 +273,14 @@ def load_npz(path: Path) -> dict[str, np.ndarray]:
             return {key: np.asarray(npz[key]) for key in npz.files}
     except TrackingFormatError:
         raise
-    except (ValueError, OSError, EOFError, KeyError, RuntimeError, NotImplementedError,
-            zipfile.BadZipFile, zlib.error) as exc:  # fmt: skip
+    except (
+        ValueError,
+        OSError,
+        EOFError,
+        KeyError,
+        RuntimeError,
+        NotImplementedError,
+        zipfile.BadZipFile,
+        zlib.error,
+    ) as exc:
         raise fail(f"expected an .npz archive, got an unreadable file ({exc})", path) from None

@@ -136,10 +136,11 @@ def _guess(joint_names: Sequence[str]) -> dict[str, str]:
             "hip": _find(normalized, side, _PATTERNS["hip"]),
         }
         if bvh_arm and found["wrist"] is None and found["hand"] is not None:
-            found["wrist"], found["hand"] = found["hand"], None
-        for part, name in found.items():
-            if name is not None:
-                roles[f"{side}_{part}"] = name
+            found["wrist"] = found["hand"]
+            found["hand"] = None
+        for part, joint in found.items():
+            if joint is not None:
+                roles[f"{side}_{part}"] = joint
     for role, parts in _CENTRE_PATTERNS.items():
         for part in parts:
             if part in normalized:

@@ -63,7 +63,7 @@ _TICKS_PER_MS = 49875
 
 
 def looks_like_kinect(first_line: str) -> bool:
-    """True if a text line is an 81-number Kinect skeleton row."""
+    """Tell whether a text line is an 81-number Kinect skeleton row."""
     tokens = first_line.split()
     if len(tokens) != N_COLUMNS:
         return False
@@ -76,7 +76,7 @@ def looks_like_kinect(first_line: str) -> bool:
 
 def _bad_line(lines: list[str], numbers: list[int], path: Path) -> Exception:
     """Find the first malformed row (slow path, taken only when the fast parse failed)."""
-    for text, number in zip(lines, numbers):
+    for text, number in zip(lines, numbers, strict=False):
         tokens = text.split()
         if len(tokens) != N_COLUMNS:
             return fail(
@@ -124,7 +124,7 @@ def read_kinect(
     tags: str | os.PathLike[str] | bool | None = None,
     require_hands: bool = True,
 ) -> Tracking:
-    """Read a Kinect v1 skeleton stream (MSRC-12 ``.csv``).
+    r"""Read a Kinect v1 skeleton stream (MSRC-12 ``.csv``).
 
     Parameters
     ----------
@@ -154,7 +154,7 @@ def read_kinect(
     >>> import tempfile, pathlib
     >>> row = lambda t: " ".join([str(t)] + ["0.5 1.0 2.0 1"] * 20)
     >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (folder / "take.csv").write_text(row(0) + "\\n" + row(33333) + "\\n")
+    >>> _ = (folder / "take.csv").write_text(row(0) + "\n" + row(33333) + "\n")
     >>> rec = read_kinect(folder / "take.csv")
     >>> rec.positions.shape, rec.units, rec.fps
     ((2, 20, 3), 'm', 30.0)
@@ -165,8 +165,11 @@ def read_kinect(
         row = int(np.flatnonzero(~np.isfinite(table).all(axis=1))[0])
         nan_only = not np.isinf(table[row]).any() and np.isfinite(table[row, 0])
         if not nan_only:
-            raise fail("expected finite numbers, got infinity or a NaN timestamp", path,
-                       f"line {numbers[row]}")
+            raise fail(
+                "expected finite numbers, got infinity or a NaN timestamp",
+                path,
+                f"line {numbers[row]}",
+            )
     timestamps = table[:, 0] / 1e6
     check_timestamps(timestamps, path, lambda frame: f"line {numbers[frame]}")
     joints = table[:, 1:].reshape(len(table), len(KINECT_JOINTS), 4)
@@ -208,7 +211,9 @@ def _find_tags(path: Path) -> Path | None:
     return None
 
 
-def read_tagstream(path: str | os.PathLike[str], timestamps_us: FloatArray) -> tuple[Annotation, ...]:
+def read_tagstream(
+    path: str | os.PathLike[str], timestamps_us: FloatArray
+) -> tuple[Annotation, ...]:
     """Read MSRC-12 action points and resolve each to the nearest frame.
 
     Parameters
@@ -241,10 +246,7 @@ def read_tagstream(path: str | os.PathLike[str], timestamps_us: FloatArray) -> t
         if not sep or not tick_text.isdigit() or len(tick_text) > 30:
             raise fail(f"expected '<tick>;<tag>', got {line[:40]!r}", path, f"line {number}")
         micros = (int(tick_text) * 1000 + _TICKS_PER_MS // 2) // _TICKS_PER_MS
-        if timestamps_us.size:
-            frame = int(np.abs(timestamps_us - float(micros)).argmin())
-        else:
-            frame = 0
+        frame = int(np.abs(timestamps_us - float(micros)).argmin()) if timestamps_us.size else 0
         annotations.append(Annotation(frame, micros / 1e6, label.strip(), "action_point"))
     annotations.sort(key=lambda a: a.time_s)
     return tuple(annotations)

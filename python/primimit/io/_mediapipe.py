@@ -95,12 +95,22 @@ def _long(
     col = {h.lower(): i for i, h in enumerate(header)}
     frames = values[:, col["frame"]]
     marks = values[:, col["landmark"]]
-    bad = ~np.isfinite(frames) | (frames < 0) | (frames != np.round(frames)) | (
-        ~np.isfinite(marks) | (marks < 0) | (marks >= len(LANDMARKS)) | (marks != np.round(marks))
+    bad = (
+        ~np.isfinite(frames)
+        | (frames < 0)
+        | (frames != np.round(frames))
+        | (
+            ~np.isfinite(marks)
+            | (marks < 0)
+            | (marks >= len(LANDMARKS))
+            | (marks != np.round(marks))
+        )
     )
     if bad.any():
         row = int(np.flatnonzero(bad)[0])
-        raise fail("expected integer 'frame' >= 0 and 'landmark' in 0-32", path, f"line {numbers[row]}")
+        raise fail(
+            "expected integer 'frame' >= 0 and 'landmark' in 0-32", path, f"line {numbers[row]}"
+        )
     frame_ids, frame_of_row = np.unique(frames.astype(np.int64), return_inverse=True)
     check_values(len(frame_ids) * len(LANDMARKS) * 3, path)
     xy = np.full((len(frame_ids), len(LANDMARKS), 2), np.nan)
@@ -133,7 +143,9 @@ def _read_csv(path: Path) -> tuple[FloatArray, FloatArray, FloatArray, dict[str,
     return xy, visibility, times, dict(meta), line_of
 
 
-def _json_landmarks(frame: Any, path: Path, where: str) -> tuple[FloatArray | None, float | None]:
+def _json_landmarks(
+    frame: object, path: Path, where: str
+) -> tuple[FloatArray | None, float | None]:
     stamp = None
     marks = frame
     if isinstance(frame, dict):
@@ -193,11 +205,12 @@ def _read_npz(path: Path) -> tuple[FloatArray, FloatArray, FloatArray, dict[str,
     if marks.dtype.kind != "f":
         raise fail(f"expected float landmarks, got dtype {marks.dtype}", path)
     marks = marks.astype(np.float64)
-    meta = {}
+    meta: dict[str, Any] = {}
     for key in ("fps", "width", "height"):
         if key in arrays and arrays[key].size == 1 and arrays[key].dtype.kind in "iuf":
             meta[key] = float(arrays[key].reshape(-1)[0])
-    return marks[:, :, :2], np.nan_to_num(marks[:, :, 3]), np.full(len(marks), np.nan), meta, None
+    visibility = np.asarray(np.nan_to_num(marks[:, :, 3]), dtype=np.float64)
+    return marks[:, :, :2], visibility, np.full(len(marks), np.nan), meta, None
 
 
 def _meta(meta: dict[str, Any], key: str, path: Path) -> float | None:
@@ -221,7 +234,7 @@ def read_mediapipe(
     normalized: bool = True,
     require_hands: bool = True,
 ) -> Tracking:
-    """Read MediaPipe Pose landmarks (CSV, JSON or NPZ) into pixels.
+    r"""Read MediaPipe Pose landmarks (CSV, JSON or NPZ) into pixels.
 
     Parameters
     ----------
@@ -257,7 +270,7 @@ def read_mediapipe(
     >>> header = ",".join(f"{n}_{c}" for n in LANDMARKS for c in "xy")
     >>> row = ",".join(["0.5"] * 66)
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "pose.csv"
-    >>> _ = path.write_text(header + "\\n" + row + "\\n" + row + "\\n")
+    >>> _ = path.write_text(header + "\n" + row + "\n" + row + "\n")
     >>> rec = read_mediapipe(path, frame_size=(640, 480), fps=30)
     >>> rec.joint("LEFT_WRIST")[0].tolist()
     [320.0, 240.0]
@@ -280,7 +293,9 @@ def read_mediapipe(
                 "frame_size: expected (width, height) in pixels to scale normalized MediaPipe "
                 f"coordinates, got None (the file does not store it): {os.fspath(path)}"
             )
-        xy = xy * np.array([check_positive(size[0], "frame_size"), check_positive(size[1], "frame_size")])
+        xy = xy * np.array(
+            [check_positive(size[0], "frame_size"), check_positive(size[1], "frame_size")]
+        )
     has_times = np.isfinite(times)
     rate = check_positive(fps, "fps") if fps is not None else _meta(meta, "fps", path)
     if has_times.any():

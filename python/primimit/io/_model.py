@@ -183,7 +183,7 @@ class Tracking:
     @property
     def tracked(self) -> np.ndarray:
         """Boolean array of shape (n_frames,): True where at least one joint was tracked."""
-        return np.asarray(np.isfinite(self.positions).all(axis=2).any(axis=1))
+        return np.asarray(np.asarray(np.isfinite(self.positions).all(axis=2)).any(axis=1))
 
     def index(self, name: str) -> int:
         """Return the index of joint ``name``.

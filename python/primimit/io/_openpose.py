@@ -54,7 +54,7 @@ _FRAME_NUMBER = re.compile(r"(\d+)(?!.*\d)")
 MAX_FRAMES = 10_000_000
 
 
-def _person_keypoints(person: Any, path: Path, where: str) -> tuple[FloatArray, int | None]:
+def _person_keypoints(person: object, path: Path, where: str) -> tuple[FloatArray, int | None]:
     if not isinstance(person, dict):
         raise fail("expected each person to be an object", path, where)
     raw = person.get("pose_keypoints_2d")
@@ -80,7 +80,7 @@ def _person_keypoints(person: Any, path: Path, where: str) -> tuple[FloatArray, 
     return keypoints, person_id
 
 
-def _frame_people(frame: Any, path: Path, where: str) -> list[tuple[FloatArray, int | None]]:
+def _frame_people(frame: object, path: Path, where: str) -> list[tuple[FloatArray, int | None]]:
     if not isinstance(frame, dict) or not isinstance(frame.get("people"), list):
         raise fail("expected an OpenPose frame object with a 'people' list", path, where)
     return [_person_keypoints(p, path, where) for p in frame["people"]]
@@ -119,14 +119,16 @@ def _choose(
         both = (keypoints[:, 2] > 0) & np.isfinite(previous[:, 0])
         if not both.any():
             continue
-        distance = float(np.median(np.linalg.norm(keypoints[both, :2] - previous[both, :2], axis=1)))
+        distance = float(
+            np.median(np.linalg.norm(keypoints[both, :2] - previous[both, :2], axis=1))
+        )
         if distance < best_distance:
             best, best_distance = i, distance
     return best if best_distance <= reach else None
 
 
 def _load_frames(path: Path) -> tuple[list[tuple[Any, str]], dict[str, Any]]:
-    """The frame objects with a location string each, plus top-level metadata."""
+    """Load the frame objects, each with a location string, and the top-level metadata."""
     if path.is_dir():
         try:
             files = [p for p in path.iterdir() if p.suffix.lower() == ".json" and p.is_file()]

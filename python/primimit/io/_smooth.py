@@ -34,7 +34,7 @@ FILTERS = ("savgol", "moving_average", "ema")
 
 
 def filter_lag_frames(method: str, window: int) -> float:
-    """The filter's lag in frames for a steady motion (0 for the centred filters)."""
+    """Return the filter's lag in frames for a steady motion (0 for centred filters)."""
     if method == "ema":
         return (window - 1) / 2.0
     return 0.0
@@ -44,7 +44,7 @@ def _savgol_matrix(window: int, order: int) -> FloatArray:
     """Rows: weights giving the fitted value at each window position from the window."""
     offsets = np.arange(window, dtype=np.float64) - window // 2
     vander = offsets[:, None] ** np.arange(order + 1)
-    fit: FloatArray = np.linalg.pinv(vander)
+    fit = np.asarray(np.linalg.pinv(vander), dtype=np.float64)
     return np.asarray(vander @ fit)
 
 
@@ -94,7 +94,7 @@ def smooth_runs(
     finite = np.isfinite(series).all(axis=1)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], finite.astype(np.int8), [0]])))
     skipped = 0
-    for start, stop in zip(edges[::2], edges[1::2]):
+    for start, stop in zip(edges[::2], edges[1::2], strict=False):
         block = series[start:stop]
         if len(block) < window:
             skipped += len(block)

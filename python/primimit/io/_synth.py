@@ -9,17 +9,39 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from .._typing import ArrayLike
 from ._common import finish
 from ._model import Tracking
 
-__all__ = ["motion_to_tracking", "read_synth"]
+__all__ = ["MotionLike", "motion_to_tracking", "read_synth"]
 
 
-def motion_to_tracking(motion: Any, source: str = "synth") -> Tracking:
+@runtime_checkable
+class MotionLike(Protocol):
+    """What a synthetic-performer ``Motion`` offers that a `Tracking` is built from."""
+
+    @property
+    def figure(self) -> ArrayLike:
+        """Joint positions (n_frames, n_joints, 2) in pixels."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """One name per joint."""
+
+    @property
+    def fps(self) -> float:
+        """Frame rate."""
+
+    @property
+    def image_size(self) -> tuple[int, int]:
+        """Camera width and height in pixels."""
+
+
+def motion_to_tracking(motion: MotionLike, source: str = "synth") -> Tracking:
     """Convert a synthetic-performer ``Motion`` to a `Tracking` (pixels, y down)."""
     figure = np.asarray(motion.figure, dtype=np.float64)
     fps = float(motion.fps)
@@ -31,7 +53,7 @@ def motion_to_tracking(motion: Any, source: str = "synth") -> Tracking:
         units="px",
         source=source,
         format="synth",
-        frame_size=tuple(motion.image_size),
+        frame_size=(int(motion.image_size[0]), int(motion.image_size[1])),
     )
 
 

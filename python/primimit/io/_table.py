@@ -57,16 +57,18 @@ def _units(value: str | None, path: Path) -> tuple[str, float]:
     raise fail(f"expected units px, m, cm or mm, got {value[:20]!r}", path, "the header")
 
 
-def _fps(fps: float | None, meta_value: Any, times: FloatArray | None, path: Path) -> float:
+def _fps(fps: float | None, meta_value: object, times: FloatArray | None, path: Path) -> float:
     if fps is not None:
         return check_positive(fps, "fps")
     if meta_value is not None:
         try:
-            rate = float(meta_value)
-        except (TypeError, ValueError):
+            rate = float(str(meta_value))
+        except ValueError:
             rate = float("nan")
         if not (np.isfinite(rate) and rate > 0):
-            raise fail(f"expected a positive fps, got {str(meta_value)[:20]!r}", path, "the header")
+            raise fail(
+                f"expected a positive fps, got {str(meta_value)[:20]!r}", path, "the header"
+            )
         return rate
     if times is not None and len(times) > 1:
         return estimate_fps(times)
@@ -91,7 +93,11 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
             continue
         joint, sep, field = name.rpartition("_")
         if not sep or field.lower() not in ("x", "y", "z", "confidence") or not joint:
-            raise fail(f"unexpected column {name[:40]!r}, expected <joint>_x/_y/_z/_confidence", path, "the header")
+            raise fail(
+                f"unexpected column {name[:40]!r}, expected <joint>_x/_y/_z/_confidence",
+                path,
+                "the header",
+            )
         slots = joints.setdefault(joint, {})
         if field.lower() in slots:
             raise fail(f"column {name[:40]!r} repeated", path, "the header")
@@ -108,11 +114,16 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
     if len(values) == 0:
         raise fail("expected at least one frame, got none", path)
     names = list(joints)
-    positions = np.stack([values[:, [joints[n][a] for a in "xyz"[:n_dims]]] for n in names], axis=1)
+    positions = np.stack(
+        [values[:, [joints[n][a] for a in "xyz"[:n_dims]]] for n in names], axis=1
+    )
     confidence = None
     if any("confidence" in s for s in joints.values()):
         confidence = np.stack(
-            [values[:, s["confidence"]] if "confidence" in s else np.ones(len(values)) for s in joints.values()],
+            [
+                values[:, s["confidence"]] if "confidence" in s else np.ones(len(values))
+                for s in joints.values()
+            ],
             axis=1,
         )
         confidence = np.clip(np.nan_to_num(confidence), 0.0, 1.0)
@@ -121,7 +132,9 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
     rate = _fps(fps, meta.get("fps"), times, path)
     if times is None:
         times = np.arange(len(values)) / rate
-    return Tracking(positions * scale, times, rate, tuple(names), unit, os.fspath(path), "table", confidence)
+    return Tracking(
+        positions * scale, times, rate, tuple(names), unit, os.fspath(path), "table", confidence
+    )
 
 
 def _string(arrays: dict[str, np.ndarray], key: str, path: Path) -> str | None:
@@ -145,7 +158,11 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
         frame = int(np.flatnonzero(np.isinf(positions).any(axis=(1, 2)))[0])
         raise fail("expected finite positions or NaN, got infinity", path, f"frame {frame}")
     names_array = arrays.get("joint_names")
-    if names_array is None or names_array.dtype.kind not in "US" or names_array.shape != positions.shape[1:2]:
+    if (
+        names_array is None
+        or names_array.dtype.kind not in "US"
+        or names_array.shape != positions.shape[1:2]
+    ):
         raise fail(f"expected 'joint_names' of {positions.shape[1]} strings", path)
     names = tuple(str(n) for n in names_array)
     if len(set(names)) != len(names):
@@ -157,7 +174,9 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
             raise fail(f"expected 'timestamps_s' of shape ({len(positions)},)", path)
         times = times.astype(np.float64)
         check_timestamps(times, path)
-    meta_fps = arrays["fps"].reshape(-1)[0] if "fps" in arrays and arrays["fps"].size == 1 else None
+    meta_fps = (
+        arrays["fps"].reshape(-1)[0] if "fps" in arrays and arrays["fps"].size == 1 else None
+    )
     rate = _fps(fps, meta_fps, times, path)
     if times is None:
         times = np.arange(len(positions)) / rate
@@ -172,8 +191,17 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
         if size.shape != (2,) or size.dtype.kind not in "iu" or (size <= 0).any():
             raise fail("expected 'frame_size' as two positive integers", path)
         frame_size = (int(size[0]), int(size[1]))
-    return Tracking(positions * scale, times, rate, names, unit, os.fspath(path), "table", confidence,
-                    frame_size=frame_size)  # fmt: skip
+    return Tracking(
+        positions * scale,
+        times,
+        rate,
+        names,
+        unit,
+        os.fspath(path),
+        "table",
+        confidence,
+        frame_size=frame_size,
+    )
 
 
 def read_table(
@@ -183,7 +211,7 @@ def read_table(
     fps: float | None = None,
     require_hands: bool = True,
 ) -> Tracking:
-    """Read a plain CSV or NPZ tracking table (layout in this module's docs).
+    r"""Read a plain CSV or NPZ tracking table (layout in this module's docs).
 
     Parameters
     ----------
@@ -210,8 +238,8 @@ def read_table(
     --------
     >>> import tempfile, pathlib
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "hands.csv"
-    >>> _ = path.write_text("# units: px\\ntime_s,l_wrist_x,l_wrist_y,r_wrist_x,r_wrist_y\\n"
-    ...                     "0.0,10,20,30,40\\n0.5,11,21,,\\n")
+    >>> _ = path.write_text("# units: px\ntime_s,l_wrist_x,l_wrist_y,r_wrist_x,r_wrist_y\n"
+    ...                     "0.0,10,20,30,40\n0.5,11,21,,\n")
     >>> rec = read_table(path)
     >>> rec.joint_names, rec.fps, rec.positions[1, 1].tolist()
     (('l_wrist', 'r_wrist'), 2.0, [nan, nan])
@@ -271,7 +299,7 @@ def write_table(tracking: Tracking, path: str | os.PathLike[str]) -> Path:
                 )
             else:
                 stream.write(_csv_text(tracking).encode("utf-8"))
-        os.replace(temporary, path)
+        Path(temporary).replace(path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise

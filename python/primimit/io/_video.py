@@ -7,8 +7,9 @@ runs offline; later releases download models at run time.
 
 from __future__ import annotations
 
+import importlib
 import os
-from typing import Any
+from types import ModuleType
 
 from ._model import Tracking
 
@@ -19,17 +20,17 @@ VIDEO_SUFFIXES = (".mp4", ".mkv", ".avi", ".mov", ".webm", ".m4v", ".mpg", ".mpe
 """File names ending in these are treated as video by `read_tracking`."""
 
 
-def _import_mediapipe() -> Any:
+def _import_mediapipe() -> ModuleType:
     try:
-        import mediapipe  # type: ignore[import-not-found, unused-ignore]
+        module = importlib.import_module("mediapipe")
     except ImportError:
         raise ImportError(
             f"reading video needs the optional 'video' extra (MediaPipe Pose): {INSTALL_HINT}"
         ) from None
-    return mediapipe
+    return module
 
 
-def read_video(path: str | os.PathLike[str], **options: Any) -> Tracking:
+def read_video(path: str | os.PathLike[str], **options: object) -> Tracking:
     """Track the upper body in a video with MediaPipe Pose.
 
     Raises
