@@ -11,4 +11,7 @@ pub mod error;
 pub mod response;
 pub mod segment;
 
+#[cfg(feature = "python")]
+mod py;
+
 pub use error::{Error, Result};

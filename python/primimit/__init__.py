@@ -1,0 +1,55 @@
+"""primimit: primitive-based movement classification and humanoid imitation.
+
+An implementation of Jenkins, Matarić and Weber (2000), "Primitive-Based Movement
+Classification for Humanoid Imitation", with a Rust core. The pipeline::
+
+    tracking -> attend -> encode -> classify (responses, segments) -> reconstruct
+             -> retarget -> actuate (simulated torso) -> evaluate
+
+See the README for a quickstart and DESIGN.md for how each equation is read.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify, classify_body
+from .encoding import encode
+from .errors import (
+    NotFittedError,
+    ParameterError,
+    PrimimitError,
+    PrimimitWarning,
+    ShapeError,
+    SimulationError,
+    TrackingFormatError,
+)
+from .matching import Match, match
+from .primitives import Primitive, PrimitiveSet, SegmentRow
+
+try:
+    __version__ = version("primimit")
+except PackageNotFoundError:  # running from a source tree without an install
+    __version__ = "0.0.0"
+
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "Classification",
+    "Match",
+    "NotFittedError",
+    "ParameterError",
+    "Primitive",
+    "PrimitiveSet",
+    "PrimimitError",
+    "PrimimitWarning",
+    "Segment",
+    "SegmentRow",
+    "ShapeError",
+    "SimulationError",
+    "TrackingFormatError",
+    "__version__",
+    "classify",
+    "classify_body",
+    "encode",
+    "match",
+]

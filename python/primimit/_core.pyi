@@ -1,0 +1,31 @@
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def encode(trajectory: npt.NDArray[np.float64], min_step: float) -> npt.NDArray[np.float64]: ...
+def best_response(
+    trajectory: npt.NDArray[np.float64],
+    descriptions: list[npt.NDArray[np.float64]],
+    min_step: float,
+    kernel: str,
+    threads: int,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
+def responses(
+    trajectory: npt.NDArray[np.float64],
+    descriptions: list[npt.NDArray[np.float64]],
+    min_step: float,
+    kernel: str,
+    threads: int,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
+def segment(
+    best: npt.NDArray[np.int64],
+    response: npt.NDArray[np.float64],
+    threshold: float,
+) -> tuple[
+    npt.NDArray[np.int64],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+]: ...

@@ -1,0 +1,341 @@
+"""Classification of end-point movement into primitives (Sec. 5.3 and 5.4 of the paper).
+
+:func:`classify` runs the Encoding layer on one end-point stream: unit gradients (Eq. 1),
+the sliding-window response of every description (Eq. 5), the winner ``Q(t)`` and its
+response ``L(t)``, the segments ``U`` (connected components of ``Q``) and the valid segments
+``W`` (Eq. 6). :func:`classify_body` does both arms of a body at once. DESIGN.md section 3
+states how each equation is read; ``docs/classify.md`` adds the measured default threshold.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._typing import ArrayLike, FloatArray, IntArray
+from ._validate import (
+    as_trajectory,
+    check_choice,
+    check_fraction,
+    check_nonnegative,
+)
+from .errors import ParameterError
+from .primitives import ARMS, PrimitiveSet
+
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "KERNELS",
+    "Classification",
+    "Segment",
+    "classify",
+    "classify_body",
+]
+
+DEFAULT_THRESHOLD = 0.2
+"""Default validation fraction ``a`` of Eq. 6 (a segment is valid when its weight exceeds
+``a`` times the stream's largest weight). Chosen by measurement on the synthetic training
+motion; ``docs/classify.md`` gives the measurement."""
+
+KERNELS = ("fast", "direct")
+"""Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
+formula as written; the reference)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Segment:
+    """One segment of ``U``: a maximal run of window starts with the same winner.
+
+    ``start`` and ``end`` are window-start indices (inclusive); the segment explains
+    position frames ``first_frame ..= last_frame`` = ``start ..= end + length``.
+    """
+
+    start: int
+    end: int
+    index: int
+    name: str
+    kind: str
+    arm: str
+    length: int
+    weight: float
+    valid: bool
+
+    @property
+    def first_frame(self) -> int:
+        """First position frame the segment explains."""
+        return self.start
+
+    @property
+    def last_frame(self) -> int:
+        """Last position frame the segment explains (inclusive): ``end + length``."""
+        return self.end + self.length
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain fields, for JSON."""
+        return {
+            "start": self.start,
+            "end": self.end,
+            "first_frame": self.first_frame,
+            "last_frame": self.last_frame,
+            "index": self.index,
+            "name": self.name,
+            "kind": self.kind,
+            "arm": self.arm,
+            "length": self.length,
+            "weight": self.weight,
+            "valid": self.valid,
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Classification:
+    """The result of :func:`classify` for one end-point stream of ``n_frames`` positions.
+
+    Attributes
+    ----------
+    best : ndarray of int64, shape (n_frames - 1,)
+        ``Q(t)``: index of the winning description, -1 where none fits.
+    best_response : ndarray of float64, shape (n_frames - 1,)
+        ``L(t)``: the winner's response, 0 where none fits.
+    responses : ndarray of float64, shape (N, n_frames - 1), or None
+        ``R_i(t)`` when ``keep_responses=True``; rows of descriptions that did not compete
+        (``arms="same"``) are 0.
+    segments : tuple of Segment
+        ``U``, ordered by start.
+    valid : tuple of Segment
+        ``W``: the valid segments, ordered by start.
+    threshold : float
+        The validation fraction ``a`` used.
+    arm : str or None
+        The stream's arm, if given.
+    primitives : PrimitiveSet
+        The set classified against.
+    """
+
+    best: IntArray
+    best_response: FloatArray
+    responses: FloatArray | None
+    segments: tuple[Segment, ...]
+    valid: tuple[Segment, ...]
+    threshold: float
+    arm: str | None
+    primitives: PrimitiveSet
+
+    @property
+    def n_frames(self) -> int:
+        """Positions in the classified stream (gradients + 1)."""
+        return int(self.best.shape[0]) + 1
+
+    def to_dict(self, *, signals: bool = False) -> dict[str, Any]:
+        """Plain data for JSON: parameters, the segment lists, and ``Q``/``L`` if asked."""
+        out: dict[str, Any] = {
+            "arm": self.arm,
+            "threshold": self.threshold,
+            "n_frames": self.n_frames,
+            "primitives": list(self.primitives.names),
+            "segments": [s.to_dict() for s in self.segments],
+            "valid": [s.to_dict() for s in self.valid],
+        }
+        if signals:
+            out["best"] = self.best.tolist()
+            out["best_response"] = self.best_response.tolist()
+        return out
+
+    def to_json(self, *, signals: bool = False) -> str:
+        """:meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict(signals=signals), indent=1)
+
+
+def classify(
+    trajectory: ArrayLike,
+    primitives: PrimitiveSet,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    arm: str | None = None,
+    arms: str = "all",
+    keep_responses: bool = False,
+    min_step: float = 0.0,
+    kernel: str = "fast",
+    threads: int = 0,
+) -> Classification:
+    r"""Classify one end-point stream into primitives.
+
+    .. math::
+
+        R_i(t) = \frac{l_i}{\max(\lVert E[t : t+l_i] - P_i \rVert, \epsilon)}, \quad
+        Q(t) = \arg\max_i R_i(t), \quad L(t) = \max_i R_i(t)
+
+    with ``eps = 1e-9`` and ``R_i(t) = 0`` where description ``i`` does not fit
+    (``t > n_frames - 2 - l_i``). Responses within a relative ``1e-11`` of each other are
+    tied and the lower index wins (floating point breaks exact ties at random otherwise).
+    Segments are the runs of equal ``Q``; segment weight (Eq. 6) is
+    ``(1 + end - start) * sum L`` and a segment is valid when its weight exceeds
+    ``threshold`` times the largest weight in the stream.
+
+    Parameters
+    ----------
+    trajectory : array_like of shape (n_frames, n_dims)
+        End-point positions (pixels or metres), ``n_dims`` equal to the set's, finite,
+        at least two frames. Clean tracker gaps first (``primimit.io.clean``).
+    primitives : PrimitiveSet
+        The descriptions.
+    threshold : float, default DEFAULT_THRESHOLD
+        Validation fraction ``a`` in (0, 1].
+    arm : {"left", "right", "any"}, optional
+        Which arm the stream is; recorded, and required by ``arms="same"``.
+    arms : {"all", "same"}, default "all"
+        ``"all"`` compares the stream with every description (the paper's Fig. 6);
+        ``"same"`` only with its own arm's descriptions (and those of arm ``"any"``).
+    keep_responses : bool, default False
+        Also return the full ``(N, n_frames - 1)`` response matrix. Without it, memory grows
+        with ``n_frames`` only.
+    min_step : float, default 0.0
+        Steps shorter than this count as still (see :func:`primimit.encode`).
+    kernel : {"fast", "direct"}, default "fast"
+        Response kernel; both give the same ``Q`` and segments.
+    threads : int, default 0
+        Threads for the kernel; 0 uses every core. Results never depend on it.
+
+    Returns
+    -------
+    Classification
+
+    Raises
+    ------
+    ShapeError
+        Bad trajectory shape, or ``n_dims`` different from the set's.
+    ParameterError
+        Non-finite or non-numeric values (the message names the first bad frame), a
+        threshold outside (0, 1], unknown options.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit import PrimitiveSet, classify
+    >>> ps = PrimitiveSet.from_arrays(
+    ...     [np.tile([1.0, 0.0], (10, 1)), np.tile([0.0, -1.0], (10, 1))],
+    ...     names=["right", "up"], kinds=["line", "line"])
+    >>> path = np.vstack([np.column_stack([np.arange(30.0), np.zeros(30)]),
+    ...                   np.column_stack([np.full(30, 29.0), -np.arange(1.0, 31.0)])])
+    >>> c = classify(path, ps, threshold=0.5)
+    >>> [(s.name, s.first_frame, s.last_frame) for s in c.valid]
+    [('right', 0, 34), ('up', 25, 59)]
+    """
+    if not isinstance(primitives, PrimitiveSet):
+        raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
+    checked = as_trajectory(trajectory)
+    if checked.shape[1] != primitives.n_dims:
+        from .errors import ShapeError
+
+        raise ShapeError(
+            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
+            f" got shape {checked.shape}"
+        )
+    a = check_fraction(threshold, "threshold")
+    step = check_nonnegative(min_step, "min_step")
+    check_choice(kernel, "kernel", KERNELS)
+    check_choice(arms, "arms", ("all", "same"))
+    if arm is not None:
+        check_choice(arm, "arm", ARMS)
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
+        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
+    if not isinstance(keep_responses, bool):
+        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
+    if arms == "same":
+        if arm is None:
+            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
+        competing = primitives.indices_for_arm(arm)
+        if not competing:
+            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
+    else:
+        competing = list(range(len(primitives)))
+    descriptions = [primitives.gradients[i] for i in competing]
+    descriptions = [np.ascontiguousarray(d) for d in descriptions]
+    responses: FloatArray | None = None
+    if keep_responses:
+        local, best, response = _core.responses(checked, descriptions, step, kernel, int(threads))
+        responses = np.zeros((len(primitives), local.shape[1]))
+        responses[competing] = local
+    else:
+        best, response = _core.best_response(checked, descriptions, step, kernel, int(threads))
+    to_global = np.asarray(competing, dtype=np.int64)
+    best = np.where(best >= 0, to_global[np.maximum(best, 0)], -1).astype(np.int64)
+    segments = _segments(best, response, a, primitives)
+    return Classification(
+        best=best,
+        best_response=response,
+        responses=responses,
+        segments=segments,
+        valid=tuple(s for s in segments if s.valid),
+        threshold=a,
+        arm=arm,
+        primitives=primitives,
+    )
+
+
+def _segments(
+    best: IntArray, response: FloatArray, threshold: float, primitives: PrimitiveSet
+) -> tuple[Segment, ...]:
+    start, end, index, weight, valid = _core.segment(best, response, threshold)
+    names, kinds, arms, lengths = (
+        primitives.names,
+        primitives.kinds,
+        primitives.arms,
+        primitives.lengths,
+    )
+    return tuple(
+        Segment(
+            start=int(s),
+            end=int(e),
+            index=int(i),
+            name=names[i],
+            kind=kinds[i],
+            arm=arms[i],
+            length=lengths[i],
+            weight=float(w),
+            valid=bool(v),
+        )
+        for s, e, i, w, v in zip(
+            start.tolist(), end.tolist(), index.tolist(), weight.tolist(), valid.tolist(),
+            strict=True,
+        )
+    )
+
+
+def classify_body(
+    endpoints: Mapping[str, ArrayLike] | Any,
+    primitives: PrimitiveSet,
+    **options: Any,
+) -> dict[str, Classification]:
+    """Classify every end-point stream of a body: ``{"left": ..., "right": ...}``.
+
+    Parameters
+    ----------
+    endpoints : mapping of arm to array_like of shape (n_frames, n_dims), or an object with
+        an ``endpoints`` attribute (a synthetic ``Motion``, the result of ``attend``)
+        The streams, keyed by arm.
+    primitives : PrimitiveSet
+        The descriptions.
+    **options
+        Keyword options of :func:`classify` except ``arm`` (taken from the keys).
+
+    Returns
+    -------
+    dict of str to Classification
+        One classification per stream, same keys.
+    """
+    streams = getattr(endpoints, "endpoints", endpoints)
+    if not isinstance(streams, Mapping) or not streams:
+        raise ParameterError(
+            f"endpoints: expected a non-empty mapping of arm to trajectory, got {type(streams)}"
+        )
+    if "arm" in options:
+        raise ParameterError("arm: taken from the endpoint keys; do not pass it")
+    return {
+        str(arm): classify(stream, primitives, arm=str(arm), **options)
+        for arm, stream in streams.items()
+    }

@@ -1,0 +1,590 @@
+"""Primitive sets: the paper's perceptual descriptions ``P_i`` (Sec. 5.3, Eq. 4).
+
+A :class:`PrimitiveSet` is data: N descriptions, each a name, a kind (``"line"``,
+``"circle"``, ``"arc"``, ``"idle"`` or any other label), an arm (``"left"``, ``"right"`` or
+``"any"``) and a ``(l_i, n_dims)`` array of unit gradients, plus where they came from.
+
+File format (``.json``, version 1)::
+
+    {
+      "format": "primimit-primitive-set",
+      "version": 1,
+      "n_dims": 2,
+      "provenance": {"source": "...", ...},          # free-form, JSON scalars
+      "primitives": [
+        {"name": "left_up", "kind": "line", "arm": "left",
+         "gradients": [[0.0, -1.0], [0.01, -0.99], ...]},   # l_i rows of n_dims numbers
+        ...
+      ]
+    }
+
+Floats are written with Python's shortest round-trip ``repr``, so a save/load cycle is
+exact and the same set always gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._fileio import write_atomic
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_float_array, as_trajectory, check_choice, first_nonfinite_frame
+from .encoding import encode
+from .errors import ParameterError, ShapeError, TrackingFormatError
+from .io._common import load_json, read_text
+
+__all__ = ["ARMS", "FORMAT", "FORMAT_VERSION", "Primitive", "PrimitiveSet", "SegmentRow"]
+
+FORMAT = "primimit-primitive-set"
+FORMAT_VERSION = 1
+ARMS = ("left", "right", "any")
+"""Arms a description can belong to; ``"any"`` competes for both end-points."""
+
+_TABLE_COLUMNS = ("arm", "start_frame", "end_frame", "name", "kind")
+_DEFAULT_RESOURCE = "default_primitives.json"
+
+Scalar = str | int | float | bool | None
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentRow:
+    """One labelled interval of a training recording (a row of a segment table).
+
+    ``start_frame`` and ``end_frame`` are inclusive position frames; the description has
+    ``end_frame - start_frame`` gradients.
+    """
+
+    arm: str
+    start_frame: int
+    end_frame: int
+    name: str
+    kind: str
+
+
+@dataclass(frozen=True, slots=True)
+class Primitive:
+    """One description: a name, a kind, an arm and its ``(l, n_dims)`` unit gradients."""
+
+    name: str
+    kind: str
+    arm: str
+    gradients: FloatArray
+
+    def __post_init__(self) -> None:
+        where = f"primitive {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise ParameterError(f"name: expected a non-empty string, got {self.name!r}")
+        if not isinstance(self.kind, str) or not self.kind:
+            raise ParameterError(f"{where}: kind: expected a non-empty string, got {self.kind!r}")
+        check_choice(self.arm, f"{where}: arm", ARMS)
+        gradients = as_float_array(self.gradients, f"{where}: gradients")
+        if gradients.ndim != 2 or gradients.shape[0] < 1 or gradients.shape[1] not in (2, 3):
+            raise ShapeError(
+                f"{where}: gradients: expected shape (l, n_dims) with l >= 1 and n_dims 2 or 3,"
+                f" got shape {gradients.shape}"
+            )
+        bad = first_nonfinite_frame(gradients)
+        if bad is not None:
+            raise ParameterError(
+                f"{where}: gradients: expected finite values, got {gradients[bad].tolist()}"
+                f" at row {bad}"
+            )
+        gradients.setflags(write=False)
+        object.__setattr__(self, "gradients", gradients)
+
+    @property
+    def length(self) -> int:
+        """Number of gradients ``l``."""
+        return int(self.gradients.shape[0])
+
+    def path(self) -> FloatArray:
+        """The description unravelled to ``l + 1`` positions from the origin (unit steps)."""
+        return np.vstack([np.zeros((1, self.gradients.shape[1])), np.cumsum(self.gradients, 0)])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PrimitiveSet:
+    """An ordered set of descriptions; index ``i`` is the paper's ``P_i``.
+
+    Parameters
+    ----------
+    primitives : sequence of Primitive
+        At least one; all of the same ``n_dims``; names unique.
+    provenance : mapping of str to JSON scalars, optional
+        Where the set came from (source, seed, version, ...); saved with it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit import PrimitiveSet
+    >>> ps = PrimitiveSet.from_arrays([np.tile([0.0, -1.0], (5, 1))], names=["up"],
+    ...                               kinds=["line"])
+    >>> len(ps), ps.names, ps.lengths
+    (1, ('up',), (5,))
+    """
+
+    primitives: tuple[Primitive, ...]
+    provenance: Mapping[str, Scalar] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        items = tuple(self.primitives)
+        if not items:
+            raise ShapeError("primitives: expected at least one description, got an empty set")
+        for item in items:
+            if not isinstance(item, Primitive):
+                raise ParameterError(f"primitives: expected Primitive items, got {type(item)}")
+        dims = {p.gradients.shape[1] for p in items}
+        if len(dims) != 1:
+            raise ShapeError(f"primitives: expected one n_dims for all descriptions, got {dims}")
+        seen: set[str] = set()
+        for p in items:
+            if p.name in seen:
+                raise ParameterError(f"primitives: expected unique names, got {p.name!r} twice")
+            seen.add(p.name)
+        provenance = dict(self.provenance)
+        for key, value in provenance.items():
+            if not isinstance(key, str) or not isinstance(value, str | int | float | bool | None):
+                raise ParameterError(
+                    f"provenance: expected str keys and JSON scalar values, got {key!r}: {value!r}"
+                )
+        object.__setattr__(self, "primitives", items)
+        object.__setattr__(self, "provenance", provenance)
+
+    # -- container protocol -------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.primitives)
+
+    def __iter__(self) -> Iterator[Primitive]:
+        return iter(self.primitives)
+
+    def __getitem__(self, key: int | str) -> Primitive:
+        """Description by index or by name."""
+        if isinstance(key, str):
+            for p in self.primitives:
+                if p.name == key:
+                    return p
+            raise KeyError(key)
+        return self.primitives[key]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, PrimitiveSet):
+            return NotImplemented
+        return (
+            self.provenance == other.provenance
+            and len(self) == len(other)
+            and all(
+                a.name == b.name
+                and a.kind == b.kind
+                and a.arm == b.arm
+                and np.array_equal(a.gradients, b.gradients)
+                for a, b in zip(self.primitives, other.primitives, strict=True)
+            )
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable-looking arrays: not hashable
+
+    def __repr__(self) -> str:
+        kinds = ", ".join(f"{k}: {self.kinds.count(k)}" for k in dict.fromkeys(self.kinds))
+        return f"PrimitiveSet({len(self)} descriptions, n_dims={self.n_dims}, {kinds})"
+
+    # -- views --------------------------------------------------------------------------
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Description names, in index order."""
+        return tuple(p.name for p in self.primitives)
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Description kinds, in index order."""
+        return tuple(p.kind for p in self.primitives)
+
+    @property
+    def arms(self) -> tuple[str, ...]:
+        """Description arms, in index order."""
+        return tuple(p.arm for p in self.primitives)
+
+    @property
+    def gradients(self) -> list[FloatArray]:
+        """The ``(l_i, n_dims)`` gradient arrays (read-only), in index order."""
+        return [p.gradients for p in self.primitives]
+
+    @property
+    def lengths(self) -> tuple[int, ...]:
+        """Description lengths ``l_i`` in gradients."""
+        return tuple(p.length for p in self.primitives)
+
+    @property
+    def n_dims(self) -> int:
+        """The dimension shared by all descriptions (2 or 3)."""
+        return int(self.primitives[0].gradients.shape[1])
+
+    def indices_for_arm(self, arm: str) -> list[int]:
+        """Indices of the descriptions that compete for ``arm``'s stream (its own and "any")."""
+        check_choice(arm, "arm", ARMS)
+        if arm == "any":
+            return list(range(len(self)))
+        return [i for i, p in enumerate(self.primitives) if p.arm in (arm, "any")]
+
+    # -- constructors -------------------------------------------------------------------
+    @classmethod
+    def from_arrays(
+        cls,
+        gradients: Sequence[ArrayLike],
+        *,
+        names: Sequence[str] | None = None,
+        kinds: Sequence[str] | None = None,
+        arms: Sequence[str] | None = None,
+        provenance: Mapping[str, Scalar] | None = None,
+    ) -> PrimitiveSet:
+        """A set from gradient arrays; names default to ``p0, p1, ...``, kinds to
+        ``"unknown"``, arms to ``"any"``.
+
+        Raises
+        ------
+        ShapeError, ParameterError
+            Empty set or description, mixed ``n_dims``, lengths of the label lists that
+            differ from the number of arrays, non-finite gradients.
+        """
+        if isinstance(gradients, np.ndarray) and gradients.ndim == 2:
+            gradients = [gradients]
+        arrays = list(gradients)
+        n = len(arrays)
+
+        def labels(values: Sequence[str] | None, name: str, default: list[str]) -> list[str]:
+            if values is None:
+                return default
+            out = list(values)
+            if len(out) != n:
+                raise ShapeError(f"{name}: expected {n} labels, got {len(out)}")
+            return out
+
+        names_ = labels(names, "names", [f"p{i}" for i in range(n)])
+        kinds_ = labels(kinds, "kinds", ["unknown"] * n)
+        arms_ = labels(arms, "arms", ["any"] * n)
+        items = tuple(
+            Primitive(name, kind, arm, np.asarray(g))
+            for name, kind, arm, g in zip(names_, kinds_, arms_, arrays, strict=True)
+        )
+        return cls(items, dict(provenance or {"source": "from_arrays"}))
+
+    @classmethod
+    def from_segments(
+        cls,
+        trajectory: ArrayLike | Mapping[str, ArrayLike],
+        table: str | os.PathLike[str] | Iterable[Any],
+        *,
+        min_step: float = 0.0,
+        provenance: Mapping[str, Scalar] | None = None,
+    ) -> PrimitiveSet:
+        """Derive descriptions from a training recording and its segment table (Eq. 4).
+
+        Each row ``(arm, start_frame, end_frame, name, kind)`` becomes the unit gradients of
+        positions ``start_frame ..= end_frame`` of that arm's stream: ``end_frame -
+        start_frame`` gradients.
+
+        Parameters
+        ----------
+        trajectory : array_like of shape (n_frames, n_dims), or mapping of arm to such arrays
+            One stream for every row, or ``{"left": ..., "right": ...}`` (e.g. a Motion's
+            ``endpoints``), picked by each row's ``arm``.
+        table : path or iterable of rows
+            A CSV file with header ``arm,start_frame,end_frame,name,kind``, or rows as
+            :class:`SegmentRow`, mappings with those keys, or objects with those attributes
+            (such as the synthetic performer's ground-truth segments).
+        min_step : float, default 0.0
+            As in :func:`primimit.encode`.
+        provenance : mapping, optional
+            Stored with the set; defaults to the table's source.
+
+        Returns
+        -------
+        PrimitiveSet
+            One description per row, in table order. A name used for more than one arm is
+            prefixed with the arm (``"up"`` -> ``"left_up"``, ``"right_up"``).
+
+        Raises
+        ------
+        TrackingFormatError
+            A malformed CSV (the message names file and line).
+        ParameterError, ShapeError
+            An interval outside the stream, shorter than one step or crossing NaN frames;
+            an unknown arm; duplicate names within one arm.
+        """
+        rows = list(_read_table(table))
+        if not rows:
+            raise ShapeError("table: expected at least one segment row, got none")
+        streams = _streams_by_arm(trajectory)
+        arms_of_name: dict[str, set[str]] = {}
+        for row in rows:
+            arms_of_name.setdefault(row.name, set()).add(row.arm)
+        items = []
+        for number, row in enumerate(rows, start=1):
+            where = f"table row {number} ({row.name!r})"
+            stream = streams.get(row.arm, streams.get("any"))
+            if stream is None:
+                raise ParameterError(
+                    f"{where}: arm: expected one of {sorted(streams)}, got {row.arm!r}"
+                )
+            if not 0 <= row.start_frame < row.end_frame < stream.shape[0]:
+                raise ParameterError(
+                    f"{where}: expected 0 <= start_frame < end_frame < {stream.shape[0]},"
+                    f" got {row.start_frame}..{row.end_frame}"
+                )
+            piece = stream[row.start_frame : row.end_frame + 1]
+            bad = first_nonfinite_frame(piece)
+            if bad is not None:
+                raise ParameterError(
+                    f"{where}: expected finite positions, got NaN at frame {row.start_frame + bad}"
+                )
+            prefixed = len(arms_of_name[row.name]) > 1
+            name = f"{row.arm}_{row.name}" if prefixed else row.name
+            arm = row.arm if row.arm in ARMS else "any"
+            items.append(Primitive(name, row.kind, arm, encode(piece, min_step=min_step)))
+        source = os.fspath(table) if isinstance(table, str | os.PathLike) else "segment rows"
+        return cls(tuple(items), dict(provenance or {"source": f"from_segments: {source}"}))
+
+    @classmethod
+    def geometric(
+        cls,
+        *,
+        n_dims: int = 2,
+        line_frames: Sequence[int] = (20, 40),
+        circle_frames: Sequence[int] = (60,),
+        arc_frames: Sequence[int] = (30,),
+        arc_degrees: Sequence[float] = (180.0,),
+        arm: str = "any",
+        timing: str = "minimum_jerk",
+    ) -> PrimitiveSet:
+        """A purely geometric set, for users with no training recording.
+
+        Lines in 8 directions, full circles of both senses, and arcs of both senses starting
+        at the four compass points, each at every duration given. Unit gradients carry no
+        size, so the shapes' parameters are their durations (frames) and, for arcs, their
+        angular extent. Image convention (y down): ``"up"`` is ``(0, -1)``.
+
+        For ``n_dims=3`` every planar shape is drawn in each of the three coordinate planes
+        (duplicate axis lines removed): 18 line directions, 6 circles and 24 arcs per
+        duration.
+
+        Parameters
+        ----------
+        n_dims : {2, 3}
+            Dimension of the set.
+        line_frames, circle_frames, arc_frames : sequence of int
+            Durations in frames (each >= 2): ``f`` frames give ``f`` gradients from
+            ``f + 1`` positions.
+        arc_degrees : sequence of float
+            Angular extents of the arcs, in (0, 360).
+        arm : {"any", "left", "right"}
+            The arm of every description.
+        timing : {"minimum_jerk", "constant"}
+            Speed profile along each shape: minimum jerk (Flash and Hogan 1985, smooth start
+            and stop, as human reaches) or constant speed.
+
+        Examples
+        --------
+        >>> from primimit import PrimitiveSet
+        >>> ps = PrimitiveSet.geometric()
+        >>> len(ps), ps.kinds.count("line"), ps.kinds.count("circle"), ps.kinds.count("arc")
+        (26, 16, 2, 8)
+        """
+        from ._geometric import geometric_shapes
+
+        check_choice(timing, "timing", ("minimum_jerk", "constant"))
+        check_choice(arm, "arm", ARMS)
+        if n_dims not in (2, 3):
+            raise ParameterError(f"n_dims: expected 2 or 3, got {n_dims!r}")
+        for name, values in (
+            ("line_frames", line_frames),
+            ("circle_frames", circle_frames),
+            ("arc_frames", arc_frames),
+        ):
+            for v in values:
+                if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 2:
+                    raise ParameterError(f"{name}: expected integers >= 2, got {v!r}")
+        for deg in arc_degrees:
+            if not (isinstance(deg, int | float) and 0.0 < float(deg) < 360.0):
+                raise ParameterError(f"arc_degrees: expected values in (0, 360), got {deg!r}")
+        items = []
+        for name, kind, path in geometric_shapes(
+            n_dims=n_dims,
+            line_frames=[int(v) for v in line_frames],
+            circle_frames=[int(v) for v in circle_frames],
+            arc_frames=[int(v) for v in arc_frames],
+            arc_degrees=[float(v) for v in arc_degrees],
+            minimum_jerk=timing == "minimum_jerk",
+        ):
+            items.append(Primitive(name, kind, arm, encode(path)))
+        return cls(
+            tuple(items),
+            {"source": "geometric", "n_dims": n_dims, "timing": timing},
+        )
+
+    @classmethod
+    def default(cls) -> PrimitiveSet:
+        """The shipped set: 24 descriptions (12 per arm: 6 lines, 2 circles, 4 arcs) derived
+        by Eq. 4 from the synthetic performer's training motion (Table 1 of the paper).
+
+        ``primimit.synth.derive_default_primitives()`` re-derives it byte for byte.
+        """
+        resource = resources.files("primimit") / "data" / _DEFAULT_RESOURCE
+        text = resource.read_text(encoding="utf-8")
+        return cls.from_dict(json.loads(text), source=f"primimit/data/{_DEFAULT_RESOURCE}")
+
+    # -- files ----------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of the file format (plain lists and scalars)."""
+        return {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "n_dims": self.n_dims,
+            "provenance": dict(self.provenance),
+            "primitives": [
+                {
+                    "name": p.name,
+                    "kind": p.kind,
+                    "arm": p.arm,
+                    "gradients": p.gradients.tolist(),
+                }
+                for p in self.primitives
+            ],
+        }
+
+    def to_json(self) -> str:
+        """The file's text: deterministic, one description per line."""
+        doc = self.to_dict()
+        items = doc.pop("primitives")
+        head = json.dumps(doc, sort_keys=True)[:-1]
+        body = ",\n".join(json.dumps(item, sort_keys=True) for item in items)
+        return f'{head}, "primitives": [\n{body}\n]}}\n'
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the set to ``path`` (JSON, see the module docs), atomically."""
+        return write_atomic(path, self.to_json())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> PrimitiveSet:
+        """Read a set written by :meth:`save`, validating every field.
+
+        Raises
+        ------
+        TrackingFormatError
+            Unreadable, too large, not JSON, wrong format or version, or a malformed
+            description (the message names the file, and the line or description).
+        """
+        return cls.from_dict(load_json(Path(path)), source=os.fspath(path))
+
+    @classmethod
+    def from_dict(cls, doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
+        """Validate and build a set from the JSON document of the file format."""
+
+        def fail(what: str) -> TrackingFormatError:
+            return TrackingFormatError(f"{what}: {source}")
+
+        if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+            raise fail(f'expected "format": "{FORMAT}"')
+        if doc.get("version") != FORMAT_VERSION:
+            raise fail(f"expected version {FORMAT_VERSION}, got {doc.get('version')!r}")
+        items = doc.get("primitives")
+        if not isinstance(items, list) or not items:
+            raise fail('expected a non-empty "primitives" list')
+        n_dims = doc.get("n_dims")
+        provenance = doc.get("provenance", {})
+        if not isinstance(provenance, dict):
+            raise fail('expected "provenance" to be an object')
+        primitives = []
+        for number, item in enumerate(items):
+            where = f"primitive {number}"
+            if not isinstance(item, dict):
+                raise fail(f"{where}: expected an object")
+            try:
+                gradients = np.array(item["gradients"], dtype=np.float64)
+                p = Primitive(str(item["name"]), str(item["kind"]), str(item["arm"]), gradients)
+            except KeyError as exc:
+                raise fail(f"{where}: missing field {exc}") from None
+            except (ValueError, TypeError) as exc:
+                raise fail(f"{where}: {exc}") from None
+            if p.gradients.shape[1] != n_dims:
+                raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
+            primitives.append(p)
+        try:
+            return cls(tuple(primitives), provenance)
+        except (ParameterError, ShapeError) as exc:
+            raise fail(str(exc)) from None
+
+
+def _streams_by_arm(trajectory: ArrayLike | Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
+    if isinstance(trajectory, Mapping):
+        return {
+            str(arm): as_trajectory(values, f"trajectory[{arm!r}]", allow_nan=True)
+            for arm, values in trajectory.items()
+        }
+    return {"any": as_trajectory(trajectory, allow_nan=True)}
+
+
+def _read_table(table: str | os.PathLike[str] | Iterable[Any]) -> Iterator[SegmentRow]:
+    if isinstance(table, str | os.PathLike):
+        yield from _read_table_csv(Path(table))
+        return
+    for number, row in enumerate(table, start=1):
+        if isinstance(row, SegmentRow):
+            yield row
+            continue
+        get = row.get if isinstance(row, Mapping) else lambda key, r=row: getattr(r, key, None)
+        values = {key: get(key) for key in _TABLE_COLUMNS}
+        missing = [k for k, v in values.items() if v is None]
+        if missing:
+            raise ParameterError(f"table row {number}: missing {', '.join(missing)}")
+        yield _row(values, f"table row {number}")
+
+
+def _read_table_csv(path: Path) -> Iterator[SegmentRow]:
+    text = read_text(path)
+    reader = csv.DictReader(text.splitlines())
+    header = tuple(reader.fieldnames or ())
+    if not set(_TABLE_COLUMNS) <= set(header):
+        raise TrackingFormatError(
+            f"expected header with columns {','.join(_TABLE_COLUMNS)},"
+            f" got {','.join(header) or 'nothing'} at line 1: {path}"
+        )
+    for row in reader:
+        try:
+            yield _row(row, "segment row")
+        except ParameterError as exc:
+            raise TrackingFormatError(f"{exc} at line {reader.line_num}: {path}") from None
+
+
+def _row(values: Mapping[str, Any], where: str) -> SegmentRow:
+    try:
+        start = _as_int(values["start_frame"])
+        end = _as_int(values["end_frame"])
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{where}: start_frame, end_frame: expected integers, got"
+            f" {values['start_frame']!r}, {values['end_frame']!r}"
+        ) from None
+    arm, name, kind = (str(values[k]).strip() for k in ("arm", "name", "kind"))
+    if not name or not kind or not arm:
+        raise ParameterError(f"{where}: arm, name, kind: expected non-empty strings")
+    return SegmentRow(arm, start, end, name, kind)
+
+
+def _as_int(value: Any) -> int:
+    if isinstance(value, bool):
+        raise TypeError("bool")
+    number = float(value) if isinstance(value, str) else value
+    if isinstance(number, float):
+        if not math.isfinite(number) or number != int(number):
+            raise ValueError(value)
+        return int(number)
+    return int(number)

@@ -1,0 +1,107 @@
+//! Wrappers of `encoding`, `response` and `segment`.
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use super::convert::{bank, response_config};
+use super::{detached, errors::to_pyerr};
+use crate::encoding::{self, GradientStream};
+use crate::response;
+use crate::segment as segmentation;
+
+type Vector<'py, T> = Bound<'py, PyArray1<T>>;
+type Matrix<'py> = Bound<'py, PyArray2<f64>>;
+
+/// `encode(trajectory, min_step) -> (T - 1, d) gradients`.
+#[pyfunction]
+fn encode<'py>(
+    py: Python<'py>,
+    trajectory: PyReadonlyArray2<'py, f64>,
+    min_step: f64,
+) -> PyResult<Matrix<'py>> {
+    let gradients = encoding::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    Ok(gradients.into_pyarray(py))
+}
+
+/// `best_response(trajectory, descriptions, min_step, kernel, threads) -> (Q, L)`.
+#[pyfunction]
+fn best_response<'py>(
+    py: Python<'py>,
+    trajectory: PyReadonlyArray2<'py, f64>,
+    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    min_step: f64,
+    kernel: &str,
+    threads: usize,
+) -> PyResult<(Vector<'py, i64>, Vector<'py, f64>)> {
+    let config = response_config(kernel, threads)?;
+    let bank = bank(&descriptions)?;
+    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let best = detached(py, move || response::best_response(&stream, &bank, &config))?;
+    Ok((best.best.into_pyarray(py), best.response.into_pyarray(py)))
+}
+
+/// `responses(trajectory, descriptions, min_step, kernel, threads) -> (R, Q, L)`.
+#[pyfunction]
+fn responses<'py>(
+    py: Python<'py>,
+    trajectory: PyReadonlyArray2<'py, f64>,
+    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    min_step: f64,
+    kernel: &str,
+    threads: usize,
+) -> PyResult<(Matrix<'py>, Vector<'py, i64>, Vector<'py, f64>)> {
+    let config = response_config(kernel, threads)?;
+    let bank = bank(&descriptions)?;
+    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let all = detached(py, move || response::responses(&stream, &bank, &config))?;
+    Ok((
+        all.responses.into_pyarray(py),
+        all.best.best.into_pyarray(py),
+        all.best.response.into_pyarray(py),
+    ))
+}
+
+/// `segment(Q, L, threshold) -> (start, end, index, weight, valid)` as int64/float64/bool.
+#[pyfunction]
+#[allow(clippy::type_complexity)] // five parallel columns, named in the stub
+fn segment<'py>(
+    py: Python<'py>,
+    best: PyReadonlyArray1<'py, i64>,
+    response: PyReadonlyArray1<'py, f64>,
+    threshold: f64,
+) -> PyResult<(
+    Vector<'py, i64>,
+    Vector<'py, i64>,
+    Vector<'py, i64>,
+    Vector<'py, f64>,
+    Vector<'py, bool>,
+)> {
+    let best = best.as_array().to_vec();
+    let response = response.as_array().to_vec();
+    let s = detached(py, move || segmentation::segment(&best, &response, threshold))?;
+    let column = |f: fn(&segmentation::Segment) -> usize| -> Vec<i64> {
+        s.segments
+            .iter()
+            .map(|x| i64::try_from(f(x)).unwrap_or(i64::MAX))
+            .collect()
+    };
+    Ok((
+        column(|x| x.start).into_pyarray(py),
+        column(|x| x.end).into_pyarray(py),
+        column(|x| x.index).into_pyarray(py),
+        s.segments
+            .iter()
+            .map(|x| x.weight)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+        s.valid.clone().into_pyarray(py),
+    ))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(encode, m)?)?;
+    m.add_function(wrap_pyfunction!(best_response, m)?)?;
+    m.add_function(wrap_pyfunction!(responses, m)?)?;
+    m.add_function(wrap_pyfunction!(segment, m)?)?;
+    Ok(())
+}
