@@ -421,3 +421,10 @@ def test_scripts_are_checked_before_variability() -> None:
     # The nominal script decides; a reachable script never fails whatever the seed.
     for seed in range(5):
         synth.perform([Reach((0.0, 0.58))], seed=seed)
+
+
+def test_hand_path_plots_are_written(tmp_path: Any) -> None:
+    pytest.importorskip("matplotlib")
+    written = synth.save_hand_path_plots(tmp_path, seed=0)
+    assert [p.name for p in written] == [f"{n}.png" for n in ALL_MOTIONS]
+    assert all(p.stat().st_size > 1000 for p in written)

@@ -83,8 +83,7 @@ def derive_default_primitives(seed: int = DEFAULT_SET_SEED) -> PrimitiveSet:
 
     motion = default_training_motion(seed)
     table: list[dict[str, Any]] = [
-        dict(zip(SEGMENT_TABLE_HEADER, row, strict=True))
-        for row in default_segment_table(motion)
+        dict(zip(SEGMENT_TABLE_HEADER, row, strict=True)) for row in default_segment_table(motion)
     ]
     provenance: dict[str, str | int | float | bool | None] = {
         "source": "primimit.synth.derive_default_primitives",

@@ -91,6 +91,15 @@ def _draw_stick(ax: Axes, motion: Motion) -> None:
         if a in joints and b in joints:
             xs, ys = zip(joints[a], joints[b], strict=True)
             ax.plot(xs, ys, color="0.85", lw=3, zorder=0)
+    if "head" in joints and "neck" in joints:
+        radius = 0.6 * float(np.hypot(*(joints["head"] - joints["neck"])))
+        ax.add_patch(_circle(joints["head"], radius))
+
+
+def _circle(centre: np.ndarray, radius: float) -> Any:  # noqa: ANN401 - a matplotlib patch
+    from matplotlib.patches import Circle
+
+    return Circle((float(centre[0]), float(centre[1])), radius, color="0.85", fill=False, lw=3)
 
 
 def save_hand_path_plots(out_dir: str | os.PathLike[str], *, seed: int = 0) -> list[Path]:
