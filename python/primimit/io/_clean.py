@@ -184,15 +184,33 @@ def _body_scale(tracking: Tracking) -> float:
 
 
 def _glitches(positions: FloatArray, half: int, threshold: float) -> np.ndarray:
-    """Hampel outliers: samples farther than ``threshold`` from their window's median."""
-    if len(positions) < 2 * half + 1:
+    """Hampel outliers: samples farther than ``threshold`` from their window's median.
+
+    The per-coordinate median lies between the window's minimum and maximum, so a sample
+    can only be that far from it if it is that far from the window's range; the exact
+    median is computed only for those few candidates. Windows holding a NaN are skipped.
+    """
+    n = len(positions)
+    width = 2 * half + 1
+    if n < width:
         return np.zeros(positions.shape[:2], dtype=bool)
     padded = np.pad(positions, ((half, half), (0, 0), (0, 0)), mode="edge")
-    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1, axis=0)
-    median = np.median(windows, axis=-1)
+    low = padded[:n].copy()
+    high = low.copy()
+    for k in range(1, width):
+        np.minimum(low, padded[k : k + n], out=low)
+        np.maximum(high, padded[k : k + n], out=high)
     with np.errstate(invalid="ignore"):
-        distance = np.linalg.norm(positions - median, axis=2)
-        return np.asarray(distance > threshold)
+        reach = np.linalg.norm(np.maximum(positions - low, high - positions), axis=2)
+        frames, joints = np.nonzero(reach > threshold)
+    flagged = np.zeros(positions.shape[:2], dtype=bool)
+    if frames.size:
+        windows = padded[frames[:, None] + np.arange(width), joints[:, None]]
+        median = np.median(windows, axis=1)
+        distance = np.linalg.norm(positions[frames, joints] - median, axis=1)
+        hit = distance > threshold
+        flagged[frames[hit], joints[hit]] = True
+    return flagged
 
 
 def _fill(
