@@ -33,10 +33,16 @@ def _import_mediapipe() -> ModuleType:
 def read_video(path: str | os.PathLike[str], **options: object) -> Tracking:
     """Track the upper body in a video with MediaPipe Pose.
 
+    Not implemented yet: with MediaPipe installed it raises NotImplementedError.
+
     Raises
     ------
     ImportError
         MediaPipe is not installed; the message gives the install command.
+    NotImplementedError
+        Always, for now.
     """
     _import_mediapipe()
-    raise NotImplementedError("TODO(#6): video reader")  # replaced below when implemented
+    # TODO(#6): decode frames (OpenCV, BGR -> RGB), run mediapipe.solutions.pose.Pose(
+    # static_image_mode=False, model_complexity=1) and return read_mediapipe's Tracking.
+    raise NotImplementedError(f"read_video: video tracking is not implemented yet: {path}")
