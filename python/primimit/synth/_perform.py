@@ -311,4 +311,4 @@ def _track(
         mean = tracker.dropout_mean_frames
         lost = burst_mask(rng["dropouts"], (n,), tracker.dropout_rate / mean, mean)
         out[lost] = np.nan
-    return out
+    return np.asarray(out, dtype=np.float64)

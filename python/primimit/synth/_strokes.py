@@ -108,7 +108,7 @@ def _still(point: Point) -> PathFn:
     p = np.asarray(point, dtype=np.float64)
 
     def path(s: FloatArray) -> FloatArray:
-        return np.broadcast_to(p, (s.shape[0], 2)).copy()
+        return np.array(np.broadcast_to(p, (s.shape[0], 2)), dtype=np.float64)
 
     return path
 
