@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pytest_benchmark.fixture import BenchmarkFixture
 
 from primimit.io import clean, read_tracking
 
@@ -39,12 +40,12 @@ def stream(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return _write_stream(tmp_path_factory.mktemp("bench") / "ten_minutes.csv")
 
 
-def test_bench_read_kinect_10min(benchmark: pytest.FixtureRequest, stream: Path) -> None:
+def test_bench_read_kinect_10min(benchmark: BenchmarkFixture, stream: Path) -> None:
     rec = benchmark(read_tracking, stream)
     assert rec.n_frames == N_FRAMES
 
 
-def test_bench_read_and_clean_kinect_10min(benchmark: pytest.FixtureRequest, stream: Path) -> None:
+def test_bench_read_and_clean_kinect_10min(benchmark: BenchmarkFixture, stream: Path) -> None:
     def run() -> int:
         _, report = clean(read_tracking(stream))
         return report.n_frames_out
@@ -53,7 +54,7 @@ def test_bench_read_and_clean_kinect_10min(benchmark: pytest.FixtureRequest, str
     assert n_out > N_FRAMES * 0.9
 
 
-def test_bench_clean_with_smoothing_10min(benchmark: pytest.FixtureRequest, stream: Path) -> None:
+def test_bench_clean_with_smoothing_10min(benchmark: BenchmarkFixture, stream: Path) -> None:
     rec = read_tracking(stream)
     _, report = benchmark(clean, rec, smooth="savgol")
     assert report.glitches > 0
