@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
+from . import evaluate, io, synth
+from .attention import Attention, attend
 from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify, classify_body
 from .encoding import encode
 from .errors import (
@@ -25,6 +27,7 @@ from .errors import (
     TrackingFormatError,
 )
 from .matching import Match, match
+from .io import Tracking, read_tracking, read_video
 from .primitives import Primitive, PrimitiveSet, SegmentRow
 
 try:
@@ -34,6 +37,14 @@ except PackageNotFoundError:  # running from a source tree without an install
 
 __all__ = [
     "DEFAULT_THRESHOLD",
+    "Attention",
+    "Tracking",
+    "attend",
+    "evaluate",
+    "io",
+    "read_tracking",
+    "read_video",
+    "synth",
     "Classification",
     "Match",
     "NotFittedError",

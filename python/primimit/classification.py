@@ -36,10 +36,12 @@ __all__ = [
     "classify_body",
 ]
 
-DEFAULT_THRESHOLD = 0.2
+DEFAULT_THRESHOLD = 0.02
 """Default validation fraction ``a`` of Eq. 6 (a segment is valid when its weight exceeds
-``a`` times the stream's largest weight). Chosen by measurement on the synthetic training
-motion; ``docs/classify.md`` gives the measurement."""
+``a`` times the stream's largest weight). The paper gives no value; this is the largest of
+0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2 that recovers every ground-truth segment of the
+synthetic training motion the default set was derived from (``docs/classify.md`` has the
+measurement and the command that prints it)."""
 
 KERNELS = ("fast", "direct")
 """Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the

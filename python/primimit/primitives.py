@@ -299,7 +299,8 @@ class PrimitiveSet:
             ``endpoints``), picked by each row's ``arm``.
         table : path or iterable of rows
             A CSV file with header ``arm,start_frame,end_frame,name,kind``, or rows as
-            :class:`SegmentRow`, mappings with those keys, or objects with those attributes
+            :class:`SegmentRow`, tuples in that column order, mappings with those keys, or
+            objects with those attributes
             (such as the synthetic performer's ground-truth segments).
         min_step : float, default 0.0
             As in :func:`primimit.encode`.
@@ -540,6 +541,8 @@ def _read_table(table: str | os.PathLike[str] | Iterable[Any]) -> Iterator[Segme
         if isinstance(row, SegmentRow):
             yield row
             continue
+        if isinstance(row, tuple | list) and len(row) == len(_TABLE_COLUMNS):
+            row = dict(zip(_TABLE_COLUMNS, row, strict=True))
         get = row.get if isinstance(row, Mapping) else lambda key, r=row: getattr(r, key, None)
         values = {key: get(key) for key in _TABLE_COLUMNS}
         missing = [k for k, v in values.items() if v is None]
