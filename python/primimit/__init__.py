@@ -27,7 +27,7 @@ from .errors import (
     TrackingFormatError,
 )
 from .matching import Match, match
-from .io import Tracking, read_tracking, read_video
+from .io import CleaningReport, Tracking, clean, read_tracking, read_video
 from .primitives import Primitive, PrimitiveSet, SegmentRow
 
 try:
@@ -38,8 +38,10 @@ except PackageNotFoundError:  # running from a source tree without an install
 __all__ = [
     "DEFAULT_THRESHOLD",
     "Attention",
+    "CleaningReport",
     "Tracking",
     "attend",
+    "clean",
     "evaluate",
     "io",
     "read_tracking",
