@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from primimit import ParameterError, ShapeError, _core, classify, PrimitiveSet
+from primimit import ParameterError, PrimitiveSet, ShapeError, _core, classify
 
 LINE = np.tile([1.0, 0.0], (4, 1))
 PATH = np.column_stack([np.arange(20.0), np.zeros(20)])
@@ -16,18 +16,36 @@ PATH = np.column_stack([np.arange(20.0), np.zeros(20)])
     ("call", "error", "pattern"),
     [
         (lambda: _core.encode(np.zeros((1, 2)), 0.0), ShapeError, "trajectory"),
-        (lambda: _core.encode(np.array([[0.0, 0.0], [np.nan, 0.0]]), 0.0), ParameterError, "frame 1"),
+        (
+            lambda: _core.encode(np.array([[0.0, 0.0], [np.nan, 0.0]]), 0.0),
+            ParameterError,
+            "frame 1",
+        ),
         (lambda: _core.encode(PATH, -1.0), ParameterError, "min_step"),
         (lambda: _core.best_response(PATH, [], 0.0, "fast", 0), ShapeError, "primitives"),
-        (lambda: _core.best_response(PATH, [np.zeros((0, 2))], 0.0, "fast", 0), ShapeError, "primitives"),
-        (lambda: _core.best_response(PATH, [np.zeros((3, 3))], 0.0, "fast", 0), ShapeError, "n_dims 3"),
+        (
+            lambda: _core.best_response(PATH, [np.zeros((0, 2))], 0.0, "fast", 0),
+            ShapeError,
+            "primitives",
+        ),
+        (
+            lambda: _core.best_response(PATH, [np.zeros((3, 3))], 0.0, "fast", 0),
+            ShapeError,
+            "n_dims 3",
+        ),
         (lambda: _core.best_response(PATH, [LINE], 0.0, "gpu", 0), ParameterError, "kernel"),
         (lambda: _core.best_response(PATH, [LINE], 0.0, "fast", 5000), ParameterError, "threads"),
         (lambda: _core.segment(np.zeros(3, np.int64), np.zeros(2), 0.5), ShapeError, "response"),
-        (lambda: _core.segment(np.zeros(2, np.int64), np.zeros(2), 0.0), ParameterError, "threshold"),
+        (
+            lambda: _core.segment(np.zeros(2, np.int64), np.zeros(2), 0.0),
+            ParameterError,
+            "threshold",
+        ),
     ],
 )
-def test_core_errors_map_to_python_classes(call: object, error: type[Exception], pattern: str) -> None:
+def test_core_errors_map_to_python_classes(
+    call: object, error: type[Exception], pattern: str
+) -> None:
     with pytest.raises(error, match=pattern):
         call()  # type: ignore[operator]
 
@@ -44,4 +62,4 @@ def test_both_layers_raise_the_same_class() -> None:
 
 def test_wrong_dtype_is_a_type_error_not_a_panic() -> None:
     with pytest.raises(TypeError):
-        _core.encode(np.zeros((3, 2), dtype=np.int64), 0.0)  # type: ignore[arg-type]
+        _core.encode(np.zeros((3, 2), dtype=np.int64), 0.0)

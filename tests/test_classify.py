@@ -45,7 +45,9 @@ def problems(draw: st.DrawFn) -> tuple[Array, PrimitiveSet]:
         elif kind == "whole":
             descriptions.append(gradients)
         else:
-            length = draw(st.integers(n + 1, n + 10)) if kind == "long" else draw(st.integers(1, 40))
+            length = (
+                draw(st.integers(n + 1, n + 10)) if kind == "long" else draw(st.integers(1, 40))
+            )
             raw = draw(hnp.arrays(np.float64, (length, d), elements=st.floats(-1, 1, width=32)))
             descriptions.append(oracle.encode(_walk(raw, 0)))
     if draw(st.booleans()):
@@ -220,7 +222,11 @@ def test_outputs_are_owned_contiguous_float64() -> None:
     before = trajectory.copy()
     c = classify(trajectory, _line_set(), keep_responses=True)
     np.testing.assert_array_equal(trajectory, before)
-    for array, dtype in ((c.best, np.int64), (c.best_response, np.float64), (c.responses, np.float64)):
+    for array, dtype in (
+        (c.best, np.int64),
+        (c.best_response, np.float64),
+        (c.responses, np.float64),
+    ):
         assert array is not None
         assert array.dtype == dtype and array.flags.c_contiguous and array.flags.writeable
         assert not np.shares_memory(array, trajectory)

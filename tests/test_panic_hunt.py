@@ -4,6 +4,7 @@ BaseException) or any other exception fails the test."""
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 import numpy as np
@@ -16,7 +17,7 @@ from primimit import PrimimitError, PrimitiveSet
 
 SET = PrimitiveSet.geometric(line_frames=(5,), circle_frames=(8,), arc_frames=(6,))
 
-dtypes = st.sampled_from(
+dtypes: st.SearchStrategy[Any] = st.sampled_from(
     [np.float64, np.float32, np.int64, np.int8, np.uint8, np.bool_, np.complex128, "U3", object]
 )
 shapes = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=12)
@@ -24,9 +25,9 @@ shapes = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=12)
 
 @st.composite
 def arrays(draw: st.DrawFn) -> Any:
-    dtype = draw(dtypes)
+    dtype: Any = draw(dtypes)
     shape = draw(shapes)
-    if dtype == object:
+    if dtype is object:
         return np.empty(shape, dtype=object)
     if dtype == "U3":
         return np.full(shape, "ab", dtype="U3")
@@ -48,10 +49,8 @@ numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(
 
 
 def _only_our_errors(call: Any) -> None:
-    try:
+    with contextlib.suppress(PrimimitError, TypeError):
         call()
-    except (PrimimitError, TypeError):
-        pass
 
 
 @given(anything, numbers)

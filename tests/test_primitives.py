@@ -10,7 +10,9 @@ import pytest
 
 from primimit import ParameterError, PrimitiveSet, SegmentRow, ShapeError, TrackingFormatError
 
-PATH = np.column_stack([np.r_[np.arange(15.0), np.full(15, 14.0)], np.r_[np.zeros(15), -np.arange(1.0, 16.0)]])
+PATH = np.column_stack(
+    [np.r_[np.arange(15.0), np.full(15, 14.0)], np.r_[np.zeros(15), -np.arange(1.0, 16.0)]]
+)
 
 
 def test_save_load_is_exact_and_deterministic(tmp_path: Path) -> None:
@@ -24,13 +26,17 @@ def test_save_load_is_exact_and_deterministic(tmp_path: Path) -> None:
 
 def test_from_segments_follows_eq4(tmp_path: Path) -> None:
     table = tmp_path / "segments.csv"
-    table.write_text("arm,start_frame,end_frame,name,kind\nleft,0,14,out,line\nleft,14,29,up,line\n")
+    table.write_text(
+        "arm,start_frame,end_frame,name,kind\nleft,0,14,out,line\nleft,14,29,up,line\n"
+    )
     ps = PrimitiveSet.from_segments({"left": PATH}, table)
     assert ps.names == ("out", "up") and ps.lengths == (14, 15)
     np.testing.assert_array_equal(ps["out"].gradients, np.tile([1.0, 0.0], (14, 1)))
     np.testing.assert_array_equal(ps["up"].gradients, np.tile([0.0, -1.0], (15, 1)))
-    rows = [SegmentRow("left", 0, 14, "out", "line"), {"arm": "right", "start_frame": 0,
-            "end_frame": 14, "name": "out", "kind": "line"}]
+    rows = [
+        SegmentRow("left", 0, 14, "out", "line"),
+        {"arm": "right", "start_frame": 0, "end_frame": 14, "name": "out", "kind": "line"},
+    ]
     both = PrimitiveSet.from_segments({"left": PATH, "right": PATH}, rows)
     assert both.names == ("left_out", "right_out") and both.arms == ("left", "right")
 
@@ -91,8 +97,13 @@ def test_load_names_the_line_of_a_json_syntax_error(tmp_path: Path) -> None:
 
 
 def test_geometric_shapes_are_unit_and_labelled() -> None:
-    ps = PrimitiveSet.geometric(line_frames=(10,), circle_frames=(40,), arc_frames=(20,),
-                                arc_degrees=(90.0, 180.0), timing="constant")
+    ps = PrimitiveSet.geometric(
+        line_frames=(10,),
+        circle_frames=(40,),
+        arc_frames=(20,),
+        arc_degrees=(90.0, 180.0),
+        timing="constant",
+    )
     assert ps.kinds.count("line") == 8 and ps.kinds.count("circle") == 2
     assert ps.kinds.count("arc") == 16
     for g in ps.gradients:
@@ -106,8 +117,13 @@ def test_geometric_shapes_are_unit_and_labelled() -> None:
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"n_dims": 4}, {"line_frames": (1,)}, {"arc_degrees": (0.0,)}, {"timing": "fast"},
-     {"arm": "head"}],
+    [
+        {"n_dims": 4},
+        {"line_frames": (1,)},
+        {"arc_degrees": (0.0,)},
+        {"timing": "fast"},
+        {"arm": "head"},
+    ],
 )
 def test_geometric_refuses_bad_parameters(kwargs: dict[str, object]) -> None:
     with pytest.raises(ParameterError):

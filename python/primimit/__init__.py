@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import evaluate, io, synth
+from . import evaluate, io, pipeline, synth
 from .attention import Attention, attend
 from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify, classify_body
 from .encoding import encode
@@ -26,8 +26,8 @@ from .errors import (
     SimulationError,
     TrackingFormatError,
 )
-from .matching import Match, match
 from .io import CleaningReport, Tracking, clean, read_tracking, read_video
+from .matching import Match, match
 from .primitives import Primitive, PrimitiveSet, SegmentRow
 
 try:
@@ -38,31 +38,32 @@ except PackageNotFoundError:  # running from a source tree without an install
 __all__ = [
     "DEFAULT_THRESHOLD",
     "Attention",
-    "CleaningReport",
-    "Tracking",
-    "attend",
-    "clean",
-    "evaluate",
-    "io",
-    "read_tracking",
-    "read_video",
-    "synth",
     "Classification",
+    "CleaningReport",
     "Match",
     "NotFittedError",
     "ParameterError",
-    "Primitive",
-    "PrimitiveSet",
     "PrimimitError",
     "PrimimitWarning",
+    "Primitive",
+    "PrimitiveSet",
     "Segment",
     "SegmentRow",
     "ShapeError",
     "SimulationError",
+    "Tracking",
     "TrackingFormatError",
     "__version__",
+    "attend",
     "classify",
     "classify_body",
+    "clean",
     "encode",
+    "evaluate",
+    "io",
     "match",
+    "pipeline",
+    "read_tracking",
+    "read_video",
+    "synth",
 ]

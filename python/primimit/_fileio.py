@@ -1,5 +1,8 @@
-"""File output shared by the package: every file is written under a temporary name and
-renamed into place, so an interrupted run never leaves a half file that looks whole."""
+"""File output shared by the package.
+
+Every file is written under a temporary name and renamed into place, so an interrupted run
+never leaves a half file that looks whole.
+"""
 
 from __future__ import annotations
 

@@ -56,7 +56,9 @@ def planar_shapes(
     for frames in circle_frames:
         s = progress(frames, minimum_jerk=minimum_jerk)
         for sense, sign in (("cw", 1.0), ("ccw", -1.0)):
-            shapes.append((f"circle_{sense}_{frames}", "circle", _circle(0.0, sign * 2 * np.pi, s)))
+            shapes.append(
+                (f"circle_{sense}_{frames}", "circle", _circle(0.0, sign * 2 * np.pi, s))
+            )
     for frames in arc_frames:
         s = progress(frames, minimum_jerk=minimum_jerk)
         for degrees in arc_degrees:

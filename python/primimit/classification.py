@@ -302,7 +302,11 @@ def _segments(
             valid=bool(v),
         )
         for s, e, i, w, v in zip(
-            start.tolist(), end.tolist(), index.tolist(), weight.tolist(), valid.tolist(),
+            start.tolist(),
+            end.tolist(),
+            index.tolist(),
+            weight.tolist(),
+            valid.tolist(),
             strict=True,
         )
     )

@@ -246,8 +246,9 @@ class PrimitiveSet:
         arms: Sequence[str] | None = None,
         provenance: Mapping[str, Scalar] | None = None,
     ) -> PrimitiveSet:
-        """A set from gradient arrays; names default to ``p0, p1, ...``, kinds to
-        ``"unknown"``, arms to ``"any"``.
+        """Build a set from gradient arrays.
+
+        Names default to ``p0, p1, ...``, kinds to ``"unknown"``, arms to ``"any"``.
 
         Raises
         ------
@@ -433,8 +434,10 @@ class PrimitiveSet:
 
     @classmethod
     def default(cls) -> PrimitiveSet:
-        """The shipped set: 24 descriptions (12 per arm: 6 lines, 2 circles, 4 arcs) derived
-        by Eq. 4 from the synthetic performer's training motion (Table 1 of the paper).
+        """Load the shipped set of 24 descriptions.
+
+        12 per arm (6 lines, 2 circles, 4 arcs), derived by Eq. 4 from the synthetic
+        performer's training motion (Table 1 of the paper).
 
         ``primimit.synth.derive_default_primitives()`` re-derives it byte for byte.
         """

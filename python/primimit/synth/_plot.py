@@ -26,7 +26,7 @@ _KIND_COLOURS = {
 }
 
 
-def _pyplot() -> Any:  # noqa: ANN401 - the pyplot module, an optional dependency
+def _pyplot() -> Any:
     try:
         import matplotlib
 
@@ -96,7 +96,7 @@ def _draw_stick(ax: Axes, motion: Motion) -> None:
         ax.add_patch(_circle(joints["head"], radius))
 
 
-def _circle(centre: np.ndarray, radius: float) -> Any:  # noqa: ANN401 - a matplotlib patch
+def _circle(centre: np.ndarray, radius: float) -> Any:
     from matplotlib.patches import Circle
 
     return Circle((float(centre[0]), float(centre[1])), radius, color="0.85", fill=False, lw=3)

@@ -1,0 +1,97 @@
+"""Glue from inputs to end-point streams: the steps every command and the demo share.
+
+Two entry points give ``{"left": (T, d), "right": (T, d)}`` streams ready for
+:func:`primimit.classify` (finite, constant rate):
+
+- :func:`motion_streams` for the synthetic performer: its wrists in image pixels (the
+  frame its ground truth and the paper's distortion levels refer to), tracker dropouts
+  filled by :func:`primimit.clean` (no trimming, so frame indices keep matching the truth).
+- :func:`tracking_streams` for any file :func:`primimit.read_tracking` reads: cleaned, then
+  :func:`primimit.attend` expresses the hands in the body frame.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._typing import FloatArray
+from .attention import attend
+from .errors import ParameterError
+from .io import CleaningReport, Tracking, clean, read_tracking
+from .io._synth import motion_to_tracking
+
+__all__ = ["Streams", "motion_streams", "streams_from_file", "tracking_streams"]
+
+
+@dataclass(frozen=True, slots=True)
+class Streams:
+    """End-point streams of one recording and how they were obtained."""
+
+    endpoints: dict[str, FloatArray]
+    fps: float
+    units: str
+    source: str
+    cleaning: CleaningReport | None = None
+    truth: tuple[Any, ...] = field(default_factory=tuple)
+
+
+def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
+    for arm, stream in streams.items():
+        bad = np.flatnonzero(~np.isfinite(stream).all(axis=1))
+        if bad.size:
+            raise ParameterError(
+                f"{arm} end-point: gaps longer than the cleaning limit remain at frames"
+                f" {bad[0]}..{bad[-1]} ({bad.size} frames); split the recording"
+                f" (primimit.io.split_gaps) or raise max_gap_s: {source}"
+            )
+
+
+def motion_streams(motion: Any) -> Streams:
+    """Wrist streams of a synthetic ``Motion`` in pixels, dropouts filled."""
+    tracking = motion_to_tracking(motion)
+    cleaned, report = clean(tracking, trim=False, repair_glitches=True)
+    names = list(cleaned.joint_names)
+    endpoints = {
+        arm: np.ascontiguousarray(cleaned.positions[:, names.index(f"{arm}_wrist")])
+        for arm in ("left", "right")
+    }
+    _finite_rows(endpoints, str(getattr(motion, "name", "motion")))
+    return Streams(
+        endpoints,
+        float(cleaned.fps),
+        "px",
+        f"synth:{getattr(motion, 'name', 'motion')}",
+        report,
+        tuple(getattr(motion, "truth", ())),
+    )
+
+
+def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
+    """Clean a recording and attend to both hands (body frame; see :func:`primimit.attend`)."""
+    cleaned, report = clean(tracking)
+    attention = attend(cleaned, **attend_options)
+    endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
+    _finite_rows(endpoints, str(tracking.source))
+    return Streams(
+        endpoints, float(attention.fps), str(attention.units), str(tracking.source), report
+    )
+
+
+def streams_from_file(path: str | os.PathLike[str], *, format: str | None = None) -> Streams:
+    """Read any supported file and return its end-point streams.
+
+    Synthetic-performer motion files keep image pixels and their ground truth; every other
+    format goes through :func:`tracking_streams`.
+    """
+    from .io import guess_format
+
+    kind = format or guess_format(path)
+    if kind == "synth":
+        from .synth import Motion
+
+        return motion_streams(Motion.load(path))
+    return tracking_streams(read_tracking(path, format=kind))

@@ -1,0 +1,57 @@
+"""The README's quickstart runs as written, and its CLI line works."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import REPO
+
+README = (REPO / "README.md").read_text()
+
+
+def _blocks(language: str) -> list[str]:
+    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+
+
+def test_python_quickstart_runs(tmp_path: Path) -> None:
+    (code,) = _blocks("python")
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip(), "the quickstart prints segments and an F1"
+
+
+def test_cli_lines_run(tmp_path: Path) -> None:
+    demo = subprocess.run(
+        [sys.executable, "-m", "primimit", "demo", "--quiet"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert demo.returncode == 0, demo.stderr
+    assert (tmp_path / "primimit-demo" / "summary.json").is_file()
+    for block in _blocks(""):
+        for line in block.splitlines():
+            if line.startswith("primimit classify"):
+                args = line.split()[1:]
+                run = subprocess.run(
+                    [sys.executable, "-m", "primimit", *args],
+                    cwd=tmp_path,
+                    capture_output=True,
+                    text=True,
+                    timeout=120,
+                    check=False,
+                )
+                assert run.returncode == 0, run.stderr
+                assert (tmp_path / "segments.json").is_file()
