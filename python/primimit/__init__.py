@@ -15,7 +15,15 @@ from importlib.metadata import PackageNotFoundError, version
 
 from . import evaluate, io, pipeline, synth
 from .attention import Attention, attend
-from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify, classify_body
+from .classification import (
+    DEFAULT_THRESHOLD,
+    Classification,
+    Responses,
+    Segment,
+    classify,
+    classify_body,
+    respond,
+)
 from .encoding import encode
 from .errors import (
     NotFittedError,
@@ -45,6 +53,7 @@ __all__ = [
     "ParameterError",
     "PrimimitError",
     "PrimimitWarning",
+    "Responses",
     "Primitive",
     "PrimitiveSet",
     "Segment",
@@ -65,5 +74,6 @@ __all__ = [
     "pipeline",
     "read_tracking",
     "read_video",
+    "respond",
     "synth",
 ]

@@ -9,12 +9,14 @@ states how each equation is read; ``docs/classify.md`` adds the measured default
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from ._typing import ArrayLike, FloatArray, IntArray
@@ -24,16 +26,18 @@ from ._validate import (
     check_fraction,
     check_nonnegative,
 )
-from .errors import ParameterError
+from .errors import ParameterError, ShapeError
 from .primitives import ARMS, PrimitiveSet
 
 __all__ = [
     "DEFAULT_THRESHOLD",
     "KERNELS",
     "Classification",
+    "Responses",
     "Segment",
     "classify",
     "classify_body",
+    "respond",
 ]
 
 DEFAULT_THRESHOLD = 0.02
@@ -94,6 +98,26 @@ class Segment:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class Responses:
+    """The winner of Eq. 5 for one stream (and the full matrix when asked).
+
+    Attributes
+    ----------
+    best : ndarray of int64, shape (n_frames - 1,)
+        ``Q(t)``: index of the winning description, -1 where none fits.
+    best_response : ndarray of float64, shape (n_frames - 1,)
+        ``L(t)``: the winner's response, 0 where none fits.
+    responses : ndarray of float64, shape (N, n_frames - 1), or None
+        ``R_i(t)`` when ``keep_responses=True``; rows of descriptions that did not compete
+        (``arms="same"``) are 0.
+    """
+
+    best: IntArray
+    best_response: FloatArray
+    responses: FloatArray | None
+
+
+@dataclass(frozen=True, eq=False)
 class Classification:
     """The result of :func:`classify` for one end-point stream of ``n_frames`` positions.
 
@@ -106,10 +130,10 @@ class Classification:
     responses : ndarray of float64, shape (N, n_frames - 1), or None
         ``R_i(t)`` when ``keep_responses=True``; rows of descriptions that did not compete
         (``arms="same"``) are 0.
-    segments : tuple of Segment
-        ``U``, ordered by start.
-    valid : tuple of Segment
-        ``W``: the valid segments, ordered by start.
+    table : dict of str to ndarray
+        ``U`` as columns ``start``, ``end``, ``index`` (int64), ``weight`` (float64) and
+        ``valid`` (bool), one row per segment ordered by start: the arrays behind
+        :attr:`segments`, for vectorised use.
     threshold : float
         The validation fraction ``a`` used.
     arm : str or None
@@ -121,11 +145,43 @@ class Classification:
     best: IntArray
     best_response: FloatArray
     responses: FloatArray | None
-    segments: tuple[Segment, ...]
-    valid: tuple[Segment, ...]
+    table: dict[str, npt.NDArray[Any]]
     threshold: float
     arm: str | None
     primitives: PrimitiveSet
+
+    @functools.cached_property
+    def segments(self) -> tuple[Segment, ...]:
+        """``U``: every segment, ordered by start (built on first access)."""
+        names, kinds = self.primitives.names, self.primitives.kinds
+        arms, lengths = self.primitives.arms, self.primitives.lengths
+        t = self.table
+        return tuple(
+            Segment(
+                start=s,
+                end=e,
+                index=i,
+                name=names[i],
+                kind=kinds[i],
+                arm=arms[i],
+                length=lengths[i],
+                weight=w,
+                valid=v,
+            )
+            for s, e, i, w, v in zip(
+                t["start"].tolist(),
+                t["end"].tolist(),
+                t["index"].tolist(),
+                t["weight"].tolist(),
+                t["valid"].tolist(),
+                strict=True,
+            )
+        )
+
+    @functools.cached_property
+    def valid(self) -> tuple[Segment, ...]:
+        """``W``: the valid segments, ordered by start."""
+        return tuple(s for s in self.segments if s.valid)
 
     @property
     def n_frames(self) -> int:
@@ -150,6 +206,72 @@ class Classification:
     def to_json(self, *, signals: bool = False) -> str:
         """:meth:`to_dict` as JSON text."""
         return json.dumps(self.to_dict(signals=signals), indent=1)
+
+
+def respond(
+    trajectory: ArrayLike,
+    primitives: PrimitiveSet,
+    *,
+    arm: str | None = None,
+    arms: str = "all",
+    keep_responses: bool = False,
+    min_step: float = 0.0,
+    kernel: str = "fast",
+    threads: int = 0,
+) -> Responses:
+    """Eq. 5 and its winner for one stream, without segmentation.
+
+    The options are those of :func:`classify`. With ``keep_responses=False`` memory grows
+    with ``n_frames`` only: the ``N x n_frames`` matrix is never held.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit import PrimitiveSet, respond
+    >>> ps = PrimitiveSet.from_arrays([np.tile([1.0, 0.0], (3, 1))])
+    >>> respond(np.column_stack([np.arange(6.0), np.zeros(6)]), ps).best
+    array([ 0,  0,  0, -1, -1])
+    """
+    if not isinstance(primitives, PrimitiveSet):
+        raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
+    checked = as_trajectory(trajectory)
+    if checked.shape[1] != primitives.n_dims:
+        raise ShapeError(
+            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
+            f" got shape {checked.shape}"
+        )
+    step = check_nonnegative(min_step, "min_step")
+    check_choice(kernel, "kernel", KERNELS)
+    check_choice(arms, "arms", ("all", "same"))
+    if arm is not None:
+        check_choice(arm, "arm", ARMS)
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
+        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
+    if not isinstance(keep_responses, bool):
+        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
+    if arms == "same":
+        if arm is None:
+            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
+        competing = primitives.indices_for_arm(arm)
+        if not competing:
+            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
+    else:
+        competing = list(range(len(primitives)))
+    descriptions = [primitives.gradients[i] for i in competing]
+    responses: FloatArray | None = None
+    if keep_responses:
+        local, best, response = _core.responses(checked, descriptions, step, kernel, int(threads))
+        if len(competing) == len(primitives):
+            responses = local
+        else:
+            responses = np.zeros((len(primitives), local.shape[1]))
+            responses[competing] = local
+    else:
+        best, response = _core.best_response(checked, descriptions, step, kernel, int(threads))
+    if len(competing) != len(primitives):
+        to_global = np.asarray(competing, dtype=np.int64)
+        best = np.where(best >= 0, to_global[np.maximum(best, 0)], -1).astype(np.int64)
+    return Responses(best, response, responses)
 
 
 def classify(
@@ -227,88 +349,26 @@ def classify(
     >>> [(s.name, s.first_frame, s.last_frame) for s in c.valid]
     [('right', 0, 34), ('up', 25, 59)]
     """
-    if not isinstance(primitives, PrimitiveSet):
-        raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
-    checked = as_trajectory(trajectory)
-    if checked.shape[1] != primitives.n_dims:
-        from .errors import ShapeError
-
-        raise ShapeError(
-            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
-            f" got shape {checked.shape}"
-        )
     a = check_fraction(threshold, "threshold")
-    step = check_nonnegative(min_step, "min_step")
-    check_choice(kernel, "kernel", KERNELS)
-    check_choice(arms, "arms", ("all", "same"))
-    if arm is not None:
-        check_choice(arm, "arm", ARMS)
-    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
-        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
-    if not isinstance(keep_responses, bool):
-        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
-    if arms == "same":
-        if arm is None:
-            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
-        competing = primitives.indices_for_arm(arm)
-        if not competing:
-            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
-    else:
-        competing = list(range(len(primitives)))
-    descriptions = [primitives.gradients[i] for i in competing]
-    descriptions = [np.ascontiguousarray(d) for d in descriptions]
-    responses: FloatArray | None = None
-    if keep_responses:
-        local, best, response = _core.responses(checked, descriptions, step, kernel, int(threads))
-        responses = np.zeros((len(primitives), local.shape[1]))
-        responses[competing] = local
-    else:
-        best, response = _core.best_response(checked, descriptions, step, kernel, int(threads))
-    to_global = np.asarray(competing, dtype=np.int64)
-    best = np.where(best >= 0, to_global[np.maximum(best, 0)], -1).astype(np.int64)
-    segments = _segments(best, response, a, primitives)
+    winner = respond(
+        trajectory,
+        primitives,
+        arm=arm,
+        arms=arms,
+        keep_responses=keep_responses,
+        min_step=min_step,
+        kernel=kernel,
+        threads=threads,
+    )
+    start, end, index, weight, valid = _core.segment(winner.best, winner.best_response, a)
     return Classification(
-        best=best,
-        best_response=response,
-        responses=responses,
-        segments=segments,
-        valid=tuple(s for s in segments if s.valid),
+        best=winner.best,
+        best_response=winner.best_response,
+        responses=winner.responses,
+        table={"start": start, "end": end, "index": index, "weight": weight, "valid": valid},
         threshold=a,
         arm=arm,
         primitives=primitives,
-    )
-
-
-def _segments(
-    best: IntArray, response: FloatArray, threshold: float, primitives: PrimitiveSet
-) -> tuple[Segment, ...]:
-    start, end, index, weight, valid = _core.segment(best, response, threshold)
-    names, kinds, arms, lengths = (
-        primitives.names,
-        primitives.kinds,
-        primitives.arms,
-        primitives.lengths,
-    )
-    return tuple(
-        Segment(
-            start=int(s),
-            end=int(e),
-            index=int(i),
-            name=names[i],
-            kind=kinds[i],
-            arm=arms[i],
-            length=lengths[i],
-            weight=float(w),
-            valid=bool(v),
-        )
-        for s, e, i, w, v in zip(
-            start.tolist(),
-            end.tolist(),
-            index.tolist(),
-            weight.tolist(),
-            valid.tolist(),
-            strict=True,
-        )
     )
 
 
