@@ -22,6 +22,9 @@ pub(crate) fn response_config(kernel: &str, threads: usize) -> PyResult<Response
 
 /// Copies the descriptions into an owned, validated bank (so the GIL can be released).
 pub(crate) fn bank(descriptions: &[PyReadonlyArray2<'_, f64>]) -> PyResult<PrimitiveBank> {
-    let views: Vec<_> = descriptions.iter().map(PyReadonlyArray2::as_array).collect();
+    let views: Vec<_> = descriptions
+        .iter()
+        .map(PyReadonlyArray2::as_array)
+        .collect();
     PrimitiveBank::new(&views).map_err(super::errors::to_pyerr)
 }

@@ -78,7 +78,9 @@ fn segment<'py>(
 )> {
     let best = best.as_array().to_vec();
     let response = response.as_array().to_vec();
-    let s = detached(py, move || segmentation::segment(&best, &response, threshold))?;
+    let s = detached(py, move || {
+        segmentation::segment(&best, &response, threshold)
+    })?;
     let column = |f: fn(&segmentation::Segment) -> usize| -> Vec<i64> {
         s.segments
             .iter()
