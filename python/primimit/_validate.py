@@ -93,9 +93,7 @@ def as_trajectory(
         choices = " or ".join(str(d) for d in allowed)
         raise ShapeError(f"{name}: expected n_dims {choices}, got shape {array.shape}")
     if array.shape[0] < min_frames:
-        raise ShapeError(
-            f"{name}: expected at least {min_frames} frames, got shape {array.shape}"
-        )
+        raise ShapeError(f"{name}: expected at least {min_frames} frames, got shape {array.shape}")
     checked = np.where(np.isnan(array), 0.0, array) if allow_nan else array
     frame = first_nonfinite_frame(checked)
     if frame is not None:
