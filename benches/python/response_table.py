@@ -47,7 +47,9 @@ def inputs(frames: int, seed: int = 7) -> tuple[np.ndarray, primimit.PrimitiveSe
     trajectory = path(frames)
     source = path(4000)
     lengths = rng.integers(15, 61, 24)
-    gradients = [primimit.encode(source[i * 150 : i * 150 + int(l) + 1]) for i, l in enumerate(lengths)]
+    gradients = [
+        primimit.encode(source[i * 150 : i * 150 + int(l) + 1]) for i, l in enumerate(lengths)
+    ]
     return trajectory, primimit.PrimitiveSet.from_arrays(gradients)
 
 
@@ -60,7 +62,9 @@ def median_time(call: Callable[[], Any], repeat: int) -> float:
     return statistics.median(times)
 
 
-def im2col_best(gradients: np.ndarray, descriptions: list[np.ndarray], block: int = 65536) -> tuple[np.ndarray, np.ndarray]:
+def im2col_best(
+    gradients: np.ndarray, descriptions: list[np.ndarray], block: int = 65536
+) -> tuple[np.ndarray, np.ndarray]:
     """Q, L by one zero-padded im2col GEMM per block of window starts."""
     n, d = gradients.shape
     lengths = np.array([p.shape[0] for p in descriptions])
@@ -71,7 +75,9 @@ def im2col_best(gradients: np.ndarray, descriptions: list[np.ndarray], block: in
     energy_p = np.array([float(np.sum(p**2)) for p in descriptions])
     stream = np.vstack([gradients, np.zeros((width, d))])
     prefix = np.concatenate([[0.0], np.cumsum(np.sum(stream**2, axis=1))])
-    windows = sliding_window_view(stream, (width, d))[:, 0].reshape(stream.shape[0] - width + 1, width * d)
+    windows = sliding_window_view(stream, (width, d))[:, 0].reshape(
+        stream.shape[0] - width + 1, width * d
+    )
     best = np.empty(n, dtype=np.int64)
     response = np.empty(n)
     for t0 in range(0, n, block):
@@ -118,32 +124,54 @@ def main() -> None:
     descriptions = ps.gradients
     rows: dict[str, float] = {}
 
-    def rate(name: str, call: Callable[[], Any], frames: int = n, repeat: int = args.repeat) -> None:
+    def rate(
+        name: str, call: Callable[[], Any], frames: int = n, repeat: int = args.repeat
+    ) -> None:
         call()  # warm-up (thread pools, JIT)
         rows[name] = frames / median_time(call, repeat)
         print(f"{name:<44}{rows[name]:>14.4g} frames/s", flush=True)
 
-    print(f"T = {n} frames, N = {len(ps)}, lengths {min(ps.lengths)}..{max(ps.lengths)}, d = 2;"
-          f" {os.cpu_count()} cores")
+    print(
+        f"T = {n} frames, N = {len(ps)}, lengths {min(ps.lengths)}..{max(ps.lengths)}, d = 2;"
+        f" {os.cpu_count()} cores"
+    )
     rate("primimit fast, Q/L, 2 threads", lambda: primimit.classify(trajectory, ps, threads=2))
     rate("primimit fast, Q/L, 1 thread", lambda: primimit.classify(trajectory, ps, threads=1))
-    rate("primimit fast, R + Q/L, 2 threads",
-         lambda: primimit.classify(trajectory, ps, threads=2, keep_responses=True))
-    small = trajectory[: 10_001]
-    rate("primimit fast, Q/L, 2 threads, T = 10^4",
-         lambda: primimit.classify(small, ps, threads=2), 10_000, 50)
-    rate("primimit direct, Q/L, 2 threads",
-         lambda: primimit.classify(trajectory, ps, threads=2, kernel="direct"), n, 1)
+    rate(
+        "primimit fast, R + Q/L, 2 threads",
+        lambda: primimit.classify(trajectory, ps, threads=2, keep_responses=True),
+    )
+    small = trajectory[:10_001]
+    rate(
+        "primimit fast, Q/L, 2 threads, T = 10^4",
+        lambda: primimit.classify(small, ps, threads=2),
+        10_000,
+        50,
+    )
+    rate(
+        "primimit direct, Q/L, 2 threads",
+        lambda: primimit.classify(trajectory, ps, threads=2, kernel="direct"),
+        n,
+        1,
+    )
     rate("im2col matrix product (numpy)", lambda: im2col_best(gradients, descriptions), n, 3)
     cut = 2000
-    rate("numpy oracle (tests/oracle.py)",
-         lambda: oracle.best(oracle.responses(gradients[:cut], descriptions)[0]), cut, 1)
+    rate(
+        "numpy oracle (tests/oracle.py)",
+        lambda: oracle.best(oracle.responses(gradients[:cut], descriptions)[0]),
+        cut,
+        1,
+    )
     try:
         import stumpy  # noqa: F401
 
         part = min(n, 200_000)
-        rate("stumpy.mass(normalize=False), summed over d",
-             lambda: stumpy_mass(gradients[:part], descriptions), part, 1)
+        rate(
+            "stumpy.mass(normalize=False), summed over d",
+            lambda: stumpy_mass(gradients[:part], descriptions),
+            part,
+            1,
+        )
     except ImportError:
         print("stumpy not installed: skipped")
     flops = 2 * 2 * sum(l * (n - l) for l in ps.lengths)
@@ -151,8 +179,11 @@ def main() -> None:
     rows["compute limit (FLOPs / numpy GEMM rate)"] = limit
     print(f"{'compute limit (FLOPs / numpy GEMM rate)':<44}{limit:>14.4g} frames/s")
     fast = rows["primimit fast, Q/L, 2 threads"]
-    print(f"\nfast Q/L vs compute limit: {fast / limit:.2f}x; vs im2col:"
-          f" {fast / rows['im2col matrix product (numpy)']:.1f}x", end="")
+    print(
+        f"\nfast Q/L vs compute limit: {fast / limit:.2f}x; vs im2col:"
+        f" {fast / rows['im2col matrix product (numpy)']:.1f}x",
+        end="",
+    )
     if "stumpy.mass(normalize=False), summed over d" in rows:
         print(f"; vs stumpy: {fast / rows['stumpy.mass(normalize=False), summed over d']:.0f}x")
     else:
