@@ -37,6 +37,13 @@ from .errors import (
 from .io import CleaningReport, Tracking, clean, read_tracking, read_video
 from .matching import Match, match
 from .primitives import Primitive, PrimitiveSet, SegmentRow
+from .reconstruction import (
+    Reconstruction,
+    SegmentReconstruction,
+    reconstruct,
+    reconstruct_segments,
+)
+from .retarget import PerformerProportions, RobotProportions, retarget
 
 try:
     __version__ = version("primimit")
@@ -51,12 +58,16 @@ __all__ = [
     "Match",
     "NotFittedError",
     "ParameterError",
+    "PerformerProportions",
     "PrimimitError",
     "PrimimitWarning",
-    "Responses",
     "Primitive",
     "PrimitiveSet",
+    "Reconstruction",
+    "Responses",
+    "RobotProportions",
     "Segment",
+    "SegmentReconstruction",
     "SegmentRow",
     "ShapeError",
     "SimulationError",
@@ -74,6 +85,9 @@ __all__ = [
     "pipeline",
     "read_tracking",
     "read_video",
+    "reconstruct",
+    "reconstruct_segments",
     "respond",
+    "retarget",
     "synth",
 ]

@@ -188,18 +188,17 @@ fn block<S: Simd, const D: usize, const V: usize, const DIMS: usize>(simd: S, op
         score: vec![f64::INFINITY; len],
         index: vec![-1.0; len],
     };
-    let max_len = bank.max_length();
-    // prefix[u] = sum of ||E||^2 over the chunk's first u gradients (chunk-local, so its
-    // rounding error stays at the scale of one window).
-    let mut prefix = vec![0.0; chunk + max_len + 1];
+    // prefix[u] = sum of ||E||^2 over the block's first u gradients: block-local, so its
+    // rounding error stays at the scale of one block (~1e-13), far below the guard.
+    let span = (len + bank.max_length()).min(n - block.t0);
+    let mut prefix = vec![0.0; len + bank.max_length() + lanes + 1];
+    for u in 0..span {
+        prefix[u + 1] = prefix[u] + stream.energy[block.t0 + u];
+    }
     let mut c = 0;
     while c < len {
         let t = block.t0 + c;
         let fits_chunk = c + chunk <= len;
-        let span = (chunk + max_len).min(n - t);
-        for u in 0..span {
-            prefix[u + 1] = prefix[u] + stream.energy[t + u];
-        }
         for tile in &tiles.tiles {
             if fits_chunk && t + chunk - 1 + tile.len <= n {
                 tile_chunk::<S, D, V, DIMS>(
@@ -287,7 +286,7 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
         let index = simd.splat_f64s(i as f64);
         for (v, &sum) in acc[r].iter().enumerate() {
             let rel = v * lanes;
-            let window = simd.sub_f64s(load::<S>(prefix, rel + l), load::<S>(prefix, rel));
+            let window = simd.sub_f64s(load::<S>(prefix, c + rel + l), load::<S>(prefix, c + rel));
             let total = simd.add_f64s(window, energy);
             let mut dist2 = simd.mul_add_e_f64s(sum, minus_two, total);
             let unsure = simd.less_than_f64s(dist2, simd.mul_f64s(guard, total));
@@ -376,6 +375,72 @@ fn scalar_chunk(
             winner.score[at] = score.min(best);
             if let Some(m) = matrix.as_mut() {
                 m[[i, at]] = l as f64 / clipped.sqrt();
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::response::{BestResponse, BLOCK};
+    use ndarray::Array2;
+
+    fn problem() -> (GradientStream, PrimitiveBank) {
+        let path = Array2::from_shape_fn((3000, 2), |(t, k)| {
+            let x = t as f64 * 0.05;
+            if k == 0 {
+                (3.0 * x).sin() * 40.0 + x
+            } else {
+                (2.0 * x).cos() * 30.0
+            }
+        });
+        let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+        let cuts: Vec<Array2<f64>> = [(5, 17), (100, 60), (700, 33), (1500, 1), (2000, 44)]
+            .iter()
+            .map(|&(s, l)| {
+                let rows = path.slice_axis(ndarray::Axis(0), ndarray::Slice::from(s..=s + l));
+                crate::encoding::encode(rows, 0.0).unwrap()
+            })
+            .collect();
+        let views: Vec<_> = cuts.iter().map(|c| c.view()).collect();
+        (stream, PrimitiveBank::new(&views).unwrap())
+    }
+
+    fn best_on(arch: Arch, stream: &GradientStream, bank: &PrimitiveBank) -> BestResponse {
+        let n = stream.len();
+        let (mut best, mut response) = (vec![-1; n], vec![0.0; n]);
+        let blocks = best
+            .chunks_mut(BLOCK)
+            .zip(response.chunks_mut(BLOCK))
+            .enumerate()
+            .map(|(b, (best, response))| Block {
+                t0: b * BLOCK,
+                best,
+                response,
+                matrix: None,
+            })
+            .collect();
+        run_on(arch, stream, bank, 1, blocks);
+        BestResponse { best, response }
+    }
+
+    /// Every instruction-set path this CPU can run agrees with the scalar one: the same Q,
+    /// and L within 1e-12 relative (FMA and plain multiply-add round differently).
+    #[test]
+    fn instruction_sets_agree() {
+        let (stream, bank) = problem();
+        let scalar = best_on(Arch::Scalar, &stream, &bank);
+        let mut arches = vec![Arch::new()];
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            arches.push(Arch::V3(v3));
+        }
+        for arch in arches {
+            let other = best_on(arch, &stream, &bank);
+            assert_eq!(other.best, scalar.best);
+            for (a, b) in other.response.iter().zip(&scalar.response) {
+                assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
             }
         }
     }
