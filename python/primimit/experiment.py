@@ -1,0 +1,678 @@
+"""The paper's experiment (Sec. 6) as functions, with results that save to JSON.
+
+:func:`paper_experiment` runs the four evaluation procedures of Section 6 on the built-in
+motions: for the training motion and the six test motions of Table 2, the whole-motion RMS
+of each reconstruction against the input and of the distortions ``d = 5`` and ``d = 15``
+against the input (the paper's Fig. 9), the mean per-segment RMS, and segment validity;
+and :func:`noise_sweep` at ``d = 0, 1, 3, 5, 7, 9, 15, 25`` on the training motion with
+several seeds. :func:`evaluate_motion` does the per-motion part for any labelled motion.
+
+Each arm's stream is classified on its own with ``arms="all"`` (every description
+competes, as in the paper's Fig. 6) at ``primimit.DEFAULT_THRESHOLD``. Tracker dropouts
+are filled first without trimming, so frame indices stay those of the ground truth: a
+synthetic ``Motion`` goes through ``primimit.pipeline.motion_streams`` (the CLI's
+cleaning), plain arrays through linear interpolation with the edges held. The number of
+frames changed is recorded.
+
+Reconstruction is ``primimit.reconstruction.reconstruct_segments`` (or ``reconstruct``)
+when it can be imported; otherwise the reconstruction numbers are absent (never
+estimated) and :attr:`ExperimentResults.notes` says why. A function with the same
+signature can be passed as ``reconstructor``. The per-segment RMS is each valid
+segment's own reconstruction against the input over the frames it spans (the paper's
+"reconstruction of each individual segment"), or, when the reconstructor returns only a
+trajectory, that trajectory over each valid segment's frames.
+
+Examples
+--------
+>>> from primimit.experiment import paper_experiment
+>>> results = paper_experiment(motions=("throwing",), sweep_levels=(0.0, 5.0), sweep_seeds=2)
+>>> results.training.validity.true_positives, results.training.validity.false_positives
+(24, 0)
+>>> [level.level for level in results.sweep.levels]
+[0.0, 5.0]
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from ._results import (
+    FORMAT,
+    RECONSTRUCTION_MODES,
+    SWEEP_METRICS,
+    ExperimentResults,
+    MotionResult,
+    NoiseSweep,
+    SegmentPath,
+    StreamResult,
+    StreamTrace,
+    SweepLevel,
+    pool,
+)
+from ._typing import FloatArray
+from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
+from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify
+from .errors import ParameterError, ShapeError
+from .evaluate import rms, segment_path_rms, segment_rms, segment_validity
+from .primitives import PrimitiveSet, SegmentRow
+
+__all__ = [
+    "DISTORTION_LEVELS",
+    "FORMAT",
+    "RECONSTRUCTION_MODES",
+    "SWEEP_LEVELS",
+    "SWEEP_METRICS",
+    "ExperimentResults",
+    "MotionResult",
+    "NoiseSweep",
+    "Progress",
+    "Reconstructor",
+    "SegmentPath",
+    "StreamResult",
+    "StreamTrace",
+    "SweepLevel",
+    "evaluate_motion",
+    "noise_sweep",
+    "paper_experiment",
+]
+
+SWEEP_LEVELS = (0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0)
+"""Distortion levels of the paper's noise sweep (pixels)."""
+
+DISTORTION_LEVELS = (5.0, 15.0)
+"""Distortions the reconstructions are compared with (the paper's Fig. 9)."""
+
+Progress = Callable[[str, int, int], None]
+"""``progress(message, done, total)``: called between steps; library code never prints."""
+
+
+class Reconstructor(Protocol):
+    """The signature of ``primimit.reconstruct`` and ``reconstruct_segments``.
+
+    The result is a ``(n_frames, n_dims)`` array, or an object whose ``trajectory``
+    attribute is one; if that object also has ``segments``, each with ``frames`` and
+    ``path`` (every valid segment's own reconstruction), they are used for the
+    per-segment RMS and the paper's Fig. 10.
+    """
+
+    def __call__(
+        self,
+        trajectory: FloatArray,
+        classification: Classification,
+        primitives: PrimitiveSet,
+        *,
+        mode: str,
+    ) -> Any:
+        """Reconstruct one stream."""
+
+
+# -- the pipeline ---------------------------------------------------------------------------
+
+
+def evaluate_motion(
+    motion: Any,
+    primitives: PrimitiveSet | None = None,
+    *,
+    truth: Sequence[Any] | None = None,
+    name: str | None = None,
+    fps: float | None = None,
+    seed: int | None = 0,
+    threshold: float = DEFAULT_THRESHOLD,
+    arms: str = "all",
+    min_overlap: float = 0.5,
+    distortion_levels: Sequence[float] = DISTORTION_LEVELS,
+    distortion_kind: str = "uniform",
+    reconstructor: Reconstructor | Literal["auto"] | None = "auto",
+    keep_traces: bool = True,
+    keep_responses: bool = False,
+) -> MotionResult:
+    """Classify, reconstruct and evaluate one labelled motion, arm by arm.
+
+    Parameters
+    ----------
+    motion : Motion, object with ``endpoints``, or mapping of arm to array
+        The end-point streams, ``(n_frames, n_dims)`` each; dropouts (NaN rows) are
+        filled as the module docstring says.
+    primitives : PrimitiveSet, optional
+        Default ``PrimitiveSet.default()``.
+    truth : sequence of TruthSegment or SegmentRow, optional
+        Ground truth (``arm``, ``kind``, ``start_frame``, ``end_frame``, ``name``);
+        default ``motion.truth``.
+    name : str, optional
+        Default ``motion.name`` or ``"motion"``.
+    fps : float, optional
+        Default ``motion.fps`` or 30.
+    seed : int or None, default 0
+        Seed of the distortions; recorded as the motion's seed.
+    threshold : float, default DEFAULT_THRESHOLD
+        Validation fraction ``a`` (Eq. 6).
+    arms : {"all", "same"}, default "all"
+        Which descriptions compete (``primimit.classify``).
+    min_overlap : float, default 0.5
+        Matching rule of :func:`primimit.evaluate.segment_validity`.
+    distortion_levels : sequence of float, default DISTORTION_LEVELS
+        Levels ``d`` whose distortion RMS against the input is measured.
+    distortion_kind : {"uniform", "gaussian"}, default "uniform"
+        ``primimit.synth.distort`` kind.
+    reconstructor : callable, "auto" or None, default "auto"
+        ``"auto"`` uses ``primimit.reconstruction`` if importable; None skips it.
+    keep_traces : bool, default True
+        Keep the per-frame signals (for figures).
+    keep_responses : bool, default False
+        Also keep ``R_i(t)`` in the traces.
+
+    Returns
+    -------
+    MotionResult
+
+    Raises
+    ------
+    ParameterError
+        Bad options, no streams, or truth for an arm the motion does not have.
+    ShapeError
+        A stream of the wrong shape.
+    """
+    from .synth import distort  # the performer is loaded only by the pipeline
+
+    streams, filled = _streams(motion)
+    primitives = PrimitiveSet.default() if primitives is None else primitives
+    rows = _truth_rows(getattr(motion, "truth", None) if truth is None else truth, streams)
+    opts = _options(threshold, arms, min_overlap, distortion_levels, distortion_kind)
+    recon, _ = _resolve(reconstructor)
+    # One random stream per level over both arms (sorted keys), as distort() does a Motion.
+    noisy = {d: distort(streams, d, seed=seed, kind=opts.kind) for d in opts.levels}
+    results = _evaluate_streams(
+        streams, rows, primitives, opts, recon, noisy, filled, keep_traces, keep_responses
+    )
+    n_frames = next(iter(streams.values())).shape[0]
+    return MotionResult(
+        name=str(name if name is not None else getattr(motion, "name", "motion")),
+        fps=float(fps if fps is not None else getattr(motion, "fps", 30.0)),
+        seed=seed,
+        n_frames=int(n_frames),
+        truth=tuple(rows),
+        streams=results,
+    )
+
+
+def noise_sweep(
+    motion: Any,
+    primitives: PrimitiveSet | None = None,
+    *,
+    truth: Sequence[Any] | None = None,
+    levels: Sequence[float] = SWEEP_LEVELS,
+    seeds: int | Sequence[int] = 5,
+    kind: str = "uniform",
+    threshold: float = DEFAULT_THRESHOLD,
+    arms: str = "all",
+    min_overlap: float = 0.5,
+    reconstructor: Reconstructor | Literal["auto"] | None = "auto",
+    progress: Progress | None = None,
+) -> NoiseSweep:
+    r"""Distort a labelled motion at increasing levels and evaluate each, over seeds.
+
+    At each level ``d`` and seed, every stream becomes ``I_d(t) = d y(t) + I(t)``
+    (``primimit.synth.distort``), is classified, and its valid segments are scored against
+    the ground truth of the undistorted motion; reconstructions are compared with the
+    distorted input the classifier saw. Validity counts are pooled over the arms.
+
+    Parameters
+    ----------
+    motion : Motion, object with ``endpoints``, or mapping of arm to array
+        The undistorted streams (NaN rows are filled first).
+    primitives : PrimitiveSet, optional
+        Default ``PrimitiveSet.default()``.
+    truth : sequence of TruthSegment or SegmentRow, optional
+        Default ``motion.truth``.
+    levels : sequence of float, default SWEEP_LEVELS
+        Distortion levels (pixels), sorted on use.
+    seeds : int or sequence of int, default 5
+        Distortion seeds, or how many (``0 .. seeds - 1``).
+    kind : {"uniform", "gaussian"}, default "uniform"
+        Distortion kind; ``"uniform"`` is the paper's.
+    threshold, arms, min_overlap, reconstructor
+        As for :func:`evaluate_motion`.
+    progress : callable, optional
+        ``progress(message, done, total)`` after each level.
+
+    Returns
+    -------
+    NoiseSweep
+
+    Examples
+    --------
+    >>> from primimit import synth
+    >>> sweep = noise_sweep(synth.default_training_motion(), levels=(0, 9), seeds=3)
+    >>> float(sweep.means("recall")[0]), bool(sweep.means("recall")[1] < 1.0)
+    (1.0, True)
+    """
+    from .synth import distort  # the performer is loaded only by the pipeline
+
+    streams, _ = _streams(motion)
+    primitives = PrimitiveSet.default() if primitives is None else primitives
+    rows = _truth_rows(getattr(motion, "truth", None) if truth is None else truth, streams)
+    seed_list = _seeds(seeds)
+    grid = sorted(check_nonnegative(d, "levels") for d in levels)
+    if not grid:
+        raise ParameterError("levels: expected at least one level, got none")
+    opts = _options(threshold, arms, min_overlap, (), kind)
+    recon, _ = _resolve(reconstructor)
+    out = []
+    for k, level in enumerate(grid):
+        per_seed: list[dict[str, float]] = []
+        first_valid: dict[str, tuple[Segment, ...]] = {}
+        for seed in seed_list:
+            noisy = distort(streams, level, seed=seed, kind=kind)
+            results = _evaluate_streams(noisy, rows, primitives, opts, recon, {}, {}, False, False)
+            per_seed.append(_sweep_row(results))
+            if not first_valid:
+                first_valid = {arm: r.valid for arm, r in results.items()}
+        names = list(per_seed[0])
+        metrics = {m: tuple(row.get(m, np.nan) for row in per_seed) for m in names}
+        out.append(SweepLevel(level, tuple(seed_list), metrics, first_valid))
+        if progress is not None:
+            progress(f"noise sweep d={level:g}", k + 1, len(grid))
+    n_frames = next(iter(streams.values())).shape[0]
+    return NoiseSweep(
+        motion=str(getattr(motion, "name", "motion")),
+        kind=kind,
+        n_frames=int(n_frames),
+        truth=tuple(rows),
+        levels=tuple(out),
+    )
+
+
+def paper_experiment(
+    *,
+    seed: int = 0,
+    primitives: PrimitiveSet | None = None,
+    motions: Sequence[str] | None = None,
+    threshold: float = DEFAULT_THRESHOLD,
+    arms: str = "all",
+    min_overlap: float = 0.5,
+    distortion_levels: Sequence[float] = DISTORTION_LEVELS,
+    distortion_kind: str = "uniform",
+    sweep_levels: Sequence[float] = SWEEP_LEVELS,
+    sweep_seeds: int | Sequence[int] = 5,
+    reconstructor: Reconstructor | Literal["auto"] | None = "auto",
+    keep_traces: bool = True,
+    progress: Progress | None = None,
+) -> ExperimentResults:
+    """Run the paper's Section 6 on the built-in motions.
+
+    The training motion is ``primimit.synth.default_training_motion(seed)`` (with the
+    default seed 0, exactly the performance the default set was derived from); the test
+    motions are ``primimit.synth.test_motion(name, seed)``. Each is evaluated by
+    :func:`evaluate_motion`; the training motion is then swept by :func:`noise_sweep`
+    with ``sweep_seeds`` distortion seeds starting at ``seed``. The training motion's
+    traces keep ``R_i(t)`` for the paper's Fig. 6.
+
+    Parameters
+    ----------
+    seed : int, default 0
+        Seed of the motions and the distortions.
+    primitives : PrimitiveSet, optional
+        Default ``PrimitiveSet.default()``.
+    motions : sequence of str, optional
+        Test motions; default all of ``primimit.synth.TEST_MOTIONS``.
+    threshold, arms, min_overlap, distortion_levels, distortion_kind
+        As for :func:`evaluate_motion`.
+    sweep_levels : sequence of float, default SWEEP_LEVELS
+        Levels of the noise sweep.
+    sweep_seeds : int or sequence of int, default 5
+        Seeds of the noise sweep, or how many.
+    reconstructor : callable, "auto" or None, default "auto"
+        As for :func:`evaluate_motion`.
+    keep_traces : bool, default True
+        Keep per-frame signals for the figures of ``primimit.report``.
+    progress : callable, optional
+        ``progress(message, done, total)`` after each motion and sweep level.
+
+    Returns
+    -------
+    ExperimentResults
+    """
+    from . import __version__, synth
+
+    started = time.perf_counter()
+    names = tuple(synth.TEST_MOTIONS if motions is None else motions)
+    for motion_name in names:
+        check_choice(motion_name, "motions", synth.TEST_MOTIONS)
+    primitives = PrimitiveSet.default() if primitives is None else primitives
+    seeds = _seeds(sweep_seeds, start=seed)
+    recon, recon_note = _resolve(reconstructor)
+    total = 1 + len(names) + len(sweep_levels)
+    common: dict[str, Any] = {
+        "primitives": primitives,
+        "seed": seed,
+        "threshold": threshold,
+        "arms": arms,
+        "min_overlap": min_overlap,
+        "distortion_levels": distortion_levels,
+        "distortion_kind": distortion_kind,
+        "reconstructor": recon,
+        "keep_traces": keep_traces,
+    }
+    training_motion = synth.default_training_motion(seed)
+    training = evaluate_motion(training_motion, keep_responses=keep_traces, **common)
+    if progress is not None:
+        progress("training motion", 1, total)
+    tests = []
+    for k, motion_name in enumerate(names):
+        tests.append(evaluate_motion(synth.test_motion(motion_name, seed=seed), **common))
+        if progress is not None:
+            progress(f"test motion {motion_name}", 2 + k, total)
+    sweep = noise_sweep(
+        training_motion,
+        primitives,
+        levels=sweep_levels,
+        seeds=seeds,
+        kind=distortion_kind,
+        threshold=threshold,
+        arms=arms,
+        min_overlap=min_overlap,
+        reconstructor=recon,
+        progress=None if progress is None else _offset(progress, 1 + len(names), total),
+    )
+    parameters = {
+        "seed": seed,
+        "threshold": float(threshold),
+        "arms": arms,
+        "min_overlap": float(min_overlap),
+        "distortion_levels": [float(d) for d in distortion_levels],
+        "distortion_kind": distortion_kind,
+        "sweep_levels": [lv.level for lv in sweep.levels],
+        "sweep_seeds": list(seeds),
+        "motions": list(names),
+        "primitives": f"{len(primitives)} descriptions",
+        "gap_filling": "primimit.pipeline.motion_streams (clean, no trimming)",
+        "training_motion": f"synth.default_training_motion({seed})",
+    }
+    return ExperimentResults(
+        version=__version__,
+        parameters=parameters,
+        primitives=primitives,
+        training=training,
+        tests=tuple(tests),
+        sweep=sweep,
+        notes={"reconstruction": recon_note, "robot": _robot_note()},
+        elapsed_s=time.perf_counter() - started,
+    )
+
+
+# -- helpers --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Options:
+    threshold: float
+    arms: str
+    min_overlap: float
+    levels: tuple[float, ...]
+    kind: str
+
+
+def _options(
+    threshold: float, arms: str, min_overlap: float, levels: Sequence[float], kind: str
+) -> _Options:
+    check_choice(arms, "arms", ("all", "same"))
+    check_choice(kind, "distortion_kind", ("uniform", "gaussian"))
+    return _Options(
+        threshold=check_fraction(threshold, "threshold"),
+        arms=arms,
+        min_overlap=check_fraction(min_overlap, "min_overlap"),
+        levels=tuple(check_nonnegative(d, "distortion_levels") for d in levels),
+        kind=kind,
+    )
+
+
+def _evaluate_streams(
+    streams: Mapping[str, FloatArray],
+    rows: Sequence[SegmentRow],
+    primitives: PrimitiveSet,
+    opts: _Options,
+    recon: Reconstructor | None,
+    noisy: Mapping[float, Mapping[str, FloatArray]],
+    filled: Mapping[str, int],
+    keep_traces: bool,
+    keep_responses: bool,
+) -> dict[str, StreamResult]:
+    return {
+        arm: _evaluate_stream(
+            arm,
+            x,
+            [r for r in rows if r.arm == arm],
+            primitives,
+            opts,
+            recon,
+            distorted={d: noisy[d][arm] for d in noisy},
+            n_filled=filled.get(arm, 0),
+            keep_traces=keep_traces,
+            keep_responses=keep_responses,
+        )
+        for arm, x in streams.items()
+    }
+
+
+def _evaluate_stream(
+    arm: str,
+    trajectory: FloatArray,
+    truth: Sequence[SegmentRow],
+    primitives: PrimitiveSet,
+    opts: _Options,
+    recon: Reconstructor | None,
+    *,
+    distorted: Mapping[float, FloatArray],
+    n_filled: int,
+    keep_traces: bool,
+    keep_responses: bool,
+) -> StreamResult:
+    c = classify(
+        trajectory,
+        primitives,
+        threshold=opts.threshold,
+        arm=arm,
+        arms=opts.arms,
+        keep_responses=keep_responses,
+    )
+    reconstructions: dict[str, FloatArray] = {}
+    paths: dict[str, tuple[SegmentPath, ...]] = {}
+    seg_rms: dict[str, float] = {}
+    if recon is not None:
+        for mode in RECONSTRUCTION_MODES:
+            out = recon(trajectory, c, primitives, mode=mode)
+            reconstructions[mode] = _as_reconstruction(out, trajectory.shape, mode)
+            own = _segment_paths(out, trajectory.shape)
+            if own is None:
+                seg_rms[mode] = segment_rms(trajectory, reconstructions[mode], c.valid)
+            else:
+                paths[mode] = own
+                seg_rms[mode] = segment_path_rms(trajectory, own)
+    trace = None
+    if keep_traces:
+        trace = StreamTrace(
+            trajectory, c.best, c.best_response, c.responses, reconstructions, paths
+        )
+    return StreamResult(
+        arm=arm,
+        n_frames=int(trajectory.shape[0]),
+        n_filled=n_filled,
+        n_segments=len(c.segments),
+        valid=c.valid,
+        validity=segment_validity(c.valid, truth, min_overlap=opts.min_overlap),
+        reconstruction_rms={m: rms(trajectory, r) for m, r in reconstructions.items()},
+        segment_rms=seg_rms,
+        distortion_rms={d: rms(trajectory, x) for d, x in distorted.items()},
+        trace=trace,
+    )
+
+
+def _segment_paths(out: Any, shape: tuple[int, ...]) -> tuple[SegmentPath, ...] | None:
+    segments = getattr(out, "segments", None)
+    if segments is None:
+        return None
+    paths = []
+    for k, seg in enumerate(segments):
+        frames = np.asarray(seg.frames, dtype=np.int64)
+        path = as_trajectory(seg.path, f"reconstruction.segments[{k}].path", allow_nan=True)
+        if frames.ndim != 1 or len(frames) != len(path) or path.shape[1] != shape[1]:
+            raise ShapeError(
+                f"reconstruction.segments[{k}]: expected frames (n,) and path (n, {shape[1]}),"
+                f" got {frames.shape} and {path.shape}"
+            )
+        # A path may run past the input's end (a description longer than what is left).
+        keep = frames < shape[0]
+        if keep.any():
+            name = str(getattr(getattr(seg, "segment", None), "name", ""))
+            paths.append(SegmentPath(int(frames[0]), path[keep], name))
+    return tuple(paths)
+
+
+def _as_reconstruction(out: Any, shape: tuple[int, ...], mode: str) -> FloatArray:
+    name = f"reconstruct(mode={mode!r})"
+    result = as_trajectory(getattr(out, "trajectory", out), name, allow_nan=True)
+    if result.shape != shape:
+        raise ShapeError(f"{name}: expected shape {shape} like the input, got {result.shape}")
+    return result
+
+
+def _sweep_row(results: Mapping[str, StreamResult]) -> dict[str, float]:
+    v = pool(r.validity for r in results.values())
+    row = {
+        "precision": v.precision,
+        "recall": v.recall,
+        "f1": v.f1,
+        "true_positives": float(v.true_positives),
+        "false_positives": float(v.false_positives),
+        "false_negatives": float(v.false_negatives),
+        "n_valid": float(sum(len(r.valid) for r in results.values())),
+    }
+    for metric in ("reconstruction_rms", "segment_rms"):
+        modes = {m for r in results.values() for m in getattr(r, metric)}
+        for mode in sorted(modes):
+            values = [getattr(r, metric)[mode] for r in results.values()]
+            finite = [x for x in values if np.isfinite(x)]
+            row[f"{metric}:{mode}"] = float(np.mean(finite)) if finite else float("nan")
+    return row
+
+
+def _fill_gaps(trajectory: Any, name: str) -> tuple[FloatArray, int]:
+    # Linear interpolation keeps frame indices aligned with the ground truth, which trimming
+    # (primimit.io.clean) would shift; the edges hold the nearest valid frame.
+    x = as_trajectory(trajectory, name, allow_nan=True)
+    bad = np.isnan(x).any(axis=1)
+    if not bad.any():
+        return x, 0
+    if bad.all():
+        raise ParameterError(f"{name}: expected at least one finite frame, got none")
+    t = np.arange(len(x), dtype=np.float64)
+    for k in range(x.shape[1]):
+        x[bad, k] = np.interp(t[bad], t[~bad], x[~bad, k])
+    return x, int(bad.sum())
+
+
+def _streams(motion: Any) -> tuple[dict[str, FloatArray], dict[str, int]]:
+    if hasattr(motion, "figure") and hasattr(motion, "endpoints"):
+        from .pipeline import motion_streams  # the CLI's cleaning of a synthetic Motion
+
+        raw = {str(k): np.asarray(v, dtype=np.float64) for k, v in motion.endpoints.items()}
+        cleaned = motion_streams(motion).endpoints
+        changed = {
+            k: int((~np.isclose(raw[k], cleaned[k], equal_nan=False)).any(axis=1).sum())
+            for k in cleaned
+        }
+        return {k: np.array(v, dtype=np.float64) for k, v in cleaned.items()}, changed
+    streams = getattr(motion, "endpoints", motion)
+    if not isinstance(streams, Mapping) or not streams:
+        raise ParameterError(
+            f"motion: expected a mapping of arm to trajectory or a Motion, got {type(motion)}"
+        )
+    out: dict[str, FloatArray] = {}
+    filled: dict[str, int] = {}
+    for key, value in streams.items():
+        out[str(key)], filled[str(key)] = _fill_gaps(value, f"motion[{key!r}]")
+    if len({v.shape[0] for v in out.values()}) != 1:
+        shapes = {k: v.shape for k, v in out.items()}
+        raise ParameterError(f"motion: expected streams of equal length, got {shapes}")
+    return out, filled
+
+
+def _truth_rows(truth: Any, streams: Mapping[str, FloatArray]) -> list[SegmentRow]:
+    if truth is None:
+        raise ParameterError("truth: expected ground-truth segments, got None")
+    rows = []
+    for t in truth:
+        row = SegmentRow(
+            str(t.arm), int(t.start_frame), int(t.end_frame), str(t.name), str(t.kind)
+        )
+        if row.arm not in streams:
+            raise ParameterError(f"truth: expected arms among {sorted(streams)}, got {row.arm!r}")
+        rows.append(row)
+    return rows
+
+
+def _seeds(seeds: int | Sequence[int], *, start: int = 0) -> list[int]:
+    if isinstance(seeds, bool):
+        raise ParameterError(f"seeds: expected a count or a sequence of int, got {seeds!r}")
+    if isinstance(seeds, int | np.integer):
+        if seeds < 1:
+            raise ParameterError(f"seeds: expected a count >= 1, got {seeds!r}")
+        return [start + k for k in range(int(seeds))]
+    out = [int(s) for s in seeds]
+    if not out:
+        raise ParameterError("seeds: expected at least one seed, got none")
+    return out
+
+
+def _resolve(
+    reconstructor: Reconstructor | Literal["auto"] | None,
+) -> tuple[Reconstructor | None, str]:
+    if reconstructor is None:
+        return None, "not run: reconstructor=None"
+    if not isinstance(reconstructor, str):
+        name = getattr(reconstructor, "__qualname__", type(reconstructor).__name__)
+        return reconstructor, f"ran: {getattr(reconstructor, '__module__', '?')}.{name}"
+    if reconstructor != "auto":
+        raise ParameterError(
+            f"reconstructor: expected 'auto', None or a callable, got {reconstructor!r}"
+        )
+    for name in ("reconstruct_segments", "reconstruct"):
+        found = _public(name, "primimit.reconstruction")
+        if found is not None:
+            return found, f"ran: primimit.reconstruction.{name}"
+    return None, "not available: primimit.reconstruction cannot be imported in this build"
+
+
+def _public(name: str, module: str) -> Any:
+    # Parts written by other engineers plug in when they land: look for the package-level
+    # name first, then the module, and report absence instead of failing.
+    import primimit
+
+    found = getattr(primimit, name, None)
+    if callable(found):
+        return found
+    try:
+        found = getattr(importlib.import_module(module), name, None)
+    except ImportError:
+        return None
+    return found if callable(found) else None
+
+
+def _offset(progress: Progress, done: int, total: int) -> Progress:
+    def report(message: str, k: int, _n: int) -> None:
+        progress(message, done + k, total)
+
+    return report
+
+
+def _robot_note() -> str:
+    if _public("actuate", "primimit.actuate") is None:
+        return "not available: primimit.actuate cannot be imported in this build"
+    # TODO(#5): drive the torso from the reconstructions once actuate and retarget land.
+    return "not run: this version of the experiment does not drive the torso yet"

@@ -1,0 +1,269 @@
+"""Evaluation figures: reconstructions, Fig. 9 bars, the noise sweep."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._typing import ArrayLike
+from .._validate import as_float_array, as_trajectory, check_choice
+from ._common import axes, image_axes
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from .._results import ExperimentResults, NoiseSweep
+
+
+def reconstruction(
+    trajectory: ArrayLike,
+    reconstructions: Mapping[str, ArrayLike],
+    ax: Axes | None = None,
+    *,
+    title: str | None = None,
+) -> Axes:
+    """Draw reconstructions against the input path in the image plane (Fig. 8, 12).
+
+    Parameters
+    ----------
+    trajectory : array_like of shape (n_frames, 2)
+        The input end-point path (pixels, y down).
+    reconstructions : mapping of str to array_like of shape (n_frames, 2)
+        Label to reconstructed path (e.g. ``{"basic": ..., "scaled": ...}``).
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib Axes
+        ``1 + len(reconstructions)`` lines.
+    """
+    ax = axes(ax, (5.0, 4.5))
+    x = as_trajectory(trajectory, "trajectory", allow_nan=True)
+    ax.plot(x[:, 0], x[:, 1], color="black", linewidth=1.2, label="input")
+    styles = ["--", ":", "-."]
+    colours = ["tab:orange", "tab:blue", "tab:green"]
+    for k, (label, path) in enumerate(reconstructions.items()):
+        r = as_trajectory(path, f"reconstructions[{label!r}]", allow_nan=True)
+        ax.plot(
+            r[:, 0],
+            r[:, 1],
+            linestyle=styles[k % 3],
+            color=colours[k % 3],
+            linewidth=1.0,
+            label=label,
+        )
+    image_axes(ax)
+    ax.set_xlabel("x (px)")
+    ax.set_ylabel("y (px, down)")
+    ax.legend(fontsize=7, loc="upper right")  # not "best": slow, and it warns, on long paths
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def segment_reconstructions(
+    trajectory: ArrayLike,
+    paths: Iterable[Any],
+    ax: Axes | None = None,
+    *,
+    columns: int = 6,
+    title: str | None = None,
+) -> Axes:
+    """Draw each valid segment's own reconstruction against the input (the paper's Fig. 10).
+
+    Each segment gets a cell: the input over the frames its path spans (solid) and the
+    path (dotted), both scaled by the input's extent there, y down.
+
+    Parameters
+    ----------
+    trajectory : array_like of shape (n_frames, 2)
+        The input end-point path.
+    paths : iterable of objects with ``frames`` (n,) and ``path`` (n, 2)
+        Segment reconstructions (``primimit.experiment.SegmentPath``, or
+        ``primimit.reconstruction.SegmentReconstruction``); a ``name`` attribute, or a
+        ``segment.name``, labels the cell.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+    columns : int, default 6
+        Cells per row.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib Axes
+        Two lines per segment.
+    """
+    ax = axes(ax, (10.0, 4.0))
+    x = as_trajectory(trajectory, "trajectory", allow_nan=True)
+    items = list(paths)
+    for k, item in enumerate(items):
+        frames = np.asarray(item.frames, dtype=np.int64)
+        path = as_float_array(item.path, f"paths[{k}].path")[:, :2]
+        keep = (frames >= 0) & (frames < len(x))
+        original = x[frames[keep], :2]
+        path = path[keep]
+        if not len(original):
+            continue
+        low, high = np.nanmin(original, axis=0), np.nanmax(original, axis=0)
+        scale = float(np.max(high - low)) or 1.0
+        centre = (low + high) / 2
+        col, row = k % columns, k // columns
+        for data, style in ((original, "-"), (path, ":")):
+            cell = (data - centre) / scale * 0.85 + [col, row]
+            ax.plot(
+                cell[:, 0],
+                cell[:, 1],
+                linestyle=style,
+                color="black" if style == "-" else "tab:orange",
+                linewidth=1.0,
+            )
+        name = getattr(item, "name", "") or getattr(getattr(item, "segment", None), "name", "")
+        ax.text(col, row - 0.5, str(name), ha="center", va="bottom", fontsize=6)
+    rows = max(1, -(-len(items) // columns))
+    ax.set_xlim(-0.6, columns - 0.4)
+    ax.set_ylim(rows - 0.4, -0.6)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+_BAR_METRICS = ("rms", "segment_rms", "validity")
+
+
+def evaluation_bars(
+    results: ExperimentResults, *, metric: str = "rms", ax: Axes | None = None
+) -> Axes:
+    """Draw the paper's Fig. 9 evaluations per motion as grouped bars.
+
+    - ``"rms"``: whole-motion RMS against the input (mean of the arms) of each
+      reconstruction mode and of each distortion level;
+    - ``"segment_rms"``: mean per-segment RMS of each reconstruction mode;
+    - ``"validity"``: true positives, false positives and false negatives, stacked.
+
+    When reconstruction did not run, its bars are absent and a note says so.
+
+    Parameters
+    ----------
+    results : ExperimentResults
+        From ``primimit.experiment.paper_experiment``.
+    metric : {"rms", "segment_rms", "validity"}, default "rms"
+        Which panel.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+
+    Returns
+    -------
+    matplotlib Axes
+        One bar patch per motion and series.
+    """
+    check_choice(metric, "metric", _BAR_METRICS)
+    ax = axes(ax, (9.0, 3.5))
+    motions = results.motions
+    x = np.arange(len(motions))
+    if metric == "validity":
+        bottom = np.zeros(len(motions))
+        parts = (
+            ("true_positives", "TP", "tab:green"),
+            ("false_positives", "FP", "tab:red"),
+            ("false_negatives", "FN", "0.6"),
+        )
+        for attr, label, colour in parts:
+            counts = np.asarray([getattr(m.validity, attr) for m in motions], dtype=float)
+            ax.bar(x, counts, 0.6, bottom=bottom, label=label, color=colour)
+            bottom += counts
+        ax.set_ylabel("segments")
+    else:
+        series: list[tuple[str, list[float]]] = []
+        field = "reconstruction_rms" if metric == "rms" else "segment_rms"
+        for mode in results.modes:
+            series.append((f"reconstruction ({mode})", [m.mean(field, mode) for m in motions]))
+        if metric == "rms":
+            for d in results.parameters.get("distortion_levels", []):
+                series.append(
+                    (f"distortion d={d:g}", [m.mean("distortion_rms", float(d)) for m in motions])
+                )
+        width = 0.8 / max(1, len(series))
+        for k, (label, values) in enumerate(series):
+            ax.bar(
+                x + (k - (len(series) - 1) / 2) * width, np.nan_to_num(values), width, label=label
+            )
+        if not results.modes:
+            ax.text(
+                0.5,
+                0.9,
+                "reconstruction not available: " + results.notes.get("reconstruction", ""),
+                transform=ax.transAxes,
+                ha="center",
+                fontsize=7,
+            )
+        ax.set_ylabel("RMS (px)")
+    ax.set_xticks(x, [m.name for m in motions], rotation=20, fontsize=7)
+    if ax.patches:
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncols=2)
+    titles = {
+        "rms": "Whole-motion RMS against the input",
+        "segment_rms": "Mean per-segment RMS",
+        "validity": "Segment validity",
+    }
+    ax.set_title(titles[metric], fontsize=9)
+    return ax
+
+
+def noise_sweep(
+    sweep: NoiseSweep,
+    ax: Axes | None = None,
+    *,
+    metrics: Sequence[str] = ("precision", "recall", "f1"),
+    ylabel: str | None = None,
+) -> Axes:
+    """Draw metrics against the distortion level: mean over seeds, with the spread.
+
+    Parameters
+    ----------
+    sweep : NoiseSweep
+        From ``primimit.experiment.noise_sweep``.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+    metrics : sequence of str
+        Metric names of the sweep's levels (``sweep.metric_names``).
+    ylabel : str, optional
+        Y-axis label.
+
+    Returns
+    -------
+    matplotlib Axes
+        One error-bar container per metric (``ax.containers``).
+    """
+    ax = axes(ax, (6.0, 3.5))
+    levels = np.asarray([lv.level for lv in sweep.levels])
+    for metric in metrics:
+        ax.errorbar(
+            levels,
+            sweep.means(metric),
+            yerr=sweep.stds(metric),
+            marker="o",
+            markersize=3,
+            capsize=3,
+            label=metric,
+        )
+    ax.set_xlabel("distortion level d (px)")
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    if metrics:
+        ax.legend(fontsize=7)
+    ax.set_title(
+        f"Noise sweep on the {sweep.motion} motion ({len(sweep.levels[0].seeds)} seeds)"
+        if sweep.levels
+        else "Noise sweep",
+        fontsize=9,
+    )
+    return ax

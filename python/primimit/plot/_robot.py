@@ -1,0 +1,198 @@
+"""Robot figures: hand paths against via-points, the torso's stick figure and its GIF."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._typing import ArrayLike, FloatArray
+from .._validate import as_float_array, as_trajectory, check_positive
+from ..errors import ParameterError, PrimimitError, ShapeError
+from ._common import axes
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+
+def robot_hand_paths(
+    hand_positions: Mapping[str, ArrayLike],
+    targets: Mapping[str, ArrayLike],
+    ax: Axes | None = None,
+) -> Axes:
+    """Draw the robot's hand paths against the via-points, from the front (y against z).
+
+    Parameters
+    ----------
+    hand_positions : mapping of str to array_like of shape (n, 3)
+        Per arm, the simulated hand positions (metres, robot frame).
+    targets : mapping of str to array_like of shape (n, 3)
+        Per arm, the via-points (same frame).
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+
+    Returns
+    -------
+    matplotlib Axes
+        Two lines per arm.
+    """
+    ax = axes(ax, (5.0, 4.5))
+    colours = {"left": "tab:blue", "right": "tab:red"}
+    for arm in sorted(set(hand_positions) | set(targets)):
+        colour = colours.get(arm, "tab:purple")
+        if arm in targets:
+            via = as_trajectory(targets[arm], f"targets[{arm!r}]", dims=(3,), allow_nan=True)
+            ax.plot(
+                via[:, 1],
+                via[:, 2],
+                linestyle="--",
+                color=colour,
+                linewidth=0.8,
+                label=f"{arm} via-points",
+            )
+        if arm in hand_positions:
+            hand = as_trajectory(
+                hand_positions[arm], f"hand_positions[{arm!r}]", dims=(3,), allow_nan=True
+            )
+            ax.plot(hand[:, 1], hand[:, 2], color=colour, linewidth=1.2, label=f"{arm} hand")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("y (m, robot's left)")
+    ax.set_ylabel("z (m, up)")
+    if ax.lines:
+        ax.legend(fontsize=7)
+    return ax
+
+
+def torso_frame(
+    points: ArrayLike,
+    bones: Sequence[tuple[int, int]],
+    ax: Axes | None = None,
+) -> Axes:
+    """Draw one frame of the torso's stick figure from the front (y against z).
+
+    Parameters
+    ----------
+    points : array_like of shape (n_points, 3)
+        Joint positions (metres, robot frame).
+    bones : sequence of (int, int)
+        Pairs of point indices joined by a bone.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+
+    Returns
+    -------
+    matplotlib Axes
+        One line per bone.
+    """
+    ax = axes(ax, (4.0, 4.0))
+    p = _points(points)
+    for a, b in _bones(bones, len(p)):
+        ax.plot(p[[a, b], 1], p[[a, b], 2], color="black", linewidth=2, marker="o", markersize=3)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("y (m)")
+    ax.set_ylabel("z (m)")
+    return ax
+
+
+def torso_animation(
+    frames: ArrayLike,
+    bones: Sequence[tuple[int, int]],
+    path: str | os.PathLike[str],
+    *,
+    fps: float = 30.0,
+    every: int = 1,
+    dpi: int = 72,
+) -> Path:
+    """Write the torso's stick figure over time as a GIF (matplotlib's PillowWriter).
+
+    Parameters
+    ----------
+    frames : array_like of shape (n_frames, n_points, 3)
+        Joint positions over time (metres, robot frame).
+    bones : sequence of (int, int)
+        Pairs of point indices joined by a bone.
+    path : path-like
+        The GIF to write (written under a temporary name, then renamed).
+    fps : float, default 30.0
+        Frame rate of ``frames``; the GIF plays in real time.
+    every : int, default 1
+        Keep every ``every``-th frame.
+    dpi : int, default 72
+        Resolution.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    PrimimitError
+        Pillow is not installed.
+    ShapeError
+        ``frames`` is not ``(n_frames, n_points, 3)``.
+    """
+    try:
+        import PIL  # noqa: F401 - the GIF writer needs it
+        from matplotlib.animation import FuncAnimation, PillowWriter
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise PrimimitError(
+            "the torso animation needs matplotlib and pillow: pip install pillow"
+        ) from None
+    data = as_float_array(frames, "frames")
+    if data.ndim != 3 or data.shape[2] != 3 or not data.shape[0] or not data.shape[1]:
+        raise ShapeError(f"frames: expected shape (n_frames, n_points, 3), got shape {data.shape}")
+    rate = check_positive(fps, "fps")
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ParameterError(f"every: expected an integer >= 1, got {every!r}")
+    pairs = _bones(bones, data.shape[1])
+    data = data[::every]
+    fig = Figure(figsize=(4.0, 4.0))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    lines = [
+        ax.plot([], [], color="black", linewidth=2, marker="o", markersize=3)[0] for _ in pairs
+    ]
+    finite = data[np.isfinite(data).all(axis=2)]
+    low, high = finite.min(axis=0), finite.max(axis=0)
+    pad = 0.1 * float(np.max(high - low) or 1.0)
+    ax.set_xlim(low[1] - pad, high[1] + pad)
+    ax.set_ylim(low[2] - pad, high[2] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("y (m)")
+    ax.set_ylabel("z (m)")
+
+    def draw(k: int) -> list[Any]:
+        for line, (a, b) in zip(lines, pairs, strict=True):
+            line.set_data(data[k, [a, b], 1], data[k, [a, b], 2])
+        return lines
+
+    target = Path(path)
+    tmp = target.with_name(f".{target.stem}.{os.getpid()}.tmp{target.suffix or '.gif'}")
+    animation = FuncAnimation(fig, draw, frames=len(data), blit=False)
+    try:
+        animation.save(tmp, writer=PillowWriter(fps=max(1, round(rate / every))), dpi=dpi)
+        tmp.replace(target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return target
+
+
+def _points(points: ArrayLike) -> FloatArray:
+    p = as_float_array(points, "points")
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ShapeError(f"points: expected shape (n_points, 3), got shape {p.shape}")
+    return p
+
+
+def _bones(bones: Sequence[tuple[int, int]], n_points: int) -> list[tuple[int, int]]:
+    pairs = [(int(a), int(b)) for a, b in bones]
+    for a, b in pairs:
+        if not (0 <= a < n_points and 0 <= b < n_points):
+            raise ParameterError(f"bones: expected indices in [0, {n_points}), got ({a}, {b})")
+    return pairs

@@ -1,0 +1,594 @@
+"""A self-contained HTML report of the paper's experiment (figures, tables, numbers).
+
+:func:`write_report` takes the :class:`~primimit.experiment.ExperimentResults` of
+:func:`primimit.experiment.paper_experiment` (or loaded from its JSON) and writes, into one
+folder:
+
+- ``report.html``: every figure (PNG, embedded as base64 by default, so the one file can
+  be mailed or opened offline; no network is needed to view it) and every table, the
+  parameters and seed, the package version, and what did not run and why;
+- ``results.json``: every number (``ExperimentResults.save``);
+- ``figures/*.png`` when ``embed=False`` (the HTML then links them by relative path).
+
+Library code never prints: long steps call ``progress(message, done, total)``.
+:func:`summary_markdown` gives the tables as Markdown (for docs), and
+:func:`expectations` checks the paper's three claims against the numbers.
+
+Examples
+--------
+>>> import tempfile
+>>> from primimit.experiment import paper_experiment
+>>> from primimit.report import write_report
+>>> results = paper_experiment(motions=("throwing",), sweep_levels=(0.0, 9.0), sweep_seeds=2)
+>>> with tempfile.TemporaryDirectory() as folder:
+...     path = write_report(results, folder)
+...     path.name, (path.parent / "results.json").exists()
+('report.html', True)
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import os
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ._fileio import write_atomic
+from ._results import ExperimentResults, MotionResult
+from .errors import ParameterError, PrimimitError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["Check", "expectations", "summary_markdown", "write_report"]
+
+Progress = Callable[[str, int, int], None]
+
+
+@dataclass(frozen=True, slots=True)
+class Check:
+    """One of the paper's expectations checked against the numbers.
+
+    Attributes
+    ----------
+    claim : str
+        What the paper expects.
+    met : bool or None
+        Whether the numbers meet it; None when it could not be measured.
+    detail : str
+        The numbers behind the verdict.
+    """
+
+    claim: str
+    met: bool | None
+    detail: str
+
+
+def expectations(results: ExperimentResults) -> list[Check]:
+    """Check the paper's Section 6 expectations against the results.
+
+    1. The reconstruction's whole-motion RMS against the input is below that of the
+       ``d = 15`` distortion (per motion, best mode).
+    2. Segment precision and recall fall as noise rises (means over seeds are
+       non-increasing from each level to the next, within one standard error).
+    3. The training motion scores all true positives without noise.
+
+    Parameters
+    ----------
+    results : ExperimentResults
+        From ``paper_experiment``.
+
+    Returns
+    -------
+    list of Check
+    """
+    checks = []
+    largest = max(results.parameters.get("distortion_levels", [15.0]) or [15.0])
+    if results.modes:
+        below = []
+        for m in results.motions:
+            best = min(m.mean("reconstruction_rms", mode) for mode in results.modes)
+            below.append((m.name, best, m.mean("distortion_rms", float(largest))))
+        n_met = sum(b < d for _, b, d in below)
+        detail = "; ".join(f"{n}: {b:.1f} vs {d:.1f} px" for n, b, d in below)
+        checks.append(
+            Check(
+                f"reconstruction RMS below the d={largest:g} distortion's",
+                n_met == len(below),
+                f"{n_met} of {len(below)} motions (best mode vs distortion): {detail}",
+            )
+        )
+    else:
+        checks.append(
+            Check(
+                f"reconstruction RMS below the d={largest:g} distortion's",
+                None,
+                results.notes.get("reconstruction", "reconstruction did not run"),
+            )
+        )
+    sweep = results.sweep
+    for metric in ("precision", "recall"):
+        means = sweep.means(metric)
+        errors = sweep.stds(metric) / np.sqrt(max(1, len(sweep.levels[0].seeds)))
+        rises = [
+            (sweep.levels[k].level, sweep.levels[k + 1].level)
+            for k in range(len(means) - 1)
+            if means[k + 1] > means[k] + errors[k] + errors[k + 1]
+        ]
+        detail = ", ".join(
+            f"d={lv.level:g}: {v:.3f}" for lv, v in zip(sweep.levels, means, strict=True)
+        )
+        if rises:
+            detail += "; rises at " + ", ".join(f"{a:g}->{b:g}" for a, b in rises)
+        checks.append(Check(f"{metric} falls as noise rises", not rises, detail))
+    v = results.training.validity
+    checks.append(
+        Check(
+            "training motion: all true positives without noise",
+            v.false_positives == 0 and v.false_negatives == 0,
+            f"TP {v.true_positives}, FP {v.false_positives}, FN {v.false_negatives}"
+            f" of {v.n_truth} truth segments",
+        )
+    )
+    return checks
+
+
+# -- tables ---------------------------------------------------------------------------------
+
+
+def _fmt(value: float, digits: int = 2) -> str:
+    return "n/a" if not np.isfinite(value) else f"{value:.{digits}f}"
+
+
+def _motion_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
+    levels = [float(d) for d in results.parameters.get("distortion_levels", [])]
+    header = ["motion", "frames", "valid L/R", "TP", "FP", "FN", "precision", "recall", "F1"]
+    header += [f"RMS {m}" for m in results.modes] + [f"RMS d={d:g}" for d in levels]
+    header += [f"seg. RMS {m}" for m in results.modes]
+    rows = []
+    for m in results.motions:
+        v = m.validity
+        valid = "/".join(str(len(m.streams[a].valid)) for a in sorted(m.streams))
+        row = [m.name, str(m.n_frames), valid, str(v.true_positives), str(v.false_positives)]
+        row += [str(v.false_negatives), _fmt(v.precision), _fmt(v.recall), _fmt(v.f1)]
+        row += [_fmt(m.mean("reconstruction_rms", mode), 1) for mode in results.modes]
+        row += [_fmt(m.mean("distortion_rms", d), 1) for d in levels]
+        row += [_fmt(m.mean("segment_rms", mode), 1) for mode in results.modes]
+        rows.append(row)
+    return header, rows
+
+
+def _stream_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
+    levels = [float(d) for d in results.parameters.get("distortion_levels", [])]
+    header = ["motion", "arm", "filled", "U", "W", "TP", "FP", "FN"]
+    header += [f"RMS {m}" for m in results.modes] + [f"RMS d={d:g}" for d in levels]
+    header += [f"seg. RMS {m}" for m in results.modes]
+    rows = []
+    for m in results.motions:
+        for arm in sorted(m.streams):
+            s = m.streams[arm]
+            v = s.validity
+            row = [m.name, arm, str(s.n_filled), str(s.n_segments), str(len(s.valid))]
+            row += [str(v.true_positives), str(v.false_positives), str(v.false_negatives)]
+            row += [_fmt(s.reconstruction_rms.get(k, np.nan), 1) for k in results.modes]
+            row += [_fmt(s.distortion_rms.get(d, np.nan), 1) for d in levels]
+            row += [_fmt(s.segment_rms.get(k, np.nan), 1) for k in results.modes]
+            rows.append(row)
+    return header, rows
+
+
+def _sweep_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
+    sweep = results.sweep
+    metrics = list(sweep.metric_names)
+    rows = []
+    for lv in sweep.levels:
+        cells = [f"{lv.level:g}"]
+        for metric in metrics:
+            digits = 3 if metric in ("precision", "recall", "f1") else 1
+            cells.append(f"{_fmt(lv.mean(metric), digits)} ± {_fmt(lv.std(metric), digits)}")
+        rows.append(cells)
+    labels = {
+        "true_positives": "TP",
+        "false_positives": "FP",
+        "false_negatives": "FN",
+        "n_valid": "valid",
+        "f1": "F1",
+    }
+
+    def label(metric: str) -> str:
+        if ":" in metric:
+            what, mode = metric.split(":", 1)
+            return f"{'RMS' if what == 'reconstruction_rms' else 'seg. RMS'} {mode}"
+        return labels.get(metric, metric)
+
+    return ["d (px)", *[label(m) for m in metrics]], rows
+
+
+def _markdown(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def summary_markdown(results: ExperimentResults) -> str:
+    """The report's tables as Markdown: per motion, per stream, the noise sweep, checks.
+
+    Parameters
+    ----------
+    results : ExperimentResults
+        From ``paper_experiment``.
+
+    Returns
+    -------
+    str
+    """
+    mark = {True: "met", False: "**not met**", None: "not measured"}
+    checks = "\n".join(f"- {c.claim}: {mark[c.met]} ({c.detail})" for c in expectations(results))
+    seeds = results.parameters.get("sweep_seeds", [])
+    return "\n\n".join(
+        [
+            "Per motion (RMS in pixels, mean of the two arms):",
+            _markdown(*_motion_rows(results)),
+            "Per stream:",
+            _markdown(*_stream_rows(results)),
+            f"Noise sweep on the training motion (mean ± sample std over {len(seeds)} seeds;"
+            " counts pooled over both arms):",
+            _markdown(*_sweep_rows(results)),
+            "The paper's expectations:",
+            checks,
+        ]
+    )
+
+
+# -- figures --------------------------------------------------------------------------------
+
+
+def _figure(width: float, height: float, rows: int = 1, cols: int = 1) -> tuple[Figure, Any]:
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise PrimimitError("the report needs matplotlib: pip install 'primimit[plot]'") from None
+    # Figure, not pyplot: no global state, nothing to close, no "too many figures" warning.
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, cols, squeeze=False)
+
+
+@dataclass(frozen=True, slots=True)
+class _Shown:
+    key: str
+    title: str
+    caption: str
+    figure: Figure
+
+
+def _figures(results: ExperimentResults) -> Iterator[_Shown]:
+    from . import plot
+
+    ps = results.primitives
+    training = results.training
+    left = training.streams.get("left") or next(iter(training.streams.values()))
+    traced = left.trace is not None
+    fig, ax = _figure(12, 2.6)
+    plot.primitive_paths(ps, ax=ax[0, 0])
+    yield _Shown(
+        "fig6-descriptions",
+        "Fig. 6 (left): the primitive descriptions",
+        f"The {len(ps)} descriptions' unit gradients, unravelled from the origin and"
+        " scaled into a cell each (lines, circles, arcs left to right).",
+        fig,
+    )
+    if traced and left.trace is not None and left.trace.responses is not None:
+        fig, ax = _figure(12, 5)
+        plot.responses(left, ax=ax[0, 0], primitives=ps)
+        yield _Shown(
+            "fig6-responses",
+            "Fig. 6 (right): responses R_i(t)",
+            f"Responses of the training motion's {left.arm} end-point to every"
+            " description; brighter is a closer match.",
+            fig,
+        )
+    if traced:
+        arms = sorted(training.streams)
+        fig, ax = _figure(12, 2.2 * (2 + len(arms)), 2 + len(arms), 1)
+        plot.best_response(left, ax=ax[0, 0], primitives=ps)
+        ax[0, 0].set_title(f"L(t), {left.arm} end-point (valid segments shaded)", fontsize=9)
+        plot.active_description(left, ax=ax[1, 0], primitives=ps)
+        ax[1, 0].set_title(f"Q(t), {left.arm} end-point", fontsize=9)
+        for k, arm in enumerate(arms):
+            plot.active_description(
+                training.streams[arm], ax=ax[2 + k, 0], primitives=ps, valid_only=True
+            )
+            ax[2 + k, 0].set_title(f"Q(t) after validation, {arm} end-point", fontsize=9)
+        yield _Shown(
+            "fig7",
+            "Fig. 7: L(t) and Q(t) of the training motion",
+            "Crosses are lines, circles circles, triangles arcs.",
+            fig,
+        )
+    fig, ax = _figure(10, 4.2)
+    found = [s for arm in sorted(training.streams) for s in training.streams[arm].valid]
+    plot.segmentation(
+        found,
+        ps,
+        truth=training.truth,
+        ax=ax[0, 0],
+        title="valid segments (colour) against the manual segmentation (grey)",
+    )
+    yield _Shown(
+        "fig11-training",
+        "Fig. 11: valid segments of the training motion",
+        "Both arms' valid segments at their description's index; the grey bars are"
+        " the ground truth. Descriptions are indexed in training order: stairs.",
+        fig,
+    )
+    n = 1 + len(results.sweep.levels)
+    cols = 3
+    fig, ax = _figure(13, 2.9 * -(-n // cols), -(-n // cols), cols)
+    panels = list(ax.ravel())
+    for extra in panels[n:]:
+        extra.set_visible(False)
+    plot.noise_segmentation(results.sweep, ps, axes=panels[:n])
+    yield _Shown(
+        "fig11-noise",
+        "Fig. 11: segmentation under increasing noise",
+        "The manual segmentation, then the valid segments (first seed, both arms) of"
+        " the training motion distorted at each level d.",
+        fig,
+    )
+    yield from _reconstruction_figures(results)
+    fig, ax = _figure(13, 3.6, 1, 3)
+    for k, metric in enumerate(("rms", "segment_rms", "validity")):
+        plot.evaluation_bars(results, metric=metric, ax=ax[0, k])
+    yield _Shown(
+        "fig9",
+        "Fig. 9: evaluation per motion",
+        "Whole-motion RMS against the input (reconstructions and the distortions),"
+        " mean per-segment RMS, and segment validity (counts over both arms).",
+        fig,
+    )
+    sweep = results.sweep
+    rms_metrics = [m for m in sweep.metric_names if ":" in m]
+    cols = 3 if rms_metrics else 2
+    fig, ax = _figure(13, 3.6, 1, cols)
+    plot.noise_sweep(sweep, ax=ax[0, 0], metrics=("precision", "recall", "f1"))
+    plot.noise_sweep(
+        sweep,
+        ax=ax[0, 1],
+        ylabel="segments",
+        metrics=("true_positives", "false_positives", "false_negatives"),
+    )
+    if rms_metrics:
+        plot.noise_sweep(sweep, ax=ax[0, 2], metrics=rms_metrics, ylabel="RMS (px)")
+    yield _Shown(
+        "sweep", "Noise sweep", "Means over seeds; bars are one sample standard deviation.", fig
+    )
+
+
+def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
+    from . import plot
+
+    ps = results.primitives
+    available = bool(results.modes)
+    note = "" if available else " Reconstruction: " + results.notes.get("reconstruction", "")
+    for m in results.motions:
+        arms = sorted(m.streams)
+        traced = all(m.streams[a].trace is not None for a in arms)
+        fig, ax = _figure(13, 4.2, 1, len(arms) + 1)
+        if traced:
+            for k, arm in enumerate(arms):
+                trace = m.streams[arm].trace
+                assert trace is not None  # checked above
+                plot.reconstruction(
+                    trace.trajectory, trace.reconstructions, ax=ax[0, k], title=f"{arm} end-point"
+                )
+        found = [s for a in arms for s in m.streams[a].valid]
+        plot.segmentation(found, ps, truth=m.truth, ax=ax[0, -1], title="valid segments vs truth")
+        figno = "Fig. 8" if m.name == "training" else "Fig. 12"
+        yield _Shown(
+            f"recon-{m.name}",
+            f"{figno}: {m.name}",
+            "Input path (black) and reconstructions (basic, and positioned and scaled"
+            " by Eq. 7); right, the valid segments against the truth (shaded by kind"
+            " where the truth has no description of its own)." + note,
+            fig,
+        )
+        if m.name == "training" and traced and available:
+            yield _segment_figure(m, results.modes[-1])
+
+
+def _segment_figure(m: MotionResult, mode: str) -> _Shown:
+    from . import plot
+
+    arms = sorted(m.streams)
+    fig, ax = _figure(13, 4.5, 1, len(arms))
+    for k, arm in enumerate(arms):
+        trace = m.streams[arm].trace
+        assert trace is not None  # the caller checked
+        paths: Sequence[Any] = trace.segment_paths.get(mode, ())
+        if not paths:
+            whole = trace.reconstructions[mode]
+            paths = [
+                SimpleNamespace(
+                    frames=np.arange(s.first_frame, min(s.last_frame + 1, len(whole))),
+                    path=whole[s.first_frame : s.last_frame + 1],
+                    name=s.name,
+                )
+                for s in m.streams[arm].valid
+            ]
+        plot.segment_reconstructions(
+            trace.trajectory, paths, ax=ax[0, k], columns=4, title=f"{arm} end-point ({mode})"
+        )
+    return _Shown(
+        "fig10",
+        "Fig. 10: each valid segment's own reconstruction",
+        "Solid: the input over the frames the segment's reconstruction spans;"
+        f" dotted: the reconstruction ({mode} mode). Each cell is scaled to fit.",
+        fig,
+    )
+
+
+# -- HTML -----------------------------------------------------------------------------------
+
+_CSS = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1320px; color: #222; }
+h1 { font-size: 1.6em; } h2 { font-size: 1.25em; margin-top: 2em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.8em 0; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; white-space: nowrap; }
+table.params td { text-align: left; }
+th { background: #f3f3f3; } td:first-child, th:first-child { text-align: left; }
+figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { font-size: 0.9em; color: #444; margin-top: 0.3em; }
+.note { background: #fff6e0; border-left: 4px solid #e0a000; padding: 0.5em 1em; }
+.met { color: #1a7f37; } .unmet { color: #b42318; font-weight: bold; } .na { color: #777; }
+"""
+
+
+def _html_table(header: Sequence[str], rows: Sequence[Sequence[str]], cls: str = "") -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    attr = f' class="{cls}"' if cls else ""
+    return f"<table{attr}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _png(fig: Figure, dpi: int) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    return buffer.getvalue()
+
+
+def write_report(
+    results: ExperimentResults,
+    out_dir: str | os.PathLike[str],
+    *,
+    embed: bool = True,
+    dpi: int = 90,
+    title: str = "primimit: the paper's experiment",
+    progress: Progress | None = None,
+) -> Path:
+    """Write ``report.html`` and ``results.json`` for an experiment into ``out_dir``.
+
+    Parameters
+    ----------
+    results : ExperimentResults
+        From ``primimit.experiment.paper_experiment`` or ``ExperimentResults.load``.
+        Figures of per-frame signals need the traces (``keep_traces=True``); without
+        them those figures are left out and the report says so.
+    out_dir : path-like
+        Output folder, created if missing.
+    embed : bool, default True
+        Embed the PNGs in the HTML (one self-contained file); otherwise write them to
+        ``out_dir/figures/`` and link them.
+    dpi : int, default 90
+        Resolution of the figures.
+    title : str
+        Page title.
+    progress : callable, optional
+        ``progress(message, done, total)`` after each figure.
+
+    Returns
+    -------
+    Path
+        The HTML file.
+
+    Raises
+    ------
+    ParameterError
+        ``results`` is not an ExperimentResults, or a bad ``dpi``.
+    PrimimitError
+        matplotlib is not installed.
+    """
+    if not isinstance(results, ExperimentResults):
+        raise ParameterError(f"results: expected ExperimentResults, got {type(results).__name__}")
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 20 <= dpi <= 600:
+        raise ParameterError(f"dpi: expected an integer in [20, 600], got {dpi!r}")
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    results.save(folder / "results.json")
+    traced = results.training.streams and all(
+        s.trace is not None for s in results.training.streams.values()
+    )
+    # Drawing is cheap; rendering to PNG is the slow step, so it is what progress counts.
+    planned = list(_figures(results))
+    parts: list[str] = []
+    for k, shown in enumerate(planned):
+        data = _png(shown.figure, dpi)
+        if embed:
+            src = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+        else:
+            (folder / "figures").mkdir(exist_ok=True)
+            write_atomic(folder / "figures" / f"{shown.key}.png", data)
+            src = f"figures/{shown.key}.png"
+        parts.append(
+            f'<figure id="{shown.key}"><h3>{html.escape(shown.title)}</h3>'
+            f'<img src="{src}" alt="{html.escape(shown.title)}">'
+            f"<figcaption>{html.escape(shown.caption)}</figcaption></figure>"
+        )
+        if progress is not None:
+            progress(f"figure {shown.key}", k + 1, len(planned))
+    page = _page(results, title, parts, bool(traced))
+    return write_atomic(folder / "report.html", page)
+
+
+def _page(results: ExperimentResults, title: str, figures: Sequence[str], traced: bool) -> str:
+    checks = []
+    for c in expectations(results):
+        cls, word = {
+            True: ("met", "met"),
+            False: ("unmet", "not met"),
+            None: ("na", "not measured"),
+        }[c.met]
+        checks.append(
+            f'<li><span class="{cls}">{word}</span>: {html.escape(c.claim)}'
+            f"<br><small>{html.escape(c.detail)}</small></li>"
+        )
+    params = [[str(k), str(v)] for k, v in results.parameters.items()]
+    params += [["version", results.version], ["elapsed", f"{results.elapsed_s:.2f} s"]]
+    notes = "".join(
+        f'<p class="note"><b>{html.escape(k)}</b>: {html.escape(v)}</p>'
+        for k, v in results.notes.items()
+        if not v.startswith("ran")
+    )
+    if not traced:
+        notes += (
+            '<p class="note">The results carry no per-frame traces: figures of signals'
+            " and reconstructions are left out.</p>"
+        )
+    seeds = results.parameters.get("sweep_seeds", [])
+    ran = "".join(f"<li>{html.escape(k)}: {html.escape(v)}</li>" for k, v in results.notes.items())
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>{_CSS}</style></head><body>
+<h1>{html.escape(title)}</h1>
+<p>Jenkins, Matarić and Weber (2000), Section 6, on the synthetic performer's training motion
+and six test motions. primimit {html.escape(results.version)}, seed
+{html.escape(str(results.parameters.get("seed")))}; every number is in
+<a href="results.json">results.json</a>.</p>
+{notes}
+<h2>The paper's expectations</h2><ul>{"".join(checks)}</ul>
+<h2>Per motion</h2><p>RMS in pixels, mean of the two arms; validity counts over both arms.</p>
+{_html_table(*_motion_rows(results))}
+<h2>Per stream</h2><p>filled: dropped frames filled before classifying; U: segments;
+W: valid segments.</p>
+{_html_table(*_stream_rows(results))}
+<h2>Noise sweep</h2><p>The training motion distorted at each level d, mean ± sample standard
+deviation over {len(seeds)} seeds; counts pooled over both arms.</p>
+{_html_table(*_sweep_rows(results))}
+<h2>Figures</h2>
+{"".join(figures)}
+<h2>Robot imitation</h2>
+<p class="note">{html.escape(results.notes.get("robot", "not run"))}</p>
+<h2>Parameters</h2>{_html_table(["parameter", "value"], params, "params")}
+<h2>Components</h2><ul>{ran}</ul>
+</body></html>
+"""

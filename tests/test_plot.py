@@ -1,0 +1,234 @@
+"""Every plot function renders the demo data without warnings, with the expected artists."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+matplotlib = pytest.importorskip("matplotlib")
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402 - after choosing the backend
+from matplotlib.axes import Axes  # noqa: E402
+
+import primimit  # noqa: E402
+from primimit import ParameterError, PrimitiveSet, ShapeError, plot, synth  # noqa: E402
+from primimit.experiment import ExperimentResults, paper_experiment  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def results() -> ExperimentResults:
+    return paper_experiment()
+
+
+@pytest.fixture(autouse=True)
+def _close() -> Iterator[None]:
+    yield
+    plt.close("all")
+
+
+def _render(ax: Axes) -> None:
+    ax.figure.canvas.draw()  # warnings during drawing fail the test (filterwarnings=error)
+
+
+def test_primitive_paths_one_line_and_label_per_description() -> None:
+    ps = PrimitiveSet.default()
+    ax = plot.primitive_paths(ps)
+    _render(ax)
+    assert len(ax.lines) == len(ps) == 24
+    assert sorted(t.get_text() for t in ax.texts) == sorted(ps.names)
+    assert ax.yaxis_inverted()
+
+
+def test_responses_heat_map_from_a_classification_and_from_results(
+    results: ExperimentResults,
+) -> None:
+    motion = synth.default_training_motion()
+    ps = PrimitiveSet.default()
+    c = primimit.classify(motion.endpoints["left"], ps, arm="left", keep_responses=True)
+    ax = plot.responses(c)
+    _render(ax)
+    assert len(ax.images) == 1
+    shown = ax.images[0].get_array()
+    assert shown is not None and shown.shape == (24, motion.n_frames - 1)
+    ax = plot.responses(results.training.streams["left"], primitives=results.primitives)
+    assert len(ax.images) == 1
+    with pytest.raises(ParameterError, match="keep_responses"):
+        plot.responses(primimit.classify(motion.endpoints["left"], ps))
+    with pytest.raises(ParameterError, match="primitives"):
+        plot.responses(results.training.streams["left"])
+
+
+def test_best_response_line_and_one_span_per_valid_segment(results: ExperimentResults) -> None:
+    stream = results.training.streams["right"]
+    ax = plot.best_response(stream, primitives=results.primitives)
+    _render(ax)
+    assert len(ax.lines) == 1
+    assert np.size(ax.lines[0].get_xdata()) == stream.n_frames - 1
+    assert len(ax.patches) == len(stream.valid) == 12
+
+
+def test_active_description_marks_kinds(results: ExperimentResults) -> None:
+    stream = results.training.streams["left"]
+    ps = results.primitives
+    ax = plot.active_description(stream, primitives=ps)
+    _render(ax)
+    assert stream.trace is not None
+    q = stream.trace.best
+    kinds_present = {ps.kinds[i] for i in q[q >= 0]}
+    assert len(ax.lines) == len(kinds_present)
+    assert {ln.get_marker() for ln in ax.lines} == {plot.KIND_MARKERS[k] for k in kinds_present}
+    assert sum(np.size(ln.get_xdata()) for ln in ax.lines) == int((q >= 0).sum())
+    ax = plot.active_description(stream, primitives=ps, valid_only=True)
+    inside = sum(s.end - s.start + 1 for s in stream.valid)
+    assert sum(np.size(ln.get_xdata()) for ln in ax.lines) == inside
+
+
+def test_segmentation_stairs_against_truth(results: ExperimentResults) -> None:
+    training = results.training
+    found = [s for stream in training.streams.values() for s in stream.valid]
+    ax = plot.segmentation(found, results.primitives, truth=training.truth)
+    _render(ax)
+    n_truth = sum(t.kind in ("line", "circle", "arc") for t in training.truth)
+    assert len(ax.lines) == len(found) + n_truth == 48
+    assert len(ax.patches) == 0
+    # A test motion's truth has no descriptions of its own: shaded spans instead.
+    throwing = results.tests[0]
+    found = [s for stream in throwing.streams.values() for s in stream.valid]
+    ax = plot.segmentation(found, results.primitives, truth=throwing.truth)
+    assert len(ax.lines) == len(found)
+    assert len(ax.patches) == sum(t.kind in ("line", "circle", "arc") for t in throwing.truth)
+
+
+def test_noise_segmentation_one_panel_per_level(results: ExperimentResults) -> None:
+    panels = plot.noise_segmentation(results.sweep, results.primitives)
+    _render(panels[0])
+    assert len(panels) == 1 + len(results.sweep.levels)
+    assert len(panels[0].lines) == 24  # the manual segmentation alone
+    level = results.sweep.levels[2]
+    n_found = sum(len(v) for v in level.valid.values())
+    assert len(panels[3].lines) == 24 + n_found
+    assert panels[3].get_title() == f"d = {level.level:g}"
+    with pytest.raises(ParameterError, match="axes"):
+        plot.noise_segmentation(results.sweep, results.primitives, axes=panels[:2])
+
+
+def test_reconstruction_draws_input_and_each_reconstruction(results: ExperimentResults) -> None:
+    trace = results.training.streams["left"].trace
+    assert trace is not None
+    ax = plot.reconstruction(trace.trajectory, trace.reconstructions, title="left")
+    _render(ax)
+    assert len(ax.lines) == 1 + len(trace.reconstructions)
+    assert ax.yaxis_inverted()
+    ax = plot.reconstruction(trace.trajectory, {"shifted": trace.trajectory + 5})
+    assert len(ax.lines) == 2
+    with pytest.raises(ShapeError):
+        plot.reconstruction(trace.trajectory, {"bad": np.zeros(4)})
+
+
+def test_segment_reconstructions_two_lines_per_segment(results: ExperimentResults) -> None:
+    trace = results.training.streams["left"].trace
+    assert trace is not None
+    paths = trace.segment_paths.get("scaled")
+    if not paths:
+        pytest.skip("the reconstructor gives no per-segment reconstructions")
+    ax = plot.segment_reconstructions(trace.trajectory, paths)
+    _render(ax)
+    assert len(ax.lines) == 2 * len(paths)
+    assert len(ax.texts) == len(paths)
+
+
+@pytest.mark.parametrize("metric", ["rms", "segment_rms", "validity"])
+def test_evaluation_bars(results: ExperimentResults, metric: str) -> None:
+    ax = plot.evaluation_bars(results, metric=metric)
+    _render(ax)
+    n = len(results.motions)
+    series = {"rms": len(results.modes) + 2, "segment_rms": len(results.modes), "validity": 3}
+    assert len(ax.patches) == n * series[metric]
+    assert [t.get_text() for t in ax.get_xticklabels()] == [m.name for m in results.motions]
+
+
+def test_evaluation_bars_say_when_reconstruction_did_not_run() -> None:
+    r = paper_experiment(
+        motions=("throwing",), sweep_levels=(0.0,), sweep_seeds=1, reconstructor=None
+    )
+    ax = plot.evaluation_bars(r, metric="rms")
+    _render(ax)
+    assert len(ax.patches) == 2 * 2  # the two distortions only
+    assert any("not available" in t.get_text() for t in ax.texts)
+    with pytest.raises(ParameterError, match="metric"):
+        plot.evaluation_bars(r, metric="accuracy")
+
+
+def test_noise_sweep_one_errorbar_per_metric(results: ExperimentResults) -> None:
+    ax = plot.noise_sweep(results.sweep)
+    _render(ax)
+    assert len(ax.containers) == 3
+    line = ax.containers[0][0]
+    assert list(np.asarray(line.get_xdata())) == [lv.level for lv in results.sweep.levels]
+    np.testing.assert_allclose(np.asarray(line.get_ydata()), results.sweep.means("precision"))
+
+
+def _circle(n: int, radius: float, centre: tuple[float, float, float]) -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, n)
+    return np.column_stack(
+        [np.full(n, centre[0]), centre[1] + radius * np.cos(t), centre[2] + radius * np.sin(t)]
+    )
+
+
+def test_robot_hand_paths_two_lines_per_arm() -> None:
+    targets = {
+        "left": _circle(50, 0.15, (0.3, 0.2, 0.4)),
+        "right": _circle(50, 0.15, (0.3, -0.2, 0.4)),
+    }
+    hands = {arm: x + 0.01 for arm, x in targets.items()}
+    ax = plot.robot_hand_paths(hands, targets)
+    _render(ax)
+    assert len(ax.lines) == 4
+    np.testing.assert_allclose(np.asarray(ax.lines[0].get_xdata()), targets["left"][:, 1])
+    with pytest.raises(ShapeError):
+        plot.robot_hand_paths({"left": np.zeros((5, 2))}, {})
+
+
+BONES = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 5)]
+
+
+def _figure_frames(n: int) -> np.ndarray:
+    base = np.array(
+        [[0, 0, 0], [0, 0, 0.5], [0, 0.2, 0.5], [0, -0.2, 0.5], [0.1, 0.4, 0.4], [0.1, -0.4, 0.4]],
+        dtype=float,
+    )
+    frames = np.repeat(base[None], n, axis=0)
+    frames[:, 4, 2] += 0.1 * np.sin(np.linspace(0, 2 * np.pi, n))
+    return frames
+
+
+def test_torso_frame_one_line_per_bone() -> None:
+    ax = plot.torso_frame(_figure_frames(1)[0], BONES)
+    _render(ax)
+    assert len(ax.lines) == len(BONES)
+    with pytest.raises(ParameterError, match="bones"):
+        plot.torso_frame(_figure_frames(1)[0], [(0, 9)])
+
+
+def test_torso_animation_writes_a_gif(tmp_path: Path) -> None:
+    image = pytest.importorskip("PIL.Image")
+    path = plot.torso_animation(_figure_frames(12), BONES, tmp_path / "torso.gif", every=2)
+    assert path == tmp_path / "torso.gif"
+    with image.open(path) as gif:
+        assert gif.format == "GIF"
+        assert gif.n_frames == 6
+    assert not list(tmp_path.glob(".*tmp*"))
+    with pytest.raises(ShapeError):
+        plot.torso_animation(np.zeros((3, 4, 2)), BONES, tmp_path / "bad.gif")
+
+
+def test_plot_functions_draw_on_a_given_axes(results: ExperimentResults) -> None:
+    fig, axes = plt.subplots(2, 2)
+    ax = plot.primitive_paths(results.primitives, ax=axes[0, 0])
+    assert ax is axes[0, 0]
+    ax = plot.noise_sweep(results.sweep, ax=axes[0, 1])
+    assert ax is axes[0, 1]
+    assert len(fig.axes) == 4

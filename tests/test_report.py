@@ -1,0 +1,173 @@
+"""The HTML report: every image resolves, offline; results.json beside it; fast enough."""
+
+from __future__ import annotations
+
+import base64
+import io
+import shutil
+import subprocess
+import time
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from primimit import ParameterError
+from primimit.experiment import ExperimentResults, paper_experiment
+from primimit.report import expectations, summary_markdown, write_report
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+class _Links(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.images: list[str] = []
+        self.links: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        values = dict(attrs)
+        if tag == "img":
+            self.images.append(values.get("src") or "")
+        for key in ("href", "src"):
+            if values.get(key):
+                self.links.append(str(values[key]))
+
+
+def _parse(path: Path) -> _Links:
+    parser = _Links()
+    parser.feed(path.read_text(encoding="utf-8"))
+    return parser
+
+
+def _check_images(page: Path, parser: _Links) -> None:
+    assert parser.images, "the report has no images"
+    for src in parser.images:
+        if src.startswith("data:"):
+            header, _, payload = src.partition(",")
+            assert header == "data:image/png;base64", header
+            data = base64.b64decode(payload, validate=True)
+        else:
+            target = page.parent / src
+            assert target.is_file(), f"broken image link {src}"
+            data = target.read_bytes()
+        assert data.startswith(PNG), src[:40]
+        image = pytest.importorskip("PIL.Image")
+        with image.open(io.BytesIO(data)) as png:
+            png.verify()
+            assert png.size[0] > 100 and png.size[1] > 100
+    for link in parser.links:
+        assert not link.startswith(("http:", "https:", "//")), f"needs the network: {link}"
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResults, Path, float]:
+    # The demo-equivalent run: the experiment on every motion, then the report.
+    started = time.perf_counter()
+    results = paper_experiment()
+    page = write_report(results, tmp_path_factory.mktemp("report"))
+    return results, page, time.perf_counter() - started
+
+
+def test_demo_equivalent_run_is_fast(demo: tuple[ExperimentResults, Path, float]) -> None:
+    # The whole `primimit demo` must take < 2 min on 2 cores; this part's budget is 40 s.
+    assert demo[2] < 40.0
+
+
+def test_every_image_resolves_and_nothing_needs_the_network(
+    demo: tuple[ExperimentResults, Path, float],
+) -> None:
+    results, page, _ = demo
+    parser = _parse(page)
+    _check_images(page, parser)
+    # Figures: descriptions, responses, Fig. 7, Fig. 11 twice, one per motion, Fig. 9, sweep,
+    # plus Fig. 10 when reconstruction ran.
+    assert len(parser.images) == 7 + len(results.motions) + bool(results.modes)
+    assert "results.json" in parser.links
+    assert (page.parent / "results.json").is_file()
+
+
+def test_report_states_parameters_version_and_numbers(
+    demo: tuple[ExperimentResults, Path, float],
+) -> None:
+    results, page, _ = demo
+    text = page.read_text(encoding="utf-8")
+    assert f"primimit {results.version}" in text
+    for name in ("threshold", "sweep_seeds", "distortion_levels", "seed"):
+        assert f"<td>{name}</td>" in text
+    for m in results.motions:
+        assert f"<td>{m.name}</td>" in text
+    assert results.notes["robot"] in text
+    loaded = ExperimentResults.load(page.parent / "results.json")
+    assert loaded.training.validity == results.training.validity
+
+
+def test_linked_figures_and_a_report_from_loaded_results(
+    demo: tuple[ExperimentResults, Path, float], tmp_path: Path
+) -> None:
+    loaded = ExperimentResults.load(demo[1].parent / "results.json")
+    calls: list[tuple[int, int]] = []
+    page = write_report(
+        loaded, tmp_path, embed=False, progress=lambda _m, k, n: calls.append((k, n))
+    )
+    parser = _parse(page)
+    _check_images(page, parser)
+    assert all(src.startswith("figures/") for src in parser.images)
+    assert calls == [(k, len(parser.images)) for k in range(1, len(parser.images) + 1)]
+
+
+def test_report_without_traces_or_reconstruction(tmp_path: Path) -> None:
+    results = paper_experiment(
+        motions=("arm_waves",),
+        sweep_levels=(0.0, 9.0),
+        sweep_seeds=2,
+        reconstructor=None,
+        keep_traces=False,
+    )
+    page = write_report(results, tmp_path)
+    parser = _parse(page)
+    _check_images(page, parser)
+    text = page.read_text(encoding="utf-8")
+    assert "no per-frame traces" in text
+    assert "reconstructor=None" in text
+    with pytest.raises(ParameterError, match="results"):
+        write_report({"not": "results"}, tmp_path)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="dpi"):
+        write_report(results, tmp_path, dpi=5)
+
+
+def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path, float]) -> None:
+    results = demo[0]
+    checks = {c.claim: c for c in expectations(results)}
+    assert checks["training motion: all true positives without noise"].met is True
+    assert checks["precision falls as noise rises"].met is True
+    assert checks["recall falls as noise rises"].met is True
+    text = summary_markdown(results)
+    for m in results.motions:
+        assert f"| {m.name} |" in text
+    for lv in results.sweep.levels:
+        assert f"| {lv.level:g} |" in text
+
+
+@pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
+def test_headless_browser_renders_the_report(
+    demo: tuple[ExperimentResults, Path, float], tmp_path: Path
+) -> None:
+    shot = tmp_path / "report.png"
+    subprocess.run(
+        [
+            "chromium",
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            f"--screenshot={shot}",
+            "--window-size=1400,4000",
+            demo[1].resolve().as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    assert shot.read_bytes().startswith(PNG)
