@@ -230,3 +230,22 @@ def test_outputs_are_owned_contiguous_float64() -> None:
         assert array is not None
         assert array.dtype == dtype and array.flags.c_contiguous and array.flags.writeable
         assert not np.shares_memory(array, trajectory)
+
+
+def test_nan_split_classifies_each_finite_run() -> None:
+    ps = PrimitiveSet.geometric()
+    x = _long_walk(300, 4)
+    gappy = x.copy()
+    gappy[100:110] = np.nan
+    with pytest.raises(ParameterError, match="frame 100"):
+        classify(gappy, ps)
+    split = classify(gappy, ps, nan="split", keep_responses=True)
+    first, second = classify(x[:100], ps), classify(x[110:], ps)
+    np.testing.assert_array_equal(split.best[:99], first.best)
+    np.testing.assert_array_equal(split.best[110:], second.best)
+    assert (split.best[99:110] == -1).all()
+    assert split.responses is not None
+    assert not split.responses[:, 99:110].any()
+    assert all(s.last_frame < 100 or s.first_frame >= 110 for s in split.segments)
+    with pytest.raises(ParameterError, match="only NaN"):
+        classify(np.full((5, 2), np.nan), ps, nan="split")

@@ -135,22 +135,23 @@ def main() -> None:
         f"T = {n} frames, N = {len(ps)}, lengths {min(ps.lengths)}..{max(ps.lengths)}, d = 2;"
         f" {os.cpu_count()} cores"
     )
-    rate("primimit fast, Q/L, 2 threads", lambda: primimit.classify(trajectory, ps, threads=2))
-    rate("primimit fast, Q/L, 1 thread", lambda: primimit.classify(trajectory, ps, threads=1))
+    rate("primimit fast, Q/L, 2 threads", lambda: primimit.respond(trajectory, ps, threads=2))
+    rate("primimit fast, Q/L, 1 thread", lambda: primimit.respond(trajectory, ps, threads=1))
     rate(
         "primimit fast, R + Q/L, 2 threads",
-        lambda: primimit.classify(trajectory, ps, threads=2, keep_responses=True),
+        lambda: primimit.respond(trajectory, ps, threads=2, keep_responses=True),
     )
+    rate("primimit classify (Q/L + segments), 2 thr.", lambda: primimit.classify(trajectory, ps))
     small = trajectory[:10_001]
     rate(
         "primimit fast, Q/L, 2 threads, T = 10^4",
-        lambda: primimit.classify(small, ps, threads=2),
+        lambda: primimit.respond(small, ps, threads=2),
         10_000,
         50,
     )
     rate(
         "primimit direct, Q/L, 2 threads",
-        lambda: primimit.classify(trajectory, ps, threads=2, kernel="direct"),
+        lambda: primimit.respond(trajectory, ps, threads=2, kernel="direct"),
         n,
         1,
     )

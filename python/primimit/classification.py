@@ -218,6 +218,7 @@ def respond(
     min_step: float = 0.0,
     kernel: str = "fast",
     threads: int = 0,
+    nan: str = "raise",
 ) -> Responses:
     """Eq. 5 and its winner for one stream, without segmentation.
 
@@ -234,7 +235,19 @@ def respond(
     """
     if not isinstance(primitives, PrimitiveSet):
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
-    checked = as_trajectory(trajectory)
+    check_choice(nan, "nan", ("raise", "split"))
+    checked = as_trajectory(trajectory, allow_nan=nan == "split")
+    if nan == "split" and np.isnan(checked).any():
+        return _respond_pieces(
+            checked,
+            primitives,
+            arm=arm,
+            arms=arms,
+            keep_responses=keep_responses,
+            min_step=min_step,
+            kernel=kernel,
+            threads=threads,
+        )
     if checked.shape[1] != primitives.n_dims:
         raise ShapeError(
             f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
@@ -274,6 +287,28 @@ def respond(
     return Responses(best, response, responses)
 
 
+def _respond_pieces(trajectory: FloatArray, primitives: PrimitiveSet, **options: Any) -> Responses:
+    """Respond on each run of finite frames; windows never span a gap (Q = -1 there)."""
+    n = trajectory.shape[0] - 1
+    best = np.full(n, -1, dtype=np.int64)
+    response = np.zeros(n)
+    keep = bool(options["keep_responses"])
+    matrix = np.zeros((len(primitives), n)) if keep else None
+    finite = np.isfinite(trajectory).all(axis=1)
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True):
+        if b - a < 2:
+            continue  # a lone frame has no gradient
+        piece = respond(trajectory[a:b], primitives, **options)
+        best[a : b - 1] = piece.best
+        response[a : b - 1] = piece.best_response
+        if matrix is not None and piece.responses is not None:
+            matrix[:, a : b - 1] = piece.responses
+    if not finite.any():
+        raise ParameterError("trajectory: expected some finite frames, got only NaN")
+    return Responses(best, response, matrix)
+
+
 def classify(
     trajectory: ArrayLike,
     primitives: PrimitiveSet,
@@ -285,6 +320,7 @@ def classify(
     min_step: float = 0.0,
     kernel: str = "fast",
     threads: int = 0,
+    nan: str = "raise",
 ) -> Classification:
     r"""Classify one end-point stream into primitives.
 
@@ -323,6 +359,10 @@ def classify(
         Response kernel; both give the same ``Q`` and segments.
     threads : int, default 0
         Threads for the kernel; 0 uses every core. Results never depend on it.
+    nan : {"raise", "split"}, default "raise"
+        What NaN rows (tracker gaps left by cleaning) do: raise, or split the stream into
+        its finite runs, each classified on its own (no window spans a gap; ``Q = -1`` and
+        ``L = 0`` there) and validated together as one stream.
 
     Returns
     -------
@@ -359,6 +399,7 @@ def classify(
         min_step=min_step,
         kernel=kernel,
         threads=threads,
+        nan=nan,
     )
     start, end, index, weight, valid = _core.segment(winner.best, winner.best_response, a)
     return Classification(

@@ -83,7 +83,9 @@ def _table(results: dict[str, Classification]) -> str:
 def _classify_streams(
     streams: Streams, primitives: PrimitiveSet, threshold: float, arms: str
 ) -> dict[str, Classification]:
-    return classify_body(streams.endpoints, primitives, threshold=threshold, arms=arms)
+    return classify_body(
+        streams.endpoints, primitives, threshold=threshold, arms=arms, nan="split"
+    )
 
 
 def _load_primitives(path: str | None) -> PrimitiveSet:

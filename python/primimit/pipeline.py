@@ -7,7 +7,9 @@ Two entry points give ``{"left": (T, d), "right": (T, d)}`` streams ready for
   frame its ground truth and the paper's distortion levels refer to), tracker dropouts
   filled by :func:`primimit.clean` (no trimming, so frame indices keep matching the truth).
 - :func:`tracking_streams` for any file :func:`primimit.read_tracking` reads: cleaned, then
-  :func:`primimit.attend` expresses the hands in the body frame.
+  :func:`primimit.attend` expresses the hands in the body frame. Gaps longer than the
+  cleaning limit stay NaN (never bridged; the cleaning report lists them): classify such
+  streams with ``nan="split"``.
 """
 
 from __future__ import annotations
@@ -75,7 +77,6 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     cleaned, report = clean(tracking)
     attention = attend(cleaned, **attend_options)
     endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
-    _finite_rows(endpoints, str(tracking.source))
     return Streams(
         endpoints, float(attention.fps), str(attention.units), str(tracking.source), report
     )
