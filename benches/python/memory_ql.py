@@ -32,10 +32,12 @@ def main() -> None:
     winner = primimit.respond(trajectory, ps)
     after = peak_mib()
     matrix_gib = len(ps) * (args.frames - 1) * 8 / 2**30
-    print(f"T = {args.frames}, N = {len(ps)}: peak RSS {before:.0f} MiB before the call"
-          f" (trajectory {trajectory.nbytes / 2**20:.0f} MiB), {after:.0f} MiB after;"
-          f" Q and L {(winner.best.nbytes + winner.best_response.nbytes) / 2**20:.0f} MiB;"
-          f" the full R would need {matrix_gib:.2f} GiB")
+    print(
+        f"T = {args.frames}, N = {len(ps)}: peak RSS {before:.0f} MiB before the call"
+        f" (trajectory {trajectory.nbytes / 2**20:.0f} MiB), {after:.0f} MiB after;"
+        f" Q and L {(winner.best.nbytes + winner.best_response.nbytes) / 2**20:.0f} MiB;"
+        f" the full R would need {matrix_gib:.2f} GiB"
+    )
 
 
 if __name__ == "__main__":

@@ -46,7 +46,7 @@ def measure(path: Path, primitives: primimit.PrimitiveSet, tolerance_s: float) -
     cleaned, _ = primimit.clean(tracking)
     times = cleaned.timestamps_s
     tags = [a for a in cleaned.annotations if a.kind == "action_point"]
-    pad = int(round(tolerance_s * streams.fps))
+    pad = round(tolerance_s * streams.fps)
     hits = 0
     for tag in tags:
         frame = int(np.clip(np.searchsorted(times, tag.time_s), 0, n - 1))

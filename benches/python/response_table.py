@@ -32,7 +32,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 import primimit
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
-import oracle  # noqa: E402
+import oracle
 
 
 def inputs(frames: int, seed: int = 7) -> tuple[np.ndarray, primimit.PrimitiveSet]:
@@ -48,7 +48,8 @@ def inputs(frames: int, seed: int = 7) -> tuple[np.ndarray, primimit.PrimitiveSe
     source = path(4000)
     lengths = rng.integers(15, 61, 24)
     gradients = [
-        primimit.encode(source[i * 150 : i * 150 + int(l) + 1]) for i, l in enumerate(lengths)
+        primimit.encode(source[i * 150 : i * 150 + int(length) + 1])
+        for i, length in enumerate(lengths)
     ]
     return trajectory, primimit.PrimitiveSet.from_arrays(gradients)
 
@@ -175,7 +176,7 @@ def main() -> None:
         )
     except ImportError:
         print("stumpy not installed: skipped")
-    flops = 2 * 2 * sum(l * (n - l) for l in ps.lengths)
+    flops = 2 * 2 * sum(length * (n - length) for length in ps.lengths)
     limit = n / (flops / gemm_rate(args.repeat))
     rows["compute limit (FLOPs / numpy GEMM rate)"] = limit
     print(f"{'compute limit (FLOPs / numpy GEMM rate)':<44}{limit:>14.4g} frames/s")
