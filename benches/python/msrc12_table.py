@@ -81,9 +81,8 @@ def main() -> None:
         shares = {k: g["kind_frames"].get(k, 0) / total for k in KINDS}
         table[gesture] = {"tags": g["tags"], "hits": g["hits"], "shares": shares}
         cells = " | ".join(f"{100 * shares[k]:.0f}%" for k in KINDS)
-        print(
-            f"| {gesture} | {g['hits']}/{g['tags']} ({100 * g['hits'] / g['tags']:.0f}%) | {cells} |"
-        )
+        near = f"{g['hits']}/{g['tags']} ({100 * g['hits'] / g['tags']:.0f}%)"
+        print(f"| {gesture} | {near} | {cells} |")
     if args.json:
         Path(args.json).write_text(json.dumps(table, indent=1))
 
