@@ -249,3 +249,25 @@ def test_nan_split_classifies_each_finite_run() -> None:
     assert all(s.last_frame < 100 or s.first_frame >= 110 for s in split.segments)
     with pytest.raises(ParameterError, match="only NaN"):
         classify(np.full((5, 2), np.nan), ps, nan="split")
+
+
+@given(problems(), st.lists(st.floats(0.1, 10.0), min_size=8, max_size=8))
+def test_scales_multiply_responses_before_the_winner(
+    problem: tuple[Array, PrimitiveSet], raw: list[float]
+) -> None:
+    trajectory, ps = problem
+    scales = np.asarray(raw[: len(ps)] + [1.0] * max(0, len(ps) - len(raw)))
+    r_ref, _ = oracle.responses(oracle.encode(trajectory), ps.gradients)
+    q_ref, _ = oracle.best(r_ref * scales[:, None])
+    for kernel in ("fast", "direct"):
+        got = primimit.respond(trajectory, ps, scales=scales, kernel=kernel)
+        np.testing.assert_array_equal(got.best, q_ref)
+
+
+def test_bad_scales() -> None:
+    ps = _line_set()
+    path = _long_walk(30, 0)
+    with pytest.raises(ShapeError, match="scales"):
+        classify(path, ps, scales=[1.0])
+    with pytest.raises(ParameterError, match="scales"):
+        classify(path, ps, scales=[1.0, -1.0])

@@ -10,6 +10,7 @@ def best_response(
     min_step: float,
     kernel: str,
     threads: int,
+    scales: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def responses(
     trajectory: npt.NDArray[np.float64],
@@ -17,6 +18,7 @@ def responses(
     min_step: float,
     kernel: str,
     threads: int,
+    scales: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def segment(
     best: npt.NDArray[np.int64],

@@ -21,6 +21,7 @@ import numpy.typing as npt
 from . import _core
 from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import (
+    as_float_array,
     as_trajectory,
     check_choice,
     check_fraction,
@@ -219,11 +220,15 @@ def respond(
     kernel: str = "fast",
     threads: int = 0,
     nan: str = "raise",
+    scales: ArrayLike | None = None,
 ) -> Responses:
     """Eq. 5 and its winner for one stream, without segmentation.
 
     The options are those of :func:`classify`. With ``keep_responses=False`` memory grows
-    with ``n_frames`` only: the ``N x n_frames`` matrix is never held.
+    with ``n_frames`` only: the ``N x n_frames`` matrix is never held. ``scales`` (one
+    factor > 0 per description of the set) multiplies each description's response before
+    the winner is taken: ``R_i -> scales[i] * R_i``; calibrated modes use it, the paper's
+    Eq. 5 is all ones.
 
     Examples
     --------
@@ -247,6 +252,7 @@ def respond(
             min_step=min_step,
             kernel=kernel,
             threads=threads,
+            scales=scales,
         )
     if checked.shape[1] != primitives.n_dims:
         raise ShapeError(
@@ -271,16 +277,26 @@ def respond(
     else:
         competing = list(range(len(primitives)))
     descriptions = [primitives.gradients[i] for i in competing]
+    factors = None
+    if scales is not None:
+        factors = as_float_array(scales, "scales")
+        if factors.shape != (len(primitives),):
+            raise ShapeError(f"scales: expected shape ({len(primitives)},), got {factors.shape}")
+        factors = np.ascontiguousarray(factors[competing])
     responses: FloatArray | None = None
     if keep_responses:
-        local, best, response = _core.responses(checked, descriptions, step, kernel, int(threads))
+        local, best, response = _core.responses(
+            checked, descriptions, step, kernel, int(threads), factors
+        )
         if len(competing) == len(primitives):
             responses = local
         else:
             responses = np.zeros((len(primitives), local.shape[1]))
             responses[competing] = local
     else:
-        best, response = _core.best_response(checked, descriptions, step, kernel, int(threads))
+        best, response = _core.best_response(
+            checked, descriptions, step, kernel, int(threads), factors
+        )
     if len(competing) != len(primitives):
         to_global = np.asarray(competing, dtype=np.int64)
         best = np.where(best >= 0, to_global[np.maximum(best, 0)], -1).astype(np.int64)
@@ -321,6 +337,7 @@ def classify(
     kernel: str = "fast",
     threads: int = 0,
     nan: str = "raise",
+    scales: ArrayLike | None = None,
 ) -> Classification:
     r"""Classify one end-point stream into primitives.
 
@@ -363,6 +380,9 @@ def classify(
         What NaN rows (tracker gaps left by cleaning) do: raise, or split the stream into
         its finite runs, each classified on its own (no window spans a gap; ``Q = -1`` and
         ``L = 0`` there) and validated together as one stream.
+    scales : array_like of shape (N,), optional
+        Per-description response factors (see :func:`respond`); default all ones, the
+        paper's Eq. 5.
 
     Returns
     -------
@@ -400,6 +420,7 @@ def classify(
         kernel=kernel,
         threads=threads,
         nan=nan,
+        scales=scales,
     )
     start, end, index, weight, valid = _core.segment(winner.best, winner.best_response, a)
     return Classification(

@@ -1,6 +1,6 @@
 //! numpy <-> Rust conversions and the small parsers of string options.
 
-use numpy::PyReadonlyArray2;
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::errors::ParameterError;
@@ -20,11 +20,21 @@ pub(crate) fn response_config(kernel: &str, threads: usize) -> PyResult<Response
     ResponseConfig::new(kernel, threads).map_err(super::errors::to_pyerr)
 }
 
-/// Copies the descriptions into an owned, validated bank (so the GIL can be released).
-pub(crate) fn bank(descriptions: &[PyReadonlyArray2<'_, f64>]) -> PyResult<PrimitiveBank> {
+/// Copies the descriptions (and optional per-description response factors) into an owned,
+/// validated bank, so the GIL can be released.
+pub(crate) fn bank(
+    descriptions: &[PyReadonlyArray2<'_, f64>],
+    scales: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<PrimitiveBank> {
     let views: Vec<_> = descriptions
         .iter()
         .map(PyReadonlyArray2::as_array)
         .collect();
-    PrimitiveBank::new(&views).map_err(super::errors::to_pyerr)
+    let bank = PrimitiveBank::new(&views).map_err(super::errors::to_pyerr)?;
+    match scales {
+        Some(scales) => bank
+            .with_scales(&scales.as_array().to_vec())
+            .map_err(super::errors::to_pyerr),
+        None => Ok(bank),
+    }
 }

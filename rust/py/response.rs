@@ -23,8 +23,9 @@ fn encode<'py>(
     Ok(gradients.into_pyarray(py))
 }
 
-/// `best_response(trajectory, descriptions, min_step, kernel, threads) -> (Q, L)`.
+/// `best_response(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (Q, L)`.
 #[pyfunction]
+#[pyo3(signature = (trajectory, descriptions, min_step, kernel, threads, scales=None))]
 fn best_response<'py>(
     py: Python<'py>,
     trajectory: PyReadonlyArray2<'py, f64>,
@@ -32,16 +33,18 @@ fn best_response<'py>(
     min_step: f64,
     kernel: &str,
     threads: usize,
+    scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Vector<'py, i64>, Vector<'py, f64>)> {
     let config = response_config(kernel, threads)?;
-    let bank = bank(&descriptions)?;
+    let bank = bank(&descriptions, scales)?;
     let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
     let best = detached(py, move || response::best_response(&stream, &bank, &config))?;
     Ok((best.best.into_pyarray(py), best.response.into_pyarray(py)))
 }
 
-/// `responses(trajectory, descriptions, min_step, kernel, threads) -> (R, Q, L)`.
+/// `responses(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (R, Q, L)`.
 #[pyfunction]
+#[pyo3(signature = (trajectory, descriptions, min_step, kernel, threads, scales=None))]
 fn responses<'py>(
     py: Python<'py>,
     trajectory: PyReadonlyArray2<'py, f64>,
@@ -49,9 +52,10 @@ fn responses<'py>(
     min_step: f64,
     kernel: &str,
     threads: usize,
+    scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Matrix<'py>, Vector<'py, i64>, Vector<'py, f64>)> {
     let config = response_config(kernel, threads)?;
-    let bank = bank(&descriptions)?;
+    let bank = bank(&descriptions, scales)?;
     let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
     let all = detached(py, move || response::responses(&stream, &bank, &config))?;
     Ok((

@@ -15,6 +15,7 @@ pub struct PrimitiveBank {
     coefs: Vec<Vec<f64>>,
     lengths: Vec<usize>,
     energies: Vec<f64>,
+    scales: Vec<f64>,
 }
 
 impl PrimitiveBank {
@@ -47,6 +48,7 @@ impl PrimitiveBank {
             coefs: Vec::with_capacity(descriptions.len()),
             lengths: Vec::with_capacity(descriptions.len()),
             energies: Vec::with_capacity(descriptions.len()),
+            scales: vec![1.0; descriptions.len()],
         };
         for description in descriptions {
             let (l, d) = description.dim();
@@ -70,6 +72,39 @@ impl PrimitiveBank {
             bank.lengths.push(l);
         }
         Ok(bank)
+    }
+
+    /// Multiplies each description's response by a factor: `R_i(t) -> scales[i] * R_i(t)`.
+    ///
+    /// Calibrated modes divide each response by its own chance level this way, so
+    /// descriptions of different lengths compete fairly; the paper's Eq. 5 is all ones.
+    ///
+    /// # Errors
+    /// [`Error::Shape`] unless there is one scale per description, and
+    /// [`Error::InvalidParameter`] unless every scale is finite and `> 0`.
+    pub fn with_scales(mut self, scales: &[f64]) -> Result<Self> {
+        if scales.len() != self.len() {
+            return Err(Error::shape(
+                "scales",
+                format!("one scale per description ({})", self.len()),
+                &[scales.len()],
+            ));
+        }
+        if let Some(&bad) = scales.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            return Err(Error::InvalidParameter {
+                name: "scales",
+                expected: "finite numbers > 0",
+                got: bad,
+            });
+        }
+        self.scales = scales.to_vec();
+        Ok(self)
+    }
+
+    /// The response factor of description `i` (1 unless [`Self::with_scales`] set it).
+    #[must_use]
+    pub fn scale(&self, i: usize) -> f64 {
+        self.scales[i]
     }
 
     /// Number of descriptions N.

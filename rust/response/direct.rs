@@ -14,7 +14,7 @@ pub(crate) fn block(stream: &GradientStream, bank: &PrimitiveBank, mut block: Bl
             if t + l > n {
                 continue; // R_i(t) = 0: description i does not fit (the matrix holds 0)
             }
-            let r = l as f64 / direct_distance2(stream, bank, i, t).sqrt().max(EPS);
+            let r = bank.scale(i) * l as f64 / direct_distance2(stream, bank, i, t).sqrt().max(EPS);
             if let Some(m) = block.matrix.as_mut() {
                 m[[i, u]] = r;
             }

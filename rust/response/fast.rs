@@ -282,7 +282,9 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
     for (r, &i) in tile.members.iter().enumerate() {
         let l = bank.lengths()[i];
         let energy = simd.splat_f64s(bank.energy(i));
-        let inv_l2 = simd.splat_f64s(1.0 / (l as f64 * l as f64));
+        // score = 1 / R^2 with R = scale * l / dist
+        let scaled_l = bank.scale(i) * l as f64;
+        let inv_l2 = simd.splat_f64s(1.0 / (scaled_l * scaled_l));
         let index = simd.splat_f64s(i as f64);
         for (v, &sum) in acc[r].iter().enumerate() {
             let rel = v * lanes;
@@ -313,7 +315,7 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
                 simd.select_f64s(take, index, best_index),
             );
             if let Some(m) = matrix.as_mut() {
-                let value = simd.div_f64s(simd.splat_f64s(l as f64), simd.sqrt_f64s(clipped));
+                let value = simd.div_f64s(simd.splat_f64s(scaled_l), simd.sqrt_f64s(clipped));
                 let mut row = m.row_mut(i);
                 if let Some(row) = row.as_slice_mut() {
                     store(simd, row, at, value);
@@ -364,7 +366,8 @@ fn scalar_chunk(
                 continue;
             }
             let clipped = direct_distance2(stream, bank, i, t).max(EPS * EPS);
-            let score = clipped / (l as f64 * l as f64);
+            let scaled_l = bank.scale(i) * l as f64;
+            let score = clipped / (scaled_l * scaled_l);
             let index = i as f64;
             let (best, best_index) = (winner.score[at], winner.index[at]);
             if score < best * (1.0 - 2.0 * TIE)
@@ -374,7 +377,7 @@ fn scalar_chunk(
             }
             winner.score[at] = score.min(best);
             if let Some(m) = matrix.as_mut() {
-                m[[i, at]] = l as f64 / clipped.sqrt();
+                m[[i, at]] = scaled_l / clipped.sqrt();
             }
         }
     }

@@ -4,7 +4,7 @@
 //! lengths `l_i`:
 //!
 //! ```text
-//! R_i(t) = l_i / max(dist(E[t .. t + l_i], P_i), eps)   for t = 0 ..= n - l_i, else 0
+//! R_i(t) = s_i l_i / max(dist(E[t .. t + l_i], P_i), eps)  for t = 0 ..= n - l_i, else 0
 //! dist(A, B)^2 = sum_j ||A(j) - B(j)||^2                 (Eq. 2 and 3)
 //! Q(t) = argmax_i R_i(t) (ties to the lowest i),  L(t) = max_i R_i(t);  Q = -1, L = 0
 //!        where no description fits
@@ -15,6 +15,8 @@
 //! order that depends on the summation order. So two responses within a relative [`TIE`]
 //! of each other count as tied and the lower index wins; this makes `Q` the same for both
 //! kernels and for any correct reference implementation.
+//!
+//! (`s_i = 1` in the paper's Eq. 5; [`PrimitiveBank::with_scales`] sets other factors.)
 //!
 //! Two kernels sit behind [`best_response`] and [`responses`]:
 //!

@@ -190,6 +190,42 @@ fn long_stream_crosses_many_blocks() {
 }
 
 #[test]
+fn scales_multiply_the_responses_and_steer_the_winner() {
+    let trajectory = random_walk(
+        &(0..400)
+            .map(|t| ((t as f64 * 0.3).sin(), (t as f64 * 0.17).cos(), 0.0))
+            .collect::<Vec<_>>(),
+        2,
+        9,
+    );
+    let descriptions = descriptions_from(&trajectory, &[(3, 20), (50, 45), (200, 7)]);
+    let views: Vec<_> = descriptions.iter().map(|a| a.view()).collect();
+    let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
+    let plain = PrimitiveBank::new(&views).unwrap();
+    let scales = [0.5, 2.0, 1.25];
+    let scaled = plain.clone().with_scales(&scales).unwrap();
+    for kernel in [Kernel::Direct, Kernel::Fast] {
+        let config = ResponseConfig::new(kernel, 1).unwrap();
+        let a = response::responses(&stream, &plain, &config).unwrap();
+        let b = response::responses(&stream, &scaled, &config).unwrap();
+        for (((i, _), _), (&x, &y)) in a
+            .responses
+            .indexed_iter()
+            .zip(a.responses.iter().zip(&b.responses))
+        {
+            assert!((y - scales[i] * x).abs() <= 1e-12 * y.abs().max(1.0));
+        }
+        let (q, l) = naive_best(&b.responses);
+        assert_eq!(b.best.best, q);
+        for (got, want) in b.best.response.iter().zip(&l) {
+            assert!((got - want).abs() <= 1e-9 * want.abs().max(1e-300));
+        }
+    }
+    assert!(plain.clone().with_scales(&[1.0]).is_err());
+    assert!(plain.with_scales(&[1.0, 0.0, 1.0]).is_err());
+}
+
+#[test]
 fn mismatched_dimensions_are_refused() {
     let stream = GradientStream::encode(Array2::zeros((10, 3)).view(), 0.0).unwrap();
     let bank = PrimitiveBank::new(&[Array2::zeros((3, 2)).view()]).unwrap();
