@@ -32,7 +32,7 @@ lint: ## formatting, clippy, rustdoc, ruff, mypy --strict and the stub check
 	$(MAKE) --no-print-directory stubs
 
 stubs: ## check python/primimit/_core.pyi against the installed native module
-	cd /tmp && $(PYTHON) -m mypy.stubtest primimit._core --allowlist $(CURDIR)/.stubtest-allowlist
+	cd "$$(mktemp -d)" && $(PYTHON) -m mypy.stubtest primimit._core --allowlist $(CURDIR)/.stubtest-allowlist
 
 test-rust: ## cargo tests (unit, integration, doc) without Python
 	$(CARGO) test $(CARGO_PROFILE) --all-targets

@@ -1,6 +1,8 @@
 import numpy as np
 import numpy.typing as npt
 
+__all__ = ["__version__", "best_response", "encode", "responses", "segment"]
+
 __version__: str
 
 def encode(trajectory: npt.NDArray[np.float64], min_step: float) -> npt.NDArray[np.float64]: ...
