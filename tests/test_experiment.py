@@ -228,3 +228,36 @@ def test_paper_experiment_progress_counts_every_step() -> None:
         progress=lambda _m, done, total: calls.append((done, total)),
     )
     assert calls == [(k, 5) for k in range(1, 6)]
+
+
+def _fake_actuate(via_points: Any, *, fps: float) -> Any:
+    # A stand-in for primimit.actuate: ten physics steps per frame, a hand 1 cm low.
+    hands = {arm: np.repeat(v, 10, axis=0) - [0.0, 0.0, 0.01] for arm, v in via_points.items()}
+    targets = {arm: np.repeat(v, 10, axis=0) for arm, v in via_points.items()}
+    return S(hand_positions=hands, targets=targets)
+
+
+def test_a_robot_can_be_plugged_in(tmp_path: Path) -> None:
+    r = paper_experiment(
+        motions=("throwing",), sweep_levels=(0.0,), sweep_seeds=1, imitator=_fake_actuate
+    )
+    assert r.notes["robot"].startswith("ran:")
+    for m in r.motions:
+        assert m.robot is not None
+        assert m.robot.source == "scaled"
+        assert m.robot.tracking_rms == pytest.approx({"left": 0.01, "right": 0.01})
+        assert m.robot.hand_positions["left"].shape == (m.n_frames, 3)
+    loaded = ExperimentResults.load(r.save(tmp_path / "r.json"))
+    assert loaded.training.robot is not None
+    assert loaded.training.robot.tracking_rms == r.training.robot.tracking_rms  # type: ignore[union-attr]
+    none = paper_experiment(motions=(), sweep_levels=(0.0,), sweep_seeds=1, imitator=None)
+    assert none.training.robot is None and none.notes["robot"] == "not run: imitator=None"
+    without = paper_experiment(
+        motions=(),
+        sweep_levels=(0.0,),
+        sweep_seeds=1,
+        reconstructor=None,
+        imitator=_fake_actuate,
+    )
+    assert without.training.robot is None
+    assert "none ran" in without.notes["robot"]

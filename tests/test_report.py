@@ -7,8 +7,10 @@ import io
 import shutil
 import subprocess
 import time
+from collections.abc import Mapping
 from html.parser import HTMLParser
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -171,3 +173,23 @@ def test_headless_browser_renders_the_report(
         timeout=120,
     )
     assert shot.read_bytes().startswith(PNG)
+
+
+def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:
+    import numpy as np
+
+    def fake_actuate(via_points: Mapping[str, np.ndarray], *, fps: float) -> Any:
+        from types import SimpleNamespace
+
+        hands = {arm: v + np.array([0.0, 0.0, -0.01]) for arm, v in via_points.items()}
+        return SimpleNamespace(hand_positions=hands, targets=via_points)
+
+    results = paper_experiment(
+        motions=("roof_circular",), sweep_levels=(0.0,), sweep_seeds=1, imitator=fake_actuate
+    )
+    page = write_report(results, tmp_path)
+    parser = _parse(page)
+    _check_images(page, parser)
+    text = page.read_text(encoding="utf-8")
+    assert 'id="robot"' in text
+    assert "hand RMS (cm)" in text and "<td>1.00</td>" in text

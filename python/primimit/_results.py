@@ -31,6 +31,7 @@ __all__ = [
     "ExperimentResults",
     "MotionResult",
     "NoiseSweep",
+    "RobotResult",
     "SegmentPath",
     "StreamResult",
     "StreamTrace",
@@ -222,6 +223,49 @@ class StreamResult:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class RobotResult:
+    """The simulated torso's imitation of one motion (``primimit.actuate``).
+
+    Attributes
+    ----------
+    source : str
+        Which reconstruction drove it (``"scaled"`` or ``"basic"``).
+    tracking_rms : dict of str to float
+        Per robot arm, hand RMS against the via-points (metres).
+    hand_positions : dict of str to ndarray of shape (n, 3)
+        Per robot arm, the hand path (metres, robot frame), at most one sample per frame.
+    targets : dict of str to ndarray of shape (n, 3)
+        Per robot arm, the via-points, sampled as ``hand_positions``.
+    """
+
+    source: str
+    tracking_rms: dict[str, float]
+    hand_positions: dict[str, FloatArray]
+    targets: dict[str, FloatArray]
+
+    def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
+        """Plain data for JSON (the paths only with ``traces``)."""
+        return {
+            "source": self.source,
+            "tracking_rms": dict(self.tracking_rms),
+            "hand_positions": {k: v.tolist() for k, v in self.hand_positions.items()}
+            if traces
+            else {},
+            "targets": {k: v.tolist() for k, v in self.targets.items()} if traces else {},
+        }
+
+    @classmethod
+    def from_dict(cls, doc: Mapping[str, Any]) -> RobotResult:
+        """Rebuild from :meth:`to_dict` output."""
+        return cls(
+            source=str(doc["source"]),
+            tracking_rms=_floats(doc["tracking_rms"]),
+            hand_positions={str(k): _array(v, 2) for k, v in doc["hand_positions"].items()},
+            targets={str(k): _array(v, 2) for k, v in doc["targets"].items()},
+        )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class MotionResult:
     """Evaluation of one motion: one :class:`StreamResult` per arm.
 
@@ -240,6 +284,8 @@ class MotionResult:
         Ground truth, every kind.
     streams : dict of str to StreamResult
         Per arm.
+    robot : RobotResult or None
+        The torso's imitation, when it ran.
     """
 
     name: str
@@ -248,6 +294,7 @@ class MotionResult:
     n_frames: int
     truth: tuple[SegmentRow, ...]
     streams: dict[str, StreamResult]
+    robot: RobotResult | None = None
 
     @property
     def validity(self) -> Validity:
@@ -273,6 +320,7 @@ class MotionResult:
             "truth": [_row_dict(r) for r in self.truth],
             "validity": self.validity.to_dict(),
             "streams": {k: v.to_dict(traces=traces) for k, v in self.streams.items()},
+            "robot": None if self.robot is None else self.robot.to_dict(traces=traces),
         }
 
     @classmethod
@@ -286,6 +334,7 @@ class MotionResult:
             n_frames=int(doc["n_frames"]),
             truth=tuple(SegmentRow(**r) for r in doc["truth"]),
             streams={str(k): StreamResult.from_dict(v) for k, v in doc["streams"].items()},
+            robot=None if doc.get("robot") is None else RobotResult.from_dict(doc["robot"]),
         )
 
 

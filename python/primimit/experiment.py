@@ -22,6 +22,10 @@ segment's own reconstruction against the input over the frames it spans (the pap
 "reconstruction of each individual segment"), or, when the reconstructor returns only a
 trajectory, that trajectory over each valid segment's frames.
 
+The robot (``primimit.actuate``, through ``primimit.retarget``) is driven along each
+motion's reconstruction the same way when it can be imported (``imitator=``); its hand
+paths and tracking error are kept in :attr:`MotionResult.robot`.
+
 Examples
 --------
 >>> from primimit.experiment import paper_experiment
@@ -34,14 +38,22 @@ Examples
 
 from __future__ import annotations
 
-import importlib
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import Any, Literal
 
 import numpy as np
 
+from ._plugins import (
+    Imitator,
+    Reconstructor,
+    as_reconstruction,
+    imitate,
+    resolve_imitator,
+    resolve_reconstructor,
+    segment_paths,
+)
 from ._results import (
     FORMAT,
     RECONSTRUCTION_MODES,
@@ -49,6 +61,7 @@ from ._results import (
     ExperimentResults,
     MotionResult,
     NoiseSweep,
+    RobotResult,
     SegmentPath,
     StreamResult,
     StreamTrace,
@@ -57,8 +70,8 @@ from ._results import (
 )
 from ._typing import FloatArray
 from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
-from .classification import DEFAULT_THRESHOLD, Classification, Segment, classify
-from .errors import ParameterError, ShapeError
+from .classification import DEFAULT_THRESHOLD, Segment, classify
+from .errors import ParameterError
 from .evaluate import rms, segment_path_rms, segment_rms, segment_validity
 from .primitives import PrimitiveSet, SegmentRow
 
@@ -69,10 +82,12 @@ __all__ = [
     "SWEEP_LEVELS",
     "SWEEP_METRICS",
     "ExperimentResults",
+    "Imitator",
     "MotionResult",
     "NoiseSweep",
     "Progress",
     "Reconstructor",
+    "RobotResult",
     "SegmentPath",
     "StreamResult",
     "StreamTrace",
@@ -90,26 +105,6 @@ DISTORTION_LEVELS = (5.0, 15.0)
 
 Progress = Callable[[str, int, int], None]
 """``progress(message, done, total)``: called between steps; library code never prints."""
-
-
-class Reconstructor(Protocol):
-    """The signature of ``primimit.reconstruct`` and ``reconstruct_segments``.
-
-    The result is a ``(n_frames, n_dims)`` array, or an object whose ``trajectory``
-    attribute is one; if that object also has ``segments``, each with ``frames`` and
-    ``path`` (every valid segment's own reconstruction), they are used for the
-    per-segment RMS and the paper's Fig. 10.
-    """
-
-    def __call__(
-        self,
-        trajectory: FloatArray,
-        classification: Classification,
-        primitives: PrimitiveSet,
-        *,
-        mode: str,
-    ) -> Any:
-        """Reconstruct one stream."""
 
 
 # -- the pipeline ---------------------------------------------------------------------------
@@ -184,7 +179,7 @@ def evaluate_motion(
     primitives = PrimitiveSet.default() if primitives is None else primitives
     rows = _truth_rows(getattr(motion, "truth", None) if truth is None else truth, streams)
     opts = _options(threshold, arms, min_overlap, distortion_levels, distortion_kind)
-    recon, _ = _resolve(reconstructor)
+    recon, _ = resolve_reconstructor(reconstructor)
     # One random stream per level over both arms (sorted keys), as distort() does a Motion.
     noisy = {d: distort(streams, d, seed=seed, kind=opts.kind) for d in opts.levels}
     results = _evaluate_streams(
@@ -262,7 +257,7 @@ def noise_sweep(
     if not grid:
         raise ParameterError("levels: expected at least one level, got none")
     opts = _options(threshold, arms, min_overlap, (), kind)
-    recon, _ = _resolve(reconstructor)
+    recon, _ = resolve_reconstructor(reconstructor)
     out = []
     for k, level in enumerate(grid):
         per_seed: list[dict[str, float]] = []
@@ -301,6 +296,7 @@ def paper_experiment(
     sweep_levels: Sequence[float] = SWEEP_LEVELS,
     sweep_seeds: int | Sequence[int] = 5,
     reconstructor: Reconstructor | Literal["auto"] | None = "auto",
+    imitator: Imitator | Literal["auto"] | None = "auto",
     keep_traces: bool = True,
     progress: Progress | None = None,
 ) -> ExperimentResults:
@@ -329,6 +325,11 @@ def paper_experiment(
         Seeds of the noise sweep, or how many.
     reconstructor : callable, "auto" or None, default "auto"
         As for :func:`evaluate_motion`.
+    imitator : callable, "auto" or None, default "auto"
+        The robot: ``imitator(via_points, fps=...)`` with ``primimit.actuate``'s
+        signature, fed each motion's reconstruction (``"scaled"``, else ``"basic"``)
+        retargeted by ``primimit.retarget``; ``"auto"`` uses ``primimit.actuate`` if
+        importable; None skips the robot. Needs a reconstruction.
     keep_traces : bool, default True
         Keep per-frame signals for the figures of ``primimit.report``.
     progress : callable, optional
@@ -346,7 +347,7 @@ def paper_experiment(
         check_choice(motion_name, "motions", synth.TEST_MOTIONS)
     primitives = PrimitiveSet.default() if primitives is None else primitives
     seeds = _seeds(sweep_seeds, start=seed)
-    recon, recon_note = _resolve(reconstructor)
+    recon, recon_note = resolve_reconstructor(reconstructor)
     total = 1 + len(names) + len(sweep_levels)
     common: dict[str, Any] = {
         "primitives": primitives,
@@ -359,13 +360,16 @@ def paper_experiment(
         "reconstructor": recon,
         "keep_traces": keep_traces,
     }
+    robot, robot_note = resolve_imitator(imitator, recon)
     training_motion = synth.default_training_motion(seed)
     training = evaluate_motion(training_motion, keep_responses=keep_traces, **common)
+    training = imitate(training, training_motion, robot)
     if progress is not None:
         progress("training motion", 1, total)
     tests = []
     for k, motion_name in enumerate(names):
-        tests.append(evaluate_motion(synth.test_motion(motion_name, seed=seed), **common))
+        motion = synth.test_motion(motion_name, seed=seed)
+        tests.append(imitate(evaluate_motion(motion, **common), motion, robot))
         if progress is not None:
             progress(f"test motion {motion_name}", 2 + k, total)
     sweep = noise_sweep(
@@ -401,7 +405,7 @@ def paper_experiment(
         training=training,
         tests=tuple(tests),
         sweep=sweep,
-        notes={"reconstruction": recon_note, "robot": _robot_note()},
+        notes={"reconstruction": recon_note, "robot": robot_note},
         elapsed_s=time.perf_counter() - started,
     )
 
@@ -487,8 +491,8 @@ def _evaluate_stream(
     if recon is not None:
         for mode in RECONSTRUCTION_MODES:
             out = recon(trajectory, c, primitives, mode=mode)
-            reconstructions[mode] = _as_reconstruction(out, trajectory.shape, mode)
-            own = _segment_paths(out, trajectory.shape)
+            reconstructions[mode] = as_reconstruction(out, trajectory.shape, mode)
+            own = segment_paths(out, trajectory.shape)
             if own is None:
                 seg_rms[mode] = segment_rms(trajectory, reconstructions[mode], c.valid)
             else:
@@ -511,35 +515,6 @@ def _evaluate_stream(
         distortion_rms={d: rms(trajectory, x) for d, x in distorted.items()},
         trace=trace,
     )
-
-
-def _segment_paths(out: Any, shape: tuple[int, ...]) -> tuple[SegmentPath, ...] | None:
-    segments = getattr(out, "segments", None)
-    if segments is None:
-        return None
-    paths = []
-    for k, seg in enumerate(segments):
-        frames = np.asarray(seg.frames, dtype=np.int64)
-        path = as_trajectory(seg.path, f"reconstruction.segments[{k}].path", allow_nan=True)
-        if frames.ndim != 1 or len(frames) != len(path) or path.shape[1] != shape[1]:
-            raise ShapeError(
-                f"reconstruction.segments[{k}]: expected frames (n,) and path (n, {shape[1]}),"
-                f" got {frames.shape} and {path.shape}"
-            )
-        # A path may run past the input's end (a description longer than what is left).
-        keep = frames < shape[0]
-        if keep.any():
-            name = str(getattr(getattr(seg, "segment", None), "name", ""))
-            paths.append(SegmentPath(int(frames[0]), path[keep], name))
-    return tuple(paths)
-
-
-def _as_reconstruction(out: Any, shape: tuple[int, ...], mode: str) -> FloatArray:
-    name = f"reconstruct(mode={mode!r})"
-    result = as_trajectory(getattr(out, "trajectory", out), name, allow_nan=True)
-    if result.shape != shape:
-        raise ShapeError(f"{name}: expected shape {shape} like the input, got {result.shape}")
-    return result
 
 
 def _sweep_row(results: Mapping[str, StreamResult]) -> dict[str, float]:
@@ -630,49 +605,8 @@ def _seeds(seeds: int | Sequence[int], *, start: int = 0) -> list[int]:
     return out
 
 
-def _resolve(
-    reconstructor: Reconstructor | Literal["auto"] | None,
-) -> tuple[Reconstructor | None, str]:
-    if reconstructor is None:
-        return None, "not run: reconstructor=None"
-    if not isinstance(reconstructor, str):
-        name = getattr(reconstructor, "__qualname__", type(reconstructor).__name__)
-        return reconstructor, f"ran: {getattr(reconstructor, '__module__', '?')}.{name}"
-    if reconstructor != "auto":
-        raise ParameterError(
-            f"reconstructor: expected 'auto', None or a callable, got {reconstructor!r}"
-        )
-    for name in ("reconstruct_segments", "reconstruct"):
-        found = _public(name, "primimit.reconstruction")
-        if found is not None:
-            return found, f"ran: primimit.reconstruction.{name}"
-    return None, "not available: primimit.reconstruction cannot be imported in this build"
-
-
-def _public(name: str, module: str) -> Any:
-    # Parts written by other engineers plug in when they land: look for the package-level
-    # name first, then the module, and report absence instead of failing.
-    import primimit
-
-    found = getattr(primimit, name, None)
-    if callable(found):
-        return found
-    try:
-        found = getattr(importlib.import_module(module), name, None)
-    except ImportError:
-        return None
-    return found if callable(found) else None
-
-
 def _offset(progress: Progress, done: int, total: int) -> Progress:
     def report(message: str, k: int, _n: int) -> None:
         progress(message, done + k, total)
 
     return report
-
-
-def _robot_note() -> str:
-    if _public("actuate", "primimit.actuate") is None:
-        return "not available: primimit.actuate cannot be imported in this build"
-    # TODO(#5): drive the torso from the reconstructions once actuate and retarget land.
-    return "not run: this version of the experiment does not drive the torso yet"

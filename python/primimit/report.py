@@ -268,6 +268,7 @@ class _Shown:
     title: str
     caption: str
     figure: Figure
+    section: str = "figures"
 
 
 def _figures(results: ExperimentResults) -> Iterator[_Shown]:
@@ -370,6 +371,33 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
         plot.noise_sweep(sweep, ax=ax[0, 2], metrics=rms_metrics, ylabel="RMS (px)")
     yield _Shown(
         "sweep", "Noise sweep", "Means over seeds; bars are one sample standard deviation.", fig
+    )
+    yield from _robot_figures(results)
+
+
+def _robot_figures(results: ExperimentResults) -> Iterator[_Shown]:
+    from . import plot
+
+    driven = [m for m in results.motions if m.robot is not None and m.robot.hand_positions]
+    if not driven:
+        return
+    cols = min(4, len(driven))
+    rows = -(-len(driven) // cols)
+    fig, ax = _figure(13, 3.4 * rows, rows, cols)
+    panels = list(ax.ravel())
+    for extra in panels[len(driven) :]:
+        extra.set_visible(False)
+    for panel, m in zip(panels, driven, strict=False):
+        assert m.robot is not None  # filtered above
+        plot.robot_hand_paths(m.robot.hand_positions, m.robot.targets, ax=panel)
+        panel.set_title(m.name, fontsize=9)
+    yield _Shown(
+        "robot",
+        "The robot's hand paths against the via-points",
+        "Seen from the front (the robot's y against z, metres): dashed, the via-points (the"
+        " retargeted reconstruction); solid, the simulated hands.",
+        fig,
+        "robot",
     )
 
 
@@ -521,6 +549,7 @@ def write_report(
     # Drawing is cheap; rendering to PNG is the slow step, so it is what progress counts.
     planned = list(_figures(results))
     parts: list[str] = []
+    robot_parts: list[str] = []
     for k, shown in enumerate(planned):
         data = _png(shown.figure, dpi)
         if embed:
@@ -529,18 +558,40 @@ def write_report(
             (folder / "figures").mkdir(exist_ok=True)
             write_atomic(folder / "figures" / f"{shown.key}.png", data)
             src = f"figures/{shown.key}.png"
-        parts.append(
+        (robot_parts if shown.section == "robot" else parts).append(
             f'<figure id="{shown.key}"><h3>{html.escape(shown.title)}</h3>'
             f'<img src="{src}" alt="{html.escape(shown.title)}">'
             f"<figcaption>{html.escape(shown.caption)}</figcaption></figure>"
         )
         if progress is not None:
             progress(f"figure {shown.key}", k + 1, len(planned))
-    page = _page(results, title, parts, bool(traced))
+    page = _page(results, title, parts, robot_parts, bool(traced))
     return write_atomic(folder / "report.html", page)
 
 
-def _page(results: ExperimentResults, title: str, figures: Sequence[str], traced: bool) -> str:
+def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
+    note = html.escape(results.notes.get("robot", "not run"))
+    driven = [m for m in results.motions if m.robot is not None]
+    if not driven:
+        return f'<p class="note">{note}</p>'
+    arms = sorted({arm for m in driven if m.robot for arm in m.robot.tracking_rms})
+    rows = [
+        [m.name, m.robot.source]
+        + [_fmt(100 * m.robot.tracking_rms.get(arm, np.nan), 2) for arm in arms]
+        for m in driven
+        if m.robot is not None
+    ]
+    header = ["motion", "via-points from", *[f"{a} hand RMS (cm)" for a in arms]]
+    return f"<p>{note}</p>{_html_table(header, rows)}{''.join(figures)}"
+
+
+def _page(
+    results: ExperimentResults,
+    title: str,
+    figures: Sequence[str],
+    robot_figures: Sequence[str],
+    traced: bool,
+) -> str:
     checks = []
     for c in expectations(results):
         cls, word = {
@@ -587,7 +638,7 @@ deviation over {len(seeds)} seeds; counts pooled over both arms.</p>
 <h2>Figures</h2>
 {"".join(figures)}
 <h2>Robot imitation</h2>
-<p class="note">{html.escape(results.notes.get("robot", "not run"))}</p>
+{_robot_section(results, robot_figures)}
 <h2>Parameters</h2>{_html_table(["parameter", "value"], params, "params")}
 <h2>Components</h2><ul>{ran}</ul>
 </body></html>
