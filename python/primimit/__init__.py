@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import evaluate, io, pipeline, synth
+from . import evaluate, experiment, io, pipeline, plot, report, synth
 from .attention import Attention, attend
 from .classification import (
     DEFAULT_THRESHOLD,
@@ -80,9 +80,12 @@ __all__ = [
     "clean",
     "encode",
     "evaluate",
+    "experiment",
     "io",
     "match",
     "pipeline",
+    "plot",
+    "report",
     "read_tracking",
     "read_video",
     "reconstruct",

@@ -18,8 +18,8 @@ from typing import Any, TextIO
 
 from ._fileio import write_atomic
 from .classification import DEFAULT_THRESHOLD, Classification, classify_body
-from .errors import PrimimitError
-from .pipeline import Streams, motion_streams, streams_from_file
+from .errors import ParameterError, PrimimitError
+from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
 
 __all__ = ["main"]
@@ -40,24 +40,29 @@ SEGMENT_COLUMNS = (
 
 
 class Progress:
-    """Step-by-step progress on stderr (silenced by ``--quiet``)."""
+    """Progress on stderr for long steps, silenced by ``--quiet``.
 
-    def __init__(self, total: int, *, quiet: bool, stream: TextIO | None = None) -> None:
-        self.total, self.done, self.quiet = total, 0, quiet
+    ``update`` is the ``progress(message, done, total)`` callback the library accepts.
+    """
+
+    def __init__(self, *, quiet: bool, stream: TextIO | None = None) -> None:
+        self.quiet = quiet
         self.stream = stream or sys.stderr
         self.started = time.perf_counter()
+        self.shown = False
 
-    def step(self, label: str) -> None:
-        self.done += 1
-        if not self.quiet:
-            elapsed = time.perf_counter() - self.started
-            bar = "#" * (20 * self.done // self.total)
-            print(
-                f"\r[{bar:<20}] {self.done}/{self.total} {label:<28} {elapsed:5.1f} s",
-                end="\n" if self.done == self.total else "",
-                file=self.stream,
-                flush=True,
-            )
+    def update(self, message: str, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        elapsed = time.perf_counter() - self.started
+        filled = 20 * done // max(total, 1)
+        line = f"[{'#' * filled:<20}] {done}/{total} {message[:40]:<40} {elapsed:6.1f} s"
+        print(f"\r{line}", end="", file=self.stream, flush=True)
+        self.shown = True
+
+    def finish(self) -> None:
+        if self.shown and not self.quiet:
+            print(file=self.stream, flush=True)
 
 
 def _segment_csv(results: dict[str, Classification]) -> str:
@@ -110,58 +115,123 @@ def cmd_classify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _stream_segments_csv(motion: Any) -> str:
+    buffer = _io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(SEGMENT_COLUMNS)
+    for arm, stream in motion.streams.items():
+        for s in stream.valid:
+            d = s.to_dict()
+            writer.writerow([arm] + [d[k] for k in SEGMENT_COLUMNS[1:]])
+    return buffer.getvalue()
+
+
+def _signals_json(motion: Any) -> str:
+    doc = {}
+    for arm, stream in motion.streams.items():
+        if stream.trace is not None:
+            doc[arm] = {
+                "best": stream.trace.best.tolist(),
+                "best_response": stream.trace.best_response.tolist(),
+            }
+    return json.dumps(doc)
+
+
+def _print_results(results: Any) -> None:
+    print(
+        f"{'motion':<18}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
+        f"{'RMS Eq.7 px':>13}{'robot RMS cm':>14}"
+    )
+    for m in results.motions:
+        v = None
+        for stream in m.streams.values():
+            v = stream.validity if v is None else v + stream.validity
+        scaled = [s.reconstruction_rms.get("scaled", float("nan")) for s in m.streams.values()]
+        robot = float("nan")
+        if m.robot is not None and m.robot.tracking_rms_m:
+            robot = 100 * max(m.robot.tracking_rms_m.values())
+        print(
+            f"{m.name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
+            f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
+            f"{sum(scaled) / len(scaled):>13.1f}{robot:>14.2f}"
+        )
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
-    from . import evaluate, synth
+    from .experiment import paper_experiment
+    from .report import write_report
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    primitives = PrimitiveSet.default()
-    names = ["training", *synth.TEST_MOTIONS]
-    progress = Progress(len(names), quiet=args.quiet)
-    summary: dict[str, Any] = {
-        "seed": args.seed,
-        "threshold": args.threshold,
-        "arms": args.arms,
-        "primitives": dict(primitives.provenance),
-        "motions": {},
-    }
-    rows = []
-    for name in names:
-        motion = (
-            synth.training_motion(seed=args.seed)
-            if name == "training"
-            else synth.test_motion(name, seed=args.seed)
-        )
-        streams = motion_streams(motion)
-        results = _classify_streams(streams, primitives, args.threshold, args.arms)
-        folder = out / name
+    progress = Progress(quiet=args.quiet)
+    results = paper_experiment(
+        seed=args.seed, threshold=args.threshold, arms=args.arms, progress=progress.update
+    )
+    for motion in results.motions:
+        folder = out / motion.name
         folder.mkdir(exist_ok=True)
-        motion.save(folder / "motion.npz")
-        write_atomic(folder / "segments.csv", _segment_csv(results))
-        motion.write_segment_table(folder / "truth.csv")
-        doc = {arm: c.to_dict(signals=True) for arm, c in results.items()}
-        write_atomic(folder / "classification.json", json.dumps(doc))
-        validity = None
-        for arm, c in results.items():
-            v = evaluate.segment_validity(c.valid, [t for t in streams.truth if t.arm == arm])
-            validity = v if validity is None else validity + v
-        assert validity is not None
-        summary["motions"][name] = {
-            "frames": motion.endpoints["left"].shape[0],
-            "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
-            "validity": validity.to_dict(),
-            "cleaning": streams.cleaning.summary() if streams.cleaning else None,
-        }
-        rows.append((name, validity))
-        progress.step(name)
-    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
-    print(f"{'motion':<18}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}")
-    for name, v in rows:
+        write_atomic(folder / "segments.csv", _stream_segments_csv(motion))
+        write_atomic(folder / "signals.json", _signals_json(motion))
+    report = write_report(results, out, progress=progress.update)
+    progress.finish()
+    _print_results(results)
+    print(f"report: {report}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .experiment import ExperimentResults
+    from .report import write_report
+
+    results = ExperimentResults.load(args.results)
+    progress = Progress(quiet=args.quiet)
+    report = write_report(results, Path(args.out), progress=progress.update)
+    progress.finish()
+    print(f"report: {report}")
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from .experiment import evaluate_motion
+    from .primitives import _read_table
+
+    primitives = _load_primitives(args.primitives)
+    streams = streams_from_file(args.trajectory, format=args.format)
+    truth = list(_read_table(Path(args.truth))) if args.truth else list(streams.truth)
+    if not truth:
+        raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
+    result = evaluate_motion(
+        streams,
+        primitives,
+        truth=truth,
+        threshold=args.threshold,
+        arms=args.arms,
+        name=Path(args.trajectory).stem,
+        fps=streams.fps,
+    )
+    total = None
+    print(
+        f"{'arm':<7}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
+        f"{'RMS Eq.7':>10}"
+    )
+    for arm, s in result.streams.items():
+        v = s.validity
+        total = v if total is None else total + v
         print(
-            f"{name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
+            f"{arm:<7}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
+            f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}"
         )
-    print(f"wrote {out}/")
+    if args.json:
+        doc = {
+            arm: {
+                "validity": s.validity.to_dict(),
+                "reconstruction_rms": s.reconstruction_rms,
+                "segment_rms": s.segment_rms,
+            }
+            for arm, s in result.streams.items()
+        }
+        write_atomic(args.json, json.dumps(doc, indent=1))
     return 0
 
 
@@ -195,6 +265,23 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--quiet", action="store_true", help="no progress display")
     common(demo)
     demo.set_defaults(run=cmd_demo)
+
+    rep = sub.add_parser("report", help="write the HTML report from a saved results.json")
+    rep.add_argument("results", help="results.json written by `primimit demo`")
+    rep.add_argument(
+        "--out", default="primimit-report", help="output folder (default: %(default)s)"
+    )
+    rep.add_argument("--quiet", action="store_true", help="no progress display")
+    rep.set_defaults(run=cmd_report)
+
+    ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
+    ev.add_argument("trajectory", help="tracking or motion file")
+    ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
+    ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
+    ev.add_argument("--format", help="override the guessed file format")
+    ev.add_argument("--json", help="write the figures as JSON here")
+    common(ev)
+    ev.set_defaults(run=cmd_evaluate)
 
     cls = sub.add_parser("classify", help="classify the hand movement in a tracking file")
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
