@@ -7,5 +7,6 @@
 //! DESIGN.md section 2.
 
 pub mod error;
+pub mod sim;
 
 pub use error::{Error, Result};

@@ -1,1 +1,4 @@
 //! tests
+mod sim;
+
+fn main() {}
