@@ -2,7 +2,7 @@
 //! (unit gradients, the sliding-window response of Eq. 5, segmentation by Eq. 6), the
 //! reconstruction of Sec. 5.5 and the simulated torso with impedance control.
 //!
-//! Everything here builds and tests without Python; the PyO3 binding lives in `py` behind
+//! Everything here builds and tests without Python; the `PyO3` binding lives in `py` behind
 //! the `python` feature. Conventions (time on axis 0, pixels vs metres) are in
 //! DESIGN.md section 2.
 

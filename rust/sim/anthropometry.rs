@@ -186,10 +186,7 @@ impl Body {
                 got: mass_kg,
             });
         }
-        Ok(Self {
-            stature_m,
-            mass_kg,
-        })
+        Ok(Self { stature_m, mass_kg })
     }
 
     /// Stature, metres.
@@ -259,10 +256,10 @@ mod tests {
 
     #[test]
     fn ranges_are_ordered_and_torques_positive() {
-        for r in WAIST.iter().chain(&NECK).chain(&SHOULDER).chain(&WRIST) {
+        let all = WAIST.iter().chain(&NECK).chain(&SHOULDER).chain(&WRIST);
+        for r in all.chain(std::iter::once(&ELBOW)) {
             assert!(r.lower_rad < r.upper_rad);
             assert!(r.max_torque_nm > 0.0);
         }
-        assert!(ELBOW.lower_rad < ELBOW.upper_rad);
     }
 }

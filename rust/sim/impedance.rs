@@ -515,6 +515,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::float_cmp)] // exactly zero is the claim
     fn zero_gains_give_zero_torque() {
         let q = [0.3; N_DOF];
         let qd = [0.5; N_DOF];
@@ -530,7 +531,11 @@ mod tests {
         let qd = [0.0; N_DOF];
         let g = [0.0; N_DOF];
         let lim = [1e9; N_DOF];
-        let gains = Gains::builder().shoulder_stiffness(0.0).wrist_stiffness(0.0).build().unwrap();
+        let gains = Gains::builder()
+            .shoulder_stiffness(0.0)
+            .wrist_stiffness(0.0)
+            .build()
+            .unwrap();
         let inp = input(&q, &qd, &g, &lim);
         let out = control(&gains, &inp);
         let f = out.hand_forces[0];
@@ -545,11 +550,21 @@ mod tests {
         project_null_space(&jac(), &mut tau);
         let along = |t: &[f64; ARM_DOF]| -> f64 {
             (0..3)
-                .map(|r| (0..ARM_DOF).map(|k| jac()[r][k] * t[k]).sum::<f64>().powi(2))
+                .map(|r| {
+                    (0..ARM_DOF)
+                        .map(|k| jac()[r][k] * t[k])
+                        .sum::<f64>()
+                        .powi(2)
+                })
                 .sum::<f64>()
                 .sqrt()
         };
-        assert!(along(&tau) < 0.05 * along(&tau0), "{} vs {}", along(&tau), along(&tau0));
+        assert!(
+            along(&tau) < 0.05 * along(&tau0),
+            "{} vs {}",
+            along(&tau),
+            along(&tau0)
+        );
     }
 
     #[test]
@@ -565,7 +580,11 @@ mod tests {
         let out = control(&gains, &input(&q, &qd, &g, &lim));
         let k = gains.hand_stiffness();
         let b = gains.hand_damping();
-        assert_relative_eq!(out.hand_forces[0][1], k * (0.15 - 0.2) - b * (-0.2), epsilon = 1e-9);
+        assert_relative_eq!(
+            out.hand_forces[0][1],
+            k * (0.15 - 0.2) - b * (-0.2),
+            epsilon = 1e-9
+        );
     }
 
     #[test]

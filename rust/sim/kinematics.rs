@@ -91,8 +91,8 @@ impl Frames {
         for k in 0..ARM_DOF {
             let j = ARM_BASE[side] + k;
             let c = self.axis[j].cross(&(x - self.pos[j]));
-            for r in 0..3 {
-                jac[r][k] = c[r];
+            for (row, value) in jac.iter_mut().zip(c.iter()) {
+                row[k] = *value;
             }
         }
         jac
@@ -131,10 +131,10 @@ pub fn kinetic_energy(model: &Model, frames: &Frames, qd: &[f64; N_DOF]) -> f64 
         let mut v = Vector3::zeros();
         let mut w = Vector3::zeros();
         let mask = model.ancestors(i);
-        for j in 0..N_DOF {
+        for (j, &rate) in qd.iter().enumerate() {
             if mask & (1 << j) != 0 {
-                w += frames.axis[j] * qd[j];
-                v += frames.axis[j].cross(&(com - frames.pos[j])) * qd[j];
+                w += frames.axis[j] * rate;
+                v += frames.axis[j].cross(&(com - frames.pos[j])) * rate;
             }
         }
         let inertia = frames.rot[i] * model.inertia_matrix(i) * frames.rot[i].transpose();
@@ -224,7 +224,11 @@ mod tests {
         let f = Frames::new(&model, &[0.0; N_DOF]);
         for side in 0..2 {
             let d = f.hand(&model, side) - model.rest_shoulder(side);
-            assert_relative_eq!(d, Vector3::new(0.0, 0.0, -model.arm_length_m()), epsilon = 1e-12);
+            assert_relative_eq!(
+                d,
+                Vector3::new(0.0, 0.0, -model.arm_length_m()),
+                epsilon = 1e-12
+            );
         }
     }
 
@@ -243,6 +247,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::float_cmp)] // the arm Jacobian is the same arithmetic, bit for bit
     fn jacobian_matches_finite_differences() {
         let model = Model::new(&Body::default());
         for seed in 0..20 {

@@ -391,6 +391,27 @@ impl TorsoSim {
         Ok(self.state())
     }
 
+    /// One physics step with the given joint torques (N·m) and no controller; the passive
+    /// joint damping of the current gains still acts.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] for a non-finite torque; [`Error::SimulationDiverged`] as for
+    /// [`TorsoSim::step`].
+    pub fn step_torques(&mut self, torques: &[f64; N_DOF]) -> Result<()> {
+        if let Some(j) = torques.iter().position(|t| !t.is_finite()) {
+            return Err(Error::NonFinite {
+                name: "torques",
+                frame: j,
+                value: torques[j],
+            });
+        }
+        self.torques = *torques;
+        self.physics.step(torques);
+        self.time_s += self.dt_s;
+        self.check_health()
+    }
+
     /// Controller + physics for one step; returns the hand points the controller saw.
     pub(crate) fn control_step(
         &mut self,
@@ -411,8 +432,8 @@ impl TorsoSim {
             let jac = self.frames.arm_jacobian(&self.model, side);
             // The hand also moves with the waist: its velocity uses the full Jacobian.
             let mut v = Vector3::zeros();
-            for j in 0..3 {
-                v += self.frames.axis[j].cross(&(x - self.frames.pos[j])) * qd[j];
+            for (j, &rate) in qd.iter().enumerate().take(3) {
+                v += self.frames.axis[j].cross(&(x - self.frames.pos[j])) * rate;
             }
             for k in 0..ARM_DOF {
                 v += Vector3::new(jac[0][k], jac[1][k], jac[2][k]) * qd[ARM_BASE[side] + k];
@@ -478,6 +499,8 @@ impl TorsoSim {
     /// # Errors
     ///
     /// As [`TorsoSim::begin_rollout`] and [`TorsoSim::advance`].
+    // ndarray views are cheap handles passed by value, as ndarray's own API does.
+    #[allow(clippy::needless_pass_by_value)]
     pub fn rollout(
         &mut self,
         via_left: ArrayView2<'_, f64>,
@@ -500,6 +523,8 @@ impl TorsoSim {
     ///
     /// [`Error::Shape`], [`Error::Empty`] or [`Error::InvalidParameter`] for bad via-points,
     /// `fps`, `dt_s` or options.
+    // ndarray views are cheap handles passed by value, as ndarray's own API does.
+    #[allow(clippy::needless_pass_by_value)]
     pub fn begin_rollout(
         &mut self,
         via_left: ArrayView2<'_, f64>,

@@ -136,60 +136,71 @@ fn trunk_link(body: &Body) -> Link {
     }
 }
 
+/// One row of the joint table: parent, offset, axis, range, link.
+type Row = (Option<usize>, Vector3<f64>, Vector3<f64>, JointRange, Link);
+
+/// The seven joints of one arm (`s` = +1 left, -1 right: the right arm mirrors the left
+/// in y, so axes that a y-mirror flips change sign).
+fn arm_rows(body: &Body, side: usize, l_trunk: f64) -> [Row; ARM_DOF] {
+    let s = if side == 0 { 1.0 } else { -1.0 };
+    let b = ARM_BASE[side];
+    let (x, y, zero) = (Vector3::x(), Vector3::y(), Vector3::zeros());
+    let down = -Vector3::z();
+    let l_ua = body.length(&UPPER_ARM);
+    let l_fa = body.length(&FOREARM);
+    let l_hand = body.length(&HAND);
+    let shoulder = Vector3::new(0.0, s * body.shoulder_half_breadth(), l_trunk);
+    let upper = segment_link(body, &UPPER_ARM, -l_ua * UPPER_ARM.com_fraction);
+    let fore = segment_link(body, &FOREARM, -l_fa * FOREARM.com_fraction);
+    let hand = segment_link(body, &HAND, -l_hand * HAND.com_fraction);
+    let v = Link::virtual_link();
+    [
+        (Some(2), shoulder, s * x, anth::SHOULDER[0], v),
+        (Some(b), zero, -y, anth::SHOULDER[1], v),
+        (Some(b + 1), zero, s * down, anth::SHOULDER[2], upper),
+        (Some(b + 2), l_ua * down, -y, anth::ELBOW, fore),
+        (Some(b + 3), l_fa * down, s * down, anth::WRIST[0], v),
+        (Some(b + 4), zero, -s * x, anth::WRIST[1], v),
+        (Some(b + 5), zero, -y, anth::WRIST[2], hand),
+    ]
+}
+
 impl Model {
     /// The torso of a body of the given size.
     #[must_use]
     pub fn new(body: &Body) -> Self {
-        let x = Vector3::x();
-        let y = Vector3::y();
-        let z = Vector3::z();
-        let zero = Vector3::zeros();
+        let (x, y, z, zero) = (Vector3::x(), Vector3::y(), Vector3::z(), Vector3::zeros());
         let l_trunk = body.length(&MIDDLE_TRUNK) + body.length(&UPPER_TRUNK);
         let l_head = body.length(&HEAD);
-        let l_ua = body.length(&UPPER_ARM);
-        let l_fa = body.length(&FOREARM);
         let l_hand = body.length(&HAND);
-        let v = Link::virtual_link;
-
-        let mut joints = Vec::with_capacity(N_DOF);
-        let mut push = |name, parent, offset, axis, range, link| {
-            joints.push(Joint {
+        let v = Link::virtual_link();
+        // Neck at the top of the trunk; the head's COM fraction is measured from the vertex.
+        let neck = Vector3::new(0.0, 0.0, l_trunk);
+        let head = segment_link(body, &HEAD, l_head * (1.0 - HEAD.com_fraction));
+        let axial: [Row; 6] = [
+            // Waist: yaw, pitch (flexion), roll (bending left); the trunk rides on the roll link.
+            (None, zero, z, anth::WAIST[0], v),
+            (Some(0), zero, y, anth::WAIST[1], v),
+            (Some(1), zero, -x, anth::WAIST[2], trunk_link(body)),
+            (Some(2), neck, z, anth::NECK[0], v),
+            (Some(3), zero, y, anth::NECK[1], v),
+            (Some(4), zero, -x, anth::NECK[2], head),
+        ];
+        let rows = axial
+            .into_iter()
+            .chain(arm_rows(body, 0, l_trunk))
+            .chain(arm_rows(body, 1, l_trunk));
+        let joints: Vec<Joint> = rows
+            .zip(JOINT_NAMES)
+            .map(|((parent, offset, axis, range, link), name)| Joint {
                 name,
                 parent,
                 offset,
                 axis,
                 range,
                 link,
-            });
-        };
-        // Waist: yaw, pitch (flexion), roll (bending left); the trunk rides on the roll link.
-        push(JOINT_NAMES[0], None, zero, z, anth::WAIST[0], v());
-        push(JOINT_NAMES[1], Some(0), zero, y, anth::WAIST[1], v());
-        push(JOINT_NAMES[2], Some(1), zero, -x, anth::WAIST[2], trunk_link(body));
-        // Neck at the top of the trunk; the head's COM fraction is measured from the vertex.
-        let neck = Vector3::new(0.0, 0.0, l_trunk);
-        let head = segment_link(body, &HEAD, l_head * (1.0 - HEAD.com_fraction));
-        push(JOINT_NAMES[3], Some(2), neck, z, anth::NECK[0], v());
-        push(JOINT_NAMES[4], Some(3), zero, y, anth::NECK[1], v());
-        push(JOINT_NAMES[5], Some(4), zero, -x, anth::NECK[2], head);
-
-        for side in 0..2 {
-            // Left arm: +y; the right arm mirrors it (axes flip where y-mirroring demands).
-            let s = if side == 0 { 1.0 } else { -1.0 };
-            let b = ARM_BASE[side];
-            let shoulder = Vector3::new(0.0, s * body.shoulder_half_breadth(), l_trunk);
-            let upper = segment_link(body, &UPPER_ARM, -l_ua * UPPER_ARM.com_fraction);
-            let fore = segment_link(body, &FOREARM, -l_fa * FOREARM.com_fraction);
-            let hand = segment_link(body, &HAND, -l_hand * HAND.com_fraction);
-            let down = Vector3::new(0.0, 0.0, -1.0);
-            push(JOINT_NAMES[b], Some(2), shoulder, s * x, anth::SHOULDER[0], v());
-            push(JOINT_NAMES[b + 1], Some(b), zero, -y, anth::SHOULDER[1], v());
-            push(JOINT_NAMES[b + 2], Some(b + 1), zero, s * down, anth::SHOULDER[2], upper);
-            push(JOINT_NAMES[b + 3], Some(b + 2), l_ua * down, -y, anth::ELBOW, fore);
-            push(JOINT_NAMES[b + 4], Some(b + 3), l_fa * down, s * down, anth::WRIST[0], v());
-            push(JOINT_NAMES[b + 5], Some(b + 4), zero, -s * x, anth::WRIST[1], v());
-            push(JOINT_NAMES[b + 6], Some(b + 5), zero, -y, anth::WRIST[2], hand);
-        }
+            })
+            .collect();
 
         let mut ancestors = [0_u32; N_DOF];
         for i in 0..N_DOF {
@@ -205,7 +216,9 @@ impl Model {
         Self {
             joints,
             hand_point: [hand_point, hand_point],
-            arm_length_m: l_ua + l_fa + l_hand * HAND.com_fraction,
+            arm_length_m: body.length(&UPPER_ARM)
+                + body.length(&FOREARM)
+                + l_hand * HAND.com_fraction,
             ancestors,
         }
     }

@@ -236,8 +236,8 @@ impl RolloutRun {
             let before = record.then(|| sim.physics.state());
             let report = sim.control_step(&goal, &goal_v)?;
             if t >= self.rms_after_s {
-                for side in 0..2 {
-                    self.sq_err[side] += (report.hands[side] - goal[side]).norm_squared();
+                for ((sq, hand), g) in self.sq_err.iter_mut().zip(&report.hands).zip(&goal) {
+                    *sq += (hand - g).norm_squared();
                 }
                 self.n_err += 1;
             }
@@ -250,9 +250,14 @@ impl RolloutRun {
                 self.q.extend_from_slice(&q);
                 self.qd.extend_from_slice(&qd);
                 self.torques.extend_from_slice(&sim.torques);
-                for side in 0..2 {
-                    self.hands[side].extend_from_slice(report.hands[side].as_slice());
-                    self.goals[side].extend_from_slice(goal[side].as_slice());
+                for ((buf, hand), (goals, g)) in self
+                    .hands
+                    .iter_mut()
+                    .zip(&report.hands)
+                    .zip(self.goals.iter_mut().zip(&goal))
+                {
+                    buf.extend_from_slice(hand.as_slice());
+                    goals.extend_from_slice(g.as_slice());
                 }
             }
             self.step += 1;
@@ -269,9 +274,13 @@ impl RolloutRun {
         };
         let [hl, hr] = self.hands;
         let [gl, gr] = self.goals;
-        let rms = self
-            .sq_err
-            .map(|s| if self.n_err > 0 { (s / self.n_err as f64).sqrt() } else { 0.0 });
+        let rms = self.sq_err.map(|s| {
+            if self.n_err > 0 {
+                (s / self.n_err as f64).sqrt()
+            } else {
+                0.0
+            }
+        });
         Rollout {
             times_s: Array1::from_vec(self.times),
             joint_angles: table(self.q, N_DOF),

@@ -116,6 +116,8 @@ impl ViaPlan {
     /// [`Error::Shape`] unless both arrays are `(n_frames, 3)` with the same `n_frames`;
     /// [`Error::Empty`] for zero frames; [`Error::InvalidParameter`] unless `fps` and
     /// `max_speed` are finite and positive.
+    // ndarray views are cheap handles passed by value, as ndarray's own API does.
+    #[allow(clippy::needless_pass_by_value)]
     pub fn new(
         via_left: ArrayView2<'_, f64>,
         via_right: ArrayView2<'_, f64>,
@@ -267,10 +269,21 @@ mod tests {
     fn spline_passes_through_via_points_with_consistent_velocity() {
         let via = Array2::from_shape_fn((40, 3), |(i, k)| {
             let t = i as f64 / 30.0;
-            [0.3 + 0.1 * (3.0 * t).cos(), 0.2 + 0.1 * (3.0 * t).sin(), 0.2][k]
+            [
+                0.3 + 0.1 * (3.0 * t).cos(),
+                0.2 + 0.1 * (3.0 * t).sin(),
+                0.2,
+            ][k]
         });
-        let plan = ViaPlan::new(via.view(), via.view(), 30.0, ws(), [Vector3::zeros(); 2], 10.0)
-            .unwrap();
+        let plan = ViaPlan::new(
+            via.view(),
+            via.view(),
+            30.0,
+            ws(),
+            [Vector3::zeros(); 2],
+            10.0,
+        )
+        .unwrap();
         for f in 0..40 {
             let (x, _) = plan.sample(0, f as f64 / 30.0);
             assert_relative_eq!(x, plan.via_point(0, f), epsilon = 1e-12);
@@ -291,8 +304,15 @@ mod tests {
         for i in [0, 4, 5, 9] {
             via[[i, 1]] = f64::NAN;
         }
-        let plan = ViaPlan::new(via.view(), line(10).view(), 30.0, ws(), [Vector3::zeros(); 2], 5.0)
-            .unwrap();
+        let plan = ViaPlan::new(
+            via.view(),
+            line(10).view(),
+            30.0,
+            ws(),
+            [Vector3::zeros(); 2],
+            5.0,
+        )
+        .unwrap();
         assert_eq!(plan.gap_frames(), [4, 0]);
         assert_eq!(plan.via_point(0, 0), plan.via_point(0, 1));
         assert_eq!(plan.via_point(0, 4), plan.via_point(0, 3));
@@ -308,14 +328,21 @@ mod tests {
         let mut via = line(6);
         via.row_mut(2).assign(&ndarray::arr1(&[3.0, 0.2, 0.4])); // far in front
         via.row_mut(3).assign(&ndarray::arr1(&[-0.5, 0.2, 0.4])); // behind the body
-        let plan = ViaPlan::new(via.view(), line(6).view(), 30.0, ws(), [Vector3::zeros(); 2], 5.0)
-            .unwrap();
+        let plan = ViaPlan::new(
+            via.view(),
+            line(6).view(),
+            30.0,
+            ws(),
+            [Vector3::zeros(); 2],
+            5.0,
+        )
+        .unwrap();
         assert_eq!(plan.unreachable_frames(), [2, 0]);
         let p = plan.via_point(0, 2);
         assert_relative_eq!((p - ws().shoulders[0]).norm(), 0.6, epsilon = 1e-12);
         assert!(plan.via_point(0, 3).x >= -0.1);
         for k in 0..200 {
-            let (x, v) = plan.sample(0, k as f64 * 0.001);
+            let (x, v) = plan.sample(0, f64::from(k) * 0.001);
             assert!((x - ws().shoulders[0]).norm() <= 0.6 + 1e-12);
             assert!(v.norm() <= 5.0 + 1e-12);
         }

@@ -7,7 +7,9 @@
 //! links, which Rapier's body Jacobians map to exactly one generalized force. Joint damping
 //! uses Rapier's per-DOF damping, integrated implicitly, so it is stable at any value.
 
-use nalgebra::{Matrix3, Vector3};
+#[cfg(test)]
+use nalgebra::Matrix3;
+use nalgebra::Vector3;
 use rapier3d_f64::prelude::{
     MassProperties, MultibodyIndex, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
     RigidBodyHandle, Vector,
@@ -72,8 +74,7 @@ impl Physics {
         let mut axes = [Vector3::zeros(); N_DOF];
         for (i, joint) in model.joints().iter().enumerate() {
             let l = &joint.link;
-            let mprops =
-                MassProperties::new(to_glam(&l.com), l.mass_kg, to_glam(&l.inertia));
+            let mprops = MassProperties::new(to_glam(&l.com), l.mass_kg, to_glam(&l.inertia));
             links[i] = world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .can_sleep(false)
@@ -119,7 +120,9 @@ impl Physics {
                 .ok_or_else(|| build_error("multibody missing"))?;
             for i in 0..N_DOF {
                 let id = link_of(links[i]).ok_or_else(|| build_error("link missing"))?;
-                let link = mb.link(id.id).ok_or_else(|| build_error("link id missing"))?;
+                let link = mb
+                    .link(id.id)
+                    .ok_or_else(|| build_error("link id missing"))?;
                 link_ids[i] = id.id;
                 dofs[i] = link.assembly_id();
             }
@@ -146,7 +149,11 @@ impl Physics {
     /// Sets the per-joint viscous damping, N·m·s/rad (applied implicitly by Rapier).
     pub(crate) fn set_damping(&mut self, damping: &[f64; N_DOF]) {
         let dofs = self.dofs;
-        if let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.multibody) {
+        if let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+        {
             let d = mb.damping_mut();
             for (j, &dof) in dofs.iter().enumerate() {
                 d[dof] = damping[j];
@@ -218,7 +225,12 @@ impl Physics {
 
     #[cfg(test)]
     /// Adds a world force (N) at a world point (m) on link `i` for the next step only.
-    pub(crate) fn add_force_at_point(&mut self, i: usize, force: &Vector3<f64>, point: &Vector3<f64>) {
+    pub(crate) fn add_force_at_point(
+        &mut self,
+        i: usize,
+        force: &Vector3<f64>,
+        point: &Vector3<f64>,
+    ) {
         if let Some(rb) = self.world.bodies.get_mut(self.links[i]) {
             rb.add_force_at_point(to_glam(force), to_glam(point), false);
         }
@@ -228,12 +240,12 @@ impl Physics {
     pub(crate) fn step(&mut self, tau: &[f64; N_DOF]) {
         // Body torque = own joint's torque about its axis minus the children's reactions.
         self.torque_buf = [Vector3::zeros(); N_DOF];
-        for j in 0..N_DOF {
+        for (j, &t) in tau.iter().enumerate() {
             let rot = self.world.bodies[self.links[j]].rotation();
             let axis = to_na(*rot * to_glam(&self.axes[j]));
-            self.torque_buf[j] += tau[j] * axis;
+            self.torque_buf[j] += t * axis;
             if let Some(p) = self.parents[j] {
-                self.torque_buf[p] -= tau[j] * axis;
+                self.torque_buf[p] -= t * axis;
             }
         }
         for j in 0..N_DOF {
@@ -324,7 +336,8 @@ mod tests {
                             jw.set_column(j, &frames.axis[j]);
                         }
                     }
-                    let inertia = frames.rot[i] * model.inertia_matrix(i) * frames.rot[i].transpose();
+                    let inertia =
+                        frames.rot[i] * model.inertia_matrix(i) * frames.rot[i].transpose();
                     mass += l.mass_kg * jv.transpose() * jv + jw.transpose() * inertia * jw;
                 }
                 let expect = mass.lu().solve(&tau_v).unwrap();

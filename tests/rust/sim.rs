@@ -34,7 +34,11 @@ fn circles(sim: &TorsoSim, fps: f64, duration_s: f64) -> [Array2<f64>; 2] {
         Array2::from_shape_fn((n, 3), |(i, k)| {
             let phase = 2.0 * std::f64::consts::PI * freq * i as f64 / fps;
             let c = [s[0] + depth, s[1], s[2] - drop];
-            [c[0], c[1] + radius * phase.cos(), c[2] + radius * phase.sin()][k]
+            [
+                c[0],
+                c[1] + radius * phase.cos(),
+                c[2] + radius * phase.sin(),
+            ][k]
         })
     })
 }
@@ -68,6 +72,7 @@ fn public_facts() {
 }
 
 #[test]
+#[allow(clippy::float_cmp)] // exactly zero torque is the claim
 fn zero_gains_without_gravity_stay_still() {
     let mut sim = TorsoSim::new(&TorsoConfig::default().gravity(false)).unwrap();
     sim.set_gains(Gains::zero());
@@ -82,8 +87,8 @@ fn zero_gains_without_gravity_stay_still() {
     }
     let s = sim.state();
     assert_eq!(s.torques, [0.0; N_DOF]);
-    for j in 0..N_DOF {
-        assert!((s.joint_angles[j] - q[j]).abs() < 1e-12, "joint {j}");
+    for (j, (&a, &b)) in s.joint_angles.iter().zip(&q).enumerate() {
+        assert!((a - b).abs() < 1e-12, "joint {j}");
         assert!(s.joint_velocities[j].abs() < 1e-12);
     }
 }
@@ -91,7 +96,11 @@ fn zero_gains_without_gravity_stay_still() {
 #[test]
 fn gravity_compensation_alone_holds_any_pose_for_ten_seconds() {
     let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let gains = Gains::zero().into_builder().gravity_compensation(true).build().unwrap();
+    let gains = Gains::zero()
+        .into_builder()
+        .gravity_compensation(true)
+        .build()
+        .unwrap();
     sim.set_gains(gains);
     for seed in [1, 2, 3] {
         let q = random_pose(&sim, seed, 0.1);
@@ -146,6 +155,7 @@ proptest! {
 }
 
 #[test]
+#[allow(clippy::float_cmp)] // bit-identical is the claim
 fn same_via_points_give_bit_identical_trajectories() {
     let run = || {
         let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
@@ -165,9 +175,13 @@ fn chunked_rollout_equals_whole_rollout() {
     let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
     let [l, r] = circles(&sim, 30.0, 0.5);
     let (g, opts) = (Gains::default(), RolloutOptions::default());
-    let whole = sim.rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts).unwrap();
+    let whole = sim
+        .rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
+        .unwrap();
     sim.reset();
-    let mut run = sim.begin_rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts).unwrap();
+    let mut run = sim
+        .begin_rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
+        .unwrap();
     let mut chunks = 0;
     while !sim.advance(&mut run, 97).unwrap() {
         chunks += 1;
@@ -190,7 +204,11 @@ fn tracks_a_circle_to_the_goal() {
         .unwrap();
     assert_finite(&out);
     for side in 0..2 {
-        assert!(out.tracking_rms_m[side] <= 0.005, "{:?}", out.tracking_rms_m);
+        assert!(
+            out.tracking_rms_m[side] <= 0.005,
+            "{:?}",
+            out.tracking_rms_m
+        );
     }
     assert_eq!(out.unreachable_frames, [0, 0]);
     assert_eq!(out.clipped_steps, 0);
@@ -201,8 +219,13 @@ fn absolute_damping_lags() {
     let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
     let [l, r] = circles(&sim, 30.0, 3.0);
     let opts = RolloutOptions::default().rms_after_s(1.0);
-    let paper = Gains::builder().damping_mode(DampingMode::Absolute).build().unwrap();
-    let lagging = sim.rollout(l.view(), r.view(), 30.0, &paper, 0.001, &opts).unwrap();
+    let paper = Gains::builder()
+        .damping_mode(DampingMode::Absolute)
+        .build()
+        .unwrap();
+    let lagging = sim
+        .rollout(l.view(), r.view(), 30.0, &paper, 0.001, &opts)
+        .unwrap();
     sim.reset();
     let tracking = sim
         .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
@@ -220,14 +243,24 @@ fn unreachable_via_points_saturate_and_are_counted() {
         r[[i, 0]] = -1.0; // behind the body
     }
     let out = sim
-        .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &RolloutOptions::default())
+        .rollout(
+            l.view(),
+            r.view(),
+            30.0,
+            &Gains::default(),
+            0.001,
+            &RolloutOptions::default(),
+        )
         .unwrap();
     assert_finite(&out);
     assert_eq!(out.unreachable_frames, [20, 20]);
     let shoulders = sim.shoulder_positions();
     for (side, shoulder) in shoulders.iter().enumerate() {
         for row in out.targets[side].rows() {
-            let d: f64 = (0..3).map(|k| (row[k] - shoulder[k]).powi(2)).sum::<f64>().sqrt();
+            let d: f64 = (0..3)
+                .map(|k| (row[k] - shoulder[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
             assert!(d <= 0.95 * sim.arm_length() + 1e-9);
             assert!(row[0] >= -0.1 - 1e-12);
         }
@@ -248,7 +281,14 @@ fn nan_gaps_and_a_one_metre_jump_stay_finite() {
         l[[i, 1]] -= 1.0;
     }
     let out = sim
-        .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &RolloutOptions::default())
+        .rollout(
+            l.view(),
+            r.view(),
+            30.0,
+            &Gains::default(),
+            0.001,
+            &RolloutOptions::default(),
+        )
         .unwrap();
     assert_finite(&out);
     assert_eq!(out.gap_frames, [20, 1]);
@@ -275,7 +315,14 @@ fn divergence_is_an_error_with_time_and_joint() {
         .unwrap();
     let [l, r] = circles(&sim, 30.0, 2.0);
     let err = sim
-        .rollout(l.view(), r.view(), 30.0, &wild, 0.01, &RolloutOptions::default())
+        .rollout(
+            l.view(),
+            r.view(),
+            30.0,
+            &wild,
+            0.01,
+            &RolloutOptions::default(),
+        )
         .unwrap_err();
     match err {
         Error::SimulationDiverged { time_s, joint, .. } => {
@@ -295,7 +342,10 @@ fn bad_inputs_are_errors() {
     let bad = Array2::<f64>::zeros((5, 2));
     assert!(matches!(
         sim.rollout(bad.view(), ok.view(), 30.0, &g, 0.001, &o),
-        Err(Error::Shape { name: "via_left", .. })
+        Err(Error::Shape {
+            name: "via_left",
+            ..
+        })
     ));
     assert!(matches!(
         sim.rollout(ok.view(), ok.view(), 30.0, &g, 0.0, &o),
