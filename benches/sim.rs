@@ -15,8 +15,12 @@ use std::time::Instant;
 
 use criterion::{criterion_group, Criterion, Throughput};
 use ndarray::Array2;
+use primimit::sim::impedance::{control, ControlInput, HandInput};
+use primimit::sim::kinematics::Frames;
+use primimit::sim::model::Model;
 use primimit::sim::{
-    DampingMode, Gains, Record, Rollout, RolloutOptions, Targets, TorsoConfig, TorsoSim, N_DOF,
+    Body, DampingMode, Gains, Record, Rollout, RolloutOptions, Targets, TorsoConfig, TorsoSim,
+    N_DOF,
 };
 
 const FPS: f64 = 30.0;
@@ -92,7 +96,14 @@ fn report() {
         DURATION_S / secs
     );
 
-    // Where the time goes: bare Rapier steps (no controller) for the same number of steps.
+    timing(&config);
+    sweep(&config);
+}
+
+/// Where the time goes: bare Rapier steps, controlled steps, the controller alone, and the
+/// solver-iteration count.
+fn timing(config: &TorsoConfig) {
+    let config = config.clone();
     let mut bare = TorsoSim::new(&config).unwrap();
     let tau = [0.0; N_DOF];
     let n = 10_000;
@@ -114,11 +125,43 @@ fn report() {
     }
     let ctl_s = t0.elapsed().as_secs_f64() / f64::from(n);
     println!(
-        "  per step: bare Rapier step {:.1} us ({:.0} steps/s); step with controller {:.1} us; controller + bookkeeping {:.1} us",
+        "  per step: bare Rapier step (zero torques) {:.1} us ({:.0} steps/s); TorsoSim::step with controller {:.1} us",
         bare_s * 1e6,
         1.0 / bare_s,
         ctl_s * 1e6,
-        (ctl_s - bare_s) * 1e6
+    );
+    // The controller alone: kinematics, Jacobians, gravity torques and the law.
+    let model = Model::new(&Body::default());
+    let q = TorsoSim::home_pose();
+    let mut frames = Frames::new(&model, &q);
+    let limits = ctl.torque_limits();
+    let gains = Gains::default();
+    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    let t0 = Instant::now();
+    for _ in 0..n {
+        frames.update(&model, black_box(&q));
+        let mut gravity = [0.0; N_DOF];
+        frames.gravity_torques(&model, &g, &mut gravity);
+        let hands = [0, 1].map(|side| {
+            let x = frames.hand(&model, side);
+            HandInput {
+                position: [x.x, x.y, x.z],
+                jacobian: frames.arm_jacobian(&model, side),
+                ..HandInput::default()
+            }
+        });
+        let input = ControlInput {
+            q: &q,
+            qd: &[0.0; N_DOF],
+            gravity: &gravity,
+            torque_limits: &limits,
+            hands,
+        };
+        black_box(control(&gains, &input));
+    }
+    println!(
+        "  controller alone (FK, Jacobians, gravity, law): {:.2} us per step",
+        t0.elapsed().as_secs_f64() / f64::from(n) * 1e6
     );
     for iters in [1, 4] {
         let (o, s) = task(&config.clone().solver_iterations(iters), &gains);
@@ -129,6 +172,10 @@ fn report() {
             o.tracking_rms_m[1] * 1e3
         );
     }
+}
+
+/// The gain sweep behind the defaults (docs/torso.md).
+fn sweep(config: &TorsoConfig) {
     println!("  gain sweep (K N/m, B N·s/m, damper): left RMS mm, max |torque| N·m");
     for (k, b, mode) in [
         (500.0, 40.0, DampingMode::TrackVelocity),
@@ -145,7 +192,7 @@ fn report() {
             .damping_mode(mode)
             .build()
             .unwrap();
-        let (o, _) = task(&config, &g);
+        let (o, _) = task(config, &g);
         println!(
             "    K {k:>6.0}  B {b:>5.0}  {mode:?}: {:.2} mm, {:.2} N·m",
             o.tracking_rms_m[0] * 1e3,

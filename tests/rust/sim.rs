@@ -363,8 +363,10 @@ fn bad_inputs_are_errors() {
     assert!(sim.set_state(&[10.0; N_DOF], &[0.0; N_DOF]).is_err());
 }
 
-/// Ten minutes of motion (600 000 steps): finite throughout. Slow in debug builds.
+/// Ten minutes of motion (600 000 steps): finite throughout. About 75 s in release; run
+/// with `cargo test --release --test rust -- --ignored`.
 #[test]
+#[ignore = "slow: 600 000 physics steps"]
 fn ten_minute_trajectory_stays_finite() {
     let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
     let [l, r] = circles(&sim, 30.0, 600.0);
