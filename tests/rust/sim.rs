@@ -2,7 +2,7 @@
 //! tracking (DESIGN.md section 6, issue 4).
 
 use ndarray::Array2;
-use primimit::sim::kinematics::{kinetic_energy, Frames};
+use primimit::sim::kinematics::{kinetic_energy, potential_energy, Frames};
 use primimit::sim::model::Model;
 use primimit::sim::{
     Body, DampingMode, Gains, Record, RolloutOptions, Targets, TorsoConfig, TorsoSim, N_DOF,
@@ -151,6 +151,41 @@ proptest! {
             prop_assert!(e <= previous * (1.0 + 1e-9) + 1e-12, "{} -> {}", previous, e);
             previous = e;
         }
+    }
+}
+
+/// With gravity, passive damping and no input, the torso never holds more mechanical energy
+/// (kinetic + potential) than it started with, although it falls onto its joint limits.
+/// (Step to step it can gain a little at a limit: Rapier corrects a limit violation with a
+/// velocity bias, which lifts the body against gravity; docs/torso.md.)
+#[test]
+fn damping_with_gravity_never_exceeds_the_initial_energy() {
+    let model = Model::new(&Body::default());
+    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    for seed in 0..6 {
+        let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
+        let gains = Gains::zero()
+            .into_builder()
+            .joint_damping(0.5)
+            .build()
+            .unwrap();
+        sim.set_gains(gains);
+        let q = random_pose(&sim, 100 + seed, 0.2);
+        sim.set_state(&q, &[0.0; N_DOF]).unwrap();
+        let energy = |s: &primimit::sim::State| {
+            let f = Frames::new(&model, &s.joint_angles);
+            kinetic_energy(&model, &f, &s.joint_velocities) + potential_energy(&model, &f, &g)
+        };
+        let start = energy(&sim.state());
+        let mut end = start;
+        for _ in 0..3000 {
+            end = energy(&sim.step(&Targets::default()).unwrap());
+            assert!(end <= start + 1e-9, "seed {seed}: {start} J -> {end} J");
+        }
+        assert!(
+            end < start - 1.0,
+            "seed {seed}: the fall dissipates ({start} -> {end} J)"
+        );
     }
 }
 
