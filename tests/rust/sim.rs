@@ -414,3 +414,13 @@ fn ten_minute_trajectory_stays_finite() {
     assert_finite(&out);
     assert!(out.tracking_rms_m[0] < 0.01);
 }
+
+#[test]
+fn simulator_can_cross_threads() {
+    // The Python binding holds these in a #[pyclass], which needs Send + Sync, and runs
+    // rollouts with the GIL released.
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<TorsoSim>();
+    assert_send_sync::<primimit::sim::RolloutRun>();
+    assert_send_sync::<primimit::sim::Rollout>();
+}
