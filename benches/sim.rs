@@ -98,6 +98,13 @@ fn report() {
 
     timing(&config);
     sweep(&config);
+    // The same torso for MuJoCo, for benches/python/mujoco_torso.py.
+    let path = std::env::temp_dir().join("primimit_torso.xml");
+    let mjcf =
+        primimit::sim::mjcf::to_mjcf(&Model::new(&Body::default()), gains.joint_damping(), DT_S);
+    if std::fs::write(&path, mjcf).is_ok() {
+        println!("  MJCF of the same torso written to {}", path.display());
+    }
 }
 
 /// Where the time goes: bare Rapier steps, controlled steps, the controller alone, and the

@@ -37,6 +37,7 @@
 pub mod anthropometry;
 pub mod impedance;
 pub mod kinematics;
+pub mod mjcf;
 pub mod model;
 mod rollout;
 pub mod targets;
