@@ -8,6 +8,9 @@ use super::targets::ViaPlan;
 use super::{TorsoSim, N_DOF};
 use crate::{Error, Result};
 
+/// The most rows a rollout records (about 6 GB of outputs); ask for fewer with [`Record`].
+pub const MAX_RECORDED_ROWS: usize = 10_000_000;
+
 /// Which steps a rollout records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Record {
@@ -164,6 +167,25 @@ impl RolloutRun {
         // The value is a non-negative integer below 2^40.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let n_steps = steps as usize;
+        let rows = match options.record {
+            Record::EveryStep => n_steps,
+            Record::EveryNSteps(n) => n_steps / n.max(1) + 1,
+            Record::EveryFrame => {
+                // Bounded by the steps too: at most one row per step.
+                let frames = (duration * plan.fps()).min(2_f64.powi(40));
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                let frames = frames as usize + 1;
+                frames.min(n_steps)
+            }
+            Record::Nothing => 0,
+        };
+        if rows > MAX_RECORDED_ROWS {
+            return Err(Error::InvalidParameter {
+                name: "record",
+                expected: "at most 10^7 recorded rows (record less often)",
+                got: rows as f64,
+            });
+        }
         Ok(Self {
             plan,
             dt_s,
@@ -210,11 +232,14 @@ impl RolloutRun {
             Record::Nothing => false,
             Record::EveryFrame => {
                 // Frame k is due at k / fps; record the first step at or after it.
-                let due = self.next_frame as f64 / self.plan.fps();
-                if t + 1e-9 * self.dt_s >= due {
-                    while (self.next_frame as f64) / self.plan.fps() <= t + 1e-9 * self.dt_s {
-                        self.next_frame += 1;
-                    }
+                let fps = self.plan.fps();
+                let now = t + 1e-9 * self.dt_s;
+                if now >= self.next_frame as f64 / fps {
+                    // The next frame due after this step; t and fps are finite and
+                    // positive, and t * fps is far below 2^52 for any accepted rollout.
+                    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                    let next = (now * fps).floor() as usize + 1;
+                    self.next_frame = next.max(self.next_frame + 1);
                     true
                 } else {
                     false

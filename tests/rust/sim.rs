@@ -424,3 +424,25 @@ fn simulator_can_cross_threads() {
     assert_send_sync::<primimit::sim::RolloutRun>();
     assert_send_sync::<primimit::sim::Rollout>();
 }
+
+#[test]
+fn recording_is_bounded_and_frame_rate_independent() {
+    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
+    let [l, r] = hold(&sim, [0.3, 0.0, -0.2], 2);
+    let g = Gains::default();
+    // An hour at every step would be 3.6e6 x 20 x 8 bytes per array: allowed; three hours at
+    // 1 kHz recorded every step is refused before anything is allocated.
+    let too_much = RolloutOptions::default()
+        .record(Record::EveryStep)
+        .duration_s(3.0 * 3600.0 * 1.0);
+    assert!(matches!(
+        sim.begin_rollout(l.view(), r.view(), 30.0, &g, 0.001, &too_much),
+        Err(Error::InvalidParameter { name: "record", .. })
+    ));
+    // A huge frame rate records at most one row per step and does not stall.
+    let opts = RolloutOptions::default().duration_s(0.05);
+    let out = sim
+        .rollout(l.view(), r.view(), 1e9, &g, 0.001, &opts)
+        .unwrap();
+    assert_eq!(out.times_s.len(), 50);
+}
