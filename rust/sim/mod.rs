@@ -35,6 +35,7 @@
 //! ```
 
 pub mod anthropometry;
+pub mod gains;
 pub mod impedance;
 pub mod kinematics;
 pub mod mjcf;
@@ -47,7 +48,7 @@ use nalgebra::Vector3;
 use ndarray::ArrayView2;
 
 pub use anthropometry::Body;
-pub use impedance::{DampingMode, Gains, GainsBuilder};
+pub use gains::{DampingMode, Gains, GainsBuilder};
 pub use model::{JOINT_NAMES, N_DOF};
 pub use rollout::{Record, Rollout, RolloutOptions, RolloutRun};
 
