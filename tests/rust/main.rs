@@ -1,4 +1,2 @@
 //! tests
 mod sim;
-
-fn main() {}
