@@ -10,6 +10,7 @@ pub mod encoding;
 pub mod error;
 pub mod response;
 pub mod segment;
+pub mod sim;
 
 #[cfg(feature = "python")]
 mod py;

@@ -12,3 +12,4 @@
 )]
 
 mod response;
+mod sim;
