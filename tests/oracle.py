@@ -73,3 +73,31 @@ def segments(q: npt.NDArray[np.int64], l_: Array, threshold: float) -> list[Orac
             runs.append((start, t - 1, int(q[start]), weight))
     top = max((w for *_, w in runs), default=0.0)
     return [OracleSegment(s, e, i, w, w > threshold * top) for s, e, i, w in runs]
+
+
+def decode(
+    gains: list[list[float]] | np.ndarray, lengths: list[int] | np.ndarray
+) -> list[tuple[int, int]]:
+    """Segmental decoding (issue #7), the obvious way: ``gains[i][s]`` for a window of
+    description ``i`` at gradient ``s`` (-inf where it does not fit); returns ``(start, i)``
+    of the best-total non-overlapping windows, ties to skipping then the lowest index."""
+    g = np.asarray(gains, dtype=float)
+    n = g.shape[1]
+    value = [0.0] + [-np.inf] * n
+    back = [0] * (n + 1)
+    for s in range(n):
+        if value[s] > value[s + 1]:
+            value[s + 1], back[s + 1] = value[s], 0
+        for i, length in enumerate(lengths):
+            k = s + int(length)
+            if k <= n and np.isfinite(g[i, s]) and value[s] + g[i, s] > value[k]:
+                value[k], back[k] = value[s] + g[i, s], i + 1
+    out, k = [], n
+    while k > 0:
+        if back[k] == 0:
+            k -= 1
+        else:
+            i = back[k] - 1
+            k -= int(lengths[i])
+            out.append((k, i))
+    return out[::-1]

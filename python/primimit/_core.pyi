@@ -33,3 +33,13 @@ def segment(
     npt.NDArray[np.float64],
     npt.NDArray[np.bool_],
 ]: ...
+def decode(
+    trajectory: npt.NDArray[np.float64],
+    descriptions: list[npt.NDArray[np.float64]],
+    chance: npt.NDArray[np.float64],
+    kappa: float,
+    penalty: float,
+    min_step: float,
+    kernel: str,
+    threads: int,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...

@@ -33,6 +33,7 @@ from .primitives import ARMS, PrimitiveSet
 __all__ = [
     "DEFAULT_THRESHOLD",
     "KERNELS",
+    "MODES",
     "Classification",
     "Responses",
     "Segment",
@@ -47,6 +48,21 @@ DEFAULT_THRESHOLD = 0.02
 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2 that recovers every ground-truth segment of the
 synthetic training motion the default set was derived from (``docs/classify.md`` has the
 measurement and the command that prints it)."""
+
+MODES = ("paper", "calibrated")
+"""Classification modes: ``"paper"`` is Eq. 5 and 6 exactly; ``"calibrated"`` decodes
+chance-calibrated gains over a bank of durations with an idle description and local
+validation (:mod:`primimit.calibration`, ``docs/modes.md``)."""
+
+DEFAULT_MODE = "paper"
+"""The default mode (``docs/modes.md`` says why)."""
+
+VALIDATION_WINDOW = 120
+"""Calibrated mode: a segment is valid when its weight exceeds ``threshold`` times the
+largest weight among segments starting within this many frames of it (4 s at 30 fps)."""
+
+MERGE_GAP = 3
+"""Calibrated mode: segments of one description at most this many frames apart merge."""
 
 KERNELS = ("fast", "direct")
 """Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
@@ -157,6 +173,10 @@ class Classification:
         names, kinds = self.primitives.names, self.primitives.kinds
         arms, lengths = self.primitives.arms, self.primitives.lengths
         t = self.table
+        own = t.get("length")
+        seg_lengths = (
+            own.tolist() if own is not None else [lengths[i] for i in t["index"].tolist()]
+        )
         return tuple(
             Segment(
                 start=s,
@@ -165,16 +185,17 @@ class Classification:
                 name=names[i],
                 kind=kinds[i],
                 arm=arms[i],
-                length=lengths[i],
+                length=n,
                 weight=w,
                 valid=v,
             )
-            for s, e, i, w, v in zip(
+            for s, e, i, w, v, n in zip(
                 t["start"].tolist(),
                 t["end"].tolist(),
                 t["index"].tolist(),
                 t["weight"].tolist(),
                 t["valid"].tolist(),
+                seg_lengths,
                 strict=True,
             )
         )
@@ -221,6 +242,7 @@ def respond(
     threads: int = 0,
     nan: str = "raise",
     scales: ArrayLike | None = None,
+    mode: str = DEFAULT_MODE,
 ) -> Responses:
     """Eq. 5 and its winner for one stream, without segmentation.
 
@@ -240,6 +262,20 @@ def respond(
     """
     if not isinstance(primitives, PrimitiveSet):
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
+    check_choice(mode, "mode", MODES)
+    if mode == "calibrated":
+        return _calibrated(
+            trajectory,
+            primitives,
+            arm=arm,
+            arms=arms,
+            keep_responses=keep_responses,
+            min_step=min_step,
+            kernel=kernel,
+            threads=threads,
+            nan=nan,
+            scales=scales,
+        ).responses
     check_choice(nan, "nan", ("raise", "split"))
     checked = as_trajectory(trajectory, allow_nan=nan == "split")
     if nan == "split" and np.isnan(checked).any():
@@ -338,6 +374,7 @@ def classify(
     threads: int = 0,
     nan: str = "raise",
     scales: ArrayLike | None = None,
+    mode: str = DEFAULT_MODE,
 ) -> Classification:
     r"""Classify one end-point stream into primitives.
 
@@ -382,7 +419,16 @@ def classify(
         ``L = 0`` there) and validated together as one stream.
     scales : array_like of shape (N,), optional
         Per-description response factors (see :func:`respond`); default all ones, the
-        paper's Eq. 5.
+        paper's Eq. 5. Paper mode only.
+    mode : {"paper", "calibrated"}, default DEFAULT_MODE
+        ``"paper"``: Eq. 5 and 6 as above. ``"calibrated"``: the stream is explained by the
+        non-overlapping windows of a bank of resampled descriptions (and an idle one) of
+        largest total chance-calibrated gain (:mod:`primimit.calibration`); ``Q(t)`` is the
+        description explaining gradient ``t`` (-1: idle or nothing), ``L(t)`` its
+        window's gain per gradient, segment weights are the summed gains, a segment is
+        valid when its weight exceeds ``threshold`` times the largest weight within
+        ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
+        from the stream" (:func:`primimit.calibration.noise_floor`).
 
     Returns
     -------
@@ -410,6 +456,29 @@ def classify(
     [('right', 0, 34), ('up', 25, 59)]
     """
     a = check_fraction(threshold, "threshold")
+    check_choice(mode, "mode", MODES)
+    if mode == "calibrated":
+        out = _calibrated(
+            trajectory,
+            primitives,
+            arm=arm,
+            arms=arms,
+            keep_responses=keep_responses,
+            min_step=min_step,
+            kernel=kernel,
+            threads=threads,
+            nan=nan,
+            scales=scales,
+        )
+        return Classification(
+            best=out.responses.best,
+            best_response=out.responses.best_response,
+            responses=out.responses.responses,
+            table=_validate_locally(out.table, a),
+            threshold=a,
+            arm=arm,
+            primitives=primitives,
+        )
     winner = respond(
         trajectory,
         primitives,
@@ -467,3 +536,112 @@ def classify_body(
         str(arm): classify(stream, primitives, arm=str(arm), **options)
         for arm, stream in streams.items()
     }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Decoded:
+    responses: Responses
+    table: dict[str, npt.NDArray[Any]]
+
+
+def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any) -> _Decoded:
+    """The calibrated mode's Q, L and (unvalidated) segment table, NaN gaps split."""
+    from .calibration import _check_calibrated
+
+    checked, pieces, opts = _check_calibrated(trajectory, primitives, **options)
+    n = checked.shape[0] - 1
+    best = np.full(n, -1, dtype=np.int64)
+    response = np.zeros(n)
+    matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
+    columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
+    for a, b in pieces:
+        piece = _decode_piece(checked[a:b], primitives, opts)
+        best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response
+        if matrix is not None and piece.responses.responses is not None:
+            matrix[:, a : b - 1] = piece.responses.responses
+        t = piece.table
+        for column, key in zip(
+            columns, ("start", "end", "index", "weight", "length"), strict=True
+        ):
+            column.append(t[key] + (a if key in ("start", "end") else 0))
+    keys = ("start", "end", "index", "weight", "length")
+    dtypes = (np.int64, np.int64, np.int64, np.float64, np.int64)
+    table = {
+        k: np.concatenate(c).astype(dt) if c else np.zeros(0, dtype=dt)
+        for k, c, dt in zip(keys, columns, dtypes, strict=True)
+    }
+    return _Decoded(Responses(best, response, matrix), table)
+
+
+def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
+    """Decode one finite run of frames (at least two)."""
+    from . import calibration as cal
+
+    bank = cal.duration_bank(primitives)
+    allowed = np.ones(len(bank.gradients), dtype=bool)
+    if opts["competing"] is not None:
+        allowed = np.isin(bank.owner, [*opts["competing"], -1])
+    smoothed = cal.smooth(x)
+    step = opts["min_step"] if opts["min_step"] > 0 else cal.noise_floor(x)
+    chosen = np.flatnonzero(allowed)
+    starts, which, gains = _core.decode(
+        smoothed,
+        [bank.gradients[i] for i in chosen],
+        np.ascontiguousarray(bank.chance[chosen]),
+        cal.KAPPA,
+        cal.PENALTY,
+        float(step),
+        opts["kernel"],
+        int(opts["threads"]),
+    )
+    which = chosen[which]
+    owner, lengths = bank.owner[which], bank.lengths[which]
+    n = x.shape[0] - 1
+    best = np.full(n, -1, dtype=np.int64)
+    response = np.zeros(n)
+    for s, o, length, g in zip(
+        starts.tolist(), owner.tolist(), lengths.tolist(), gains.tolist(), strict=True
+    ):
+        best[s : s + length] = o
+        response[s : s + length] = g / length
+    matrix = None
+    if opts["keep_responses"]:
+        # Eq. 5 divided by each description's chance response l / sqrt(mu).
+        factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
+        matrix = respond(
+            smoothed, primitives, min_step=step, keep_responses=True, scales=factors
+        ).responses
+    keep = owner >= 0
+    table = _merge(starts[keep], owner[keep], gains[keep], lengths[keep])
+    return _Decoded(Responses(best, response, matrix), table)
+
+
+def _merge(
+    starts: IntArray, owner: IntArray, gains: FloatArray, lengths: IntArray
+) -> dict[str, npt.NDArray[Any]]:
+    """Windows of one description at most MERGE_GAP frames apart form one segment."""
+    rows: list[list[float]] = []
+    for s, o, g, n in zip(
+        starts.tolist(), owner.tolist(), gains.tolist(), lengths.tolist(), strict=True
+    ):
+        if rows and rows[-1][2] == o and s - (rows[-1][1] + rows[-1][4]) <= MERGE_GAP:
+            rows[-1][1], rows[-1][3], rows[-1][4] = s, rows[-1][3] + g, n
+        else:
+            rows.append([s, s, o, g, n])
+    cols = np.asarray(rows, dtype=np.float64).reshape(-1, 5)
+    return {
+        "start": cols[:, 0].astype(np.int64),
+        "end": cols[:, 1].astype(np.int64),
+        "index": cols[:, 2].astype(np.int64),
+        "weight": cols[:, 3].copy(),
+        "length": cols[:, 4].astype(np.int64),
+    }
+
+
+def _validate_locally(table: dict[str, npt.NDArray[Any]], a: float) -> dict[str, npt.NDArray[Any]]:
+    """Valid: weight > a times the largest weight starting within VALIDATION_WINDOW frames."""
+    from .validation import local_valid
+
+    out = dict(table)
+    out["valid"] = local_valid(table["start"], table["weight"], a, VALIDATION_WINDOW)
+    return out

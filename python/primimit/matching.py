@@ -17,7 +17,39 @@ from .encoding import encode
 from .errors import ParameterError
 from .primitives import ARMS, PrimitiveSet
 
-__all__ = ["Match", "match", "resample_path"]
+__all__ = ["MATCH_MODES", "Match", "dtw_distance", "match", "resample_path"]
+
+MATCH_MODES = ("paper", "calibrated", "dtw")
+"""``"paper"``: Eq. 3 after resampling both to ``length``; ``"calibrated"``: both paths
+smoothed, then a banded DTW of the unit gradients divided by the description's chance level
+(``primimit.calibration.chance_levels``); ``"dtw"``: plain DTW of the unit gradients, the
+baseline."""
+
+
+def dtw_distance(a: FloatArray, b: FloatArray, *, band: int | None = None) -> float:
+    """Squared-Euclidean DTW cost of two gradient sequences (band: max index offset).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> e = np.tile([1.0, 0.0], (4, 1))
+    >>> dtw_distance(e, np.tile([1.0, 0.0], (7, 1)))
+    0.0
+    """
+    n, m = a.shape[0], b.shape[0]
+    cost = ((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=2)
+    if band is not None:
+        rows, cols = np.indices((n, m))
+        cost[np.abs(rows * (m / n) - cols) > band] = np.inf
+    acc = np.full((n + 1, m + 1), np.inf)
+    acc[0, 0] = 0.0
+    for i in range(1, n + 1):
+        row = acc[i]
+        prev = acc[i - 1]
+        diag = np.minimum(prev[:-1], prev[1:])
+        for j in range(1, m + 1):
+            row[j] = cost[i - 1, j - 1] + min(diag[j - 1], row[j - 1])
+    return float(acc[n, m])
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +90,7 @@ def match(
     *,
     length: int = 32,
     arm: str | None = None,
+    mode: str = "paper",
 ) -> Match:
     r"""Match a pre-cut movement against every description of a set.
 
@@ -77,6 +110,9 @@ def match(
         The common length in gradients (>= 1).
     arm : {"left", "right", "any"}, optional
         Restrict to that arm's descriptions (and those of arm ``"any"``).
+    mode : {"paper", "calibrated", "dtw"}, default "paper"
+        See :data:`MATCH_MODES`; the distances of the other modes are DTW costs (divided
+        by the chance level for ``"calibrated"``), not Eq. 3.
 
     Returns
     -------
@@ -109,12 +145,27 @@ def match(
         competing = set(primitives.indices_for_arm(arm) if arm in ARMS else [])
         if not competing:
             raise ParameterError(f"arm: expected an arm of the set's descriptions, got {arm!r}")
-    target = encode(resample_path(checked, int(length) + 1))
+    from ._validate import check_choice
+
+    check_choice(mode, "mode", MATCH_MODES)
     distances = np.full(len(primitives), np.inf)
-    for i, p in enumerate(primitives):
-        if i in competing:
-            reference = encode(resample_path(p.path(), int(length) + 1))
-            distances[i] = float(np.sqrt(np.sum((target - reference) ** 2)))
+    if mode == "paper":
+        target = encode(resample_path(checked, int(length) + 1))
+        for i, p in enumerate(primitives):
+            if i in competing:
+                reference = encode(resample_path(p.path(), int(length) + 1))
+                distances[i] = float(np.sqrt(np.sum((target - reference) ** 2)))
+    else:
+        from .calibration import smooth
+
+        calibrated = mode == "calibrated"
+        prep = smooth if calibrated else (lambda x: x)
+        target = encode(resample_path(prep(checked), int(length) + 1))
+        for i, p in enumerate(primitives):
+            if i in competing:
+                reference = encode(resample_path(prep(p.path()), int(length) + 1))
+                cost = dtw_distance(target, reference, band=length // 4 if calibrated else None)
+                distances[i] = cost / (2.0 * length) if calibrated else cost
     best = int(np.argmin(distances))
     chosen = primitives[best]
     return Match(distances, best, chosen.name, chosen.kind, chosen.arm, int(length))

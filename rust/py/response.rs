@@ -109,5 +109,42 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(best_response, m)?)?;
     m.add_function(wrap_pyfunction!(responses, m)?)?;
     m.add_function(wrap_pyfunction!(segment, m)?)?;
+    m.add_function(wrap_pyfunction!(decode, m)?)?;
     Ok(())
+}
+
+/// `decode(trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads)
+/// -> (starts, indices, gains)`: the calibrated mode's segmental decoding.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)] // mirrors the Python-side options one to one
+#[allow(clippy::type_complexity)] // three parallel columns, named in the stub
+fn decode<'py>(
+    py: Python<'py>,
+    trajectory: PyReadonlyArray2<'py, f64>,
+    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    chance: PyReadonlyArray1<'py, f64>,
+    kappa: f64,
+    penalty: f64,
+    min_step: f64,
+    kernel: &str,
+    threads: usize,
+) -> PyResult<(Vector<'py, i64>, Vector<'py, i64>, Vector<'py, f64>)> {
+    let config = response_config(kernel, threads)?;
+    let bank = bank(&descriptions, None)?;
+    let chance = chance.as_array().to_vec();
+    let decode_config = response::DecodeConfig::new(kappa, penalty).map_err(to_pyerr)?;
+    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let out = detached(py, move || {
+        response::decode(&stream, &bank, &chance, &decode_config, &config)
+    })?;
+    let column = |v: &[usize]| -> Vec<i64> {
+        v.iter()
+            .map(|&x| i64::try_from(x).unwrap_or(i64::MAX))
+            .collect()
+    };
+    Ok((
+        column(&out.starts).into_pyarray(py),
+        column(&out.indices).into_pyarray(py),
+        out.gains.into_pyarray(py),
+    ))
 }

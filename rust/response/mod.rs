@@ -34,6 +34,7 @@
 //! [`best_response`] never holds the `N x n` matrix: its memory is `O(n)`.
 
 mod bank;
+mod decode;
 mod direct;
 mod fast;
 mod threads;
@@ -41,6 +42,7 @@ mod threads;
 use ndarray::{Array2, ArrayViewMut2, Axis};
 
 pub use bank::PrimitiveBank;
+pub use decode::{decode, DecodeConfig, Decoded};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};

@@ -1,0 +1,227 @@
+"""Issue #7's table: ``mode="paper"`` against ``mode="calibrated"``, side by side, one run.
+
+1. Segment precision / recall / F1 (DESIGN.md section 7 rule) on the synthetic training
+   motion and the six test motions at d = 0 and d = 5, the noise sweep on the training
+   motion (d = 0 .. 25, seeds 0..2) and all seven motions performed 0.7x and 1.4x as fast;
+   the default primitive set throughout. Idle detections are not primitive segments and
+   are left out before scoring (the default set has none).
+2. MSRC-12 (read from ``../shared/data/msrc12``, research use only, never copied): per
+   gesture the share of valid-segment frames of each kind, both modes.
+3. Pre-cut MSRC-12 repetitions (right hand, 0.8 s either side of each action point, up to
+   12 per gesture, every 4th file): leave-one-out 1-NN accuracy with ``match`` in each
+   mode and a plain DTW baseline.
+4. Speed: T = 10^6 frames, 24 descriptions of lengths 15..60 (response_table.py's case).
+
+Run: ``python benches/python/modes_table.py [--skip-msrc] [--json out.json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import primimit
+from primimit import synth
+from primimit.evaluate import Validity, segment_validity
+from primimit.pipeline import motion_streams, tracking_streams
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from response_table import inputs
+
+MODES = ("paper", "calibrated")
+DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+KINDS = ("line", "circle", "arc", "idle", "none")
+SWEEP = (0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0)
+
+
+def streams(motion: Any) -> dict[str, np.ndarray]:
+    """Dropouts filled as the CLI does; linear interpolation where gaps are too long."""
+    try:
+        return motion_streams(motion).endpoints
+    except primimit.PrimimitError:
+        out = {}
+        for arm, x in motion.endpoints.items():
+            x = np.array(x, dtype=float)
+            idx = np.arange(len(x))
+            for k in range(x.shape[1]):
+                bad = np.isnan(x[:, k])
+                x[bad, k] = np.interp(idx[bad], idx[~bad], x[~bad, k])
+            out[arm] = x
+        return out
+
+
+def motion(name: str, speed: float) -> Any:
+    if name == "training":
+        return (
+            synth.default_training_motion()
+            if speed == 1.0
+            else synth.training_motion(0, speed=speed)
+        )
+    return synth.test_motion(name, 0, speed=speed)
+
+
+def validity(m: Any, eps: dict[str, np.ndarray], mode: str, ps: primimit.PrimitiveSet) -> Validity:
+    v = Validity(0, 0, 0, 0)
+    for arm, x in eps.items():
+        c = primimit.classify(x, ps, arm=arm, mode=mode)
+        found = [s for s in c.valid if s.kind != "idle"]
+        v = v + segment_validity(found, [t for t in m.truth if t.arm == arm])
+    return v
+
+
+def synthetic(ps: primimit.PrimitiveSet) -> list[tuple[str, dict[str, Validity]]]:
+    rows: list[tuple[str, dict[str, Validity]]] = []
+    names = ("training", *synth.TEST_MOTIONS)
+    for speed, levels in ((1.0, (0.0, 5.0)), (0.7, (0.0,)), (1.4, (0.0,))):
+        for d in levels:
+            pooled = {mode: Validity(0, 0, 0, 0) for mode in MODES}
+            for name in names:
+                m = motion(name, speed)
+                eps = streams(m)
+                seeds = (0, 1, 2) if d else (0,)
+                cell = {mode: Validity(0, 0, 0, 0) for mode in MODES}
+                for seed in seeds:
+                    noisy = synth.distort(eps, d, seed=seed) if d else eps
+                    for mode in MODES:
+                        cell[mode] = cell[mode] + validity(m, noisy, mode, ps)
+                rows.append((f"{name}, d={d:g}, {speed:g}x", cell))
+                if name != "training":
+                    for mode in MODES:
+                        pooled[mode] = pooled[mode] + cell[mode]
+            rows.append((f"**six test motions pooled, d={d:g}, {speed:g}x**", pooled))
+    m = motion("training", 1.0)
+    eps = streams(m)
+    for d in SWEEP:
+        cell = {mode: Validity(0, 0, 0, 0) for mode in MODES}
+        for seed in (0, 1, 2):
+            noisy = synth.distort(eps, d, seed=seed) if d else eps
+            for mode in MODES:
+                cell[mode] = cell[mode] + validity(m, noisy, mode, ps)
+        rows.append((f"sweep (training), d={d:g}", cell))
+    return rows
+
+
+def gestures() -> dict[str, str]:
+    with (DATA / "sequences.csv").open() as handle:
+        return {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
+
+
+def msrc(
+    ps: primimit.PrimitiveSet,
+) -> tuple[dict[str, dict[str, Counter[str]]], list[dict[str, Any]]]:
+    names = gestures()
+    shares: dict[str, dict[str, Counter[str]]] = defaultdict(lambda: {m: Counter() for m in MODES})
+    cuts: list[dict[str, Any]] = []
+    for k, path in enumerate(sorted((DATA / "data").glob("*.csv"))):
+        tracking = primimit.read_tracking(path)
+        st = tracking_streams(tracking)
+        gesture = names[path.stem]
+        n = next(iter(st.endpoints.values())).shape[0]
+        for mode in MODES:
+            for arm, x in st.endpoints.items():
+                c = primimit.classify(x, ps, arm=arm, nan="split", mode=mode)
+                labels = np.full(n, "none", dtype=object)
+                for s in c.valid:
+                    labels[s.first_frame : s.last_frame + 1] = s.kind
+                shares[gesture][mode].update(labels.tolist())
+        if k % 4 == 0:
+            cleaned, _ = primimit.clean(tracking)
+            times = cleaned.timestamps_s
+            pad = round(0.8 * st.fps)
+            x = st.endpoints["right"]
+            taken = 0
+            for tag in cleaned.annotations:
+                if tag.kind != "action_point" or taken >= 12:
+                    continue
+                f = int(np.searchsorted(times, tag.time_s))
+                piece = x[max(0, f - pad) : f + pad + 1]
+                if piece.shape[0] > 10 and np.isfinite(piece).all():
+                    cuts.append({"gesture": gesture, "trajectory": piece})
+                    taken += 1
+    return shares, cuts
+
+
+def precut(cuts: list[dict[str, Any]]) -> dict[str, float]:
+    gradients = [primimit.encode(c["trajectory"]) for c in cuts]
+    keep = [i for i, g in enumerate(gradients) if np.any(g)]
+    labels = [cuts[i]["gesture"] for i in keep]
+    ps = primimit.PrimitiveSet.from_arrays(
+        [gradients[i] for i in keep], names=[f"c{i}" for i in keep], kinds=labels
+    )
+    out = {}
+    for mode in ("paper", "calibrated", "dtw"):
+        hits = 0
+        for j, i in enumerate(keep):
+            m = primimit.match(cuts[i]["trajectory"], ps, mode=mode)
+            d = m.distances.copy()
+            d[j] = np.inf  # leave one out
+            hits += labels[int(np.argmin(d))] == labels[j]
+        out[mode] = hits / len(keep)
+    out["n"] = float(len(keep))
+    return out
+
+
+def speed() -> dict[str, float]:
+    trajectory, ps = inputs(1_000_000)
+    out = {}
+    for mode in MODES:
+        primimit.classify(trajectory[:20_000], ps, mode=mode)
+        start = time.perf_counter()
+        primimit.classify(trajectory, ps, mode=mode)
+        out[mode] = 1e6 / (time.perf_counter() - start)
+    return out
+
+
+def fmt(v: Validity) -> str:
+    return f"{v.precision:.2f} | {v.recall:.2f} | {v.f1:.2f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--skip-msrc", action="store_true")
+    parser.add_argument("--json")
+    args = parser.parse_args()
+    ps = primimit.PrimitiveSet.default()
+    doc: dict[str, Any] = {}
+    print("| condition | paper P | R | F1 | calibrated P | R | F1 |")
+    print("|---|---|---|---|---|---|---|")
+    for label, cell in synthetic(ps):
+        print(f"| {label} | {fmt(cell['paper'])} | {fmt(cell['calibrated'])} |", flush=True)
+        doc[label] = {m: v.to_dict() for m, v in cell.items()}
+    if not args.skip_msrc and DATA.exists():
+        shares, cuts = msrc(ps)
+        print("\n| gesture | mode | " + " | ".join(KINDS) + " |")
+        print("|---|---|" + "---|" * len(KINDS))
+        for g in sorted(shares, key=str.lower):
+            for mode in MODES:
+                total = sum(shares[g][mode].values())
+                cells = " | ".join(
+                    f"{100 * shares[g][mode].get(k, 0) / total:.0f}%" for k in KINDS
+                )
+                print(f"| {g} | {mode} | {cells} |")
+        acc = precut(cuts)
+        print(
+            f"\npre-cut 1-NN accuracy over {acc['n']:.0f} MSRC-12 cuts:",
+            {k: round(v, 3) for k, v in acc.items() if k != "n"},
+        )
+        doc["precut"] = acc
+    rates = speed()
+    print(
+        f"\nspeed (T = 1e6, N = 24): paper {rates['paper']:.3g} frames/s, calibrated"
+        f" {rates['calibrated']:.3g} frames/s, ratio {rates['calibrated'] / rates['paper']:.3f}"
+    )
+    doc["speed"] = rates
+    if args.json:
+        Path(args.json).write_text(json.dumps(doc, indent=1))
+
+
+if __name__ == "__main__":
+    main()

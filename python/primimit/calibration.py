@@ -1,0 +1,308 @@
+"""The ``"calibrated"`` classification mode: chance levels, noise floor, a duration bank.
+
+The paper's Eq. 5 multiplies each response by the description's length, so on motion that
+matches nothing the longest description wins (for unrelated unit gradients
+``E ||a - b||^2 = 2``: the chance response of a length-``l`` description is
+``sqrt(l / 2)``). The calibrated mode replaces the frame-by-frame argmax with a segmental
+decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.rs``):
+
+- **Chance level.** ``mu_i = l_i + sum_j ||P_i(j)||^2`` is the expectation of the squared
+  Eq. 3 distance between description ``i`` and random unit gradients (analytic: for a unit
+  ``a`` uniform in direction, ``E ||a - p||^2 = 1 + ||p||^2``). It depends only on the
+  set, so it is computed, never stored.
+- **Gain.** A window of description ``i`` at gradient ``s`` gains
+  ``l_i (1 - dist^2 / (kappa mu_i)) - penalty``: positive only where the window fits
+  better than ``kappa`` times chance (the absolute "nothing here" level), with a cost per
+  segment so one circle beats a chain of arcs that fit slightly better. The stream is
+  explained by the non-overlapping windows of largest total gain (a dynamic programme);
+  unexplained frames have ``Q = -1``.
+- **Idle and noise floor.** The tracker's jitter ``sigma`` is estimated from the stream
+  (:func:`jitter`: median absolute deviation of second differences over ``sqrt(6)``,
+  which a smooth movement barely touches); the stream is smoothed lightly
+  (:data:`SMOOTH_FRAMES`) and steps shorter than :data:`STEP_SIGMAS` times the smoothed
+  jitter's step size become zero gradients ("no motion"). An idle description (zero
+  gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
+  as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
+  random primitive.
+- **Time warp.** Each description's path is smoothed and resampled to the durations
+  :data:`DEFAULT_FACTORS` times its own (a bank of 6 copies); a copy that wins is reported
+  as its original description. Lines of the test motions last 9 to 15 frames against 24 to
+  34 in the training motion, hence the short end of the bank.
+
+``docs/modes.md`` has the measurements these defaults come from (tuned on the synthetic
+performer only) and the comparison with the paper's mode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._typing import ArrayLike, FloatArray, IntArray
+from ._validate import as_trajectory, check_choice, check_nonnegative
+from .encoding import encode
+from .errors import ParameterError, ShapeError
+from .matching import resample_path
+from .primitives import ARMS, PrimitiveSet
+
+__all__ = [
+    "DEFAULT_FACTORS",
+    "IDLE_LENGTH",
+    "KAPPA",
+    "PENALTY",
+    "SMOOTH_FRAMES",
+    "STEP_SIGMAS",
+    "Bank",
+    "chance_levels",
+    "duration_bank",
+    "jitter",
+    "noise_floor",
+    "smooth",
+]
+
+DEFAULT_FACTORS = (0.3, 0.4, 0.55, 0.75, 1.0, 1.3)
+"""Durations of the bank's copies of each description, as fractions of its own length."""
+
+SMOOTH_FRAMES = 1.5
+"""Standard deviation (frames) of the Gaussian that smooths stream and description paths."""
+
+STEP_SIGMAS = 3.0
+"""A step shorter than this many standard deviations of pure-jitter steps is still."""
+
+IDLE_LENGTH = 8
+"""Length (gradients) of the implicit idle description."""
+
+KAPPA = 0.3
+"""A window is worth explaining when ``dist^2 < KAPPA * mu`` (its chance level)."""
+
+PENALTY = 6.0
+"""Gain cost per decoded segment (in gradients of perfect fit)."""
+
+
+def chance_levels(gradients: list[FloatArray]) -> FloatArray:
+    """Expected squared Eq. 3 distance of each description to random unit gradients.
+
+    Parameters
+    ----------
+    gradients : list of array of shape (l_i, n_dims)
+        The descriptions.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+        ``mu_i = l_i + sum ||P_i||^2`` (``2 l_i`` for unit gradients, ``l_i`` for idle).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> chance_levels([np.tile([1.0, 0.0], (4, 1)), np.zeros((3, 2))])
+    array([8., 3.])
+    """
+    return np.array([g.shape[0] + float(np.sum(g * g)) for g in gradients])
+
+
+def _kernel(sigma: float) -> FloatArray:
+    radius = int(np.ceil(3.0 * sigma))
+    k = np.exp(-0.5 * (np.arange(-radius, radius + 1) / sigma) ** 2)
+    return np.asarray(k / k.sum(), dtype=np.float64)
+
+
+def smooth(trajectory: FloatArray, sigma_frames: float = SMOOTH_FRAMES) -> FloatArray:
+    """Gaussian smoothing along time, edges held (``sigma_frames <= 0`` returns a copy).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> smooth(np.column_stack([np.arange(5.0), np.zeros(5)]), 1.0)[2]
+    array([2., 0.])
+    """
+    x = np.asarray(trajectory, dtype=np.float64)
+    if sigma_frames <= 0 or x.shape[0] < 2:
+        return np.array(x, dtype=np.float64)
+    k = _kernel(sigma_frames)
+    r = (k.size - 1) // 2
+    padded = np.pad(x, ((r, r), (0, 0)), mode="edge")
+    out: FloatArray = np.column_stack(
+        [np.convolve(padded[:, j], k, mode="valid") for j in range(x.shape[1])]
+    )
+    return out
+
+
+def jitter(trajectory: FloatArray) -> float:
+    """Robust per-coordinate jitter ``sigma`` of a stream, in its units.
+
+    For white noise of standard deviation ``sigma`` the second difference has standard
+    deviation ``sqrt(6) sigma``; a smooth movement's second differences are small and
+    sparse, so the median absolute deviation (times 1.4826) of the second differences,
+    over ``sqrt(6)``, estimates ``sigma`` (mean over coordinates).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> noise = np.random.default_rng(0).normal(0, 2.0, (4000, 2))
+    >>> round(jitter(noise + np.arange(4000.0)[:, None]), 1)
+    2.0
+    """
+    x = np.asarray(trajectory, dtype=np.float64)
+    if x.shape[0] < 3:
+        return 0.0
+    d2 = np.diff(x, 2, axis=0)
+    mad = np.median(np.abs(d2 - np.median(d2, axis=0)), axis=0) * 1.4826
+    return float(np.mean(mad) / np.sqrt(6.0))
+
+
+def noise_floor(
+    trajectory: FloatArray, *, sigma_frames: float = SMOOTH_FRAMES, sigmas: float = STEP_SIGMAS
+) -> float:
+    """``min_step`` for the smoothed stream: ``sigmas`` times its pure-jitter step scale.
+
+    White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
+    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``.
+    """
+    sigma = jitter(trajectory)
+    if sigma_frames > 0:
+        k = np.r_[0.0, _kernel(sigma_frames), 0.0]
+        sigma *= float(np.sqrt(np.sum(np.diff(k) ** 2)))
+    else:
+        sigma *= float(np.sqrt(2.0))
+    return sigmas * sigma
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Bank:
+    """Resampled copies of a set's descriptions plus the idle description.
+
+    Attributes
+    ----------
+    gradients : list of ndarray
+        The copies' unit gradients.
+    owner : ndarray of int64
+        Index in the original set of each copy; -1 for the implicit idle.
+    lengths : ndarray of int64
+        Each copy's length.
+    chance : ndarray of float64
+        Each copy's chance level (:func:`chance_levels`).
+    """
+
+    gradients: list[FloatArray]
+    owner: IntArray
+    lengths: IntArray
+    chance: FloatArray
+
+
+def duration_bank(
+    primitives: PrimitiveSet,
+    factors: tuple[float, ...] = DEFAULT_FACTORS,
+    *,
+    sigma_frames: float = SMOOTH_FRAMES,
+    idle_length: int = IDLE_LENGTH,
+) -> Bank:
+    """Each description smoothed and resampled to ``factors`` times its duration.
+
+    Descriptions of kind ``"idle"`` are kept as they are; when the set has none, one idle
+    description of ``idle_length`` zero gradients is added with owner -1.
+
+    Examples
+    --------
+    >>> b = duration_bank(PrimitiveSet.geometric())
+    >>> len(b.gradients) == 6 * len(PrimitiveSet.geometric()) + 1, int(b.owner[-1])
+    (True, -1)
+    """
+    key = (id(primitives), tuple(float(f) for f in factors), float(sigma_frames), int(idle_length))
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is primitives:
+        return hit[1]
+    bank = _bank(primitives, key[1], key[2], key[3])
+    if len(_CACHE) >= 16:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = (primitives, bank)  # the set is kept, so its id is never reused
+    return bank
+
+
+_CACHE: dict[tuple[int, tuple[float, ...], float, int], tuple[PrimitiveSet, Bank]] = {}
+
+
+def _bank(primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int) -> Bank:
+    gradients: list[FloatArray] = []
+    owner: list[int] = []
+    for i, p in enumerate(primitives):
+        if p.kind == "idle":
+            gradients.append(np.asarray(p.gradients))
+            owner.append(i)
+            continue
+        path = smooth(p.path(), sigma)
+        for f in factors:
+            n = max(2, round(p.length * f))
+            gradients.append(encode(resample_path(path, n + 1)))
+            owner.append(i)
+    if "idle" not in primitives.kinds:
+        gradients.append(np.zeros((idle, primitives.n_dims)))
+        owner.append(-1)
+    return Bank(
+        gradients,
+        np.asarray(owner, dtype=np.int64),
+        np.asarray([g.shape[0] for g in gradients], dtype=np.int64),
+        chance_levels(gradients),
+    )
+
+
+def _check_calibrated(
+    trajectory: ArrayLike,
+    primitives: PrimitiveSet,
+    *,
+    arm: str | None,
+    arms: str,
+    keep_responses: bool,
+    min_step: float,
+    kernel: str,
+    threads: int,
+    nan: str,
+    scales: ArrayLike | None,
+) -> tuple[FloatArray, list[tuple[int, int]], dict[str, Any]]:
+    """Validate the calibrated mode's inputs; the finite runs of at least two frames."""
+    from .classification import KERNELS
+
+    check_choice(nan, "nan", ("raise", "split"))
+    checked = as_trajectory(trajectory, allow_nan=nan == "split")
+    if checked.shape[1] != primitives.n_dims:
+        raise ShapeError(
+            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
+            f" got shape {checked.shape}"
+        )
+    if scales is not None:
+        raise ParameterError('scales: calibrated mode sets its own; use mode="paper"')
+    step = check_nonnegative(min_step, "min_step")
+    check_choice(kernel, "kernel", KERNELS)
+    check_choice(arms, "arms", ("all", "same"))
+    if arm is not None:
+        check_choice(arm, "arm", ARMS)
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
+        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
+    if not isinstance(keep_responses, bool):
+        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
+    competing = None
+    if arms == "same":
+        if arm is None:
+            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
+        competing = primitives.indices_for_arm(arm)
+        if not competing:
+            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
+    finite = np.isfinite(checked).all(axis=1)
+    if not finite.any():
+        raise ParameterError("trajectory: expected some finite frames, got only NaN")
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    pieces = [
+        (a, b)
+        for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True)
+        if b - a >= 2
+    ]
+    opts = {
+        "competing": competing,
+        "keep_responses": keep_responses,
+        "min_step": step,
+        "kernel": kernel,
+        "threads": int(threads),
+    }
+    return checked, pieces, opts

@@ -1,0 +1,285 @@
+//! Segmental decoding of calibrated responses: the `"calibrated"` mode's classifier.
+//!
+//! Instead of taking the winner of Eq. 5 frame by frame, the stream is explained by a
+//! sequence of non-overlapping description windows chosen to maximise a total gain. A
+//! window of description `i` (length `l_i`) starting at gradient `s` gains
+//!
+//! ```text
+//! g_i(s) = l_i (1 - dist_i(s)^2 / (kappa mu_i)) - penalty
+//! ```
+//!
+//! where `dist_i(s)` is the Eq. 3 distance, `mu_i` the chance level of `dist_i^2` (its
+//! expectation against random unit gradients, `l_i + sum ||P_i||^2`, computed by the
+//! caller), `kappa` in (0, 1] the fraction of chance below which a window is worth
+//! explaining, and `penalty >= 0` a cost per segment (so one long description beats a chain
+//! of short ones that fit only slightly better). Gradients no window explains gain 0. The
+//! optimum is a dynamic programme over gradient positions `k = 0 ..= n`:
+//!
+//! ```text
+//! V(0) = 0,  V(k) = max(V(k - 1), max_{i : l_i <= k} V(k - l_i) + g_i(k - l_i))
+//! ```
+//!
+//! solved forwards ("push": each window start `s` relaxes `V(s + l_i)`), ties resolved in
+//! favour of skipping, then the lowest description index, so the result is deterministic.
+//! Distances come from the response kernel ([`super::responses`]) on blocks of window
+//! starts, so memory is `O(n + N * block)` and the speed is the kernel's.
+
+use crate::encoding::GradientStream;
+use crate::error::{Error, Result};
+
+use super::{responses, PrimitiveBank, ResponseConfig};
+
+/// Window starts per decoding block (the response matrix of one block is `N x DECODE_BLOCK`).
+const DECODE_BLOCK: usize = 8192;
+
+/// Parameters of the gain; build with [`DecodeConfig::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecodeConfig {
+    kappa: f64,
+    penalty: f64,
+}
+
+impl DecodeConfig {
+    /// Validates `kappa` in (0, 1] and `penalty >= 0` (both finite).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `kappa` or `penalty`.
+    pub fn new(kappa: f64, penalty: f64) -> Result<Self> {
+        if !(kappa > 0.0 && kappa <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "kappa",
+                expected: "a number in (0, 1]",
+                got: kappa,
+            });
+        }
+        if !(penalty.is_finite() && penalty >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "penalty",
+                expected: "a finite number >= 0",
+                got: penalty,
+            });
+        }
+        Ok(Self { kappa, penalty })
+    }
+
+    /// The chance fraction `kappa`.
+    #[must_use]
+    pub fn kappa(&self) -> f64 {
+        self.kappa
+    }
+
+    /// The per-segment cost.
+    #[must_use]
+    pub fn penalty(&self) -> f64 {
+        self.penalty
+    }
+}
+
+/// The decoded windows, ordered by start, disjoint: window `j` explains gradients
+/// `starts[j] .. starts[j] + l_{indices[j]}`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Decoded {
+    /// First gradient of each window.
+    pub starts: Vec<usize>,
+    /// Description (bank index) of each window.
+    pub indices: Vec<usize>,
+    /// Gain `g_i(s)` of each window (> 0).
+    pub gains: Vec<f64>,
+}
+
+/// The gain of a window from its Eq. 5 response `r = l / max(dist, eps)` (scales 1).
+fn gain(r: f64, l: f64, mu: f64, config: &DecodeConfig) -> f64 {
+    let dist = l / r;
+    l * (1.0 - dist * dist / (config.kappa * mu)) - config.penalty
+}
+
+/// Decodes a stream into the best-gain sequence of description windows.
+///
+/// `chance` holds `mu_i` per description (> 0, finite). The bank's scales must be 1.
+///
+/// # Errors
+/// [`Error::Shape`] when `chance` does not have one entry per description or the stream's
+/// `d` differs from the bank's; [`Error::InvalidParameter`] for a `mu_i` that is not
+/// finite and positive.
+///
+/// # Examples
+/// ```
+/// use ndarray::array;
+/// use primimit::encoding::GradientStream;
+/// use primimit::response::{decode, DecodeConfig, PrimitiveBank, ResponseConfig};
+/// let right = array![[1.0, 0.0], [1.0, 0.0]];
+/// let bank = PrimitiveBank::new(&[right.view()]).unwrap();
+/// let path = array![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]];
+/// let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+/// let config = DecodeConfig::new(0.5, 0.0).unwrap();
+/// let out = decode(&stream, &bank, &[4.0], &config, &ResponseConfig::default()).unwrap();
+/// assert_eq!(out.starts, vec![0, 2]);
+/// ```
+pub fn decode(
+    stream: &GradientStream,
+    bank: &PrimitiveBank,
+    chance: &[f64],
+    config: &DecodeConfig,
+    response_config: &ResponseConfig,
+) -> Result<Decoded> {
+    if chance.len() != bank.len() {
+        return Err(Error::shape(
+            "chance",
+            format!("one chance level per description ({})", bank.len()),
+            &[chance.len()],
+        ));
+    }
+    if let Some(&bad) = chance.iter().find(|&&m| !(m.is_finite() && m > 0.0)) {
+        return Err(Error::InvalidParameter {
+            name: "chance",
+            expected: "finite levels > 0",
+            got: bad,
+        });
+    }
+    let n = stream.len();
+    let lengths = bank.lengths();
+    let longest = lengths.iter().copied().max().unwrap_or(1);
+    // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
+    // (description index + 1), 0 when gradient k - 1 is left unexplained.
+    let mut value = vec![f64::NEG_INFINITY; n + 1];
+    let mut back = vec![0_usize; n + 1];
+    value[0] = 0.0;
+    let mut s0 = 0;
+    while s0 < n {
+        let s1 = (s0 + DECODE_BLOCK).min(n);
+        let end = (s1 + longest).min(n);
+        let piece = GradientStream {
+            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
+            energy: stream.energy[s0..end].to_vec(),
+        };
+        let r = responses(&piece, bank, response_config)?.responses;
+        for s in s0..s1 {
+            let here = value[s];
+            if here > value[s + 1] {
+                value[s + 1] = here;
+                back[s + 1] = 0;
+            }
+            for (i, &l) in lengths.iter().enumerate() {
+                let k = s + l;
+                let response = r[[i, s - s0]];
+                if k > n || response <= 0.0 {
+                    continue;
+                }
+                #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+                let candidate = here + gain(response, l as f64, chance[i], config);
+                if candidate > value[k] {
+                    value[k] = candidate;
+                    back[k] = i + 1;
+                }
+            }
+        }
+        s0 = s1;
+    }
+    let mut out = Decoded::default();
+    let mut k = n;
+    while k > 0 {
+        match back[k] {
+            0 => k -= 1,
+            b => {
+                let i = b - 1;
+                let s = k - lengths[i];
+                out.starts.push(s);
+                out.indices.push(i);
+                out.gains.push(value[k] - value[s]);
+                k = s;
+            }
+        }
+    }
+    out.starts.reverse();
+    out.indices.reverse();
+    out.gains.reverse();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::{array, Array2};
+    use proptest::prelude::*;
+
+    fn run(path: &Array2<f64>, descriptions: &[Array2<f64>], penalty: f64) -> Decoded {
+        let views: Vec<_> = descriptions.iter().map(|p| p.view()).collect();
+        let bank = PrimitiveBank::new(&views).unwrap();
+        let chance: Vec<f64> = descriptions
+            .iter()
+            .map(|p| p.nrows() as f64 + p.iter().map(|c| c * c).sum::<f64>())
+            .collect();
+        let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+        let config = DecodeConfig::new(0.5, penalty).unwrap();
+        decode(&stream, &bank, &chance, &config, &ResponseConfig::default()).unwrap()
+    }
+
+    #[test]
+    fn a_line_then_a_turn() {
+        let right = Array2::from_shape_fn((5, 2), |(_, k)| if k == 0 { 1.0 } else { 0.0 });
+        let up = Array2::from_shape_fn((5, 2), |(_, k)| if k == 1 { -1.0 } else { 0.0 });
+        let mut path = Array2::zeros((11, 2));
+        for t in 1..11 {
+            path[[t, 0]] = t.min(5) as f64;
+            path[[t, 1]] = -(t.saturating_sub(5) as f64);
+        }
+        let out = run(&path, &[right, up], 1.0);
+        assert_eq!(out.starts, vec![0, 5]);
+        assert_eq!(out.indices, vec![0, 1]);
+        for g in out.gains {
+            approx::assert_relative_eq!(g, 4.0, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn nothing_fits_nothing_decoded() {
+        let up = array![[0.0, -1.0], [0.0, -1.0], [0.0, -1.0]];
+        let path = array![[0.0, 0.0], [0.0, 1.0], [0.0, 2.0], [0.0, 3.0], [0.0, 4.0]];
+        assert!(run(&path, &[up], 0.0).starts.is_empty());
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        assert!(DecodeConfig::new(0.0, 0.0).is_err());
+        assert!(DecodeConfig::new(0.5, f64::NAN).is_err());
+        let up = array![[0.0, -1.0]];
+        let bank = PrimitiveBank::new(&[up.view()]).unwrap();
+        let stream = GradientStream::encode(array![[0.0, 0.0], [0.0, 1.0]].view(), 0.0).unwrap();
+        let config = DecodeConfig::new(0.5, 0.0).unwrap();
+        let rc = ResponseConfig::default();
+        assert!(decode(&stream, &bank, &[], &config, &rc).is_err());
+        assert!(decode(&stream, &bank, &[-1.0], &config, &rc).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn windows_are_ordered_disjoint_and_gainful(
+            steps in proptest::collection::vec((-1.0_f64..1.0, -1.0_f64..1.0), 2..80),
+            lens in proptest::collection::vec(1_usize..12, 1..4),
+            penalty in 0.0_f64..3.0,
+        ) {
+            let mut path = Array2::zeros((steps.len() + 1, 2));
+            for (t, (dx, dy)) in steps.iter().enumerate() {
+                path[[t + 1, 0]] = path[[t, 0]] + dx;
+                path[[t + 1, 1]] = path[[t, 1]] + dy;
+            }
+            let descriptions: Vec<Array2<f64>> = lens
+                .iter()
+                .enumerate()
+                .map(|(j, &l)| {
+                    let a = j as f64;
+                    Array2::from_shape_fn((l, 2), |(_, k)| if k == 0 { a.cos() } else { a.sin() })
+                })
+                .collect();
+            let out = run(&path, &descriptions, penalty);
+            let mut next = 0;
+            for j in 0..out.starts.len() {
+                prop_assert!(out.starts[j] >= next);
+                next = out.starts[j] + lens[out.indices[j]];
+                prop_assert!(next <= steps.len());
+                prop_assert!(out.gains[j] > 0.0);
+            }
+            prop_assert_eq!(&out, &run(&path, &descriptions, penalty));
+        }
+    }
+}

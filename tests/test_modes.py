@@ -1,0 +1,112 @@
+"""The calibrated mode (issue #7): oracle agreement, paper mode untouched, idle, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import oracle
+import primimit
+from primimit import _core
+from primimit.calibration import chance_levels, duration_bank, jitter
+from primimit.errors import ParameterError, ShapeError
+from primimit.validation import local_valid
+
+
+def _gains(
+    trajectory: np.ndarray, descriptions: list[np.ndarray], kappa: float, penalty: float
+) -> np.ndarray:
+    gradients = primimit.encode(trajectory)
+    r, _ = oracle.responses(gradients, descriptions)
+    lengths = np.array([p.shape[0] for p in descriptions], dtype=float)[:, None]
+    mu = chance_levels(descriptions)[:, None]
+    with np.errstate(divide="ignore"):
+        d2 = (lengths / r) ** 2
+    g = lengths * (1 - d2 / (kappa * mu)) - penalty
+    g[r <= 0] = -np.inf
+    return g
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_decode_matches_the_oracle(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    steps = rng.normal(size=(60, 2)) + np.array([1.0, 0.0]) * float(rng.integers(0, 2))
+    trajectory = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    descriptions = [
+        primimit.encode(np.cumsum(rng.normal(size=(int(n) + 1, 2)), axis=0))
+        for n in rng.integers(2, 12, 4)
+    ]
+    kappa, penalty = 0.8, float(rng.uniform(0, 2))
+    starts, which, gains = _core.decode(
+        trajectory, descriptions, chance_levels(descriptions), kappa, penalty, 0.0, "direct", 1
+    )
+    expected = oracle.decode(
+        _gains(trajectory, descriptions, kappa, penalty), [p.shape[0] for p in descriptions]
+    )
+    assert list(zip(starts.tolist(), which.tolist(), strict=True)) == expected
+    assert np.all(gains > 0)
+    fast = _core.decode(
+        trajectory, descriptions, chance_levels(descriptions), kappa, penalty, 0.0, "fast", 0
+    )
+    assert np.array_equal(fast[0], starts) and np.array_equal(fast[1], which)
+
+
+def test_paper_mode_is_the_default_and_unchanged() -> None:
+    motion = primimit.synth.default_training_motion()
+    ps = primimit.PrimitiveSet.default()
+    x = motion.endpoints["left"]
+    a, b = primimit.classify(x, ps), primimit.classify(x, ps, mode="paper")
+    assert (
+        np.array_equal(a.best, b.best) and a.table["weight"].tolist() == b.table["weight"].tolist()
+    )
+
+
+def test_calibrated_finds_lines_and_leaves_rest_unexplained() -> None:
+    ps = primimit.PrimitiveSet.default()
+    rng = np.random.default_rng(0)
+    still = np.full((60, 2), 100.0) + rng.uniform(0, 1, (60, 2))
+    up = np.column_stack([np.full(20, 100.0), 100.0 - 4.0 * np.arange(1, 21)])
+    x = np.vstack([still, up, np.repeat(up[-1:], 40, axis=0) + rng.uniform(0, 1, (40, 2))])
+    c = primimit.classify(x, ps, mode="calibrated")
+    kinds = [s.kind for s in c.valid]
+    assert kinds and set(kinds) == {"line"}
+    assert all(s.first_frame >= 50 and s.last_frame <= 90 for s in c.valid)
+    assert np.all(c.best[:45] == -1)
+
+
+def test_calibrated_nan_split_and_errors() -> None:
+    ps = primimit.PrimitiveSet.default()
+    x = np.column_stack([np.arange(80.0), np.zeros(80)])
+    x[40:43] = np.nan
+    c = primimit.classify(x, ps, mode="calibrated", nan="split")
+    assert c.best.shape == (79,)
+    with pytest.raises(ParameterError):
+        primimit.classify(x, ps, mode="calibrated")
+    with pytest.raises(ParameterError):
+        primimit.classify(x[:30], ps, mode="nope")
+    with pytest.raises(ParameterError):
+        primimit.classify(x[:30], ps, mode="calibrated", scales=np.ones(len(ps)))
+    with pytest.raises(ShapeError):
+        primimit.classify(np.zeros((30, 3)), ps, mode="calibrated")
+    with pytest.raises(ParameterError):
+        _core.decode(x[:30], ps.gradients, chance_levels(ps.gradients), 0.0, 1.0, 0.0, "fast", 0)
+
+
+def test_bank_jitter_and_local_validation() -> None:
+    ps = primimit.PrimitiveSet.default()
+    bank = duration_bank(ps)
+    assert bank is duration_bank(ps)
+    assert set(bank.owner.tolist()) == {*range(len(ps)), -1}
+    rng = np.random.default_rng(1)
+    assert jitter(rng.normal(0, 3.0, (5000, 2))) == pytest.approx(3.0, rel=0.05)
+    assert local_valid([0, 5, 400], [10.0, 0.5, 0.5], 0.1, 120).tolist() == [True, False, True]
+
+
+def test_match_modes() -> None:
+    ps = primimit.PrimitiveSet.geometric()
+    t = np.linspace(0, 1, 45)
+    segment = np.column_stack([np.zeros(45), -100 * t])
+    for mode in ("paper", "calibrated", "dtw"):
+        assert primimit.match(segment, ps, mode=mode).kind == "line"
+    with pytest.raises(ParameterError):
+        primimit.match(segment, ps, mode="x")
