@@ -14,6 +14,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 from . import evaluate, experiment, io, pipeline, plot, report, synth
+from .actuation import Imitation, ImpedanceGains, Torso, actuate
 from .attention import Attention, attend
 from .classification import (
     DEFAULT_THRESHOLD,
@@ -55,6 +56,8 @@ __all__ = [
     "Attention",
     "Classification",
     "CleaningReport",
+    "Imitation",
+    "ImpedanceGains",
     "Match",
     "NotFittedError",
     "ParameterError",
@@ -71,9 +74,11 @@ __all__ = [
     "SegmentRow",
     "ShapeError",
     "SimulationError",
+    "Torso",
     "Tracking",
     "TrackingFormatError",
     "__version__",
+    "actuate",
     "attend",
     "classify",
     "classify_body",

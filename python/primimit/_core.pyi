@@ -1,7 +1,19 @@
+from typing import Any, final
+
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
 
-__all__ = ["__version__", "best_response", "encode", "responses", "segment"]
+__all__ = [
+    "TorsoSim",
+    "__version__",
+    "best_response",
+    "decode",
+    "default_gains",
+    "encode",
+    "responses",
+    "segment",
+]
 
 __version__: str
 
@@ -43,3 +55,39 @@ def decode(
     kernel: str,
     threads: int,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
+def default_gains() -> dict[str, float]: ...
+
+@final
+class TorsoSim:
+    def __new__(cls, stature_m: float, mass_kg: float, gravity: bool) -> TorsoSim: ...
+    def joint_names(self) -> list[str]: ...
+    def shoulder_positions(self) -> list[list[float]]: ...
+    def skeleton(self) -> dict[str, Any]: ...
+    def arm_length(self) -> float: ...
+    def joint_limits(self) -> list[list[float]]: ...
+    def torque_limits(self) -> list[float]: ...
+    @staticmethod
+    def home_pose() -> list[float]: ...
+    def reset(self) -> None: ...
+    def set_state(self, joint_angles: list[float], joint_velocities: list[float]) -> None: ...
+    def set_gains(
+        self, gains: dict[str, float], damping_mode: str, gravity_compensation: bool
+    ) -> None: ...
+    def set_dt(self, dt_s: float) -> None: ...
+    def state(self) -> dict[str, Any]: ...
+    def step(
+        self, positions: list[list[float]], velocities: list[list[float]]
+    ) -> dict[str, Any]: ...
+    def rollout(
+        self,
+        via_left: npt.NDArray[np.float64],
+        via_right: npt.NDArray[np.float64],
+        fps: float,
+        gains: dict[str, float],
+        damping_mode: str,
+        gravity_compensation: bool,
+        dt_s: float,
+        record: str,
+        every: int,
+        rms_after_s: float,
+    ) -> dict[str, Any]: ...

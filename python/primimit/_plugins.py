@@ -9,6 +9,7 @@ and reports no numbers for them. Tests pass stand-ins with the same signatures.
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any, Literal, Protocol
@@ -19,7 +20,7 @@ from ._results import MotionResult, RobotResult, SegmentPath
 from ._typing import FloatArray
 from ._validate import as_trajectory
 from .classification import Classification
-from .errors import ParameterError, ShapeError
+from .errors import ParameterError, PrimimitWarning, ShapeError
 from .evaluate import rms
 from .primitives import PrimitiveSet
 
@@ -168,7 +169,10 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
         for arm, s in result.streams.items()
         if s.trace is not None
     }
-    out = imitator(retarget(via_px, motion), fps=result.fps)
+    with warnings.catch_warnings():
+        # the counts are kept in the result (unreachable_frames) and shown in the report
+        warnings.simplefilter("ignore", PrimimitWarning)
+        out = imitator(retarget(via_px, motion), fps=result.fps)
     hands = {
         str(k): as_trajectory(v, "hand_positions", dims=(3,), allow_nan=True)
         for k, v in out.hand_positions.items()
@@ -191,5 +195,8 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
         tracking_rms=tracking,
         hand_positions={k: v[::stride] for k, v in hands.items()},
         targets={k: v[::stride] for k, v in targets.items()},
+        unreachable_frames={
+            str(k): int(v) for k, v in getattr(out, "unreachable_frames", {}).items()
+        },
     )
     return replace(result, robot=robot)

@@ -236,12 +236,15 @@ class RobotResult:
         Per robot arm, the hand path (metres, robot frame), at most one sample per frame.
     targets : dict of str to ndarray of shape (n, 3)
         Per robot arm, the via-points, sampled as ``hand_positions``.
+    unreachable_frames : dict of str to int
+        Per robot arm, via-point frames beyond reach (saturated at the workspace boundary).
     """
 
     source: str
     tracking_rms: dict[str, float]
     hand_positions: dict[str, FloatArray]
     targets: dict[str, FloatArray]
+    unreachable_frames: dict[str, int] = field(default_factory=dict)
 
     def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
         """Plain data for JSON (the paths only with ``traces``)."""
@@ -252,6 +255,7 @@ class RobotResult:
             if traces
             else {},
             "targets": {k: v.tolist() for k, v in self.targets.items()} if traces else {},
+            "unreachable_frames": dict(self.unreachable_frames),
         }
 
     @classmethod
@@ -262,6 +266,9 @@ class RobotResult:
             tracking_rms=_floats(doc["tracking_rms"]),
             hand_positions={str(k): _array(v, 2) for k, v in doc["hand_positions"].items()},
             targets={str(k): _array(v, 2) for k, v in doc["targets"].items()},
+            unreachable_frames={
+                str(k): int(v) for k, v in doc.get("unreachable_frames", {}).items()
+            },
         )
 
 

@@ -19,6 +19,7 @@ from typing import Any, TextIO
 from ._fileio import write_atomic
 from .classification import DEFAULT_THRESHOLD, Classification, classify_body
 from .errors import ParameterError, PrimimitError
+from .evaluate import Validity
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
 
@@ -143,13 +144,13 @@ def _print_results(results: Any) -> None:
         f"{'RMS Eq.7 px':>13}{'robot RMS cm':>14}"
     )
     for m in results.motions:
-        v = None
+        v = Validity(0, 0, 0, 0)
         for stream in m.streams.values():
-            v = stream.validity if v is None else v + stream.validity
+            v = v + stream.validity
         scaled = [s.reconstruction_rms.get("scaled", float("nan")) for s in m.streams.values()]
         robot = float("nan")
-        if m.robot is not None and m.robot.tracking_rms_m:
-            robot = 100 * max(m.robot.tracking_rms_m.values())
+        if m.robot is not None and m.robot.tracking_rms:
+            robot = 100 * max(m.robot.tracking_rms.values())
         print(
             f"{m.name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
@@ -167,11 +168,21 @@ def cmd_demo(args: argparse.Namespace) -> int:
     results = paper_experiment(
         seed=args.seed, threshold=args.threshold, arms=args.arms, progress=progress.update
     )
+    from . import synth
+
     for motion in results.motions:
         folder = out / motion.name
         folder.mkdir(exist_ok=True)
         write_atomic(folder / "segments.csv", _stream_segments_csv(motion))
         write_atomic(folder / "signals.json", _signals_json(motion))
+        # the input itself, so a user can edit it and feed it back to `primimit classify`
+        performed = (
+            synth.default_training_motion(args.seed)
+            if motion.name == "training"
+            else synth.test_motion(motion.name, seed=args.seed)
+        )
+        performed.save(folder / "motion.npz")
+        performed.write_segment_table(folder / "truth.csv")
     report = write_report(results, out, progress=progress.update)
     progress.finish()
     _print_results(results)

@@ -5,6 +5,7 @@
 mod convert;
 mod errors;
 mod response;
+mod sim;
 
 use pyo3::prelude::*;
 
@@ -25,5 +26,6 @@ where
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     response::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

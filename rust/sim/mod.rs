@@ -229,6 +229,12 @@ impl TorsoSim {
         Ok(sim)
     }
 
+    /// The kinematic tree and mass model (for exports and analysis).
+    #[must_use]
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// The 20 joint names, in the order of every joint array.
     #[must_use]
     pub fn joint_names(&self) -> [&'static str; N_DOF] {

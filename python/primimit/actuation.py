@@ -1,0 +1,395 @@
+"""The simulated torso and its imitation of via-points (Sec. 5.5 of the paper, DESIGN.md 6).
+
+:class:`Torso` is the 20-DOF humanoid torso simulated with Rapier (reduced-coordinate
+multibody, fixed waist, human segment lengths, masses and joint limits; docs/torso.md cites
+the tables). :func:`actuate` drives both hands along via-points in the robot frame with a
+Cartesian impedance controller and returns an :class:`Imitation`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_float_array, check_choice, check_positive
+from .errors import ParameterError, PrimimitWarning, ShapeError
+
+__all__ = ["Imitation", "ImpedanceGains", "Torso", "actuate"]
+
+ARMS = ("left", "right")
+_DEFAULTS = _core.default_gains()  # the Rust controller's measured defaults, one source
+
+
+@dataclass(frozen=True, slots=True)
+class ImpedanceGains:
+    r"""Controller gains in SI units (defaults measured on the circle task, docs/torso.md).
+
+    Per hand, every physics step:
+
+    .. math::
+
+        F = K (x_d - x) + B (\dot x_d - \dot x), \qquad \tau = J^T F + \tau_{posture}
+            + \tau_{gravity}
+
+    with the upper arm held at the paper's constant orientation (perpendicular to the body,
+    parallel to the shoulder line) in the null space of the hand task, and torques clipped
+    to human limits.
+
+    Attributes
+    ----------
+    hand_stiffness : float
+        K, N/m.
+    hand_damping : float
+        B, N·s/m.
+    shoulder_stiffness, wrist_stiffness, waist_stiffness, neck_stiffness : float
+        Joint-space posture stiffness, N·m/rad.
+    shoulder_damping, wrist_damping, waist_damping, neck_damping, joint_damping : float
+        Joint damping, N·m·s/rad.
+    torque_limit_scale : float
+        Factor on the human torque limits (1 = the cited limits).
+    max_target_speed : float
+        Target speeds from the via-point spline are clipped to this, m/s.
+    damping_mode : {"track_velocity", "absolute"}
+        ``"track_velocity"`` damps the velocity error (no lag); ``"absolute"`` is the paper's
+        pure spring-damper ``-B v``, which lags a moving target by about ``B |v| / K``.
+    gravity_compensation : bool
+        Add the model's gravity torques.
+    """
+
+    hand_stiffness: float = _DEFAULTS["hand_stiffness"]
+    hand_damping: float = _DEFAULTS["hand_damping"]
+    shoulder_stiffness: float = _DEFAULTS["shoulder_stiffness"]
+    shoulder_damping: float = _DEFAULTS["shoulder_damping"]
+    wrist_stiffness: float = _DEFAULTS["wrist_stiffness"]
+    wrist_damping: float = _DEFAULTS["wrist_damping"]
+    waist_stiffness: float = _DEFAULTS["waist_stiffness"]
+    waist_damping: float = _DEFAULTS["waist_damping"]
+    neck_stiffness: float = _DEFAULTS["neck_stiffness"]
+    neck_damping: float = _DEFAULTS["neck_damping"]
+    joint_damping: float = _DEFAULTS["joint_damping"]
+    torque_limit_scale: float = _DEFAULTS["torque_limit_scale"]
+    max_target_speed: float = _DEFAULTS["max_target_speed"]
+    damping_mode: str = "track_velocity"
+    gravity_compensation: bool = True
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            if name in ("damping_mode", "gravity_compensation"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ParameterError(f"gains.{name}: expected a number, got {value!r}")
+        check_choice(self.damping_mode, "gains.damping_mode", ("track_velocity", "absolute"))
+
+    def _values(self) -> dict[str, float]:
+        values = asdict(self)
+        values.pop("damping_mode")
+        values.pop("gravity_compensation")
+        return {k: float(v) for k, v in values.items()}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Imitation:
+    """What the torso did while following the via-points.
+
+    Attributes
+    ----------
+    times : ndarray of shape (n,)
+        Seconds from the start, one row per recorded step (by default one per via-point
+        frame).
+    joint_names : tuple of str
+        The 20 joints, in column order.
+    joint_angles, joint_velocities, torques : ndarray of shape (n, 20)
+        Radians, rad/s, N·m.
+    hand_positions, targets : dict of str to ndarray of shape (n, 3)
+        The hands and their (spline, workspace-saturated) targets, metres, robot frame.
+    tracking_rms : dict of str to float
+        RMS hand-to-target distance per arm over every physics step after the first
+        ``rms_after_s`` seconds, metres.
+    unreachable_frames, gap_frames : dict of str to int
+        Via-point frames moved to the workspace boundary, and frames that were NaN gaps
+        (the last valid target is held), per arm.
+    max_abs_torque : ndarray of shape (20,)
+        Largest |torque| per joint over every step, N·m.
+    clipped_steps, n_steps : int
+        Steps with a torque at its limit; physics steps run.
+    fps : float
+        The via-points' rate.
+    dt_s : float
+        The physics step.
+    """
+
+    times: FloatArray
+    joint_names: tuple[str, ...]
+    joint_angles: FloatArray
+    joint_velocities: FloatArray
+    torques: FloatArray
+    hand_positions: dict[str, FloatArray]
+    targets: dict[str, FloatArray]
+    tracking_rms: dict[str, float]
+    unreachable_frames: dict[str, int]
+    gap_frames: dict[str, int]
+    max_abs_torque: FloatArray
+    clipped_steps: int
+    n_steps: int
+    fps: float
+    dt_s: float
+
+
+class Torso:
+    """The simulated 20-DOF humanoid torso, for step-by-step control.
+
+    Parameters
+    ----------
+    stature_m : float, default 1.741
+        Body height; every segment length and mass scales with it and ``mass_kg`` (de Leva
+        1996, males).
+    mass_kg : float, default 73.0
+        Body mass.
+    gravity : bool, default True
+        Gravity on.
+
+    Examples
+    --------
+    >>> from primimit import Torso
+    >>> torso = Torso()
+    >>> len(torso.joint_names), round(torso.arm_length, 3)
+    (20, 0.619)
+    >>> sorted(torso.shoulder_positions())
+    ['left', 'right']
+    """
+
+    def __init__(
+        self, stature_m: float = 1.741, mass_kg: float = 73.0, *, gravity: bool = True
+    ) -> None:
+        stature = check_positive(stature_m, "stature_m")
+        mass = check_positive(mass_kg, "mass_kg")
+        self._sim = _core.TorsoSim(stature, mass, bool(gravity))
+        self._stature, self._mass, self._gravity = stature, mass, bool(gravity)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The 20 joint names, in the column order of every ``(n, 20)`` array."""
+        return tuple(self._sim.joint_names())
+
+    @property
+    def arm_length(self) -> float:
+        """Shoulder to hand point (the hand's centre of mass) at full extension, metres."""
+        return float(self._sim.arm_length())
+
+    def shoulder_positions(self) -> dict[str, FloatArray]:
+        """Shoulder joint centres in the robot frame (x forward, y left, z up), metres."""
+        left, right = self._sim.shoulder_positions()
+        return {"left": np.array(left), "right": np.array(right)}
+
+    @property
+    def joint_limits(self) -> FloatArray:
+        """``(20, 2)`` lower and upper joint limits, radians."""
+        return np.array(self._sim.joint_limits())
+
+    @property
+    def torque_limits(self) -> FloatArray:
+        """``(20,)`` torque limits, N·m."""
+        return np.array(self._sim.torque_limits())
+
+    def reset(self) -> None:
+        """Back to the home pose, at rest, time 0."""
+        self._sim.reset()
+
+    def set_state(
+        self, joint_angles: ArrayLike, joint_velocities: ArrayLike | None = None
+    ) -> None:
+        """Set the joint angles (radians) and velocities (rad/s, default 0)."""
+        q = _vector20(joint_angles, "joint_angles")
+        qd = (
+            np.zeros(20)
+            if joint_velocities is None
+            else _vector20(joint_velocities, "joint_velocities")
+        )
+        self._sim.set_state(q.tolist(), qd.tolist())
+
+    def set_gains(self, gains: ImpedanceGains) -> None:
+        """Use these gains for :meth:`step`."""
+        self._sim.set_gains(gains._values(), gains.damping_mode, gains.gravity_compensation)
+
+    def set_dt(self, dt_s: float) -> None:
+        """The physics step of :meth:`step`, seconds."""
+        self._sim.set_dt(check_positive(dt_s, "dt_s"))
+
+    def state(self) -> dict[str, Any]:
+        """A copy of the current state: time, joint angles and velocities, hands, torques."""
+        return dict(self._sim.state())
+
+    def step(
+        self,
+        targets: Mapping[str, ArrayLike],
+        velocities: Mapping[str, ArrayLike] | None = None,
+    ) -> dict[str, Any]:
+        """Advance one physics step with both hands pulled towards ``targets`` (metres).
+
+        ``velocities`` are the targets' velocities (m/s, default 0).
+        """
+        pos = [_point(targets, arm, "targets") for arm in ARMS]
+        vel = [
+            _point(velocities, arm, "velocities") if velocities is not None else [0.0] * 3
+            for arm in ARMS
+        ]
+        return dict(self._sim.step(pos, vel))
+
+    def __repr__(self) -> str:
+        return f"Torso(stature_m={self._stature}, mass_kg={self._mass}, gravity={self._gravity})"
+
+
+def _vector20(value: ArrayLike, name: str) -> FloatArray:
+    array = as_float_array(value, name)
+    if array.shape != (20,) or not np.isfinite(array).all():
+        raise ShapeError(f"{name}: expected 20 finite values, got shape {array.shape}")
+    return array
+
+
+def _point(values: Mapping[str, ArrayLike], arm: str, name: str) -> list[float]:
+    if arm not in values:
+        raise ParameterError(f"{name}: expected keys 'left' and 'right', got {sorted(values)}")
+    point = as_float_array(values[arm], f"{name}[{arm!r}]")
+    if point.shape != (3,) or not np.isfinite(point).all():
+        raise ShapeError(f"{name}[{arm!r}]: expected 3 finite values, got shape {point.shape}")
+    return [float(v) for v in point]
+
+
+def actuate(
+    via_points: Mapping[str, ArrayLike],
+    *,
+    fps: float,
+    torso: Torso | None = None,
+    gains: ImpedanceGains | None = None,
+    dt_s: float = 0.001,
+    record: str = "frame",
+    rms_after_s: float = 0.0,
+) -> Imitation:
+    """Make the torso's hands follow via-points under Cartesian impedance control.
+
+    The via-points arrive at the tracking rate and are interpolated to the physics rate
+    by a C1 (Catmull-Rom) spline, which also gives the target velocity. The whole rollout
+    runs in Rust with the GIL released, in chunks (Ctrl-C works). Before the first step the
+    arms are placed (by inverse kinematics) at the first via-points; the rollout lasts
+    ``n_frames / fps`` seconds (the last via-point is held for one frame period).
+
+    Parameters
+    ----------
+    via_points : mapping with keys "left" and "right" of array_like of shape (n_frames, 3)
+        Hand targets in the robot frame (metres; x forward, y left, z up, origin at the
+        waist), e.g. from :func:`primimit.retarget`. NaN rows are gaps: the last valid
+        target is held. Points beyond reach are moved to the workspace boundary and counted.
+    fps : float
+        The via-points' rate, frames per second.
+    torso : Torso, optional
+        The robot; a default adult torso if omitted. Its state is changed.
+    gains : ImpedanceGains, optional
+        Controller gains; the measured defaults if omitted.
+    dt_s : float, default 0.001
+        Physics step, seconds.
+    record : {"frame", "step", "none"}, default "frame"
+        Record one row per via-point frame, per physics step, or only the summary.
+    rms_after_s : float, default 0.0
+        Start the tracking RMS this many seconds in (skip the settling).
+
+    Returns
+    -------
+    Imitation
+
+    Raises
+    ------
+    ShapeError, ParameterError
+        Malformed via-points or options.
+    SimulationError
+        The simulation diverged (with the time and the joint); never returns garbage.
+
+    Warns
+    -----
+    PrimimitWarning
+        When some via-points were unreachable and saturated at the workspace boundary.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit import Torso, actuate
+    >>> torso = Torso()
+    >>> t = np.linspace(0, 1, 31)[:, None]
+    >>> sh = torso.shoulder_positions()
+    >>> via = {arm: sh[arm] + [0.35, 0.0, -0.1] + 0.05 * np.hstack([0 * t, np.sin(6 * t),
+    ...        np.cos(6 * t)]) for arm in ("left", "right")}
+    >>> out = actuate(via, fps=30.0, torso=torso)
+    >>> out.joint_angles.shape, out.tracking_rms["left"] < 0.01
+    ((31, 20), True)
+    """
+    rate = check_positive(fps, "fps")
+    step = check_positive(dt_s, "dt_s")
+    check_choice(record, "record", ("frame", "step", "none"))
+    settle = float(rms_after_s)
+    if not np.isfinite(settle) or settle < 0:
+        raise ParameterError(f"rms_after_s: expected a number >= 0, got {rms_after_s!r}")
+    if not isinstance(via_points, Mapping) or set(via_points) != set(ARMS):
+        raise ParameterError("via_points: expected a mapping with keys 'left' and 'right'")
+    arrays = {}
+    for arm in ARMS:
+        points = as_float_array(via_points[arm], f"via_points[{arm!r}]")
+        if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 1:
+            raise ShapeError(
+                f"via_points[{arm!r}]: expected shape (n_frames, 3), got {points.shape}"
+            )
+        if np.isinf(points).any():
+            frame = int(np.flatnonzero(np.isinf(points).any(axis=1))[0])
+            raise ParameterError(
+                f"via_points[{arm!r}]: expected finite values or NaN gaps,"
+                f" got inf at frame {frame}"
+            )
+        arrays[arm] = points
+    if arrays["left"].shape != arrays["right"].shape:
+        raise ShapeError(
+            f"via_points['right']: expected shape {arrays['left'].shape} like 'left',"
+            f" got {arrays['right'].shape}"
+        )
+    robot = torso if torso is not None else Torso()
+    g = gains if gains is not None else ImpedanceGains()
+    out = robot._sim.rollout(
+        arrays["left"],
+        arrays["right"],
+        rate,
+        g._values(),
+        g.damping_mode,
+        g.gravity_compensation,
+        step,
+        record,
+        1,
+        settle,
+    )
+    unreachable = dict(zip(ARMS, (int(v) for v in out["unreachable_frames"]), strict=True))
+    if any(unreachable.values()):
+        warnings.warn(
+            f"{unreachable['left']} left and {unreachable['right']} right via-point frames"
+            " were out of reach and saturated at the workspace boundary",
+            PrimimitWarning,
+            stacklevel=2,
+        )
+    return Imitation(
+        times=out["times_s"],
+        joint_names=robot.joint_names,
+        joint_angles=out["joint_angles"],
+        joint_velocities=out["joint_velocities"],
+        torques=out["torques"],
+        hand_positions={"left": out["hand_left"], "right": out["hand_right"]},
+        targets={"left": out["target_left"], "right": out["target_right"]},
+        tracking_rms=dict(zip(ARMS, (float(v) for v in out["tracking_rms_m"]), strict=True)),
+        unreachable_frames=unreachable,
+        gap_frames=dict(zip(ARMS, (int(v) for v in out["gap_frames"]), strict=True)),
+        max_abs_torque=out["max_abs_torque_nm"],
+        clipped_steps=int(out["clipped_steps"]),
+        n_steps=int(out["n_steps"]),
+        fps=rate,
+        dt_s=step,
+    )

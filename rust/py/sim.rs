@@ -1,0 +1,301 @@
+//! `TorsoSim`: the binding of `sim::TorsoSim`. State is copied out (never a view of memory
+//! the simulator mutates); rollouts run with the GIL released, in chunks, checking for
+//! Ctrl-C between chunks.
+
+use std::collections::HashMap;
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use super::errors::{to_pyerr, ParameterError};
+use crate::sim::{
+    Body, DampingMode, Gains, Record, RolloutOptions, State, Targets, TorsoConfig, TorsoSim, N_DOF,
+};
+
+/// Physics steps per chunk of a rollout between Ctrl-C checks (~0.1 s of work).
+const CHUNK_STEPS: usize = 1000;
+
+#[pyclass(name = "TorsoSim", module = "primimit._core")]
+pub(crate) struct PyTorsoSim {
+    sim: TorsoSim,
+}
+
+fn gains_from(values: &HashMap<String, f64>, damping_mode: &str, gravity: bool) -> PyResult<Gains> {
+    let mut builder = Gains::builder();
+    for (name, &value) in values {
+        builder = match name.as_str() {
+            "hand_stiffness" => builder.hand_stiffness(value),
+            "hand_damping" => builder.hand_damping(value),
+            "shoulder_stiffness" => builder.shoulder_stiffness(value),
+            "shoulder_damping" => builder.shoulder_damping(value),
+            "wrist_stiffness" => builder.wrist_stiffness(value),
+            "wrist_damping" => builder.wrist_damping(value),
+            "waist_stiffness" => builder.waist_stiffness(value),
+            "waist_damping" => builder.waist_damping(value),
+            "neck_stiffness" => builder.neck_stiffness(value),
+            "neck_damping" => builder.neck_damping(value),
+            "joint_damping" => builder.joint_damping(value),
+            "torque_limit_scale" => builder.torque_limit_scale(value),
+            "max_target_speed" => builder.max_target_speed(value),
+            other => {
+                return Err(ParameterError::new_err(format!(
+                    "gains: unknown gain {other:?}"
+                )))
+            }
+        };
+    }
+    let mode = match damping_mode {
+        "track_velocity" => DampingMode::TrackVelocity,
+        "absolute" => DampingMode::Absolute,
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "damping_mode: expected 'track_velocity' or 'absolute', got {other:?}"
+            )))
+        }
+    };
+    builder
+        .damping_mode(mode)
+        .gravity_compensation(gravity)
+        .build()
+        .map_err(to_pyerr)
+}
+
+fn record_from(record: &str, every: usize) -> PyResult<Record> {
+    match (record, every) {
+        ("step", _) => Ok(Record::EveryStep),
+        ("frame", _) => Ok(Record::EveryFrame),
+        ("none", _) => Ok(Record::Nothing),
+        ("every", n) if n >= 1 => Ok(Record::EveryNSteps(n)),
+        _ => Err(ParameterError::new_err(format!(
+            "record: expected 'step', 'frame', 'none' or 'every' with every >= 1, got {record:?}"
+        ))),
+    }
+}
+
+fn state_dict<'py>(py: Python<'py>, s: &State) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time_s", s.time_s)?;
+    d.set_item("joint_angles", s.joint_angles.to_vec().into_pyarray(py))?;
+    d.set_item(
+        "joint_velocities",
+        s.joint_velocities.to_vec().into_pyarray(py),
+    )?;
+    d.set_item("hand_left", s.hand_positions[0].to_vec().into_pyarray(py))?;
+    d.set_item("hand_right", s.hand_positions[1].to_vec().into_pyarray(py))?;
+    d.set_item(
+        "hand_velocity_left",
+        s.hand_velocities[0].to_vec().into_pyarray(py),
+    )?;
+    d.set_item(
+        "hand_velocity_right",
+        s.hand_velocities[1].to_vec().into_pyarray(py),
+    )?;
+    d.set_item("torques", s.torques.to_vec().into_pyarray(py))?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyTorsoSim {
+    #[new]
+    #[pyo3(signature = (stature_m, mass_kg, gravity))]
+    fn new(stature_m: f64, mass_kg: f64, gravity: bool) -> PyResult<Self> {
+        let body = Body::new(stature_m, mass_kg).map_err(to_pyerr)?;
+        let config = TorsoConfig::default().body(body).gravity(gravity);
+        Ok(Self {
+            sim: TorsoSim::new(&config).map_err(to_pyerr)?,
+        })
+    }
+
+    fn joint_names(&self) -> Vec<&'static str> {
+        self.sim.joint_names().to_vec()
+    }
+
+    fn shoulder_positions(&self) -> Vec<Vec<f64>> {
+        self.sim
+            .shoulder_positions()
+            .iter()
+            .map(|p| p.to_vec())
+            .collect()
+    }
+
+    /// Per joint: name, parent index (-1 for the pelvis), offset in the parent's frame and
+    /// rotation axis (metres, unit vector), and the child link's centre of mass; plus the
+    /// hand points (in the hand links' frames) for the two arms.
+    fn skeleton<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let model = self.sim.model();
+        let joints = pyo3::types::PyList::empty(py);
+        for joint in model.joints() {
+            let d = PyDict::new(py);
+            d.set_item("name", joint.name)?;
+            d.set_item(
+                "parent",
+                joint.parent.map_or(-1, |p| i64::try_from(p).unwrap_or(-1)),
+            )?;
+            d.set_item("offset", joint.offset.as_slice().to_vec())?;
+            d.set_item("axis", joint.axis.as_slice().to_vec())?;
+            d.set_item("com", joint.link.com.as_slice().to_vec())?;
+            joints.append(d)?;
+        }
+        let out = PyDict::new(py);
+        out.set_item("joints", joints)?;
+        out.set_item("hand_point_left", model.hand_point(0).as_slice().to_vec())?;
+        out.set_item("hand_point_right", model.hand_point(1).as_slice().to_vec())?;
+        Ok(out)
+    }
+
+    fn arm_length(&self) -> f64 {
+        self.sim.arm_length()
+    }
+
+    fn joint_limits(&self) -> Vec<Vec<f64>> {
+        self.sim.joint_limits().iter().map(|p| p.to_vec()).collect()
+    }
+
+    fn torque_limits(&self) -> Vec<f64> {
+        self.sim.torque_limits().to_vec()
+    }
+
+    #[staticmethod]
+    fn home_pose() -> Vec<f64> {
+        TorsoSim::home_pose().to_vec()
+    }
+
+    fn reset(&mut self) {
+        self.sim.reset();
+    }
+
+    fn set_state(
+        &mut self,
+        joint_angles: [f64; N_DOF],
+        joint_velocities: [f64; N_DOF],
+    ) -> PyResult<()> {
+        self.sim
+            .set_state(&joint_angles, &joint_velocities)
+            .map_err(to_pyerr)
+    }
+
+    #[pyo3(signature = (gains, damping_mode, gravity_compensation))]
+    fn set_gains(
+        &mut self,
+        gains: HashMap<String, f64>,
+        damping_mode: &str,
+        gravity_compensation: bool,
+    ) -> PyResult<()> {
+        self.sim
+            .set_gains(gains_from(&gains, damping_mode, gravity_compensation)?);
+        Ok(())
+    }
+
+    fn set_dt(&mut self, dt_s: f64) -> PyResult<()> {
+        self.sim.set_dt(dt_s).map_err(to_pyerr)
+    }
+
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        state_dict(py, &self.sim.state())
+    }
+
+    /// One physics step towards the given hand targets (left, right), metres and m/s.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        positions: [[f64; 3]; 2],
+        velocities: [[f64; 3]; 2],
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let state = self
+            .sim
+            .step(&Targets {
+                positions,
+                velocities,
+            })
+            .map_err(to_pyerr)?;
+        state_dict(py, &state)
+    }
+
+    #[pyo3(signature = (via_left, via_right, fps, gains, damping_mode, gravity_compensation,
+                        dt_s, record, every, rms_after_s))]
+    #[allow(clippy::too_many_arguments)] // mirrors the keyword options of primimit.actuate
+    fn rollout<'py>(
+        &mut self,
+        py: Python<'py>,
+        via_left: PyReadonlyArray2<'py, f64>,
+        via_right: PyReadonlyArray2<'py, f64>,
+        fps: f64,
+        gains: HashMap<String, f64>,
+        damping_mode: &str,
+        gravity_compensation: bool,
+        dt_s: f64,
+        record: &str,
+        every: usize,
+        rms_after_s: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let gains = gains_from(&gains, damping_mode, gravity_compensation)?;
+        let (left, right) = (
+            via_left.as_array().to_owned(),
+            via_right.as_array().to_owned(),
+        );
+        // Run one frame period past the last via-point so every frame gets its row.
+        let options = RolloutOptions::default()
+            .record(record_from(record, every)?)
+            .rms_after_s(rms_after_s)
+            .duration_s(left.nrows() as f64 / fps);
+        let mut run = self
+            .sim
+            .begin_rollout(left.view(), right.view(), fps, &gains, dt_s, &options)
+            .map_err(to_pyerr)?;
+        loop {
+            let sim = &mut self.sim;
+            let chunk = &mut run;
+            if super::detached(py, move || sim.advance(chunk, CHUNK_STEPS))? {
+                break;
+            }
+            py.check_signals()?;
+        }
+        let out = run.finish();
+        let d = PyDict::new(py);
+        let [hand_left, hand_right] = out.hand_positions;
+        let [target_left, target_right] = out.targets;
+        d.set_item("times_s", out.times_s.into_pyarray(py))?;
+        d.set_item("joint_angles", out.joint_angles.into_pyarray(py))?;
+        d.set_item("joint_velocities", out.joint_velocities.into_pyarray(py))?;
+        d.set_item("hand_left", hand_left.into_pyarray(py))?;
+        d.set_item("hand_right", hand_right.into_pyarray(py))?;
+        d.set_item("target_left", target_left.into_pyarray(py))?;
+        d.set_item("target_right", target_right.into_pyarray(py))?;
+        d.set_item("torques", out.torques.into_pyarray(py))?;
+        d.set_item("tracking_rms_m", out.tracking_rms_m.to_vec())?;
+        d.set_item("unreachable_frames", out.unreachable_frames.to_vec())?;
+        d.set_item("gap_frames", out.gap_frames.to_vec())?;
+        let max_torque: Bound<'py, PyArray1<f64>> = out.max_abs_torque_nm.to_vec().into_pyarray(py);
+        d.set_item("max_abs_torque_nm", max_torque)?;
+        d.set_item("clipped_steps", out.clipped_steps)?;
+        d.set_item("n_steps", out.n_steps)?;
+        Ok(d)
+    }
+}
+
+/// The measured default gains, by name (the single source of the Python defaults).
+#[pyfunction]
+fn default_gains() -> HashMap<&'static str, f64> {
+    let g = Gains::default();
+    HashMap::from([
+        ("hand_stiffness", g.hand_stiffness()),
+        ("hand_damping", g.hand_damping()),
+        ("shoulder_stiffness", g.shoulder_stiffness()),
+        ("shoulder_damping", g.shoulder_damping()),
+        ("wrist_stiffness", g.wrist_stiffness()),
+        ("wrist_damping", g.wrist_damping()),
+        ("waist_stiffness", g.waist_stiffness()),
+        ("waist_damping", g.waist_damping()),
+        ("neck_stiffness", g.neck_stiffness()),
+        ("neck_damping", g.neck_damping()),
+        ("joint_damping", g.joint_damping()),
+        ("torque_limit_scale", g.torque_limit_scale()),
+        ("max_target_speed", g.max_target_speed()),
+    ])
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTorsoSim>()?;
+    m.add_function(wrap_pyfunction!(default_gains, m)?)
+}

@@ -1,0 +1,125 @@
+"""The torso through the public API: actuate(), Torso, and the CSV/BVH exports."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import primimit
+from primimit import ImpedanceGains, ParameterError, PrimimitWarning, ShapeError, Torso, actuate
+from primimit.export import joint_positions, write_bvh, write_joint_csv
+
+
+def _circle(torso: Torso, seconds: float = 3.0, fps: float = 30.0) -> dict[str, np.ndarray]:
+    t = np.arange(int(seconds * fps)) / fps
+    shoulders = torso.shoulder_positions()
+    ring = 0.15 * np.column_stack([0 * t, np.cos(np.pi * t), np.sin(np.pi * t)])
+    return {arm: shoulders[arm] + [0.4, 0.0, -0.15] + ring for arm in ("left", "right")}
+
+
+def test_torso_describes_itself() -> None:
+    torso = Torso()
+    assert len(torso.joint_names) == 20
+    assert torso.joint_names[0] == "waist_yaw"
+    assert torso.joint_limits.shape == (20, 2)
+    assert (torso.torque_limits > 0).all()
+    sh = torso.shoulder_positions()
+    assert sh["left"][1] > 0 > sh["right"][1]  # robot frame: y left
+    assert 0.5 < torso.arm_length < 0.75
+
+
+def test_circle_is_tracked_within_half_a_centimetre() -> None:
+    torso = Torso()
+    out = actuate(_circle(torso), fps=30.0, torso=torso, rms_after_s=1.0)
+    assert out.joint_angles.shape == (90, 20)
+    assert out.hand_positions["left"].shape == (90, 3)
+    assert max(out.tracking_rms.values()) < 0.005
+    assert out.unreachable_frames == {"left": 0, "right": 0}
+    assert np.abs(out.torques).max() <= torso.torque_limits.max() + 1e-9
+
+
+def test_same_via_points_give_bit_identical_trajectories() -> None:
+    via = _circle(Torso(), seconds=1.0)
+    a = actuate(via, fps=30.0)
+    b = actuate(via, fps=30.0)
+    np.testing.assert_array_equal(a.joint_angles, b.joint_angles)
+    np.testing.assert_array_equal(a.torques, b.torques)
+
+
+def test_gaps_jumps_and_unreachable_points_stay_finite() -> None:
+    torso = Torso()
+    via = _circle(torso)
+    via["left"][20:30] = np.nan  # a tracker gap: the last target is held
+    via["right"][40:] += [0.0, 0.0, 1.0]  # a metre's jump, out of reach
+    with pytest.warns(PrimimitWarning, match="out of reach"):
+        out = actuate(via, fps=30.0, torso=torso)
+    assert out.gap_frames["left"] == 10
+    assert out.unreachable_frames["right"] > 0
+    for array in (out.joint_angles, out.torques, *out.hand_positions.values()):
+        assert np.isfinite(array).all()
+
+
+def test_gains_and_the_papers_spring_damper() -> None:
+    torso = Torso()
+    via = _circle(torso)
+    tracking = actuate(via, fps=30.0, torso=torso, rms_after_s=1.0).tracking_rms["left"]
+    paper = ImpedanceGains(damping_mode="absolute")
+    lagging = actuate(via, fps=30.0, torso=torso, gains=paper, rms_after_s=1.0)
+    assert lagging.tracking_rms["left"] > tracking  # -B v lags a moving target
+    with pytest.raises(ParameterError, match="damping_mode"):
+        ImpedanceGains(damping_mode="magic")
+
+
+@pytest.mark.parametrize(
+    ("via", "error", "pattern"),
+    [
+        ({"left": np.zeros((5, 3))}, ParameterError, "left' and 'right"),
+        ({"left": np.zeros((5, 2)), "right": np.zeros((5, 2))}, ShapeError, "n_frames, 3"),
+        ({"left": np.zeros((5, 3)), "right": np.zeros((4, 3))}, ShapeError, "like 'left'"),
+        ({"left": np.full((5, 3), np.inf), "right": np.zeros((5, 3))}, ParameterError, "inf"),
+    ],
+)
+def test_bad_via_points(via: dict[str, np.ndarray], error: type[Exception], pattern: str) -> None:
+    with pytest.raises(error, match=pattern):
+        actuate(via, fps=30.0)
+
+
+def test_bad_options() -> None:
+    via = _circle(Torso(), seconds=0.2)
+    with pytest.raises(ParameterError, match="fps"):
+        actuate(via, fps=0.0)
+    with pytest.raises(ParameterError, match="dt_s"):
+        actuate(via, fps=30.0, dt_s=-1.0)
+    with pytest.raises(ParameterError, match="stature_m"):
+        Torso(stature_m=9.0)
+
+
+def test_step_by_step_control_moves_the_hand_to_the_target() -> None:
+    torso = Torso()
+    start = torso.state()["hand_left"]
+    target = {"left": start + [0.1, 0.0, 0.1], "right": torso.state()["hand_right"]}
+    for _ in range(1500):
+        state = torso.step(target)
+    assert np.linalg.norm(state["hand_left"] - target["left"]) < 0.01
+    assert state["time_s"] == pytest.approx(1.5)
+
+
+def test_exports_reparse(tmp_path: Path) -> None:
+    torso = Torso()
+    out = actuate(_circle(torso, seconds=1.0), fps=30.0, torso=torso)
+    csv = write_joint_csv(out, tmp_path / "joints.csv").read_text().splitlines()
+    assert csv[0].split(",") == ["time_s", *torso.joint_names]
+    assert len(csv) == 1 + len(out.times)
+    bvh = write_bvh(out, tmp_path / "torso.bvh", torso=torso)
+    text = bvh.read_text()
+    assert text.count("CHANNELS 1 ") == 20
+    assert f"Frames: {len(out.times)}" in text
+    parsed = primimit.io.read_bvh(bvh, require_hands=False, length_unit="cm")
+    assert parsed.positions.shape[0] == len(out.times)
+    hand = parsed.positions[:, list(parsed.joint_names).index("left_wrist_deviation_end")]
+    points = joint_positions(out, torso=torso)
+    # BVH axes (X, Y, Z) = robot (y, z, x)
+    np.testing.assert_allclose(hand[:, [2, 0, 1]], points[:, -2], atol=1e-6)
+    np.testing.assert_allclose(points[:, -2], out.hand_positions["left"], atol=1e-9)
