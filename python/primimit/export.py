@@ -160,6 +160,7 @@ def joint_positions(imitation: Imitation, *, torso: Torso | None = None) -> Floa
     hands = []
     for side, last in (("left", 12), ("right", 19)):
         hands.append(pos[last] + rot[last] @ np.asarray(skeleton[f"hand_point_{side}"]))
-    return np.concatenate(
+    points: FloatArray = np.concatenate(
         [np.zeros((n, 1, 3)), pos.transpose(1, 0, 2), np.stack(hands, axis=1)], axis=1
     )
+    return points
