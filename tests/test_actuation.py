@@ -99,7 +99,7 @@ def test_bad_options() -> None:
 def test_step_by_step_control_moves_the_hand_to_the_target() -> None:
     torso = Torso()
     start = torso.state()["hand_left"]
-    target = {"left": start + [0.1, 0.0, 0.1], "right": torso.state()["hand_right"]}
+    target = {"left": start + np.array([0.1, 0.0, 0.1]), "right": torso.state()["hand_right"]}
     for _ in range(1500):
         state = torso.step(target)
     assert np.linalg.norm(state["hand_left"] - target["left"]) < 0.01

@@ -136,7 +136,8 @@ def _rotation(axis: FloatArray, angles: FloatArray) -> FloatArray:
     """Rodrigues: ``(n, 3, 3)`` rotations by ``angles`` about the unit ``axis``."""
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
-    return np.eye(3) + s * k + (1 - c) * (k @ k)
+    rotations: FloatArray = np.eye(3) + s * k + (1 - c) * (k @ k)
+    return rotations
 
 
 def joint_positions(imitation: Imitation, *, torso: Torso | None = None) -> FloatArray:
