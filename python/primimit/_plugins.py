@@ -154,7 +154,8 @@ def resolve_imitator(
 def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> MotionResult:
     if imitator is None:
         return result
-    from .retarget import retarget
+    from .actuation import Torso
+    from .retarget import RobotProportions, retarget
 
     traces = [s.trace for s in result.streams.values()]
     modes = [
@@ -172,7 +173,8 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
     with warnings.catch_warnings():
         # the counts are kept in the result (unreachable_frames) and shown in the report
         warnings.simplefilter("ignore", PrimimitWarning)
-        out = imitator(retarget(via_px, motion), fps=result.fps)
+        robot = RobotProportions.from_torso(Torso())
+        out = imitator(retarget(via_px, motion, robot), fps=result.fps)
     hands = {
         str(k): as_trajectory(v, "hand_positions", dims=(3,), allow_nan=True)
         for k, v in out.hand_positions.items()
@@ -190,7 +192,7 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
     # Simulator output may come at the physics rate; keep about one sample per input frame.
     longest = max((len(v) for v in hands.values()), default=1)
     stride = max(1, longest // max(1, result.n_frames))
-    robot = RobotResult(
+    outcome = RobotResult(
         source=modes[0],
         tracking_rms=tracking,
         hand_positions={k: v[::stride] for k, v in hands.items()},
@@ -199,4 +201,4 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
             str(k): int(v) for k, v in getattr(out, "unreachable_frames", {}).items()
         },
     )
-    return replace(result, robot=robot)
+    return replace(result, robot=outcome)

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ._fileio import write_atomic
-from .classification import DEFAULT_THRESHOLD, Classification, classify_body
+from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .evaluate import Validity
 from .pipeline import Streams, streams_from_file
@@ -86,11 +86,25 @@ def _table(results: dict[str, Classification]) -> str:
     return "\n".join(lines)
 
 
+def _classifier_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--classifier",
+        choices=MODES,
+        default="paper",
+        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md)",
+    )
+
+
 def _classify_streams(
-    streams: Streams, primitives: PrimitiveSet, threshold: float, arms: str
+    streams: Streams, primitives: PrimitiveSet, args: argparse.Namespace
 ) -> dict[str, Classification]:
     return classify_body(
-        streams.endpoints, primitives, threshold=threshold, arms=arms, nan="split"
+        streams.endpoints,
+        primitives,
+        threshold=args.threshold,
+        arms=args.arms,
+        mode=args.classifier,
+        nan="split",
     )
 
 
@@ -101,7 +115,7 @@ def _load_primitives(path: str | None) -> PrimitiveSet:
 def cmd_classify(args: argparse.Namespace) -> int:
     primitives = _load_primitives(args.primitives)
     streams = streams_from_file(args.trajectory, format=args.format)
-    results = _classify_streams(streams, primitives, args.threshold, args.arms)
+    results = _classify_streams(streams, primitives, args)
     print(_table(results))
     if args.json:
         doc = {
@@ -246,6 +260,74 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _save_hand_paths(imitation: Any, path: Path) -> None:
+    """The robot's hand paths against the via-points, if matplotlib (the plot extra) is here."""
+    try:
+        import matplotlib
+    except ImportError:
+        return
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plot import robot_hand_paths
+
+    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    robot_hand_paths(imitation.hand_positions, imitation.targets, ax=ax)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def cmd_imitate(args: argparse.Namespace) -> int:
+    from .actuation import Torso, actuate
+    from .export import write_bvh, write_joint_csv
+    from .reconstruction import reconstruct
+    from .retarget import RobotProportions, retarget
+
+    primitives = _load_primitives(args.primitives)
+    streams = streams_from_file(args.trajectory, format=args.format)
+    results = _classify_streams(streams, primitives, args)
+    paths = {
+        arm: reconstruct(streams.endpoints[arm], c, primitives, mode=args.reconstruction)
+        for arm, c in results.items()
+    }
+    if streams.performer is None:
+        raise ParameterError(f"trajectory: cannot measure the performer's body: {streams.source}")
+    torso = Torso()
+    via = retarget(
+        paths,
+        streams.performer,
+        RobotProportions.from_torso(torso),
+        depth_m=args.depth_m,
+        mirror=args.mirror,
+    )
+    imitation = actuate(via, fps=streams.fps, torso=torso)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_joint_csv(imitation, out / "joint_angles.csv")
+    write_bvh(imitation, out / "torso.bvh", torso=torso)
+    summary = {
+        "source": streams.source,
+        "fps": streams.fps,
+        "frames": int(next(iter(streams.endpoints.values())).shape[0]),
+        "reconstruction": args.reconstruction,
+        "classifier": args.classifier,
+        "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
+        "tracking_rms_m": imitation.tracking_rms,
+        "unreachable_frames": imitation.unreachable_frames,
+        "gap_frames": imitation.gap_frames,
+        "max_abs_torque_nm": dict(
+            zip(imitation.joint_names, imitation.max_abs_torque.tolist(), strict=True)
+        ),
+        "clipped_steps": imitation.clipped_steps,
+    }
+    write_atomic(out / "imitation.json", json.dumps(summary, indent=1))
+    _save_hand_paths(imitation, out / "hand_paths.png")
+    print(_table(results))
+    rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
+    print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="primimit",
@@ -285,6 +367,30 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quiet", action="store_true", help="no progress display")
     rep.set_defaults(run=cmd_report)
 
+    im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
+    im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
+    im.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
+    im.add_argument("--format", help="override the guessed file format")
+    im.add_argument(
+        "--out", default="primimit-imitation", help="output folder (default: %(default)s)"
+    )
+    im.add_argument(
+        "--reconstruction",
+        choices=("scaled", "basic"),
+        default="scaled",
+        help="reconstruction: Eq. 7 positioned and scaled (default) or basic",
+    )
+    im.add_argument(
+        "--depth-m",
+        type=float,
+        default=0.1,
+        help="hand plane in front of the shoulders for 2D input, metres",
+    )
+    im.add_argument("--mirror", action="store_true", help="mirror imitation (left drives right)")
+    common(im)
+    _classifier_option(im)
+    im.set_defaults(run=cmd_imitate)
+
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
     ev.add_argument("trajectory", help="tracking or motion file")
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
@@ -301,6 +407,7 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("--json", help="write segments and the Q/L signals as JSON here")
     cls.add_argument("--csv", help="write the segment table as CSV here")
     common(cls)
+    _classifier_option(cls)
     cls.set_defaults(run=cmd_classify)
     return parser
 

@@ -25,6 +25,7 @@ from .attention import attend
 from .errors import ParameterError
 from .io import CleaningReport, Tracking, clean, read_tracking
 from .io._synth import motion_to_tracking
+from .retarget import PerformerProportions
 
 __all__ = ["Streams", "motion_streams", "streams_from_file", "tracking_streams"]
 
@@ -39,6 +40,9 @@ class Streams:
     source: str
     cleaning: CleaningReport | None = None
     truth: tuple[Any, ...] = field(default_factory=tuple)
+    performer: PerformerProportions | None = None
+    """The performer's shoulders and arm lengths in the streams' coordinates (for
+    :func:`primimit.retarget`)."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -69,6 +73,7 @@ def motion_streams(motion: Any) -> Streams:
         f"synth:{getattr(motion, 'name', 'motion')}",
         report,
         tuple(getattr(motion, "truth", ())),
+        PerformerProportions.from_motion(motion),
     )
 
 
@@ -78,7 +83,12 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     attention = attend(cleaned, **attend_options)
     endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
     return Streams(
-        endpoints, float(attention.fps), str(attention.units), str(tracking.source), report
+        endpoints,
+        float(attention.fps),
+        str(attention.units),
+        str(tracking.source),
+        report,
+        performer=PerformerProportions.from_attention(attention),
     )
 
 
