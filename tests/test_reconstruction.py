@@ -331,11 +331,11 @@ def test_bad_input(kwargs: dict[str, Any], error: type[Exception], name: str) ->
 
 
 def test_bad_segments() -> None:
-    other = PrimitiveSet.from_arrays([np.tile([1.0, 0.0], (3, 1))], names=["short"])
+    # (a segment shorter or longer than its description is a time-warped match of the
+    # calibrated classifier: laid resampled, see the test below, not an error)
     cases = [
         _segment(7, 7, 0, PS),  # 7 + 4 > 9
         _segment(3, 2, 0, PS),  # end < start
-        _segment(0, 0, 0, other),  # length 3, but PS's description 0 has 4
         Segment(0, 0, 5, "x", "line", "any", 4, 1.0, True),  # no description 5
     ]
     for bad in cases:
@@ -435,3 +435,19 @@ def _print_table() -> None:
 
 if __name__ == "__main__":
     _print_table()
+
+
+def test_time_warped_segments_lay_their_description_resampled() -> None:
+    # the calibrated classifier matches descriptions at other durations; its segments say so
+    import primimit
+    from primimit import synth
+
+    streams = primimit.pipeline.motion_streams(synth.test_motion("roof_linear", seed=0))
+    ps = primimit.PrimitiveSet.default()
+    c = primimit.classify(streams.endpoints["left"], ps, mode="calibrated")
+    assert any(s.length != ps.lengths[s.index] for s in c.valid)
+    out = primimit.reconstruct_segments(streams.endpoints["left"], c, ps, mode="scaled")
+    assert np.isfinite(out.trajectory).all()
+    for piece in out.segments:
+        assert len(piece.path) == piece.segment.length + 1
+    assert primimit.evaluate.rms(streams.endpoints["left"], out.trajectory) < 20.0

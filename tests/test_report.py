@@ -21,6 +21,7 @@ from primimit.experiment import ExperimentResults, paper_experiment
 from primimit.report import expectations, summary_markdown, write_report
 
 PNG = b"\x89PNG\r\n\x1a\n"
+GIF = b"GIF8"
 
 
 class _Links(HTMLParser):
@@ -49,17 +50,17 @@ def _check_images(page: Path, parser: _Links) -> None:
     for src in parser.images:
         if src.startswith("data:"):
             header, _, payload = src.partition(",")
-            assert header == "data:image/png;base64", header
+            assert header in ("data:image/png;base64", "data:image/gif;base64"), header
             data = base64.b64decode(payload, validate=True)
         else:
             target = page.parent / src
             assert target.is_file(), f"broken image link {src}"
             data = target.read_bytes()
-        assert data.startswith(PNG), src[:40]
+        assert data.startswith((PNG, GIF)), src[:40]
         image = pytest.importorskip("PIL.Image")
-        with image.open(io.BytesIO(data)) as png:
-            png.verify()
-            assert png.size[0] > 100 and png.size[1] > 100
+        with image.open(io.BytesIO(data)) as picture:
+            picture.verify()
+            assert picture.size[0] > 100 and picture.size[1] > 100
     for link in parser.links:
         assert not link.startswith(("http:", "https:", "//")), f"needs the network: {link}"
 
@@ -85,8 +86,10 @@ def test_every_image_resolves_and_nothing_needs_the_network(
     parser = _parse(page)
     _check_images(page, parser)
     # Figures: descriptions, responses, Fig. 7, Fig. 11 twice, one per motion, Fig. 9, sweep,
-    # plus Fig. 10 when reconstruction ran.
-    assert len(parser.images) == 7 + len(results.motions) + bool(results.modes)
+    # plus Fig. 10 when reconstruction ran, and the robot's hand paths and the torso
+    # animation when the robot ran.
+    robot = any(m.robot is not None for m in results.motions)
+    assert len(parser.images) == 7 + len(results.motions) + bool(results.modes) + 2 * robot
     assert "results.json" in parser.links
     assert (page.parent / "results.json").is_file()
 

@@ -151,6 +151,14 @@ def resolve_imitator(
     return found, f"ran: {name}"
 
 
+def _joint_positions(out: Any, stride: int) -> FloatArray | None:
+    """The torso's joint centres over time, when the imitation is primimit's own."""
+    from .actuation import Imitation
+    from .export import joint_positions
+
+    return joint_positions(out)[::stride] if isinstance(out, Imitation) else None
+
+
 def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> MotionResult:
     if imitator is None:
         return result
@@ -200,5 +208,6 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
         unreachable_frames={
             str(k): int(v) for k, v in getattr(out, "unreachable_frames", {}).items()
         },
+        joint_positions=_joint_positions(out, stride),
     )
     return replace(result, robot=outcome)

@@ -238,6 +238,9 @@ class RobotResult:
         Per robot arm, the via-points, sampled as ``hand_positions``.
     unreachable_frames : dict of str to int
         Per robot arm, via-point frames beyond reach (saturated at the workspace boundary).
+    joint_positions : ndarray of shape (n, n_points, 3) or None
+        The torso's joint centres over time (``primimit.export.joint_positions``), sampled
+        as ``hand_positions``: what the stick-figure animation draws.
     """
 
     source: str
@@ -245,6 +248,7 @@ class RobotResult:
     hand_positions: dict[str, FloatArray]
     targets: dict[str, FloatArray]
     unreachable_frames: dict[str, int] = field(default_factory=dict)
+    joint_positions: FloatArray | None = None
 
     def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
         """Plain data for JSON (the paths only with ``traces``)."""
@@ -256,6 +260,9 @@ class RobotResult:
             else {},
             "targets": {k: v.tolist() for k, v in self.targets.items()} if traces else {},
             "unreachable_frames": dict(self.unreachable_frames),
+            "joint_positions": self.joint_positions.tolist()
+            if traces and self.joint_positions is not None
+            else None,
         }
 
     @classmethod
@@ -269,6 +276,9 @@ class RobotResult:
             unreachable_frames={
                 str(k): int(v) for k, v in doc.get("unreachable_frames", {}).items()
             },
+            joint_positions=None
+            if doc.get("joint_positions") is None
+            else _array(doc["joint_positions"], 3),
         )
 
 

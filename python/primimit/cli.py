@@ -424,3 +424,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"primimit {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except ImportError as exc:  # an optional extra (video, c3d, plot) is not installed
+        if args.debug:
+            raise
+        print(f"primimit {args.command}: error: {exc}", file=sys.stderr)
+        return 1

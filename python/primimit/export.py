@@ -22,7 +22,7 @@ from ._fileio import write_atomic
 from ._typing import FloatArray
 from .actuation import Imitation, Torso
 
-__all__ = ["joint_positions", "write_bvh", "write_joint_csv"]
+__all__ = ["joint_positions", "torso_bones", "write_bvh", "write_joint_csv"]
 
 # robot axis index -> (BVH axis letter, BVH axis index)
 _TO_BVH = {0: ("Z", 2), 1: ("X", 0), 2: ("Y", 1)}
@@ -165,3 +165,18 @@ def joint_positions(imitation: Imitation, *, torso: Torso | None = None) -> Floa
         [np.zeros((n, 1, 3)), pos.transpose(1, 0, 2), np.stack(hands, axis=1)], axis=1
     )
     return points
+
+
+def torso_bones(torso: Torso | None = None) -> list[tuple[int, int]]:
+    """Pairs of point indices of :func:`joint_positions` that are joined by a segment."""
+    robot = torso if torso is not None else Torso()
+    joints = robot._sim.skeleton()["joints"]
+    names = [j["name"] for j in joints]
+    neck = names.index("neck_yaw") + 1
+    # the clavicles: draw each shoulder from the neck's base, not from the waist it hangs on
+    bones = [
+        (neck if j["name"].endswith("shoulder_abduction") else int(j["parent"]) + 1, i + 1)
+        for i, j in enumerate(joints)
+    ]
+    n = len(joints)
+    return [*bones, (13, n + 1), (20, n + 2)]  # wrist_deviation links to the hand points

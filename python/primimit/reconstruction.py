@@ -26,7 +26,7 @@ Humanoid Imitation." Proc. IEEE-RAS Humanoids 2000, Section 5.5 and Eq. 7.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -35,7 +35,7 @@ from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import as_trajectory, check_choice, check_positive
 from .classification import Classification, Segment
 from .errors import ParameterError, ShapeError
-from .primitives import PrimitiveSet
+from .primitives import Primitive, PrimitiveSet
 
 __all__ = [
     "ANCHORS",
@@ -136,6 +136,7 @@ class _Plan:
     """Flat index arrays over every (segment, description row) pair; built once."""
 
     segments: tuple[Segment, ...]
+    source: IntArray  # (n_seg,) the description laid for each segment (see _time_warped)
     start: IntArray  # (n_seg,) anchor: the frame the description is laid from
     box_first: IntArray  # (n_seg,) first frame of the input's bounding box
     box_last: IntArray  # (n_seg,) its last frame
@@ -194,11 +195,6 @@ def _plan(
             raise ParameterError(
                 f"{where}: expected an index in 0..{len(primitives) - 1}, got {s.index}"
             )
-        if s.length != primitives.lengths[s.index]:
-            raise ParameterError(
-                f"{where}: expected length {primitives.lengths[s.index]} of description "
-                f"{s.index}, got {s.length}"
-            )
         if not 0 <= s.start <= s.end or s.last_frame > n_frames - 1:
             raise ParameterError(
                 f"{where}: expected 0 <= start <= end and end + length <= {n_frames - 1}, "
@@ -223,9 +219,45 @@ def _plan(
         box_first, box_last = start, start + lengths
     grad_seg, grad_k = _flat_rows(lengths)
     point_seg, point_k = _flat_rows(lengths + 1)
+    source = np.array([s.index for s in segments], dtype=np.int64)
     return _Plan(
-        segments, start, box_first, box_last, lengths, grad_seg, grad_k, point_seg, point_k
+        segments,
+        source,
+        start,
+        box_first,
+        box_last,
+        lengths,
+        grad_seg,
+        grad_k,
+        point_seg,
+        point_k,
     )
+
+
+def _time_warped(primitives: PrimitiveSet, plan: _Plan) -> tuple[PrimitiveSet, _Plan]:
+    """Descriptions a time-warping classifier matched at another duration are laid resampled.
+
+    The paper's classifier always matches description ``i`` at its own length ``l_i``; the
+    calibrated mode matches copies resampled in time, and its segments carry that length.
+    Such a segment lays its description resampled (evenly in time, as ``match`` does) to
+    the segment's length; the set is extended by those copies and ``source`` points at them.
+    """
+    from .encoding import encode
+    from .matching import resample_path
+
+    extra: list[FloatArray] = []
+    source = plan.source.copy()
+    for j, s in enumerate(plan.segments):
+        description = primitives[s.index]
+        if s.length != description.length:
+            extra.append(encode(resample_path(description.path(), s.length + 1)))
+            source[j] = len(primitives) + len(extra) - 1
+    if not extra:
+        return primitives, plan
+    items = list(primitives) + [
+        Primitive(f"__warped_{k}", "warped", "any", g) for k, g in enumerate(extra)
+    ]
+    return PrimitiveSet(tuple(items)), replace(plan, source=source)
 
 
 def _bridge(trajectory: FloatArray) -> FloatArray:
@@ -418,6 +450,7 @@ def reconstruct_segments(
     rate = None if fps is None else check_positive(fps, "fps")
     step = _check_step_length(step_length, checked) if mode == "basic" else float("nan")
     plan = _plan(classification, primitives, checked.shape[0], anchor)
+    primitives, plan = _time_warped(primitives, plan)
     bridged = _bridge(checked)
     if mode == "basic":
         out, offsets, scales = _basic(bridged, plan, primitives, step)
@@ -543,7 +576,7 @@ def _basic(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     n_frames, n_dims = bridged.shape
     gradients, grad_first = _stacked(primitives)
-    index = np.array([s.index for s in plan.segments], dtype=np.int64)
+    index = plan.source
     rows = gradients[grad_first[index][plan.grad_seg] + plan.grad_k]
     summed = _accumulate(plan.start[plan.grad_seg] + plan.grad_k, rows, n_frames - 1)
     norm = np.linalg.norm(summed, axis=1, keepdims=True)
@@ -561,7 +594,7 @@ def _scaled(
     if not plan.segments:
         return np.zeros((n_frames, n_dims)), np.zeros((0, n_dims)), np.zeros((0, n_dims))
     paths, path_first, path_lo, path_hi = _stacked_paths(primitives)
-    index = np.array([s.index for s in plan.segments], dtype=np.int64)
+    index = plan.source
     lo, hi = _bounding_boxes(trajectory, bridged, plan.box_first, plan.box_last)
     extent = (path_hi - path_lo)[index]
     flat = extent <= _FLAT
@@ -582,6 +615,6 @@ def _per_segment(
     for j, s in enumerate(plan.segments):
         first = int(plan.start[j])
         frames = np.arange(first, first + s.length + 1, dtype=np.int64)
-        path = offsets[j] + scales[j] * primitives[s.index].path()
+        path = offsets[j] + scales[j] * primitives[int(plan.source[j])].path()
         out.append(SegmentReconstruction(s, frames, path, offsets[j].copy(), scales[j].copy()))
     return tuple(out)

@@ -548,6 +548,8 @@ def write_report(
     )
     # Drawing is cheap; rendering to PNG is the slow step, so it is what progress counts.
     planned = list(_figures(results))
+    animated = _animated_motion(results)
+    total = len(planned) + (animated is not None)
     parts: list[str] = []
     robot_parts: list[str] = []
     for k, shown in enumerate(planned):
@@ -564,9 +566,49 @@ def write_report(
             f"<figcaption>{html.escape(shown.caption)}</figcaption></figure>"
         )
         if progress is not None:
-            progress(f"figure {shown.key}", k + 1, len(planned))
+            progress(f"figure {shown.key}", k + 1, total)
+    if animated is not None:
+        robot_parts.append(_torso_animation(animated, folder, embed=embed))
+        if progress is not None:
+            progress("figure torso-animation", total, total)
     page = _page(results, title, parts, robot_parts, bool(traced))
     return write_atomic(folder / "report.html", page)
+
+
+def _animated_motion(results: ExperimentResults) -> MotionResult | None:
+    """The first motion whose imitation recorded the torso's joint positions."""
+    for m in results.motions:
+        if m.robot is not None and m.robot.joint_positions is not None:
+            return m
+    return None
+
+
+def _torso_animation(motion: MotionResult, folder: Path, *, embed: bool) -> str:
+    """The motion's imitation as a stick figure seen from the front (GIF)."""
+    from .export import torso_bones
+    from .plot import torso_animation
+
+    assert motion.robot is not None and motion.robot.joint_positions is not None  # chosen so
+    (folder / "figures").mkdir(exist_ok=True)
+    path = torso_animation(
+        motion.robot.joint_positions,
+        torso_bones(),
+        folder / "figures" / "torso.gif",
+        fps=motion.fps,
+        every=3,
+    )
+    src = (
+        "data:image/gif;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+        if embed
+        else "figures/torso.gif"
+    )
+    title = f"The torso imitating the {motion.name} motion"
+    return (
+        f'<figure id="torso-animation"><h3>{html.escape(title)}</h3>'
+        f'<img src="{src}" alt="{html.escape(title)}">'
+        "<figcaption>The simulated torso's joints seen from the front (every third frame,"
+        " real time).</figcaption></figure>"
+    )
 
 
 def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
