@@ -588,7 +588,8 @@ def _torso_animation(motion: MotionResult, folder: Path, *, embed: bool) -> str:
     from .export import torso_bones
     from .plot import torso_animation
 
-    assert motion.robot is not None and motion.robot.joint_positions is not None  # chosen so
+    if motion.robot is None or motion.robot.joint_positions is None:
+        raise ParameterError(f"results: motion {motion.name!r} recorded no joint positions")
     (folder / "figures").mkdir(exist_ok=True)
     path = torso_animation(
         motion.robot.joint_positions,
