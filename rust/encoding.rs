@@ -107,24 +107,53 @@ impl GradientStream {
     /// # Errors
     /// As [`encode`].
     pub fn encode(trajectory: ArrayView2<'_, f64>, min_step: f64) -> Result<Self> {
-        check_trajectory("trajectory", trajectory)?;
-        check_min_step(min_step)?;
         let (n_frames, n_dims) = trajectory.dim();
-        let n = n_frames - 1;
-        let mut comps = vec![vec![0.0; n]; n_dims];
-        let mut energy = vec![0.0; n];
-        let (mut delta, mut unit) = ([0.0; 3], [0.0; 3]);
-        for t in 0..n {
-            for k in 0..n_dims {
-                delta[k] = trajectory[[t + 1, k]] - trajectory[[t, k]];
-            }
-            unit_step(&delta[..n_dims], min_step, &mut unit[..n_dims]);
-            for k in 0..n_dims {
-                comps[k][t] = unit[k];
-                energy[t] += unit[k] * unit[k];
-            }
+        if !(2..=3).contains(&n_dims) || n_frames < 2 {
+            check_trajectory("trajectory", trajectory)?; // names the shape problem
         }
-        Ok(Self { comps, energy })
+        check_min_step(min_step)?;
+        // One contiguous row-major pass (a strided view is copied once into that layout).
+        let rows = trajectory.as_standard_layout();
+        let data = rows.as_slice().unwrap_or(&[]);
+        if data.len() != n_frames * n_dims {
+            // unreachable: a standard-layout array is one contiguous slice
+            return Err(Error::shape(
+                "trajectory",
+                "a contiguous array",
+                &[n_frames, n_dims],
+            ));
+        }
+        if let Some(at) = data.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                name: "trajectory",
+                frame: at / n_dims,
+                value: data[at],
+            });
+        }
+        Ok(if n_dims == 2 {
+            Self::encode_rows::<2>(data, min_step)
+        } else {
+            Self::encode_rows::<3>(data, min_step)
+        })
+    }
+
+    /// Eq. 1 over row-major positions of `D` coordinates (finite, at least two rows).
+    fn encode_rows<const D: usize>(data: &[f64], min_step: f64) -> Self {
+        let n = data.len() / D - 1;
+        let mut comps = vec![vec![0.0; n]; D];
+        let mut energy = vec![0.0; n];
+        let mut unit = [0.0; D];
+        for (t, pair) in data.windows(2 * D).step_by(D).enumerate() {
+            let delta: [f64; D] = core::array::from_fn(|k| pair[D + k] - pair[k]);
+            unit_step(&delta, min_step, &mut unit);
+            let mut e = 0.0;
+            for (k, &u) in unit.iter().enumerate() {
+                comps[k][t] = u;
+                e += u * u;
+            }
+            energy[t] = e;
+        }
+        Self { comps, energy }
     }
 
     /// Wraps already computed gradients of shape `(n, d)`, `n >= 1`, `d` 2 or 3, finite.

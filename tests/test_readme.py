@@ -40,18 +40,19 @@ def test_cli_lines_run(tmp_path: Path) -> None:
         check=False,
     )
     assert demo.returncode == 0, demo.stderr
-    assert (tmp_path / "primimit-demo" / "summary.json").is_file()
-    for block in _blocks(""):
-        for line in block.splitlines():
-            if line.startswith("primimit classify"):
-                args = line.split()[1:]
-                run = subprocess.run(
-                    [sys.executable, "-m", "primimit", *args],
-                    cwd=tmp_path,
-                    capture_output=True,
-                    text=True,
-                    timeout=120,
-                    check=False,
-                )
-                assert run.returncode == 0, run.stderr
-                assert (tmp_path / "segments.json").is_file()
+    assert (tmp_path / "primimit-demo" / "results.json").is_file()
+    assert (tmp_path / "primimit-demo" / "report.html").is_file()
+    commands = re.findall(r"^primimit (?:classify|imitate|evaluate) .*$", README, flags=re.M)
+    assert len(commands) == 3
+    for line in commands:
+        run = subprocess.run(
+            [sys.executable, "-m", "primimit", *line.split()[1:]],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            check=False,
+        )
+        assert run.returncode == 0, run.stderr
+    assert (tmp_path / "segments.json").is_file()
+    assert (tmp_path / "robot" / "torso.bvh").is_file()

@@ -24,8 +24,11 @@ __all__ = [
 ]
 
 
-def as_float_array(value: ArrayLike, name: str) -> FloatArray:
-    """Return ``value`` as a C-contiguous float64 array owned by the caller.
+def as_float_array(value: ArrayLike, name: str, *, copy: bool = True) -> FloatArray:
+    """Return ``value`` as a C-contiguous float64 array, owned by the caller.
+
+    With ``copy=False`` an input that already is C-contiguous float64 is returned as it
+    is (for read-only consumers, such as the Rust kernels, which copy what they keep).
 
     Booleans, strings, objects and complex numbers are refused: silently turning them
     into floats would hide a mistake.
@@ -43,11 +46,15 @@ def as_float_array(value: ArrayLike, name: str) -> FloatArray:
             ) from None
     if array.dtype.kind not in "iuf":
         raise ParameterError(f"{name}: expected a numeric array, got dtype {array.dtype}")
+    if not copy and array.dtype == np.float64 and array.flags.c_contiguous:
+        return array
     return np.array(array, dtype=np.float64, order="C", copy=True)
 
 
 def first_nonfinite_frame(array: FloatArray) -> int | None:
     """Index along axis 0 of the first row holding NaN or infinity, or None."""
+    if np.isfinite(array).all():  # the common case, one pass without temporaries per row
+        return None
     bad = ~np.isfinite(array.reshape(array.shape[0], -1)).all(axis=1)
     hits = np.flatnonzero(bad)
     return int(hits[0]) if hits.size else None
@@ -60,6 +67,7 @@ def as_trajectory(
     dims: Iterable[int] = (2, 3),
     min_frames: int = 2,
     allow_nan: bool = False,
+    copy: bool = True,
 ) -> FloatArray:
     """Coerce a ``(n_frames, n_dims)`` trajectory to float64 and check it.
 
@@ -75,6 +83,8 @@ def as_trajectory(
         Fewest frames accepted.
     allow_nan : bool
         Accept NaN rows (dropped tracker frames); infinities are always refused.
+    copy : bool
+        As in :func:`as_float_array`.
 
     Raises
     ------
@@ -83,7 +93,7 @@ def as_trajectory(
     ParameterError
         Non-numeric data, or non-finite values (the message names the first bad frame).
     """
-    array = as_float_array(value, name)
+    array = as_float_array(value, name, copy=copy)
     allowed = tuple(dims)
     if array.ndim != 2:
         raise ShapeError(

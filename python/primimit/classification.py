@@ -277,7 +277,8 @@ def respond(
             scales=scales,
         ).responses
     check_choice(nan, "nan", ("raise", "split"))
-    checked = as_trajectory(trajectory, allow_nan=nan == "split")
+    # no copy: the kernels only read it, and copy what they keep before releasing the GIL
+    checked = as_trajectory(trajectory, allow_nan=nan == "split", copy=False)
     if nan == "split" and np.isnan(checked).any():
         return _respond_pieces(
             checked,
