@@ -38,10 +38,11 @@ from typing import Any
 
 import numpy as np
 
+from .._fileio import write_atomic
 from .._typing import FloatArray
 from ..errors import PrimimitError, TrackingFormatError
 from ._motion import Motion
-from ._truth import TruthSegment, write_atomic
+from ._truth import TruthSegment
 
 __all__ = ["FORMAT", "MAX_BYTES", "MAX_VALUES", "VERSION", "load_motion", "save_motion"]
 

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .._fileio import write_atomic
 from .._typing import FloatArray, IntArray
 from ..errors import ParameterError, ShapeError
 from ._figure import ARMS
@@ -21,7 +22,6 @@ from ._truth import (
     frame_labels,
     segment_rows,
     segment_table_csv,
-    write_atomic,
 )
 
 __all__ = ["Motion"]

@@ -15,10 +15,8 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -35,7 +33,6 @@ __all__ = [
     "frame_labels",
     "segment_rows",
     "segment_table_csv",
-    "write_atomic",
 ]
 
 PRIMITIVE_KINDS = ("line", "circle", "arc")
@@ -142,22 +139,3 @@ def segment_table_csv(rows: Iterable[SegmentRow]) -> str:
     writer.writerow(SEGMENT_TABLE_HEADER)
     writer.writerows(rows)
     return buffer.getvalue()
-
-
-def write_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to a temporary file beside ``path`` and rename it into place.
-
-    An interrupted run therefore never leaves a half-written file under the final name.
-    """
-    target = Path(path)
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        with tmp.open("wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        tmp.replace(target)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return target
