@@ -40,12 +40,13 @@ from typing import Any
 
 import numpy as np
 
+from ._options import check_stream_options, finite_runs
 from ._typing import ArrayLike, FloatArray, IntArray
-from ._validate import as_trajectory, check_choice, check_nonnegative
+from ._validate import as_trajectory, check_choice
 from .encoding import encode
-from .errors import ParameterError, ShapeError
+from .errors import ParameterError
 from .matching import resample_path
-from .primitives import ARMS, PrimitiveSet
+from .primitives import PrimitiveSet
 
 __all__ = [
     "DEFAULT_FACTORS",
@@ -262,42 +263,21 @@ def _check_calibrated(
     scales: ArrayLike | None,
 ) -> tuple[FloatArray, list[tuple[int, int]], dict[str, Any]]:
     """Validate the calibrated mode's inputs; the finite runs of at least two frames."""
-    from .classification import KERNELS
-
     check_choice(nan, "nan", ("raise", "split"))
     checked = as_trajectory(trajectory, allow_nan=nan == "split")
-    if checked.shape[1] != primitives.n_dims:
-        raise ShapeError(
-            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
-            f" got shape {checked.shape}"
-        )
     if scales is not None:
         raise ParameterError('scales: calibrated mode sets its own; use mode="paper"')
-    step = check_nonnegative(min_step, "min_step")
-    check_choice(kernel, "kernel", KERNELS)
-    check_choice(arms, "arms", ("all", "same"))
-    if arm is not None:
-        check_choice(arm, "arm", ARMS)
-    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
-        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
-    if not isinstance(keep_responses, bool):
-        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
-    competing = None
-    if arms == "same":
-        if arm is None:
-            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
-        competing = primitives.indices_for_arm(arm)
-        if not competing:
-            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
-    finite = np.isfinite(checked).all(axis=1)
-    if not finite.any():
-        raise ParameterError("trajectory: expected some finite frames, got only NaN")
-    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
-    pieces = [
-        (a, b)
-        for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True)
-        if b - a >= 2
-    ]
+    step, competing = check_stream_options(
+        checked,
+        primitives,
+        arm=arm,
+        arms=arms,
+        keep_responses=keep_responses,
+        min_step=min_step,
+        kernel=kernel,
+        threads=threads,
+    )
+    pieces = finite_runs(checked)
     opts = {
         "competing": competing,
         "keep_responses": keep_responses,

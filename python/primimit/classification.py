@@ -19,16 +19,16 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._options import KERNELS, check_stream_options, finite_runs
 from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import (
     as_float_array,
     as_trajectory,
     check_choice,
     check_fraction,
-    check_nonnegative,
 )
 from .errors import ParameterError, ShapeError
-from .primitives import ARMS, PrimitiveSet
+from .primitives import PrimitiveSet
 
 __all__ = [
     "DEFAULT_THRESHOLD",
@@ -63,10 +63,6 @@ largest weight among segments starting within this many frames of it (4 s at 30 
 
 MERGE_GAP = 3
 """Calibrated mode: segments of one description at most this many frames apart merge."""
-
-KERNELS = ("fast", "direct")
-"""Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
-formula as written; the reference)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -291,28 +287,17 @@ def respond(
             threads=threads,
             scales=scales,
         )
-    if checked.shape[1] != primitives.n_dims:
-        raise ShapeError(
-            f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
-            f" got shape {checked.shape}"
-        )
-    step = check_nonnegative(min_step, "min_step")
-    check_choice(kernel, "kernel", KERNELS)
-    check_choice(arms, "arms", ("all", "same"))
-    if arm is not None:
-        check_choice(arm, "arm", ARMS)
-    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
-        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
-    if not isinstance(keep_responses, bool):
-        raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
-    if arms == "same":
-        if arm is None:
-            raise ParameterError('arm: expected "left", "right" or "any" with arms="same"')
-        competing = primitives.indices_for_arm(arm)
-        if not competing:
-            raise ParameterError(f"arm: the primitive set has no descriptions for {arm!r}")
-    else:
-        competing = list(range(len(primitives)))
+    step, chosen = check_stream_options(
+        checked,
+        primitives,
+        arm=arm,
+        arms=arms,
+        keep_responses=keep_responses,
+        min_step=min_step,
+        kernel=kernel,
+        threads=threads,
+    )
+    competing = list(range(len(primitives))) if chosen is None else chosen
     descriptions = [primitives.gradients[i] for i in competing]
     factors = None
     if scales is not None:
@@ -347,18 +332,12 @@ def _respond_pieces(trajectory: FloatArray, primitives: PrimitiveSet, **options:
     response = np.zeros(n)
     keep = bool(options["keep_responses"])
     matrix = np.zeros((len(primitives), n)) if keep else None
-    finite = np.isfinite(trajectory).all(axis=1)
-    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
-    for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True):
-        if b - a < 2:
-            continue  # a lone frame has no gradient
+    for a, b in finite_runs(trajectory):  # a lone frame has no gradient: skipped
         piece = respond(trajectory[a:b], primitives, **options)
         best[a : b - 1] = piece.best
         response[a : b - 1] = piece.best_response
         if matrix is not None and piece.responses is not None:
             matrix[:, a : b - 1] = piece.responses
-    if not finite.any():
-        raise ParameterError("trajectory: expected some finite frames, got only NaN")
     return Responses(best, response, matrix)
 
 
