@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use super::convert::{bank, response_config};
 use super::{detached, errors::to_pyerr};
 use crate::encoding::{self, GradientStream};
-use crate::response;
+use crate::response::{self, PrimitiveBank, ResponseConfig};
 use crate::segment as segmentation;
 
 type Vector<'py, T> = Bound<'py, PyArray1<T>>;
@@ -23,6 +23,21 @@ fn encode<'py>(
     Ok(gradients.into_pyarray(py))
 }
 
+/// The kernels' inputs copied into owned Rust data (so the GIL can be released).
+fn owned_inputs(
+    trajectory: &PyReadonlyArray2<'_, f64>,
+    descriptions: &[PyReadonlyArray2<'_, f64>],
+    min_step: f64,
+    kernel: &str,
+    threads: usize,
+    scales: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<(GradientStream, PrimitiveBank, ResponseConfig)> {
+    let config = response_config(kernel, threads)?;
+    let bank = bank(descriptions, scales)?;
+    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    Ok((stream, bank, config))
+}
+
 /// `best_response(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (Q, L)`.
 #[pyfunction]
 #[pyo3(signature = (trajectory, descriptions, min_step, kernel, threads, scales=None))]
@@ -35,9 +50,14 @@ fn best_response<'py>(
     threads: usize,
     scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Vector<'py, i64>, Vector<'py, f64>)> {
-    let config = response_config(kernel, threads)?;
-    let bank = bank(&descriptions, scales)?;
-    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let (stream, bank, config) = owned_inputs(
+        &trajectory,
+        &descriptions,
+        min_step,
+        kernel,
+        threads,
+        scales,
+    )?;
     let best = detached(py, move || response::best_response(&stream, &bank, &config))?;
     Ok((best.best.into_pyarray(py), best.response.into_pyarray(py)))
 }
@@ -54,9 +74,14 @@ fn responses<'py>(
     threads: usize,
     scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Matrix<'py>, Vector<'py, i64>, Vector<'py, f64>)> {
-    let config = response_config(kernel, threads)?;
-    let bank = bank(&descriptions, scales)?;
-    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let (stream, bank, config) = owned_inputs(
+        &trajectory,
+        &descriptions,
+        min_step,
+        kernel,
+        threads,
+        scales,
+    )?;
     let all = detached(py, move || response::responses(&stream, &bank, &config))?;
     Ok((
         all.responses.into_pyarray(py),
