@@ -45,6 +45,7 @@ test: test-rust test-python ## every test: Rust then Python
 
 bench: ## criterion benches and the Python benches (slow; not part of test)
 	$(CARGO) bench --bench core
+	$(CARGO) bench --bench sim
 	$(PYTHON) -m pytest -q benches/python --benchmark-only -p no:cacheprovider
 
 all: install lint test ## install, lint and test, as CI does
