@@ -11,6 +11,7 @@
 use ndarray::{Array2, ArrayView2, Axis};
 
 use crate::error::{Error, Result};
+use crate::parallel;
 
 /// Checks a `(n_frames, n_dims)` trajectory: `n_dims` 2 or 3, at least two frames, finite.
 ///
@@ -92,6 +93,9 @@ pub fn encode(trajectory: ArrayView2<'_, f64>, min_step: f64) -> Result<Array2<f
     GradientStream::encode(trajectory, min_step).map(|stream| stream.to_array())
 }
 
+/// One chunk of an encoding: its first frame, its part of each component, its energies.
+type Chunk<'a> = (usize, Vec<&'a mut [f64]>, &'a mut [f64]);
+
 /// Unit gradients of one end-point stream, `n_frames - 1` of them, component-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GradientStream {
@@ -107,6 +111,19 @@ impl GradientStream {
     /// # Errors
     /// As [`encode`].
     pub fn encode(trajectory: ArrayView2<'_, f64>, min_step: f64) -> Result<Self> {
+        Self::encode_on(trajectory, min_step, 1)
+    }
+
+    /// As [`Self::encode`], on `threads` threads (0: every core). The result does not depend
+    /// on the thread count: every gradient is computed the same way, only where differs.
+    ///
+    /// # Errors
+    /// As [`encode`].
+    pub fn encode_on(
+        trajectory: ArrayView2<'_, f64>,
+        min_step: f64,
+        threads: usize,
+    ) -> Result<Self> {
         let (n_frames, n_dims) = trajectory.dim();
         if !(2..=3).contains(&n_dims) || n_frames < 2 {
             check_trajectory("trajectory", trajectory)?; // names the shape problem
@@ -131,27 +148,43 @@ impl GradientStream {
             });
         }
         Ok(if n_dims == 2 {
-            Self::encode_rows::<2>(data, min_step)
+            Self::encode_rows::<2>(data, min_step, threads)
         } else {
-            Self::encode_rows::<3>(data, min_step)
+            Self::encode_rows::<3>(data, min_step, threads)
         })
     }
 
-    /// Eq. 1 over row-major positions of `D` coordinates (finite, at least two rows).
-    fn encode_rows<const D: usize>(data: &[f64], min_step: f64) -> Self {
+    /// Eq. 1 over row-major positions of `D` coordinates (finite, at least two rows), in
+    /// chunks of frames spread over `threads`.
+    fn encode_rows<const D: usize>(data: &[f64], min_step: f64, threads: usize) -> Self {
+        const CHUNK: usize = 1 << 16;
         let n = data.len() / D - 1;
-        let mut comps = vec![vec![0.0; n]; D];
+        let mut comps: Vec<Vec<f64>> = (0..D).map(|_| vec![0.0; n]).collect();
         let mut energy = vec![0.0; n];
-        let mut unit = [0.0; D];
-        for (t, pair) in data.windows(2 * D).step_by(D).enumerate() {
-            let delta: [f64; D] = core::array::from_fn(|k| pair[D + k] - pair[k]);
-            unit_step(&delta, min_step, &mut unit);
-            let mut e = 0.0;
-            for (k, &u) in unit.iter().enumerate() {
-                comps[k][t] = u;
-                e += u * u;
-            }
-            energy[t] = e;
+        {
+            let mut columns: Vec<_> = comps.iter_mut().map(|c| c.chunks_mut(CHUNK)).collect();
+            let tasks: Vec<Chunk<'_>> = energy
+                .chunks_mut(CHUNK)
+                .enumerate()
+                .map(|(b, e)| {
+                    let parts = columns.iter_mut().filter_map(Iterator::next).collect();
+                    (b * CHUNK, parts, e)
+                })
+                .collect();
+            parallel::for_each(threads, tasks, |(start, mut parts, energy)| {
+                let mut unit = [0.0; D];
+                for (u, e) in energy.iter_mut().enumerate() {
+                    let at = (start + u) * D;
+                    let delta: [f64; D] = core::array::from_fn(|k| data[at + D + k] - data[at + k]);
+                    unit_step(&delta, min_step, &mut unit);
+                    let mut sum = 0.0;
+                    for (part, &x) in parts.iter_mut().zip(&unit) {
+                        part[u] = x;
+                        sum += x * x;
+                    }
+                    *e = sum;
+                }
+            });
         }
         Self { comps, energy }
     }

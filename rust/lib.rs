@@ -8,6 +8,7 @@
 
 pub mod encoding;
 pub mod error;
+mod parallel;
 pub mod response;
 pub mod segment;
 pub mod sim;

@@ -34,7 +34,8 @@ fn owned_inputs(
 ) -> PyResult<(GradientStream, PrimitiveBank, ResponseConfig)> {
     let config = response_config(kernel, threads)?;
     let bank = bank(descriptions, scales)?;
-    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
+    let stream = GradientStream::encode_on(trajectory.as_array(), min_step, config.threads())
+        .map_err(to_pyerr)?;
     Ok((stream, bank, config))
 }
 

@@ -27,8 +27,9 @@
 use ndarray::ArrayViewMut2;
 use pulp::{Arch, Simd, WithSimd};
 
-use super::{direct_distance2, threads, Block, PrimitiveBank, EPS, TIE};
+use super::{direct_distance2, Block, PrimitiveBank, EPS, TIE};
 use crate::encoding::GradientStream;
+use crate::parallel;
 
 /// Relative threshold below which `dist^2` from the correlation form is recomputed exactly.
 const GUARD: f64 = 1e-4;
@@ -121,7 +122,7 @@ pub(crate) fn run_on(
 ) {
     let (rows, _) = arch.dispatch(ShapeOp);
     let tiles = Tiles::new(bank, rows);
-    threads::for_each(n_threads, blocks, |block| {
+    parallel::for_each(n_threads, blocks, |block| {
         arch.dispatch(BlockOp {
             stream,
             bank,

@@ -37,7 +37,6 @@ mod bank;
 mod decode;
 mod direct;
 mod fast;
-mod threads;
 
 use ndarray::{Array2, ArrayViewMut2, Axis};
 
@@ -46,6 +45,7 @@ pub use decode::{decode, DecodeConfig, Decoded};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
+use crate::parallel;
 
 /// The floor on the distance in Eq. 5, so an exact match scores `l_i / eps`, not infinity.
 pub const EPS: f64 = 1e-9;
@@ -236,7 +236,7 @@ fn run(
         })
         .collect();
     match config.kernel() {
-        Kernel::Direct => threads::for_each(config.threads(), blocks, |block| {
+        Kernel::Direct => parallel::for_each(config.threads(), blocks, |block| {
             direct::block(stream, bank, block);
         }),
         Kernel::Fast => fast::run(stream, bank, config.threads(), blocks),

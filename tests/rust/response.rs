@@ -258,3 +258,25 @@ fn segments_follow_the_winner() {
     assert_eq!(*kinds.last().unwrap(), 1);
     assert!(seg.valid.iter().any(|&v| v));
 }
+
+#[test]
+fn encoding_is_the_same_on_any_number_of_threads() {
+    let steps: Vec<_> = (0..200_000)
+        .map(|t| {
+            let x = t as f64 * 0.013;
+            (x.sin(), (2.1 * x).cos(), 0.3)
+        })
+        .collect();
+    let trajectory = random_walk(&steps, 3, 11);
+    let one = GradientStream::encode_on(trajectory.view(), 0.0, 1).unwrap();
+    for threads in [2, 0] {
+        assert_eq!(
+            GradientStream::encode_on(trajectory.view(), 0.0, threads).unwrap(),
+            one
+        );
+    }
+    assert_eq!(
+        one.to_array(),
+        primimit::encoding::encode(trajectory.view(), 0.0).unwrap()
+    );
+}

@@ -1,4 +1,5 @@
-//! Running independent blocks on a chosen number of threads.
+//! Running independent pieces of work (blocks of window starts, chunks of frames) on a
+//! chosen number of threads.
 //!
 //! `threads = 1` runs inline (no pool, no synchronisation: the cheapest call for short
 //! streams); `0` uses rayon's global pool (every core); any other count uses a pool of that
