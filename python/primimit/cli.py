@@ -261,7 +261,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _save_hand_paths(imitation: Any, path: Path) -> None:
-    """The robot's hand paths against the via-points, if matplotlib (the plot extra) is here."""
+    """The robot's hand paths against the via-points (skipped if matplotlib is missing)."""
     try:
         import matplotlib
     except ImportError:
