@@ -173,7 +173,6 @@ fn store<S: Simd>(simd: S, slice: &mut [f64], at: usize, value: S::f64s) {
 }
 
 #[inline(always)]
-#[allow(clippy::needless_pass_by_value)] // the op is consumed, as pulp's API wants
 fn block<S: Simd, const D: usize, const V: usize, const DIMS: usize>(simd: S, op: BlockOp<'_, '_>) {
     let BlockOp {
         stream,

@@ -507,8 +507,6 @@ impl TorsoSim {
     /// # Errors
     ///
     /// As [`TorsoSim::begin_rollout`] and [`TorsoSim::advance`].
-    // ndarray views are cheap handles passed by value, as ndarray's own API does.
-    #[allow(clippy::needless_pass_by_value)]
     pub fn rollout(
         &mut self,
         via_left: ArrayView2<'_, f64>,
@@ -531,8 +529,6 @@ impl TorsoSim {
     ///
     /// [`Error::Shape`], [`Error::Empty`] or [`Error::InvalidParameter`] for bad via-points,
     /// `fps`, `dt_s` or options.
-    // ndarray views are cheap handles passed by value, as ndarray's own API does.
-    #[allow(clippy::needless_pass_by_value)]
     pub fn begin_rollout(
         &mut self,
         via_left: ArrayView2<'_, f64>,

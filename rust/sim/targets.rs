@@ -116,8 +116,6 @@ impl ViaPlan {
     /// [`Error::Shape`] unless both arrays are `(n_frames, 3)` with the same `n_frames`;
     /// [`Error::Empty`] for zero frames; [`Error::InvalidParameter`] unless `fps` and
     /// `max_speed` are finite and positive.
-    // ndarray views are cheap handles passed by value, as ndarray's own API does.
-    #[allow(clippy::needless_pass_by_value)]
     pub fn new(
         via_left: ArrayView2<'_, f64>,
         via_right: ArrayView2<'_, f64>,
