@@ -173,7 +173,7 @@ def _print_results(results: Any) -> None:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .experiment import paper_experiment
+    from .experiment import paper_experiment, paper_motion
     from .report import write_report
 
     out = Path(args.out)
@@ -182,19 +182,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
     results = paper_experiment(
         seed=args.seed, threshold=args.threshold, arms=args.arms, progress=progress.update
     )
-    from . import synth
-
     for motion in results.motions:
         folder = out / motion.name
         folder.mkdir(exist_ok=True)
         write_atomic(folder / "segments.csv", _stream_segments_csv(motion))
         write_atomic(folder / "signals.json", _signals_json(motion))
         # the input itself, so a user can edit it and feed it back to `primimit classify`
-        performed = (
-            synth.default_training_motion(args.seed)
-            if motion.name == "training"
-            else synth.test_motion(motion.name, seed=args.seed)
-        )
+        performed = paper_motion(motion.name, args.seed)
         performed.save(folder / "motion.npz")
         performed.write_segment_table(folder / "truth.csv")
     report = write_report(results, out, progress=progress.update)

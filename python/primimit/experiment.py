@@ -95,6 +95,7 @@ __all__ = [
     "evaluate_motion",
     "noise_sweep",
     "paper_experiment",
+    "paper_motion",
 ]
 
 SWEEP_LEVELS = (0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0)
@@ -283,6 +284,19 @@ def noise_sweep(
     )
 
 
+def paper_motion(name: str, seed: int = 0) -> Any:
+    """The performance :func:`paper_experiment` evaluates under ``name``.
+
+    ``"training"`` is the performance the default set was derived from
+    (``synth.default_training_motion``); any other name is a test motion of Table 2.
+    """
+    from . import synth
+
+    if name == "training":
+        return synth.default_training_motion(seed)
+    return synth.test_motion(name, seed=seed)
+
+
 def paper_experiment(
     *,
     seed: int = 0,
@@ -361,14 +375,14 @@ def paper_experiment(
         "keep_traces": keep_traces,
     }
     robot, robot_note = resolve_imitator(imitator, recon)
-    training_motion = synth.default_training_motion(seed)
+    training_motion = paper_motion("training", seed)
     training = evaluate_motion(training_motion, keep_responses=keep_traces, **common)
     training = imitate(training, training_motion, robot)
     if progress is not None:
         progress("training motion", 1, total)
     tests = []
     for k, motion_name in enumerate(names):
-        motion = synth.test_motion(motion_name, seed=seed)
+        motion = paper_motion(motion_name, seed)
         tests.append(imitate(evaluate_motion(motion, **common), motion, robot))
         if progress is not None:
             progress(f"test motion {motion_name}", 2 + k, total)
