@@ -19,8 +19,8 @@ use primimit::sim::impedance::{control, ControlInput, HandInput};
 use primimit::sim::kinematics::Frames;
 use primimit::sim::model::Model;
 use primimit::sim::{
-    Body, DampingMode, Gains, Record, Rollout, RolloutOptions, Targets, TorsoConfig, TorsoSim,
-    N_DOF,
+    Body, DampingMode, Engine, Gains, Record, Rollout, RolloutOptions, Targets, TorsoConfig,
+    TorsoSim, N_DOF,
 };
 
 const FPS: f64 = 30.0;
@@ -66,36 +66,77 @@ fn max_torque(out: &Rollout) -> (f64, &'static str) {
     (t, primimit::sim::JOINT_NAMES[j])
 }
 
+/// Runs of the whole task per engine; the median rollout time counts.
+const RUNS: usize = 5;
+
 fn report() {
-    let config = TorsoConfig::default();
     let gains = Gains::default();
-    let (out, secs) = task(&config, &gains);
-    let (tmax, jmax) = max_torque(&out);
-    let sim = TorsoSim::new(&config).unwrap();
-    let limit_use = out
-        .max_abs_torque_nm
-        .iter()
-        .zip(sim.torque_limits())
-        .map(|(t, l)| t / l)
-        .fold(0.0, f64::max);
     println!("torso tracking task: circle r = 0.15 m, 0.5 Hz, frontal plane, 10 s, dt = 1 ms");
+    let mut paths = Vec::new();
+    let mut rates = Vec::new();
+    for engine in [Engine::Rapier, Engine::Articulated] {
+        let config = TorsoConfig::default().engine(engine);
+        let mut secs = Vec::new();
+        let mut out = None;
+        for _ in 0..RUNS {
+            let (o, s) = task(&config, &gains);
+            secs.push(s);
+            out = Some(o);
+        }
+        let out = out.unwrap();
+        secs.sort_by(f64::total_cmp);
+        let median = secs[RUNS / 2];
+        let (tmax, jmax) = max_torque(&out);
+        let sim = TorsoSim::new(&config).unwrap();
+        let limit_use = out
+            .max_abs_torque_nm
+            .iter()
+            .zip(sim.torque_limits())
+            .map(|(t, l)| t / l)
+            .fold(0.0, f64::max);
+        println!("  engine {}:", engine.name());
+        println!(
+            "    hand RMS after 1 s: left {:.2} mm, right {:.2} mm",
+            out.tracking_rms_m[0] * 1e3,
+            out.tracking_rms_m[1] * 1e3
+        );
+        println!(
+            "    max |torque|: {tmax:.2} N·m ({jmax}); highest fraction of a human limit {:.0} %; clipped steps {}",
+            100.0 * limit_use,
+            out.clipped_steps
+        );
+        println!(
+            "    whole rollout with controller: {} steps, median of {RUNS} runs {median:.3} s = {:.0} steps/s ({:.0}x real time)",
+            out.n_steps,
+            out.n_steps as f64 / median,
+            DURATION_S / median
+        );
+        rates.push(out.n_steps as f64 / median);
+        paths.push(out.hand_positions.clone());
+    }
     println!(
-        "  hand RMS after 1 s: left {:.2} mm, right {:.2} mm",
-        out.tracking_rms_m[0] * 1e3,
-        out.tracking_rms_m[1] * 1e3
+        "  articulated / rapier speed in this run: {:.1}x",
+        rates[1] / rates[0]
     );
+    // How far apart the two engines' hands are over the same task (same via-points).
+    let mut worst = 0.0_f64;
+    let mut sum = 0.0;
+    let mut count = 0.0;
+    for side in 0..2 {
+        for (a, b) in paths[0][side].rows().into_iter().zip(paths[1][side].rows()) {
+            let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(d);
+            sum += d * d;
+            count += 1.0;
+        }
+    }
     println!(
-        "  max |torque|: {tmax:.2} N·m ({jmax}); highest fraction of a human limit {:.0} %; clipped steps {}",
-        100.0 * limit_use,
-        out.clipped_steps
-    );
-    println!(
-        "  whole rollout with controller: {} steps in {secs:.3} s = {:.0} steps/s ({:.1}x real time)",
-        out.n_steps,
-        out.n_steps as f64 / secs,
-        DURATION_S / secs
+        "  hand paths, articulated vs rapier: RMS difference {:.3} mm, largest {:.3} mm",
+        (sum / count).sqrt() * 1e3,
+        worst * 1e3
     );
 
+    let config = TorsoConfig::default();
     timing(&config);
     sweep(&config);
     // The same torso for MuJoCo, for benches/python/mujoco_torso.py.
@@ -110,38 +151,42 @@ fn report() {
 /// Where the time goes: bare Rapier steps, controlled steps, the controller alone, and the
 /// solver-iteration count.
 fn timing(config: &TorsoConfig) {
-    let config = config.clone();
-    let mut bare = TorsoSim::new(&config).unwrap();
-    let tau = [0.0; N_DOF];
     let n = 10_000;
-    let t0 = Instant::now();
-    for _ in 0..n {
-        bare.step_torques(black_box(&tau)).unwrap();
+    let mut limits = [0.0; N_DOF];
+    for engine in [Engine::Rapier, Engine::Articulated] {
+        let config = config.clone().engine(engine);
+        let mut bare = TorsoSim::new(&config).unwrap();
+        let tau = [0.0; N_DOF];
+        let t0 = Instant::now();
+        for _ in 0..n {
+            bare.step_torques(black_box(&tau)).unwrap();
+        }
+        let bare_s = t0.elapsed().as_secs_f64() / f64::from(n);
+        let mut ctl = TorsoSim::new(&config).unwrap();
+        let targets = Targets {
+            positions: ctl
+                .shoulder_positions()
+                .map(|s| [s[0] + 0.35, s[1], s[2] - 0.15]),
+            velocities: [[0.0; 3]; 2],
+        };
+        let t0 = Instant::now();
+        for _ in 0..n {
+            ctl.step(black_box(&targets)).unwrap();
+        }
+        let ctl_s = t0.elapsed().as_secs_f64() / f64::from(n);
+        println!(
+            "  per step, {}: bare step (zero torques) {:.1} us ({:.0} steps/s); TorsoSim::step with controller {:.1} us",
+            engine.name(),
+            bare_s * 1e6,
+            1.0 / bare_s,
+            ctl_s * 1e6,
+        );
+        limits = ctl.torque_limits();
     }
-    let bare_s = t0.elapsed().as_secs_f64() / f64::from(n);
-    let mut ctl = TorsoSim::new(&config).unwrap();
-    let targets = Targets {
-        positions: ctl
-            .shoulder_positions()
-            .map(|s| [s[0] + 0.35, s[1], s[2] - 0.15]),
-        velocities: [[0.0; 3]; 2],
-    };
-    let t0 = Instant::now();
-    for _ in 0..n {
-        ctl.step(black_box(&targets)).unwrap();
-    }
-    let ctl_s = t0.elapsed().as_secs_f64() / f64::from(n);
-    println!(
-        "  per step: bare Rapier step (zero torques) {:.1} us ({:.0} steps/s); TorsoSim::step with controller {:.1} us",
-        bare_s * 1e6,
-        1.0 / bare_s,
-        ctl_s * 1e6,
-    );
     // The controller alone: kinematics, Jacobians, gravity torques and the law.
     let model = Model::new(&Body::default());
     let q = TorsoSim::home_pose();
     let mut frames = Frames::new(&model, &q);
-    let limits = ctl.torque_limits();
     let gains = Gains::default();
     let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
     let t0 = Instant::now();
@@ -209,32 +254,34 @@ fn sweep(config: &TorsoConfig) {
 }
 
 fn bench(c: &mut Criterion) {
-    let config = TorsoConfig::default();
     let mut group = c.benchmark_group("sim");
     group.sample_size(10);
     let steps = 1000_u64;
     group.throughput(Throughput::Elements(steps));
-    group.bench_function(format!("rollout_circle/{steps}"), |bch| {
-        let mut sim = TorsoSim::new(&config).unwrap();
-        let [l, r] = circles(&sim, 1.0);
-        let opts = RolloutOptions::default().record(Record::Nothing);
-        let gains = Gains::default();
-        bch.iter(|| {
-            sim.reset();
-            sim.rollout(l.view(), r.view(), FPS, &gains, DT_S, &opts)
-                .unwrap()
+    for engine in [Engine::Rapier, Engine::Articulated] {
+        let config = TorsoConfig::default().engine(engine);
+        group.bench_function(format!("rollout_circle/{}/{steps}", engine.name()), |bch| {
+            let mut sim = TorsoSim::new(&config).unwrap();
+            let [l, r] = circles(&sim, 1.0);
+            let opts = RolloutOptions::default().record(Record::Nothing);
+            let gains = Gains::default();
+            bch.iter(|| {
+                sim.reset();
+                sim.rollout(l.view(), r.view(), FPS, &gains, DT_S, &opts)
+                    .unwrap()
+            });
         });
-    });
-    group.bench_function(format!("bare_step/{steps}"), |bch| {
-        let mut sim = TorsoSim::new(&config).unwrap();
-        let tau = [0.0; N_DOF];
-        bch.iter(|| {
-            sim.reset();
-            for _ in 0..steps {
-                sim.step_torques(black_box(&tau)).unwrap();
-            }
+        group.bench_function(format!("bare_step/{}/{steps}", engine.name()), |bch| {
+            let mut sim = TorsoSim::new(&config).unwrap();
+            let tau = [0.0; N_DOF];
+            bch.iter(|| {
+                sim.reset();
+                for _ in 0..steps {
+                    sim.step_torques(black_box(&tau)).unwrap();
+                }
+            });
         });
-    });
+    }
     group.finish();
 }
 

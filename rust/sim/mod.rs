@@ -35,6 +35,8 @@
 //! ```
 
 pub mod anthropometry;
+mod articulated;
+mod engine;
 pub mod gains;
 pub mod impedance;
 pub mod kinematics;
@@ -48,15 +50,16 @@ use nalgebra::Vector3;
 use ndarray::ArrayView2;
 
 pub use anthropometry::Body;
+pub use engine::Engine;
 pub use gains::{DampingMode, Gains, GainsBuilder};
 pub use model::{JOINT_NAMES, N_DOF};
 pub use rollout::{Record, Rollout, RolloutOptions, RolloutRun};
 
+use engine::Stepper;
 use impedance::{ControlInput, HandInput};
 use kinematics::Frames;
 use model::{Model, ARM_BASE, ARM_DOF};
 use targets::Workspace;
-use torso::Physics;
 
 use crate::{Error, Result};
 
@@ -71,17 +74,19 @@ pub const MAX_JOINT_SPEED_RAD_S: f64 = 200.0;
 pub struct TorsoConfig {
     body: Body,
     gravity: bool,
+    engine: Engine,
     solver_iterations: usize,
     min_x_m: f64,
 }
 
 impl Default for TorsoConfig {
-    /// de Leva's reference male, gravity on, one solver iteration, targets kept in front of
-    /// `x = -0.1 m`.
+    /// de Leva's reference male, gravity on, Rapier with one solver iteration, targets kept
+    /// in front of `x = -0.1 m`.
     fn default() -> Self {
         Self {
             body: Body::default(),
             gravity: true,
+            engine: Engine::Rapier,
             solver_iterations: 1,
             min_x_m: targets::DEFAULT_MIN_X_M,
         }
@@ -100,6 +105,13 @@ impl TorsoConfig {
     #[must_use]
     pub fn gravity(mut self, on: bool) -> Self {
         self.gravity = on;
+        self
+    }
+
+    /// The physics engine ([`Engine::Rapier`] by default).
+    #[must_use]
+    pub fn engine(mut self, engine: Engine) -> Self {
+        self.engine = engine;
         self
     }
 
@@ -155,7 +167,8 @@ pub(crate) struct StepReport {
 #[derive(Debug)]
 pub struct TorsoSim {
     model: Model,
-    physics: Physics,
+    engine: Engine,
+    physics: Stepper,
     gravity: Vector3<f64>,
     workspace: Workspace,
     torque_limits: [f64; N_DOF],
@@ -204,7 +217,13 @@ impl TorsoSim {
             Vector3::zeros()
         };
         let dt_s = 0.001;
-        let physics = Physics::new(&model, &gravity, dt_s, config.solver_iterations)?;
+        let physics = Stepper::new(
+            config.engine,
+            &model,
+            &gravity,
+            dt_s,
+            config.solver_iterations,
+        )?;
         let workspace = Workspace {
             shoulders: [model.rest_shoulder(0), model.rest_shoulder(1)],
             radius_m: targets::REACH_FRACTION * model.arm_length_m(),
@@ -214,6 +233,7 @@ impl TorsoSim {
         let frames = Frames::new(&model, &[0.0; N_DOF]);
         let mut sim = Self {
             model,
+            engine: config.engine,
             physics,
             gravity,
             workspace,
@@ -233,6 +253,12 @@ impl TorsoSim {
     #[must_use]
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The physics engine stepping this torso.
+    #[must_use]
+    pub fn engine(&self) -> Engine {
+        self.engine
     }
 
     /// The 20 joint names, in the order of every joint array.
@@ -415,9 +441,7 @@ impl TorsoSim {
             });
         }
         self.torques = *torques;
-        self.physics.step(torques);
-        self.time_s += self.dt_s;
-        self.check_health()
+        self.physics_step(torques)
     }
 
     /// Controller + physics for one step; returns the hand points the controller saw.
@@ -466,13 +490,25 @@ impl TorsoSim {
             },
         );
         self.torques = out.torques;
-        self.physics.step(&out.torques);
-        self.time_s += self.dt_s;
-        self.check_health()?;
+        self.physics_step(&out.torques)?;
         Ok(StepReport {
             hands: positions,
             clipped: out.clipped != 0,
         })
+    }
+
+    /// Advances the engine one step and the clock with it, then checks the new state.
+    fn physics_step(&mut self, torques: &[f64; N_DOF]) -> Result<()> {
+        let stepped = self.physics.step(torques);
+        self.time_s += self.dt_s;
+        if let Err(detail) = stepped {
+            return Err(Error::SimulationDiverged {
+                time_s: self.time_s,
+                joint: String::from("(all)"),
+                detail: detail.to_owned(),
+            });
+        }
+        self.check_health()
     }
 
     fn check_health(&self) -> Result<()> {

@@ -5,10 +5,13 @@ use ndarray::Array2;
 use primimit::sim::kinematics::{kinetic_energy, potential_energy, Frames};
 use primimit::sim::model::Model;
 use primimit::sim::{
-    Body, DampingMode, Gains, Record, RolloutOptions, Targets, TorsoConfig, TorsoSim, N_DOF,
+    Body, DampingMode, Engine, Gains, Record, RolloutOptions, Targets, TorsoConfig, TorsoSim, N_DOF,
 };
 use primimit::Error;
 use proptest::prelude::*;
+
+/// The physics tests hold for both engines.
+const ENGINES: [Engine; 2] = [Engine::Rapier, Engine::Articulated];
 
 fn random_pose(sim: &TorsoSim, seed: u64, margin: f64) -> [f64; N_DOF] {
     let limits = sim.joint_limits();
@@ -74,53 +77,60 @@ fn public_facts() {
 #[test]
 #[allow(clippy::float_cmp)] // exactly zero torque is the claim
 fn zero_gains_without_gravity_stay_still() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default().gravity(false)).unwrap();
-    sim.set_gains(Gains::zero());
-    let q = random_pose(&sim, 3, 0.1);
-    sim.set_state(&q, &[0.0; N_DOF]).unwrap();
-    let targets = Targets {
-        positions: [[0.5, 0.5, 0.5], [0.5, -0.5, 0.5]],
-        velocities: [[1.0, 0.0, 0.0]; 2],
-    };
-    for _ in 0..2000 {
-        sim.step(&targets).unwrap();
-    }
-    let s = sim.state();
-    assert_eq!(s.torques, [0.0; N_DOF]);
-    for (j, (&a, &b)) in s.joint_angles.iter().zip(&q).enumerate() {
-        assert!((a - b).abs() < 1e-12, "joint {j}");
-        assert!(s.joint_velocities[j].abs() < 1e-12);
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine).gravity(false)).unwrap();
+        sim.set_gains(Gains::zero());
+        let q = random_pose(&sim, 3, 0.1);
+        sim.set_state(&q, &[0.0; N_DOF]).unwrap();
+        let targets = Targets {
+            positions: [[0.5, 0.5, 0.5], [0.5, -0.5, 0.5]],
+            velocities: [[1.0, 0.0, 0.0]; 2],
+        };
+        for _ in 0..2000 {
+            sim.step(&targets).unwrap();
+        }
+        let s = sim.state();
+        assert_eq!(s.torques, [0.0; N_DOF]);
+        for (j, (&a, &b)) in s.joint_angles.iter().zip(&q).enumerate() {
+            assert!((a - b).abs() < 1e-12, "joint {j}");
+            assert!(s.joint_velocities[j].abs() < 1e-12);
+        }
     }
 }
 
 #[test]
 fn gravity_compensation_alone_holds_any_pose_for_ten_seconds() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let gains = Gains::zero()
-        .into_builder()
-        .gravity_compensation(true)
-        .build()
-        .unwrap();
-    sim.set_gains(gains);
-    for seed in [1, 2, 3] {
-        let q = random_pose(&sim, seed, 0.1);
-        sim.set_state(&q, &[0.0; N_DOF]).unwrap();
-        let start = sim.state();
-        for _ in 0..10_000 {
-            sim.step(&Targets::default()).unwrap();
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let gains = Gains::zero()
+            .into_builder()
+            .gravity_compensation(true)
+            .build()
+            .unwrap();
+        sim.set_gains(gains);
+        for seed in [1, 2, 3] {
+            let q = random_pose(&sim, seed, 0.1);
+            sim.set_state(&q, &[0.0; N_DOF]).unwrap();
+            let start = sim.state();
+            for _ in 0..10_000 {
+                sim.step(&Targets::default()).unwrap();
+            }
+            let end = sim.state();
+            for side in 0..2 {
+                let d: f64 = (0..3)
+                    .map(|k| (end.hand_positions[side][k] - start.hand_positions[side][k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(d < 1e-3, "{engine:?} seed {seed} side {side}: drift {d} m");
+            }
+            let worst = (0..N_DOF)
+                .map(|j| (end.joint_angles[j] - q[j]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 1e-3,
+                "{engine:?} seed {seed}: joint drift {worst} rad"
+            );
         }
-        let end = sim.state();
-        for side in 0..2 {
-            let d: f64 = (0..3)
-                .map(|k| (end.hand_positions[side][k] - start.hand_positions[side][k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            assert!(d < 1e-3, "seed {seed} side {side}: drift {d} m");
-        }
-        let worst = (0..N_DOF)
-            .map(|j| (end.joint_angles[j] - q[j]).abs())
-            .fold(0.0, f64::max);
-        assert!(worst < 1e-3, "seed {seed}: joint drift {worst} rad");
     }
 }
 
@@ -133,8 +143,10 @@ proptest! {
         seed in 0_u64..1_000_000,
         damping in 0.05_f64..5.0,
         speed in 0.0_f64..2.0,
+        engine in prop_oneof![Just(Engine::Rapier), Just(Engine::Articulated)],
     ) {
-        let mut sim = TorsoSim::new(&TorsoConfig::default().gravity(false)).unwrap();
+        let config = TorsoConfig::default().gravity(false).engine(engine);
+        let mut sim = TorsoSim::new(&config).unwrap();
         let gains = Gains::zero().into_builder().joint_damping(damping).build().unwrap();
         sim.set_gains(gains);
         let q = random_pose(&sim, seed, 0.3);
@@ -160,211 +172,230 @@ proptest! {
 /// velocity bias, which lifts the body against gravity; docs/torso.md.)
 #[test]
 fn damping_with_gravity_never_exceeds_the_initial_energy() {
-    let model = Model::new(&Body::default());
-    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
-    for seed in 0..6 {
-        let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-        let gains = Gains::zero()
-            .into_builder()
-            .joint_damping(0.5)
-            .build()
-            .unwrap();
-        sim.set_gains(gains);
-        let q = random_pose(&sim, 100 + seed, 0.2);
-        sim.set_state(&q, &[0.0; N_DOF]).unwrap();
-        let energy = |s: &primimit::sim::State| {
-            let f = Frames::new(&model, &s.joint_angles);
-            kinetic_energy(&model, &f, &s.joint_velocities) + potential_energy(&model, &f, &g)
-        };
-        let start = energy(&sim.state());
-        let mut end = start;
-        for _ in 0..3000 {
-            end = energy(&sim.step(&Targets::default()).unwrap());
-            assert!(end <= start + 1e-9, "seed {seed}: {start} J -> {end} J");
+    for engine in ENGINES {
+        let model = Model::new(&Body::default());
+        let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+        for seed in 0..6 {
+            let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+            let gains = Gains::zero()
+                .into_builder()
+                .joint_damping(0.5)
+                .build()
+                .unwrap();
+            sim.set_gains(gains);
+            let q = random_pose(&sim, 100 + seed, 0.2);
+            sim.set_state(&q, &[0.0; N_DOF]).unwrap();
+            let energy = |s: &primimit::sim::State| {
+                let f = Frames::new(&model, &s.joint_angles);
+                kinetic_energy(&model, &f, &s.joint_velocities) + potential_energy(&model, &f, &g)
+            };
+            let start = energy(&sim.state());
+            let mut end = start;
+            for _ in 0..3000 {
+                end = energy(&sim.step(&Targets::default()).unwrap());
+                assert!(
+                    end <= start + 1e-9,
+                    "{engine:?} seed {seed}: {start} J -> {end} J"
+                );
+            }
+            assert!(
+                end < start - 1.0,
+                "{engine:?} seed {seed}: the fall dissipates ({start} -> {end} J)"
+            );
         }
-        assert!(
-            end < start - 1.0,
-            "seed {seed}: the fall dissipates ({start} -> {end} J)"
-        );
     }
 }
 
 #[test]
 #[allow(clippy::float_cmp)] // bit-identical is the claim
 fn same_via_points_give_bit_identical_trajectories() {
-    let run = || {
-        let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-        let [l, r] = circles(&sim, 30.0, 1.0);
-        let opts = RolloutOptions::default().record(Record::EveryStep);
-        sim.rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
-            .unwrap()
-    };
-    let (a, b) = (run(), run());
-    assert_eq!(a.joint_angles, b.joint_angles);
-    assert_eq!(a.torques, b.torques);
-    assert_eq!(a.tracking_rms_m, b.tracking_rms_m);
+    for engine in ENGINES {
+        let run = || {
+            let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+            let [l, r] = circles(&sim, 30.0, 1.0);
+            let opts = RolloutOptions::default().record(Record::EveryStep);
+            sim.rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
+                .unwrap()
+        };
+        let (a, b) = (run(), run());
+        assert_eq!(a.joint_angles, b.joint_angles);
+        assert_eq!(a.torques, b.torques);
+        assert_eq!(a.tracking_rms_m, b.tracking_rms_m);
+    }
 }
 
 #[test]
 fn chunked_rollout_equals_whole_rollout() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let [l, r] = circles(&sim, 30.0, 0.5);
-    let (g, opts) = (Gains::default(), RolloutOptions::default());
-    let whole = sim
-        .rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
-        .unwrap();
-    sim.reset();
-    let mut run = sim
-        .begin_rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
-        .unwrap();
-    let mut chunks = 0;
-    while !sim.advance(&mut run, 97).unwrap() {
-        chunks += 1;
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let [l, r] = circles(&sim, 30.0, 0.5);
+        let (g, opts) = (Gains::default(), RolloutOptions::default());
+        let whole = sim
+            .rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
+            .unwrap();
+        sim.reset();
+        let mut run = sim
+            .begin_rollout(l.view(), r.view(), 30.0, &g, 0.001, &opts)
+            .unwrap();
+        let mut chunks = 0;
+        while !sim.advance(&mut run, 97).unwrap() {
+            chunks += 1;
+        }
+        assert!(chunks > 3);
+        let pieces = run.finish();
+        assert_eq!(whole.joint_angles, pieces.joint_angles);
+        assert_eq!(whole.n_steps, 500);
+        // One row per via-point frame (16 frames, the last at 0.5 s is not simulated past).
+        assert_eq!(whole.times_s.len(), 15);
     }
-    assert!(chunks > 3);
-    let pieces = run.finish();
-    assert_eq!(whole.joint_angles, pieces.joint_angles);
-    assert_eq!(whole.n_steps, 500);
-    // One row per via-point frame (16 frames, the last at 0.5 s is not simulated past).
-    assert_eq!(whole.times_s.len(), 15);
 }
 
 #[test]
 fn tracks_a_circle_to_the_goal() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let [l, r] = circles(&sim, 30.0, 3.0);
-    let opts = RolloutOptions::default().rms_after_s(1.0);
-    let out = sim
-        .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
-        .unwrap();
-    assert_finite(&out);
-    for side in 0..2 {
-        assert!(
-            out.tracking_rms_m[side] <= 0.005,
-            "{:?}",
-            out.tracking_rms_m
-        );
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let [l, r] = circles(&sim, 30.0, 3.0);
+        let opts = RolloutOptions::default().rms_after_s(1.0);
+        let out = sim
+            .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
+            .unwrap();
+        assert_finite(&out);
+        for side in 0..2 {
+            assert!(
+                out.tracking_rms_m[side] <= 0.005,
+                "{:?}",
+                out.tracking_rms_m
+            );
+        }
+        assert_eq!(out.unreachable_frames, [0, 0]);
+        assert_eq!(out.clipped_steps, 0);
     }
-    assert_eq!(out.unreachable_frames, [0, 0]);
-    assert_eq!(out.clipped_steps, 0);
 }
 
 #[test]
 fn absolute_damping_lags() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let [l, r] = circles(&sim, 30.0, 3.0);
-    let opts = RolloutOptions::default().rms_after_s(1.0);
-    let paper = Gains::builder()
-        .damping_mode(DampingMode::Absolute)
-        .build()
-        .unwrap();
-    let lagging = sim
-        .rollout(l.view(), r.view(), 30.0, &paper, 0.001, &opts)
-        .unwrap();
-    sim.reset();
-    let tracking = sim
-        .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
-        .unwrap();
-    assert!(lagging.tracking_rms_m[0] > 2.0 * tracking.tracking_rms_m[0]);
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let [l, r] = circles(&sim, 30.0, 3.0);
+        let opts = RolloutOptions::default().rms_after_s(1.0);
+        let paper = Gains::builder()
+            .damping_mode(DampingMode::Absolute)
+            .build()
+            .unwrap();
+        let lagging = sim
+            .rollout(l.view(), r.view(), 30.0, &paper, 0.001, &opts)
+            .unwrap();
+        sim.reset();
+        let tracking = sim
+            .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
+            .unwrap();
+        assert!(lagging.tracking_rms_m[0] > 2.0 * tracking.tracking_rms_m[0]);
+    }
 }
 
 #[test]
 fn unreachable_via_points_saturate_and_are_counted() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let n = 60;
-    let [mut l, mut r] = hold(&sim, [0.3, 0.0, -0.2], n);
-    for i in 10..30 {
-        l[[i, 0]] = 5.0; // far beyond arm length
-        r[[i, 0]] = -1.0; // behind the body
-    }
-    let out = sim
-        .rollout(
-            l.view(),
-            r.view(),
-            30.0,
-            &Gains::default(),
-            0.001,
-            &RolloutOptions::default(),
-        )
-        .unwrap();
-    assert_finite(&out);
-    assert_eq!(out.unreachable_frames, [20, 20]);
-    let shoulders = sim.shoulder_positions();
-    for (side, shoulder) in shoulders.iter().enumerate() {
-        for row in out.targets[side].rows() {
-            let d: f64 = (0..3)
-                .map(|k| (row[k] - shoulder[k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            assert!(d <= 0.95 * sim.arm_length() + 1e-9);
-            assert!(row[0] >= -0.1 - 1e-12);
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let n = 60;
+        let [mut l, mut r] = hold(&sim, [0.3, 0.0, -0.2], n);
+        for i in 10..30 {
+            l[[i, 0]] = 5.0; // far beyond arm length
+            r[[i, 0]] = -1.0; // behind the body
+        }
+        let out = sim
+            .rollout(
+                l.view(),
+                r.view(),
+                30.0,
+                &Gains::default(),
+                0.001,
+                &RolloutOptions::default(),
+            )
+            .unwrap();
+        assert_finite(&out);
+        assert_eq!(out.unreachable_frames, [20, 20]);
+        let shoulders = sim.shoulder_positions();
+        for (side, shoulder) in shoulders.iter().enumerate() {
+            for row in out.targets[side].rows() {
+                let d: f64 = (0..3)
+                    .map(|k| (row[k] - shoulder[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(d <= 0.95 * sim.arm_length() + 1e-9);
+                assert!(row[0] >= -0.1 - 1e-12);
+            }
         }
     }
 }
 
 #[test]
 fn nan_gaps_and_a_one_metre_jump_stay_finite() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let n = 90;
-    let [mut l, mut r] = hold(&sim, [0.3, 0.0, -0.2], n);
-    for i in 20..40 {
-        l.row_mut(i).fill(f64::NAN);
-    }
-    r[[0, 0]] = f64::NAN;
-    for i in 45..n {
-        r[[i, 2]] += 1.0; // a metre up in one frame (saturates at the boundary)
-        l[[i, 1]] -= 1.0;
-    }
-    let out = sim
-        .rollout(
-            l.view(),
-            r.view(),
-            30.0,
-            &Gains::default(),
-            0.001,
-            &RolloutOptions::default(),
-        )
-        .unwrap();
-    assert_finite(&out);
-    assert_eq!(out.gap_frames, [20, 1]);
-    // During the gap the left target holds the last valid via-point.
-    let before = out.targets[0].row(19).to_owned();
-    assert_eq!(out.targets[0].row(30), before);
-    let limits = sim.torque_limits();
-    for row in out.torques.rows() {
-        for j in 0..N_DOF {
-            assert!(row[j].abs() <= limits[j] + 1e-9);
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let n = 90;
+        let [mut l, mut r] = hold(&sim, [0.3, 0.0, -0.2], n);
+        for i in 20..40 {
+            l.row_mut(i).fill(f64::NAN);
+        }
+        r[[0, 0]] = f64::NAN;
+        for i in 45..n {
+            r[[i, 2]] += 1.0; // a metre up in one frame (saturates at the boundary)
+            l[[i, 1]] -= 1.0;
+        }
+        let out = sim
+            .rollout(
+                l.view(),
+                r.view(),
+                30.0,
+                &Gains::default(),
+                0.001,
+                &RolloutOptions::default(),
+            )
+            .unwrap();
+        assert_finite(&out);
+        assert_eq!(out.gap_frames, [20, 1]);
+        // During the gap the left target holds the last valid via-point.
+        let before = out.targets[0].row(19).to_owned();
+        assert_eq!(out.targets[0].row(30), before);
+        let limits = sim.torque_limits();
+        for row in out.torques.rows() {
+            for j in 0..N_DOF {
+                assert!(row[j].abs() <= limits[j] + 1e-9);
+            }
         }
     }
 }
 
 #[test]
 fn divergence_is_an_error_with_time_and_joint() {
-    // A 10 ms step with a very stiff hand and no torque limits is explicitly unstable.
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let wild = Gains::builder()
-        .hand_stiffness(1e7)
-        .hand_damping(1e5)
-        .torque_limit_scale(1e6)
-        .build()
-        .unwrap();
-    let [l, r] = circles(&sim, 30.0, 2.0);
-    let err = sim
-        .rollout(
-            l.view(),
-            r.view(),
-            30.0,
-            &wild,
-            0.01,
-            &RolloutOptions::default(),
-        )
-        .unwrap_err();
-    match err {
-        Error::SimulationDiverged { time_s, joint, .. } => {
-            assert!(time_s > 0.0 && time_s <= 2.0);
-            assert!(sim.joint_names().contains(&joint.as_str()));
+    for engine in ENGINES {
+        // A 10 ms step with a very stiff hand and no torque limits is explicitly unstable.
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let wild = Gains::builder()
+            .hand_stiffness(1e7)
+            .hand_damping(1e5)
+            .torque_limit_scale(1e6)
+            .build()
+            .unwrap();
+        let [l, r] = circles(&sim, 30.0, 2.0);
+        let err = sim
+            .rollout(
+                l.view(),
+                r.view(),
+                30.0,
+                &wild,
+                0.01,
+                &RolloutOptions::default(),
+            )
+            .unwrap_err();
+        match err {
+            Error::SimulationDiverged { time_s, joint, .. } => {
+                assert!(time_s > 0.0 && time_s <= 2.0);
+                assert!(sim.joint_names().contains(&joint.as_str()));
+            }
+            other => panic!("expected SimulationDiverged, got {other:?}"),
         }
-        other => panic!("expected SimulationDiverged, got {other:?}"),
     }
 }
 
@@ -403,16 +434,18 @@ fn bad_inputs_are_errors() {
 #[test]
 #[ignore = "slow: 600 000 physics steps"]
 fn ten_minute_trajectory_stays_finite() {
-    let mut sim = TorsoSim::new(&TorsoConfig::default()).unwrap();
-    let [l, r] = circles(&sim, 30.0, 600.0);
-    let opts = RolloutOptions::default().record(Record::EveryNSteps(1000));
-    let out = sim
-        .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
-        .unwrap();
-    assert_eq!(out.n_steps, 600_000);
-    assert_eq!(out.times_s.len(), 600);
-    assert_finite(&out);
-    assert!(out.tracking_rms_m[0] < 0.01);
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let [l, r] = circles(&sim, 30.0, 600.0);
+        let opts = RolloutOptions::default().record(Record::EveryNSteps(1000));
+        let out = sim
+            .rollout(l.view(), r.view(), 30.0, &Gains::default(), 0.001, &opts)
+            .unwrap();
+        assert_eq!(out.n_steps, 600_000);
+        assert_eq!(out.times_s.len(), 600);
+        assert_finite(&out);
+        assert!(out.tracking_rms_m[0] < 0.01);
+    }
 }
 
 #[test]
