@@ -122,8 +122,8 @@ fn report() {
     let mut worst = 0.0_f64;
     let mut sum = 0.0;
     let mut count = 0.0;
-    for side in 0..2 {
-        for (a, b) in paths[0][side].rows().into_iter().zip(paths[1][side].rows()) {
+    for (rapier, articulated) in paths[0].iter().zip(&paths[1]) {
+        for (a, b) in rapier.rows().into_iter().zip(articulated.rows()) {
             let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
             worst = worst.max(d);
             sum += d * d;

@@ -40,10 +40,27 @@ def test_circle_is_tracked_within_half_a_centimetre() -> None:
     assert np.abs(out.torques).max() <= torso.torque_limits.max() + 1e-9
 
 
-def test_same_via_points_give_bit_identical_trajectories() -> None:
+def test_articulated_engine_follows_rapier() -> None:
+    rapier, fast = Torso(), Torso(engine="articulated")
+    assert (rapier.engine, fast.engine) == ("rapier", "articulated")
+    assert "engine='articulated'" in repr(fast)
+    via = _circle(rapier)
+    a = actuate(via, fps=30.0, torso=rapier, rms_after_s=1.0)
+    b = actuate(via, fps=30.0, torso=fast, rms_after_s=1.0)
+    for arm in ("left", "right"):
+        apart = np.linalg.norm(a.hand_positions[arm] - b.hand_positions[arm], axis=1)
+        assert apart.max() < 2e-4, arm  # 0.2 mm; measured 0.04 mm on the 10 s bench task
+        assert b.tracking_rms[arm] == pytest.approx(a.tracking_rms[arm], rel=0.05)
+    np.testing.assert_allclose(b.joint_angles, a.joint_angles, atol=1e-3)
+    with pytest.raises(ParameterError, match="engine"):
+        Torso(engine="mujoco")
+
+
+@pytest.mark.parametrize("engine", ["rapier", "articulated"])
+def test_same_via_points_give_bit_identical_trajectories(engine: str) -> None:
     via = _circle(Torso(), seconds=1.0)
-    a = actuate(via, fps=30.0)
-    b = actuate(via, fps=30.0)
+    a = actuate(via, fps=30.0, torso=Torso(engine=engine))
+    b = actuate(via, fps=30.0, torso=Torso(engine=engine))
     np.testing.assert_array_equal(a.joint_angles, b.joint_angles)
     np.testing.assert_array_equal(a.torques, b.torques)
 

@@ -57,13 +57,15 @@ def test_debug_reraises(tmp_path: Path) -> None:
 
 
 @pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")
-def test_imitate_writes_the_robot_files(tmp_path: Path) -> None:
+@pytest.mark.parametrize("engine", ["rapier", "articulated"])
+def test_imitate_writes_the_robot_files(tmp_path: Path, engine: str) -> None:
     from primimit import synth
 
     path = synth.test_motion("egyptian", seed=2).save(tmp_path / "m.npz")
     out = tmp_path / "robot"
-    assert main(["imitate", str(path), "--out", str(out)]) == 0
+    assert main(["imitate", str(path), "--out", str(out), "--engine", engine]) == 0
     summary = json.loads((out / "imitation.json").read_text())
+    assert summary["engine"] == engine
     assert max(summary["tracking_rms_m"].values()) < 0.05
     assert (out / "joint_angles.csv").read_text().startswith("time_s,waist_yaw")
     assert "HIERARCHY" in (out / "torso.bvh").read_text()

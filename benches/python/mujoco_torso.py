@@ -1,11 +1,12 @@
-"""The torso tracking task in MuJoCo, for a same-machine ratio with the Rapier torso.
+"""The torso tracking task in MuJoCo and in primimit (both engines), in one process.
 
 Runs the MJCF that ``cargo bench --bench sim`` writes (the same tree, masses, inertias,
 ranges and passive damping as ``rust/sim/model.rs``) through the circle task of issue 4 with
 the same control law written in Python with NumPy: each hand follows a circle of radius
 0.15 m at 0.5 Hz in the frontal plane, 10 s, 1 ms steps. Prints raw ``mj_step`` speed, the
 speed with the Python controller in the loop, hand RMS after the first second and max
-torque. Gravity compensation uses MuJoCo's ``qfrc_bias`` (gravity and Coriolis), a slight
+torque; then the same task through ``primimit.actuate`` with each engine and the ratios.
+Gravity compensation uses MuJoCo's ``qfrc_bias`` (gravity and Coriolis), a slight
 advantage over the Rust law's gravity-only term.
 
 Usage: ``python benches/python/mujoco_torso.py [PATH_TO_MJCF]`` (needs ``pip install mujoco``;
@@ -137,6 +138,38 @@ def main(path: Path) -> None:
     print(f"  with the law in Python/NumPy: {ctl:.0f} steps/s")
     print(f"  hand RMS after 1 s: left {rms[0] * 1e3:.2f} mm, right {rms[1] * 1e3:.2f} mm")
     print(f"  max |torque|: {max_tau.max():.2f} N m")
+    primimit_rates = primimit_task()
+    for engine, rate in primimit_rates.items():
+        print(
+            f"  primimit {engine} / mujoco with the Python law: {rate / ctl:.1f}x; "
+            f"/ raw mj_step: {rate / raw:.2f}x"
+        )
+
+
+def primimit_task(runs: int = 5) -> dict[str, float]:
+    """The same task through ``primimit.actuate`` (Rust rollout), both engines, this process."""
+    import primimit
+
+    rates = {}
+    for engine in ("rapier", "articulated"):
+        torso = primimit.Torso(engine=engine)
+        shoulders = torso.shoulder_positions()
+        n_frames = round(DURATION_S * FPS) + 1
+        via = {arm: circle_via(shoulders[arm], n_frames) for arm in ("left", "right")}
+        times = []
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            out = primimit.actuate(via, fps=FPS, torso=torso, rms_after_s=1.0, record="none")
+            times.append(time.perf_counter() - t0)
+        rate = out.n_steps / float(np.median(times))
+        rms = out.tracking_rms
+        print(
+            f"primimit {engine} (primimit.actuate, median of {runs}): {rate:.0f} steps/s, "
+            f"hand RMS after 1 s: left {rms['left'] * 1e3:.2f} mm, "
+            f"right {rms['right'] * 1e3:.2f} mm"
+        )
+        rates[engine] = rate
+    return rates
 
 
 if __name__ == "__main__":

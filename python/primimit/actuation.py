@@ -2,8 +2,10 @@
 
 :class:`Torso` is the 20-DOF humanoid torso simulated with Rapier (reduced-coordinate
 multibody, fixed waist, human segment lengths, masses and joint limits; docs/torso.md cites
-the tables). :func:`actuate` drives both hands along via-points in the robot frame with a
-Cartesian impedance controller and returns an :class:`Imitation`.
+the tables), or with primimit's own articulated-body engine on the same model
+(``engine="articulated"``, about 20 times faster). :func:`actuate` drives both hands along
+via-points in the robot frame with a Cartesian impedance controller and returns an
+:class:`Imitation`.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from .errors import ParameterError, PrimimitWarning, ShapeError
 __all__ = ["Imitation", "ImpedanceGains", "Torso", "actuate"]
 
 ARMS = ("left", "right")
+ENGINES = ("rapier", "articulated")
+"""The torso's physics engines (:class:`Torso`'s ``engine``)."""
 _DEFAULTS = _core.default_gains()  # the Rust controller's measured defaults, one source
 
 
@@ -153,6 +157,13 @@ class Torso:
         Body mass.
     gravity : bool, default True
         Gravity on.
+    engine : {"rapier", "articulated"}, default "rapier"
+        The physics engine. ``"rapier"``: Rapier's reduced-coordinate multibody
+        (``rapier3d-f64``), the reference. ``"articulated"``: primimit's own recursive
+        algorithms on the same model, same coordinates, damping and limits (Newton-Euler
+        bias forces, composite-rigid-body mass matrix, exact joint-limit impulses): about 20
+        times faster, its hands within 0.04 mm of Rapier's on the benchmark circle task
+        (``docs/torso.md``). Use it for long recordings and batches.
 
     Examples
     --------
@@ -165,12 +176,23 @@ class Torso:
     """
 
     def __init__(
-        self, stature_m: float = 1.741, mass_kg: float = 73.0, *, gravity: bool = True
+        self,
+        stature_m: float = 1.741,
+        mass_kg: float = 73.0,
+        *,
+        gravity: bool = True,
+        engine: str = "rapier",
     ) -> None:
         stature = check_positive(stature_m, "stature_m")
         mass = check_positive(mass_kg, "mass_kg")
-        self._sim = _core.TorsoSim(stature, mass, bool(gravity))
+        check_choice(engine, "engine", ENGINES)
+        self._sim = _core.TorsoSim(stature, mass, bool(gravity), engine)
         self._stature, self._mass, self._gravity = stature, mass, bool(gravity)
+
+    @property
+    def engine(self) -> str:
+        """The physics engine: ``"rapier"`` or ``"articulated"``."""
+        return self._sim.engine()
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -242,7 +264,10 @@ class Torso:
         return dict(self._sim.step(pos, vel))
 
     def __repr__(self) -> str:
-        return f"Torso(stature_m={self._stature}, mass_kg={self._mass}, gravity={self._gravity})"
+        return (
+            f"Torso(stature_m={self._stature}, mass_kg={self._mass}, "
+            f"gravity={self._gravity}, engine={self.engine!r})"
+        )
 
 
 def _vector20(value: ArrayLike, name: str) -> FloatArray:

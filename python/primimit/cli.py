@@ -286,7 +286,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     }
     if streams.performer is None:
         raise ParameterError(f"trajectory: cannot measure the performer's body: {streams.source}")
-    torso = Torso()
+    torso = Torso(engine=args.engine)
     via = retarget(
         paths,
         streams.performer,
@@ -305,6 +305,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "frames": int(next(iter(streams.endpoints.values())).shape[0]),
         "reconstruction": args.reconstruction,
         "classifier": args.classifier,
+        "engine": torso.engine,
         "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
         "tracking_rms_m": imitation.tracking_rms,
         "unreachable_frames": imitation.unreachable_frames,
@@ -381,6 +382,12 @@ def _parser() -> argparse.ArgumentParser:
         help="hand plane in front of the shoulders for 2D input, metres",
     )
     im.add_argument("--mirror", action="store_true", help="mirror imitation (left drives right)")
+    im.add_argument(
+        "--engine",
+        choices=("rapier", "articulated"),
+        default="rapier",
+        help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
+    )
     common(im)
     _classifier_option(im)
     im.set_defaults(run=cmd_imitate)

@@ -10,7 +10,8 @@ use pyo3::types::PyDict;
 
 use super::errors::{to_pyerr, ParameterError};
 use crate::sim::{
-    Body, DampingMode, Gains, Record, RolloutOptions, State, Targets, TorsoConfig, TorsoSim, N_DOF,
+    Body, DampingMode, Engine, Gains, Record, RolloutOptions, State, Targets, TorsoConfig,
+    TorsoSim, N_DOF,
 };
 
 /// Physics steps per chunk of a rollout between Ctrl-C checks (~0.1 s of work).
@@ -98,13 +99,25 @@ fn state_dict<'py>(py: Python<'py>, s: &State) -> PyResult<Bound<'py, PyDict>> {
 #[pymethods]
 impl PyTorsoSim {
     #[new]
-    #[pyo3(signature = (stature_m, mass_kg, gravity))]
-    fn new(stature_m: f64, mass_kg: f64, gravity: bool) -> PyResult<Self> {
+    #[pyo3(signature = (stature_m, mass_kg, gravity, engine))]
+    fn new(stature_m: f64, mass_kg: f64, gravity: bool, engine: &str) -> PyResult<Self> {
         let body = Body::new(stature_m, mass_kg).map_err(to_pyerr)?;
-        let config = TorsoConfig::default().body(body).gravity(gravity);
+        let engine = Engine::from_name(engine).ok_or_else(|| {
+            ParameterError::new_err(format!(
+                "engine must be 'rapier' or 'articulated', got {engine:?}"
+            ))
+        })?;
+        let config = TorsoConfig::default()
+            .body(body)
+            .gravity(gravity)
+            .engine(engine);
         Ok(Self {
             sim: TorsoSim::new(&config).map_err(to_pyerr)?,
         })
+    }
+
+    fn engine(&self) -> &'static str {
+        self.sim.engine().name()
     }
 
     fn joint_names(&self) -> Vec<&'static str> {

@@ -11,7 +11,7 @@
 //!    joint accelerations (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, sec. 5.3);
 //! 3. the joint-space mass matrix by the composite-rigid-body algorithm (ibid., sec. 6.2);
 //! 4. `(M + dt D) qdd = tau - h - D qd` by Cholesky (joint damping implicit, as in Rapier
-//!    and MuJoCo's Euler integrator, so any damping is stable);
+//!    and `MuJoCo`'s Euler integrator, so any damping is stable);
 //! 5. joint limits as one-sided velocity constraints solved exactly on the (few) joints
 //!    that would cross a limit within the step (projected Gauss-Seidel on their Delassus
 //!    matrix `(M + dt D)^-1`): a joint stops at its limit instead of passing it and being

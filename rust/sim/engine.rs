@@ -161,12 +161,8 @@ mod tests {
                 let scale = accelerations[0].iter().fold(1.0_f64, |m, a| m.max(a.abs()));
                 // Measured: 1e-13 of the largest at rest, 3e-9 to 3e-8 in motion.
                 let tolerance = if speed == 0.0 { 1e-11 } else { 1e-7 };
-                for j in 0..N_DOF {
-                    assert_relative_eq!(
-                        accelerations[0][j],
-                        accelerations[1][j],
-                        epsilon = tolerance * scale
-                    );
+                for (a, b) in accelerations[0].iter().zip(&accelerations[1]) {
+                    assert_relative_eq!(a, b, epsilon = tolerance * scale);
                 }
             }
         }
