@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from primimit.cli import main
@@ -70,3 +71,37 @@ def test_imitate_writes_the_robot_files(tmp_path: Path, engine: str) -> None:
     assert (out / "joint_angles.csv").read_text().startswith("time_s,waist_yaw")
     assert "HIERARCHY" in (out / "torso.bvh").read_text()
     assert (out / "hand_paths.png").stat().st_size > 1000
+
+
+def test_evaluate_scores_a_motion_and_says_which_gaps_it_bridged(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from primimit import synth
+
+    motion = synth.default_training_motion()
+    scores = tmp_path / "scores.json"
+    assert main(["evaluate", str(motion.save(tmp_path / "m.npz")), "--json", str(scores)]) == 0
+    assert "note:" not in capsys.readouterr().out
+    doc = json.loads(scores.read_text())
+    assert doc["left"]["validity"]["true_positives"] == 12 and doc["left"]["n_filled"] == 0
+
+    # The same figure as a tracking table with a 2 s tracker gap in the left wrist: the
+    # cleaning keeps it (too long to interpolate), the evaluation bridges it and says so.
+    figure = motion.figure.copy()
+    figure[200:260, motion.joint_names.index("left_wrist")] = np.nan
+    table = tmp_path / "tracked.npz"
+    np.savez(
+        table, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
+    )
+    truth = tmp_path / "truth.csv"
+    truth.write_text(
+        "arm,start_frame,end_frame,name,kind\n"
+        + "".join(
+            f"{t.arm},{t.start_frame},{t.end_frame},{t.name},{t.kind}\n" for t in motion.truth
+        )
+    )
+    assert main(["evaluate", str(table), "--truth", str(truth), "--json", str(scores)]) == 0
+    out = capsys.readouterr().out
+    assert "note: 60 frames in tracker gaps were interpolated" in out
+    doc = json.loads(scores.read_text())
+    assert (doc["left"]["n_filled"], doc["right"]["n_filled"]) == (60, 0)

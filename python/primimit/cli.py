@@ -228,18 +228,24 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         name=Path(args.trajectory).stem,
         fps=streams.fps,
     )
-    total = None
     print(
         f"{'arm':<7}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
-        f"{'RMS Eq.7':>10}"
+        f"{'RMS Eq.7':>10}{'filled':>8}"
     )
     for arm, s in result.streams.items():
         v = s.validity
-        total = v if total is None else total + v
         print(
             f"{arm:<7}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}"
+            f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}{s.n_filled:>8}"
+        )
+    filled = sum(s.n_filled for s in result.streams.values())
+    if filled:
+        # Gaps longer than the cleaning's limit stay NaN in classify/imitate; the evaluation
+        # bridges them so that frame indices stay those of the truth, and says so.
+        print(
+            f"note: {filled} frames in tracker gaps were interpolated linearly for this "
+            "evaluation ('filled'); classify and imitate keep such gaps"
         )
     if args.json:
         doc = {
@@ -247,6 +253,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                 "validity": s.validity.to_dict(),
                 "reconstruction_rms": s.reconstruction_rms,
                 "segment_rms": s.segment_rms,
+                "n_filled": s.n_filled,
             }
             for arm, s in result.streams.items()
         }

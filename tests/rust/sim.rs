@@ -429,7 +429,8 @@ fn bad_inputs_are_errors() {
     assert!(sim.set_state(&[10.0; N_DOF], &[0.0; N_DOF]).is_err());
 }
 
-/// Ten minutes of motion (600 000 steps): finite throughout. About 75 s in release; run
+/// Ten minutes of motion (600 000 steps) on each engine: finite throughout. About 60 s in
+/// release (Rapier nearly all of it); run
 /// with `cargo test --release --test rust -- --ignored`.
 #[test]
 #[ignore = "slow: 600 000 physics steps"]
