@@ -38,6 +38,7 @@
 
 pub mod anthropometry;
 mod articulated;
+mod config;
 mod engine;
 pub mod gains;
 pub mod impedance;
@@ -52,6 +53,7 @@ use nalgebra::Vector3;
 use ndarray::ArrayView2;
 
 pub use anthropometry::Body;
+pub use config::{State, Targets, TorsoConfig};
 pub use engine::Engine;
 pub use gains::{DampingMode, Gains, GainsBuilder};
 pub use model::{JOINT_NAMES, N_DOF};
@@ -70,93 +72,6 @@ pub const GRAVITY_M_S2: f64 = 9.81;
 /// A joint faster than this (rad/s) means the simulation has diverged; human joints peak
 /// near 50 rad/s.
 pub const MAX_JOINT_SPEED_RAD_S: f64 = 200.0;
-
-/// How to build a [`TorsoSim`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct TorsoConfig {
-    body: Body,
-    gravity: bool,
-    engine: Engine,
-    solver_iterations: usize,
-    min_x_m: f64,
-}
-
-impl Default for TorsoConfig {
-    /// de Leva's reference male, gravity on, Rapier with one solver iteration, targets kept
-    /// in front of `x = -0.1 m`.
-    fn default() -> Self {
-        Self {
-            body: Body::default(),
-            gravity: true,
-            engine: Engine::Rapier,
-            solver_iterations: 1,
-            min_x_m: targets::DEFAULT_MIN_X_M,
-        }
-    }
-}
-
-impl TorsoConfig {
-    /// The body's size.
-    #[must_use]
-    pub fn body(mut self, body: Body) -> Self {
-        self.body = body;
-        self
-    }
-
-    /// Whether gravity acts (`-9.81 m/s²` along z).
-    #[must_use]
-    pub fn gravity(mut self, on: bool) -> Self {
-        self.gravity = on;
-        self
-    }
-
-    /// The physics engine ([`Engine::Rapier`] by default).
-    #[must_use]
-    pub fn engine(mut self, engine: Engine) -> Self {
-        self.engine = engine;
-        self
-    }
-
-    /// Rapier's constraint-solver iterations (joint limits are the only constraints), >= 1.
-    #[must_use]
-    pub fn solver_iterations(mut self, n: usize) -> Self {
-        self.solver_iterations = n.max(1);
-        self
-    }
-
-    /// Targets behind the plane `x = min_x_m` (metres) are unreachable.
-    #[must_use]
-    pub fn min_x_m(mut self, x: f64) -> Self {
-        self.min_x_m = x;
-        self
-    }
-}
-
-/// Hand targets for one step, robot frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Targets {
-    /// Left and right target positions, metres.
-    pub positions: [[f64; 3]; 2],
-    /// Left and right target velocities, m/s.
-    pub velocities: [[f64; 3]; 2],
-}
-
-/// A snapshot of the torso.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct State {
-    /// Simulated time since construction or the last reset, seconds.
-    pub time_s: f64,
-    /// Joint angles, radians, [`JOINT_NAMES`] order.
-    pub joint_angles: [f64; N_DOF],
-    /// Joint velocities, rad/s.
-    pub joint_velocities: [f64; N_DOF],
-    /// Left and right hand points, metres.
-    pub hand_positions: [[f64; 3]; 2],
-    /// Left and right hand velocities, m/s.
-    pub hand_velocities: [[f64; 3]; 2],
-    /// Active joint torques of the last step, N·m.
-    pub torques: [f64; N_DOF],
-}
 
 /// What one controller evaluation saw and did (used by rollouts).
 #[derive(Debug, Clone, Copy)]
