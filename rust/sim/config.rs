@@ -81,7 +81,7 @@ pub struct Targets {
 pub struct State {
     /// Simulated time since construction or the last reset, seconds.
     pub time_s: f64,
-    /// Joint angles, radians, [`JOINT_NAMES`] order.
+    /// Joint angles, radians, [`super::JOINT_NAMES`] order.
     pub joint_angles: [f64; N_DOF],
     /// Joint velocities, rad/s.
     pub joint_velocities: [f64; N_DOF],
