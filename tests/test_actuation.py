@@ -113,8 +113,9 @@ def test_bad_options() -> None:
         Torso(stature_m=9.0)
 
 
-def test_step_by_step_control_moves_the_hand_to_the_target() -> None:
-    torso = Torso()
+@pytest.mark.parametrize("engine", ["rapier", "articulated"])
+def test_step_by_step_control_moves_the_hand_to_the_target(engine: str) -> None:
+    torso = Torso(engine=engine)
     start = torso.state()["hand_left"]
     target = {"left": start + np.array([0.1, 0.0, 0.1]), "right": torso.state()["hand_right"]}
     for _ in range(1500):
