@@ -12,10 +12,10 @@
 //! 3. the joint-space mass matrix by the composite-rigid-body algorithm (ibid., sec. 6.2);
 //! 4. `(M + dt D) qdd = tau - h - D qd` by Cholesky (joint damping implicit, as in Rapier
 //!    and `MuJoCo`'s Euler integrator, so any damping is stable);
-//! 5. joint limits as one-sided velocity constraints solved exactly on the (few) joints
-//!    that would cross a limit within the step (projected Gauss-Seidel on their Delassus
-//!    matrix `(M + dt D)^-1`): a joint stops at its limit instead of passing it and being
-//!    pushed back, as Rapier's limit constraints do;
+//! 5. joint limits as one-sided velocity constraints on the (few) joints that would cross
+//!    a limit within the step, solved exactly (a complementarity problem on their Delassus
+//!    matrix `(M + dt D)^-1`, by an active-set method): a joint stops at its limit instead
+//!    of passing it and being pushed back, as Rapier's limit constraints do;
 //! 6. semi-implicit Euler: `qd += dt qdd`, then `q += dt qd` (Rapier's scheme).
 //!
 //! Everything is in world coordinates about the world origin (Plücker coordinates), so
@@ -25,16 +25,15 @@
 //! agree on accelerations to rounding at zero velocity and to `O(dt)` in motion
 //! (`docs/torso.md` has the measured comparison).
 
-use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 use super::kinematics::Frames;
 use super::model::{Model, N_DOF};
 
 /// Fraction of a limit violation corrected per step (a joint set beyond its limit).
 const LIMIT_RECOVERY: f64 = 0.2;
-/// Projected Gauss-Seidel sweeps over the active limits (exact for one active joint; a few
-/// coupled joints converge to rounding well within this).
-const LIMIT_SWEEPS: usize = 16;
+/// Projected Gauss-Seidel sweeps of the limit solver's fallback.
+const LIMIT_SWEEPS: usize = 64;
 
 type JointMatrix = SMatrix<f64, N_DOF, N_DOF>;
 type JointVector = SVector<f64, N_DOF>;
@@ -301,58 +300,119 @@ impl Articulated {
     }
 
     /// Makes `v` respect the joint limits at the end of the step with non-negative limit
-    /// impulses (complementarity solved by projected Gauss-Seidel on the active joints).
+    /// impulses: a joint inside its range may reach the limit but not pass it; a joint
+    /// already beyond it (placed there) is pushed back by [`LIMIT_RECOVERY`] of the excess.
     fn enforce_limits(&self, chol: &Cholesky<f64, nalgebra::Const<N_DOF>>, v: &mut JointVector) {
-        let dt = self.dt_s;
-        // (joint, sign, lowest allowed signed velocity); sign +1 for a lower limit.
-        let mut active: Vec<(usize, f64, f64)> = Vec::new();
-        for (j, joint) in self.model.joints().iter().enumerate() {
-            let r = &joint.range;
-            let next = self.q[j] + dt * v[j];
-            if next < r.lower_rad {
-                let gap = r.lower_rad - self.q[j];
-                let need = if gap > 0.0 {
-                    gap / dt
-                } else {
-                    LIMIT_RECOVERY * gap / dt
-                };
-                active.push((j, 1.0, need));
-            } else if next > r.upper_rad {
-                let gap = self.q[j] - r.upper_rad;
-                let need = if gap > 0.0 {
-                    gap / dt
-                } else {
-                    LIMIT_RECOVERY * gap / dt
-                };
-                active.push((j, -1.0, need));
-            }
-        }
-        if active.is_empty() {
-            return;
-        }
-        // Response of every joint velocity to a unit impulse at each active joint.
-        let columns: Vec<JointVector> = active
-            .iter()
-            .map(|&(j, sign, _)| {
-                let mut e = JointVector::zeros();
-                e[j] = sign;
-                chol.solve(&e)
-            })
-            .collect();
-        let mut impulse = vec![0.0_f64; active.len()];
-        for _ in 0..LIMIT_SWEEPS {
-            for (k, &(j, sign, need)) in active.iter().enumerate() {
-                let diag = sign * columns[k][j];
-                let deficit = need - sign * v[j];
-                let new = (impulse[k] + deficit / diag).max(0.0);
-                let delta = new - impulse[k];
-                if delta != 0.0 {
-                    *v += columns[k] * delta;
-                    impulse[k] = new;
+        let free = *v;
+        // (joint, sign, lowest allowed signed velocity, response column); sign +1 for a
+        // lower limit. Impulses at some joints can push others over their limits, so the
+        // set grows until no joint would cross (at most every joint once).
+        let mut active: Vec<(usize, f64, f64, JointVector)> = Vec::new();
+        loop {
+            let before = active.len();
+            for j in 0..N_DOF {
+                if active.iter().all(|a| a.0 != j) {
+                    if let Some((sign, need)) = self.limit_need(j, v[j]) {
+                        let mut e = JointVector::zeros();
+                        e[j] = sign;
+                        active.push((j, sign, need, chol.solve(&e)));
+                    }
                 }
+            }
+            if active.len() == before {
+                return;
+            }
+            let n = active.len();
+            let delassus = DMatrix::from_fn(n, n, |a, b| active[a].1 * active[b].3[active[a].0]);
+            let deficit = DVector::from_fn(n, |a, _| active[a].2 - active[a].1 * free[active[a].0]);
+            let impulse = solve_lcp(&delassus, &deficit);
+            *v = free;
+            for (a, &lambda) in active.iter().zip(impulse.iter()) {
+                *v += a.3 * lambda;
             }
         }
     }
+
+    /// For joint `j` moving at `velocity` this step: `None` if it stays within its range,
+    /// else the constraint `sign * velocity >= need` (sign +1 at the lower limit). A joint
+    /// inside its range may reach the limit but not pass it; one already beyond it (placed
+    /// there) is pushed back by [`LIMIT_RECOVERY`] of the excess.
+    fn limit_need(&self, j: usize, velocity: f64) -> Option<(f64, f64)> {
+        let dt = self.dt_s;
+        let r = &self.model.joints()[j].range;
+        let next = self.q[j] + dt * velocity;
+        // `excess` > 0: already beyond the limit; <= 0: minus the distance left to it.
+        let (sign, excess) = if next < r.lower_rad {
+            (1.0, r.lower_rad - self.q[j])
+        } else if next > r.upper_rad {
+            (-1.0, self.q[j] - r.upper_rad)
+        } else {
+            return None;
+        };
+        let need = if excess > 0.0 {
+            LIMIT_RECOVERY * excess / dt
+        } else {
+            excess / dt
+        };
+        Some((sign, need))
+    }
+}
+
+/// The impulses `x >= 0` with `w = A x - b >= 0` and `x . w = 0` for a small symmetric
+/// positive definite `A` (the Delassus matrix of the active limits): an active-set method
+/// (drop the most negative impulse, add the most violated constraint; each set solved
+/// exactly), which is exact after a few passes where projected Gauss-Seidel on the torso's
+/// ill-conditioned chains (1 g virtual links) would still be far off; Gauss-Seidel sweeps
+/// finish the rare case the set search does not settle within its budget.
+fn solve_lcp(a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    let n = b.len();
+    let mut in_set: Vec<bool> = (0..n).map(|k| b[k] > 0.0).collect();
+    let mut x = DVector::zeros(n);
+    for _ in 0..(3 * n + 3) {
+        let idx: Vec<usize> = (0..n).filter(|&k| in_set[k]).collect();
+        x.fill(0.0);
+        if !idx.is_empty() {
+            let sub = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
+            let rhs = DVector::from_fn(idx.len(), |r, _| b[idx[r]]);
+            let Some(sol) = sub.lu().solve(&rhs) else {
+                break;
+            };
+            for (r, &k) in idx.iter().enumerate() {
+                x[k] = sol[r];
+            }
+        }
+        // Drop the most negative impulse, if any.
+        if let Some((k, _)) = idx
+            .iter()
+            .map(|&k| (k, x[k]))
+            .filter(|&(_, xk)| xk < 0.0)
+            .min_by(|p, q| p.1.total_cmp(&q.1))
+        {
+            in_set[k] = false;
+            continue;
+        }
+        // Add the most violated constraint outside the set, if any.
+        let w = a * &x - b;
+        let tolerance = 1e-12 * b.amax().max(1e-12);
+        match (0..n)
+            .filter(|&k| !in_set[k] && w[k] < -tolerance)
+            .min_by(|&p, &q| w[p].total_cmp(&w[q]))
+        {
+            Some(k) => in_set[k] = true,
+            None => return x,
+        }
+    }
+    // Fallback: projected Gauss-Seidel from the last iterate.
+    for k in 0..n {
+        x[k] = x[k].max(0.0);
+    }
+    for _ in 0..LIMIT_SWEEPS {
+        for k in 0..n {
+            let w_k = a.row(k).dot(&x.transpose()) - b[k];
+            x[k] = (x[k] - w_k / a[(k, k)]).max(0.0);
+        }
+    }
+    x
 }
 
 #[cfg(test)]
@@ -470,5 +530,47 @@ mod tests {
             engine.step(&tau).unwrap();
         }
         assert!(engine.state().0[elbow] < upper - 1e-3);
+    }
+
+    /// Falling onto its limits under gravity with passive damping, the torso's mechanical
+    /// energy never rises from one step to the next (measured: not once in these 18 000
+    /// steps, with joints resting on limits in most of them): the limits take energy out,
+    /// never put it in. (Rapier's limits, which let a joint cross and push it back, add up
+    /// to ~1 J in a step; `tests/rust/sim.rs` checks only the bound for both engines.)
+    #[test]
+    fn falling_onto_the_limits_never_adds_energy() {
+        use crate::sim::kinematics::potential_energy;
+        let model = Model::new(&Body::default());
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let energy = |e: &Articulated| {
+            let (q, qd) = e.state();
+            let f = Frames::new(&model, &q);
+            kinetic_energy(&model, &f, &qd) + potential_energy(&model, &f, &g)
+        };
+        for seed in 0..6 {
+            let mut engine = Articulated::new(&model, &g, 1e-3);
+            engine.set_damping(&[0.5; N_DOF]);
+            engine.set_state(&pose(seed + 100, &model, 0.2), &[0.0; N_DOF]);
+            let start = energy(&engine);
+            let mut previous = start;
+            let mut at_limit = 0;
+            for _ in 0..3000 {
+                engine.step(&[0.0; N_DOF]).unwrap();
+                let now = energy(&engine);
+                assert!(
+                    now <= previous + 1e-9,
+                    "seed {seed}: {previous} J -> {now} J"
+                );
+                previous = now;
+                let (q, _) = engine.state();
+                for (qj, joint) in q.iter().zip(model.joints()) {
+                    let r = &joint.range;
+                    assert!(*qj >= r.lower_rad - 1e-9 && *qj <= r.upper_rad + 1e-9);
+                    at_limit += usize::from(*qj <= r.lower_rad + 1e-9 || *qj >= r.upper_rad - 1e-9);
+                }
+            }
+            assert!(previous < start - 1.0, "seed {seed}: the fall dissipates");
+            assert!(at_limit > 0, "seed {seed}: some joint rests on a limit");
+        }
     }
 }
