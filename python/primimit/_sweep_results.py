@@ -1,0 +1,158 @@
+"""Result types of the noise sweep (:func:`primimit.experiment.noise_sweep`), with their JSON form.
+
+:class:`NoiseSweep` holds one :class:`SweepLevel` per distortion level, each with every
+metric once per seed. Separate from the per-motion types (:mod:`primimit._motion_results`)
+because a sweep keeps per-seed numbers, not per-stream results; :mod:`primimit._results`
+re-exports these.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._results_json import _number, _row_dict, _segment
+from ._typing import FloatArray
+from .classification import Segment
+from .errors import ParameterError
+from .primitives import SegmentRow
+
+__all__ = ["SWEEP_METRICS", "NoiseSweep", "SweepLevel"]
+
+
+SWEEP_METRICS = (
+    "precision",
+    "recall",
+    "f1",
+    "true_positives",
+    "false_positives",
+    "false_negatives",
+    "n_valid",
+)
+"""Metrics every :class:`SweepLevel` has per seed; reconstruction ones are added as
+``"reconstruction_rms:<mode>"`` and ``"segment_rms:<mode>"`` when available."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SweepLevel:
+    """One distortion level of the noise sweep: every metric once per seed.
+
+    Attributes
+    ----------
+    level : float
+        The distortion level ``d`` (pixels).
+    seeds : tuple of int
+        Distortion seeds.
+    metrics : dict of str to tuple of float
+        Per metric (:data:`SWEEP_METRICS`, plus ``"reconstruction_rms:<mode>"`` and
+        ``"segment_rms:<mode>"`` when reconstruction ran), one value per seed; validity
+        counts are pooled over the arms.
+    valid : dict of str to tuple of Segment
+        The first seed's valid segments per arm (the paper's Fig. 11 panels).
+    """
+
+    level: float
+    seeds: tuple[int, ...]
+    metrics: dict[str, tuple[float, ...]]
+    valid: dict[str, tuple[Segment, ...]]
+
+    def values(self, metric: str) -> FloatArray:
+        """The metric's values, one per seed."""
+        if metric not in self.metrics:
+            listed = ", ".join(repr(m) for m in self.metrics)
+            raise ParameterError(f"metric: expected one of {listed}, got {metric!r}")
+        return np.asarray(self.metrics[metric], dtype=np.float64)
+
+    def mean(self, metric: str) -> float:
+        """Mean over seeds (NaN values left out)."""
+        values = self.values(metric)
+        return float(np.nanmean(values)) if np.isfinite(values).any() else float("nan")
+
+    def std(self, metric: str) -> float:
+        """Sample standard deviation over seeds (ddof = 1; 0 for one seed)."""
+        values = self.values(metric)
+        values = values[np.isfinite(values)]
+        return float(np.std(values, ddof=1)) if values.size > 1 else 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON, with each metric's mean and standard deviation."""
+        return {
+            "level": self.level,
+            "seeds": list(self.seeds),
+            "metrics": {k: list(v) for k, v in self.metrics.items()},
+            "mean": {k: self.mean(k) for k in self.metrics},
+            "std": {k: self.std(k) for k in self.metrics},
+            "valid": {k: [s.to_dict() for s in v] for k, v in self.valid.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, doc: Mapping[str, Any]) -> SweepLevel:
+        """Rebuild from :meth:`to_dict` output."""
+        return cls(
+            level=float(doc["level"]),
+            seeds=tuple(int(s) for s in doc["seeds"]),
+            metrics={str(k): tuple(_number(x) for x in v) for k, v in doc["metrics"].items()},
+            valid={str(k): tuple(_segment(s) for s in v) for k, v in doc["valid"].items()},
+        )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class NoiseSweep:
+    """The noise sweep of one motion (the paper's "varied levels of noise").
+
+    Attributes
+    ----------
+    motion : str
+        The motion distorted.
+    kind : str
+        Distortion kind (``"uniform"`` is the paper's).
+    n_frames : int
+        Frames of the motion.
+    truth : tuple of SegmentRow
+        Its ground truth.
+    levels : tuple of SweepLevel
+        In increasing order of level.
+    """
+
+    motion: str
+    kind: str
+    n_frames: int
+    truth: tuple[SegmentRow, ...]
+    levels: tuple[SweepLevel, ...]
+
+    @property
+    def metric_names(self) -> tuple[str, ...]:
+        """Metrics every level has."""
+        return tuple(self.levels[0].metrics) if self.levels else ()
+
+    def means(self, metric: str) -> FloatArray:
+        """Per level, the metric's mean over seeds."""
+        return np.asarray([lv.mean(metric) for lv in self.levels], dtype=np.float64)
+
+    def stds(self, metric: str) -> FloatArray:
+        """Per level, the metric's standard deviation over seeds."""
+        return np.asarray([lv.std(metric) for lv in self.levels], dtype=np.float64)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON."""
+        return {
+            "motion": self.motion,
+            "kind": self.kind,
+            "n_frames": self.n_frames,
+            "truth": [_row_dict(r) for r in self.truth],
+            "levels": [lv.to_dict() for lv in self.levels],
+        }
+
+    @classmethod
+    def from_dict(cls, doc: Mapping[str, Any]) -> NoiseSweep:
+        """Rebuild from :meth:`to_dict` output."""
+        return cls(
+            motion=str(doc["motion"]),
+            kind=str(doc["kind"]),
+            n_frames=int(doc["n_frames"]),
+            truth=tuple(SegmentRow(**r) for r in doc["truth"]),
+            levels=tuple(SweepLevel.from_dict(lv) for lv in doc["levels"]),
+        )
