@@ -242,8 +242,8 @@ class PerformerProportions:
         -------
         PerformerProportions
         """
+        from ._reconstruction_kernels import _bridge
         from .attention import attend
-        from .reconstruction import _bridge
 
         check_choice(origin, "origin", ("median", "per_frame"))
         try:
