@@ -35,3 +35,19 @@ def test_arm_restriction_and_errors() -> None:
         match(line, ps, length=0)
     with pytest.raises(ShapeError, match="segment_trajectory"):
         match(np.zeros((5, 3)), ps)
+
+
+def test_calibrated_match_tolerates_a_local_time_warp_only() -> None:
+    # 16 steps right then 16 up, against the corner moved by 2 gradients (inside the band
+    # of 32 / 16 = 2) and by 8 (outside it): Eq. 3 sees both, the calibrated DTW only the
+    # second; the unbanded baseline sees neither.
+    def corner(k: int) -> np.ndarray:
+        steps = np.vstack([np.tile([1.0, 0.0], (k, 1)), np.tile([0.0, -1.0], (32 - k, 1))])
+        return np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+
+    ps = PrimitiveSet.from_arrays([np.diff(corner(16), axis=0)], names=["corner"])
+    near, far = corner(18), corner(24)
+    assert match(near, ps).distances[0] > 1.0
+    assert match(near, ps, mode="calibrated").distances[0] == pytest.approx(0.0, abs=1e-12)
+    assert match(far, ps, mode="calibrated").distances[0] > 0.05
+    assert match(far, ps, mode="dtw").distances[0] == pytest.approx(0.0, abs=1e-12)

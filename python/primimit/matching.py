@@ -17,13 +17,22 @@ from .encoding import encode
 from .errors import ParameterError
 from .primitives import ARMS, PrimitiveSet
 
-__all__ = ["MATCH_MODES", "Match", "dtw_distance", "match", "resample_path"]
+__all__ = ["CALIBRATED_BAND", "MATCH_MODES", "Match", "dtw_distance", "match", "resample_path"]
 
 MATCH_MODES = ("paper", "calibrated", "dtw")
-"""``"paper"``: Eq. 3 after resampling both to ``length``; ``"calibrated"``: both paths
-smoothed, then a banded DTW of the unit gradients divided by the description's chance level
-(``primimit.calibration.chance_levels``); ``"dtw"``: plain DTW of the unit gradients, the
+"""``"paper"``: Eq. 3 after resampling both to ``length``; ``"calibrated"``: a DTW of the
+resampled unit gradients within a band of :data:`CALIBRATED_BAND` of ``length`` (local time
+warps only), divided by the chance level ``2 length``
+(``primimit.calibration.chance_levels``); ``"dtw"``: unbanded DTW of the unit gradients, the
 baseline."""
+
+CALIBRATED_BAND = 1 / 16
+"""Band half-width of the calibrated match, as a fraction of ``length`` (at least one
+gradient). Chosen on the pre-cut MSRC-12 repetitions of persons p01 and p03 among 1/16, 1/8,
+1/4 and no band (leave-one-out 1-NN 0.95, 0.90, 0.82, 0.82); persons p11 and p28, not used
+for the choice, give 0.83, 0.82, 0.80, 0.78 (Eq. 3: 0.82). ``docs/modes.md`` has the
+measurement. A wider band lets a gesture's unit gradients slide into an unrelated one's;
+smoothing the paths first (tried) lowered the accuracy on both halves."""
 
 
 def dtw_distance(a: FloatArray, b: FloatArray, *, band: int | None = None) -> float:
@@ -156,15 +165,13 @@ def match(
                 reference = encode(resample_path(p.path(), int(length) + 1))
                 distances[i] = float(np.sqrt(np.sum((target - reference) ** 2)))
     else:
-        from .calibration import smooth
-
         calibrated = mode == "calibrated"
-        prep = smooth if calibrated else (lambda x: x)
-        target = encode(resample_path(prep(checked), int(length) + 1))
+        band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
+        target = encode(resample_path(checked, int(length) + 1))
         for i, p in enumerate(primitives):
             if i in competing:
-                reference = encode(resample_path(prep(p.path()), int(length) + 1))
-                cost = dtw_distance(target, reference, band=length // 4 if calibrated else None)
+                reference = encode(resample_path(p.path(), int(length) + 1))
+                cost = dtw_distance(target, reference, band=band)
                 distances[i] = cost / (2.0 * length) if calibrated else cost
     best = int(np.argmin(distances))
     chosen = primitives[best]
