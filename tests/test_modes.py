@@ -110,3 +110,29 @@ def test_match_modes() -> None:
         assert primimit.match(segment, ps, mode=mode).kind == "line"
     with pytest.raises(ParameterError):
         primimit.match(segment, ps, mode="x")
+
+
+def test_a_wandering_rest_is_not_a_primitive() -> None:
+    # A Kinect hand at rest wanders (correlated noise): the white-jitter floor alone lets
+    # its steps through as unit gradients that short lines fit; the rest floor does not.
+    from primimit.calibration import noise_floor, rest_step, smooth
+
+    ps = primimit.PrimitiveSet.default()
+    rng = np.random.default_rng(3)
+    wander = np.cumsum(rng.normal(0, 0.15, (240, 2)), axis=0)
+    up = np.column_stack([np.zeros(25), -4.0 * np.arange(1, 26)]) + wander[-1]
+    x = np.vstack([wander, up, up[-1] + np.cumsum(rng.normal(0, 0.15, (60, 2)), axis=0)])
+    floor = noise_floor(x)
+    assert floor >= 5.5 * rest_step(smooth(x)) > 0
+    assert floor > 2 * noise_floor(x, rest_factor=0.0)
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert [s.kind for s in c.valid if s.last_frame >= 240 and s.first_frame < 265] == ["line"]
+    rest = np.zeros(x.shape[0] - 1, dtype=bool)
+    for s in c.valid:
+        rest[s.first_frame : s.last_frame] = True
+    assert rest[:220].mean() < 0.1
+    loose = primimit.classify(x, ps, mode="calibrated", min_step=noise_floor(x, rest_factor=0.0))
+    covered = np.zeros(x.shape[0] - 1, dtype=bool)
+    for s in loose.valid:
+        covered[s.first_frame : s.last_frame] = True
+    assert covered[:220].mean() > 0.3

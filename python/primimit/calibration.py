@@ -16,11 +16,14 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   segment so one circle beats a chain of arcs that fit slightly better. The stream is
   explained by the non-overlapping windows of largest total gain (a dynamic programme);
   unexplained frames have ``Q = -1``.
-- **Idle and noise floor.** The tracker's jitter ``sigma`` is estimated from the stream
-  (:func:`jitter`: median absolute deviation of second differences over ``sqrt(6)``,
-  which a smooth movement barely touches); the stream is smoothed lightly
-  (:data:`SMOOTH_FRAMES`) and steps shorter than :data:`STEP_SIGMAS` times the smoothed
-  jitter's step size become zero gradients ("no motion"). An idle description (zero
+- **Idle and noise floor.** The stream is smoothed lightly (:data:`SMOOTH_FRAMES`) and
+  steps shorter than :func:`noise_floor` become zero gradients ("no motion"). The floor
+  is the larger of two estimates: white jitter ``sigma`` (:func:`jitter`: median absolute
+  deviation of second differences over ``sqrt(6)``, which a smooth movement barely
+  touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and :data:`REST_FACTOR` times
+  the lowest tenth of the smoothed steps (:func:`rest_step`), for trackers whose noise is a
+  slow wander rather than white (Kinect: smoothing does not shrink it, second differences
+  do not see it). An idle description (zero
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
@@ -53,6 +56,8 @@ __all__ = [
     "IDLE_LENGTH",
     "KAPPA",
     "PENALTY",
+    "REST_FACTOR",
+    "REST_QUANTILE",
     "SMOOTH_FRAMES",
     "STEP_SIGMAS",
     "Bank",
@@ -60,6 +65,7 @@ __all__ = [
     "duration_bank",
     "jitter",
     "noise_floor",
+    "rest_step",
     "smooth",
 ]
 
@@ -71,6 +77,20 @@ SMOOTH_FRAMES = 1.5
 
 STEP_SIGMAS = 3.0
 """A step shorter than this many standard deviations of pure-jitter steps is still."""
+
+REST_QUANTILE = 0.1
+"""Fraction of a stream's smoothed steps taken to be rest (:func:`rest_step`)."""
+
+REST_FACTOR = 5.5
+"""The noise floor is at least this many times :func:`rest_step`.
+
+For rest noise whose smoothed steps have a Rayleigh distribution, the 99th percentile is 6.6
+times the 10th; a stream that rests for more than a tenth of its frames has a larger 10th
+percentile than its rest alone, so the factor is lower. 5.5 is the largest of 4, 5, 5.5,
+6.6 and 9 that leaves the synthetic performer's F1 (test motions at d = 0 and 5, 0.7x and
+1.4x) within 0.01 of the white-jitter floor alone; on MSRC-12 persons p01 and p03 it makes
+the hands of "duck", "bow" and "kick" 72 to 81 % unexplained, against 40 to 56 %
+(``docs/modes.md``)."""
 
 IDLE_LENGTH = 8
 """Length (gradients) of the implicit idle description."""
@@ -154,13 +174,48 @@ def jitter(trajectory: FloatArray) -> float:
     return float(np.mean(mad) / np.sqrt(6.0))
 
 
+def rest_step(smoothed: FloatArray, quantile: float = REST_QUANTILE) -> float:
+    """The ``quantile`` of a (smoothed) stream's step lengths: its rest steps' scale.
+
+    Every recording of a person rests some of the time (between repetitions, at the start
+    and the end), and resting steps are the shortest ones, so the lowest tenth of the steps
+    measures the tracker's noise as it shows in the steps, whatever its spectrum.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rest_step(np.column_stack([np.r_[np.zeros(20), np.arange(80.0)], np.zeros(100)]))
+    0.0
+    """
+    x = np.asarray(smoothed, dtype=np.float64)
+    if x.shape[0] < 2:
+        return 0.0
+    steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
+    return float(np.quantile(steps, quantile))
+
+
 def noise_floor(
-    trajectory: FloatArray, *, sigma_frames: float = SMOOTH_FRAMES, sigmas: float = STEP_SIGMAS
+    trajectory: FloatArray,
+    *,
+    sigma_frames: float = SMOOTH_FRAMES,
+    sigmas: float = STEP_SIGMAS,
+    rest_factor: float = REST_FACTOR,
+    smoothed: FloatArray | None = None,
 ) -> float:
-    """``min_step`` for the smoothed stream: ``sigmas`` times its pure-jitter step scale.
+    """``min_step`` for the smoothed stream: the larger of a white and a rest estimate.
 
     White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
-    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``.
+    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the floor is ``sigmas`` times
+    that, or ``rest_factor`` times :func:`rest_step` of the smoothed stream (pass it as
+    ``smoothed`` if it is at hand), whichever is larger.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> wander = np.cumsum(rng.normal(0, 0.1, (3000, 2)), axis=0)  # not white
+    >>> round(noise_floor(wander) / noise_floor(wander, rest_factor=0.0), 1)
+    3.3
     """
     sigma = jitter(trajectory)
     if sigma_frames > 0:
@@ -168,7 +223,11 @@ def noise_floor(
         sigma *= float(np.sqrt(np.sum(np.diff(k) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
-    return sigmas * sigma
+    if rest_factor <= 0:
+        return sigmas * sigma
+    if smoothed is None:
+        smoothed = smooth(trajectory, sigma_frames)
+    return max(sigmas * sigma, rest_factor * rest_step(smoothed))
 
 
 @dataclass(frozen=True, slots=True, eq=False)

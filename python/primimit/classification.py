@@ -562,7 +562,7 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     if opts["competing"] is not None:
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
     smoothed = cal.smooth(x)
-    step = opts["min_step"] if opts["min_step"] > 0 else cal.noise_floor(x)
+    step = opts["min_step"] if opts["min_step"] > 0 else cal.noise_floor(x, smoothed=smoothed)
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
         smoothed,
