@@ -131,8 +131,24 @@ def test_a_wandering_rest_is_not_a_primitive() -> None:
     for s in c.valid:
         rest[s.first_frame : s.last_frame] = True
     assert rest[:220].mean() < 0.1
+    assert c.idle is not None and c.idle[:220].mean() > 0.8 and not c.idle[240:262].any()
+    assert primimit.classify(x, ps).idle is None
     loose = primimit.classify(x, ps, mode="calibrated", min_step=noise_floor(x, rest_factor=0.0))
     covered = np.zeros(x.shape[0] - 1, dtype=bool)
     for s in loose.valid:
         covered[s.first_frame : s.last_frame] = True
     assert covered[:220].mean() > 0.3
+
+
+def test_stride_scales_the_bank_and_the_floor() -> None:
+    from primimit.calibration import noise_floor
+
+    ps = primimit.PrimitiveSet.default()
+    full, half = duration_bank(ps, stride=1), duration_bank(ps, stride=2)
+    assert half.owner.tolist() == full.owner.tolist()
+    ratio = half.lengths[:-1] / full.lengths[:-1]
+    assert np.all((ratio > 0.3) & (ratio < 0.7)) and half.lengths[-1] == 4
+    rng = np.random.default_rng(2)
+    white = rng.normal(0, 1.0, (4000, 2))
+    one, two = (noise_floor(white, rest_factor=0.0, stride=k) for k in (1, 2))
+    assert two > 1.5 * one  # smoothed white noise is correlated over a frame or two

@@ -6,7 +6,11 @@
    the default primitive set throughout. Idle detections are not primitive segments and
    are left out before scoring (the default set has none).
 2. MSRC-12 (read from ``../shared/data/msrc12``, research use only, never copied): per
-   gesture the share of valid-segment frames of each kind, both modes.
+   gesture the share of frames of each kind (in a valid segment of that kind; "idle":
+   explained by the calibrated mode's implicit idle description; "none": neither), both
+   hands of all 48 recordings, both modes; then line / circle / arc as shares of the
+   frames in valid primitive segments ("of moving"); then the goal gestures for persons
+   p01 and p03 (on which the calibrated noise floor was chosen) and p11 and p28 apart.
 3. Pre-cut MSRC-12 repetitions (right hand, 0.8 s either side of each action point, up to
    12 per gesture, every 4th file): leave-one-out 1-NN accuracy with ``match`` in each
    mode and a plain DTW baseline.
@@ -114,9 +118,16 @@ def gestures() -> dict[str, str]:
         return {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
 
 
+TUNING = ("p01", "p03")
+"""Persons whose recordings the calibrated noise floor was chosen on."""
+
+GOAL_GESTURES = ("Wind it up", "Push right", "Duck", "Bow", "Kick")
+
+
 def msrc(
     ps: primimit.PrimitiveSet,
 ) -> tuple[dict[str, dict[str, Counter[str]]], list[dict[str, Any]]]:
+    """Frame kinds per gesture (keys ``gesture`` and ``gesture @ half``) and the cuts."""
     names = gestures()
     shares: dict[str, dict[str, Counter[str]]] = defaultdict(lambda: {m: Counter() for m in MODES})
     cuts: list[dict[str, Any]] = []
@@ -124,14 +135,18 @@ def msrc(
         tracking = primimit.read_tracking(path)
         st = tracking_streams(tracking)
         gesture = names[path.stem]
+        half = "p01+p03" if path.stem.endswith(TUNING) else "p11+p28"
         n = next(iter(st.endpoints.values())).shape[0]
         for mode in MODES:
             for arm, x in st.endpoints.items():
                 c = primimit.classify(x, ps, arm=arm, nan="split", mode=mode)
                 labels = np.full(n, "none", dtype=object)
+                if c.idle is not None:
+                    labels[1:][c.idle] = "idle"
                 for s in c.valid:
                     labels[s.first_frame : s.last_frame + 1] = s.kind
                 shares[gesture][mode].update(labels.tolist())
+                shares[f"{gesture} @ {half}"][mode].update(labels.tolist())
         if k % 4 == 0:
             cleaned, _ = primimit.clean(tracking)
             times = cleaned.timestamps_s
@@ -180,6 +195,15 @@ def speed() -> dict[str, float]:
     return out
 
 
+def kind_cells(counts: Counter[str]) -> str:
+    """Shares of all frames per kind, then of the primitive kinds among themselves."""
+    total = sum(counts.values())
+    moving = sum(counts.get(k, 0) for k in KINDS[:3])
+    cells = [f"{100 * counts.get(k, 0) / total:.0f}%" for k in KINDS]
+    cells += [f"{100 * counts.get(k, 0) / max(moving, 1):.0f}%" for k in KINDS[:3]]
+    return " | ".join(cells)
+
+
 def fmt(v: Validity) -> str:
     return f"{v.precision:.2f} | {v.recall:.2f} | {v.f1:.2f}"
 
@@ -198,15 +222,14 @@ def main() -> None:
         doc[label] = {m: v.to_dict() for m, v in cell.items()}
     if not args.skip_msrc and DATA.exists():
         shares, cuts = msrc(ps)
-        print("\n| gesture | mode | " + " | ".join(KINDS) + " |")
-        print("|---|---|" + "---|" * len(KINDS))
-        for g in sorted(shares, key=str.lower):
+        print("\n| gesture | mode | " + " | ".join(KINDS) + " | of moving: line | circle | arc |")
+        print("|---|---|" + "---|" * (len(KINDS) + 3))
+        for g in sorted(shares, key=lambda g: ("@" in g, g not in GOAL_GESTURES, g.lower())):
+            if "@" in g and g.split(" @ ")[0] not in GOAL_GESTURES:
+                continue
             for mode in MODES:
-                total = sum(shares[g][mode].values())
-                cells = " | ".join(
-                    f"{100 * shares[g][mode].get(k, 0) / total:.0f}%" for k in KINDS
-                )
-                print(f"| {g} | {mode} | {cells} |")
+                print(f"| {g} | {mode} | {kind_cells(shares[g][mode])} |")
+        doc["msrc"] = {g: {m: dict(c) for m, c in v.items()} for g, v in shares.items()}
         acc = precut(cuts)
         print(
             f"\npre-cut 1-NN accuracy over {acc['n']:.0f} MSRC-12 cuts:",

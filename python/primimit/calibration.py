@@ -60,6 +60,7 @@ __all__ = [
     "REST_QUANTILE",
     "SMOOTH_FRAMES",
     "STEP_SIGMAS",
+    "STRIDE",
     "Bank",
     "chance_levels",
     "duration_bank",
@@ -68,6 +69,13 @@ __all__ = [
     "rest_step",
     "smooth",
 ]
+
+STRIDE = 2
+"""The decoding reads every ``STRIDE``-th frame of the smoothed stream (the Gaussian of
+:data:`SMOOTH_FRAMES` is the anti-aliasing filter), against descriptions resampled to
+``1 / STRIDE`` as many gradients: ``STRIDE**2`` times less kernel work, half the dynamic
+programme. Measured at T = 10^6, N = 24: 7.9e5 frames/s at stride 1, 1.5e6 at 2 (the
+synthetic performer's pooled F1 moves by -0.03 to +0.05, ``docs/modes.md``)."""
 
 DEFAULT_FACTORS = (0.3, 0.4, 0.55, 0.75, 1.0, 1.3)
 """Durations of the bank's copies of each description, as fractions of its own length."""
@@ -201,13 +209,15 @@ def noise_floor(
     sigmas: float = STEP_SIGMAS,
     rest_factor: float = REST_FACTOR,
     smoothed: FloatArray | None = None,
+    stride: int = 1,
 ) -> float:
     """``min_step`` for the smoothed stream: the larger of a white and a rest estimate.
 
     White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
     standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the floor is ``sigmas`` times
     that, or ``rest_factor`` times :func:`rest_step` of the smoothed stream (pass it as
-    ``smoothed`` if it is at hand), whichever is larger.
+    ``smoothed`` if it is at hand), whichever is larger. With ``stride`` > 1 both are for
+    steps of ``stride`` frames (every ``stride``-th smoothed frame).
 
     Examples
     --------
@@ -219,15 +229,16 @@ def noise_floor(
     """
     sigma = jitter(trajectory)
     if sigma_frames > 0:
-        k = np.r_[0.0, _kernel(sigma_frames), 0.0]
-        sigma *= float(np.sqrt(np.sum(np.diff(k) ** 2)))
+        pad = np.zeros(stride)
+        k = np.r_[pad, _kernel(sigma_frames), pad]
+        sigma *= float(np.sqrt(np.sum((k[stride:] - k[:-stride]) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
     if rest_factor <= 0:
         return sigmas * sigma
     if smoothed is None:
         smoothed = smooth(trajectory, sigma_frames)
-    return max(sigmas * sigma, rest_factor * rest_step(smoothed))
+    return max(sigmas * sigma, rest_factor * rest_step(smoothed[::stride]))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -258,11 +269,14 @@ def duration_bank(
     *,
     sigma_frames: float = SMOOTH_FRAMES,
     idle_length: int = IDLE_LENGTH,
+    stride: int = 1,
 ) -> Bank:
     """Each description smoothed and resampled to ``factors`` times its duration.
 
     Descriptions of kind ``"idle"`` are kept as they are; when the set has none, one idle
-    description of ``idle_length`` zero gradients is added with owner -1.
+    description of ``idle_length`` zero gradients is added with owner -1. With ``stride``
+    > 1 the copies have ``1 / stride`` as many gradients (for a stream read every
+    ``stride``-th frame), at least 2, and the idle description ``idle_length / stride``.
 
     Examples
     --------
@@ -270,35 +284,65 @@ def duration_bank(
     >>> len(b.gradients) == 6 * len(PrimitiveSet.geometric()) + 1, int(b.owner[-1])
     (True, -1)
     """
-    key = (id(primitives), tuple(float(f) for f in factors), float(sigma_frames), int(idle_length))
+    key = (
+        id(primitives),
+        tuple(float(f) for f in factors),
+        float(sigma_frames),
+        int(idle_length),
+        int(stride),
+    )
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is primitives:
         return hit[1]
-    bank = _bank(primitives, key[1], key[2], key[3])
+    bank = _bank(primitives, key[1], key[2], key[3], key[4])
     if len(_CACHE) >= 16:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = (primitives, bank)  # the set is kept, so its id is never reused
     return bank
 
 
-_CACHE: dict[tuple[int, tuple[float, ...], float, int], tuple[PrimitiveSet, Bank]] = {}
+_CACHE: dict[tuple[int, tuple[float, ...], float, int, int], tuple[PrimitiveSet, Bank]] = {}
 
 
-def _bank(primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int) -> Bank:
+TRIM = 0.35
+"""Description ends slower than this fraction of the description's peak speed are cut.
+
+The default set's descriptions start and end at rest, where tracker jitter decides their
+gradients' directions (its circles turn 250 to 470 degrees instead of 360); a performance
+that goes on without rest (circling, one line into the next) has no such ends. Of 0, 0.2,
+0.35 and 0.5 on the synthetic performer (stride 2), 0.35 gave pooled F1 0.87 / 0.86 / 0.85 /
+0.82 at d = 0 / d = 5 / 0.7x / 1.4x, against 0.85 / 0.84 / 0.85 / 0.82 untrimmed."""
+
+
+def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
+    """The path from the first to the last step of at least ``fraction`` of the peak speed."""
+    frac = TRIM if fraction is None else fraction
+    speed = np.sqrt(np.sum(np.diff(path, axis=0) ** 2, axis=1))
+    if speed.size == 0 or not speed.max() > 0:
+        return path
+    fast = np.flatnonzero(speed >= frac * speed.max())
+    return path[fast[0] : fast[-1] + 2]
+
+
+def _bank(
+    primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int, stride: int
+) -> Bank:
     gradients: list[FloatArray] = []
     owner: list[int] = []
     for i, p in enumerate(primitives):
         if p.kind == "idle":
-            gradients.append(np.asarray(p.gradients))
+            n = max(1, round(p.length / stride))
+            kept = p.gradients if stride == 1 else encode(resample_path(p.path(), n + 1))
+            gradients.append(np.asarray(kept))
             owner.append(i)
             continue
-        path = smooth(p.path(), sigma)
+        path = _moving_part(smooth(p.path(), sigma))
         for f in factors:
-            n = max(2, round(p.length * f))
+            n = max(2, round((path.shape[0] - 1) * f / stride))
             gradients.append(encode(resample_path(path, n + 1)))
             owner.append(i)
     if "idle" not in primitives.kinds:
-        gradients.append(np.zeros((idle, primitives.n_dims)))
+        gradients.append(np.zeros((max(1, round(idle / stride)), primitives.n_dims)))
         owner.append(-1)
     return Bank(
         gradients,

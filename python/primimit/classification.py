@@ -153,6 +153,10 @@ class Classification:
         The stream's arm, if given.
     primitives : PrimitiveSet
         The set classified against.
+    idle : ndarray of bool, shape (n_frames - 1,), or None
+        Calibrated mode: the gradients the implicit idle description explains (a resting
+        hand; ``Q = -1`` there, and no segment, since the set has no such description).
+        None in paper mode.
     """
 
     best: IntArray
@@ -162,6 +166,7 @@ class Classification:
     threshold: float
     arm: str | None
     primitives: PrimitiveSet
+    idle: npt.NDArray[np.bool_] | None = None
 
     @functools.cached_property
     def segments(self) -> tuple[Segment, ...]:
@@ -458,6 +463,7 @@ def classify(
             threshold=a,
             arm=arm,
             primitives=primitives,
+            idle=out.idle,
         )
     winner = respond(
         trajectory,
@@ -522,6 +528,7 @@ def classify_body(
 class _Decoded:
     responses: Responses
     table: dict[str, npt.NDArray[Any]]
+    idle: npt.NDArray[np.bool_]
 
 
 def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any) -> _Decoded:
@@ -532,11 +539,13 @@ def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any)
     n = checked.shape[0] - 1
     best = np.full(n, -1, dtype=np.int64)
     response = np.zeros(n)
+    idle = np.zeros(n, dtype=bool)
     matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
     columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
     for a, b in pieces:
         piece = _decode_piece(checked[a:b], primitives, opts)
         best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response
+        idle[a : b - 1] = piece.idle
         if matrix is not None and piece.responses.responses is not None:
             matrix[:, a : b - 1] = piece.responses.responses
         t = piece.table
@@ -550,50 +559,60 @@ def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any)
         k: np.concatenate(c).astype(dt) if c else np.zeros(0, dtype=dt)
         for k, c, dt in zip(keys, columns, dtypes, strict=True)
     }
-    return _Decoded(Responses(best, response, matrix), table)
+    return _Decoded(Responses(best, response, matrix), table, idle)
 
 
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
     """Decode one finite run of frames (at least two)."""
     from . import calibration as cal
 
-    bank = cal.duration_bank(primitives)
+    stride = cal.STRIDE
+    bank = cal.duration_bank(primitives, stride=stride)
     allowed = np.ones(len(bank.gradients), dtype=bool)
     if opts["competing"] is not None:
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
     smoothed = cal.smooth(x)
-    step = opts["min_step"] if opts["min_step"] > 0 else cal.noise_floor(x, smoothed=smoothed)
+    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales
+    step = (
+        opts["min_step"] * stride
+        if opts["min_step"] > 0
+        else cal.noise_floor(x, smoothed=smoothed, stride=stride)
+    )
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
-        smoothed,
+        np.ascontiguousarray(smoothed[::stride]),
         [bank.gradients[i] for i in chosen],
         np.ascontiguousarray(bank.chance[chosen]),
         cal.KAPPA,
-        cal.PENALTY,
+        cal.PENALTY / stride,
         float(step),
         opts["kernel"],
         int(opts["threads"]),
     )
     which = chosen[which]
-    owner, lengths = bank.owner[which], bank.lengths[which]
+    owner = bank.owner[which]
+    starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     n = x.shape[0] - 1
+    # every decoded window's gradients, in order (windows are disjoint)
+    covered = np.repeat(starts, lengths) + (
+        np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    )
     best = np.full(n, -1, dtype=np.int64)
+    best[covered] = np.repeat(owner, lengths)
     response = np.zeros(n)
-    for s, o, length, g in zip(
-        starts.tolist(), owner.tolist(), lengths.tolist(), gains.tolist(), strict=True
-    ):
-        best[s : s + length] = o
-        response[s : s + length] = g / length
+    response[covered] = np.repeat(gains / lengths, lengths)
+    idle = np.zeros(n, dtype=bool)
+    idle[covered] = np.repeat(owner < 0, lengths)
     matrix = None
     if opts["keep_responses"]:
         # Eq. 5 divided by each description's chance response l / sqrt(mu).
         factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
         matrix = respond(
-            smoothed, primitives, min_step=step, keep_responses=True, scales=factors
+            smoothed, primitives, min_step=step / stride, keep_responses=True, scales=factors
         ).responses
     keep = owner >= 0
     table = _merge(starts[keep], owner[keep], gains[keep], lengths[keep])
-    return _Decoded(Responses(best, response, matrix), table)
+    return _Decoded(Responses(best, response, matrix), table, idle)
 
 
 def _merge(
