@@ -152,3 +152,52 @@ def test_stride_scales_the_bank_and_the_floor() -> None:
     white = rng.normal(0, 1.0, (4000, 2))
     one, two = (noise_floor(white, rest_factor=0.0, stride=k) for k in (1, 2))
     assert two > 1.5 * one  # smoothed white noise is correlated over a frame or two
+
+
+def _turning(n: int, total: float, start: float) -> np.ndarray:
+    angle = start + np.arange(n) * total / n
+    return np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Three revolutions starting a quarter turn after the description's own start: with the
+    # bank's rotated copies one circle explains them; without, an arc takes the remainder.
+    import primimit.calibration as cal
+
+    ps = primimit.PrimitiveSet.from_arrays(
+        [
+            _turning(40, 2 * np.pi, 0.0),
+            _turning(20, 0.9 * np.pi, 0.0),
+            _turning(20, 0.9 * np.pi, np.pi),
+        ],
+        names=["circle", "arc_a", "arc_b"],
+        kinds=["circle", "arc", "arc"],
+    )
+    steps = 3.0 * _turning(120, 6 * np.pi, np.pi / 2)
+    x = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    x = np.vstack([np.repeat(x[:1], 20, axis=0), x, np.repeat(x[-1:], 20, axis=0)])
+    assert len(cal._phases(ps[0].path())) == cal.PHASES == 4
+    assert len(cal._phases(ps[1].path())) == 1
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert [(s.name, s.first_frame, s.last_frame) for s in c.valid] == [("circle", 20, 140)]
+    monkeypatch.setattr(cal, "PHASES", 1)
+    monkeypatch.setattr(cal, "_CACHE", {})
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert {s.kind for s in c.valid} == {"circle", "arc"}
+
+
+def test_the_rest_floor_needs_noise_and_rest() -> None:
+    from primimit.calibration import noise_floor, rest_step
+
+    # noiseless pieces at two speeds: the slow one is not tracker noise
+    slow_fast = np.column_stack(
+        [np.r_[np.arange(0, 30, 0.5), np.arange(30, 150.0)], np.zeros(180)]
+    )
+    assert rest_step(slow_fast) > 0 and noise_floor(slow_fast) < 1e-9
+    # steady motion with jitter: no rest, only the white floor
+    rng = np.random.default_rng(4)
+    steady = np.column_stack([2.0 * np.arange(500.0), np.zeros(500)]) + rng.normal(
+        0, 0.1, (500, 2)
+    )
+    assert rest_step(steady) == 0.0
+    assert noise_floor(steady) == noise_floor(steady, rest_factor=0.0)

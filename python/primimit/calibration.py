@@ -27,10 +27,14 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
-- **Time warp.** Each description's path is smoothed and resampled to the durations
-  :data:`DEFAULT_FACTORS` times its own (a bank of 6 copies); a copy that wins is reported
-  as its original description. Lines of the test motions last 9 to 15 frames against 24 to
-  34 in the training motion, hence the short end of the bank.
+- **Time warp.** Each description's path is smoothed, cut to its moving part
+  (:data:`TRIM`) and resampled to the durations :data:`DEFAULT_FACTORS` times its own (a
+  bank of 6 copies); a copy that wins is reported as its original description. Lines of
+  the test motions last 9 to 15 frames against 24 to 34 in the training motion, hence the
+  short end of the bank. A description that turns through a full circle enters the bank
+  starting at :data:`PHASES` points of its path (a circle has no start).
+- **Stride.** The decoding reads every :data:`STRIDE`-th smoothed frame against copies
+  with as many fewer gradients.
 
 ``docs/modes.md`` has the measurements these defaults come from (tuned on the synthetic
 performer only) and the comparison with the paper's mode.
@@ -56,11 +60,15 @@ __all__ = [
     "IDLE_LENGTH",
     "KAPPA",
     "PENALTY",
+    "PHASES",
+    "REST_CAP",
     "REST_FACTOR",
     "REST_QUANTILE",
     "SMOOTH_FRAMES",
+    "STEADY",
     "STEP_SIGMAS",
     "STRIDE",
+    "TRIM",
     "Bank",
     "chance_levels",
     "duration_bank",
@@ -99,6 +107,11 @@ percentile than its rest alone, so the factor is lower. 5.5 is the largest of 4,
 1.4x) within 0.01 of the white-jitter floor alone; on MSRC-12 persons p01 and p03 it makes
 the hands of "duck", "bow" and "kick" 72 to 81 % unexplained, against 40 to 56 %
 (``docs/modes.md``)."""
+
+REST_CAP = 20.0
+"""The rest floor is tracker noise only where there is noise: it exceeds the white-jitter
+floor by at most this factor (on the 96 MSRC-12 hand streams the ratio is 1.4 to 14, median
+4; a noiseless stream whose slow pieces would pass for rest has a white floor of 0)."""
 
 IDLE_LENGTH = 8
 """Length (gradients) of the implicit idle description."""
@@ -182,24 +195,34 @@ def jitter(trajectory: FloatArray) -> float:
     return float(np.mean(mad) / np.sqrt(6.0))
 
 
+STEADY = 0.6
+"""A stream whose lowest tenth of steps is longer than this fraction of its median step
+never rests (it moves at a steady speed): :func:`rest_step` is 0 for it. For rest noise
+alone (Rayleigh-distributed steps) the ratio is 0.39."""
+
+
 def rest_step(smoothed: FloatArray, quantile: float = REST_QUANTILE) -> float:
     """The ``quantile`` of a (smoothed) stream's step lengths: its rest steps' scale.
 
     Every recording of a person rests some of the time (between repetitions, at the start
     and the end), and resting steps are the shortest ones, so the lowest tenth of the steps
-    measures the tracker's noise as it shows in the steps, whatever its spectrum.
+    measures the tracker's noise as it shows in the steps, whatever its spectrum. A stream
+    whose short steps are nearly as long as its median (:data:`STEADY`) does not rest: 0.
 
     Examples
     --------
     >>> import numpy as np
     >>> rest_step(np.column_stack([np.r_[np.zeros(20), np.arange(80.0)], np.zeros(100)]))
     0.0
+    >>> rest_step(np.column_stack([np.arange(100.0), np.zeros(100)]))  # steady: no rest
+    0.0
     """
     x = np.asarray(smoothed, dtype=np.float64)
     if x.shape[0] < 2:
         return 0.0
     steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
-    return float(np.quantile(steps, quantile))
+    low, median = np.quantile(steps, [quantile, 0.5])
+    return 0.0 if low > STEADY * median else float(low)
 
 
 def noise_floor(
@@ -216,7 +239,8 @@ def noise_floor(
     White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
     standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the floor is ``sigmas`` times
     that, or ``rest_factor`` times :func:`rest_step` of the smoothed stream (pass it as
-    ``smoothed`` if it is at hand), whichever is larger. With ``stride`` > 1 both are for
+    ``smoothed`` if it is at hand) but at most :data:`REST_CAP` times the white floor,
+    whichever is larger. With ``stride`` > 1 both are for
     steps of ``stride`` frames (every ``stride``-th smoothed frame).
 
     Examples
@@ -234,11 +258,13 @@ def noise_floor(
         sigma *= float(np.sqrt(np.sum((k[stride:] - k[:-stride]) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
+    white = sigmas * sigma
     if rest_factor <= 0:
-        return sigmas * sigma
+        return white
     if smoothed is None:
         smoothed = smooth(trajectory, sigma_frames)
-    return max(sigmas * sigma, rest_factor * rest_step(smoothed[::stride]))
+    rest = rest_factor * rest_step(smoothed[::stride])
+    return max(white, min(rest, REST_CAP * white))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -280,8 +306,9 @@ def duration_bank(
 
     Examples
     --------
-    >>> b = duration_bank(PrimitiveSet.geometric())
-    >>> len(b.gradients) == 6 * len(PrimitiveSet.geometric()) + 1, int(b.owner[-1])
+    >>> ps = PrimitiveSet.geometric()
+    >>> b = duration_bank(ps)  # its 2 full circles enter at 4 phases each
+    >>> len(b.gradients) == 6 * (len(ps) + 2 * 3) + 1, int(b.owner[-1])
     (True, -1)
     """
     key = (
@@ -324,6 +351,35 @@ def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
     return path[fast[0] : fast[-1] + 2]
 
 
+PHASES = 4
+"""A description that turns through a full circle has no start: it enters the bank
+starting at this many evenly spaced points of its path. On the synthetic performer (seed 0)
+circular roof goes from F1 0.52 to 0.79 at d = 0 and to 0.86 at d = 5; the default set's
+bank grows from 145 to 199 copies (three of its four circles turn through 300 degrees)."""
+
+FULL_TURN = np.radians(300.0)
+"""A description whose direction turns through at least this angle is a full circle."""
+
+
+def _phases(path: FloatArray) -> list[FloatArray]:
+    """The path, and for a full circle its rotations to start at other points.
+
+    A rotation shifts the steps cyclically and adds them up again from the first point (the
+    descriptions are unit gradients: a circle performed at varying speed does not close).
+    """
+    steps = np.diff(path, axis=0)
+    if PHASES <= 1 or steps.shape[0] < PHASES or steps.shape[1] != 2:
+        return [path]
+    heading = np.unwrap(np.arctan2(steps[:, 1], steps[:, 0]))
+    if abs(heading[-1] - heading[0]) < FULL_TURN:
+        return [path]
+    out = [path]
+    for k in range(1, PHASES):
+        rolled = np.roll(steps, -round(k * steps.shape[0] / PHASES), axis=0)
+        out.append(np.vstack([path[:1], path[0] + np.cumsum(rolled, axis=0)]))
+    return out
+
+
 def _bank(
     primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int, stride: int
 ) -> Bank:
@@ -336,11 +392,12 @@ def _bank(
             gradients.append(np.asarray(kept))
             owner.append(i)
             continue
-        path = _moving_part(smooth(p.path(), sigma))
-        for f in factors:
-            n = max(2, round((path.shape[0] - 1) * f / stride))
-            gradients.append(encode(resample_path(path, n + 1)))
-            owner.append(i)
+        moving = _moving_part(smooth(p.path(), sigma))
+        for path in _phases(moving):
+            for f in factors:
+                n = max(2, round((path.shape[0] - 1) * f / stride))
+                gradients.append(encode(resample_path(path, n + 1)))
+                owner.append(i)
     if "idle" not in primitives.kinds:
         gradients.append(np.zeros((max(1, round(idle / stride)), primitives.n_dims)))
         owner.append(-1)

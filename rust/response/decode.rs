@@ -24,10 +24,12 @@
 //! Distances come from the response kernel ([`super::responses`]) on blocks of window
 //! starts, so memory is `O(n + N * block)` and the speed is the kernel's.
 
+use ndarray::{Array2, Axis, Slice};
+
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
 
-use super::{responses, PrimitiveBank, ResponseConfig};
+use super::{responses_into, PrimitiveBank, ResponseConfig};
 
 /// Window starts per decoding block (the response matrix of one block is `N x DECODE_BLOCK`).
 const DECODE_BLOCK: usize = 8192;
@@ -93,6 +95,17 @@ fn gain(r: f64, l: f64, mu: f64, config: &DecodeConfig) -> f64 {
     l * (1.0 - dist * dist / (config.kappa * mu)) - config.penalty
 }
 
+/// The response below which a window of length `l` and chance `mu` cannot gain: `g > 0`
+/// needs `dist^2 < kappa mu (1 - penalty / l)`. Infinite when no fit can pay the penalty.
+fn least_response(l: f64, mu: f64, config: &DecodeConfig) -> f64 {
+    let room = config.kappa * mu * (1.0 - config.penalty / l);
+    if room > 0.0 {
+        l / room.sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Decodes a stream into the best-gain sequence of description windows.
 ///
 /// `chance` holds `mu_i` per description (> 0, finite). The bank's scales must be 1.
@@ -139,6 +152,14 @@ pub fn decode(
     let n = stream.len();
     let lengths = bank.lengths();
     let longest = lengths.iter().copied().max().unwrap_or(1);
+    #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+    let least: Vec<f64> = lengths
+        .iter()
+        .zip(chance)
+        .map(|(&l, &mu)| least_response(l as f64, mu, config))
+        .collect();
+    // start-major responses of one block: row s - s0 holds the N responses at start s
+    let mut block = Array2::<f64>::zeros((DECODE_BLOCK.min(n) + longest, bank.len()));
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
     // (description index + 1), 0 when gradient k - 1 is left unexplained.
     let mut value = vec![f64::NEG_INFINITY; n + 1];
@@ -152,17 +173,24 @@ pub fn decode(
             comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
             energy: stream.energy[s0..end].to_vec(),
         };
-        let r = responses(&piece, bank, response_config)?.responses;
+        let mut rows = block.slice_axis_mut(Axis(0), Slice::from(..end - s0));
+        rows.fill(0.0);
+        responses_into(
+            &piece,
+            bank,
+            response_config,
+            rows.view_mut().reversed_axes(),
+        )?;
         for s in s0..s1 {
             let here = value[s];
             if here > value[s + 1] {
                 value[s + 1] = here;
                 back[s + 1] = 0;
             }
-            for (i, &l) in lengths.iter().enumerate() {
+            let row = rows.row(s - s0);
+            for (i, (&l, &response)) in lengths.iter().zip(row.iter()).enumerate() {
                 let k = s + l;
-                let response = r[[i, s - s0]];
-                if k > n || response <= 0.0 {
+                if k > n || response <= least[i] {
                     continue;
                 }
                 #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
@@ -249,6 +277,108 @@ mod tests {
         let rc = ResponseConfig::default();
         assert!(decode(&stream, &bank, &[], &config, &rc).is_err());
         assert!(decode(&stream, &bank, &[-1.0], &config, &rc).is_err());
+    }
+
+    /// The decoding the obvious way: the whole `(N, n)` matrix, every window relaxed.
+    fn reference(
+        stream: &GradientStream,
+        bank: &PrimitiveBank,
+        chance: &[f64],
+        config: &DecodeConfig,
+    ) -> Vec<(usize, usize)> {
+        let r = crate::response::responses(stream, bank, &ResponseConfig::default())
+            .unwrap()
+            .responses;
+        let n = stream.len();
+        let mut value = vec![f64::NEG_INFINITY; n + 1];
+        let mut back = vec![0; n + 1];
+        value[0] = 0.0;
+        for s in 0..n {
+            if value[s] > value[s + 1] {
+                value[s + 1] = value[s];
+                back[s + 1] = 0;
+            }
+            for (i, &l) in bank.lengths().iter().enumerate() {
+                if s + l <= n && r[[i, s]] > 0.0 {
+                    let g = gain(r[[i, s]], l as f64, chance[i], config);
+                    if value[s] + g > value[s + l] {
+                        value[s + l] = value[s] + g;
+                        back[s + l] = i + 1;
+                    }
+                }
+            }
+        }
+        let (mut out, mut k) = (Vec::new(), n);
+        while k > 0 {
+            if back[k] == 0 {
+                k -= 1;
+            } else {
+                let i = back[k] - 1;
+                k -= bank.lengths()[i];
+                out.push((k, i));
+            }
+        }
+        out.reverse();
+        out
+    }
+
+    #[test]
+    fn blocks_and_kernels_agree_with_the_whole_matrix() {
+        // 20 000 gradients cross two block boundaries; a wandering path with straight runs
+        let n = 20_000;
+        let mut path = Array2::zeros((n + 1, 2));
+        let (mut heading, mut seed) = (0.0_f64, 12_345_u64);
+        for t in 0..n {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let u = (seed >> 11) as f64 / (1_u64 << 53) as f64;
+            heading += if (t / 40) % 3 == 0 {
+                0.02
+            } else {
+                2.0 * u - 1.0
+            };
+            path[[t + 1, 0]] = path[[t, 0]] + heading.cos();
+            path[[t + 1, 1]] = path[[t, 1]] + heading.sin();
+        }
+        let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+        let descriptions: Vec<Array2<f64>> = [(5, 0.0), (9, 0.3), (14, -0.2), (30, 0.1)]
+            .iter()
+            .map(|&(l, turn)| {
+                Array2::from_shape_fn((l, 2), |(j, k)| {
+                    let a = turn * j as f64;
+                    if k == 0 {
+                        a.cos()
+                    } else {
+                        a.sin()
+                    }
+                })
+            })
+            .collect();
+        let views: Vec<_> = descriptions.iter().map(|p| p.view()).collect();
+        let bank = PrimitiveBank::new(&views).unwrap();
+        let chance: Vec<f64> = descriptions
+            .iter()
+            .map(|p| 2.0 * p.nrows() as f64)
+            .collect();
+        let config = DecodeConfig::new(0.5, 1.5).unwrap();
+        let expected = reference(&stream, &bank, &chance, &config);
+        assert!(expected.len() > 100);
+        for kernel in [super::super::Kernel::Fast, super::super::Kernel::Direct] {
+            let rc = ResponseConfig::new(kernel, 2).unwrap();
+            let out = decode(&stream, &bank, &chance, &config, &rc).unwrap();
+            let got: Vec<(usize, usize)> = out
+                .starts
+                .iter()
+                .copied()
+                .zip(out.indices.iter().copied())
+                .collect();
+            let first = got.iter().zip(&expected).position(|(a, b)| a != b);
+            assert!(
+                first.is_none() && got.len() == expected.len(),
+                "{kernel:?}: {} windows against {}, first difference at {first:?}",
+                got.len(),
+                expected.len()
+            );
+        }
     }
 
     proptest! {

@@ -34,6 +34,9 @@ use crate::parallel;
 /// Relative threshold below which `dist^2` from the correlation form is recomputed exactly.
 const GUARD: f64 = 1e-4;
 
+/// More f64 lanes than any instruction set `pulp` dispatches to has (AVX-512: 8).
+const MAX_LANES: usize = 16;
+
 /// Descriptions grouped `rows` at a time, sorted by length.
 struct Tiles {
     rows: usize,
@@ -320,9 +323,10 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
                 if let Some(row) = row.as_slice_mut() {
                     store(simd, row, at, value);
                 } else {
-                    let mut out = vec![0.0; lanes];
-                    store(simd, &mut out, 0, value);
-                    for (u, x) in out.into_iter().enumerate() {
+                    // a strided row (the decoder's start-major matrix): through a stack buffer
+                    let mut out = [0.0; MAX_LANES];
+                    store(simd, &mut out[..lanes], 0, value);
+                    for (u, &x) in out[..lanes].iter().enumerate() {
                         row[at + u] = x;
                     }
                 }

@@ -195,6 +195,34 @@ pub fn responses(
     })
 }
 
+/// The `(N, n)` response matrix written into `matrix`, a view of any strides (the decoder
+/// passes a start-major buffer's transpose, so each window start's N responses are
+/// contiguous). `matrix` must hold zeros where a description does not fit.
+///
+/// # Errors
+/// [`Error::Shape`] when the stream's `d` differs from the bank's or `matrix` is not
+/// `(N, n)`.
+pub(crate) fn responses_into(
+    stream: &GradientStream,
+    bank: &PrimitiveBank,
+    config: &ResponseConfig,
+    matrix: ArrayViewMut2<'_, f64>,
+) -> Result<()> {
+    check_dims(stream, bank)?;
+    let n = stream.len();
+    if matrix.dim() != (bank.len(), n) {
+        return Err(Error::shape(
+            "matrix",
+            format!("({}, {n})", bank.len()),
+            &[matrix.nrows(), matrix.ncols()],
+        ));
+    }
+    let mut best = vec![-1_i64; n];
+    let mut response = vec![0.0; n];
+    run(stream, bank, config, &mut best, &mut response, Some(matrix));
+    Ok(())
+}
+
 /// One block of window starts: `t0 .. t0 + best.len()`, its slices of Q and L, and its
 /// columns of R when the full matrix is wanted.
 pub(crate) struct Block<'a> {
