@@ -201,3 +201,13 @@ def test_the_rest_floor_needs_noise_and_rest() -> None:
     )
     assert rest_step(steady) == 0.0
     assert noise_floor(steady) == noise_floor(steady, rest_factor=0.0)
+
+
+def test_turn_is_robust_to_jittery_ends() -> None:
+    # the default set's descriptions start and end at rest, where jitter picks directions:
+    # step by step its lines turn up to 160 degrees, by quarter chords under 90
+    from primimit.calibration import _moving_part, _turn, smooth
+
+    for p in primimit.PrimitiveSet.default():
+        turn = abs(np.degrees(_turn(np.diff(_moving_part(smooth(p.path())), axis=0))[0]))
+        assert turn < 90 if p.kind == "line" else turn > 120, (p.name, turn)

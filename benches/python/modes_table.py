@@ -14,7 +14,8 @@
 3. Pre-cut MSRC-12 repetitions (right hand, 0.8 s either side of each action point, up to
    12 per gesture, every 4th file): leave-one-out 1-NN accuracy with ``match`` in each
    mode and a plain DTW baseline.
-4. Speed: T = 10^6 frames, 24 descriptions of lengths 15..60 (response_table.py's case).
+4. Speed: T = 10^6 frames, 24 descriptions of lengths 15..60 (response_table.py's case),
+   best of 3 runs per mode.
 
 Run: ``python benches/python/modes_table.py [--skip-msrc] [--json out.json]``.
 """
@@ -184,14 +185,18 @@ def precut(cuts: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
-def speed() -> dict[str, float]:
+def speed(repeat: int = 3) -> dict[str, float]:
+    """Frames/s of each mode, best of ``repeat`` runs (the host is shared)."""
     trajectory, ps = inputs(1_000_000)
     out = {}
     for mode in MODES:
         primimit.classify(trajectory[:20_000], ps, mode=mode)
-        start = time.perf_counter()
-        primimit.classify(trajectory, ps, mode=mode)
-        out[mode] = 1e6 / (time.perf_counter() - start)
+        best = np.inf
+        for _ in range(repeat):
+            start = time.perf_counter()
+            primimit.classify(trajectory, ps, mode=mode)
+            best = min(best, time.perf_counter() - start)
+        out[mode] = 1e6 / best
     return out
 
 

@@ -355,10 +355,28 @@ PHASES = 4
 """A description that turns through a full circle has no start: it enters the bank
 starting at this many evenly spaced points of its path. On the synthetic performer (seed 0)
 circular roof goes from F1 0.52 to 0.79 at d = 0 and to 0.86 at d = 5; the default set's
-bank grows from 145 to 199 copies (three of its four circles turn through 300 degrees)."""
+bank grows from 145 to 217 copies (its four circles turn through 300 degrees, measured by
+:func:`_turn`)."""
 
 FULL_TURN = np.radians(300.0)
-"""A description whose direction turns through at least this angle is a full circle."""
+"""A description whose direction turns through at least this angle (:func:`_turn`) is a
+full circle. Constant-rate re-timing of curved descriptions (heading turning evenly, for
+circles performed at an even speed) was tried as well: it raised circles on "wind it up"
+(8 to 15 % of frames, p01 and p03) and pooled F1 at 0.7x (0.87 to 0.90) but cost the
+training motion 0.12 to 0.24 and painted circles on "duck" and "push right"; not kept."""
+
+
+def _turn(steps: FloatArray) -> tuple[float, float]:
+    """Robust total turn of a 2-D path's steps, and its starting heading (radians).
+
+    The steps are cut into quarters; each quarter's chord averages out jittery ends, and the
+    three turns between consecutive chords cover three quarters of the path.
+    """
+    quarters = [q.sum(axis=0) for q in np.array_split(steps, 4)]
+    heading = np.arctan2([q[1] for q in quarters], [q[0] for q in quarters])
+    turns = np.angle(np.exp(1j * np.diff(heading)))
+    total = float(np.sum(turns) * 4.0 / 3.0)
+    return total, float(heading[0] - total / 8.0)
 
 
 def _phases(path: FloatArray) -> list[FloatArray]:
@@ -368,10 +386,9 @@ def _phases(path: FloatArray) -> list[FloatArray]:
     descriptions are unit gradients: a circle performed at varying speed does not close).
     """
     steps = np.diff(path, axis=0)
-    if PHASES <= 1 or steps.shape[0] < PHASES or steps.shape[1] != 2:
+    if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] != 2:
         return [path]
-    heading = np.unwrap(np.arctan2(steps[:, 1], steps[:, 0]))
-    if abs(heading[-1] - heading[0]) < FULL_TURN:
+    if abs(_turn(steps)[0]) < FULL_TURN:
         return [path]
     out = [path]
     for k in range(1, PHASES):
