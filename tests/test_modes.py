@@ -160,7 +160,7 @@ def _turning(n: int, total: float, start: float) -> np.ndarray:
 
 
 def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
-    # Three revolutions starting a quarter turn after the description's own start: with the
+    # Three revolutions starting half a turn after the description's own start: with the
     # bank's rotated copies one circle explains them; without, an arc takes the remainder.
     import primimit.calibration as cal
 
@@ -173,10 +173,10 @@ def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
         names=["circle", "arc_a", "arc_b"],
         kinds=["circle", "arc", "arc"],
     )
-    steps = 3.0 * _turning(120, 6 * np.pi, np.pi / 2)
+    steps = 3.0 * _turning(120, 6 * np.pi, np.pi)
     x = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
     x = np.vstack([np.repeat(x[:1], 20, axis=0), x, np.repeat(x[-1:], 20, axis=0)])
-    assert len(cal._phases(ps[0].path())) == cal.PHASES == 4
+    assert len(cal._phases(ps[0].path())) == cal.PHASES == 2
     assert len(cal._phases(ps[1].path())) == 1
     c = primimit.classify(x, ps, mode="calibrated")
     assert [(s.name, s.first_frame, s.last_frame) for s in c.valid] == [("circle", 20, 140)]

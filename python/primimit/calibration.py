@@ -307,8 +307,8 @@ def duration_bank(
     Examples
     --------
     >>> ps = PrimitiveSet.geometric()
-    >>> b = duration_bank(ps)  # its 2 full circles enter at 4 phases each
-    >>> len(b.gradients) == 6 * (len(ps) + 2 * 3) + 1, int(b.owner[-1])
+    >>> b = duration_bank(ps)  # its 2 full circles enter at 2 phases each
+    >>> len(b.gradients) == 6 * (len(ps) + 2) + 1, int(b.owner[-1])
     (True, -1)
     """
     key = (
@@ -351,12 +351,14 @@ def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
     return path[fast[0] : fast[-1] + 2]
 
 
-PHASES = 4
+PHASES = 2
 """A description that turns through a full circle has no start: it enters the bank
-starting at this many evenly spaced points of its path. On the synthetic performer (seed 0)
-circular roof goes from F1 0.52 to 0.79 at d = 0 and to 0.86 at d = 5; the default set's
-bank grows from 145 to 217 copies (its four circles turn through 300 degrees, measured by
-:func:`_turn`)."""
+starting at this many evenly spaced points of its path. Measured on the synthetic
+performer: circular roof F1 0.52 -> 0.79 at d = 0 and 0.52 -> 0.79 at d = 5 (seeds 0-2)
+with 2 or 4 phases; the training motion at d = 5 / 7 / 9 keeps 0.86 / 0.86 / 0.80 with 1
+phase, 0.86 / 0.79 / 0.68 with 2 and 0.81 / 0.76 / 0.66 with 4 (a rotated small circle
+fits a lobe of the figure eight), so 2. The default set's bank grows from 145 to 169
+copies."""
 
 FULL_TURN = np.radians(300.0)
 """A description whose direction turns through at least this angle (:func:`_turn`) is a
