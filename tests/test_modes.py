@@ -110,3 +110,104 @@ def test_match_modes() -> None:
         assert primimit.match(segment, ps, mode=mode).kind == "line"
     with pytest.raises(ParameterError):
         primimit.match(segment, ps, mode="x")
+
+
+def test_a_wandering_rest_is_not_a_primitive() -> None:
+    # A Kinect hand at rest wanders (correlated noise): the white-jitter floor alone lets
+    # its steps through as unit gradients that short lines fit; the rest floor does not.
+    from primimit.calibration import noise_floor, rest_step, smooth
+
+    ps = primimit.PrimitiveSet.default()
+    rng = np.random.default_rng(3)
+    wander = np.cumsum(rng.normal(0, 0.15, (240, 2)), axis=0)
+    up = np.column_stack([np.zeros(25), -4.0 * np.arange(1, 26)]) + wander[-1]
+    x = np.vstack([wander, up, up[-1] + np.cumsum(rng.normal(0, 0.15, (60, 2)), axis=0)])
+    floor = noise_floor(x)
+    assert floor >= 5.5 * rest_step(smooth(x)) > 0
+    assert floor > 2 * noise_floor(x, rest_factor=0.0)
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert [s.kind for s in c.valid if s.last_frame >= 240 and s.first_frame < 265] == ["line"]
+    rest = np.zeros(x.shape[0] - 1, dtype=bool)
+    for s in c.valid:
+        rest[s.first_frame : s.last_frame] = True
+    assert rest[:220].mean() < 0.1
+    assert c.idle is not None and c.idle[:220].mean() > 0.8 and not c.idle[240:262].any()
+    assert primimit.classify(x, ps).idle is None
+    loose = primimit.classify(x, ps, mode="calibrated", min_step=noise_floor(x, rest_factor=0.0))
+    covered = np.zeros(x.shape[0] - 1, dtype=bool)
+    for s in loose.valid:
+        covered[s.first_frame : s.last_frame] = True
+    assert covered[:220].mean() > 0.3
+
+
+def test_stride_scales_the_bank_and_the_floor() -> None:
+    from primimit.calibration import noise_floor
+
+    ps = primimit.PrimitiveSet.default()
+    full, half = duration_bank(ps, stride=1), duration_bank(ps, stride=2)
+    assert half.owner.tolist() == full.owner.tolist()
+    ratio = half.lengths[:-1] / full.lengths[:-1]
+    assert np.all((ratio > 0.3) & (ratio < 0.7)) and half.lengths[-1] == 4
+    rng = np.random.default_rng(2)
+    white = rng.normal(0, 1.0, (4000, 2))
+    one, two = (noise_floor(white, rest_factor=0.0, stride=k) for k in (1, 2))
+    assert two > 1.5 * one  # smoothed white noise is correlated over a frame or two
+
+
+def _turning(n: int, total: float, start: float) -> np.ndarray:
+    angle = start + np.arange(n) * total / n
+    return np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Three revolutions starting half a turn after the description's own start: with the
+    # bank's rotated copies one circle explains them; without, an arc takes the remainder.
+    import primimit.calibration as cal
+
+    ps = primimit.PrimitiveSet.from_arrays(
+        [
+            _turning(40, 2 * np.pi, 0.0),
+            _turning(20, 0.9 * np.pi, 0.0),
+            _turning(20, 0.9 * np.pi, np.pi),
+        ],
+        names=["circle", "arc_a", "arc_b"],
+        kinds=["circle", "arc", "arc"],
+    )
+    steps = 3.0 * _turning(120, 6 * np.pi, np.pi)
+    x = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    x = np.vstack([np.repeat(x[:1], 20, axis=0), x, np.repeat(x[-1:], 20, axis=0)])
+    assert len(cal._phases(ps[0].path())) == cal.PHASES == 2
+    assert len(cal._phases(ps[1].path())) == 1
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert [(s.name, s.first_frame, s.last_frame) for s in c.valid] == [("circle", 20, 140)]
+    monkeypatch.setattr(cal, "PHASES", 1)
+    monkeypatch.setattr(cal, "_CACHE", {})
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert {s.kind for s in c.valid} == {"circle", "arc"}
+
+
+def test_the_rest_floor_needs_noise_and_rest() -> None:
+    from primimit.calibration import noise_floor, rest_step
+
+    # noiseless pieces at two speeds: the slow one is not tracker noise
+    slow_fast = np.column_stack(
+        [np.r_[np.arange(0, 30, 0.5), np.arange(30, 150.0)], np.zeros(180)]
+    )
+    assert rest_step(slow_fast) > 0 and noise_floor(slow_fast) < 1e-9
+    # steady motion with jitter: no rest, only the white floor
+    rng = np.random.default_rng(4)
+    steady = np.column_stack([2.0 * np.arange(500.0), np.zeros(500)]) + rng.normal(
+        0, 0.1, (500, 2)
+    )
+    assert rest_step(steady) == 0.0
+    assert noise_floor(steady) == noise_floor(steady, rest_factor=0.0)
+
+
+def test_turn_is_robust_to_jittery_ends() -> None:
+    # the default set's descriptions start and end at rest, where jitter picks directions:
+    # step by step its lines turn up to 160 degrees, by quarter chords under 90
+    from primimit.calibration import _moving_part, _turn, smooth
+
+    for p in primimit.PrimitiveSet.default():
+        turn = abs(np.degrees(_turn(np.diff(_moving_part(smooth(p.path())), axis=0))[0]))
+        assert turn < 90 if p.kind == "line" else turn > 120, (p.name, turn)

@@ -16,18 +16,25 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   segment so one circle beats a chain of arcs that fit slightly better. The stream is
   explained by the non-overlapping windows of largest total gain (a dynamic programme);
   unexplained frames have ``Q = -1``.
-- **Idle and noise floor.** The tracker's jitter ``sigma`` is estimated from the stream
-  (:func:`jitter`: median absolute deviation of second differences over ``sqrt(6)``,
-  which a smooth movement barely touches); the stream is smoothed lightly
-  (:data:`SMOOTH_FRAMES`) and steps shorter than :data:`STEP_SIGMAS` times the smoothed
-  jitter's step size become zero gradients ("no motion"). An idle description (zero
+- **Idle and noise floor.** The stream is smoothed lightly (:data:`SMOOTH_FRAMES`) and
+  steps shorter than :func:`noise_floor` become zero gradients ("no motion"). The floor
+  is the larger of two estimates: white jitter ``sigma`` (:func:`jitter`: median absolute
+  deviation of second differences over ``sqrt(6)``, which a smooth movement barely
+  touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and :data:`REST_FACTOR` times
+  the lowest tenth of the smoothed steps (:func:`rest_step`), for trackers whose noise is a
+  slow wander rather than white (Kinect: smoothing does not shrink it, second differences
+  do not see it). An idle description (zero
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
-- **Time warp.** Each description's path is smoothed and resampled to the durations
-  :data:`DEFAULT_FACTORS` times its own (a bank of 6 copies); a copy that wins is reported
-  as its original description. Lines of the test motions last 9 to 15 frames against 24 to
-  34 in the training motion, hence the short end of the bank.
+- **Time warp.** Each description's path is smoothed, cut to its moving part
+  (:data:`TRIM`) and resampled to the durations :data:`DEFAULT_FACTORS` times its own (a
+  bank of 6 copies); a copy that wins is reported as its original description. Lines of
+  the test motions last 9 to 15 frames against 24 to 34 in the training motion, hence the
+  short end of the bank. A description that turns through a full circle enters the bank
+  starting at :data:`PHASES` points of its path (a circle has no start).
+- **Stride.** The decoding reads every :data:`STRIDE`-th smoothed frame against copies
+  with as many fewer gradients.
 
 ``docs/modes.md`` has the measurements these defaults come from (tuned on the synthetic
 performer only) and the comparison with the paper's mode.
@@ -53,15 +60,30 @@ __all__ = [
     "IDLE_LENGTH",
     "KAPPA",
     "PENALTY",
+    "PHASES",
+    "REST_CAP",
+    "REST_FACTOR",
+    "REST_QUANTILE",
     "SMOOTH_FRAMES",
+    "STEADY",
     "STEP_SIGMAS",
+    "STRIDE",
+    "TRIM",
     "Bank",
     "chance_levels",
     "duration_bank",
     "jitter",
     "noise_floor",
+    "rest_step",
     "smooth",
 ]
+
+STRIDE = 2
+"""The decoding reads every ``STRIDE``-th frame of the smoothed stream (the Gaussian of
+:data:`SMOOTH_FRAMES` is the anti-aliasing filter), against descriptions resampled to
+``1 / STRIDE`` as many gradients: ``STRIDE**2`` times less kernel work, half the dynamic
+programme. Measured at T = 10^6, N = 24: 7.9e5 frames/s at stride 1, 1.5e6 at 2 (the
+synthetic performer's pooled F1 moves by -0.03 to +0.05, ``docs/modes.md``)."""
 
 DEFAULT_FACTORS = (0.3, 0.4, 0.55, 0.75, 1.0, 1.3)
 """Durations of the bank's copies of each description, as fractions of its own length."""
@@ -71,6 +93,25 @@ SMOOTH_FRAMES = 1.5
 
 STEP_SIGMAS = 3.0
 """A step shorter than this many standard deviations of pure-jitter steps is still."""
+
+REST_QUANTILE = 0.1
+"""Fraction of a stream's smoothed steps taken to be rest (:func:`rest_step`)."""
+
+REST_FACTOR = 5.5
+"""The noise floor is at least this many times :func:`rest_step`.
+
+For rest noise whose smoothed steps have a Rayleigh distribution, the 99th percentile is 6.6
+times the 10th; a stream that rests for more than a tenth of its frames has a larger 10th
+percentile than its rest alone, so the factor is lower. 5.5 is the largest of 4, 5, 5.5,
+6.6 and 9 that leaves the synthetic performer's F1 (test motions at d = 0 and 5, 0.7x and
+1.4x) within 0.01 of the white-jitter floor alone; on MSRC-12 persons p01 and p03 it makes
+the hands of "duck", "bow" and "kick" 72 to 81 % unexplained, against 40 to 56 %
+(``docs/modes.md``)."""
+
+REST_CAP = 20.0
+"""The rest floor is tracker noise only where there is noise: it exceeds the white-jitter
+floor by at most this factor (on the 96 MSRC-12 hand streams the ratio is 1.4 to 14, median
+4; a noiseless stream whose slow pieces would pass for rest has a white floor of 0)."""
 
 IDLE_LENGTH = 8
 """Length (gradients) of the implicit idle description."""
@@ -154,21 +195,76 @@ def jitter(trajectory: FloatArray) -> float:
     return float(np.mean(mad) / np.sqrt(6.0))
 
 
+STEADY = 0.6
+"""A stream whose lowest tenth of steps is longer than this fraction of its median step
+never rests (it moves at a steady speed): :func:`rest_step` is 0 for it. For rest noise
+alone (Rayleigh-distributed steps) the ratio is 0.39."""
+
+
+def rest_step(smoothed: FloatArray, quantile: float = REST_QUANTILE) -> float:
+    """The ``quantile`` of a (smoothed) stream's step lengths: its rest steps' scale.
+
+    Every recording of a person rests some of the time (between repetitions, at the start
+    and the end), and resting steps are the shortest ones, so the lowest tenth of the steps
+    measures the tracker's noise as it shows in the steps, whatever its spectrum. A stream
+    whose short steps are nearly as long as its median (:data:`STEADY`) does not rest: 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rest_step(np.column_stack([np.r_[np.zeros(20), np.arange(80.0)], np.zeros(100)]))
+    0.0
+    >>> rest_step(np.column_stack([np.arange(100.0), np.zeros(100)]))  # steady: no rest
+    0.0
+    """
+    x = np.asarray(smoothed, dtype=np.float64)
+    if x.shape[0] < 2:
+        return 0.0
+    steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
+    low, median = np.quantile(steps, [quantile, 0.5])
+    return 0.0 if low > STEADY * median else float(low)
+
+
 def noise_floor(
-    trajectory: FloatArray, *, sigma_frames: float = SMOOTH_FRAMES, sigmas: float = STEP_SIGMAS
+    trajectory: FloatArray,
+    *,
+    sigma_frames: float = SMOOTH_FRAMES,
+    sigmas: float = STEP_SIGMAS,
+    rest_factor: float = REST_FACTOR,
+    smoothed: FloatArray | None = None,
+    stride: int = 1,
 ) -> float:
-    """``min_step`` for the smoothed stream: ``sigmas`` times its pure-jitter step scale.
+    """``min_step`` for the smoothed stream: the larger of a white and a rest estimate.
 
     White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
-    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``.
+    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the floor is ``sigmas`` times
+    that, or ``rest_factor`` times :func:`rest_step` of the smoothed stream (pass it as
+    ``smoothed`` if it is at hand) but at most :data:`REST_CAP` times the white floor,
+    whichever is larger. With ``stride`` > 1 both are for
+    steps of ``stride`` frames (every ``stride``-th smoothed frame).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> wander = np.cumsum(rng.normal(0, 0.1, (3000, 2)), axis=0)  # not white
+    >>> round(noise_floor(wander) / noise_floor(wander, rest_factor=0.0), 1)
+    3.3
     """
     sigma = jitter(trajectory)
     if sigma_frames > 0:
-        k = np.r_[0.0, _kernel(sigma_frames), 0.0]
-        sigma *= float(np.sqrt(np.sum(np.diff(k) ** 2)))
+        pad = np.zeros(stride)
+        k = np.r_[pad, _kernel(sigma_frames), pad]
+        sigma *= float(np.sqrt(np.sum((k[stride:] - k[:-stride]) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
-    return sigmas * sigma
+    white = sigmas * sigma
+    if rest_factor <= 0:
+        return white
+    if smoothed is None:
+        smoothed = smooth(trajectory, sigma_frames)
+    rest = rest_factor * rest_step(smoothed[::stride])
+    return max(white, min(rest, REST_CAP * white))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -199,47 +295,130 @@ def duration_bank(
     *,
     sigma_frames: float = SMOOTH_FRAMES,
     idle_length: int = IDLE_LENGTH,
+    stride: int = 1,
 ) -> Bank:
     """Each description smoothed and resampled to ``factors`` times its duration.
 
     Descriptions of kind ``"idle"`` are kept as they are; when the set has none, one idle
-    description of ``idle_length`` zero gradients is added with owner -1.
+    description of ``idle_length`` zero gradients is added with owner -1. With ``stride``
+    > 1 the copies have ``1 / stride`` as many gradients (for a stream read every
+    ``stride``-th frame), at least 2, and the idle description ``idle_length / stride``.
 
     Examples
     --------
-    >>> b = duration_bank(PrimitiveSet.geometric())
-    >>> len(b.gradients) == 6 * len(PrimitiveSet.geometric()) + 1, int(b.owner[-1])
+    >>> ps = PrimitiveSet.geometric()
+    >>> b = duration_bank(ps)  # its 2 full circles enter at 2 phases each
+    >>> len(b.gradients) == 6 * (len(ps) + 2) + 1, int(b.owner[-1])
     (True, -1)
     """
-    key = (id(primitives), tuple(float(f) for f in factors), float(sigma_frames), int(idle_length))
+    key = (
+        id(primitives),
+        tuple(float(f) for f in factors),
+        float(sigma_frames),
+        int(idle_length),
+        int(stride),
+    )
     hit = _CACHE.get(key)
     if hit is not None and hit[0] is primitives:
         return hit[1]
-    bank = _bank(primitives, key[1], key[2], key[3])
+    bank = _bank(primitives, key[1], key[2], key[3], key[4])
     if len(_CACHE) >= 16:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = (primitives, bank)  # the set is kept, so its id is never reused
     return bank
 
 
-_CACHE: dict[tuple[int, tuple[float, ...], float, int], tuple[PrimitiveSet, Bank]] = {}
+_CACHE: dict[tuple[int, tuple[float, ...], float, int, int], tuple[PrimitiveSet, Bank]] = {}
 
 
-def _bank(primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int) -> Bank:
+TRIM = 0.35
+"""Description ends slower than this fraction of the description's peak speed are cut.
+
+The default set's descriptions start and end at rest, where tracker jitter decides their
+gradients' directions (its circles turn 250 to 470 degrees instead of 360); a performance
+that goes on without rest (circling, one line into the next) has no such ends. Of 0, 0.2,
+0.35 and 0.5 on the synthetic performer (stride 2), 0.35 gave pooled F1 0.87 / 0.86 / 0.85 /
+0.82 at d = 0 / d = 5 / 0.7x / 1.4x, against 0.85 / 0.84 / 0.85 / 0.82 untrimmed."""
+
+
+def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
+    """The path from the first to the last step of at least ``fraction`` of the peak speed."""
+    frac = TRIM if fraction is None else fraction
+    speed = np.sqrt(np.sum(np.diff(path, axis=0) ** 2, axis=1))
+    if speed.size == 0 or not speed.max() > 0:
+        return path
+    fast = np.flatnonzero(speed >= frac * speed.max())
+    return path[fast[0] : fast[-1] + 2]
+
+
+PHASES = 2
+"""A description that turns through a full circle has no start: it enters the bank
+starting at this many evenly spaced points of its path. Measured on the synthetic
+performer: circular roof F1 0.52 -> 0.79 at d = 0 and 0.52 -> 0.79 at d = 5 (seeds 0-2)
+with 2 or 4 phases; the training motion at d = 5 / 7 / 9 keeps 0.86 / 0.86 / 0.80 with 1
+phase, 0.86 / 0.79 / 0.68 with 2 and 0.81 / 0.76 / 0.66 with 4 (a rotated small circle
+fits a lobe of the figure eight), so 2. The default set's bank grows from 145 to 169
+copies."""
+
+FULL_TURN = np.radians(300.0)
+"""A description whose direction turns through at least this angle (:func:`_turn`) is a
+full circle. Constant-rate re-timing of curved descriptions (heading turning evenly, for
+circles performed at an even speed) was tried as well: it raised circles on "wind it up"
+(8 to 15 % of frames, p01 and p03) and pooled F1 at 0.7x (0.87 to 0.90) but cost the
+training motion 0.12 to 0.24 and painted circles on "duck" and "push right"; not kept."""
+
+
+def _turn(steps: FloatArray) -> tuple[float, float]:
+    """Robust total turn of a 2-D path's steps, and its starting heading (radians).
+
+    The steps are cut into quarters; each quarter's chord averages out jittery ends, and the
+    three turns between consecutive chords cover three quarters of the path.
+    """
+    quarters = [q.sum(axis=0) for q in np.array_split(steps, 4)]
+    heading = np.arctan2([q[1] for q in quarters], [q[0] for q in quarters])
+    turns = np.angle(np.exp(1j * np.diff(heading)))
+    total = float(np.sum(turns) * 4.0 / 3.0)
+    return total, float(heading[0] - total / 8.0)
+
+
+def _phases(path: FloatArray) -> list[FloatArray]:
+    """The path, and for a full circle its rotations to start at other points.
+
+    A rotation shifts the steps cyclically and adds them up again from the first point (the
+    descriptions are unit gradients: a circle performed at varying speed does not close).
+    """
+    steps = np.diff(path, axis=0)
+    if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] != 2:
+        return [path]
+    if abs(_turn(steps)[0]) < FULL_TURN:
+        return [path]
+    out = [path]
+    for k in range(1, PHASES):
+        rolled = np.roll(steps, -round(k * steps.shape[0] / PHASES), axis=0)
+        out.append(np.vstack([path[:1], path[0] + np.cumsum(rolled, axis=0)]))
+    return out
+
+
+def _bank(
+    primitives: PrimitiveSet, factors: tuple[float, ...], sigma: float, idle: int, stride: int
+) -> Bank:
     gradients: list[FloatArray] = []
     owner: list[int] = []
     for i, p in enumerate(primitives):
         if p.kind == "idle":
-            gradients.append(np.asarray(p.gradients))
+            n = max(1, round(p.length / stride))
+            kept = p.gradients if stride == 1 else encode(resample_path(p.path(), n + 1))
+            gradients.append(np.asarray(kept))
             owner.append(i)
             continue
-        path = smooth(p.path(), sigma)
-        for f in factors:
-            n = max(2, round(p.length * f))
-            gradients.append(encode(resample_path(path, n + 1)))
-            owner.append(i)
+        moving = _moving_part(smooth(p.path(), sigma))
+        for path in _phases(moving):
+            for f in factors:
+                n = max(2, round((path.shape[0] - 1) * f / stride))
+                gradients.append(encode(resample_path(path, n + 1)))
+                owner.append(i)
     if "idle" not in primitives.kinds:
-        gradients.append(np.zeros((idle, primitives.n_dims)))
+        gradients.append(np.zeros((max(1, round(idle / stride)), primitives.n_dims)))
         owner.append(-1)
     return Bank(
         gradients,
