@@ -186,6 +186,23 @@ def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
     assert {s.kind for s in c.valid} == {"circle", "arc"}
 
 
+def test_a_rotated_circle_is_one_revolution() -> None:
+    # A description that turns 440 degrees (as the default set's large circle does): its
+    # rotated copy is cut to one revolution first, so it closes and chains round after round
+    # (rotating all 440 degrees left a seam that an arc had to fill).
+    import primimit.calibration as cal
+
+    steps = _turning(44, np.radians(440.0), 0.0)
+    path = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    plain, rotated = cal._phases(path)
+    np.testing.assert_array_equal(plain, path)
+    turned = np.diff(rotated, axis=0)
+    assert turned.shape[0] == 36  # 360 / 440 of the 44 steps
+    assert abs(cal._turn(turned)[0] - 2 * np.pi) < 0.05
+    # it starts half a revolution round: heading 180 degrees
+    assert abs(np.degrees(np.arctan2(turned[0, 1], turned[0, 0])) - 180.0) < 1e-6
+
+
 def test_the_rest_floor_needs_noise_and_rest() -> None:
     from primimit.calibration import noise_floor, rest_step
 

@@ -358,7 +358,11 @@ performer: circular roof F1 0.52 -> 0.79 at d = 0 and 0.52 -> 0.79 at d = 5 (see
 with 2 or 4 phases; the training motion at d = 5 / 7 / 9 keeps 0.86 / 0.86 / 0.80 with 1
 phase, 0.86 / 0.79 / 0.68 with 2 and 0.81 / 0.76 / 0.66 with 4 (a rotated small circle
 fits a lobe of the figure eight), so 2. The default set's bank grows from 145 to 169
-copies."""
+copies. The rotated copies are cut to one revolution first (by :func:`_turn`; the default
+set's circles turn 410 to 440 degrees), so a rotated copy closes and chains round after
+round: circular roof F1 0.79 / 0.79 / 0.60 / 0.78 -> 0.91 / 0.87 / 0.81 / 0.93 at d = 0 /
+d = 5 / 0.7x / 1.4x, but the training motion at d = 5 0.86 -> 0.72 (closed circles also fit
+the figure eight's lobes; ``docs/modes.md``)."""
 
 FULL_TURN = np.radians(300.0)
 """A description whose direction turns through at least this angle (:func:`_turn`) is a
@@ -390,11 +394,14 @@ def _phases(path: FloatArray) -> list[FloatArray]:
     steps = np.diff(path, axis=0)
     if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] != 2:
         return [path]
-    if abs(_turn(steps)[0]) < FULL_TURN:
+    total = abs(_turn(steps)[0])
+    if total < FULL_TURN:
         return [path]
+    # one revolution (by the robust total turn), so a rotation is a closed circle again
+    one = steps[: max(4, round(steps.shape[0] * min(1.0, 2.0 * np.pi / total)))]
     out = [path]
     for k in range(1, PHASES):
-        rolled = np.roll(steps, -round(k * steps.shape[0] / PHASES), axis=0)
+        rolled = np.roll(one, -round(k * one.shape[0] / PHASES), axis=0)
         out.append(np.vstack([path[:1], path[0] + np.cumsum(rolled, axis=0)]))
     return out
 
