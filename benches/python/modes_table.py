@@ -15,7 +15,7 @@
    12 per gesture, every 4th file): leave-one-out 1-NN accuracy with ``match`` in each
    mode and a plain DTW baseline.
 4. Speed: T = 10^6 frames, 24 descriptions of lengths 15..60 (response_table.py's case),
-   best of 3 runs per mode.
+   median of 5 runs per mode, the modes taking turns.
 
 Run: ``python benches/python/modes_table.py [--skip-msrc] [--json out.json]``.
 """
@@ -185,19 +185,19 @@ def precut(cuts: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
-def speed(repeat: int = 3) -> dict[str, float]:
-    """Frames/s of each mode, best of ``repeat`` runs (the host is shared)."""
+def speed(repeat: int = 5) -> dict[str, float]:
+    """Frames/s of each mode: the median of ``repeat`` runs, the modes taking turns so the
+    shared host's drift falls on both alike."""
     trajectory, ps = inputs(1_000_000)
-    out = {}
+    times: dict[str, list[float]] = {mode: [] for mode in MODES}
     for mode in MODES:
         primimit.classify(trajectory[:20_000], ps, mode=mode)
-        best = np.inf
-        for _ in range(repeat):
+    for _ in range(repeat):
+        for mode in MODES:
             start = time.perf_counter()
             primimit.classify(trajectory, ps, mode=mode)
-            best = min(best, time.perf_counter() - start)
-        out[mode] = 1e6 / best
-    return out
+            times[mode].append(time.perf_counter() - start)
+    return {mode: 1e6 / float(np.median(t)) for mode, t in times.items()}
 
 
 def kind_cells(counts: Counter[str]) -> str:
