@@ -420,26 +420,15 @@ mod tests {
     use super::*;
     use crate::sim::anthropometry::Body;
     use crate::sim::kinematics::kinetic_energy;
+    use crate::sim::model::test_pose;
     use approx::assert_relative_eq;
-
-    fn pose(seed: u64, model: &Model, margin: f64) -> [f64; N_DOF] {
-        let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        std::array::from_fn(|j| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let u = (s >> 11) as f64 / (1_u64 << 53) as f64;
-            let r = &model.joints()[j].range;
-            r.lower_rad + (margin + (1.0 - 2.0 * margin) * u) * (r.upper_rad - r.lower_rad)
-        })
-    }
 
     #[test]
     fn mass_matrix_gives_the_kinetic_energy() {
         let model = Model::new(&Body::default());
         for seed in 0..10 {
-            let q = pose(seed, &model, 0.0);
-            let qd = pose(seed + 99, &model, 0.0).map(f64::sin);
+            let q = test_pose(&model, seed, 0.0);
+            let qd = test_pose(&model, seed + 99, 0.0).map(f64::sin);
             let mut engine = Articulated::new(&model, &Vector3::zeros(), 1e-3);
             engine.set_state(&q, &qd);
             let m = engine.mass_matrix();
@@ -456,7 +445,7 @@ mod tests {
         let model = Model::new(&Body::default());
         let g = Vector3::new(0.0, 0.0, -9.81);
         for seed in 0..10 {
-            let q = pose(seed, &model, 0.0);
+            let q = test_pose(&model, seed, 0.0);
             let mut engine = Articulated::new(&model, &g, 1e-3);
             engine.set_state(&q, &[0.0; N_DOF]);
             engine.frames.update(&model, &q);
@@ -475,8 +464,8 @@ mod tests {
     fn velocity_forces_follow_from_the_mass_matrix() {
         let model = Model::new(&Body::default());
         for seed in 0..6 {
-            let q = pose(seed, &model, 0.0);
-            let qd = pose(seed + 7, &model, 0.0).map(|a| 2.0 * a.cos());
+            let q = test_pose(&model, seed, 0.0);
+            let qd = test_pose(&model, seed + 7, 0.0).map(|a| 2.0 * a.cos());
             let v = JointVector::from_column_slice(&qd);
             let mass_at = |q: &[f64; N_DOF]| {
                 let mut e = Articulated::new(&model, &Vector3::zeros(), 1e-3);
@@ -550,7 +539,7 @@ mod tests {
         for seed in 0..6 {
             let mut engine = Articulated::new(&model, &g, 1e-3);
             engine.set_damping(&[0.5; N_DOF]);
-            engine.set_state(&pose(seed + 100, &model, 0.2), &[0.0; N_DOF]);
+            engine.set_state(&test_pose(&model, seed + 100, 0.2), &[0.0; N_DOF]);
             let start = energy(&engine);
             let mut previous = start;
             let mut at_limit = 0;

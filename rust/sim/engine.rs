@@ -124,19 +124,8 @@ impl Stepper {
 mod tests {
     use super::*;
     use crate::sim::anthropometry::Body;
+    use crate::sim::model::test_pose;
     use approx::assert_relative_eq;
-
-    fn sample(seed: u64, model: &Model, margin: f64) -> [f64; N_DOF] {
-        let mut s = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
-        std::array::from_fn(|j| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let u = (s >> 11) as f64 / (1_u64 << 53) as f64;
-            let r = &model.joints()[j].range;
-            r.lower_rad + (margin + (1.0 - 2.0 * margin) * u) * (r.upper_rad - r.lower_rad)
-        })
-    }
 
     /// Both engines give the same joint accelerations for the same state and torques: to
     /// rounding at rest; in motion with a step so short that Rapier's implicit Coriolis
@@ -146,10 +135,10 @@ mod tests {
         let model = Model::new(&Body::default());
         let g = Vector3::new(0.0, 0.0, -9.81);
         for seed in 0..8 {
-            let q = sample(seed, &model, 0.2);
-            let tau = sample(seed + 50, &model, 0.0).map(|a| 3.0 * a.sin());
+            let q = test_pose(&model, seed, 0.2);
+            let tau = test_pose(&model, seed + 50, 0.0).map(|a| 3.0 * a.sin());
             for (speed, dt) in [(0.0_f64, 1e-3), (1.5, 1e-9)] {
-                let qd = sample(seed + 100, &model, 0.0).map(|a| speed * a.cos());
+                let qd = test_pose(&model, seed + 100, 0.0).map(|a| speed * a.cos());
                 let mut accelerations = Vec::new();
                 for kind in [Engine::Rapier, Engine::Articulated] {
                     let mut engine = Stepper::new(kind, &model, &g, dt, 1).unwrap();

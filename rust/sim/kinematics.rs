@@ -202,21 +202,8 @@ pub fn clamp_to_limits(model: &Model, q: &mut [f64; N_DOF]) {
 mod tests {
     use super::*;
     use crate::sim::anthropometry::Body;
+    use crate::sim::model::test_pose;
     use approx::assert_relative_eq;
-
-    fn sample_q(seed: u64) -> [f64; N_DOF] {
-        let model = Model::new(&Body::default());
-        let mut s = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-        let mut q = [0.0; N_DOF];
-        for (qi, j) in q.iter_mut().zip(model.joints()) {
-            s = s
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let u = (s >> 11) as f64 / (1_u64 << 53) as f64;
-            *qi = j.range.lower_rad + u * (j.range.upper_rad - j.range.lower_rad);
-        }
-        q
-    }
 
     #[test]
     fn rest_pose_hands_hang_below_the_shoulders() {
@@ -251,7 +238,7 @@ mod tests {
     fn jacobian_matches_finite_differences() {
         let model = Model::new(&Body::default());
         for seed in 0..20 {
-            let q = sample_q(seed);
+            let q = test_pose(&model, seed, 0.0);
             let f = Frames::new(&model, &q);
             for side in 0..2 {
                 let x = f.hand(&model, side);
@@ -290,7 +277,7 @@ mod tests {
                 .sum::<f64>()
         };
         for seed in 0..10 {
-            let q = sample_q(seed);
+            let q = test_pose(&model, seed, 0.0);
             let mut tau = [0.0; N_DOF];
             Frames::new(&model, &q).gravity_torques(&model, &g, &mut tau);
             for j in 0..N_DOF {

@@ -266,6 +266,21 @@ impl Model {
     }
 }
 
+/// A reproducible pose for tests: joint `j` at `margin .. 1 - margin` of its range, drawn
+/// by a xorshift generator from `seed`.
+#[cfg(test)]
+pub(crate) fn test_pose(model: &Model, seed: u64, margin: f64) -> [f64; N_DOF] {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    std::array::from_fn(|j| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        let u = (s >> 11) as f64 / (1_u64 << 53) as f64;
+        let r = &model.joints()[j].range;
+        r.lower_rad + (margin + (1.0 - 2.0 * margin) * u) * (r.upper_rad - r.lower_rad)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -268,27 +268,16 @@ mod tests {
     use super::*;
     use crate::sim::anthropometry::Body;
     use crate::sim::kinematics::Frames;
+    use crate::sim::model::test_pose;
     use approx::assert_relative_eq;
-
-    fn pose(seed: u64, model: &Model) -> [f64; N_DOF] {
-        // Random angles well inside the ranges (limits would add constraint forces).
-        let mut s = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        std::array::from_fn(|j| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let u = (s >> 11) as f64 / (1_u64 << 53) as f64;
-            let r = &model.joints()[j].range;
-            r.lower_rad + (0.15 + 0.7 * u) * (r.upper_rad - r.lower_rad)
-        })
-    }
 
     #[test]
     fn forward_kinematics_agrees_with_rapier_link_poses() {
         let model = Model::new(&Body::default());
         let mut physics = Physics::new(&model, &Vector3::zeros(), 1e-3, 1).unwrap();
         for seed in 0..10 {
-            let q = pose(seed, &model);
+            // Well inside the ranges: limits would add constraint forces.
+            let q = test_pose(&model, seed, 0.15);
             physics.set_state(&q, &[0.0; N_DOF]);
             let (q_back, _) = physics.state();
             for j in 0..N_DOF {
@@ -307,7 +296,8 @@ mod tests {
     fn force_at_hand_equals_jacobian_transpose_torques() {
         let model = Model::new(&Body::default());
         for seed in 0..5 {
-            let q = pose(seed, &model);
+            // Well inside the ranges: limits would add constraint forces.
+            let q = test_pose(&model, seed, 0.15);
             let frames = Frames::new(&model, &q);
             for side in 0..2 {
                 let link = model.hand_link(side);
