@@ -189,8 +189,12 @@ impl Articulated {
     #[cfg(test)]
     pub(crate) fn mass_matrix(&mut self) -> JointMatrix {
         self.frames.update(&self.model, &self.q);
-        let subspaces = self.subspaces();
-        self.composite_mass_matrix(&subspaces)
+        self.composite_mass_matrix(&self.subspaces(), &self.link_inertias())
+    }
+
+    /// Each link's spatial inertia at the current frames.
+    fn link_inertias(&self) -> [Inertia; N_DOF] {
+        std::array::from_fn(|i| Inertia::of_link(&self.model, &self.frames, i))
     }
 
     /// Each joint's motion subspace `(a, p x a)` at the current frames.
@@ -204,10 +208,9 @@ impl Articulated {
         })
     }
 
-    fn composite_mass_matrix(&self, s: &[Motion; N_DOF]) -> JointMatrix {
+    fn composite_mass_matrix(&self, s: &[Motion; N_DOF], links: &[Inertia; N_DOF]) -> JointMatrix {
         let joints = self.model.joints();
-        let mut composite: [Inertia; N_DOF] =
-            std::array::from_fn(|i| Inertia::of_link(&self.model, &self.frames, i));
+        let mut composite = *links;
         for i in (0..N_DOF).rev() {
             if let Some(p) = joints[i].parent {
                 let child = composite[i];
@@ -230,7 +233,7 @@ impl Articulated {
     }
 
     /// Generalized bias forces `C(q, qd) qd + G(q)` (recursive Newton-Euler, zero qdd).
-    fn bias_forces(&self, s: &[Motion; N_DOF]) -> JointVector {
+    fn bias_forces(&self, s: &[Motion; N_DOF], links: &[Inertia; N_DOF]) -> JointVector {
         let joints = self.model.joints();
         let mut vel = [Motion::default(); N_DOF];
         let mut acc = [Motion::default(); N_DOF];
@@ -247,9 +250,8 @@ impl Articulated {
             };
             vel[i] = v_parent.add(s[i].scaled(self.qd[i]));
             acc[i] = a_parent.add(vel[i].cross(s[i]).scaled(self.qd[i]));
-            let inertia = Inertia::of_link(&self.model, &self.frames, i);
-            let momentum = inertia.apply(vel[i]);
-            let own = inertia.apply(acc[i]);
+            let momentum = links[i].apply(vel[i]);
+            let own = links[i].apply(acc[i]);
             let gyro = vel[i].cross_force(momentum);
             force[i] = Force {
                 n: own.n + gyro.n,
@@ -278,8 +280,9 @@ impl Articulated {
         let dt = self.dt_s;
         self.frames.update(&self.model, &self.q);
         let s = self.subspaces();
-        let mut mass = self.composite_mass_matrix(&s);
-        let h = self.bias_forces(&s);
+        let links = self.link_inertias();
+        let mut mass = self.composite_mass_matrix(&s, &links);
+        let h = self.bias_forces(&s, &links);
         let mut rhs = JointVector::zeros();
         for j in 0..N_DOF {
             mass[(j, j)] += dt * self.damping[j];
@@ -449,7 +452,7 @@ mod tests {
             let mut engine = Articulated::new(&model, &g, 1e-3);
             engine.set_state(&q, &[0.0; N_DOF]);
             engine.frames.update(&model, &q);
-            let h = engine.bias_forces(&engine.subspaces());
+            let h = engine.bias_forces(&engine.subspaces(), &engine.link_inertias());
             let mut gravity = [0.0; N_DOF];
             Frames::new(&model, &q).gravity_torques(&model, &g, &mut gravity);
             for j in 0..N_DOF {
@@ -486,7 +489,7 @@ mod tests {
             let mut engine = Articulated::new(&model, &Vector3::zeros(), 1e-3);
             engine.set_state(&q, &qd);
             engine.frames.update(&model, &q);
-            let h = engine.bias_forces(&engine.subspaces());
+            let h = engine.bias_forces(&engine.subspaces(), &engine.link_inertias());
             let scale = expect.amax().max(1e-3);
             for j in 0..N_DOF {
                 assert_relative_eq!(h[j], expect[j], epsilon = 1e-6 * scale);
