@@ -71,6 +71,14 @@ impl Stepper {
         })
     }
 
+    /// Which engine this is.
+    pub(crate) fn kind(&self) -> Engine {
+        match self {
+            Self::Rapier(_) => Engine::Rapier,
+            Self::Articulated(_) => Engine::Articulated,
+        }
+    }
+
     pub(crate) fn set_damping(&mut self, damping: &[f64; N_DOF]) {
         match self {
             Self::Rapier(p) => p.set_damping(damping),

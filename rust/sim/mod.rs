@@ -84,7 +84,6 @@ pub(crate) struct StepReport {
 #[derive(Debug)]
 pub struct TorsoSim {
     model: Model,
-    engine: Engine,
     physics: Stepper,
     gravity: Vector3<f64>,
     workspace: Workspace,
@@ -150,7 +149,6 @@ impl TorsoSim {
         let frames = Frames::new(&model, &[0.0; N_DOF]);
         let mut sim = Self {
             model,
-            engine: config.engine,
             physics,
             gravity,
             workspace,
@@ -175,7 +173,7 @@ impl TorsoSim {
     /// The physics engine stepping this torso.
     #[must_use]
     pub fn engine(&self) -> Engine {
-        self.engine
+        self.physics.kind()
     }
 
     /// The 20 joint names, in the order of every joint array.
