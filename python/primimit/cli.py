@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ._fileio import write_atomic
+from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .evaluate import Validity
@@ -391,7 +392,7 @@ def _parser() -> argparse.ArgumentParser:
     im.add_argument("--mirror", action="store_true", help="mirror imitation (left drives right)")
     im.add_argument(
         "--engine",
-        choices=("rapier", "articulated"),
+        choices=ENGINES,
         default="rapier",
         help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
     )
