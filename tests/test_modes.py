@@ -163,6 +163,7 @@ def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
     # Three revolutions starting half a turn after the description's own start: with the
     # bank's rotated copies one circle explains them; without, an arc takes the remainder.
     import primimit.calibration as cal
+    from primimit import turns
 
     ps = primimit.PrimitiveSet.from_arrays(
         [
@@ -182,6 +183,10 @@ def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
     assert [(s.name, s.first_frame, s.last_frame) for s in c.valid] == [("circle", 20, 140)]
     monkeypatch.setattr(cal, "PHASES", 1)
     monkeypatch.setattr(cal, "_CACHE", {})
+    # the loop merge (primimit.turns) alone also gives the arc to the circle it continues
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert {s.kind for s in c.valid} == {"circle"}
+    monkeypatch.setattr(turns, "LOOP_TURN", np.inf)
     c = primimit.classify(x, ps, mode="calibrated")
     assert {s.kind for s in c.valid} == {"circle", "arc"}
 

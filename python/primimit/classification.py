@@ -565,6 +565,7 @@ def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any)
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
     """Decode one finite run of frames (at least two)."""
     from . import calibration as cal
+    from .turns import continue_loops
 
     stride = cal.STRIDE
     bank = cal.duration_bank(primitives, stride=stride)
@@ -590,8 +591,8 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         int(opts["threads"]),
     )
     which = chosen[which]
-    owner = bank.owner[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
+    owner = continue_loops(smoothed, starts, bank.owner[which], lengths, MERGE_GAP)
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)
     covered = np.repeat(starts, lengths) + (

@@ -7,8 +7,10 @@ only: the heaviest segment starting within ``window`` frames of it.
 
 Split and merge (Section 7) happen before validation in the calibrated mode: the segmental
 decoding splits a run wherever two windows explain it better than one (each decoded window
-is one occurrence), and windows of one description at most a few frames apart merge
-(``primimit.classification.MERGE_GAP``).
+is one occurrence), windows of one description at most a few frames apart merge
+(``primimit.classification.MERGE_GAP``), and a window that turns a full loop takes over the
+neighbouring windows (as close) that go on turning its way, so a circle runs on past one
+revolution instead of ending in arcs (:func:`primimit.turns.continue_loops`).
 """
 
 from __future__ import annotations

@@ -1,0 +1,73 @@
+"""The calibrated mode's loop merge (``primimit.turns``): a circle takes over the windows
+that go on turning its way, never those that turn back, and never another loop."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from primimit import PrimitiveSet, classify, turns
+from primimit._typing import FloatArray
+
+
+def _circle(revolutions: float, radius: float = 60.0) -> FloatArray:
+    """A circle drawn ``revolutions`` times round at an uneven speed, at rest before and after."""
+    n = round(40 * revolutions)
+    t = np.linspace(0.0, 2.0 * np.pi * revolutions, n + 1)
+    t = t + 0.25 * np.sin(t)
+    path = np.column_stack([320 + radius * np.cos(t), 240 + radius * np.sin(t)])
+    return np.vstack([np.repeat(path[:1], 15, axis=0), path, np.repeat(path[-1:], 15, axis=0)])
+
+
+def test_a_loop_run_on_is_one_circle() -> None:
+    # without the merge: an arc, a line and a circle (10-30, 30-40, 40-90)
+    path = _circle(1.8)
+    c = classify(path, PrimitiveSet.default(), mode="calibrated")
+    found = [s for s in c.valid if s.kind != "idle"]
+    assert [s.kind for s in found] == ["circle"]
+    assert found[0].first_frame <= 15 and found[0].last_frame >= 85
+    assert set(c.best[found[0].first_frame : found[0].last_frame].tolist()) == {found[0].index}
+
+
+def _windows(path: FloatArray, bounds: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    starts = np.asarray(bounds[:-1], dtype=np.int64)
+    return starts, np.diff(np.asarray(bounds, dtype=np.int64))
+
+
+def test_turning_back_is_not_merged() -> None:
+    # a loop one way, then an arc the other way (a figure eight's second lobe)
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    loop = np.column_stack([np.cos(t) - 1.0, np.sin(t)])
+    u = np.linspace(np.pi, np.pi - 1.2 * np.pi, 25)[1:]
+    back = np.column_stack([np.cos(u) + 1.0, np.sin(u)])
+    path = np.vstack([loop, back])
+    starts, lengths = _windows(path, [0, 40, 64])
+    turned = turns.window_turns(path, starts, lengths)
+    assert np.sign(turned[0]) == -np.sign(turned[1])
+    owner = turns.continue_loops(path, starts, np.array([3, 7]), lengths, 3)
+    assert owner.tolist() == [3, 7]
+
+
+def test_loops_keep_their_own_owners() -> None:
+    # two loops and an arc between them: the arc joins the nearer (earlier on a tie) loop
+    t = np.linspace(0.0, 4.5 * np.pi, 91)
+    path = np.column_stack([np.cos(t), np.sin(t)])
+    starts, lengths = _windows(path, [0, 40, 50, 90])
+    owner = turns.continue_loops(path, starts, np.array([1, 2, 3]), lengths, 3)
+    assert owner.tolist() == [1, 1, 3]
+
+
+def test_gaps_idle_and_other_dimensions_stop_a_run() -> None:
+    t = np.linspace(0.0, 3.0 * np.pi, 71)
+    path = np.column_stack([np.cos(t), np.sin(t)])
+
+    def merged(
+        x: FloatArray, starts: list[int], lengths: list[int], owner: list[int]
+    ) -> list[int]:
+        s, n = np.asarray(starts), np.asarray(lengths)
+        out: list[int] = turns.continue_loops(x, s, np.asarray(owner), n, 3).tolist()
+        return out
+
+    assert merged(path, [0, 48], [40, 22], [1, 2]) == [1, 2]  # 8 frames apart
+    assert merged(path, [0, 40], [40, 30], [1, -1]) == [1, -1]  # idle is never taken over
+    flat = np.column_stack([path, np.zeros(len(path))])
+    assert merged(flat, [0, 40], [40, 30], [1, 2]) == [1, 2]  # 3-D: no turn is measured
