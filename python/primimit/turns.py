@@ -82,8 +82,10 @@ def continue_loops(
     out: IntArray = own.copy()
     if s.size == 0:
         return out
-    turned = window_turns(path, s, n)
-    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0) * (own >= 0)
+    turned = np.zeros(s.size)
+    decoded = own >= 0  # idle windows neither turn nor join
+    turned[decoded] = window_turns(path, s[decoded], n[decoded])
+    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
     joined = np.zeros(s.size, dtype=bool)  # window k continues window k - 1's run
     joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[1:] - (s[:-1] + n[:-1]) <= gap)
     run = np.cumsum(~joined)
