@@ -43,7 +43,7 @@ def test_turning_back_is_not_merged() -> None:
     starts, lengths = _windows(path, [0, 40, 64])
     turned = turns.window_turns(path, starts, lengths)
     assert np.sign(turned[0]) == -np.sign(turned[1])
-    owner = turns.continue_loops(path, starts, np.array([3, 7]), lengths, 3)
+    owner = turns.continue_loops(path, starts, np.array([3, 7]), lengths, 3)[1]
     assert owner.tolist() == [3, 7]
 
 
@@ -52,7 +52,7 @@ def test_loops_keep_their_own_owners() -> None:
     t = np.linspace(0.0, 4.5 * np.pi, 91)
     path = np.column_stack([np.cos(t), np.sin(t)])
     starts, lengths = _windows(path, [0, 40, 50, 90])
-    owner = turns.continue_loops(path, starts, np.array([1, 2, 3]), lengths, 3)
+    owner = turns.continue_loops(path, starts, np.array([1, 2, 3]), lengths, 3)[1]
     assert owner.tolist() == [1, 1, 3]
 
 
@@ -64,10 +64,37 @@ def test_gaps_idle_and_other_dimensions_stop_a_run() -> None:
         x: FloatArray, starts: list[int], lengths: list[int], owner: list[int]
     ) -> list[int]:
         s, n = np.asarray(starts), np.asarray(lengths)
-        out: list[int] = turns.continue_loops(x, s, np.asarray(owner), n, 3).tolist()
+        out: list[int] = turns.continue_loops(x, s, np.asarray(owner), n, 3)[1].tolist()
         return out
 
     assert merged(path, [0, 48], [40, 22], [1, 2]) == [1, 2]  # 8 frames apart
     assert merged(path, [0, 40], [40, 30], [1, -1]) == [1, -1]  # idle is never taken over
     flat = np.column_stack([path, np.zeros(len(path))])
     assert merged(flat, [0, 40], [40, 30], [1, 2]) == [1, 2]  # 3-D: no turn is measured
+
+
+def test_a_loop_runs_on_over_undecoded_frames() -> None:
+    t = np.linspace(0.0, 3.0 * np.pi, 61)
+    path = np.column_stack([np.cos(t), np.sin(t)])
+
+    def run_on(
+        starts: list[int], lengths: list[int], owner: list[int], x: FloatArray = path
+    ) -> tuple[list[int], list[int]]:
+        s, _, n = turns.continue_loops(
+            x, np.asarray(starts), np.asarray(owner), np.asarray(lengths), 3, floor=0.01
+        )
+        return s.tolist(), n.tolist()
+
+    assert run_on([0], [40], [3]) == ([0], [60])  # on to the end of the path
+    assert run_on([20], [40], [3]) == ([0], [60])  # and back to its start
+    # it stops more than `gap` frames short of another window (idle here), so no two
+    # segments merge that did not before
+    assert run_on([0, 52], [40, 8], [3, -1]) == ([0, 52], [48, 8])
+    # nor over a rest, nor without a floor (the default), nor where the path turns back
+    still = np.vstack([path[:51], np.repeat(path[50:51], 10, axis=0)])
+    assert run_on([0], [40], [3], still) == ([0], [50])
+    s, _, n = turns.continue_loops(path, np.array([0]), np.array([3]), np.array([40]), 3)
+    assert (s.tolist(), n.tolist()) == ([0], [40])
+    u = np.linspace(0.0, np.pi, 21)[1:]  # on into a figure eight's other lobe
+    eight = np.vstack([path[:41], np.column_stack([2.0 + np.cos(np.pi - u), np.sin(np.pi - u)])])
+    assert run_on([0], [40], [3], eight) == ([0], [42])

@@ -592,7 +592,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     )
     which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
-    owner = continue_loops(smoothed, starts, bank.owner[which], lengths, MERGE_GAP)
+    starts, owner, lengths = continue_loops(
+        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, float(step) / stride
+    )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)
     covered = np.repeat(starts, lengths) + (

@@ -1,23 +1,31 @@
-"""Circles that run on: the calibrated mode's merge of a loop with the windows continuing it.
+"""Circles that run on: the calibrated mode's merge of a loop with what continues it.
 
 The decoding explains a loop drawn more than once round, or at an uneven speed, by one
-circle window of about one revolution and arcs before or after it (``docs/modes.md``, "What
-wind it up draws"). The paper's Section 7 merges segments that belong together; here a
-window whose stretch of the stream turns through a full circle (:data:`LOOP_TURN`) takes
-over the neighbouring windows, at most ``gap`` frames apart, that go on turning the same
-way (each at least :data:`CONTINUE_TURN`): they become one segment of the loop's
-description, weights summed (``primimit.classification._merge``). Everything is read from
-the stream's path (the robust turn of :func:`primimit.calibration._turn`), nothing from
-the descriptions' names or kinds.
+circle window of about one revolution, with arcs or nothing before and after it
+(``docs/modes.md``, "What wind it up draws"). The paper's Section 7 merges segments that
+belong together. Here (:func:`continue_loops`), after decoding:
+
+1. a window whose stretch of the stream turns through a full circle (:data:`LOOP_TURN`)
+   takes over the neighbouring windows, at most ``gap`` frames apart, that go on turning
+   the same way (each at least :data:`CONTINUE_TURN`): they become one segment of the
+   loop's description, weights summed (``primimit.classification._merge``);
+2. the first and last window of such a run extend over the undecoded frames before and
+   after it while the stream moves (above the noise floor) and keeps turning that way
+   (opposite turns under :data:`RUN_ON_BACK` per frame), stopping more than ``gap``
+   frames short of any other window so that no two segments join that did not before.
+
+Everything is read from the stream's path (the robust turn of
+:func:`primimit.calibration._turn`), nothing from the descriptions' names or kinds.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 
-__all__ = ["CONTINUE_TURN", "LOOP_TURN", "continue_loops", "window_turns"]
+__all__ = ["CONTINUE_TURN", "LOOP_TURN", "RUN_ON_BACK", "continue_loops", "window_turns"]
 
 LOOP_TURN = np.radians(270.0)
 """A decoded window whose stretch of the stream turns through at least this angle is a
@@ -31,7 +39,20 @@ CONTINUE_TURN = np.radians(45.0)
 """A neighbour continues a loop when its stretch turns the loop's way by at least this.
 Of 20, 45 and 90 degrees (:data:`LOOP_TURN` 270): the synthetic rows and p01+p03 "wind it
 up" are the same at 20 and 45 (9.4 % circle), 90 gives 9.0 % there; of the tie, 45 is the
-stricter."""
+stricter. (Figures of step 1 alone, before :data:`RUN_ON_BACK`.)"""
+
+RUN_ON_BACK = 0.3
+"""A loop runs on over undecoded frames until the stream has turned back against it by
+this much (radians, from the furthest it had turned; per frame, it is the loop mask's
+allowance in ``docs/modes.md``). Measured with a per-frame rule only (stop at one step
+turning back by this much): 0.15 and 0.3 gave the same synthetic rows and p01+p03 figures;
+the cumulative rule (kept: it also stops a slow turn into a figure eight's other lobe)
+gives the same synthetic rows and 10.5 % circle on p01+p03 "wind it up" (9.4 % with step
+1 alone, 8.3 % with neither). Requiring the steps to be faster than 0.2 or 0.35 of the
+run's median speed as well (not only above the noise floor): 10.4 / 10.2 %, the synthetic
+rows the same. Extending up to the next window (not stopping ``gap`` frames short) joined
+consecutive revolutions of circular roof into one segment: F1 0.909 -> 0.857 at d = 0,
+0.929 -> 0.800 at 0.7x."""
 
 
 def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> FloatArray:
@@ -55,10 +76,57 @@ def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> Float
     return np.where(n >= 4, turned, 0.0)
 
 
+def _runs(
+    path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int
+) -> tuple[FloatArray, IntArray, npt.NDArray[np.bool_]]:
+    """Per window: its turning sense (0: turns too little), run id, and whether a loop."""
+    turned = np.zeros(s.size)
+    decoded = own >= 0  # idle windows neither turn nor join
+    turned[decoded] = window_turns(path, s[decoded], n[decoded])
+    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
+    joined = np.zeros(s.size, dtype=bool)  # window k continues window k - 1's run
+    joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[1:] - (s[:-1] + n[:-1]) <= gap)
+    loop = (np.abs(turned) >= LOOP_TURN) & (sense != 0)
+    return sense, np.cumsum(~joined), loop
+
+
+def _bend(before: FloatArray, after: FloatArray) -> float:
+    """Signed angle (radians) from one step to the next."""
+    cross = before[0] * after[1] - before[1] * after[0]
+    return float(np.arctan2(cross, before @ after))
+
+
+def _run_on(path: FloatArray, frame: int, limit: int, sense: float, floor: float) -> int:
+    """The frame the path runs on to from ``frame`` towards ``limit`` (either way).
+
+    It goes on while the steps exceed ``floor`` and it keeps turning by ``sense``: it stops
+    where it has turned back by :data:`RUN_ON_BACK` from the furthest it had turned (over
+    one frame or several), and at ``limit`` at most.
+    """
+    way = 1 if limit > frame else -1
+    f, turned, furthest = frame, 0.0, 0.0
+    while f != limit and 1 <= f < path.shape[0] - 1:
+        # the step to take and the one taken before it, in the direction of travel
+        step, previous = path[f + way] - path[f], path[f] - path[f - way]
+        if np.hypot(*step) <= floor:
+            break
+        turned += sense * way * _bend(previous * way, step * way)
+        furthest = max(furthest, turned)
+        if turned <= furthest - RUN_ON_BACK:
+            break
+        f += way
+    return f
+
+
 def continue_loops(
-    path: FloatArray, starts: IntArray, owner: IntArray, lengths: IntArray, gap: int
-) -> IntArray:
-    """Owners with every loop's continuing neighbours given the loop's description.
+    path: FloatArray,
+    starts: IntArray,
+    owner: IntArray,
+    lengths: IntArray,
+    gap: int,
+    floor: float = np.inf,
+) -> tuple[IntArray, IntArray, IntArray]:
+    """Starts, owners and lengths with every loop continued (the module's steps 1 and 2).
 
     A run is a maximal sequence of decoded windows (``owner >= 0``, in order, disjoint),
     each at most ``gap`` frames after the previous one, all turning the same way by at least
@@ -66,30 +134,25 @@ def continue_loops(
     holding loops (windows turning at least :data:`LOOP_TURN`) every other window takes the
     owner of its nearest loop (the earlier one on a tie); the loops keep their own, so two
     revolutions stay two segments unless one description explains both (then
-    ``primimit.classification._merge`` joins them, as before).
+    ``primimit.classification._merge`` joins them, as before). Then the run's first window
+    starts earlier and its last ends later over frames no window explains, while the steps
+    exceed ``floor`` (per frame; the default ``inf`` skips this) and the path keeps turning.
 
     Examples
     --------
     >>> t = np.linspace(0.0, 3.0 * np.pi, 61)
     >>> path = np.column_stack([np.cos(t), np.sin(t)])  # one and a half times round
-    >>> starts, lengths = np.array([0, 40]), np.array([40, 20])
-    >>> continue_loops(path, starts, np.array([3, 7]), lengths, 3)
-    array([3, 3])
+    >>> starts, lengths = np.array([0, 40]), np.array([40, 16])
+    >>> continue_loops(path, starts, np.array([3, 7]), lengths, 3, floor=0.01)
+    (array([ 0, 40]), array([3, 3]), array([40, 20]))
     """
-    s = np.asarray(starts, dtype=np.int64)
-    n = np.asarray(lengths, dtype=np.int64)
+    s = np.asarray(starts, dtype=np.int64).copy()
+    n = np.asarray(lengths, dtype=np.int64).copy()
     own = np.asarray(owner, dtype=np.int64)
     out: IntArray = own.copy()
     if s.size == 0:
-        return out
-    turned = np.zeros(s.size)
-    decoded = own >= 0  # idle windows neither turn nor join
-    turned[decoded] = window_turns(path, s[decoded], n[decoded])
-    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
-    joined = np.zeros(s.size, dtype=bool)  # window k continues window k - 1's run
-    joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[1:] - (s[:-1] + n[:-1]) <= gap)
-    run = np.cumsum(~joined)
-    loop = (np.abs(turned) >= LOOP_TURN) & (sense != 0)
+        return s, out, n
+    sense, run, loop = _runs(path, s, n, own, gap)
     index = np.arange(s.size)
     before = np.maximum.accumulate(np.where(loop, index, -1))
     after = np.minimum.accumulate(np.where(loop, index, s.size)[::-1])[::-1]
@@ -99,4 +162,20 @@ def continue_loops(
     nearest = np.where(take_after, after, before)
     moved = (has_before | has_after) & ~loop
     out[moved] = own[nearest[moved]]
-    return out
+    if not np.isfinite(floor):
+        return s, out, n
+    looped = has_before | has_after
+    last = path.shape[0] - 1
+    for k in np.flatnonzero(looped):
+        if k + 1 == s.size or run[k + 1] != run[k]:  # the run's last window
+            limit = int(s[k + 1]) - gap - 1 if k + 1 < s.size else last
+            end = int(s[k] + n[k])
+            if limit > end:
+                n[k] = _run_on(path, end, limit, sense[k], floor) - s[k]
+        if k == 0 or run[k - 1] != run[k]:  # the run's first window
+            limit = int(s[k - 1] + n[k - 1]) + gap + 1 if k > 0 else 0
+            if limit < s[k]:
+                begin = _run_on(path, int(s[k]), limit, sense[k], floor)
+                n[k] += s[k] - begin
+                s[k] = begin
+    return s, out, n
