@@ -29,17 +29,17 @@ __all__ = ["CONTINUE_TURN", "LOOP_TURN", "RUN_ON_BACK", "continue_loops", "windo
 
 LOOP_TURN = np.radians(270.0)
 """A decoded window whose stretch of the stream turns through at least this angle is a
-loop. The one-revolution circle windows on MSRC-12 "wind it up" turn 280 to 370 degrees
-by :func:`primimit.calibration._turn` (p01). Of 240, 270 and 300 (with
-:data:`CONTINUE_TURN` 45): wind it up circle on p01+p03 9.4 / 9.4 / 9.0 % of frames
-(8.3 % without the merge), the training motion at d = 5 0.720 / 0.728 / 0.724 (0.724),
-the other synthetic rows alike within 0.005 (``docs/modes.md``)."""
+loop. The one-revolution circle windows on MSRC-12 "wind it up" (p01, right hand) turn 282
+to 365 degrees by :func:`primimit.calibration._turn` (one, over a hook, 114). Of 240, 270
+and 300 (:data:`CONTINUE_TURN` 45, both steps): "wind it up" circle on p01+p03 10.5 / 10.5
+/ 9.6 % of frames (8.3 % with neither step), the training motion at d = 5 0.720 / 0.728 /
+0.724 (0.724 with neither), the other synthetic rows within 0.005 of each other."""
 
 CONTINUE_TURN = np.radians(45.0)
 """A neighbour continues a loop when its stretch turns the loop's way by at least this.
-Of 20, 45 and 90 degrees (:data:`LOOP_TURN` 270): the synthetic rows and p01+p03 "wind it
-up" are the same at 20 and 45 (9.4 % circle), 90 gives 9.0 % there; of the tie, 45 is the
-stricter. (Figures of step 1 alone, before :data:`RUN_ON_BACK`.)"""
+Of 20, 45 and 90 degrees (:data:`LOOP_TURN` 270, both steps): the synthetic rows and
+p01+p03 are the same at 20 and 45 (10.5 % circle on "wind it up"), 90 gives 9.8 % there
+and the training motion at d = 5 0.724 against 0.728; of the tie, 45 is the stricter."""
 
 RUN_ON_BACK = 0.3
 """A loop runs on over undecoded frames until the stream has turned back against it by
