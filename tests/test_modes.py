@@ -233,3 +233,38 @@ def test_turn_is_robust_to_jittery_ends() -> None:
     for p in primimit.PrimitiveSet.default():
         turn = abs(np.degrees(_turn(np.diff(_moving_part(smooth(p.path())), axis=0))[0]))
         assert turn < 90 if p.kind == "line" else turn > 120, (p.name, turn)
+
+
+def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -> None:
+    # A quiet rest sets the stream's floor; a longer stretch of Kinect-like wobble (posture
+    # dependent noise) is then read as primitives unless its stretches get their own floor.
+    # The real move after the wobble stays a line either way.
+    import primimit.calibration as cal
+
+    ps = primimit.PrimitiveSet.default()
+    rng = np.random.default_rng(0)
+    quiet = np.cumsum(rng.normal(0, 0.05, (400, 2)), axis=0)
+    wobble = quiet[-1] + cal.smooth(rng.normal(0, 3.0, (600, 2)), 3.0)
+    up = np.column_stack([np.zeros(25), -6.0 * np.arange(1, 26)]) + wobble[-1]
+    x = np.vstack([quiet, wobble, up, up[-1] + cal.smooth(rng.normal(0, 3.0, (200, 2)), 3.0)])
+    floors = cal.local_floor(x, stride=2)
+    assert floors.shape == (x[::2].shape[0] - 1,)
+    assert floors[:100].max() == pytest.approx(cal.noise_floor(x, stride=2))
+    assert floors[250:450].min() > 2 * floors[0]
+
+    def covered(c: primimit.Classification) -> float:
+        mask = np.zeros(x.shape[0] - 1, dtype=bool)
+        for s in c.valid:
+            mask[s.first_frame : s.last_frame] = True
+        return float(mask[420:990].mean())
+
+    def move(c: primimit.Classification) -> list[str]:
+        return [s.kind for s in c.valid if s.last_frame >= 1000 and s.first_frame < 1025]
+
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert covered(c) < 0.1 and move(c) == ["line"]
+    assert c.idle is not None and c.idle[420:990].mean() > 0.5
+    monkeypatch.setattr(cal, "LOCAL_RAISE", 0.0)
+    np.testing.assert_array_equal(cal.local_floor(x, stride=2), cal.noise_floor(x, stride=2))
+    c = primimit.classify(x, ps, mode="calibrated")
+    assert covered(c) > 0.4 and move(c) == ["line"]

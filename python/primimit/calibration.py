@@ -23,7 +23,9 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and :data:`REST_FACTOR` times
   the lowest tenth of the smoothed steps (:func:`rest_step`), for trackers whose noise is a
   slow wander rather than white (Kinect: smoothing does not shrink it, second differences
-  do not see it). An idle description (zero
+  do not see it). Kinect's noise also changes with posture, so the floor is estimated
+  per stretch of the stream as well (:func:`local_floor`) and raised where a stretch is
+  clearly noisier than the whole. An idle description (zero
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
@@ -59,6 +61,8 @@ __all__ = [
     "DEFAULT_FACTORS",
     "IDLE_LENGTH",
     "KAPPA",
+    "LOCAL_BLOCK",
+    "LOCAL_RAISE",
     "PENALTY",
     "PHASES",
     "REST_CAP",
@@ -72,7 +76,9 @@ __all__ = [
     "Bank",
     "chance_levels",
     "duration_bank",
+    "floored_path",
     "jitter",
+    "local_floor",
     "noise_floor",
     "rest_step",
     "smooth",
@@ -251,6 +257,17 @@ def noise_floor(
     >>> round(noise_floor(wander) / noise_floor(wander, rest_factor=0.0), 1)
     3.3
     """
+    white = _white_floor(trajectory, sigma_frames, sigmas, stride)
+    if rest_factor <= 0:
+        return white
+    if smoothed is None:
+        smoothed = smooth(trajectory, sigma_frames)
+    rest = rest_factor * rest_step(smoothed[::stride])
+    return max(white, min(rest, REST_CAP * white))
+
+
+def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, stride: int) -> float:
+    """``sigmas`` standard deviations of a smoothed white-jitter step of ``stride`` frames."""
     sigma = jitter(trajectory)
     if sigma_frames > 0:
         pad = np.zeros(stride)
@@ -258,13 +275,114 @@ def noise_floor(
         sigma *= float(np.sqrt(np.sum((k[stride:] - k[:-stride]) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
-    white = sigmas * sigma
-    if rest_factor <= 0:
-        return white
+    return sigmas * sigma
+
+
+LOCAL_BLOCK = 96
+"""Steps of the decimated stream per stretch of :func:`local_floor` (at stride 2, 192
+frames: 6.4 s at MSRC-12's 30 frames/s). Of 64, 96 and 128 (with :data:`LOCAL_RAISE` 1.5):
+64 costs the synthetic performer pooled F1 at 0.7x 0.906 -> 0.891 (circular roof 0.81 ->
+0.68: its 90 steps of rest estimate too noisy a floor) and at d = 5 0.901 -> 0.897; 96 and
+128 leave every synthetic row as it was and give MSRC-12 p01+p03 "duck" / "bow" / "kick"
+79.8 / 71.2 / 80.9 and 80.3 / 70.0 / 80.8 % idle or none (``docs/modes.md``)."""
+
+LOCAL_RAISE = 1.5
+"""A stretch's own floor replaces the stream's where it is more than this many times as
+large (:func:`local_floor`; 0 turns the local floor off).
+
+The lowest tenth of 96 steps is a noisy estimate: on the synthetic performer (test and
+training motions at d = 0 and 5, 0.7x and 1.4x: 136 stretches) a stretch's floor is 0.70
+to 1.44 times its stream's (the training sweep adds one at 1.58, d = 1), on MSRC-12 p01+p03
+it is above 1.5 in 31 % of the stretches (posture changes the Kinect noise). Measured at
+:data:`LOCAL_BLOCK` 96: 1.0 costs the training motion 0.86 -> 0.80 (d = 0) and 0.72 -> 0.70
+(d = 5), 1.25 costs it at 0.7x 0.86 -> 0.79; 1.4, 1.5, 1.6 and 1.75 give p01+p03 "duck" /
+"bow" / "kick" 81.9 / 71.9 / 80.9, 79.8 / 71.2 / 80.9, 77.2 / 71.2 / 78.9 and 77.2 / 69.7 /
+78.9 % idle or none (73 / 67 / 76 % with the stream's floor alone) and leave every
+synthetic row as it was but for the sweep at d = 1 (0.838 -> 0.819 at 1.4 and 1.5). 1.5:
+at 1.6 "wind it up" loses 1.2 points of circle frames (of all frames, 12.1 -> 10.9 %)."""
+
+
+def _rest_floors(steps: FloatArray, white: float, rest_factor: float) -> FloatArray:
+    """:func:`noise_floor`'s rule for each row of step lengths (one stretch per row)."""
+    low, median = np.quantile(steps, [REST_QUANTILE, 0.5], axis=1)
+    rest = np.where(low > STEADY * median, 0.0, low)
+    out: FloatArray = np.maximum(white, np.minimum(rest_factor * rest, REST_CAP * white))
+    return out
+
+
+def local_floor(
+    trajectory: FloatArray,
+    *,
+    smoothed: FloatArray | None = None,
+    stride: int = 1,
+    sigma_frames: float = SMOOTH_FRAMES,
+    sigmas: float = STEP_SIGMAS,
+    rest_factor: float = REST_FACTOR,
+) -> FloatArray:
+    """``min_step`` for each step of the stream read every ``stride``-th smoothed frame.
+
+    The stream's :func:`noise_floor`, raised in stretches that are noisier than the whole:
+    the steps are cut into ``len // LOCAL_BLOCK`` stretches of equal length; a stretch whose
+    own floor (the rest estimate of its steps, the white one of the whole stream) exceeds
+    :data:`LOCAL_RAISE` times the stream's keeps its own, and the floors are interpolated
+    linearly between the stretches' centres. A Kinect hand that rests quietly and then
+    wobbles while the body moves (crouching, kicking) has a stream floor set by the quiet
+    rest; the wobble's stretches get their own. Streams shorter than two stretches keep
+    the stream's floor.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> quiet = np.cumsum(rng.normal(0, 0.05, (400, 2)), axis=0)
+    >>> wobble = quiet[-1] + smooth(rng.normal(0, 3.0, (600, 2)), 3.0)
+    >>> x = np.vstack([quiet, wobble])
+    >>> f = local_floor(x, stride=2)
+    >>> f.shape, bool(f[0] == noise_floor(x, stride=2)), bool(f[-1] > 3 * f[0])
+    ((499,), True, True)
+    """
     if smoothed is None:
         smoothed = smooth(trajectory, sigma_frames)
-    rest = rest_factor * rest_step(smoothed[::stride])
-    return max(white, min(rest, REST_CAP * white))
+    x = np.asarray(smoothed, dtype=np.float64)[::stride]
+    steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
+    n = steps.size
+    white = _white_floor(trajectory, sigma_frames, sigmas, stride)
+    if n == 0 or rest_factor <= 0:
+        return np.full(n, white)
+    whole = float(_rest_floors(steps[None, :], white, rest_factor)[0])
+    count = n // LOCAL_BLOCK if LOCAL_RAISE > 0 else 0
+    if count < 2:
+        return np.full(n, whole)
+    size = n // count
+    own = _rest_floors(steps[: count * size].reshape(count, size), white, rest_factor)
+    floors = np.where(own > LOCAL_RAISE * whole, own, whole)
+    out: FloatArray = np.interp(np.arange(n) + 0.5, (np.arange(count) + 0.5) * size, floors)
+    return out
+
+
+def floored_path(trajectory: FloatArray, smoothed: FloatArray, stride: int) -> FloatArray:
+    """The stream read every ``stride``-th smoothed frame, steps below the local floor zeroed.
+
+    Steps shorter than :func:`local_floor` are set to zero and the path is rebuilt as the
+    running sum of the kept steps (gradients see differences only), for encoding with
+    ``min_step`` 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.column_stack([np.arange(10.0), np.zeros(10)])
+    >>> bool(np.allclose(floored_path(x, x, 2), x[::2]))  # noiseless: nothing is cut
+    True
+    """
+    y = np.asarray(smoothed, dtype=np.float64)[::stride]
+    if y.shape[0] < 2:
+        return np.array(y)
+    dy = np.diff(y, axis=0)
+    keep = np.sqrt(np.sum(dy * dy, axis=1)) >= local_floor(
+        trajectory, smoothed=smoothed, stride=stride
+    )
+    out: FloatArray = np.vstack([y[:1], y[0] + np.cumsum(dy * keep[:, None], axis=0)])
+    return out
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -413,7 +413,7 @@ def classify(
         window's gain per gradient, segment weights are the summed gains, a segment is
         valid when its weight exceeds ``threshold`` times the largest weight within
         ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
-        from the stream" (:func:`primimit.calibration.noise_floor`).
+        from the stream" (:func:`primimit.calibration.local_floor`).
 
     Returns
     -------
@@ -573,15 +573,14 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     if opts["competing"] is not None:
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
     smoothed = cal.smooth(x)
-    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales
-    step = (
-        opts["min_step"] * stride
-        if opts["min_step"] > 0
-        else cal.noise_floor(x, smoothed=smoothed, stride=stride)
-    )
+    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales;
+    # else the steps below the local floor are zeroed in the path itself
+    step, path = opts["min_step"] * stride, smoothed[::stride]
+    if step <= 0:
+        path = cal.floored_path(x, smoothed, stride)
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
-        np.ascontiguousarray(smoothed[::stride]),
+        np.ascontiguousarray(path),
         [bank.gradients[i] for i in chosen],
         np.ascontiguousarray(bank.chance[chosen]),
         cal.KAPPA,
@@ -610,8 +609,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     if opts["keep_responses"]:
         # Eq. 5 divided by each description's chance response l / sqrt(mu).
         factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
+        floor = step if step > 0 else cal.noise_floor(x, smoothed=smoothed, stride=stride)
         matrix = respond(
-            smoothed, primitives, min_step=step / stride, keep_responses=True, scales=factors
+            smoothed, primitives, min_step=floor / stride, keep_responses=True, scales=factors
         ).responses
     keep = owner >= 0
     table = _merge(starts[keep], owner[keep], gains[keep], lengths[keep])
