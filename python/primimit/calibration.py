@@ -278,28 +278,29 @@ def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, str
     return sigmas * sigma
 
 
-LOCAL_BLOCK = 96
-"""Steps of the decimated stream per stretch of :func:`local_floor` (at stride 2, 192
-frames: 6.4 s at MSRC-12's 30 frames/s). Of 64, 96 and 128 (with :data:`LOCAL_RAISE` 1.5):
-64 costs the synthetic performer pooled F1 at 0.7x 0.906 -> 0.891 (circular roof 0.81 ->
-0.68: its 90 steps of rest estimate too noisy a floor) and at d = 5 0.901 -> 0.897; 96 and
-128 leave every synthetic row as it was and give MSRC-12 p01+p03 "duck" / "bow" / "kick"
-79.8 / 71.2 / 80.9 and 80.3 / 70.0 / 80.8 % idle or none (``docs/modes.md``)."""
+LOCAL_BLOCK = 112
+"""Steps of the decimated stream per stretch of :func:`local_floor` (at stride 2, 224
+frames: 7.5 s at MSRC-12's 30 frames/s). Measured with :data:`LOCAL_RAISE` 1.5: 64 costs the
+synthetic performer's pooled F1 at 0.7x 0.906 -> 0.891 (circular roof 0.81 -> 0.68: the
+lowest tenth of 64 steps is too noisy an estimate) and at d = 5 0.901 -> 0.897; 96 costs
+the training sweep at d = 1 0.838 -> 0.819; 112 and 128 leave every synthetic row as it was
+and give MSRC-12 p01+p03 "duck" / "bow" / "kick" 80.8 / 70.4 / 80.8 and 80.3 / 70.0 /
+80.8 % idle or none (73 / 67 / 76 % with the stream's floor alone; ``docs/modes.md``)."""
 
 LOCAL_RAISE = 1.5
 """A stretch's own floor replaces the stream's where it is more than this many times as
 large (:func:`local_floor`; 0 turns the local floor off).
 
-The lowest tenth of 96 steps is a noisy estimate: on the synthetic performer (test and
-training motions at d = 0 and 5, 0.7x and 1.4x: 136 stretches) a stretch's floor is 0.70
-to 1.44 times its stream's (the training sweep adds one at 1.58, d = 1), on MSRC-12 p01+p03
-it is above 1.5 in 31 % of the stretches (posture changes the Kinect noise). Measured at
-:data:`LOCAL_BLOCK` 96: 1.0 costs the training motion 0.86 -> 0.80 (d = 0) and 0.72 -> 0.70
-(d = 5), 1.25 costs it at 0.7x 0.86 -> 0.79; 1.4, 1.5, 1.6 and 1.75 give p01+p03 "duck" /
-"bow" / "kick" 81.9 / 71.9 / 80.9, 79.8 / 71.2 / 80.9, 77.2 / 71.2 / 78.9 and 77.2 / 69.7 /
-78.9 % idle or none (73 / 67 / 76 % with the stream's floor alone) and leave every
-synthetic row as it was but for the sweep at d = 1 (0.838 -> 0.819 at 1.4 and 1.5). 1.5:
-at 1.6 "wind it up" loses 1.2 points of circle frames (of all frames, 12.1 -> 10.9 %)."""
+The lowest tenth of 112 steps is a noisy estimate: on the synthetic performer (test and
+training motions at d = 0 and 5, 0.7x and 1.4x: 112 stretches) a stretch's floor is up to
+1.44 times its stream's (one of the training sweep's at d = 1: 1.61), on MSRC-12 p01+p03 it
+is above 1.5 in 32 % of the stretches (posture changes the Kinect noise). Measured at
+:data:`LOCAL_BLOCK` 112: 1.25 costs the training motion at d = 5 0.724 -> 0.704 (sweep at
+d = 1 0.838 -> 0.800), 1.4 the sweep at d = 3 0.780 -> 0.761; 1.5 and 1.6 leave every
+synthetic row as it was; p01+p03 "duck" / "bow" / "kick" are 80.8 / 72.2 / 83.4, 80.8 /
+71.2 / 80.8, 80.8 / 70.4 / 80.8 and 77.2 / 70.3 / 80.8 % idle or none at 1.25, 1.4, 1.5
+and 1.6. At
+:data:`LOCAL_BLOCK` 96, 1.0 cost the training motion 0.86 -> 0.80 at d = 0."""
 
 
 def _rest_floors(steps: FloatArray, white: float, rest_factor: float) -> FloatArray:
