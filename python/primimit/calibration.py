@@ -346,6 +346,18 @@ def local_floor(
         smoothed = smooth(trajectory, sigma_frames)
     x = np.asarray(smoothed, dtype=np.float64)[::stride]
     steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
+    return _local_floor(trajectory, steps, stride, sigma_frames, sigmas, rest_factor)
+
+
+def _local_floor(
+    trajectory: FloatArray,
+    steps: FloatArray,
+    stride: int,
+    sigma_frames: float = SMOOTH_FRAMES,
+    sigmas: float = STEP_SIGMAS,
+    rest_factor: float = REST_FACTOR,
+) -> FloatArray:
+    """:func:`local_floor` given the decimated stream's step lengths."""
     n = steps.size
     white = _white_floor(trajectory, sigma_frames, sigmas, stride)
     if n == 0 or rest_factor <= 0:
@@ -376,13 +388,14 @@ def floored_path(trajectory: FloatArray, smoothed: FloatArray, stride: int) -> F
     True
     """
     y = np.asarray(smoothed, dtype=np.float64)[::stride]
+    out: FloatArray = np.array(y)
     if y.shape[0] < 2:
-        return np.array(y)
+        return out
     dy = np.diff(y, axis=0)
-    keep = np.sqrt(np.sum(dy * dy, axis=1)) >= local_floor(
-        trajectory, smoothed=smoothed, stride=stride
-    )
-    out: FloatArray = np.vstack([y[:1], y[0] + np.cumsum(dy * keep[:, None], axis=0)])
+    steps = np.sqrt(np.sum(dy * dy, axis=1))
+    dy[steps < _local_floor(trajectory, steps, stride)] = 0.0
+    np.cumsum(dy, axis=0, out=out[1:])
+    out[1:] += y[0]
     return out
 
 
