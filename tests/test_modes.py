@@ -240,6 +240,7 @@ def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -
     # dependent noise) is then read as primitives unless its stretches get their own floor.
     # The real move after the wobble stays a line either way.
     import primimit.calibration as cal
+    import primimit.floor as fl
 
     ps = primimit.PrimitiveSet.default()
     rng = np.random.default_rng(0)
@@ -247,7 +248,7 @@ def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -
     wobble = quiet[-1] + cal.smooth(rng.normal(0, 3.0, (600, 2)), 3.0)
     up = np.column_stack([np.zeros(25), -6.0 * np.arange(1, 26)]) + wobble[-1]
     x = np.vstack([quiet, wobble, up, up[-1] + cal.smooth(rng.normal(0, 3.0, (200, 2)), 3.0)])
-    floors = cal.local_floor(x, stride=2)
+    floors = fl.local_floor(x, stride=2)
     assert floors.shape == (x[::2].shape[0] - 1,)
     assert floors[:100].max() == pytest.approx(cal.noise_floor(x, stride=2))
     assert floors[250:450].min() > 2 * floors[0]
@@ -264,7 +265,7 @@ def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -
     c = primimit.classify(x, ps, mode="calibrated")
     assert covered(c) < 0.1 and move(c) == ["line"]
     assert c.idle is not None and c.idle[420:990].mean() > 0.5
-    monkeypatch.setattr(cal, "LOCAL_RAISE", 0.0)
-    np.testing.assert_array_equal(cal.local_floor(x, stride=2), cal.noise_floor(x, stride=2))
+    monkeypatch.setattr(fl, "LOCAL_RAISE", 0.0)
+    np.testing.assert_array_equal(fl.local_floor(x, stride=2), cal.noise_floor(x, stride=2))
     c = primimit.classify(x, ps, mode="calibrated")
     assert covered(c) > 0.4 and move(c) == ["line"]

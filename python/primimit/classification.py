@@ -413,7 +413,7 @@ def classify(
         window's gain per gradient, segment weights are the summed gains, a segment is
         valid when its weight exceeds ``threshold`` times the largest weight within
         ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
-        from the stream" (:func:`primimit.calibration.local_floor`).
+        from the stream" (:func:`primimit.floor.local_floor`).
 
     Returns
     -------
@@ -565,6 +565,7 @@ def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any)
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
     """Decode one finite run of frames (at least two)."""
     from . import calibration as cal
+    from .floor import floored_path
     from .turns import continue_loops
 
     stride = cal.STRIDE
@@ -574,10 +575,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
     smoothed = cal.smooth(x)
     # a step of the decimated stream spans `stride` frames: a per-frame min_step scales;
-    # else the steps below the local floor are zeroed in the path itself
-    step, path = opts["min_step"] * stride, smoothed[::stride]
-    if step <= 0:
-        path = cal.floored_path(x, smoothed, stride)
+    # else steps below the local floor are zeroed in the path (`floor`: the stream's)
+    path, step = smoothed[::stride], opts["min_step"] * stride
+    path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
         np.ascontiguousarray(path),
@@ -592,7 +592,7 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     starts, owner, lengths = continue_loops(
-        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, float(step) / stride
+        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
     )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)
@@ -609,7 +609,6 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     if opts["keep_responses"]:
         # Eq. 5 divided by each description's chance response l / sqrt(mu).
         factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
-        floor = step if step > 0 else cal.noise_floor(x, smoothed=smoothed, stride=stride)
         matrix = respond(
             smoothed, primitives, min_step=floor / stride, keep_responses=True, scales=factors
         ).responses
