@@ -23,7 +23,9 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and :data:`REST_FACTOR` times
   the lowest tenth of the smoothed steps (:func:`rest_step`), for trackers whose noise is a
   slow wander rather than white (Kinect: smoothing does not shrink it, second differences
-  do not see it). An idle description (zero
+  do not see it). Kinect's noise also changes with posture, so the floor is estimated
+  per stretch of the stream as well (:func:`primimit.floor.local_floor`) and raised where
+  a stretch is clearly noisier than the whole. An idle description (zero
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
@@ -251,6 +253,17 @@ def noise_floor(
     >>> round(noise_floor(wander) / noise_floor(wander, rest_factor=0.0), 1)
     3.3
     """
+    white = _white_floor(trajectory, sigma_frames, sigmas, stride)
+    if rest_factor <= 0:
+        return white
+    if smoothed is None:
+        smoothed = smooth(trajectory, sigma_frames)
+    rest = rest_factor * rest_step(smoothed[::stride])
+    return max(white, min(rest, REST_CAP * white))
+
+
+def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, stride: int) -> float:
+    """``sigmas`` standard deviations of a smoothed white-jitter step of ``stride`` frames."""
     sigma = jitter(trajectory)
     if sigma_frames > 0:
         pad = np.zeros(stride)
@@ -258,13 +271,7 @@ def noise_floor(
         sigma *= float(np.sqrt(np.sum((k[stride:] - k[:-stride]) ** 2)))
     else:
         sigma *= float(np.sqrt(2.0))
-    white = sigmas * sigma
-    if rest_factor <= 0:
-        return white
-    if smoothed is None:
-        smoothed = smooth(trajectory, sigma_frames)
-    rest = rest_factor * rest_step(smoothed[::stride])
-    return max(white, min(rest, REST_CAP * white))
+    return sigmas * sigma
 
 
 @dataclass(frozen=True, slots=True, eq=False)

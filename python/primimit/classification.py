@@ -413,7 +413,7 @@ def classify(
         window's gain per gradient, segment weights are the summed gains, a segment is
         valid when its weight exceeds ``threshold`` times the largest weight within
         ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
-        from the stream" (:func:`primimit.calibration.noise_floor`).
+        from the stream" (:func:`primimit.floor.local_floor`).
 
     Returns
     -------
@@ -565,6 +565,7 @@ def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any)
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
     """Decode one finite run of frames (at least two)."""
     from . import calibration as cal
+    from .floor import floored_path
     from .turns import continue_loops
 
     stride = cal.STRIDE
@@ -573,15 +574,13 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     if opts["competing"] is not None:
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
     smoothed = cal.smooth(x)
-    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales
-    step = (
-        opts["min_step"] * stride
-        if opts["min_step"] > 0
-        else cal.noise_floor(x, smoothed=smoothed, stride=stride)
-    )
+    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales;
+    # else steps below the local floor are zeroed in the path (`floor`: the stream's)
+    path, step = smoothed[::stride], opts["min_step"] * stride
+    path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
-        np.ascontiguousarray(smoothed[::stride]),
+        np.ascontiguousarray(path),
         [bank.gradients[i] for i in chosen],
         np.ascontiguousarray(bank.chance[chosen]),
         cal.KAPPA,
@@ -593,7 +592,7 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     starts, owner, lengths = continue_loops(
-        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, float(step) / stride
+        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
     )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)
@@ -611,7 +610,7 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         # Eq. 5 divided by each description's chance response l / sqrt(mu).
         factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
         matrix = respond(
-            smoothed, primitives, min_step=step / stride, keep_responses=True, scales=factors
+            smoothed, primitives, min_step=floor / stride, keep_responses=True, scales=factors
         ).responses
     keep = owner >= 0
     table = _merge(starts[keep], owner[keep], gains[keep], lengths[keep])
