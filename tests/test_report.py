@@ -1,4 +1,7 @@
-"""The HTML report: every image resolves, offline; results.json beside it; fast enough."""
+"""The HTML report: every image resolves, offline; results.json beside it.
+
+The demo's speed is a benchmark (``benches/python/demo_time.py``), never a timed test.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +9,6 @@ import base64
 import io
 import shutil
 import subprocess
-import time
 from collections.abc import Mapping
 from html.parser import HTMLParser
 from pathlib import Path
@@ -66,23 +68,16 @@ def _check_images(page: Path, parser: _Links) -> None:
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResults, Path, float]:
+def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResults, Path]:
     # The demo-equivalent run: the experiment on every motion, then the report.
-    started = time.perf_counter()
     results = paper_experiment()
-    page = write_report(results, tmp_path_factory.mktemp("report"))
-    return results, page, time.perf_counter() - started
-
-
-def test_demo_equivalent_run_is_fast(demo: tuple[ExperimentResults, Path, float]) -> None:
-    # The whole `primimit demo` must take < 2 min on 2 cores; this part's budget is 40 s.
-    assert demo[2] < 40.0
+    return results, write_report(results, tmp_path_factory.mktemp("report"))
 
 
 def test_every_image_resolves_and_nothing_needs_the_network(
-    demo: tuple[ExperimentResults, Path, float],
+    demo: tuple[ExperimentResults, Path],
 ) -> None:
-    results, page, _ = demo
+    results, page = demo
     parser = _parse(page)
     _check_images(page, parser)
     # Figures: descriptions, responses, Fig. 7, Fig. 11 twice, one per motion, Fig. 9, sweep,
@@ -95,9 +90,9 @@ def test_every_image_resolves_and_nothing_needs_the_network(
 
 
 def test_report_states_parameters_version_and_numbers(
-    demo: tuple[ExperimentResults, Path, float],
+    demo: tuple[ExperimentResults, Path],
 ) -> None:
-    results, page, _ = demo
+    results, page = demo
     text = page.read_text(encoding="utf-8")
     assert f"primimit {results.version}" in text
     for name in ("threshold", "sweep_seeds", "distortion_levels", "seed"):
@@ -110,7 +105,7 @@ def test_report_states_parameters_version_and_numbers(
 
 
 def test_linked_figures_and_a_report_from_loaded_results(
-    demo: tuple[ExperimentResults, Path, float], tmp_path: Path
+    demo: tuple[ExperimentResults, Path], tmp_path: Path
 ) -> None:
     loaded = ExperimentResults.load(demo[1].parent / "results.json")
     calls: list[tuple[int, int]] = []
@@ -143,7 +138,7 @@ def test_report_without_traces_or_reconstruction(tmp_path: Path) -> None:
         write_report(results, tmp_path, dpi=5)
 
 
-def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path, float]) -> None:
+def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path]) -> None:
     results = demo[0]
     checks = {c.claim: c for c in expectations(results)}
     assert checks["training motion: all true positives without noise"].met is True
@@ -158,7 +153,7 @@ def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path, float]) 
 
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
 def test_headless_browser_renders_the_report(
-    demo: tuple[ExperimentResults, Path, float], tmp_path: Path
+    demo: tuple[ExperimentResults, Path], tmp_path: Path
 ) -> None:
     shot = tmp_path / "report.png"
     subprocess.run(
