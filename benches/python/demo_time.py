@@ -25,7 +25,9 @@ def run_once() -> tuple[float, float]:
         before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         started = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "primimit", "demo", "--quiet", "--out", out], check=True
+            [sys.executable, "-m", "primimit", "demo", "--quiet", "--out", out],
+            check=True,
+            stdout=subprocess.DEVNULL,
         )
         wall = time.perf_counter() - started
         # ru_maxrss of the children is the largest of any finished child (KiB on Linux)
