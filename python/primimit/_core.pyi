@@ -53,6 +53,7 @@ def decode(
     min_step: float,
     kernel: str,
     threads: int,
+    boundaries: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def default_gains() -> dict[str, float]: ...
 

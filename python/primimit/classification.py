@@ -579,8 +579,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         else cal.noise_floor(x, smoothed=smoothed, stride=stride)
     )
     chosen = np.flatnonzero(allowed)
+    decimated = np.ascontiguousarray(smoothed[::stride])
     starts, which, gains = _core.decode(
-        np.ascontiguousarray(smoothed[::stride]),
+        decimated,
         [bank.gradients[i] for i in chosen],
         np.ascontiguousarray(bank.chance[chosen]),
         cal.KAPPA,
@@ -588,6 +589,7 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         float(step),
         opts["kernel"],
         int(opts["threads"]),
+        cal.boundary_costs(decimated, still=float(step)),
     )
     which = chosen[which]
     owner = bank.owner[which]

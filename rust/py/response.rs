@@ -139,9 +139,11 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// `decode(trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads)
-/// -> (starts, indices, gains)`: the calibrated mode's segmental decoding.
+/// `decode(trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads,
+/// boundaries=None) -> (starts, indices, gains)`: the calibrated mode's segmental decoding
+/// (`boundaries`: the cost factor per gradient position, `response::decode_with_boundaries`).
 #[pyfunction]
+#[pyo3(signature = (trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads, boundaries=None))]
 #[allow(clippy::too_many_arguments)] // mirrors the Python-side options one to one
 #[allow(clippy::type_complexity)] // three parallel columns, named in the stub
 fn decode<'py>(
@@ -154,14 +156,23 @@ fn decode<'py>(
     min_step: f64,
     kernel: &str,
     threads: usize,
+    boundaries: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Vector<'py, i64>, Vector<'py, i64>, Vector<'py, f64>)> {
     let config = response_config(kernel, threads)?;
     let bank = bank(&descriptions, None)?;
     let chance = chance.as_array().to_vec();
+    let boundaries = boundaries.map(|c| c.as_array().to_vec());
     let decode_config = response::DecodeConfig::new(kappa, penalty).map_err(to_pyerr)?;
     let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
     let out = detached(py, move || {
-        response::decode(&stream, &bank, &chance, &decode_config, &config)
+        response::decode_with_boundaries(
+            &stream,
+            &bank,
+            &chance,
+            &decode_config,
+            &config,
+            boundaries.as_deref(),
+        )
     })?;
     let column = |v: &[usize]| -> Vec<i64> {
         v.iter()

@@ -12,8 +12,11 @@
 //! expectation against random unit gradients, `l_i + sum ||P_i||^2`, computed by the
 //! caller), `kappa` in (0, 1] the fraction of chance below which a window is worth
 //! explaining, and `penalty >= 0` a cost per segment (so one long description beats a chain
-//! of short ones that fit only slightly better). Gradients no window explains gain 0. The
-//! optimum is a dynamic programme over gradient positions `k = 0 ..= n`:
+//! of short ones that fit only slightly better). [`decode_with_boundaries`] scales the cost
+//! per window by the caller's factors `c_k` in [0, 1] at the window's two ends, so
+//! a window from `s` to `s + l_i` pays `penalty max(c_s, c_{s + l_i})` (a window between
+//! two points where the movement stops can be cheaper than one that starts or ends in
+//! mid-flight). Gradients no window explains gain 0. The optimum is a dynamic programme over gradient positions `k = 0 ..= n`:
 //!
 //! ```text
 //! V(0) = 0,  V(k) = max(V(k - 1), max_{i : l_i <= k} V(k - l_i) + g_i(k - l_i))
@@ -89,21 +92,62 @@ pub struct Decoded {
     pub gains: Vec<f64>,
 }
 
-/// The gain of a window from its Eq. 5 response `r = l / max(dist, eps)` (scales 1).
-fn gain(r: f64, l: f64, mu: f64, config: &DecodeConfig) -> f64 {
+/// The gain of a window from its Eq. 5 response `r = l / max(dist, eps)` (scales 1), with
+/// the cost `penalty` (the configured one times the window's boundary factor).
+fn gain(r: f64, l: f64, mu: f64, kappa: f64, penalty: f64) -> f64 {
     let dist = l / r;
-    l * (1.0 - dist * dist / (config.kappa * mu)) - config.penalty
+    l * (1.0 - dist * dist / (kappa * mu)) - penalty
 }
 
 /// The response below which a window of length `l` and chance `mu` cannot gain: `g > 0`
 /// needs `dist^2 < kappa mu (1 - penalty / l)`. Infinite when no fit can pay the penalty.
-fn least_response(l: f64, mu: f64, config: &DecodeConfig) -> f64 {
-    let room = config.kappa * mu * (1.0 - config.penalty / l);
+fn least_response(l: f64, mu: f64, kappa: f64, penalty: f64) -> f64 {
+    let room = kappa * mu * (1.0 - penalty / l);
     if room > 0.0 {
         l / room.sqrt()
     } else {
         f64::INFINITY
     }
+}
+
+/// The checks of [`decode_with_boundaries`]: `n` gradients, `descriptions` in the bank.
+fn check_inputs(
+    n: usize,
+    descriptions: usize,
+    chance: &[f64],
+    boundaries: Option<&[f64]>,
+) -> Result<()> {
+    if let Some(c) = boundaries {
+        if c.len() != n + 1 {
+            return Err(Error::shape(
+                "boundaries",
+                format!("one factor per gradient position ({})", n + 1),
+                &[c.len()],
+            ));
+        }
+        if let Some(&bad) = c.iter().find(|&&f| !(0.0..=1.0).contains(&f)) {
+            return Err(Error::InvalidParameter {
+                name: "boundaries",
+                expected: "factors in [0, 1]",
+                got: bad,
+            });
+        }
+    }
+    if chance.len() != descriptions {
+        return Err(Error::shape(
+            "chance",
+            format!("one chance level per description ({descriptions})"),
+            &[chance.len()],
+        ));
+    }
+    if let Some(&bad) = chance.iter().find(|&&m| !(m.is_finite() && m > 0.0)) {
+        return Err(Error::InvalidParameter {
+            name: "chance",
+            expected: "finite levels > 0",
+            got: bad,
+        });
+    }
+    Ok(())
 }
 
 /// Decodes a stream into the best-gain sequence of description windows.
@@ -135,29 +179,62 @@ pub fn decode(
     config: &DecodeConfig,
     response_config: &ResponseConfig,
 ) -> Result<Decoded> {
-    if chance.len() != bank.len() {
-        return Err(Error::shape(
-            "chance",
-            format!("one chance level per description ({})", bank.len()),
-            &[chance.len()],
-        ));
-    }
-    if let Some(&bad) = chance.iter().find(|&&m| !(m.is_finite() && m > 0.0)) {
-        return Err(Error::InvalidParameter {
-            name: "chance",
-            expected: "finite levels > 0",
-            got: bad,
-        });
-    }
+    decode_with_boundaries(stream, bank, chance, config, response_config, None)
+}
+
+/// As [`decode`], the cost of a window from `s` to `k` scaled by `max(c[s], c[k])`.
+///
+/// `boundaries` holds one factor `c` per gradient position `0 ..= n` (in [0, 1]); `None`
+/// is all ones ([`decode`]).
+///
+/// # Errors
+/// As [`decode`]; [`Error::Shape`] when `boundaries` does not have `n + 1` entries,
+/// [`Error::InvalidParameter`] for a factor outside [0, 1].
+///
+/// # Examples
+/// ```
+/// use ndarray::array;
+/// use primimit::encoding::GradientStream;
+/// use primimit::response::{decode_with_boundaries, DecodeConfig, PrimitiveBank, ResponseConfig};
+/// let right = array![[1.0, 0.0], [1.0, 0.0]];
+/// let bank = PrimitiveBank::new(&[right.view()]).unwrap();
+/// let path = array![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+/// let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+/// // a perfect fit of 2 gradients gains 2: it cannot pay a penalty of 3, but half of it
+/// let config = DecodeConfig::new(0.5, 3.0).unwrap();
+/// let rc = ResponseConfig::default();
+/// assert!(decode_with_boundaries(&stream, &bank, &[4.0], &config, &rc, None)?.starts.is_empty());
+/// let cheap = [0.5, 1.0, 0.5];
+/// let out = decode_with_boundaries(&stream, &bank, &[4.0], &config, &rc, Some(&cheap))?;
+/// assert_eq!(out.starts, vec![0]);
+/// # Ok::<(), primimit::error::Error>(())
+/// ```
+pub fn decode_with_boundaries(
+    stream: &GradientStream,
+    bank: &PrimitiveBank,
+    chance: &[f64],
+    config: &DecodeConfig,
+    response_config: &ResponseConfig,
+    boundaries: Option<&[f64]>,
+) -> Result<Decoded> {
+    check_inputs(stream.len(), bank.len(), chance, boundaries)?;
     let n = stream.len();
     let lengths = bank.lengths();
     let longest = lengths.iter().copied().max().unwrap_or(1);
+    let (kappa, penalty) = (config.kappa, config.penalty);
+    // pruning bounds: a window starting where the factor is 1 pays the full penalty; any
+    // other pays at least the cheapest factor's share
+    let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
     #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-    let least: Vec<f64> = lengths
-        .iter()
-        .zip(chance)
-        .map(|(&l, &mu)| least_response(l as f64, mu, config))
-        .collect();
+    let bound = |share: f64| -> Vec<f64> {
+        lengths
+            .iter()
+            .zip(chance)
+            .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
+            .collect()
+    };
+    let least_full = bound(1.0);
+    let least_cheap = bound(cheapest);
     // start-major responses of one block: row s - s0 holds the N responses at start s
     let mut block = Array2::<f64>::zeros((DECODE_BLOCK.min(n) + longest, bank.len()));
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
@@ -188,14 +265,20 @@ pub fn decode(
                 back[s + 1] = 0;
             }
             let row = rows.row(s - s0);
+            let least = match boundaries {
+                Some(c) if c[s] < 1.0 => &least_cheap,
+                _ => &least_full,
+            };
             for (i, (&l, &response)) in lengths.iter().zip(row.iter()).enumerate() {
                 let k = s + l;
                 if k > n || response <= least[i] {
                     continue;
                 }
+                let cost = boundaries.map_or(penalty, |c| penalty * c[s].max(c[k]));
                 #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-                let candidate = here + gain(response, l as f64, chance[i], config);
-                if candidate > value[k] {
+                let g = gain(response, l as f64, chance[i], kappa, cost);
+                let candidate = here + g;
+                if g > 0.0 && candidate > value[k] {
                     value[k] = candidate;
                     back[k] = i + 1;
                 }
@@ -267,6 +350,27 @@ mod tests {
     }
 
     #[test]
+    fn a_stroke_between_stops_pays_less() {
+        let right = Array2::from_shape_fn((2, 2), |(_, k)| if k == 0 { 1.0 } else { 0.0 });
+        let path = array![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]];
+        let views = [right.view()];
+        let bank = PrimitiveBank::new(&views).unwrap();
+        let stream = GradientStream::encode(path.view(), 0.0).unwrap();
+        let config = DecodeConfig::new(0.5, 3.0).unwrap();
+        let rc = ResponseConfig::default();
+        let run = |c: &[f64]| decode_with_boundaries(&stream, &bank, &[4.0], &config, &rc, Some(c));
+        // gain 2 - 3 max(c_s, c_k): only windows with both ends at 0.5 pay
+        let out = run(&[0.5, 1.0, 0.5, 1.0, 1.0]).unwrap();
+        assert_eq!(out.starts, vec![0]);
+        approx::assert_relative_eq!(out.gains[0], 0.5, epsilon = 1e-9);
+        assert!(run(&[0.5, 1.0, 1.0, 1.0, 0.5]).unwrap().starts.is_empty());
+        assert_eq!(run(&[0.5, 1.0, 0.5, 1.0, 0.5]).unwrap().starts, vec![0, 2]);
+        assert!(run(&[1.0; 4]).is_err());
+        assert!(run(&[0.5, 1.0, 0.5, 1.0, 1.5]).is_err());
+        assert!(run(&[0.5, 1.0, 0.5, 1.0, f64::NAN]).is_err());
+    }
+
+    #[test]
     fn bad_parameters_are_errors() {
         assert!(DecodeConfig::new(0.0, 0.0).is_err());
         assert!(DecodeConfig::new(0.5, f64::NAN).is_err());
@@ -285,6 +389,7 @@ mod tests {
         bank: &PrimitiveBank,
         chance: &[f64],
         config: &DecodeConfig,
+        boundaries: Option<&[f64]>,
     ) -> Vec<(usize, usize)> {
         let r = crate::response::responses(stream, bank, &ResponseConfig::default())
             .unwrap()
@@ -300,8 +405,10 @@ mod tests {
             }
             for (i, &l) in bank.lengths().iter().enumerate() {
                 if s + l <= n && r[[i, s]] > 0.0 {
-                    let g = gain(r[[i, s]], l as f64, chance[i], config);
-                    if value[s] + g > value[s + l] {
+                    let share = boundaries.map_or(1.0, |c| c[s].max(c[s + l]));
+                    let cost = config.penalty * share;
+                    let g = gain(r[[i, s]], l as f64, chance[i], config.kappa, cost);
+                    if g > 0.0 && value[s] + g > value[s + l] {
                         value[s + l] = value[s] + g;
                         back[s + l] = i + 1;
                     }
@@ -360,11 +467,26 @@ mod tests {
             .map(|p| 2.0 * p.nrows() as f64)
             .collect();
         let config = DecodeConfig::new(0.5, 1.5).unwrap();
-        let expected = reference(&stream, &bank, &chance, &config);
-        assert!(expected.len() > 100);
-        for kernel in [super::super::Kernel::Fast, super::super::Kernel::Direct] {
+        // every third position a stop at a pseudo-random factor, the rest 1
+        let cheap: Vec<f64> = (0..=n)
+            .map(|k| {
+                if k % 3 == 0 {
+                    ((k * 7919) % 101) as f64 / 100.0
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        for (boundaries, kernel) in [
+            (None, super::super::Kernel::Fast),
+            (None, super::super::Kernel::Direct),
+            (Some(cheap.as_slice()), super::super::Kernel::Fast),
+        ] {
+            let expected = reference(&stream, &bank, &chance, &config, boundaries);
+            assert!(expected.len() > 100);
             let rc = ResponseConfig::new(kernel, 2).unwrap();
-            let out = decode(&stream, &bank, &chance, &config, &rc).unwrap();
+            let out =
+                decode_with_boundaries(&stream, &bank, &chance, &config, &rc, boundaries).unwrap();
             let got: Vec<(usize, usize)> = out
                 .starts
                 .iter()

@@ -41,7 +41,7 @@ mod fast;
 use ndarray::{Array2, ArrayViewMut2, Axis};
 
 pub use bank::PrimitiveBank;
-pub use decode::{decode, DecodeConfig, Decoded};
+pub use decode::{decode, decode_with_boundaries, DecodeConfig, Decoded};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
