@@ -34,6 +34,10 @@ use crate::error::{Error, Result};
 
 use super::{responses_into, PrimitiveBank, ResponseConfig};
 
+/// Pruning bounds of [`decode_with_boundaries`]: one per share of the penalty, from the
+/// cheapest boundary factor to 1.
+const BOUND_LEVELS: usize = 8;
+
 /// Window starts per decoding block (the response matrix of one block is `N x DECODE_BLOCK`).
 const DECODE_BLOCK: usize = 8192;
 
@@ -222,19 +226,33 @@ pub fn decode_with_boundaries(
     let lengths = bank.lengths();
     let longest = lengths.iter().copied().max().unwrap_or(1);
     let (kappa, penalty) = (config.kappa, config.penalty);
-    // pruning bounds: a window starting where the factor is 1 pays the full penalty; any
-    // other pays at least the cheapest factor's share
+    // pruning bounds: a window starting where the factor is c pays at least `penalty c`;
+    // bounds for BOUND_LEVELS shares from the cheapest factor to 1, each start taking the
+    // largest share not above its own factor (the last: the full penalty)
     let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
+    #[allow(clippy::cast_precision_loss)] // a few levels, lengths far below 2^52
+    let shares: Vec<f64> = (0..BOUND_LEVELS)
+        .map(|j| cheapest + (1.0 - cheapest) * j as f64 / (BOUND_LEVELS - 1) as f64)
+        .map(|share| share.min(1.0))
+        .collect();
     #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-    let bound = |share: f64| -> Vec<f64> {
-        lengths
-            .iter()
-            .zip(chance)
-            .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
-            .collect()
+    let bounds: Vec<Vec<f64>> = shares
+        .iter()
+        .map(|&share| {
+            lengths
+                .iter()
+                .zip(chance)
+                .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
+                .collect()
+        })
+        .collect();
+    let level = |c: f64| -> usize {
+        if c >= 1.0 {
+            return BOUND_LEVELS - 1;
+        }
+        // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
+        shares.iter().rposition(|&share| share <= c).unwrap_or(0)
     };
-    let least_full = bound(1.0);
-    let least_cheap = bound(cheapest);
     // start-major responses of one block: row s - s0 holds the N responses at start s
     let mut block = Array2::<f64>::zeros((DECODE_BLOCK.min(n) + longest, bank.len()));
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
@@ -265,10 +283,7 @@ pub fn decode_with_boundaries(
                 back[s + 1] = 0;
             }
             let row = rows.row(s - s0);
-            let least = match boundaries {
-                Some(c) if c[s] < 1.0 => &least_cheap,
-                _ => &least_full,
-            };
+            let least = &bounds[boundaries.map_or(BOUND_LEVELS - 1, |c| level(c[s]))];
             for (i, (&l, &response)) in lengths.iter().zip(row.iter()).enumerate() {
                 let k = s + l;
                 if k > n || response <= least[i] {
