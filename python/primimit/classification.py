@@ -588,6 +588,8 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         float(step),
         opts["kernel"],
         int(opts["threads"]),
+        # stops are read on the smoothed stream against its one floor (as measured)
+        cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor)),
     )
     which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
