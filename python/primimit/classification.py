@@ -29,6 +29,7 @@ from ._validate import (
 )
 from .errors import ParameterError, ShapeError
 from .primitives import PrimitiveSet
+from .validation import VALIDATION_WINDOW, local_valid
 
 __all__ = [
     "DEFAULT_THRESHOLD",
@@ -56,13 +57,6 @@ validation (:mod:`primimit.calibration`, ``docs/modes.md``)."""
 
 DEFAULT_MODE = "paper"
 """The default mode (``docs/modes.md`` says why)."""
-
-VALIDATION_WINDOW = 120
-"""Calibrated mode: a segment is valid when its weight exceeds ``threshold`` times the
-largest weight among segments starting within this many frames of it (4 s at 30 fps)."""
-
-MERGE_GAP = 3
-"""Calibrated mode: segments of one description at most this many frames apart merge."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,7 +259,9 @@ def respond(
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
     check_choice(mode, "mode", MODES)
     if mode == "calibrated":
-        return _calibrated(
+        from ._calibrated_decoding import decode_calibrated
+
+        return decode_calibrated(
             trajectory,
             primitives,
             arm=arm,
@@ -443,7 +439,9 @@ def classify(
     a = check_fraction(threshold, "threshold")
     check_choice(mode, "mode", MODES)
     if mode == "calibrated":
-        out = _calibrated(
+        from ._calibrated_decoding import decode_calibrated
+
+        out = decode_calibrated(
             trajectory,
             primitives,
             arm=arm,
@@ -531,120 +529,8 @@ class _Decoded:
     idle: npt.NDArray[np.bool_]
 
 
-def _calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any) -> _Decoded:
-    """The calibrated mode's Q, L and (unvalidated) segment table, NaN gaps split."""
-    from .calibration import _check_calibrated
-
-    checked, pieces, opts = _check_calibrated(trajectory, primitives, **options)
-    n = checked.shape[0] - 1
-    best = np.full(n, -1, dtype=np.int64)
-    response = np.zeros(n)
-    idle = np.zeros(n, dtype=bool)
-    matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
-    columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
-    for a, b in pieces:
-        piece = _decode_piece(checked[a:b], primitives, opts)
-        best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response
-        idle[a : b - 1] = piece.idle
-        if matrix is not None and piece.responses.responses is not None:
-            matrix[:, a : b - 1] = piece.responses.responses
-        t = piece.table
-        for column, key in zip(
-            columns, ("start", "end", "index", "weight", "length"), strict=True
-        ):
-            column.append(t[key] + (a if key in ("start", "end") else 0))
-    keys = ("start", "end", "index", "weight", "length")
-    dtypes = (np.int64, np.int64, np.int64, np.float64, np.int64)
-    table = {
-        k: np.concatenate(c).astype(dt) if c else np.zeros(0, dtype=dt)
-        for k, c, dt in zip(keys, columns, dtypes, strict=True)
-    }
-    return _Decoded(Responses(best, response, matrix), table, idle)
-
-
-def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
-    """Decode one finite run of frames (at least two)."""
-    from . import calibration as cal
-    from .floor import floored_path
-    from .turns import continue_loops
-
-    stride = cal.STRIDE
-    bank = cal.duration_bank(primitives, stride=stride)
-    allowed = np.ones(len(bank.gradients), dtype=bool)
-    if opts["competing"] is not None:
-        allowed = np.isin(bank.owner, [*opts["competing"], -1])
-    smoothed = cal.smooth(x)
-    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales;
-    # else steps below the local floor are zeroed in the path (`floor`: the stream's)
-    path, step = smoothed[::stride], opts["min_step"] * stride
-    path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
-    chosen = np.flatnonzero(allowed)
-    starts, which, gains = _core.decode(
-        np.ascontiguousarray(path),
-        [bank.gradients[i] for i in chosen],
-        np.ascontiguousarray(bank.chance[chosen]),
-        cal.KAPPA,
-        cal.PENALTY / stride,
-        float(step),
-        opts["kernel"],
-        int(opts["threads"]),
-        # stops are read on the smoothed stream against its one floor (as measured)
-        cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor)),
-    )
-    which = chosen[which]
-    starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
-    starts, owner, lengths = continue_loops(
-        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
-    )
-    n = x.shape[0] - 1
-    # every decoded window's gradients, in order (windows are disjoint)
-    covered = np.repeat(starts, lengths) + (
-        np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-    )
-    best = np.full(n, -1, dtype=np.int64)
-    best[covered] = np.repeat(owner, lengths)
-    response = np.zeros(n)
-    response[covered] = np.repeat(gains / lengths, lengths)
-    idle = np.zeros(n, dtype=bool)
-    idle[covered] = np.repeat(owner < 0, lengths)
-    matrix = None
-    if opts["keep_responses"]:
-        # Eq. 5 divided by each description's chance response l / sqrt(mu).
-        factors = np.sqrt(cal.chance_levels(primitives.gradients)) / np.asarray(primitives.lengths)
-        matrix = respond(
-            smoothed, primitives, min_step=floor / stride, keep_responses=True, scales=factors
-        ).responses
-    keep = owner >= 0
-    table = _merge(starts[keep], owner[keep], gains[keep], lengths[keep])
-    return _Decoded(Responses(best, response, matrix), table, idle)
-
-
-def _merge(
-    starts: IntArray, owner: IntArray, gains: FloatArray, lengths: IntArray
-) -> dict[str, npt.NDArray[Any]]:
-    """Windows of one description at most MERGE_GAP frames apart form one segment."""
-    rows: list[list[float]] = []
-    for s, o, g, n in zip(
-        starts.tolist(), owner.tolist(), gains.tolist(), lengths.tolist(), strict=True
-    ):
-        if rows and rows[-1][2] == o and s - (rows[-1][1] + rows[-1][4]) <= MERGE_GAP:
-            rows[-1][1], rows[-1][3], rows[-1][4] = s, rows[-1][3] + g, n
-        else:
-            rows.append([s, s, o, g, n])
-    cols = np.asarray(rows, dtype=np.float64).reshape(-1, 5)
-    return {
-        "start": cols[:, 0].astype(np.int64),
-        "end": cols[:, 1].astype(np.int64),
-        "index": cols[:, 2].astype(np.int64),
-        "weight": cols[:, 3].copy(),
-        "length": cols[:, 4].astype(np.int64),
-    }
-
-
 def _validate_locally(table: dict[str, npt.NDArray[Any]], a: float) -> dict[str, npt.NDArray[Any]]:
     """Valid: weight > a times the largest weight starting within VALIDATION_WINDOW frames."""
-    from .validation import local_valid
-
     out = dict(table)
     out["valid"] = local_valid(table["start"], table["weight"], a, VALIDATION_WINDOW)
     return out

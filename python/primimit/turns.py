@@ -8,7 +8,7 @@ belong together. Here (:func:`continue_loops`), after decoding:
 1. a window whose stretch of the stream turns through a full circle (:data:`LOOP_TURN`)
    takes over the neighbouring windows, at most ``gap`` frames apart, that go on turning
    the same way (each at least :data:`CONTINUE_TURN`): they become one segment of the
-   loop's description, weights summed (``primimit.classification._merge``);
+   loop's description, weights summed (:func:`primimit.validation.merge_windows`);
 2. the first and last window of such a run extend over the undecoded frames before and
    after it while the stream moves (above the noise floor) and keeps turning that way
    (opposite turns under :data:`RUN_ON_BACK` per frame), stopping more than ``gap``
@@ -134,7 +134,7 @@ def continue_loops(
     holding loops (windows turning at least :data:`LOOP_TURN`) every other window takes the
     owner of its nearest loop (the earlier one on a tie); the loops keep their own, so two
     revolutions stay two segments unless one description explains both (then
-    ``primimit.classification._merge`` joins them, as before). Then the run's first window
+    :func:`primimit.validation.merge_windows` joins them, as before). Then the run's first window
     starts earlier and its last ends later over frames no window explains, while the steps
     exceed ``floor`` (per frame; the default ``inf`` skips this) and the path keeps turning.
 
