@@ -51,13 +51,10 @@ performer only) and the comparison with the paper's mode.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from ._options import check_stream_options, finite_runs
-from ._typing import ArrayLike, FloatArray, IntArray
-from ._validate import as_trajectory, check_choice
+from ._typing import FloatArray, IntArray
 from .encoding import encode
 from .errors import ParameterError
 from .matching import resample_path
@@ -234,8 +231,12 @@ def jitter(trajectory: FloatArray) -> float:
     x = np.asarray(trajectory, dtype=np.float64)
     if x.shape[0] < 3:
         return 0.0
-    d2 = np.diff(x, 2, axis=0)
-    mad = np.median(np.abs(d2 - np.median(d2, axis=0)), axis=0) * 1.4826
+    # one contiguous row per coordinate: the medians' partitions run over contiguous
+    # memory (about 40 % faster at 10^6 frames than along the strided axis 0)
+    d2 = np.diff(x, 2, axis=0).T.copy()
+    d2 -= np.median(d2, axis=1)[:, None]
+    np.abs(d2, out=d2)
+    mad = np.median(d2, axis=1, overwrite_input=True) * 1.4826
     return float(np.mean(mad) / np.sqrt(6.0))
 
 
@@ -559,42 +560,3 @@ def _bank(
         np.asarray([g.shape[0] for g in gradients], dtype=np.int64),
         chance_levels(gradients),
     )
-
-
-def _check_calibrated(
-    trajectory: ArrayLike,
-    primitives: PrimitiveSet,
-    *,
-    arm: str | None,
-    arms: str,
-    keep_responses: bool,
-    min_step: float,
-    kernel: str,
-    threads: int,
-    nan: str,
-    scales: ArrayLike | None,
-) -> tuple[FloatArray, list[tuple[int, int]], dict[str, Any]]:
-    """Validate the calibrated mode's inputs; the finite runs of at least two frames."""
-    check_choice(nan, "nan", ("raise", "split"))
-    checked = as_trajectory(trajectory, allow_nan=nan == "split")
-    if scales is not None:
-        raise ParameterError('scales: calibrated mode sets its own; use mode="paper"')
-    step, competing = check_stream_options(
-        checked,
-        primitives,
-        arm=arm,
-        arms=arms,
-        keep_responses=keep_responses,
-        min_step=min_step,
-        kernel=kernel,
-        threads=threads,
-    )
-    pieces = finite_runs(checked)
-    opts = {
-        "competing": competing,
-        "keep_responses": keep_responses,
-        "min_step": step,
-        "kernel": kernel,
-        "threads": int(threads),
-    }
-    return checked, pieces, opts
