@@ -27,6 +27,29 @@ where
     }
 }
 
+/// `work` on every item in order, on `threads` threads, each thread reusing a state made by
+/// `init` (a scratch buffer, say) across the items it runs; the results in item order.
+pub(crate) fn map_init<T, S, R, I, F>(threads: usize, items: Vec<T>, init: I, work: F) -> Vec<R>
+where
+    T: Send,
+    R: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, T) -> R + Sync + Send,
+{
+    if threads == 1 || items.len() <= 1 {
+        let mut state = init();
+        return items
+            .into_iter()
+            .map(|item| work(&mut state, item))
+            .collect();
+    }
+    let parallel = || items.into_par_iter().map_init(&init, &work).collect();
+    match pool(threads) {
+        Some(pool) => pool.install(parallel),
+        None => parallel(),
+    }
+}
+
 /// The cached pool of `threads` threads; `None` means "use the global pool" (for 0, or if a
 /// pool cannot be built, which only costs parallelism, never correctness).
 type Pools = Mutex<Vec<(usize, Arc<ThreadPool>)>>;

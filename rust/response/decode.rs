@@ -27,19 +27,24 @@
 //! Distances come from the response kernel ([`super::responses`]) on blocks of window
 //! starts, so memory is `O(n + N * block)` and the speed is the kernel's.
 
-use ndarray::{Array2, Axis, Slice};
+use ndarray::{Array2, ArrayView2, Axis, Slice};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
 
-use super::{responses_into, PrimitiveBank, ResponseConfig};
+use super::{responses_into, PrimitiveBank, ResponseConfig, BLOCK};
+use crate::parallel;
 
 /// Pruning bounds of [`decode_with_boundaries`]: one per share of the penalty, from the
 /// cheapest boundary factor to 1.
 const BOUND_LEVELS: usize = 8;
 
-/// Window starts per decoding block (the response matrix of one block is `N x DECODE_BLOCK`).
-const DECODE_BLOCK: usize = 8192;
+/// A window of positive gain that ends inside the stream.
+struct Candidate {
+    start: usize,
+    index: usize,
+    gain: f64,
+}
 
 /// Parameters of the gain; build with [`DecodeConfig::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +116,106 @@ fn least_response(l: f64, mu: f64, kappa: f64, penalty: f64) -> f64 {
         l / room.sqrt()
     } else {
         f64::INFINITY
+    }
+}
+
+/// The gains of windows and their pruning bounds: a window starting where the boundary
+/// factor is `c` pays at least `penalty c`, so it cannot gain unless its response exceeds
+/// the bound of that share; bounds for [`BOUND_LEVELS`] shares from the cheapest factor to
+/// 1, each start taking the largest share not above its own factor (the last: the full
+/// penalty).
+struct Gains<'a> {
+    lengths: &'a [usize],
+    chance: &'a [f64],
+    kappa: f64,
+    penalty: f64,
+    boundaries: Option<&'a [f64]>,
+    shares: Vec<f64>,
+    /// `bounds[j][i]`: the least response of description `i` that can gain at share `j`.
+    bounds: Vec<Vec<f64>>,
+}
+
+impl<'a> Gains<'a> {
+    fn new(
+        lengths: &'a [usize],
+        chance: &'a [f64],
+        config: &DecodeConfig,
+        boundaries: Option<&'a [f64]>,
+    ) -> Self {
+        let (kappa, penalty) = (config.kappa, config.penalty);
+        let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
+        #[allow(clippy::cast_precision_loss)] // a few levels, lengths far below 2^52
+        let shares: Vec<f64> = (0..BOUND_LEVELS)
+            .map(|j| cheapest + (1.0 - cheapest) * j as f64 / (BOUND_LEVELS - 1) as f64)
+            .map(|share| share.min(1.0))
+            .collect();
+        #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+        let bounds = shares
+            .iter()
+            .map(|&share| {
+                lengths
+                    .iter()
+                    .zip(chance)
+                    .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
+                    .collect()
+            })
+            .collect();
+        Self {
+            lengths,
+            chance,
+            kappa,
+            penalty,
+            boundaries,
+            shares,
+            bounds,
+        }
+    }
+
+    /// The bounds for windows starting at gradient `s`.
+    fn least(&self, s: usize) -> &[f64] {
+        let level = match self.boundaries {
+            None => BOUND_LEVELS - 1,
+            Some(c) if c[s] >= 1.0 => BOUND_LEVELS - 1,
+            // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
+            Some(c) => self
+                .shares
+                .iter()
+                .rposition(|&share| share <= c[s])
+                .unwrap_or(0),
+        };
+        &self.bounds[level]
+    }
+
+    /// The windows of positive gain among the responses `rows` (`N x m`, starts `s0 ..
+    /// s0 + m`) that end inside the stream of `n` gradients, ordered by start, then
+    /// description.
+    fn windows(&self, rows: ArrayView2<'_, f64>, s0: usize, n: usize) -> Vec<Candidate> {
+        let least: Vec<&[f64]> = (s0..s0 + rows.ncols()).map(|s| self.least(s)).collect();
+        let mut found = Vec::new();
+        for (i, row) in rows.outer_iter().enumerate() {
+            let l = self.lengths[i];
+            for (u, &response) in row.iter().enumerate() {
+                let (s, k) = (s0 + u, s0 + u + l);
+                // entries of windows that do not fit are stale: `k > n` first
+                if k > n || response <= least[u][i] {
+                    continue;
+                }
+                let cost = self
+                    .boundaries
+                    .map_or(self.penalty, |c| self.penalty * c[s].max(c[k]));
+                #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+                let g = gain(response, l as f64, self.chance[i], self.kappa, cost);
+                if g > 0.0 {
+                    found.push(Candidate {
+                        start: s,
+                        index: i,
+                        gain: g,
+                    });
+                }
+            }
+        }
+        found.sort_unstable_by_key(|c| (c.start, c.index));
+        found
     }
 }
 
@@ -223,83 +328,57 @@ pub fn decode_with_boundaries(
 ) -> Result<Decoded> {
     check_inputs(stream.len(), bank.len(), chance, boundaries)?;
     let n = stream.len();
+    let gains = Gains::new(bank.lengths(), chance, config, boundaries);
+    // the windows worth relaxing, found block by block in parallel (the kernel's blocks of
+    // BLOCK starts, so the responses are the whole-stream kernel's), each block's ordered
+    // by start, then description: the order in which the programme relaxes them
+    let serial = ResponseConfig::new(response_config.kernel(), 1)?;
+    let tasks: Vec<(usize, usize)> = (0..n)
+        .step_by(BLOCK)
+        .map(|s0| (s0, (s0 + BLOCK).min(n)))
+        .collect();
+    let found = parallel::map_init(
+        response_config.threads(),
+        tasks,
+        || Array2::<f64>::zeros((bank.len(), BLOCK.min(n))),
+        |buffer, (s0, s1)| -> Result<Vec<Candidate>> {
+            let end = (s1 + bank.max_length()).min(n);
+            let piece = GradientStream {
+                comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
+                energy: stream.energy[s0..end].to_vec(),
+            };
+            let mut rows = buffer.slice_axis_mut(Axis(1), Slice::from(..s1 - s0));
+            responses_into(&piece, bank, &serial, rows.view_mut())?;
+            Ok(gains.windows(rows.view(), s0, n))
+        },
+    );
     let lengths = bank.lengths();
-    let longest = lengths.iter().copied().max().unwrap_or(1);
-    let (kappa, penalty) = (config.kappa, config.penalty);
-    // pruning bounds: a window starting where the factor is c pays at least `penalty c`;
-    // bounds for BOUND_LEVELS shares from the cheapest factor to 1, each start taking the
-    // largest share not above its own factor (the last: the full penalty)
-    let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
-    #[allow(clippy::cast_precision_loss)] // a few levels, lengths far below 2^52
-    let shares: Vec<f64> = (0..BOUND_LEVELS)
-        .map(|j| cheapest + (1.0 - cheapest) * j as f64 / (BOUND_LEVELS - 1) as f64)
-        .map(|share| share.min(1.0))
-        .collect();
-    #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-    let bounds: Vec<Vec<f64>> = shares
-        .iter()
-        .map(|&share| {
-            lengths
-                .iter()
-                .zip(chance)
-                .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
-                .collect()
-        })
-        .collect();
-    let level = |c: f64| -> usize {
-        if c >= 1.0 {
-            return BOUND_LEVELS - 1;
-        }
-        // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
-        shares.iter().rposition(|&share| share <= c).unwrap_or(0)
-    };
-    // start-major responses of one block: row s - s0 holds the N responses at start s
-    let mut block = Array2::<f64>::zeros((DECODE_BLOCK.min(n) + longest, bank.len()));
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
     // (description index + 1), 0 when gradient k - 1 is left unexplained.
     let mut value = vec![f64::NEG_INFINITY; n + 1];
     let mut back = vec![0_usize; n + 1];
     value[0] = 0.0;
-    let mut s0 = 0;
-    while s0 < n {
-        let s1 = (s0 + DECODE_BLOCK).min(n);
-        let end = (s1 + longest).min(n);
-        let piece = GradientStream {
-            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
-            energy: stream.energy[s0..end].to_vec(),
-        };
-        let mut rows = block.slice_axis_mut(Axis(0), Slice::from(..end - s0));
-        rows.fill(0.0);
-        responses_into(
-            &piece,
-            bank,
-            response_config,
-            rows.view_mut().reversed_axes(),
-        )?;
-        for s in s0..s1 {
+    let mut s = 0;
+    for block in found {
+        let block = block?;
+        let mut windows = block.iter().peekable();
+        let s1 = (s + BLOCK).min(n);
+        while s < s1 {
             let here = value[s];
             if here > value[s + 1] {
                 value[s + 1] = here;
                 back[s + 1] = 0;
             }
-            let row = rows.row(s - s0);
-            let least = &bounds[boundaries.map_or(BOUND_LEVELS - 1, |c| level(c[s]))];
-            for (i, (&l, &response)) in lengths.iter().zip(row.iter()).enumerate() {
-                let k = s + l;
-                if k > n || response <= least[i] {
-                    continue;
-                }
-                let cost = boundaries.map_or(penalty, |c| penalty * c[s].max(c[k]));
-                #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-                let g = gain(response, l as f64, chance[i], kappa, cost);
-                let candidate = here + g;
-                if g > 0.0 && candidate > value[k] {
+            while let Some(w) = windows.next_if(|w| w.start == s) {
+                let k = s + lengths[w.index];
+                let candidate = here + w.gain;
+                if candidate > value[k] {
                     value[k] = candidate;
-                    back[k] = i + 1;
+                    back[k] = w.index + 1;
                 }
             }
+            s += 1;
         }
-        s0 = s1;
     }
     let mut out = Decoded::default();
     let mut k = n;
@@ -499,22 +578,24 @@ mod tests {
         ] {
             let expected = reference(&stream, &bank, &chance, &config, boundaries);
             assert!(expected.len() > 100);
-            let rc = ResponseConfig::new(kernel, 2).unwrap();
-            let out =
-                decode_with_boundaries(&stream, &bank, &chance, &config, &rc, boundaries).unwrap();
-            let got: Vec<(usize, usize)> = out
-                .starts
-                .iter()
-                .copied()
-                .zip(out.indices.iter().copied())
-                .collect();
-            let first = got.iter().zip(&expected).position(|(a, b)| a != b);
-            assert!(
-                first.is_none() && got.len() == expected.len(),
-                "{kernel:?}: {} windows against {}, first difference at {first:?}",
-                got.len(),
-                expected.len()
-            );
+            for threads in [1, 2, 3] {
+                let rc = ResponseConfig::new(kernel, threads).unwrap();
+                let out = decode_with_boundaries(&stream, &bank, &chance, &config, &rc, boundaries)
+                    .unwrap();
+                let got: Vec<(usize, usize)> = out
+                    .starts
+                    .iter()
+                    .copied()
+                    .zip(out.indices.iter().copied())
+                    .collect();
+                let first = got.iter().zip(&expected).position(|(a, b)| a != b);
+                assert!(
+                    first.is_none() && got.len() == expected.len(),
+                    "{kernel:?}, {threads} threads: {} windows against {}, first difference at {first:?}",
+                    got.len(),
+                    expected.len()
+                );
+            }
         }
     }
 

@@ -195,13 +195,15 @@ pub fn responses(
     })
 }
 
-/// The `(N, n)` response matrix written into `matrix`, a view of any strides (the decoder
-/// passes a start-major buffer's transpose, so each window start's N responses are
-/// contiguous). `matrix` must hold zeros where a description does not fit.
+/// The responses of the first `m = matrix.ncols()` window starts (`m <= n`), written into
+/// the `(N, m)` `matrix`; windows may run on into the rest of the stream. Entries where a
+/// description does not fit are left as they are. The decoder calls it on one kernel block
+/// at a time ([`BLOCK`] starts, aligned as in [`responses`]), so the values are those of
+/// the whole-stream kernel.
 ///
 /// # Errors
 /// [`Error::Shape`] when the stream's `d` differs from the bank's or `matrix` is not
-/// `(N, n)`.
+/// `(N, m)` with `m <= n`.
 pub(crate) fn responses_into(
     stream: &GradientStream,
     bank: &PrimitiveBank,
@@ -209,16 +211,16 @@ pub(crate) fn responses_into(
     matrix: ArrayViewMut2<'_, f64>,
 ) -> Result<()> {
     check_dims(stream, bank)?;
-    let n = stream.len();
-    if matrix.dim() != (bank.len(), n) {
+    let (n, m) = (stream.len(), matrix.ncols());
+    if matrix.nrows() != bank.len() || m > n {
         return Err(Error::shape(
             "matrix",
-            format!("({}, {n})", bank.len()),
-            &[matrix.nrows(), matrix.ncols()],
+            format!("({}, m <= {n})", bank.len()),
+            &[matrix.nrows(), m],
         ));
     }
-    let mut best = vec![-1_i64; n];
-    let mut response = vec![0.0; n];
+    let mut best = vec![-1_i64; m];
+    let mut response = vec![0.0; m];
     run(stream, bank, config, &mut best, &mut response, Some(matrix));
     Ok(())
 }
