@@ -40,6 +40,7 @@ use crate::parallel;
 const BOUND_LEVELS: usize = 8;
 
 /// A window of positive gain that ends inside the stream.
+#[derive(Clone, Copy)]
 struct Candidate {
     start: usize,
     index: usize,
@@ -131,8 +132,8 @@ struct Gains<'a> {
     penalty: f64,
     boundaries: Option<&'a [f64]>,
     shares: Vec<f64>,
-    /// `bounds[j][i]`: the least response of description `i` that can gain at share `j`.
-    bounds: Vec<Vec<f64>>,
+    /// `bounds[i][j]`: the least response of description `i` that can gain at share `j`.
+    bounds: Vec<[f64; BOUND_LEVELS]>,
 }
 
 impl<'a> Gains<'a> {
@@ -150,14 +151,11 @@ impl<'a> Gains<'a> {
             .map(|share| share.min(1.0))
             .collect();
         #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-        let bounds = shares
+        let bounds = lengths
             .iter()
-            .map(|&share| {
-                lengths
-                    .iter()
-                    .zip(chance)
-                    .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
-                    .collect()
+            .zip(chance)
+            .map(|(&l, &mu)| {
+                core::array::from_fn(|j| least_response(l as f64, mu, kappa, penalty * shares[j]))
             })
             .collect();
         Self {
@@ -171,9 +169,9 @@ impl<'a> Gains<'a> {
         }
     }
 
-    /// The bounds for windows starting at gradient `s`.
-    fn least(&self, s: usize) -> &[f64] {
-        let level = match self.boundaries {
+    /// The bound level of windows starting at gradient `s`.
+    fn level(&self, s: usize) -> usize {
+        match self.boundaries {
             None => BOUND_LEVELS - 1,
             Some(c) if c[s] >= 1.0 => BOUND_LEVELS - 1,
             // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
@@ -182,24 +180,36 @@ impl<'a> Gains<'a> {
                 .iter()
                 .rposition(|&share| share <= c[s])
                 .unwrap_or(0),
-        };
-        &self.bounds[level]
+        }
     }
 
     /// The windows of positive gain among the responses `rows` (`N x m`, starts `s0 ..
     /// s0 + m`) that end inside the stream of `n` gradients, ordered by start, then
     /// description.
     fn windows(&self, rows: ArrayView2<'_, f64>, s0: usize, n: usize) -> Vec<Candidate> {
-        let least: Vec<&[f64]> = (s0..s0 + rows.ncols()).map(|s| self.least(s)).collect();
+        let m = rows.ncols();
+        let levels: Vec<usize> = (s0..s0 + m).map(|s| self.level(s)).collect();
+        // found description by description; `per_start[u]` counts those starting at s0 + u
         let mut found = Vec::new();
+        let mut per_start = vec![0_usize; m + 1];
         for (i, row) in rows.outer_iter().enumerate() {
             let l = self.lengths[i];
-            for (u, &response) in row.iter().enumerate() {
-                let (s, k) = (s0 + u, s0 + u + l);
-                // entries of windows that do not fit are stale: `k > n` first
-                if k > n || response <= least[u][i] {
+            let least = &self.bounds[i];
+            // only windows that end inside the stream (the other entries are stale)
+            let fit = (n + 1).saturating_sub(s0 + l).min(m);
+            // the rows of the decoder's buffer are contiguous; a copy otherwise
+            let copy: Vec<f64>;
+            let row = if let Some(row) = row.to_slice() {
+                row
+            } else {
+                copy = row.to_vec();
+                &copy
+            };
+            for (u, &response) in row.iter().enumerate().take(fit) {
+                if response <= least[levels[u]] {
                     continue;
                 }
+                let (s, k) = (s0 + u, s0 + u + l);
                 let cost = self
                     .boundaries
                     .map_or(self.penalty, |c| self.penalty * c[s].max(c[k]));
@@ -211,11 +221,21 @@ impl<'a> Gains<'a> {
                         index: i,
                         gain: g,
                     });
+                    per_start[u + 1] += 1;
                 }
             }
         }
-        found.sort_unstable_by_key(|c| (c.start, c.index));
-        found
+        // a stable counting sort by start keeps the descriptions' order within each start
+        for u in 0..m {
+            per_start[u + 1] += per_start[u];
+        }
+        let mut sorted = found.clone();
+        for w in found {
+            let at = &mut per_start[w.start - s0];
+            sorted[*at] = w;
+            *at += 1;
+        }
+        sorted
     }
 }
 
