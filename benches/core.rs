@@ -93,6 +93,30 @@ fn bench_response(c: &mut Criterion) {
     group.finish();
 }
 
+/// The calibrated mode's decoding (`response::decode`) on the large case: the stream's
+/// gradients against the 24 descriptions at chance `2 l` (unit gradients), `kappa = 0.3`
+/// and `penalty = 3` (`calibration.KAPPA`, `PENALTY / STRIDE`).
+fn bench_decode(c: &mut Criterion) {
+    let (trajectory, bank) = inputs(1_000_001, 13);
+    let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
+    let chance: Vec<f64> = bank.lengths().iter().map(|&l| 2.0 * l as f64).collect();
+    let config = response::DecodeConfig::new(0.3, 3.0).unwrap();
+    let mut group = c.benchmark_group("decode");
+    group
+        .sample_size(10)
+        .throughput(Throughput::Elements(1_000_000));
+    for threads in [2, 1] {
+        let rc = ResponseConfig::new(Kernel::Fast, threads).unwrap();
+        group.bench_function(
+            BenchmarkId::new(format!("{threads}threads"), 1_000_000),
+            |b| {
+                b.iter(|| response::decode(&stream, &bank, &chance, &config, &rc).unwrap());
+            },
+        );
+    }
+    group.finish();
+}
+
 fn bench_encoding_and_segments(c: &mut Criterion) {
     let (trajectory, bank) = inputs(1_000_001, 11);
     let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
@@ -115,5 +139,10 @@ fn bench_encoding_and_segments(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_response, bench_encoding_and_segments);
+criterion_group!(
+    benches,
+    bench_response,
+    bench_decode,
+    bench_encoding_and_segments
+);
 criterion_main!(benches);

@@ -27,26 +27,38 @@ where
     }
 }
 
-/// `work` on every item in order, on `threads` threads, each thread reusing a state made by
-/// `init` (a scratch buffer, say) across the items it runs; the results in item order.
-pub(crate) fn map_init<T, S, R, I, F>(threads: usize, items: Vec<T>, init: I, work: F) -> Vec<R>
+/// `work` on every item, on `threads` threads; the results in item order.
+pub(crate) fn map<T, R, F>(threads: usize, items: Vec<T>, work: F) -> Vec<R>
 where
     T: Send,
     R: Send,
-    I: Fn() -> S + Sync + Send,
-    F: Fn(&mut S, T) -> R + Sync + Send,
+    F: Fn(T) -> R + Sync + Send,
 {
     if threads == 1 || items.len() <= 1 {
-        let mut state = init();
-        return items
-            .into_iter()
-            .map(|item| work(&mut state, item))
-            .collect();
+        return items.into_iter().map(work).collect();
     }
-    let parallel = || items.into_par_iter().map_init(&init, &work).collect();
+    let parallel = || items.into_par_iter().map(&work).collect();
     match pool(threads) {
         Some(pool) => pool.install(parallel),
         None => parallel(),
+    }
+}
+
+/// `a` and `b`, side by side on `threads` threads (one after the other on one).
+pub(crate) fn join<A, B, RA, RB>(threads: usize, a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA + Send,
+    B: FnOnce() -> RB + Send,
+    RA: Send,
+    RB: Send,
+{
+    if threads == 1 {
+        return (a(), b());
+    }
+    let both = || rayon::join(a, b);
+    match pool(threads) {
+        Some(pool) => pool.install(both),
+        None => both(),
     }
 }
 

@@ -24,8 +24,14 @@
 //!
 //! solved forwards ("push": each window start `s` relaxes `V(s + l_i)`), ties resolved in
 //! favour of skipping, then the lowest description index, so the result is deterministic.
-//! Distances come from the response kernel ([`super::responses`]) on blocks of window
-//! starts, so memory is `O(n + N * block)` and the speed is the kernel's.
+//! Distances come from the response kernel ([`super::responses`]) on its blocks of window
+//! starts (so the values are the whole-stream kernel's). The blocks run in parallel: each
+//! computes its `N x block` responses into a reused buffer and keeps only the windows that
+//! gain (about 8 per start of the 145 in the calibrated mode at 10^6 frames); the serial
+//! programme relaxes those, one round of blocks while the next round is being computed.
+//! Memory is `O(n + N * block * threads + windows per round)`.
+
+use std::sync::{Mutex, PoisonError};
 
 use ndarray::{Array2, ArrayView2, Axis, Slice};
 
@@ -38,6 +44,15 @@ use crate::parallel;
 /// Pruning bounds of [`decode_with_boundaries`]: one per share of the penalty, from the
 /// cheapest boundary factor to 1.
 const BOUND_LEVELS: usize = 8;
+
+/// Kernel blocks per round of [`decode_with_boundaries`]: the windows worth relaxing of two
+/// rounds are held at once (the one being relaxed, the one being found; in the calibrated
+/// mode about 8 per start, 24 bytes each: ~3 MB a round), so memory does not grow with the
+/// stream. Measured at 10^6 frames (calibrated mode, 2 threads, `_core.decode` medians of
+/// 5 in one run): 16 and 64 blocks both 0.31 to 0.33 s, peak RSS of `classify` 166 and
+/// 175 MiB (main: 158 MiB); all blocks in one round 0.33 to 0.35 s and 252 MiB; rounds
+/// of 16 or 64 without relaxing one round while finding the next 0.39 to 0.44 s.
+const ROUND: usize = 16;
 
 /// A window of positive gain that ends inside the stream.
 #[derive(Clone, Copy)]
@@ -357,21 +372,25 @@ pub fn decode_with_boundaries(
         .step_by(BLOCK)
         .map(|s0| (s0, (s0 + BLOCK).min(n)))
         .collect();
-    let found = parallel::map_init(
-        response_config.threads(),
-        tasks,
-        || Array2::<f64>::zeros((bank.len(), BLOCK.min(n))),
-        |buffer, (s0, s1)| -> Result<Vec<Candidate>> {
-            let end = (s1 + bank.max_length()).min(n);
-            let piece = GradientStream {
-                comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
-                energy: stream.energy[s0..end].to_vec(),
-            };
-            let mut rows = buffer.slice_axis_mut(Axis(1), Slice::from(..s1 - s0));
-            responses_into(&piece, bank, &serial, rows.view_mut())?;
-            Ok(gains.windows(rows.view(), s0, n))
-        },
-    );
+    // response buffers (N x BLOCK), reused by the blocks of every round
+    let spare = Mutex::new(Vec::<Array2<f64>>::new());
+    let windows_of = |(s0, s1): (usize, usize)| {
+        let end = (s1 + bank.max_length()).min(n);
+        let piece = GradientStream {
+            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
+            energy: stream.energy[s0..end].to_vec(),
+        };
+        let taken = spare.lock().unwrap_or_else(PoisonError::into_inner).pop();
+        let mut buffer = taken.unwrap_or_else(|| Array2::zeros((bank.len(), BLOCK.min(n))));
+        let mut rows = buffer.slice_axis_mut(Axis(1), Slice::from(..s1 - s0));
+        let found = responses_into(&piece, bank, &serial, rows.view_mut())
+            .map(|()| gains.windows(rows.view(), s0, n));
+        spare
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(buffer);
+        found
+    };
     let lengths = bank.lengths();
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
     // (description index + 1), 0 when gradient k - 1 is left unexplained.
@@ -379,27 +398,43 @@ pub fn decode_with_boundaries(
     let mut back = vec![0_usize; n + 1];
     value[0] = 0.0;
     let mut s = 0;
-    for block in found {
-        let block = block?;
-        let mut windows = block.iter().peekable();
-        let s1 = (s + BLOCK).min(n);
-        while s < s1 {
-            let here = value[s];
-            if here > value[s + 1] {
-                value[s + 1] = here;
-                back[s + 1] = 0;
-            }
-            while let Some(w) = windows.next_if(|w| w.start == s) {
-                let k = s + lengths[w.index];
-                let candidate = here + w.gain;
-                if candidate > value[k] {
-                    value[k] = candidate;
-                    back[k] = w.index + 1;
+    // the programme relaxes one round's windows while the next round's are being found
+    let mut relax = |found: Vec<Result<Vec<Candidate>>>| -> Result<()> {
+        for block in found {
+            let block = block?;
+            let mut windows = block.iter().peekable();
+            let s1 = (s + BLOCK).min(n);
+            while s < s1 {
+                let here = value[s];
+                if here > value[s + 1] {
+                    value[s + 1] = here;
+                    back[s + 1] = 0;
                 }
+                while let Some(w) = windows.next_if(|w| w.start == s) {
+                    let k = s + lengths[w.index];
+                    let candidate = here + w.gain;
+                    if candidate > value[k] {
+                        value[k] = candidate;
+                        back[k] = w.index + 1;
+                    }
+                }
+                s += 1;
             }
-            s += 1;
         }
+        Ok(())
+    };
+    let threads = response_config.threads();
+    let mut pending = Vec::new();
+    for round in tasks.chunks(ROUND) {
+        let (found, relaxed) = parallel::join(
+            threads,
+            || parallel::map(threads, round.to_vec(), windows_of),
+            || relax(std::mem::take(&mut pending)),
+        );
+        relaxed?;
+        pending = found;
     }
+    relax(pending)?;
     let mut out = Decoded::default();
     let mut k = n;
     while k > 0 {
