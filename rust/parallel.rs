@@ -27,6 +27,41 @@ where
     }
 }
 
+/// `work` on every item, on `threads` threads; the results in item order.
+pub(crate) fn map<T, R, F>(threads: usize, items: Vec<T>, work: F) -> Vec<R>
+where
+    T: Send,
+    R: Send,
+    F: Fn(T) -> R + Sync + Send,
+{
+    if threads == 1 || items.len() <= 1 {
+        return items.into_iter().map(work).collect();
+    }
+    let parallel = || items.into_par_iter().map(&work).collect();
+    match pool(threads) {
+        Some(pool) => pool.install(parallel),
+        None => parallel(),
+    }
+}
+
+/// `a` and `b`, side by side on `threads` threads (one after the other on one).
+pub(crate) fn join<A, B, RA, RB>(threads: usize, a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA + Send,
+    B: FnOnce() -> RB + Send,
+    RA: Send,
+    RB: Send,
+{
+    if threads == 1 {
+        return (a(), b());
+    }
+    let both = || rayon::join(a, b);
+    match pool(threads) {
+        Some(pool) => pool.install(both),
+        None => both(),
+    }
+}
+
 /// The cached pool of `threads` threads; `None` means "use the global pool" (for 0, or if a
 /// pool cannot be built, which only costs parallelism, never correctness).
 type Pools = Mutex<Vec<(usize, Arc<ThreadPool>)>>;

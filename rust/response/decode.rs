@@ -24,22 +24,43 @@
 //!
 //! solved forwards ("push": each window start `s` relaxes `V(s + l_i)`), ties resolved in
 //! favour of skipping, then the lowest description index, so the result is deterministic.
-//! Distances come from the response kernel ([`super::responses`]) on blocks of window
-//! starts, so memory is `O(n + N * block)` and the speed is the kernel's.
+//! Distances come from the response kernel ([`super::responses`]) on its blocks of window
+//! starts (so the values are the whole-stream kernel's). The blocks run in parallel: each
+//! computes its `N x block` responses into a reused buffer and keeps only the windows that
+//! gain (about 8 per start of the 145 in the calibrated mode at 10^6 frames); the serial
+//! programme relaxes those, one round of blocks while the next round is being computed.
+//! Memory is `O(n + N * block * threads + windows per round)`.
 
-use ndarray::{Array2, Axis, Slice};
+use std::sync::{Mutex, PoisonError};
+
+use ndarray::{Array2, ArrayView2, Axis, Slice};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
 
-use super::{responses_into, PrimitiveBank, ResponseConfig};
+use super::{responses_into, PrimitiveBank, ResponseConfig, BLOCK};
+use crate::parallel;
 
 /// Pruning bounds of [`decode_with_boundaries`]: one per share of the penalty, from the
 /// cheapest boundary factor to 1.
 const BOUND_LEVELS: usize = 8;
 
-/// Window starts per decoding block (the response matrix of one block is `N x DECODE_BLOCK`).
-const DECODE_BLOCK: usize = 8192;
+/// Kernel blocks per round of [`decode_with_boundaries`]: the windows worth relaxing of two
+/// rounds are held at once (the one being relaxed, the one being found; in the calibrated
+/// mode about 8 per start, 24 bytes each: ~3 MB a round), so memory does not grow with the
+/// stream. Measured at 10^6 frames (calibrated mode, 2 threads, `_core.decode` medians of
+/// 5 in one run): 16 and 64 blocks both 0.31 to 0.33 s, peak RSS of `classify` 166 and
+/// 175 MiB (main: 158 MiB); all blocks in one round 0.33 to 0.35 s and 252 MiB; rounds
+/// of 16 or 64 without relaxing one round while finding the next 0.39 to 0.44 s.
+const ROUND: usize = 16;
+
+/// A window of positive gain that ends inside the stream.
+#[derive(Clone, Copy)]
+struct Candidate {
+    start: usize,
+    index: usize,
+    gain: f64,
+}
 
 /// Parameters of the gain; build with [`DecodeConfig::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +132,125 @@ fn least_response(l: f64, mu: f64, kappa: f64, penalty: f64) -> f64 {
         l / room.sqrt()
     } else {
         f64::INFINITY
+    }
+}
+
+/// The gains of windows and their pruning bounds: a window starting where the boundary
+/// factor is `c` pays at least `penalty c`, so it cannot gain unless its response exceeds
+/// the bound of that share; bounds for [`BOUND_LEVELS`] shares from the cheapest factor to
+/// 1, each start taking the largest share not above its own factor (the last: the full
+/// penalty).
+struct Gains<'a> {
+    lengths: &'a [usize],
+    chance: &'a [f64],
+    kappa: f64,
+    penalty: f64,
+    boundaries: Option<&'a [f64]>,
+    shares: Vec<f64>,
+    /// `bounds[i][j]`: the least response of description `i` that can gain at share `j`.
+    bounds: Vec<[f64; BOUND_LEVELS]>,
+}
+
+impl<'a> Gains<'a> {
+    fn new(
+        lengths: &'a [usize],
+        chance: &'a [f64],
+        config: &DecodeConfig,
+        boundaries: Option<&'a [f64]>,
+    ) -> Self {
+        let (kappa, penalty) = (config.kappa, config.penalty);
+        let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
+        #[allow(clippy::cast_precision_loss)] // a few levels, lengths far below 2^52
+        let shares: Vec<f64> = (0..BOUND_LEVELS)
+            .map(|j| cheapest + (1.0 - cheapest) * j as f64 / (BOUND_LEVELS - 1) as f64)
+            .map(|share| share.min(1.0))
+            .collect();
+        #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+        let bounds = lengths
+            .iter()
+            .zip(chance)
+            .map(|(&l, &mu)| {
+                core::array::from_fn(|j| least_response(l as f64, mu, kappa, penalty * shares[j]))
+            })
+            .collect();
+        Self {
+            lengths,
+            chance,
+            kappa,
+            penalty,
+            boundaries,
+            shares,
+            bounds,
+        }
+    }
+
+    /// The bound level of windows starting at gradient `s`.
+    fn level(&self, s: usize) -> usize {
+        match self.boundaries {
+            None => BOUND_LEVELS - 1,
+            Some(c) if c[s] >= 1.0 => BOUND_LEVELS - 1,
+            // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
+            Some(c) => self
+                .shares
+                .iter()
+                .rposition(|&share| share <= c[s])
+                .unwrap_or(0),
+        }
+    }
+
+    /// The windows of positive gain among the responses `rows` (`N x m`, starts `s0 ..
+    /// s0 + m`) that end inside the stream of `n` gradients, ordered by start, then
+    /// description.
+    fn windows(&self, rows: ArrayView2<'_, f64>, s0: usize, n: usize) -> Vec<Candidate> {
+        let m = rows.ncols();
+        let levels: Vec<usize> = (s0..s0 + m).map(|s| self.level(s)).collect();
+        // found description by description; `per_start[u]` counts those starting at s0 + u
+        let mut found = Vec::new();
+        let mut per_start = vec![0_usize; m + 1];
+        for (i, row) in rows.outer_iter().enumerate() {
+            let l = self.lengths[i];
+            let least = &self.bounds[i];
+            // only windows that end inside the stream (the other entries are stale)
+            let fit = (n + 1).saturating_sub(s0 + l).min(m);
+            // the rows of the decoder's buffer are contiguous; a copy otherwise
+            let copy: Vec<f64>;
+            let row = if let Some(row) = row.to_slice() {
+                row
+            } else {
+                copy = row.to_vec();
+                &copy
+            };
+            for (u, &response) in row.iter().enumerate().take(fit) {
+                if response <= least[levels[u]] {
+                    continue;
+                }
+                let (s, k) = (s0 + u, s0 + u + l);
+                let cost = self
+                    .boundaries
+                    .map_or(self.penalty, |c| self.penalty * c[s].max(c[k]));
+                #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
+                let g = gain(response, l as f64, self.chance[i], self.kappa, cost);
+                if g > 0.0 {
+                    found.push(Candidate {
+                        start: s,
+                        index: i,
+                        gain: g,
+                    });
+                    per_start[u + 1] += 1;
+                }
+            }
+        }
+        // a stable counting sort by start keeps the descriptions' order within each start
+        for u in 0..m {
+            per_start[u + 1] += per_start[u];
+        }
+        let mut sorted = found.clone();
+        for w in found {
+            let at = &mut per_start[w.start - s0];
+            sorted[*at] = w;
+            *at += 1;
+        }
+        sorted
     }
 }
 
@@ -223,84 +363,78 @@ pub fn decode_with_boundaries(
 ) -> Result<Decoded> {
     check_inputs(stream.len(), bank.len(), chance, boundaries)?;
     let n = stream.len();
-    let lengths = bank.lengths();
-    let longest = lengths.iter().copied().max().unwrap_or(1);
-    let (kappa, penalty) = (config.kappa, config.penalty);
-    // pruning bounds: a window starting where the factor is c pays at least `penalty c`;
-    // bounds for BOUND_LEVELS shares from the cheapest factor to 1, each start taking the
-    // largest share not above its own factor (the last: the full penalty)
-    let cheapest = boundaries.map_or(1.0, |c| c.iter().copied().fold(1.0, f64::min));
-    #[allow(clippy::cast_precision_loss)] // a few levels, lengths far below 2^52
-    let shares: Vec<f64> = (0..BOUND_LEVELS)
-        .map(|j| cheapest + (1.0 - cheapest) * j as f64 / (BOUND_LEVELS - 1) as f64)
-        .map(|share| share.min(1.0))
+    let gains = Gains::new(bank.lengths(), chance, config, boundaries);
+    // the windows worth relaxing, found block by block in parallel (the kernel's blocks of
+    // BLOCK starts, so the responses are the whole-stream kernel's), each block's ordered
+    // by start, then description: the order in which the programme relaxes them
+    let serial = ResponseConfig::new(response_config.kernel(), 1)?;
+    let tasks: Vec<(usize, usize)> = (0..n)
+        .step_by(BLOCK)
+        .map(|s0| (s0, (s0 + BLOCK).min(n)))
         .collect();
-    #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-    let bounds: Vec<Vec<f64>> = shares
-        .iter()
-        .map(|&share| {
-            lengths
-                .iter()
-                .zip(chance)
-                .map(|(&l, &mu)| least_response(l as f64, mu, kappa, penalty * share))
-                .collect()
-        })
-        .collect();
-    let level = |c: f64| -> usize {
-        if c >= 1.0 {
-            return BOUND_LEVELS - 1;
-        }
-        // the largest j with shares[j] <= c (shares[0] = cheapest <= c)
-        shares.iter().rposition(|&share| share <= c).unwrap_or(0)
+    // response buffers (N x BLOCK), reused by the blocks of every round
+    let spare = Mutex::new(Vec::<Array2<f64>>::new());
+    let windows_of = |(s0, s1): (usize, usize)| {
+        let end = (s1 + bank.max_length()).min(n);
+        let piece = GradientStream {
+            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
+            energy: stream.energy[s0..end].to_vec(),
+        };
+        let taken = spare.lock().unwrap_or_else(PoisonError::into_inner).pop();
+        let mut buffer = taken.unwrap_or_else(|| Array2::zeros((bank.len(), BLOCK.min(n))));
+        let mut rows = buffer.slice_axis_mut(Axis(1), Slice::from(..s1 - s0));
+        let found = responses_into(&piece, bank, &serial, rows.view_mut())
+            .map(|()| gains.windows(rows.view(), s0, n));
+        spare
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(buffer);
+        found
     };
-    // start-major responses of one block: row s - s0 holds the N responses at start s
-    let mut block = Array2::<f64>::zeros((DECODE_BLOCK.min(n) + longest, bank.len()));
+    let lengths = bank.lengths();
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
     // (description index + 1), 0 when gradient k - 1 is left unexplained.
     let mut value = vec![f64::NEG_INFINITY; n + 1];
     let mut back = vec![0_usize; n + 1];
     value[0] = 0.0;
-    let mut s0 = 0;
-    while s0 < n {
-        let s1 = (s0 + DECODE_BLOCK).min(n);
-        let end = (s1 + longest).min(n);
-        let piece = GradientStream {
-            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
-            energy: stream.energy[s0..end].to_vec(),
-        };
-        let mut rows = block.slice_axis_mut(Axis(0), Slice::from(..end - s0));
-        rows.fill(0.0);
-        responses_into(
-            &piece,
-            bank,
-            response_config,
-            rows.view_mut().reversed_axes(),
-        )?;
-        for s in s0..s1 {
-            let here = value[s];
-            if here > value[s + 1] {
-                value[s + 1] = here;
-                back[s + 1] = 0;
-            }
-            let row = rows.row(s - s0);
-            let least = &bounds[boundaries.map_or(BOUND_LEVELS - 1, |c| level(c[s]))];
-            for (i, (&l, &response)) in lengths.iter().zip(row.iter()).enumerate() {
-                let k = s + l;
-                if k > n || response <= least[i] {
-                    continue;
+    let mut s = 0;
+    // the programme relaxes one round's windows while the next round's are being found
+    let mut relax = |found: Vec<Result<Vec<Candidate>>>| -> Result<()> {
+        for block in found {
+            let block = block?;
+            let mut windows = block.iter().peekable();
+            let s1 = (s + BLOCK).min(n);
+            while s < s1 {
+                let here = value[s];
+                if here > value[s + 1] {
+                    value[s + 1] = here;
+                    back[s + 1] = 0;
                 }
-                let cost = boundaries.map_or(penalty, |c| penalty * c[s].max(c[k]));
-                #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
-                let g = gain(response, l as f64, chance[i], kappa, cost);
-                let candidate = here + g;
-                if g > 0.0 && candidate > value[k] {
-                    value[k] = candidate;
-                    back[k] = i + 1;
+                while let Some(w) = windows.next_if(|w| w.start == s) {
+                    let k = s + lengths[w.index];
+                    let candidate = here + w.gain;
+                    if candidate > value[k] {
+                        value[k] = candidate;
+                        back[k] = w.index + 1;
+                    }
                 }
+                s += 1;
             }
         }
-        s0 = s1;
+        Ok(())
+    };
+    let threads = response_config.threads();
+    let mut pending = Vec::new();
+    for round in tasks.chunks(ROUND) {
+        let (found, relaxed) = parallel::join(
+            threads,
+            || parallel::map(threads, round.to_vec(), windows_of),
+            || relax(std::mem::take(&mut pending)),
+        );
+        relaxed?;
+        pending = found;
     }
+    relax(pending)?;
     let mut out = Decoded::default();
     let mut k = n;
     while k > 0 {
@@ -499,22 +633,24 @@ mod tests {
         ] {
             let expected = reference(&stream, &bank, &chance, &config, boundaries);
             assert!(expected.len() > 100);
-            let rc = ResponseConfig::new(kernel, 2).unwrap();
-            let out =
-                decode_with_boundaries(&stream, &bank, &chance, &config, &rc, boundaries).unwrap();
-            let got: Vec<(usize, usize)> = out
-                .starts
-                .iter()
-                .copied()
-                .zip(out.indices.iter().copied())
-                .collect();
-            let first = got.iter().zip(&expected).position(|(a, b)| a != b);
-            assert!(
-                first.is_none() && got.len() == expected.len(),
-                "{kernel:?}: {} windows against {}, first difference at {first:?}",
-                got.len(),
-                expected.len()
-            );
+            for threads in [1, 2, 3] {
+                let rc = ResponseConfig::new(kernel, threads).unwrap();
+                let out = decode_with_boundaries(&stream, &bank, &chance, &config, &rc, boundaries)
+                    .unwrap();
+                let got: Vec<(usize, usize)> = out
+                    .starts
+                    .iter()
+                    .copied()
+                    .zip(out.indices.iter().copied())
+                    .collect();
+                let first = got.iter().zip(&expected).position(|(a, b)| a != b);
+                assert!(
+                    first.is_none() && got.len() == expected.len(),
+                    "{kernel:?}, {threads} threads: {} windows against {}, first difference at {first:?}",
+                    got.len(),
+                    expected.len()
+                );
+            }
         }
     }
 
