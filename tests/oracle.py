@@ -101,3 +101,41 @@ def decode(
             k -= int(lengths[i])
             out.append((k, i))
     return out[::-1]
+
+
+def window_gains(
+    trajectory: Array,
+    descriptions: list[Array],
+    kappa: float,
+    penalty: float,
+    factors: Array | None = None,
+) -> Array:
+    """The calibrated mode's gain of every window (issue #7), loop by loop: description
+    ``i`` at gradient ``s`` gains ``l (1 - dist^2 / (kappa mu)) - penalty max(c_s, c_{s+l})``
+    with ``mu = l + sum ||P||^2`` and ``c`` the boundary factors (all 1 if None); -inf where
+    it does not fit or does not gain."""
+    gradients = encode(trajectory)
+    r, _ = responses(gradients, descriptions)
+    n = gradients.shape[0]
+    c = np.ones(n + 1) if factors is None else np.asarray(factors, dtype=float)
+    g = np.full(r.shape, -np.inf)
+    for i, p in enumerate(descriptions):
+        length = p.shape[0]
+        mu = length + float(np.sum(p * p))
+        for s in range(n - length + 1):
+            if r[i, s] > 0:
+                d2 = (length / r[i, s]) ** 2
+                value = length * (1 - d2 / (kappa * mu)) - penalty * max(c[s], c[s + length])
+                g[i, s] = value if value > 0 else -np.inf
+    return g
+
+
+def decode_case(rng: np.random.Generator) -> tuple[Array, list[Array]]:
+    """A random 61-frame stream (drifting to the right half of the time) and four random
+    descriptions of 2 to 11 gradients, for the decoding's oracle tests."""
+    steps = rng.normal(size=(60, 2)) + np.array([1.0, 0.0]) * float(rng.integers(0, 2))
+    trajectory = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    descriptions = [
+        encode(np.cumsum(rng.normal(size=(int(n) + 1, 2)), axis=0)) for n in rng.integers(2, 12, 4)
+    ]
+    return trajectory, descriptions

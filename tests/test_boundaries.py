@@ -13,44 +13,15 @@ from primimit.errors import ParameterError, ShapeError
 from primimit.evaluate import segment_validity
 
 
-def _window_gains(
-    trajectory: np.ndarray,
-    descriptions: list[np.ndarray],
-    kappa: float,
-    penalty: float,
-    factors: np.ndarray,
-) -> np.ndarray:
-    """Each window's gain with the cost ``penalty * max(c[s], c[s + l])`` (-inf if <= 0)."""
-    gradients = primimit.encode(trajectory)
-    r, _ = oracle.responses(gradients, descriptions)
-    n = gradients.shape[0]
-    g = np.full(r.shape, -np.inf)
-    for i, p in enumerate(descriptions):
-        length = p.shape[0]
-        mu = float(chance_levels([p])[0])
-        for s in range(n - length + 1):
-            if r[i, s] > 0:
-                d2 = (length / r[i, s]) ** 2
-                cost = penalty * max(factors[s], factors[s + length])
-                value = length * (1 - d2 / (kappa * mu)) - cost
-                g[i, s] = value if value > 0 else -np.inf
-    return g
-
-
 @pytest.mark.parametrize("seed", range(6))
 def test_decode_with_boundaries_matches_the_oracle(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    steps = rng.normal(size=(60, 2)) + np.array([1.0, 0.0]) * float(rng.integers(0, 2))
-    trajectory = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
-    descriptions = [
-        primimit.encode(np.cumsum(rng.normal(size=(int(n) + 1, 2)), axis=0))
-        for n in rng.integers(2, 12, 4)
-    ]
+    trajectory, descriptions = oracle.decode_case(rng)
     factors = np.where(rng.uniform(size=61) < 0.5, 1.0, rng.uniform(0, 1, 61))
     kappa, penalty = 0.8, float(rng.uniform(0, 4))
     chance = chance_levels(descriptions)
     expected = oracle.decode(
-        _window_gains(trajectory, descriptions, kappa, penalty, factors),
+        oracle.window_gains(trajectory, descriptions, kappa, penalty, factors),
         [p.shape[0] for p in descriptions],
     )
     for kernel, threads in (("direct", 1), ("fast", 0)):

@@ -13,35 +13,17 @@ from primimit.errors import ParameterError, ShapeError
 from primimit.validation import local_valid
 
 
-def _gains(
-    trajectory: np.ndarray, descriptions: list[np.ndarray], kappa: float, penalty: float
-) -> np.ndarray:
-    gradients = primimit.encode(trajectory)
-    r, _ = oracle.responses(gradients, descriptions)
-    lengths = np.array([p.shape[0] for p in descriptions], dtype=float)[:, None]
-    mu = chance_levels(descriptions)[:, None]
-    with np.errstate(divide="ignore"):
-        d2 = (lengths / r) ** 2
-    g = lengths * (1 - d2 / (kappa * mu)) - penalty
-    g[r <= 0] = -np.inf
-    return g
-
-
 @pytest.mark.parametrize("seed", range(8))
 def test_decode_matches_the_oracle(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    steps = rng.normal(size=(60, 2)) + np.array([1.0, 0.0]) * float(rng.integers(0, 2))
-    trajectory = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
-    descriptions = [
-        primimit.encode(np.cumsum(rng.normal(size=(int(n) + 1, 2)), axis=0))
-        for n in rng.integers(2, 12, 4)
-    ]
+    trajectory, descriptions = oracle.decode_case(rng)
     kappa, penalty = 0.8, float(rng.uniform(0, 2))
     starts, which, gains = _core.decode(
         trajectory, descriptions, chance_levels(descriptions), kappa, penalty, 0.0, "direct", 1
     )
     expected = oracle.decode(
-        _gains(trajectory, descriptions, kappa, penalty), [p.shape[0] for p in descriptions]
+        oracle.window_gains(trajectory, descriptions, kappa, penalty),
+        [p.shape[0] for p in descriptions],
     )
     assert list(zip(starts.tolist(), which.tolist(), strict=True)) == expected
     assert np.all(gains > 0)
