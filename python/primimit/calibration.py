@@ -301,8 +301,23 @@ def noise_floor(
         return white
     if smoothed is None:
         smoothed = smooth(trajectory, sigma_frames)
-    rest = rest_factor * rest_step(smoothed[::stride])
-    return max(white, min(rest, REST_CAP * white))
+    x = np.asarray(smoothed, dtype=np.float64)[::stride]
+    if x.shape[0] < 2:
+        return white
+    steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
+    return float(_rest_floors(steps[None, :], white, rest_factor)[0])
+
+
+def _rest_floors(steps: FloatArray, white: float, rest_factor: float) -> FloatArray:
+    """The floor of :func:`noise_floor` for each row of step lengths.
+
+    ``rest_factor`` times the row's :func:`rest_step`, kept between ``white`` and
+    :data:`REST_CAP` times ``white``.
+    """
+    low, median = np.quantile(steps, [REST_QUANTILE, 0.5], axis=1)
+    rest = np.where(low > STEADY * median, 0.0, low)
+    out: FloatArray = np.maximum(white, np.minimum(rest_factor * rest, REST_CAP * white))
+    return out
 
 
 def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, stride: int) -> float:

@@ -13,12 +13,10 @@ import numpy as np
 
 from ._typing import FloatArray
 from .calibration import (
-    REST_CAP,
     REST_FACTOR,
-    REST_QUANTILE,
     SMOOTH_FRAMES,
-    STEADY,
     STEP_SIGMAS,
+    _rest_floors,
     _white_floor,
     noise_floor,
     smooth,
@@ -49,14 +47,6 @@ synthetic row as it was; p01+p03 "duck" / "bow" / "kick" are 80.8 / 72.2 / 83.4,
 71.2 / 80.8, 80.8 / 70.4 / 80.8 and 77.2 / 70.3 / 80.8 % idle or none at 1.25, 1.4, 1.5
 and 1.6. At
 :data:`LOCAL_BLOCK` 96, 1.0 cost the training motion 0.86 -> 0.80 at d = 0."""
-
-
-def _rest_floors(steps: FloatArray, white: float, rest_factor: float) -> FloatArray:
-    """The rule of :func:`~primimit.calibration.noise_floor` for each row of step lengths."""
-    low, median = np.quantile(steps, [REST_QUANTILE, 0.5], axis=1)
-    rest = np.where(low > STEADY * median, 0.0, low)
-    out: FloatArray = np.maximum(white, np.minimum(rest_factor * rest, REST_CAP * white))
-    return out
 
 
 def local_floor(
