@@ -1,0 +1,126 @@
+"""How much the hands move in each MSRC-12 gesture, measured without any classifier.
+
+For every recording of ``../shared/data/msrc12`` (research use only, never copied) and both
+hands, in the body frame the classifier sees (``tracking_streams``: shoulder-centre origin,
+frontal projection, shoulder widths), the share of frames at which the hand's displacement
+over a span of ``SPAN_S`` seconds centred on the frame exceeds each of ``THRESHOLDS``.
+
+It is the yardstick for issue #7's goal that "duck", "bow" and "kick" ("gestures whose
+hands barely move") be at least 80 % idle or none: a hand that travels half a shoulder width
+in half a second (about 0.3 m/s) is moving, not jittering, so the share of such frames is a
+lower bound, independent of any classifier, on the share an honest classifier labels as a
+movement. Rows are per gesture and per half of the persons (p01+p03, on which the
+calibrated mode was tuned; p11+p28 held out).
+
+With ``--classified`` it also prints, as a reference for the thresholds, the same
+displacement's percentiles over the frames ``mode="calibrated"`` labels idle, none, and a
+primitive (all recordings, both hands).
+
+Run: ``python benches/python/msrc_motion.py [--classified] [--json out.json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+import primimit
+from primimit.pipeline import tracking_streams
+
+DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+SPAN_S = 0.5
+"""Span over which a hand's displacement is measured: about one primitive's duration."""
+THRESHOLDS = (0.1, 0.25, 0.5)
+"""Displacements over the span, in shoulder widths."""
+TUNING = ("p01", "p03")
+
+
+def displacements(path: np.ndarray, half: int) -> np.ndarray:
+    """Per frame: the distance between the hand ``half`` frames before and after (NaN at
+    the ends and where either frame is untracked)."""
+    out = np.full(len(path), np.nan)
+    if len(path) > 2 * half:
+        out[half:-half] = np.linalg.norm(path[2 * half :] - path[: -2 * half], axis=1)
+    return out
+
+
+def measure(data: Path) -> dict[str, list[float]]:
+    """Per gesture (and per gesture and half): frames counted, then frames above each
+    threshold."""
+    with (data / "sequences.csv").open() as handle:
+        gesture = {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
+    counts: dict[str, np.ndarray] = defaultdict(lambda: np.zeros(1 + len(THRESHOLDS)))
+    for path in sorted((data / "data").glob("*.csv")):
+        streams = tracking_streams(primimit.read_tracking(path))
+        half = max(1, round(SPAN_S * streams.fps / 2))
+        person = path.stem.rsplit("_", 1)[-1]
+        group = "p01+p03" if person in TUNING else "p11+p28"
+        name = gesture[path.stem]
+        for hand in streams.endpoints.values():
+            moved = displacements(hand, half)
+            moved = moved[np.isfinite(moved)]
+            row = [moved.size, *((moved > t).sum() for t in THRESHOLDS)]
+            counts[name] += row
+            counts[f"{name} @ {group}"] += row
+    return {key: value.tolist() for key, value in counts.items()}
+
+
+def by_label(data: Path) -> dict[str, list[float]]:
+    """Percentiles 50, 90, 95 of the displacement over the frames the calibrated mode labels
+    idle, none and a primitive (line, circle or arc)."""
+    primitives = primimit.PrimitiveSet.default()
+    pooled: dict[str, list[np.ndarray]] = defaultdict(list)
+    for path in sorted((data / "data").glob("*.csv")):
+        streams = tracking_streams(primimit.read_tracking(path))
+        half = max(1, round(SPAN_S * streams.fps / 2))
+        for arm, hand in streams.endpoints.items():
+            c = primimit.classify(hand, primitives, arm=arm, nan="split", mode="calibrated")
+            labels = np.full(len(hand), "none", dtype=object)
+            if c.idle is not None:
+                labels[1:][c.idle] = "idle"
+            for s in c.valid:
+                labels[s.first_frame : s.last_frame + 1] = "primitive"
+            moved = displacements(hand, half)
+            for label in ("idle", "none", "primitive"):
+                pooled[label].append(moved[np.isfinite(moved) & (labels == label)])
+    return {
+        label: np.percentile(np.concatenate(v), [50, 90, 95]).tolist()
+        for label, v in pooled.items()
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--data", type=Path, default=DATA)
+    parser.add_argument("--classified", action="store_true")
+    parser.add_argument("--json")
+    args = parser.parse_args()
+    counts = measure(args.data)
+    heads = " | ".join(f"> {t:g}" for t in THRESHOLDS)
+    print(f"share of frames (both hands) moving more than X shoulder widths in {SPAN_S:g} s")
+    print(f"| gesture | frames | {heads} |")
+    print("|---|---|" + "---|" * len(THRESHOLDS))
+    shares = {}
+    for key in sorted(counts, key=lambda k: (k.split(" @ ")[0].lower(), k)):
+        n, *above = counts[key]
+        shares[key] = [a / n for a in above]
+        cells = " | ".join(f"{s:.0%}" for s in shares[key])
+        print(f"| {key} | {n:.0f} | {cells} |")
+    doc: dict[str, object] = {"span_s": SPAN_S, "thresholds": list(THRESHOLDS), "shares": shares}
+    if args.classified:
+        doc["calibrated_percentiles"] = percentiles = by_label(args.data)
+        print(f"\ndisplacement in {SPAN_S:g} s (shoulder widths) over the calibrated labels:")
+        print("| label | p50 | p90 | p95 |\n|---|---|---|---|")
+        for label, values in percentiles.items():
+            print(f"| {label} | " + " | ".join(f"{v:.2f}" for v in values) + " |")
+    if args.json:
+        Path(args.json).write_text(json.dumps(doc, indent=1))
+
+
+if __name__ == "__main__":
+    main()
