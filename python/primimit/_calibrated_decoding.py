@@ -20,9 +20,8 @@ import numpy.typing as npt
 
 from . import _core
 from . import calibration as cal
-from ._options import check_stream_options, finite_runs
+from ._options import StreamOptions, check_stream, finite_runs
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_trajectory, check_choice
 from .classification import Responses, _Decoded, respond
 from .errors import ParameterError
 from .floor import floored_path
@@ -33,9 +32,11 @@ from .validation import MERGE_GAP, merge_windows
 __all__ = ["decode_calibrated"]
 
 
-def decode_calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options: Any) -> _Decoded:
+def decode_calibrated(
+    trajectory: ArrayLike, primitives: PrimitiveSet, options: StreamOptions
+) -> _Decoded:
     """The calibrated mode's Q, L and (unvalidated) segment table, NaN gaps split."""
-    checked, pieces, opts = _check_options(trajectory, primitives, **options)
+    checked, pieces, opts = _check_options(trajectory, primitives, options)
     n = checked.shape[0] - 1
     best = np.full(n, -1, dtype=np.int64)
     response = np.zeros(n)
@@ -116,39 +117,18 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
 
 
 def _check_options(
-    trajectory: ArrayLike,
-    primitives: PrimitiveSet,
-    *,
-    arm: str | None,
-    arms: str,
-    keep_responses: bool,
-    min_step: float,
-    kernel: str,
-    threads: int,
-    nan: str,
-    scales: ArrayLike | None,
+    trajectory: ArrayLike, primitives: PrimitiveSet, options: StreamOptions
 ) -> tuple[FloatArray, list[tuple[int, int]], dict[str, Any]]:
     """Validate the calibrated mode's inputs; the finite runs of at least two frames."""
-    check_choice(nan, "nan", ("raise", "split"))
-    checked = as_trajectory(trajectory, allow_nan=nan == "split")
-    if scales is not None:
+    stream = check_stream(trajectory, primitives, options)
+    if options.scales is not None:
         raise ParameterError('scales: calibrated mode sets its own; use mode="paper"')
-    step, competing = check_stream_options(
-        checked,
-        primitives,
-        arm=arm,
-        arms=arms,
-        keep_responses=keep_responses,
-        min_step=min_step,
-        kernel=kernel,
-        threads=threads,
-    )
-    pieces = finite_runs(checked)
+    pieces = finite_runs(stream.trajectory)
     opts = {
-        "competing": competing,
-        "keep_responses": keep_responses,
-        "min_step": step,
-        "kernel": kernel,
-        "threads": int(threads),
+        "competing": stream.competing,
+        "keep_responses": options.keep_responses,
+        "min_step": stream.min_step,
+        "kernel": options.kernel,
+        "threads": stream.threads,
     }
-    return checked, pieces, opts
+    return stream.trajectory, pieces, opts

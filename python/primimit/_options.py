@@ -2,43 +2,81 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from ._typing import FloatArray
-from ._validate import check_choice, check_nonnegative
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_trajectory, check_choice, check_nonnegative
 from .errors import ParameterError, ShapeError
 from .primitives import ARMS, PrimitiveSet
 
-__all__ = ["KERNELS", "check_stream_options", "finite_runs"]
+__all__ = ["KERNELS", "CheckedStream", "StreamOptions", "check_stream", "finite_runs"]
 
 KERNELS = ("fast", "direct")
 """Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
 formula as written; the reference)."""
 
 
-def check_stream_options(
-    checked: FloatArray,
-    primitives: PrimitiveSet,
-    *,
-    arm: str | None,
-    arms: str,
-    keep_responses: bool,
-    min_step: float,
-    kernel: str,
-    threads: int,
-) -> tuple[float, list[int] | None]:
-    """Validate the options of classifying one coerced stream.
+@dataclass(frozen=True, slots=True)
+class StreamOptions:
+    """The keyword options of classifying one stream, as passed (unchecked).
 
-    Returns ``min_step`` as a float and, for ``arms="same"``, the indices of the
-    descriptions that compete (None: all of them).
+    Both modes take them; :func:`primimit.classify` documents each.
     """
+
+    arm: str | None = None
+    arms: str = "all"
+    keep_responses: bool = False
+    min_step: float = 0.0
+    kernel: str = "fast"
+    threads: int = 0
+    nan: str = "raise"
+    scales: ArrayLike | None = None
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CheckedStream:
+    """A coerced stream with its checked options.
+
+    ``min_step`` is a float and ``threads`` an int; ``competing`` lists the descriptions
+    that compete under ``arms="same"`` (None: all of them).
+    """
+
+    trajectory: FloatArray
+    options: StreamOptions
+    min_step: float
+    threads: int
+    competing: list[int] | None
+
+
+def check_stream(
+    trajectory: ArrayLike, primitives: PrimitiveSet, options: StreamOptions, *, copy: bool = True
+) -> CheckedStream:
+    """Coerce one stream (NaN rows allowed with ``nan="split"``) and validate its options.
+
+    ``scales`` is left to the mode (only the paper's takes it).
+    """
+    if not isinstance(primitives, PrimitiveSet):
+        raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
+    check_choice(options.nan, "nan", ("raise", "split"))
+    checked = as_trajectory(trajectory, allow_nan=options.nan == "split", copy=copy)
+    step, competing = _check_stream_options(checked, primitives, options)
+    return CheckedStream(checked, options, step, int(options.threads), competing)
+
+
+def _check_stream_options(
+    checked: FloatArray, primitives: PrimitiveSet, options: StreamOptions
+) -> tuple[float, list[int] | None]:
+    arm, arms, threads = options.arm, options.arms, options.threads
+    keep_responses = options.keep_responses
     if checked.shape[1] != primitives.n_dims:
         raise ShapeError(
             f"trajectory: expected n_dims {primitives.n_dims} to match the primitive set,"
             f" got shape {checked.shape}"
         )
-    step = check_nonnegative(min_step, "min_step")
-    check_choice(kernel, "kernel", KERNELS)
+    step = check_nonnegative(options.min_step, "min_step")
+    check_choice(options.kernel, "kernel", KERNELS)
     check_choice(arms, "arms", ("all", "same"))
     if arm is not None:
         check_choice(arm, "arm", ARMS)

@@ -19,11 +19,10 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from ._options import KERNELS, check_stream_options, finite_runs
+from ._options import KERNELS, StreamOptions, check_stream, finite_runs
 from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import (
     as_float_array,
-    as_trajectory,
     check_choice,
     check_fraction,
 )
@@ -255,49 +254,34 @@ def respond(
     >>> respond(np.column_stack([np.arange(6.0), np.zeros(6)]), ps).best
     array([ 0,  0,  0, -1, -1])
     """
-    if not isinstance(primitives, PrimitiveSet):
-        raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
     check_choice(mode, "mode", MODES)
-    if mode == "calibrated":
-        from ._calibrated_decoding import decode_calibrated
-
-        return decode_calibrated(
-            trajectory,
-            primitives,
-            arm=arm,
-            arms=arms,
-            keep_responses=keep_responses,
-            min_step=min_step,
-            kernel=kernel,
-            threads=threads,
-            nan=nan,
-            scales=scales,
-        ).responses
-    check_choice(nan, "nan", ("raise", "split"))
-    # no copy: the kernels only read it, and copy what they keep before releasing the GIL
-    checked = as_trajectory(trajectory, allow_nan=nan == "split", copy=False)
-    if nan == "split" and np.isnan(checked).any():
-        return _respond_pieces(
-            checked,
-            primitives,
-            arm=arm,
-            arms=arms,
-            keep_responses=keep_responses,
-            min_step=min_step,
-            kernel=kernel,
-            threads=threads,
-            scales=scales,
-        )
-    step, chosen = check_stream_options(
-        checked,
-        primitives,
+    options = StreamOptions(
         arm=arm,
         arms=arms,
         keep_responses=keep_responses,
         min_step=min_step,
         kernel=kernel,
         threads=threads,
+        nan=nan,
+        scales=scales,
     )
+    if mode == "calibrated":
+        from ._calibrated_decoding import decode_calibrated
+
+        return decode_calibrated(trajectory, primitives, options).responses
+    return _respond_paper(trajectory, primitives, options)
+
+
+def _respond_paper(
+    trajectory: ArrayLike, primitives: PrimitiveSet, options: StreamOptions
+) -> Responses:
+    """Eq. 5 and its winner; a stream with NaN rows (``nan="split"``) piece by piece."""
+    # no copy: the kernels only read it, and copy what they keep before releasing the GIL
+    stream = check_stream(trajectory, primitives, options, copy=False)
+    checked, step, chosen = stream.trajectory, stream.min_step, stream.competing
+    if options.nan == "split" and np.isnan(checked).any():
+        return _respond_pieces(checked, primitives, options)
+    scales, keep_responses, kernel = options.scales, options.keep_responses, options.kernel
     competing = list(range(len(primitives))) if chosen is None else chosen
     descriptions = [primitives.gradients[i] for i in competing]
     factors = None
@@ -309,7 +293,7 @@ def respond(
     responses: FloatArray | None = None
     if keep_responses:
         local, best, response = _core.responses(
-            checked, descriptions, step, kernel, int(threads), factors
+            checked, descriptions, step, kernel, stream.threads, factors
         )
         if len(competing) == len(primitives):
             responses = local
@@ -318,7 +302,7 @@ def respond(
             responses[competing] = local
     else:
         best, response = _core.best_response(
-            checked, descriptions, step, kernel, int(threads), factors
+            checked, descriptions, step, kernel, stream.threads, factors
         )
     if len(competing) != len(primitives):
         to_global = np.asarray(competing, dtype=np.int64)
@@ -326,15 +310,16 @@ def respond(
     return Responses(best, response, responses)
 
 
-def _respond_pieces(trajectory: FloatArray, primitives: PrimitiveSet, **options: Any) -> Responses:
+def _respond_pieces(
+    trajectory: FloatArray, primitives: PrimitiveSet, options: StreamOptions
+) -> Responses:
     """Respond on each run of finite frames; windows never span a gap (Q = -1 there)."""
     n = trajectory.shape[0] - 1
     best = np.full(n, -1, dtype=np.int64)
     response = np.zeros(n)
-    keep = bool(options["keep_responses"])
-    matrix = np.zeros((len(primitives), n)) if keep else None
+    matrix = np.zeros((len(primitives), n)) if options.keep_responses else None
     for a, b in finite_runs(trajectory):  # a lone frame has no gradient: skipped
-        piece = respond(trajectory[a:b], primitives, **options)
+        piece = _respond_paper(trajectory[a:b], primitives, options)
         best[a : b - 1] = piece.best
         response[a : b - 1] = piece.best_response
         if matrix is not None and piece.responses is not None:
@@ -438,21 +423,20 @@ def classify(
     """
     a = check_fraction(threshold, "threshold")
     check_choice(mode, "mode", MODES)
+    options = StreamOptions(
+        arm=arm,
+        arms=arms,
+        keep_responses=keep_responses,
+        min_step=min_step,
+        kernel=kernel,
+        threads=threads,
+        nan=nan,
+        scales=scales,
+    )
     if mode == "calibrated":
         from ._calibrated_decoding import decode_calibrated
 
-        out = decode_calibrated(
-            trajectory,
-            primitives,
-            arm=arm,
-            arms=arms,
-            keep_responses=keep_responses,
-            min_step=min_step,
-            kernel=kernel,
-            threads=threads,
-            nan=nan,
-            scales=scales,
-        )
+        out = decode_calibrated(trajectory, primitives, options)
         return Classification(
             best=out.responses.best,
             best_response=out.responses.best_response,
@@ -463,18 +447,7 @@ def classify(
             primitives=primitives,
             idle=out.idle,
         )
-    winner = respond(
-        trajectory,
-        primitives,
-        arm=arm,
-        arms=arms,
-        keep_responses=keep_responses,
-        min_step=min_step,
-        kernel=kernel,
-        threads=threads,
-        nan=nan,
-        scales=scales,
-    )
+    winner = _respond_paper(trajectory, primitives, options)
     start, end, index, weight, valid = _core.segment(winner.best, winner.best_response, a)
     return Classification(
         best=winner.best,
