@@ -105,3 +105,18 @@ def test_evaluate_scores_a_motion_and_says_which_gaps_it_bridged(
     assert "note: 60 frames in tracker gaps were interpolated" in out
     doc = json.loads(scores.read_text())
     assert (doc["left"]["n_filled"], doc["right"]["n_filled"]) == (60, 0)
+
+
+def test_evaluate_scores_the_classifier_asked_for(tmp_path: Path) -> None:
+    from primimit import synth
+    from primimit.experiment import evaluate_motion
+
+    motion = synth.test_motion("arm_waves", seed=0)
+    path = str(motion.save(tmp_path / "m.npz"))
+    for classifier in ("paper", "calibrated"):
+        scores = tmp_path / f"{classifier}.json"
+        assert main(["evaluate", path, "--classifier", classifier, "--json", str(scores)]) == 0
+        doc = json.loads(scores.read_text())
+        expected = evaluate_motion(motion, mode=classifier, reconstructor=None)
+        for arm, stream in expected.streams.items():
+            assert doc[arm]["validity"] == stream.validity.to_dict()

@@ -35,6 +35,7 @@ def _dict_without_time(r: ExperimentResults) -> dict[str, Any]:
 
 def test_defaults_are_the_papers(results: ExperimentResults) -> None:
     p = results.parameters
+    assert p["mode"] == "paper"
     assert p["threshold"] == primimit.DEFAULT_THRESHOLD
     assert p["arms"] == "all"
     assert p["sweep_levels"] == [0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0]
@@ -194,6 +195,41 @@ def test_evaluate_motion_refuses_bad_input() -> None:
         paper_experiment(motions=("moonwalk",))
     with pytest.raises(ParameterError, match="reconstructor"):
         evaluate_motion(motion, reconstructor="yes")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"^mode:"):
+        evaluate_motion(motion, mode="dtw")
+    with pytest.raises(ParameterError, match=r"^mode:"):
+        noise_sweep(motion, levels=(0.0,), seeds=1, mode="dtw")
+
+
+def test_the_calibrated_mode_is_evaluated_as_classify_gives_it() -> None:
+    from primimit.evaluate import segment_validity
+
+    motion = synth.test_motion("arm_waves", seed=0)
+    result = evaluate_motion(motion, mode="calibrated", reconstructor=None)
+    paper = evaluate_motion(motion, reconstructor=None)
+    sweep = noise_sweep(motion, levels=(0.0,), seeds=1, mode="calibrated", reconstructor=None)
+    for arm, stream in result.streams.items():
+        x = primimit.pipeline.motion_streams(motion).endpoints[arm]
+        c = primimit.classify(x, PrimitiveSet.default(), arm=arm, mode="calibrated")
+        truth = [t for t in motion.truth if t.arm == arm]
+        assert stream.validity == segment_validity(c.valid, truth)
+        assert stream.valid == c.valid
+        assert stream.validity != paper.streams[arm].validity
+    pooled = sum(s.validity.true_positives for s in result.streams.values())
+    assert sweep.levels[0].mean("true_positives") == pooled
+
+    calibrated = paper_experiment(
+        motions=("arm_waves",),
+        sweep_levels=(0.0,),
+        sweep_seeds=1,
+        reconstructor=None,
+        imitator=None,
+        mode="calibrated",
+    )
+    assert calibrated.parameters["mode"] == "calibrated"
+    assert calibrated.tests[0].validity == result.validity
+    # the training motion's transitions are lines to the calibrated mode (docs/modes.md)
+    assert calibrated.training.validity.false_positives == 8
 
 
 def test_noise_sweep_seeds_levels_and_progress() -> None:

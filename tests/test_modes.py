@@ -71,11 +71,11 @@ def test_calibrated_nan_split_and_errors() -> None:
     with pytest.raises(ShapeError):
         primimit.classify(np.zeros((30, 3)), ps, mode="calibrated")
     for mode in primimit.classification.MODES:  # typed errors in both modes, option named
-        with pytest.raises(ParameterError, match="^primitives: expected a PrimitiveSet"):
+        with pytest.raises(ParameterError, match=r"^primitives: expected a PrimitiveSet"):
             primimit.classify(x[:30], "set.json", mode=mode)  # type: ignore[arg-type]
-        with pytest.raises(ParameterError, match="^threads:"):
+        with pytest.raises(ParameterError, match=r"^threads:"):
             primimit.respond(x[:30], ps, mode=mode, threads=-1)
-        with pytest.raises(ParameterError, match="^nan:"):
+        with pytest.raises(ParameterError, match=r"^nan:"):
             primimit.classify(x[:30], ps, mode=mode, nan="drop")
     with pytest.raises(ParameterError):
         _core.decode(x[:30], ps.gradients, chance_levels(ps.gradients), 0.0, 1.0, 0.0, "fast", 0)

@@ -95,8 +95,9 @@ def test_report_states_parameters_version_and_numbers(
     results, page = demo
     text = page.read_text(encoding="utf-8")
     assert f"primimit {results.version}" in text
-    for name in ("threshold", "sweep_seeds", "distortion_levels", "seed"):
+    for name in ("mode", "threshold", "sweep_seeds", "distortion_levels", "seed"):
         assert f"<td>{name}</td>" in text
+    assert f"classifier\n{results.parameters['mode']};" in text
     for m in results.motions:
         assert f"<td>{m.name}</td>" in text
     assert results.notes["robot"] in text

@@ -21,7 +21,7 @@ from ._plugins import Reconstructor, as_reconstruction, segment_paths
 from ._results import RECONSTRUCTION_MODES, SegmentPath, StreamResult, StreamTrace, pool
 from ._typing import FloatArray
 from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
-from .classification import classify
+from .classification import MODES, classify
 from .errors import ParameterError
 from .evaluate import rms, segment_path_rms, segment_rms, segment_validity
 from .primitives import PrimitiveSet, SegmentRow
@@ -34,19 +34,27 @@ class _Options:
     min_overlap: float
     levels: tuple[float, ...]
     kind: str
+    mode: str
 
 
 def _options(
-    threshold: float, arms: str, min_overlap: float, levels: Sequence[float], kind: str
+    threshold: float,
+    arms: str,
+    min_overlap: float,
+    levels: Sequence[float],
+    kind: str,
+    mode: str,
 ) -> _Options:
     check_choice(arms, "arms", ("all", "same"))
     check_choice(kind, "distortion_kind", ("uniform", "gaussian"))
+    check_choice(mode, "mode", MODES)
     return _Options(
         threshold=check_fraction(threshold, "threshold"),
         arms=arms,
         min_overlap=check_fraction(min_overlap, "min_overlap"),
         levels=tuple(check_nonnegative(d, "distortion_levels") for d in levels),
         kind=kind,
+        mode=mode,
     )
 
 
@@ -98,6 +106,7 @@ def _evaluate_stream(
         arm=arm,
         arms=opts.arms,
         keep_responses=keep_responses,
+        mode=opts.mode,
     )
     reconstructions: dict[str, FloatArray] = {}
     paths: dict[str, tuple[SegmentPath, ...]] = {}

@@ -154,6 +154,7 @@ def _signals_json(motion: Any) -> str:
 
 
 def _print_results(results: Any) -> None:
+    print(f"classifier: {results.parameters.get('mode', 'paper')}")
     print(
         f"{'motion':<18}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
         f"{'RMS Eq.7 px':>13}{'robot RMS cm':>14}"
@@ -181,7 +182,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     progress = Progress(quiet=args.quiet)
     results = paper_experiment(
-        seed=args.seed, threshold=args.threshold, arms=args.arms, progress=progress.update
+        seed=args.seed,
+        threshold=args.threshold,
+        arms=args.arms,
+        progress=progress.update,
+        mode=args.classifier,
     )
     for motion in results.motions:
         folder = out / motion.name
@@ -228,6 +233,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         arms=args.arms,
         name=Path(args.trajectory).stem,
         fps=streams.fps,
+        mode=args.classifier,
     )
     print(
         f"{'arm':<7}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
@@ -352,6 +358,7 @@ def _parser() -> argparse.ArgumentParser:
             default="all",
             help="compare each hand with all descriptions (paper) or its own arm's",
         )
+        _classifier_option(p)
 
     demo = sub.add_parser("demo", help="run the pipeline on the built-in synthetic motions")
     demo.add_argument(
@@ -397,7 +404,6 @@ def _parser() -> argparse.ArgumentParser:
         help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
     )
     common(im)
-    _classifier_option(im)
     im.set_defaults(run=cmd_imitate)
 
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
@@ -416,7 +422,6 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("--json", help="write segments and the Q/L signals as JSON here")
     cls.add_argument("--csv", help="write the segment table as CSV here")
     common(cls)
-    _classifier_option(cls)
     cls.set_defaults(run=cmd_classify)
     return parser
 

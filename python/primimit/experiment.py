@@ -8,7 +8,8 @@ and :func:`noise_sweep` at ``d = 0, 1, 3, 5, 7, 9, 15, 25`` on the training moti
 several seeds. :func:`evaluate_motion` does the per-motion part for any labelled motion.
 
 Each arm's stream is classified on its own with ``arms="all"`` (every description
-competes, as in the paper's Fig. 6) at ``primimit.DEFAULT_THRESHOLD``. Tracker dropouts
+competes, as in the paper's Fig. 6) at ``primimit.DEFAULT_THRESHOLD``, by the paper's
+classifier unless ``mode="calibrated"`` is asked for (``docs/modes.md``). Tracker dropouts
 are filled first without trimming, so frame indices stay those of the ground truth: a
 synthetic ``Motion`` goes through ``primimit.pipeline.motion_streams`` (the CLI's
 cleaning), plain arrays through linear interpolation with the edges held. The number of
@@ -73,7 +74,7 @@ from ._results import (
     SweepLevel,
 )
 from ._validate import check_choice, check_nonnegative
-from .classification import DEFAULT_THRESHOLD, Segment
+from .classification import DEFAULT_MODE, DEFAULT_THRESHOLD, Segment
 from .errors import ParameterError
 from .primitives import PrimitiveSet
 
@@ -129,6 +130,7 @@ def evaluate_motion(
     reconstructor: Reconstructor | Literal["auto"] | None = "auto",
     keep_traces: bool = True,
     keep_responses: bool = False,
+    mode: str = DEFAULT_MODE,
 ) -> MotionResult:
     """Classify, reconstruct and evaluate one labelled motion, arm by arm.
 
@@ -164,6 +166,8 @@ def evaluate_motion(
         Keep the per-frame signals (for figures).
     keep_responses : bool, default False
         Also keep ``R_i(t)`` in the traces.
+    mode : {"paper", "calibrated"}, default DEFAULT_MODE
+        The classifier (``primimit.classify``; ``docs/modes.md``).
 
     Returns
     -------
@@ -181,7 +185,7 @@ def evaluate_motion(
     streams, filled = _streams(motion)
     primitives = PrimitiveSet.default() if primitives is None else primitives
     rows = _truth_rows(getattr(motion, "truth", None) if truth is None else truth, streams)
-    opts = _options(threshold, arms, min_overlap, distortion_levels, distortion_kind)
+    opts = _options(threshold, arms, min_overlap, distortion_levels, distortion_kind, mode)
     recon, _ = resolve_reconstructor(reconstructor)
     # One random stream per level over both arms (sorted keys), as distort() does a Motion.
     noisy = {d: distort(streams, d, seed=seed, kind=opts.kind) for d in opts.levels}
@@ -212,6 +216,7 @@ def noise_sweep(
     min_overlap: float = 0.5,
     reconstructor: Reconstructor | Literal["auto"] | None = "auto",
     progress: Progress | None = None,
+    mode: str = DEFAULT_MODE,
 ) -> NoiseSweep:
     r"""Distort a labelled motion at increasing levels and evaluate each, over seeds.
 
@@ -234,7 +239,7 @@ def noise_sweep(
         Distortion seeds, or how many (``0 .. seeds - 1``).
     kind : {"uniform", "gaussian"}, default "uniform"
         Distortion kind; ``"uniform"`` is the paper's.
-    threshold, arms, min_overlap, reconstructor
+    threshold, arms, min_overlap, reconstructor, mode
         As for :func:`evaluate_motion`.
     progress : callable, optional
         ``progress(message, done, total)`` after each level.
@@ -259,7 +264,7 @@ def noise_sweep(
     grid = sorted(check_nonnegative(d, "levels") for d in levels)
     if not grid:
         raise ParameterError("levels: expected at least one level, got none")
-    opts = _options(threshold, arms, min_overlap, (), kind)
+    opts = _options(threshold, arms, min_overlap, (), kind, mode)
     recon, _ = resolve_reconstructor(reconstructor)
     out = []
     for k, level in enumerate(grid):
@@ -315,6 +320,7 @@ def paper_experiment(
     imitator: Imitator | Literal["auto"] | None = "auto",
     keep_traces: bool = True,
     progress: Progress | None = None,
+    mode: str = DEFAULT_MODE,
 ) -> ExperimentResults:
     """Run the paper's Section 6 on the built-in motions.
 
@@ -350,6 +356,8 @@ def paper_experiment(
         Keep per-frame signals for the figures of ``primimit.report``.
     progress : callable, optional
         ``progress(message, done, total)`` after each motion and sweep level.
+    mode : {"paper", "calibrated"}, default DEFAULT_MODE
+        The classifier; the paper's reproduction is ``"paper"``.
 
     Returns
     -------
@@ -375,6 +383,7 @@ def paper_experiment(
         "distortion_kind": distortion_kind,
         "reconstructor": recon,
         "keep_traces": keep_traces,
+        "mode": mode,
     }
     robot, robot_note = resolve_imitator(imitator, recon)
     training_motion = paper_motion("training", seed)
@@ -399,9 +408,11 @@ def paper_experiment(
         min_overlap=min_overlap,
         reconstructor=recon,
         progress=None if progress is None else _offset(progress, 1 + len(names), total),
+        mode=mode,
     )
     parameters = {
         "seed": seed,
+        "mode": mode,
         "threshold": float(threshold),
         "arms": arms,
         "min_overlap": float(min_overlap),

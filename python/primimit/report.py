@@ -403,7 +403,8 @@ def _page(
 <h1>{html.escape(title)}</h1>
 <p>Jenkins, Matarić and Weber (2000), Section 6, on the synthetic performer's training motion
 and six test motions. primimit {html.escape(results.version)}, seed
-{html.escape(str(results.parameters.get("seed")))}; every number is in
+{html.escape(str(results.parameters.get("seed")))}, classifier
+{html.escape(str(results.parameters.get("mode", "paper")))}; every number is in
 <a href="results.json">results.json</a>.</p>
 {notes}
 <h2>The paper's expectations</h2><ul>{"".join(checks)}</ul>
