@@ -62,16 +62,43 @@ pub fn check_min_step(min_step: f64) -> Result<()> {
     }
 }
 
-/// The unit gradient of one step `delta`, written into `out` (same length).
+/// The unit gradient of the step from `from` to `to`, written into `out` (same length).
 ///
-/// Zero when the step's length is zero or below `min_step`.
+/// Zero when the step's length is zero or below `min_step`. Any finite positions give a
+/// finite answer: where the plain length under- or overflows (steps under about 1e-150, or
+/// coordinates near the largest float, whose difference is infinite) the step is halved
+/// and scaled by its largest component first, so the direction survives.
 #[inline]
-fn unit_step(delta: &[f64], min_step: f64, out: &mut [f64]) {
-    let norm = delta.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if norm > 0.0 && norm >= min_step {
-        for (o, x) in out.iter_mut().zip(delta) {
-            *o = x / norm;
+fn unit_step(from: &[f64], to: &[f64], min_step: f64, out: &mut [f64]) {
+    /// Below this length the squares may have lost bits to underflow.
+    const TINY: f64 = 1e-150;
+    let mut norm = 0.0;
+    for ((o, a), b) in out.iter_mut().zip(from).zip(to) {
+        *o = b - a;
+        norm += *o * *o;
+    }
+    let norm = norm.sqrt();
+    if norm.is_finite() && norm > TINY {
+        if norm >= min_step {
+            out.iter_mut().for_each(|o| *o /= norm);
+        } else {
+            out.fill(0.0);
         }
+        return;
+    }
+    for ((o, a), b) in out.iter_mut().zip(from).zip(to) {
+        *o = 0.5 * b - 0.5 * a; // never overflows for finite positions
+    }
+    let largest = out.iter().fold(0.0_f64, |m, o| m.max(o.abs()));
+    if largest == 0.0 {
+        out.fill(0.0);
+        return;
+    }
+    out.iter_mut().for_each(|o| *o /= largest);
+    let scaled = out.iter().map(|o| o * o).sum::<f64>().sqrt();
+    // the step's length is 2 * largest * scaled, compared without forming it
+    if largest * scaled >= 0.5 * min_step {
+        out.iter_mut().for_each(|o| *o /= scaled);
     } else {
         out.fill(0.0);
     }
@@ -175,8 +202,7 @@ impl GradientStream {
                 let mut unit = [0.0; D];
                 for (u, e) in energy.iter_mut().enumerate() {
                     let at = (start + u) * D;
-                    let delta: [f64; D] = core::array::from_fn(|k| data[at + D + k] - data[at + k]);
-                    unit_step(&delta, min_step, &mut unit);
+                    unit_step(&data[at..at + D], &data[at + D..at + 2 * D], min_step, &mut unit);
                     let mut sum = 0.0;
                     for (part, &x) in parts.iter_mut().zip(&unit) {
                         part[u] = x;
@@ -260,6 +286,26 @@ mod tests {
         let path = array![[0.0, 0.0], [0.1, 0.0], [2.0, 0.0]];
         let e = encode(path.view(), 0.5).unwrap();
         assert_eq!(e, array![[0.0, 0.0], [1.0, 0.0]]);
+    }
+
+    #[test]
+    fn any_finite_positions_give_finite_directions() {
+        let max = f64::MAX;
+        let path = array![[max, 0.0], [-max, 0.0], [-max, 1e-300], [-max, 1e-300]];
+        let e = encode(path.view(), 0.0).unwrap();
+        assert_eq!(e, array![[-1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]);
+        // the same path at every scale has the same directions
+        let unit = array![[0.0, 0.0], [3.0, 4.0], [3.0, 4.0], [3.0, 2.0]];
+        let expected = encode(unit.view(), 0.0).unwrap();
+        for scale in [1e-300, 1e-200, 1e-160, 1e160, 1e300] {
+            let e = encode((&unit * scale).view(), 0.0).unwrap();
+            for (got, want) in e.iter().zip(&expected) {
+                assert_relative_eq!(*got, *want, epsilon = 1e-12);
+            }
+            let still = encode((&unit * scale).view(), 2.1 * scale).unwrap();
+            assert_relative_eq!(still[[0, 1]], 0.8, epsilon = 1e-12);
+            assert_eq!(still.row(2).to_vec(), vec![0.0, 0.0], "scale {scale}");
+        }
     }
 
     #[test]

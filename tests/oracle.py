@@ -3,6 +3,7 @@ DESIGN.md section 3 reads it. The package's Rust kernels are tested against thes
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,10 +19,12 @@ def encode(trajectory: Array, min_step: float = 0.0) -> Array:
     """Eq. 1: unit steps; zero where the step is zero or shorter than ``min_step``."""
     out = np.zeros((trajectory.shape[0] - 1, trajectory.shape[1]))
     for t in range(trajectory.shape[0] - 1):
-        delta = trajectory[t + 1] - trajectory[t]
-        norm = float(np.sqrt(np.sum(delta**2)))
-        if norm > 0 and norm >= min_step:
-            out[t] = delta / norm
+        # half the step, so that it is finite for any finite positions; math.hypot neither
+        # over- nor underflows
+        half = trajectory[t + 1] / 2 - trajectory[t] / 2
+        norm = math.hypot(*half.tolist())
+        if norm > 0 and 2 * norm >= min_step:
+            out[t] = half / norm
     return out
 
 

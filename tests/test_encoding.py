@@ -27,6 +27,21 @@ def test_matches_oracle_and_is_unit_or_zero(trajectory: np.ndarray, min_step: fl
     assert np.all((np.abs(norms - 1) < 1e-12) | (norms == 0))
 
 
+@given(
+    hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(2, 30), st.sampled_from([2, 3])),
+        elements=st.floats(allow_nan=False, allow_infinity=False),
+    ),
+    st.sampled_from([0.0, 1e-200, 1e200]),
+)
+def test_any_finite_positions_match_the_oracle(trajectory: np.ndarray, min_step: float) -> None:
+    # tiny steps whose squares underflow, huge ones whose differences overflow
+    got = encode(trajectory, min_step=min_step)
+    assert np.isfinite(got).all()
+    np.testing.assert_allclose(got, oracle.encode(trajectory, min_step), rtol=1e-9, atol=1e-12)
+
+
 def test_constant_trajectory_is_all_zero() -> None:
     assert not encode(np.ones((10, 3))).any()
 

@@ -258,3 +258,23 @@ def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -
     np.testing.assert_array_equal(fl.local_floor(x, stride=2), cal.noise_floor(x, stride=2))
     c = primimit.classify(x, ps, mode="calibrated")
     assert covered(c) > 0.4 and move(c) == ["line"]
+
+
+@pytest.mark.parametrize("mode", primimit.classification.MODES)
+def test_any_finite_scale_reads_the_same(mode: str) -> None:
+    # Squared steps of coordinates beyond 1e154 overflow and under 1e-162 underflow; the
+    # encoding and the calibrated decoding rescale where needed, so units do not matter.
+    ps = primimit.PrimitiveSet.default()
+    motion = primimit.synth.test_motion("arm_waves", seed=0)
+    x = primimit.pipeline.motion_streams(motion).endpoints["left"][:300]
+    reference = primimit.classify(x, ps, mode=mode)
+    for scale in (2.0**-1000, 1e-200, 1e200, 2.0**1000):
+        c = primimit.classify(x * scale, ps, mode=mode)
+        assert np.array_equal(c.best, reference.best), scale
+        assert [(s.first_frame, s.name) for s in c.valid] == [
+            (s.first_frame, s.name) for s in reference.valid
+        ]
+    biggest = np.finfo(np.float64).max
+    zigzag = np.tile([[biggest, 0.0], [-biggest, 0.0]], (20, 1))
+    assert np.isfinite(primimit.encode(zigzag)).all()
+    assert np.isfinite(primimit.classify(zigzag, ps, mode=mode).best_response).all()

@@ -58,10 +58,43 @@ def test_encode(value: Any, min_step: Any) -> None:
     _only_our_errors(lambda: primimit.encode(value, min_step=min_step))
 
 
-@given(anything, numbers, st.sampled_from(["fast", "direct", "x"]), st.integers(-1, 3))
-def test_classify(value: Any, threshold: Any, kernel: str, threads: int) -> None:
+# Streams of the right width, so the calls get past the shape checks into the kernels:
+# NaN gaps, infinities, huge and tiny steps, a few frames or a few hundred.
+streams = hnp.arrays(
+    np.float64,
+    st.tuples(st.integers(0, 300), st.just(2)),
+    elements=st.floats(allow_nan=True, allow_infinity=True),
+) | hnp.arrays(
+    np.float64,
+    st.tuples(st.integers(0, 300), st.just(2)),
+    elements=st.floats(-50.0, 50.0) | st.just(np.nan),
+)
+modes = st.sampled_from([*primimit.classification.MODES, "x"])
+
+
+@given(
+    anything | streams,
+    numbers,
+    st.sampled_from(["fast", "direct", "x"]),
+    st.integers(-1, 3),
+    modes,
+    st.sampled_from(["raise", "split"]),
+    numbers,
+)
+def test_classify(
+    value: Any, threshold: Any, kernel: str, threads: int, mode: str, nan: str, min_step: Any
+) -> None:
     _only_our_errors(
-        lambda: primimit.classify(value, SET, threshold=threshold, kernel=kernel, threads=threads)
+        lambda: primimit.classify(
+            value,
+            SET,
+            threshold=threshold,
+            kernel=kernel,
+            threads=threads,
+            mode=mode,
+            nan=nan,
+            min_step=min_step,
+        )
     )
 
 
@@ -70,9 +103,11 @@ def test_classify_body(streams: dict[str, Any]) -> None:
     _only_our_errors(lambda: primimit.classify_body(streams, SET))
 
 
-@given(anything, st.integers(-2, 40))
-def test_match(value: Any, length: int) -> None:
-    _only_our_errors(lambda: primimit.match(value, SET, length=length))
+@given(
+    anything | streams, st.integers(-2, 40), st.sampled_from(["paper", "calibrated", "dtw", "x"])
+)
+def test_match(value: Any, length: int, mode: str) -> None:
+    _only_our_errors(lambda: primimit.match(value, SET, length=length, mode=mode))
 
 
 @given(st.lists(arrays(), max_size=3), st.none() | st.lists(st.text(max_size=3), max_size=3))

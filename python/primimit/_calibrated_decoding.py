@@ -29,7 +29,11 @@ from .primitives import PrimitiveSet
 from .turns import continue_loops
 from .validation import MERGE_GAP, merge_windows
 
-__all__ = ["decode_calibrated"]
+__all__ = ["RANGE", "decode_calibrated", "in_range"]
+
+RANGE = 1e100
+"""Largest coordinate magnitude (and inverse of the smallest) decoded as given; beyond it a
+piece is rescaled (:func:`in_range`), since its squared steps would over- or underflow."""
 
 
 def decode_calibrated(
@@ -44,7 +48,8 @@ def decode_calibrated(
     matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
     columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
     for a, b in pieces:
-        piece = _decode_piece(checked[a:b], primitives, opts)
+        x, factor = in_range(checked[a:b])
+        piece = _decode_piece(x, primitives, dict(opts, min_step=opts["min_step"] * factor))
         best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response
         idle[a : b - 1] = piece.idle
         if matrix is not None and piece.responses.responses is not None:
@@ -61,6 +66,21 @@ def decode_calibrated(
         for k, c, dt in zip(keys, columns, dtypes, strict=True)
     }
     return _Decoded(Responses(best, response, matrix), table, idle)
+
+
+def in_range(x: FloatArray) -> tuple[FloatArray, float]:
+    """The piece, scaled by a power of two so that squared steps neither over- nor underflow.
+
+    Returns the piece and the factor; coordinates up to ``RANGE`` (and down to its inverse)
+    are left as they are (factor 1). The decoding depends only on ratios of lengths, and a
+    power of two scales every float operation exactly, so the result is that of the
+    unscaled piece wherever that one is computable.
+    """
+    largest = float(np.max(np.abs(x)))
+    if largest == 0.0 or 1.0 / RANGE <= largest <= RANGE:
+        return x, 1.0
+    factor = float(2.0 ** -np.floor(np.log2(largest)))
+    return x * factor, factor
 
 
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
