@@ -105,3 +105,17 @@ def test_evaluate_scores_a_motion_and_says_which_gaps_it_bridged(
     assert "note: 60 frames in tracker gaps were interpolated" in out
     doc = json.loads(scores.read_text())
     assert (doc["left"]["n_filled"], doc["right"]["n_filled"]) == (60, 0)
+
+
+@pytest.mark.parametrize("command", ["classify", "imitate"])
+def test_threshold_help_says_what_the_calibrated_mode_validates_against(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Eq. 6 compares with the stream's heaviest segment; the calibrated mode compares with
+    # the heaviest one starting within VALIDATION_WINDOW frames, and the help must say so.
+    from primimit.validation import VALIDATION_WINDOW
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"within {VALIDATION_WINDOW} frames (calibrated)" in text

@@ -23,6 +23,7 @@ from .errors import ParameterError, PrimimitError
 from .evaluate import Validity
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
+from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
 
@@ -339,13 +340,16 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    def common(p: argparse.ArgumentParser) -> None:
-        p.add_argument(
-            "--threshold",
-            type=float,
-            default=DEFAULT_THRESHOLD,
-            help=f"validation fraction a of Eq. 6 (default {DEFAULT_THRESHOLD})",
-        )
+    def common(p: argparse.ArgumentParser, *, calibrated: bool = False) -> None:
+        rule = f"validation fraction a of Eq. 6 (default {DEFAULT_THRESHOLD})"
+        if calibrated:
+            # The calibrated mode validates locally (classification._validate_locally).
+            rule = (
+                f"validation fraction a (default {DEFAULT_THRESHOLD}): a segment is valid "
+                "above a times the stream's heaviest segment (paper, Eq. 6) or the heaviest "
+                f"starting within {VALIDATION_WINDOW} frames (calibrated)"
+            )
+        p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
         p.add_argument(
             "--arms",
             choices=("all", "same"),
@@ -396,7 +400,7 @@ def _parser() -> argparse.ArgumentParser:
         default="rapier",
         help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
     )
-    common(im)
+    common(im, calibrated=True)
     _classifier_option(im)
     im.set_defaults(run=cmd_imitate)
 
@@ -415,7 +419,7 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("--format", help="override the guessed file format")
     cls.add_argument("--json", help="write segments and the Q/L signals as JSON here")
     cls.add_argument("--csv", help="write the segment table as CSV here")
-    common(cls)
+    common(cls, calibrated=True)
     _classifier_option(cls)
     cls.set_defaults(run=cmd_classify)
     return parser
