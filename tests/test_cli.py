@@ -119,3 +119,24 @@ def test_threshold_help_says_what_the_calibrated_mode_validates_against(
         main([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert f"within {VALIDATION_WINDOW} frames (calibrated)" in text
+
+
+def test_calibrated_idle_shows_in_the_table_and_the_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from primimit import synth
+
+    path = synth.test_motion("throwing", seed=0).save(tmp_path / "m.npz")
+    out = tmp_path / "o.json"
+    assert main(["classify", str(path), "--classifier", "calibrated", "--json", str(out)]) == 0
+    assert "(idle)" in capsys.readouterr().out
+    streams = json.loads(out.read_text())["streams"]
+    for stream in streams.values():
+        idle = np.zeros(stream["n_frames"] - 1, dtype=bool)
+        for first, last in stream["idle"]:
+            idle[first:last] = True  # gradients first ..= last - 1
+        best = np.asarray(stream["best"])
+        assert idle.any() and (best[idle] == -1).all()
+    assert main(["classify", str(path), "--json", str(out)]) == 0
+    assert "(idle)" not in capsys.readouterr().out
+    assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())

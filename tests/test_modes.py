@@ -251,3 +251,17 @@ def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -
     np.testing.assert_array_equal(fl.local_floor(x, stride=2), cal.noise_floor(x, stride=2))
     c = primimit.classify(x, ps, mode="calibrated")
     assert covered(c) > 0.4 and move(c) == ["line"]
+
+
+def test_idle_runs_are_the_frames_of_each_run_of_idle_gradients() -> None:
+    from primimit.classification import Classification
+
+    path = np.column_stack([np.arange(12.0), np.zeros(12)])
+    c = primimit.classify(path, primimit.PrimitiveSet.default())
+    assert c.idle is None and c.idle_runs == () and "idle" not in c.to_dict()
+    idle = np.array([True, True, False, False, True, False, False, False, False, True, True])
+    marked = Classification(
+        c.best, c.best_response, None, c.table, c.threshold, None, c.primitives, idle=idle
+    )
+    assert marked.idle_runs == ((0, 2), (4, 5), (9, 11))
+    assert marked.to_dict()["idle"] == [[0, 2], [4, 5], [9, 11]]

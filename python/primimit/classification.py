@@ -205,8 +205,24 @@ class Classification:
         """Positions in the classified stream (gradients + 1)."""
         return int(self.best.shape[0]) + 1
 
+    @functools.cached_property
+    def idle_runs(self) -> tuple[tuple[int, int], ...]:
+        """Calibrated mode: the idle runs as ``(first_frame, last_frame)``, inclusive.
+
+        The position frames a resting hand covers; empty in paper mode.
+        """
+        if self.idle is None:
+            return ()
+        flags = np.concatenate([[False], np.asarray(self.idle, dtype=bool), [False]])
+        edges = np.flatnonzero(np.diff(flags.astype(np.int8)))
+        # gradient t joins frames t and t + 1, so gradients s ..= e cover frames s ..= e + 1
+        return tuple((int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True))
+
     def to_dict(self, *, signals: bool = False) -> dict[str, Any]:
-        """Plain data for JSON: parameters, the segment lists, and ``Q``/``L`` if asked."""
+        """Plain data for JSON: parameters, the segment lists, and ``Q``/``L`` if asked.
+
+        In calibrated mode also ``idle``: :attr:`idle_runs` as ``[first_frame, last_frame]``.
+        """
         out: dict[str, Any] = {
             "arm": self.arm,
             "threshold": self.threshold,
@@ -215,6 +231,8 @@ class Classification:
             "segments": [s.to_dict() for s in self.segments],
             "valid": [s.to_dict() for s in self.valid],
         }
+        if self.idle is not None:
+            out["idle"] = [list(run) for run in self.idle_runs]
         if signals:
             out["best"] = self.best.tolist()
             out["best_response"] = self.best_response.tolist()

@@ -80,11 +80,14 @@ def _segment_csv(results: dict[str, Classification]) -> str:
 
 
 def _table(results: dict[str, Classification]) -> str:
+    """The valid segments and, in calibrated mode, the idle runs (no weight), by frame."""
     lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
     for arm, c in results.items():
-        for s in c.valid:
-            frames = f"{s.first_frame}-{s.last_frame}"
-            lines.append(f"{arm:<6}{frames:>12}  {s.name:<22}{s.kind:<8}{s.weight:>12.4g}")
+        rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
+        rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
+        for first, last, name, kind, weight in sorted(rows, key=lambda r: r[:2]):
+            frames = f"{first}-{last}"
+            lines.append(f"{arm:<6}{frames:>12}  {name:<22}{kind:<8}{weight:>12}")
     return "\n".join(lines)
 
 
@@ -417,8 +420,13 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     cls.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     cls.add_argument("--format", help="override the guessed file format")
-    cls.add_argument("--json", help="write segments and the Q/L signals as JSON here")
-    cls.add_argument("--csv", help="write the segment table as CSV here")
+    cls.add_argument(
+        "--json",
+        help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
+    )
+    cls.add_argument(
+        "--csv", help="write the segment table as CSV here (segments only, no idle runs)"
+    )
     common(cls, calibrated=True)
     _classifier_option(cls)
     cls.set_defaults(run=cmd_classify)
