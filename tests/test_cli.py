@@ -140,3 +140,26 @@ def test_calibrated_idle_shows_in_the_table_and_the_json(
     assert main(["classify", str(path), "--json", str(out)]) == 0
     assert "(idle)" not in capsys.readouterr().out
     assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())
+
+
+class _ClosedPipe:
+    """A stdout whose reader has gone (`primimit classify x | head`)."""
+
+    def write(self, text: str) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    def flush(self) -> None:
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_closed_stdout_stops_quietly_after_writing_the_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from primimit import synth
+
+    path = synth.test_motion("roof_circular", seed=1).save(tmp_path / "m.json")
+    monkeypatch.setattr("sys.stdout", _ClosedPipe())
+    out = tmp_path / "o.json"
+    table = tmp_path / "o.csv"
+    assert main(["classify", str(path), "--json", str(out), "--csv", str(table)]) == 141
+    assert json.loads(out.read_text())["streams"] and table.exists()

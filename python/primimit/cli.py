@@ -1,7 +1,8 @@
 """The ``primimit`` command line: ``demo``, ``classify`` (more commands as they land).
 
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
-errors exit 2; ``--debug`` re-raises with the traceback.
+errors exit 2; ``--debug`` re-raises with the traceback. A closed stdout (``| head``) stops
+quietly with status 141, as SIGPIPE would; output files are written before the table.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import argparse
 import csv
 import io as _io
 import json
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -121,7 +123,6 @@ def cmd_classify(args: argparse.Namespace) -> int:
     primitives = _load_primitives(args.primitives)
     streams = streams_from_file(args.trajectory, format=args.format)
     results = _classify_streams(streams, primitives, args)
-    print(_table(results))
     if args.json:
         doc = {
             "source": streams.source,
@@ -132,6 +133,8 @@ def cmd_classify(args: argparse.Namespace) -> int:
         write_atomic(args.json, json.dumps(doc, indent=1))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))
+    # after the files: a reader that stops early (`| head`) must not cost them
+    print(_table(results))
     return 0
 
 
@@ -450,3 +453,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"primimit {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        # The reader of stdout left (`primimit classify x | head`): stop quietly, as a
+        # command killed by SIGPIPE would, and keep Python from failing again at exit.
+        _silence_stdout()
+        return 141
+
+
+def _silence_stdout() -> None:
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError, _io.UnsupportedOperation):
+        pass
