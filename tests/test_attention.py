@@ -142,3 +142,19 @@ def test_synthetic_motion_is_accepted() -> None:
     assert np.allclose(
         att.endpoints["left"] + att.shoulder_centre, motion.endpoints["left"], equal_nan=True
     )
+
+
+def test_auto_passes_over_a_hand_that_is_never_tracked() -> None:
+    base = _image()
+    hands = base.positions[:, [4, 5]] + [[[3.0, 4.0]]]  # hands 5 px beyond the wrists
+    hands[:, 0] = np.nan  # the left hand never tracked, as a Kinect HAND_LEFT can be
+    positions = np.concatenate([base.positions, hands], axis=1)
+    names = (*base.joint_names, "left_hand", "right_hand")
+    tracking = Tracking(positions, base.timestamps_s, 30.0, names, "px", "t", "table")
+    att = attend(tracking)
+    assert att.joints["left_hand"] == "left_hand"
+    assert np.isfinite(att.endpoints["left"]).all()
+    np.testing.assert_allclose(att.endpoints["left"], attend(base).endpoints["left"])
+    assert np.isfinite(list(att.measurements.arm_length.values())).all()
+    with pytest.raises(ParameterError, match="endpoint: the left hand joint left_hand is never"):
+        attend(tracking, endpoint="hand")

@@ -229,7 +229,8 @@ def attend(
         performer's ``Motion``.
     endpoint : {"auto", "hand", "wrist"}
         Which joint ends the arm; ``"auto"`` takes the hand where the format's mapping has
-        one (Kinect, Plug-in Gait) and the wrist otherwise (OpenPose, MediaPipe, BVH).
+        one (Kinect, Plug-in Gait) and is tracked in some frame, and the wrist otherwise
+        (OpenPose, MediaPipe, BVH).
     normalize : {"shoulder_width", "arm_length", None}
         Divide by the median shoulder width (default) or the mean arm length, or keep the
         data's units.
@@ -286,7 +287,7 @@ def attend(
             f"{list(tracking.joint_names)}; "
             "pass joints={role: name}"
         )
-    chosen = _endpoint_roles(roles, endpoint, list(tracking.joint_names))
+    chosen = _endpoint_roles(roles, endpoint, list(tracking.joint_names), tracking)
     left_sh = tracking.joint(roles["left_shoulder"])
     right_sh = tracking.joint(roles["right_shoulder"])
     centre = (left_sh + right_sh) / 2
@@ -341,7 +342,9 @@ def attend(
     )
 
 
-def _endpoint_roles(roles: Mapping[str, str], endpoint: str, names: list[str]) -> dict[str, str]:
+def _endpoint_roles(
+    roles: Mapping[str, str], endpoint: str, names: list[str], tracking: Tracking
+) -> dict[str, str]:
     chosen = {}
     for arm in ARMS:
         order = {"auto": ("hand", "wrist"), "hand": ("hand",), "wrist": ("wrist",)}[endpoint]
@@ -351,7 +354,15 @@ def _endpoint_roles(roles: Mapping[str, str], endpoint: str, names: list[str]) -
                 f"joints: expected a {arm} {' or '.join(order)} joint, got none among {names}; "
                 "pass joints={role: name}"
             )
-        chosen[arm] = found[0]
+        # "auto" passes over a joint the tracker never delivered (a Kinect hand missing in
+        # every frame) to the wrist; a chosen end-point that is never tracked is refused.
+        tracked = [n for n in found if np.isfinite(tracking.joint(n)).all(axis=1).any()]
+        if not tracked or (endpoint != "auto" and tracked[0] != found[0]):
+            raise ParameterError(
+                f"endpoint: the {arm} {' or '.join(order)} joint {found[0]} is never tracked "
+                f"in {tracking.source}"
+            )
+        chosen[arm] = tracked[0]
     return chosen
 
 
