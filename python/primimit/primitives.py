@@ -503,6 +503,8 @@ class PrimitiveSet:
         if not isinstance(items, list) or not items:
             raise fail('expected a non-empty "primitives" list')
         n_dims = doc.get("n_dims")
+        if type(n_dims) is not int or n_dims not in (2, 3):
+            raise fail(f'expected "n_dims" 2 or 3, got {n_dims!r}')
         provenance = doc.get("provenance", {})
         if not isinstance(provenance, dict):
             raise fail('expected "provenance" to be an object')
@@ -511,13 +513,21 @@ class PrimitiveSet:
             where = f"primitive {number}"
             if not isinstance(item, dict):
                 raise fail(f"{where}: expected an object")
+            labels = {k: item.get(k) for k in ("name", "kind", "arm")}
+            for key, value in labels.items():
+                if key in item and not isinstance(value, str):
+                    raise fail(f"{where}: {key}: expected a string, got {value!r}")
             try:
                 gradients = np.array(item["gradients"], dtype=np.float64)
-                p = Primitive(str(item["name"]), str(item["kind"]), str(item["arm"]), gradients)
+                p = Primitive(item["name"], item["kind"], item["arm"], gradients)
             except KeyError as exc:
                 raise fail(f"{where}: missing field {exc}") from None
-            except (ValueError, TypeError) as exc:
+            except (ParameterError, ShapeError) as exc:
                 raise fail(f"{where}: {exc}") from None
+            except (ValueError, TypeError):
+                raise fail(
+                    f"{where}: gradients: expected a list of rows of {n_dims} numbers"
+                ) from None
             if p.gradients.shape[1] != n_dims:
                 raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
             primitives.append(p)
