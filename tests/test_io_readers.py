@@ -284,6 +284,17 @@ def test_table_round_trip(tmp_path: Path, suffix: str) -> None:
     assert not list(tmp_path.glob(".copy*"))  # no temporary left behind
 
 
+def test_table_csv_of_mediapipe_landmarks_reads_back_as_a_table(tmp_path: Path) -> None:
+    # The landmark names made the guess say "mediapipe", whose reader then asked for the
+    # frame size of normalized coordinates: the package could not read its own file.
+    original = read_mediapipe(FX.write_mediapipe_csv(tmp_path / "p.csv"))
+    again = read_tracking(write_table(original, tmp_path / "copy.csv"))
+    assert again.format == "table" and again.joint_names == original.joint_names
+    assert np.allclose(again.positions, original.positions, equal_nan=True)
+    assert again.confidence is not None and original.confidence is not None
+    assert np.allclose(again.confidence, original.confidence)
+
+
 def test_table_csv_units_and_confidence(tmp_path: Path) -> None:
     path = tmp_path / "t.csv"
     path.write_text(

@@ -107,6 +107,13 @@ def _sniff_text(head: str) -> str | None:
     if looks_like_kinect(first):
         return "kinect"
     lowered = first.lower()
+    columns = [c.strip() for c in lowered.split(",")]
+    if "," in first and (
+        columns[0] in ("time_s", "time_ms") or any(c.endswith("_confidence") for c in columns)
+    ):
+        # A plain table, as `write_table` writes one, even of MediaPipe landmarks (its
+        # CSV has `timestamp_s` and `_visibility`, never these columns).
+        return "table"
     if "," in first and (
         "left_wrist_x" in lowered or "landmark" in lowered or "nose_x" in lowered
     ):
