@@ -163,3 +163,31 @@ def test_a_closed_stdout_stops_quietly_after_writing_the_files(
     table = tmp_path / "o.csv"
     assert main(["classify", str(path), "--json", str(out), "--csv", str(table)]) == 141
     assert json.loads(out.read_text())["streams"] and table.exists()
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        ("left,50,10,x,line", "got 50..10"),  # reversed
+        ("left,-5,10,x,line", "got -5..10"),
+        ("left,5,100000,x,line", "end_frame < 40"),  # past the motion's last frame
+        ("left,5,10,x", "missing kind at line 2"),  # a short row was read as kind "None"
+    ],
+)
+def test_evaluate_refuses_truth_rows_that_could_only_count_as_misses(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], row: str, message: str
+) -> None:
+    path = tmp_path / "m.npz"
+    wrist = np.column_stack([np.arange(40.0), np.full(40, 60.0)])
+    shoulder, apart = np.zeros((40, 2)), np.array([50.0, 0.0])
+    np.savez(
+        path,
+        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
+        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
+        units="px",
+        fps=30.0,
+    )
+    truth = tmp_path / "truth.csv"
+    truth.write_text(f"arm,start_frame,end_frame,name,kind\n{row}\n")
+    assert main(["evaluate", str(path), "--truth", str(truth)]) == 1
+    assert message in capsys.readouterr().err

@@ -196,12 +196,19 @@ def _truth_rows(truth: Any, streams: Mapping[str, FloatArray]) -> list[SegmentRo
     if truth is None:
         raise ParameterError("truth: expected ground-truth segments, got None")
     rows = []
+    n_frames = min(v.shape[0] for v in streams.values())
     for t in truth:
         row = SegmentRow(
             str(t.arm), int(t.start_frame), int(t.end_frame), str(t.name), str(t.kind)
         )
         if row.arm not in streams:
             raise ParameterError(f"truth: expected arms among {sorted(streams)}, got {row.arm!r}")
+        if not 0 <= row.start_frame <= row.end_frame < n_frames:
+            # a reversed or out-of-range row would only ever count as a missed segment
+            raise ParameterError(
+                f"truth: expected 0 <= start_frame <= end_frame < {n_frames} (the motion's "
+                f"frames), got {row.start_frame}..{row.end_frame} ({row.arm} {row.name!r})"
+            )
         rows.append(row)
     return rows
 

@@ -574,6 +574,11 @@ def _read_table_csv(path: Path) -> Iterator[SegmentRow]:
             f" got {','.join(header) or 'nothing'} at line 1: {path}"
         )
     for row in reader:
+        empty = [k for k in _TABLE_COLUMNS if row.get(k) is None]
+        if empty:  # a short row: csv fills its missing cells with None, not ""
+            raise TrackingFormatError(
+                f"segment row: missing {', '.join(empty)} at line {reader.line_num}: {path}"
+            )
         try:
             yield _row(row, "segment row")
         except ParameterError as exc:
