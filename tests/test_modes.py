@@ -265,3 +265,17 @@ def test_idle_runs_are_the_frames_of_each_run_of_idle_gradients() -> None:
     )
     assert marked.idle_runs == ((0, 2), (4, 5), (9, 11))
     assert marked.to_dict()["idle"] == [[0, 2], [4, 5], [9, 11]]
+
+
+@pytest.mark.parametrize("gap", [None, 2])
+def test_calibrated_mode_accepts_runs_of_two_frames_like_the_paper_mode(gap: int | None) -> None:
+    # A run of two frames has one gradient but a single position at stride 2: it raised
+    # "trajectory: expected at least 2 frames, got shape (1, 2)" for a stream of 2 or more.
+    primitives = primimit.PrimitiveSet.default()
+    path = np.column_stack([np.arange(9.0), np.zeros(9)])[: 2 if gap is None else 9]
+    if gap is not None:
+        path[gap] = np.nan
+    for mode in ("paper", "calibrated"):
+        c = primimit.classify(path, primitives, mode=mode, nan="split")
+        assert c.n_frames == len(path)
+        assert (c.best[:1] == -1).all()

@@ -43,6 +43,10 @@ def decode_calibrated(trajectory: ArrayLike, primitives: PrimitiveSet, **options
     matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
     columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
     for a, b in pieces:
+        if b - a <= cal.STRIDE:
+            # fewer than two decimated positions: no gradient to explain (Q = -1, as the
+            # paper mode leaves a run too short for any description)
+            continue
         piece = _decode_piece(checked[a:b], primitives, opts)
         best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response
         idle[a : b - 1] = piece.idle
