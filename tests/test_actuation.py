@@ -134,8 +134,10 @@ def test_exports_reparse(tmp_path: Path) -> None:
     text = bvh.read_text()
     assert text.count("CHANNELS 1 ") == 20
     assert f"Frames: {len(out.times)}" in text
+    assert "Frame Time: 0.033333\n" in text  # 30 fps; the median recorded step was 0.033
     parsed = primimit.io.read_bvh(bvh, require_hands=False, length_unit="cm")
     assert parsed.positions.shape[0] == len(out.times)
+    assert parsed.timestamps_s[-1] == pytest.approx(out.times[-1] - out.times[0], abs=1e-3)
     hand = parsed.positions[:, list(parsed.joint_names).index("left_wrist_deviation_end")]
     points = joint_positions(out, torso=torso)
     # BVH axes (X, Y, Z) = robot (y, z, x)

@@ -119,11 +119,10 @@ def write_bvh(
     for root_child in children[-1]:
         walk(root_child)
     degrees = np.degrees(imitation.joint_angles[:, order]) * np.asarray(signs)
-    frame_time = (
-        1.0 / imitation.fps
-        if len(imitation.times) < 2
-        else float(np.median(np.diff(imitation.times)))
-    )
+    # One BVH frame per via-point frame, 1 / fps apart. The recorded times fall on the
+    # physics clock (1 ms): at 30 fps their steps are 0.033 or 0.034 s, and their median
+    # (0.033) made the BVH play 1 % fast.
+    frame_time = 1.0 / imitation.fps
     lines.extend(["MOTION", f"Frames: {len(imitation.times)}", f"Frame Time: {frame_time:.6f}"])
     buffer = _io.StringIO()
     buffer.write("\n".join(lines) + "\n")
