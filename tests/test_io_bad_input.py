@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from primimit.errors import TrackingFormatError
+from primimit.errors import ParameterError, TrackingFormatError
 from primimit.io import read_tracking, write_table
 from primimit.io._model import Tracking
 
@@ -125,7 +125,10 @@ def test_timestamps_going_backwards(tmp_path: Path) -> None:
         "# units: px\ntime_s,l_wrist_x,l_wrist_y,r_wrist_x,r_wrist_y\n"
         "0,1,1,1,1\n1,1,1,1,1\n0.5,1,1,1,1\n"
     )
-    _raises(table, "line 5")
+    # plain numbers, not numpy 2's reprs ("np.float64(1.0) then np.float64(0.5)")
+    assert "(1.0 then 0.5)" in _raises(table, "line 5")
+    with pytest.raises(ParameterError, match=r"got 1\.0 then 0\.5 at frame 2"):
+        Tracking(np.zeros((3, 1, 2)), np.array([0.0, 1.0, 0.5]), 1.0, ("a",), "px", "s", "table")
 
 
 def test_malformed_tagstream(tmp_path: Path) -> None:

@@ -127,8 +127,8 @@ def check_timestamps(
         kind = "going backwards" if steps[frame - 1] < 0 else "repeated"
         where = line_of(frame) if line_of else f"frame {frame}"
         raise fail(
-            f"expected increasing timestamps, got {kind} ({timestamps_s[frame - 1]!r} then "
-            f"{timestamps_s[frame]!r})",
+            f"expected increasing timestamps, got {kind} ({float(timestamps_s[frame - 1])!r} "
+            f"then {float(timestamps_s[frame])!r})",
             path,
             where,
         )

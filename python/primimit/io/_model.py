@@ -148,7 +148,8 @@ class Tracking:
             frame = int(np.flatnonzero(steps <= 0)[0]) + 1
             raise ParameterError(
                 "timestamps_s: expected strictly increasing times, got "
-                f"{timestamps[frame - 1]!r} then {timestamps[frame]!r} at frame {frame}"
+                f"{float(timestamps[frame - 1])!r} then {float(timestamps[frame])!r} "
+                f"at frame {frame}"
             )
         if self.confidence is not None:
             confidence = np.asarray(self.confidence, dtype=np.float64)
