@@ -191,3 +191,30 @@ def test_evaluate_refuses_truth_rows_that_could_only_count_as_misses(
     truth.write_text(f"arm,start_frame,end_frame,name,kind\n{row}\n")
     assert main(["evaluate", str(path), "--truth", str(truth)]) == 1
     assert message in capsys.readouterr().err
+
+
+def test_evaluate_json_is_strict_json_with_null_for_what_was_not_measured(
+    tmp_path: Path,
+) -> None:
+    # No description fits a 12-frame stream: no valid segment, so no per-segment RMS. It
+    # was written as a bare NaN, which jq, browsers and other languages refuse.
+    path = tmp_path / "short.npz"
+    wrist = np.column_stack([np.arange(12.0) * 3, np.full(12, 60.0)])
+    shoulder, apart = np.zeros((12, 2)), np.array([50.0, 0.0])
+    np.savez(
+        path,
+        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
+        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
+        units="px",
+        fps=30.0,
+    )
+    truth = tmp_path / "truth.csv"
+    truth.write_text("arm,start_frame,end_frame,name,kind\nleft,0,11,x,line\n")
+    out = tmp_path / "scores.json"
+    assert main(["evaluate", str(path), "--truth", str(truth), "--json", str(out)]) == 0
+
+    def refuse(constant: str) -> None:
+        raise ValueError(constant)
+
+    doc = json.loads(out.read_text(), parse_constant=refuse)
+    assert doc["left"]["segment_rms"] == {"basic": None, "scaled": None}

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ._fileio import write_atomic
+from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
@@ -130,7 +131,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "units": streams.units,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
-        write_atomic(args.json, json.dumps(doc, indent=1))
+        write_atomic(args.json, _strict_json(doc))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))
     # after the files: a reader that stops early (`| head`) must not cost them
@@ -157,7 +158,12 @@ def _signals_json(motion: Any) -> str:
                 "best": stream.trace.best.tolist(),
                 "best_response": stream.trace.best_response.tolist(),
             }
-    return json.dumps(doc)
+    return json.dumps(_finite(doc), allow_nan=False)
+
+
+def _strict_json(doc: Any) -> str:
+    """JSON that strict readers (jq, browsers) accept: a NaN, "not measured", is null."""
+    return json.dumps(_finite(doc), indent=1, allow_nan=False)
 
 
 def _print_results(results: Any) -> None:
@@ -265,7 +271,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             }
             for arm, s in result.streams.items()
         }
-        write_atomic(args.json, json.dumps(doc, indent=1))
+        write_atomic(args.json, _strict_json(doc))
     return 0
 
 
@@ -330,7 +336,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         ),
         "clipped_steps": imitation.clipped_steps,
     }
-    write_atomic(out / "imitation.json", json.dumps(summary, indent=1))
+    write_atomic(out / "imitation.json", _strict_json(summary))
     _save_hand_paths(imitation, out / "hand_paths.png")
     print(_table(results))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
@@ -415,7 +421,7 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
     ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     ev.add_argument("--format", help="override the guessed file format")
-    ev.add_argument("--json", help="write the figures as JSON here")
+    ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
     ev.set_defaults(run=cmd_evaluate)
 
