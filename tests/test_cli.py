@@ -171,7 +171,7 @@ def test_a_closed_stdout_stops_quietly_after_writing_the_files(
         ("left,50,10,x,line", "got 50..10"),  # reversed
         ("left,-5,10,x,line", "got -5..10"),
         ("left,5,100000,x,line", "end_frame < 40"),  # past the motion's last frame
-        ("left,5,10,x", "missing kind at line 2"),  # a short row was read as kind "None"
+        ("left,5,10,x", "expected non-empty strings at line 2"),  # was kind "None"
     ],
 )
 def test_evaluate_refuses_truth_rows_that_could_only_count_as_misses(

@@ -78,11 +78,11 @@ def test_nan_inside_a_training_segment_is_named() -> None:
         (lambda d: d["primitives"][1].update(name=d["primitives"][0]["name"]), "unique"),
         (lambda d: d.update(n_dims=3), "n_dims"),
         # a label that is not a string was turned into one ("None", "5") and accepted
-        (lambda d: d["primitives"][0].update(name=None), "primitive 0: name: expected a str"),
-        (lambda d: d["primitives"][0].update(kind=5), "primitive 0: kind: expected a string"),
-        (lambda d: d["primitives"][0].update(arm=["left"]), "primitive 0: arm: expected a str"),
+        (lambda d: d["primitives"][0].update(name=None), "0: name: expected a non-empty str"),
+        (lambda d: d["primitives"][0].update(kind=5), "kind: expected a non-empty string, got 5"),
+        (lambda d: d["primitives"][0].update(arm=["left"]), r"arm: expected .*got \['left'\]"),
         (lambda d: d.update(n_dims="2"), "\"n_dims\" 2 or 3, got '2'"),
-        (lambda d: d["primitives"][0]["gradients"].append([1.0]), "0: gradients: expected a"),
+        (lambda d: d["primitives"][0]["gradients"].append([1.0]), "0: gradients: expected rows"),
     ],
 )
 def test_load_refuses_malformed_files(tmp_path: Path, mutate: object, pattern: str) -> None:

@@ -454,12 +454,7 @@ class PrimitiveSet:
             "n_dims": self.n_dims,
             "provenance": dict(self.provenance),
             "primitives": [
-                {
-                    "name": p.name,
-                    "kind": p.kind,
-                    "arm": p.arm,
-                    "gradients": p.gradients.tolist(),
-                }
+                dict(name=p.name, kind=p.kind, arm=p.arm, gradients=p.gradients.tolist())
                 for p in self.primitives
             ],
         }
@@ -513,10 +508,6 @@ class PrimitiveSet:
             where = f"primitive {number}"
             if not isinstance(item, dict):
                 raise fail(f"{where}: expected an object")
-            labels = {k: item.get(k) for k in ("name", "kind", "arm")}
-            for key, value in labels.items():
-                if key in item and not isinstance(value, str):
-                    raise fail(f"{where}: {key}: expected a string, got {value!r}")
             try:
                 gradients = np.array(item["gradients"], dtype=np.float64)
                 p = Primitive(item["name"], item["kind"], item["arm"], gradients)
@@ -525,9 +516,7 @@ class PrimitiveSet:
             except (ParameterError, ShapeError) as exc:
                 raise fail(f"{where}: {exc}") from None
             except (ValueError, TypeError):
-                raise fail(
-                    f"{where}: gradients: expected a list of rows of {n_dims} numbers"
-                ) from None
+                raise fail(f"{where}: gradients: expected rows of {n_dims} numbers") from None
             if p.gradients.shape[1] != n_dims:
                 raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
             primitives.append(p)
@@ -574,11 +563,6 @@ def _read_table_csv(path: Path) -> Iterator[SegmentRow]:
             f" got {','.join(header) or 'nothing'} at line 1: {path}"
         )
     for row in reader:
-        empty = [k for k in _TABLE_COLUMNS if row.get(k) is None]
-        if empty:  # a short row: csv fills its missing cells with None, not ""
-            raise TrackingFormatError(
-                f"segment row: missing {', '.join(empty)} at line {reader.line_num}: {path}"
-            )
         try:
             yield _row(row, "segment row")
         except ParameterError as exc:
@@ -594,7 +578,8 @@ def _row(values: Mapping[str, Any], where: str) -> SegmentRow:
             f"{where}: start_frame, end_frame: expected integers, got"
             f" {values['start_frame']!r}, {values['end_frame']!r}"
         ) from None
-    arm, name, kind = (str(values[k]).strip() for k in ("arm", "name", "kind"))
+    # a short CSV row has None (not "") in its missing cells: not the label "None"
+    arm, name, kind = (str(values[k] or "").strip() for k in ("arm", "name", "kind"))
     if not name or not kind or not arm:
         raise ParameterError(f"{where}: arm, name, kind: expected non-empty strings")
     return SegmentRow(arm, start, end, name, kind)
