@@ -120,3 +120,116 @@ def test_evaluate_scores_the_classifier_asked_for(tmp_path: Path) -> None:
         expected = evaluate_motion(motion, mode=classifier, reconstructor=None)
         for arm, stream in expected.streams.items():
             assert doc[arm]["validity"] == stream.validity.to_dict()
+
+
+@pytest.mark.parametrize("command", ["classify", "imitate"])
+def test_threshold_help_says_what_the_calibrated_mode_validates_against(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Eq. 6 compares with the stream's heaviest segment; the calibrated mode compares with
+    # the heaviest one starting within VALIDATION_WINDOW frames, and the help must say so.
+    from primimit.validation import VALIDATION_WINDOW
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"within {VALIDATION_WINDOW} frames (calibrated)" in text
+
+
+def test_calibrated_idle_shows_in_the_table_and_the_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from primimit import synth
+
+    path = synth.test_motion("throwing", seed=0).save(tmp_path / "m.npz")
+    out = tmp_path / "o.json"
+    assert main(["classify", str(path), "--classifier", "calibrated", "--json", str(out)]) == 0
+    assert "(idle)" in capsys.readouterr().out
+    streams = json.loads(out.read_text())["streams"]
+    for stream in streams.values():
+        idle = np.zeros(stream["n_frames"] - 1, dtype=bool)
+        for first, last in stream["idle"]:
+            idle[first:last] = True  # gradients first ..= last - 1
+        best = np.asarray(stream["best"])
+        assert idle.any() and (best[idle] == -1).all()
+    assert main(["classify", str(path), "--json", str(out)]) == 0
+    assert "(idle)" not in capsys.readouterr().out
+    assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())
+
+
+class _ClosedPipe:
+    """A stdout whose reader has gone (`primimit classify x | head`)."""
+
+    def write(self, text: str) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    def flush(self) -> None:
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_closed_stdout_stops_quietly_after_writing_the_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from primimit import synth
+
+    path = synth.test_motion("roof_circular", seed=1).save(tmp_path / "m.json")
+    monkeypatch.setattr("sys.stdout", _ClosedPipe())
+    out = tmp_path / "o.json"
+    table = tmp_path / "o.csv"
+    assert main(["classify", str(path), "--json", str(out), "--csv", str(table)]) == 141
+    assert json.loads(out.read_text())["streams"] and table.exists()
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        ("left,50,10,x,line", "got 50..10"),  # reversed
+        ("left,-5,10,x,line", "got -5..10"),
+        ("left,5,100000,x,line", "end_frame < 40"),  # past the motion's last frame
+        ("left,5,10,x", "expected non-empty strings at line 2"),  # was kind "None"
+    ],
+)
+def test_evaluate_refuses_truth_rows_that_could_only_count_as_misses(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], row: str, message: str
+) -> None:
+    path = tmp_path / "m.npz"
+    wrist = np.column_stack([np.arange(40.0), np.full(40, 60.0)])
+    shoulder, apart = np.zeros((40, 2)), np.array([50.0, 0.0])
+    np.savez(
+        path,
+        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
+        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
+        units="px",
+        fps=30.0,
+    )
+    truth = tmp_path / "truth.csv"
+    truth.write_text(f"arm,start_frame,end_frame,name,kind\n{row}\n")
+    assert main(["evaluate", str(path), "--truth", str(truth)]) == 1
+    assert message in capsys.readouterr().err
+
+
+def test_evaluate_json_is_strict_json_with_null_for_what_was_not_measured(
+    tmp_path: Path,
+) -> None:
+    # No description fits a 12-frame stream: no valid segment, so no per-segment RMS. It
+    # was written as a bare NaN, which jq, browsers and other languages refuse.
+    path = tmp_path / "short.npz"
+    wrist = np.column_stack([np.arange(12.0) * 3, np.full(12, 60.0)])
+    shoulder, apart = np.zeros((12, 2)), np.array([50.0, 0.0])
+    np.savez(
+        path,
+        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
+        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
+        units="px",
+        fps=30.0,
+    )
+    truth = tmp_path / "truth.csv"
+    truth.write_text("arm,start_frame,end_frame,name,kind\nleft,0,11,x,line\n")
+    out = tmp_path / "scores.json"
+    assert main(["evaluate", str(path), "--truth", str(truth), "--json", str(out)]) == 0
+
+    def refuse(constant: str) -> None:
+        raise ValueError(constant)
+
+    doc = json.loads(out.read_text(), parse_constant=refuse)
+    assert doc["left"]["segment_rms"] == {"basic": None, "scaled": None}

@@ -48,6 +48,10 @@ def decode_calibrated(
     matrix = np.zeros((len(primitives), n)) if opts["keep_responses"] else None
     columns: list[list[npt.NDArray[Any]]] = [[], [], [], [], []]
     for a, b in pieces:
+        if b - a <= cal.STRIDE:
+            # fewer than two decimated positions: no gradient to explain (Q = -1, as the
+            # paper mode leaves a run too short for any description)
+            continue
         x, factor = in_range(checked[a:b])
         piece = _decode_piece(x, primitives, dict(opts, min_step=opts["min_step"] * factor))
         best[a : b - 1], response[a : b - 1] = piece.responses.best, piece.responses.best_response

@@ -1,7 +1,8 @@
 """The ``primimit`` command line: ``demo``, ``classify`` (more commands as they land).
 
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
-errors exit 2; ``--debug`` re-raises with the traceback.
+errors exit 2; ``--debug`` re-raises with the traceback. A closed stdout (``| head``) stops
+quietly with status 141, as SIGPIPE would; output files are written before the table.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import argparse
 import csv
 import io as _io
 import json
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -17,12 +19,14 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ._fileio import write_atomic
+from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .evaluate import Validity
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
+from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
 
@@ -79,11 +83,14 @@ def _segment_csv(results: dict[str, Classification]) -> str:
 
 
 def _table(results: dict[str, Classification]) -> str:
+    """The valid segments and, in calibrated mode, the idle runs (no weight), by frame."""
     lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
     for arm, c in results.items():
-        for s in c.valid:
-            frames = f"{s.first_frame}-{s.last_frame}"
-            lines.append(f"{arm:<6}{frames:>12}  {s.name:<22}{s.kind:<8}{s.weight:>12.4g}")
+        rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
+        rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
+        for first, last, name, kind, weight in sorted(rows, key=lambda r: r[:2]):
+            frames = f"{first}-{last}"
+            lines.append(f"{arm:<6}{frames:>12}  {name:<22}{kind:<8}{weight:>12}")
     return "\n".join(lines)
 
 
@@ -117,7 +124,6 @@ def cmd_classify(args: argparse.Namespace) -> int:
     primitives = _load_primitives(args.primitives)
     streams = streams_from_file(args.trajectory, format=args.format)
     results = _classify_streams(streams, primitives, args)
-    print(_table(results))
     if args.json:
         doc = {
             "source": streams.source,
@@ -125,9 +131,11 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "units": streams.units,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
-        write_atomic(args.json, json.dumps(doc, indent=1))
+        write_atomic(args.json, _strict_json(doc))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))
+    # after the files: a reader that stops early (`| head`) must not cost them
+    print(_table(results))
     return 0
 
 
@@ -150,7 +158,12 @@ def _signals_json(motion: Any) -> str:
                 "best": stream.trace.best.tolist(),
                 "best_response": stream.trace.best_response.tolist(),
             }
-    return json.dumps(doc)
+    return json.dumps(_finite(doc), allow_nan=False)
+
+
+def _strict_json(doc: Any) -> str:
+    """JSON that strict readers (jq, browsers) accept: a NaN, "not measured", is null."""
+    return json.dumps(_finite(doc), indent=1, allow_nan=False)
 
 
 def _print_results(results: Any) -> None:
@@ -264,7 +277,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             }
             for arm, s in result.streams.items()
         }
-        write_atomic(args.json, json.dumps(doc, indent=1))
+        write_atomic(args.json, _strict_json(doc))
     return 0
 
 
@@ -329,7 +342,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         ),
         "clipped_steps": imitation.clipped_steps,
     }
-    write_atomic(out / "imitation.json", json.dumps(summary, indent=1))
+    write_atomic(out / "imitation.json", _strict_json(summary))
     _save_hand_paths(imitation, out / "hand_paths.png")
     print(_table(results))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
@@ -346,12 +359,13 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def common(p: argparse.ArgumentParser) -> None:
-        p.add_argument(
-            "--threshold",
-            type=float,
-            default=DEFAULT_THRESHOLD,
-            help=f"validation fraction a of Eq. 6 (default {DEFAULT_THRESHOLD})",
+        # The calibrated mode validates locally (classification._validate_locally).
+        rule = (
+            f"validation fraction a (default {DEFAULT_THRESHOLD}): a segment is valid "
+            "above a times the stream's heaviest segment (paper, Eq. 6) or the heaviest "
+            f"starting within {VALIDATION_WINDOW} frames (calibrated)"
         )
+        p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
         p.add_argument(
             "--arms",
             choices=("all", "same"),
@@ -411,7 +425,7 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
     ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     ev.add_argument("--format", help="override the guessed file format")
-    ev.add_argument("--json", help="write the figures as JSON here")
+    ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
     ev.set_defaults(run=cmd_evaluate)
 
@@ -419,8 +433,13 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     cls.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     cls.add_argument("--format", help="override the guessed file format")
-    cls.add_argument("--json", help="write segments and the Q/L signals as JSON here")
-    cls.add_argument("--csv", help="write the segment table as CSV here")
+    cls.add_argument(
+        "--json",
+        help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
+    )
+    cls.add_argument(
+        "--csv", help="write the segment table as CSV here (segments only, no idle runs)"
+    )
     common(cls)
     cls.set_defaults(run=cmd_classify)
     return parser
@@ -443,3 +462,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"primimit {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        # The reader of stdout left (`primimit classify x | head`): stop quietly, as a
+        # command killed by SIGPIPE would, and keep Python from failing again at exit.
+        _silence_stdout()
+        return 141
+
+
+def _silence_stdout() -> None:
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError, _io.UnsupportedOperation):
+        pass

@@ -454,12 +454,7 @@ class PrimitiveSet:
             "n_dims": self.n_dims,
             "provenance": dict(self.provenance),
             "primitives": [
-                {
-                    "name": p.name,
-                    "kind": p.kind,
-                    "arm": p.arm,
-                    "gradients": p.gradients.tolist(),
-                }
+                dict(name=p.name, kind=p.kind, arm=p.arm, gradients=p.gradients.tolist())
                 for p in self.primitives
             ],
         }
@@ -503,6 +498,8 @@ class PrimitiveSet:
         if not isinstance(items, list) or not items:
             raise fail('expected a non-empty "primitives" list')
         n_dims = doc.get("n_dims")
+        if type(n_dims) is not int or n_dims not in (2, 3):
+            raise fail(f'expected "n_dims" 2 or 3, got {n_dims!r}')
         provenance = doc.get("provenance", {})
         if not isinstance(provenance, dict):
             raise fail('expected "provenance" to be an object')
@@ -513,11 +510,13 @@ class PrimitiveSet:
                 raise fail(f"{where}: expected an object")
             try:
                 gradients = np.array(item["gradients"], dtype=np.float64)
-                p = Primitive(str(item["name"]), str(item["kind"]), str(item["arm"]), gradients)
+                p = Primitive(item["name"], item["kind"], item["arm"], gradients)
             except KeyError as exc:
                 raise fail(f"{where}: missing field {exc}") from None
-            except (ValueError, TypeError) as exc:
+            except (ParameterError, ShapeError) as exc:
                 raise fail(f"{where}: {exc}") from None
+            except (ValueError, TypeError):
+                raise fail(f"{where}: gradients: expected rows of {n_dims} numbers") from None
             if p.gradients.shape[1] != n_dims:
                 raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
             primitives.append(p)
@@ -579,7 +578,8 @@ def _row(values: Mapping[str, Any], where: str) -> SegmentRow:
             f"{where}: start_frame, end_frame: expected integers, got"
             f" {values['start_frame']!r}, {values['end_frame']!r}"
         ) from None
-    arm, name, kind = (str(values[k]).strip() for k in ("arm", "name", "kind"))
+    # a short CSV row has None (not "") in its missing cells: not the label "None"
+    arm, name, kind = (str(values[k] or "").strip() for k in ("arm", "name", "kind"))
     if not name or not kind or not arm:
         raise ParameterError(f"{where}: arm, name, kind: expected non-empty strings")
     return SegmentRow(arm, start, end, name, kind)
