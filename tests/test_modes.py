@@ -306,3 +306,16 @@ def test_calibrated_mode_accepts_runs_of_two_frames_like_the_paper_mode(gap: int
         c = primimit.classify(path, primitives, mode=mode, nan="split")
         assert c.n_frames == len(path)
         assert (c.best[:1] == -1).all()
+
+
+@pytest.mark.parametrize("mode", ["paper", "calibrated", "dtw"])
+def test_match_reads_any_finite_scale_the_same(mode: str) -> None:
+    ps = primimit.PrimitiveSet.default()
+    motion = primimit.synth.test_motion("arm_waves", seed=0)
+    x = primimit.pipeline.motion_streams(motion).endpoints["left"][:60]
+    reference = primimit.match(x, ps, mode=mode).distances
+    for scale in (2.0**-1000, 2.0**1000):
+        assert np.array_equal(primimit.match(x * scale, ps, mode=mode).distances, reference)
+    biggest = np.finfo(np.float64).max
+    zigzag = np.tile([[biggest, 0.0], [-biggest, 0.0]], (20, 1))
+    assert np.isfinite(primimit.match(zigzag, ps, mode=mode).distances).all()

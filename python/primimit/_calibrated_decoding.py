@@ -23,17 +23,14 @@ from . import calibration as cal
 from ._options import StreamOptions, check_stream, finite_runs
 from ._typing import ArrayLike, FloatArray
 from .classification import Responses, _Decoded, respond
+from .encoding import in_range
 from .errors import ParameterError
 from .floor import floored_path
 from .primitives import PrimitiveSet
 from .turns import continue_loops
 from .validation import MERGE_GAP, merge_windows
 
-__all__ = ["RANGE", "decode_calibrated", "in_range"]
-
-RANGE = 1e100
-"""Largest coordinate magnitude (and inverse of the smallest) decoded as given; beyond it a
-piece is rescaled (:func:`in_range`), since its squared steps would over- or underflow."""
+__all__ = ["decode_calibrated"]
 
 
 def decode_calibrated(
@@ -70,21 +67,6 @@ def decode_calibrated(
         for k, c, dt in zip(keys, columns, dtypes, strict=True)
     }
     return _Decoded(Responses(best, response, matrix), table, idle)
-
-
-def in_range(x: FloatArray) -> tuple[FloatArray, float]:
-    """The piece, scaled by a power of two so that squared steps neither over- nor underflow.
-
-    Returns the piece and the factor; coordinates up to ``RANGE`` (and down to its inverse)
-    are left as they are (factor 1). The decoding depends only on ratios of lengths, and a
-    power of two scales every float operation exactly, so the result is that of the
-    unscaled piece wherever that one is computable.
-    """
-    largest = float(np.max(np.abs(x)))
-    if largest == 0.0 or 1.0 / RANGE <= largest <= RANGE:
-        return x, 1.0
-    factor = float(2.0 ** -np.floor(np.log2(largest)))
-    return x * factor, factor
 
 
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:

@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import _core
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_trajectory, check_nonnegative
 
 __all__ = ["encode"]
+
+RANGE = 1e100
+"""Largest coordinate magnitude (and inverse of the smallest) used as given by the
+calibrated decoding and by matching; beyond it a trajectory is rescaled (:func:`in_range`),
+since its squared steps would over- or underflow."""
 
 
 def encode(trajectory: ArrayLike, *, min_step: float = 0.0) -> FloatArray:
@@ -51,3 +58,19 @@ def encode(trajectory: ArrayLike, *, min_step: float = 0.0) -> FloatArray:
     checked = as_trajectory(trajectory)
     step = check_nonnegative(min_step, "min_step")
     return _core.encode(checked, step)
+
+
+def in_range(x: FloatArray) -> tuple[FloatArray, float]:
+    """Scale a finite trajectory by a power of two so its squared steps stay in range.
+
+    Returns the trajectory and the factor. Coordinates up to ``RANGE`` in magnitude (and
+    down to its inverse) are left as they are (factor 1); beyond, squared steps would over-
+    or underflow. Whatever depends only on ratios of lengths (the calibrated decoding,
+    matching) gives the same result on the scaled trajectory: a power of two scales every
+    float operation exactly.
+    """
+    largest = float(np.max(np.abs(x)))
+    if largest == 0.0 or 1.0 / RANGE <= largest <= RANGE:
+        return x, 1.0
+    factor = float(2.0 ** -np.floor(np.log2(largest)))
+    return x * factor, factor

@@ -13,7 +13,7 @@ import numpy as np
 
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_trajectory
-from .encoding import encode
+from .encoding import encode, in_range
 from .errors import ParameterError
 from .primitives import ARMS, PrimitiveSet
 
@@ -149,6 +149,7 @@ def match(
             f"segment_trajectory: expected n_dims {primitives.n_dims} to match the primitive"
             f" set, got shape {checked.shape}"
         )
+    checked, _ = in_range(checked)  # directions only: a power of two changes nothing
     competing = set(range(len(primitives)))
     if arm is not None:
         competing = set(primitives.indices_for_arm(arm) if arm in ARMS else [])
