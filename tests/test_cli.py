@@ -233,3 +233,23 @@ def test_evaluate_json_is_strict_json_with_null_for_what_was_not_measured(
 
     doc = json.loads(out.read_text(), parse_constant=refuse)
     assert doc["left"]["segment_rms"] == {"basic": None, "scaled": None}
+
+
+def test_a_body_that_cannot_be_measured_still_classifies(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # No elbows, and a left hand that never leaves its shoulder: no arm length to retarget
+    # by. Classifying needs none, so only imitate refuses, and says why.
+    n = 60
+    positions = np.zeros((n, 4, 2))
+    positions[:, 0] = positions[:, 2] = [120.0, 100.0]  # left shoulder = left wrist
+    positions[:, 1] = [80.0, 100.0]
+    positions[:, 3] = np.column_stack([60.0 + 2.0 * np.arange(n), np.full(n, 140.0)])
+    names = np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"])
+    table = tmp_path / "arms.npz"
+    np.savez(table, positions=positions, joint_names=names, units="px", fps=30.0)
+    assert main(["classify", str(table)]) == 0
+    capsys.readouterr()
+    assert main(["imitate", str(table), "--out", str(tmp_path / "robot")]) == 1
+    err = capsys.readouterr().err
+    assert "cannot measure the performer's body (arm_length['left']" in err

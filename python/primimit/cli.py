@@ -312,7 +312,10 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         for arm, c in results.items()
     }
     if streams.performer is None:
-        raise ParameterError(f"trajectory: cannot measure the performer's body: {streams.source}")
+        why = f" ({streams.performer_error})" if streams.performer_error else ""
+        raise ParameterError(
+            f"trajectory: cannot measure the performer's body{why}: {streams.source}"
+        )
     torso = Torso(engine=args.engine)
     via = retarget(
         paths,

@@ -42,7 +42,9 @@ class Streams:
     truth: tuple[Any, ...] = field(default_factory=tuple)
     performer: PerformerProportions | None = None
     """The performer's shoulders and arm lengths in the streams' coordinates (for
-    :func:`primimit.retarget`)."""
+    :func:`primimit.retarget`); None where they could not be measured."""
+    performer_error: str = ""
+    """Why ``performer`` is None, when it is (retargeting needs it; classifying does not)."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -82,13 +84,19 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     cleaned, report = clean(tracking)
     attention = attend(cleaned, **attend_options)
     endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
+    performer, why = None, ""
+    try:
+        performer = PerformerProportions.from_attention(attention)
+    except ParameterError as err:  # e.g. a hand never away from its shoulder
+        why = str(err)
     return Streams(
         endpoints,
         float(attention.fps),
         str(attention.units),
         str(tracking.source),
         report,
-        performer=PerformerProportions.from_attention(attention),
+        performer=performer,
+        performer_error=why,
     )
 
 
