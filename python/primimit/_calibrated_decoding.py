@@ -5,7 +5,8 @@ smoothed stream, read every :data:`~primimit.calibration.STRIDE`-th frame with s
 the local noise floor zeroed (:mod:`primimit.floor`), is explained by the non-overlapping
 windows of the duration bank with the largest total chance-calibrated gain
 (``primimit._core.decode``, a window between two stops paying less:
-:func:`~primimit.calibration.boundary_costs`); loops take over the windows that go on
+:func:`~primimit.calibration.boundary_costs`); a figure eight's lobes are decoded again
+without the closed copies (:mod:`primimit.lobes`); loops take over the windows that go on
 turning their way (:mod:`primimit.turns`), and windows of one description merge
 (:func:`~primimit.validation.merge_windows`). Validation is the caller's
 (``primimit.classification``, :func:`~primimit.validation.local_valid`).
@@ -26,6 +27,7 @@ from ._validate import as_trajectory, check_choice
 from .classification import Responses, _Decoded, respond
 from .errors import ParameterError
 from .floor import floored_path
+from .lobes import closed_copies, lobe_spans
 from .primitives import PrimitiveSet
 from .turns import continue_loops
 from .validation import MERGE_GAP, merge_windows
@@ -74,20 +76,12 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # else steps below the local floor are zeroed in the path (`floor`: the stream's)
     path, step = smoothed[::stride], opts["min_step"] * stride
     path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
-    chosen = np.flatnonzero(allowed)
-    starts, which, gains = _core.decode(
-        np.ascontiguousarray(path),
-        [bank.gradients[i] for i in chosen],
-        np.ascontiguousarray(bank.chance[chosen]),
-        cal.KAPPA,
-        cal.PENALTY / stride,
-        float(step),
-        opts["kernel"],
-        int(opts["threads"]),
-        # stops are read on the smoothed stream against its one floor (as measured)
-        cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor)),
+    # stops are read on the smoothed stream against its one floor (as measured)
+    costs = cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor))
+    starts, which, gains = _windows(path, bank, allowed, costs, step, opts)
+    starts, which, gains = _unclose_lobes(
+        smoothed, (starts, which, gains), (path, costs), bank, allowed, step, opts
     )
-    which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     starts, owner, lengths = continue_loops(
         smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
@@ -113,6 +107,63 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     keep = owner >= 0
     table = merge_windows(starts[keep], owner[keep], gains[keep], lengths[keep], MERGE_GAP)
     return _Decoded(Responses(best, response, matrix), table, idle)
+
+
+def _windows(
+    path: FloatArray,
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    costs: FloatArray,
+    step: float,
+    opts: dict[str, Any],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The decoded windows of ``path`` among the ``allowed`` copies: starts, copies, gains."""
+    chosen = np.flatnonzero(allowed)
+    starts, which, gains = _core.decode(
+        np.ascontiguousarray(path),
+        [bank.gradients[i] for i in chosen],
+        np.ascontiguousarray(bank.chance[chosen]),
+        cal.KAPPA,
+        cal.PENALTY / cal.STRIDE,
+        float(step),
+        opts["kernel"],
+        int(opts["threads"]),
+        np.ascontiguousarray(costs),
+    )
+    return np.asarray(starts), chosen[which], np.asarray(gains)
+
+
+def _unclose_lobes(
+    smoothed: FloatArray,
+    windows: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray],
+    stream: tuple[FloatArray, FloatArray],
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    step: float,
+    opts: dict[str, Any],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The windows with each figure eight's span decoded again without closed copies.
+
+    Spans by :func:`primimit.lobes.lobe_spans`, copies by
+    :func:`primimit.lobes.closed_copies`; ``stream`` is the decoded path and its boundary
+    costs, the windows are in its (decimated) gradients.
+    """
+    starts, which, gains = windows
+    path, costs = stream
+    stride = cal.STRIDE
+    spans = lobe_spans(
+        smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
+    )
+    for first, last in spans:
+        a, b = first // stride, last // stride
+        open_ = allowed & ~closed_copies(bank)
+        s2, w2, g2 = _windows(path[a : b + 1], bank, open_, costs[a : b + 1], step, opts)
+        out = (starts < a) | (starts >= b)  # the span holds whole windows
+        order = np.argsort(np.concatenate([starts[out], s2 + a]), kind="stable")
+        starts = np.concatenate([starts[out], s2 + a])[order]
+        which = np.concatenate([which[out], w2])[order]
+        gains = np.concatenate([gains[out], g2])[order]
+    return starts, which, gains
 
 
 def _check_options(

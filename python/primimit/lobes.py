@@ -1,0 +1,135 @@
+"""Figure eights: two loops side by side turning opposite ways are lobes, not circles.
+
+A one-revolution circle copy of the duration bank fits a lobe of a figure eight as well as
+it fits a circle: a lobe drawn round is a closed loop (``docs/modes.md``, the rotated copy
+of a full circle). What tells them apart is the neighbour. A figure eight is two loops
+that turn opposite ways, one after the other, side by side: each lobe starts and ends at
+the crossing, and the lobes' centres lie on either side of it. A circle followed by a
+circle the other way round the same centre (a circle retraced) is not one, and neither
+is a circle followed, after the hand has moved on, by another loop elsewhere.
+
+:func:`lobe_spans` finds such pairs among the decoded windows (runs of windows turning one
+way, :func:`primimit.turns.window_turns`, as :func:`primimit.turns.continue_loops` reads
+them); the calibrated decoding explains each pair's span again without the bank's closed
+copies (:func:`closed_copies`), so the lobes are explained by what the set has for parts of
+a circle. Everything is read from the stream's path and the copies' geometry, nothing
+from the descriptions' names or kinds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from ._typing import FloatArray, IntArray
+from .calibration import FULL_TURN, Bank, _turn
+from .turns import CONTINUE_TURN, LOOP_TURN, window_turns
+
+__all__ = ["LOBE_REACH", "LOBE_SIDE", "closed_copies", "lobe_spans"]
+
+LOBE_REACH = 1.5
+"""Two loops are one after the other when the second starts within this many of the
+shorter loop's lengths after the first ends (only idle or undecoded frames between)."""
+
+LOBE_SIDE = 1.5
+"""Two loops lie side by side when their centres are at least this many times their mean
+radius apart (centre: mean of the path's points under the loop; radius: their RMS distance
+from it). Two circles touching at one point are 2 radii apart, a circle retraced 0."""
+
+
+def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
+    """Which of the bank's copies belong to a closed description.
+
+    A description is closed when one of its copies turns through a full circle
+    (:data:`~primimit.calibration.FULL_TURN`, by :func:`~primimit.calibration._turn`);
+    then all its copies are, the rotated ones included (cut to one revolution, some of them
+    turn less than that by their unit gradients: 271 to 336 degrees in the default set).
+    """
+    hit = _CLOSED.get(id(bank))
+    if hit is not None and hit[0] is bank:
+        return hit[1]
+    full = np.zeros(len(bank.gradients), dtype=bool)
+    for k, g in enumerate(bank.gradients):
+        if bank.owner[k] >= 0 and g.ndim == 2 and g.shape[1] == 2 and g.shape[0] >= 4:
+            full[k] = abs(_turn(np.asarray(g, dtype=np.float64))[0]) >= FULL_TURN
+    out = np.isin(bank.owner, bank.owner[full])
+    if len(_CLOSED) >= 16:
+        _CLOSED.pop(next(iter(_CLOSED)))
+    _CLOSED[id(bank)] = (bank, out)  # the bank is kept, so its id is never reused
+    return out
+
+
+_CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
+
+
+def _runs(
+    path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int
+) -> tuple[IntArray, IntArray, FloatArray]:
+    """The decoded windows' runs, in order: first and last window, summed signed turn.
+
+    A run is as in :func:`primimit.turns.continue_loops`: windows (idle ones skipped) at
+    most ``gap`` frames apart, each turning the same way by at least :data:`CONTINUE_TURN`;
+    a window turning less is a run of its own.
+    """
+    decoded = np.flatnonzero(own >= 0)
+    if decoded.size == 0:
+        return decoded, decoded, np.zeros(0)
+    turned = window_turns(path, s[decoded], n[decoded])
+    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
+    ends = s[decoded] + n[decoded]
+    joined = np.zeros(decoded.size, dtype=bool)  # window j continues window j - 1's run
+    joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[decoded[1:]] - ends[:-1] <= gap)
+    first = np.flatnonzero(~joined)
+    last = np.append(first[1:], decoded.size) - 1
+    total = np.add.reduceat(turned, first)
+    return decoded[first], decoded[last], total
+
+
+def _centre(path: FloatArray, a: int, b: int) -> tuple[FloatArray, float]:
+    """Mean point of ``path[a ..= b]`` and the RMS distance of its points from it."""
+    points = path[a : b + 1]
+    centre = points.mean(axis=0)
+    return centre, float(np.sqrt(np.mean(np.sum((points - centre) ** 2, axis=1))))
+
+
+def lobe_spans(
+    path: FloatArray, starts: IntArray, owner: IntArray, lengths: IntArray, gap: int
+) -> list[tuple[int, int]]:
+    """Frame spans ``(first, end)`` of the decoded figure eights, joined where they touch.
+
+    Windows as in :func:`primimit.turns.continue_loops` (in order, disjoint; ``owner < 0``
+    is idle). A loop is a run turning through at least :data:`LOOP_TURN` in all; two
+    consecutive runs that are both loops, turning opposite ways, one after the other
+    (:data:`LOBE_REACH`) and side by side (:data:`LOBE_SIDE`) are a figure eight's lobes,
+    and the span runs from the first's first window to the second's last.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 2.0 * np.pi, 41)[:-1]
+    >>> left = np.column_stack([np.cos(t) - 1.0, np.sin(t)])  # round one way from (0, 0)
+    >>> right = np.column_stack([1.0 - np.cos(t), np.sin(t)])  # and the other way
+    >>> path = np.vstack([left, right, [[0.0, 0.0]]])
+    >>> lobe_spans(path, np.array([0, 40]), np.array([1, 1]), np.array([40, 40]), 3)
+    [(0, 80)]
+    """
+    s = np.asarray(starts, dtype=np.int64)
+    n = np.asarray(lengths, dtype=np.int64)
+    own = np.asarray(owner, dtype=np.int64)
+    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+        return []
+    head, tail, total = _runs(path, s, n, own, gap)
+    loop = np.abs(total) >= LOOP_TURN
+    spans: list[tuple[int, int]] = []
+    for r in np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0)):
+        first, end = int(s[head[r]]), int(s[tail[r]] + n[tail[r]])
+        start, last = int(s[head[r + 1]]), int(s[tail[r + 1]] + n[tail[r + 1]])
+        if start - end > LOBE_REACH * min(end - first, last - start):
+            continue
+        (ca, ra), (cb, rb) = _centre(path, first, end), _centre(path, start, last)
+        if float(np.hypot(*(ca - cb))) < LOBE_SIDE * 0.5 * (ra + rb):
+            continue
+        if spans and first <= spans[-1][1]:
+            spans[-1] = (spans[-1][0], last)
+        else:
+            spans.append((first, last))
+    return spans
