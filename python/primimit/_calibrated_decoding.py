@@ -154,16 +154,20 @@ def _unclose_lobes(
     spans = lobe_spans(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
-    for first, last in spans:
+    if not spans:
+        return starts, which, gains
+    open_ = allowed & ~closed_copies(bank)
+    keep = np.ones(starts.size, dtype=bool)
+    parts = [(starts, which, gains)]
+    for first, last in spans:  # disjoint, in order; each holds whole windows
         a, b = first // stride, last // stride
-        open_ = allowed & ~closed_copies(bank)
+        keep &= (starts < a) | (starts >= b)
         s2, w2, g2 = _windows(path[a : b + 1], bank, open_, costs[a : b + 1], step, opts)
-        out = (starts < a) | (starts >= b)  # the span holds whole windows
-        order = np.argsort(np.concatenate([starts[out], s2 + a]), kind="stable")
-        starts = np.concatenate([starts[out], s2 + a])[order]
-        which = np.concatenate([which[out], w2])[order]
-        gains = np.concatenate([gains[out], g2])[order]
-    return starts, which, gains
+        parts.append((s2 + a, w2, g2))
+    parts[0] = (starts[keep], which[keep], gains[keep])
+    starts, which, gains = (np.concatenate(column) for column in zip(*parts, strict=True))
+    order = np.argsort(starts, kind="stable")
+    return starts[order], which[order], gains[order]
 
 
 def _check_options(
