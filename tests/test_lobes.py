@@ -51,7 +51,10 @@ def test_lobe_spans_need_opposite_loops_side_by_side() -> None:
     eight, twice, retraced = (_two_loops(k) for k in ("eight", "twice", "retraced"))
     starts, lengths = np.array([15, 59]), np.array([40, 40])
     owner = np.array([1, 1])
-    assert lobes.lobe_spans(eight, starts, owner, lengths, 3) == [(15, 99)]
+    # the span reaches out to the neighbouring decoded windows (or the path's ends)
+    assert lobes.lobe_spans(eight, starts, owner, lengths, 3) == [(0, eight.shape[0] - 1)]
+    around = np.array([0, 15, 59, 104]), np.array([2, 1, 1, 2]), np.array([8, 40, 40, 8])
+    assert lobes.lobe_spans(eight, around[0], around[1], around[2], 3) == [(8, 104)]
     assert lobes.lobe_spans(twice, starts, owner, lengths, 3) == []  # one way round
     assert lobes.lobe_spans(retraced, starts, owner, lengths, 3) == []  # one centre
     idle = np.array([1, -1])  # an idle window is no loop

@@ -111,8 +111,12 @@ def lobe_spans(
     Windows as in :func:`primimit.turns.continue_loops` (in order, disjoint; ``owner < 0``
     is idle). A loop is a run turning through at least :data:`LOOP_TURN` in all; two
     consecutive runs that are both loops, turning opposite ways, one after the other
-    (:data:`LOBE_REACH`) and side by side (:data:`LOBE_SIDE`) are a figure eight's lobes,
-    and the span runs from the first's first window to the second's last.
+    (:data:`LOBE_REACH`) and side by side (:data:`LOBE_SIDE`) are a figure eight's lobes.
+    The span runs from the end of the last decoded window before the first lobe (or the
+    path's start) to the start of the first after the second (or the path's end): the idle
+    and undecoded frames around the lobes are explained again with them. (From the first
+    lobe's first window to the second's last instead: the training motion at d = 5 / 1.4x
+    0.843 / 0.836 against 0.857 / 0.857; a lobe's first arc had started in idle frames.)
 
     Examples
     --------
@@ -139,6 +143,9 @@ def lobe_spans(
         (ca, ra), (cb, rb) = _centre(path, first, end), _centre(path, start, last)
         if float(np.hypot(*(ca - cb))) < LOBE_SIDE * 0.5 * (ra + rb):
             continue
+        # out over the idle and undecoded frames to the neighbouring windows
+        first = int(s[tail[r - 1]] + n[tail[r - 1]]) if r > 0 else 0
+        last = int(s[head[r + 2]]) if r + 2 < head.size else path.shape[0] - 1
         if spans and first <= spans[-1][1]:
             spans[-1] = (spans[-1][0], last)
         else:
