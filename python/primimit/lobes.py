@@ -23,9 +23,18 @@ import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
-from .turns import CONTINUE_TURN, LOOP_TURN, window_turns
+from .turns import CONTINUE_TURN, window_turns
 
-__all__ = ["LOBE_REACH", "LOBE_SIDE", "closed_copies", "lobe_spans"]
+__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
+
+LOBE_TURN = np.radians(240.0)
+"""A run of windows turning one way through at least this angle in all (the sum of its
+windows' :func:`~primimit.turns.window_turns`) is a loop that may be a lobe. Of 300, 270
+(:data:`primimit.turns.LOOP_TURN`), 240, 210 and 180 degrees: the training motion at
+d = 5 0.819 / 0.857 / 0.857 / 0.857 / 0.857, 1.4x 0.800 / 0.857 / 0.857 / 0.857 / 0.857,
+d = 9 0.658 / 0.730 / 0.798 / 0.798 / 0.798, d = 15 0.614 / 0.623 / 0.623 / 0.638 /
+0.638 (every other synthetic row unchanged); 240, two thirds of a revolution, is the
+largest that has the d = 9 figure (under noise a lobe's turn reads low)."""
 
 LOBE_REACH = 1.5
 """Two loops are one after the other when the second starts within this many of the
@@ -109,7 +118,7 @@ def lobe_spans(
     """Frame spans ``(first, end)`` of the decoded figure eights, joined where they touch.
 
     Windows as in :func:`primimit.turns.continue_loops` (in order, disjoint; ``owner < 0``
-    is idle). A loop is a run turning through at least :data:`LOOP_TURN` in all; two
+    is idle). A loop is a run turning through at least :data:`LOBE_TURN` in all; two
     consecutive runs that are both loops, turning opposite ways, one after the other
     (:data:`LOBE_REACH`) and side by side (:data:`LOBE_SIDE`) are a figure eight's lobes.
     The span runs from the end of the last decoded window before the first lobe (or the
@@ -133,7 +142,7 @@ def lobe_spans(
     if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
         return []
     head, tail, total = _runs(path, s, n, own, gap)
-    loop = np.abs(total) >= LOOP_TURN
+    loop = np.abs(total) >= LOBE_TURN
     spans: list[tuple[int, int]] = []
     for r in np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0)):
         first, end = int(s[head[r]]), int(s[tail[r]] + n[tail[r]])
