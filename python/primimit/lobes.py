@@ -41,20 +41,21 @@ LOBE_REACH = 1.5
 shorter loop's lengths after the first ends (only idle or undecoded frames between: the
 pause at a figure eight's crossing). On the synthetic performer the training motion's
 lobe pairs start 0.21 to 1.18 loop lengths apart; 1.0 gives the training motion at d = 9
-0.667 against 0.713 at 1.5, and no bound gives every row of ``modes_table.py`` as 1.5
+0.717 against 0.798 at 1.5, and no bound gives every row of ``modes_table.py`` as 1.5
 does. It is kept so that loops drawn far apart in time (a rest between) never pair."""
 
 LOBE_SIDE = 1.5
 """Two loops lie side by side when their centres are at least this many times their mean
 radius apart (centre: mean of the path's points under the loop; radius: their RMS distance
 from it). Two circles touching at one point are 2 radii apart, a circle retraced 0. Over
-the table's synthetic conditions, consecutive opposite loops are: the training motion's
-figure-eight lobes, 1.42 to 2.50 (1.58 to 2.50 where a closed copy explains one of them);
-its circle followed, after a transition, by the first lobe, 0.43 to 1.36; circular roof's
-circles drawn back and forth, 0.12 to 0.41; on MSRC-12 one such pair ("had enough", p11),
-0.27. Training motion F1 at d = 5 / 1.4x: 0.833 / 0.821 at 1.0, 0.843 / 0.836 at 1.2 and
-1.5, 0.793 / 0.741 at 1.8; at 0.3 (almost no side test) circular roof d = 0 0.909 -> 0.583
-and the training motion at d = 0 0.857 -> 0.772."""
+the table's synthetic conditions (runs of 270 degrees), consecutive opposite loops are:
+the training motion's figure-eight lobes, 1.42 to 2.50 (1.58 to 2.50 where a closed copy
+explains one of them); its circle followed, after a transition, by the first lobe, 0.43 to
+1.36; circular roof's circles drawn back and forth, 0.12 to 0.41; on MSRC-12 ("had
+enough", runs of 240 degrees) 0.27 to 1.16. Training motion F1 at d = 5 / 1.4x: 0.833 /
+0.821 at 1.0, 0.857 / 0.857 at 1.5 (1.2 the same at :data:`LOBE_TURN` 270), 0.807 /
+0.741 at 1.8; at 0.3 (almost no side test) circular roof 0.909 / 0.900 / 0.933 -> 0.583 /
+0.610 / 0.860 at d = 0 / d = 5 / 1.4x and the training motion at d = 0 0.857 -> 0.772."""
 
 
 def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
