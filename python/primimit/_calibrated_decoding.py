@@ -151,19 +151,26 @@ def _unclose_lobes(
     starts, which, gains = windows
     path, costs = stream
     stride = cal.STRIDE
+    closed = closed_copies(bank)
+    if not closed[which].any():  # nothing to take out (a set without full circles)
+        return starts, which, gains
     spans = lobe_spans(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
-    if not spans:
-        return starts, which, gains
-    open_ = allowed & ~closed_copies(bank)
     keep = np.ones(starts.size, dtype=bool)
     parts = [(starts, which, gains)]
     for first, last in spans:  # disjoint, in order; each holds whole windows
         a, b = first // stride, last // stride
-        keep &= (starts < a) | (starts >= b)
-        s2, w2, g2 = _windows(path[a : b + 1], bank, open_, costs[a : b + 1], step, opts)
+        lo, hi = np.searchsorted(starts, (a, b))  # the windows inside (starts sorted)
+        if not closed[which[lo:hi]].any():
+            continue  # the decoding restricted to the span is already without them
+        keep[lo:hi] = False
+        s2, w2, g2 = _windows(
+            path[a : b + 1], bank, allowed & ~closed, costs[a : b + 1], step, opts
+        )
         parts.append((s2 + a, w2, g2))
+    if len(parts) == 1:
+        return starts, which, gains
     parts[0] = (starts[keep], which[keep], gains[keep])
     starts, which, gains = (np.concatenate(column) for column in zip(*parts, strict=True))
     order = np.argsort(starts, kind="stable")
