@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from primimit import PrimitiveSet, calibration, classify, lobes
+from primimit._calibrated_decoding import _windows, _windows_apart
 from primimit._typing import FloatArray
 
 
@@ -71,3 +72,24 @@ def test_closed_copies_are_the_circles_of_the_set() -> None:
     kinds = np.array([ps[int(o)].kind if o >= 0 else "idle" for o in bank.owner])
     assert np.array_equal(closed, kinds == "circle")
     assert lobes.closed_copies(bank) is closed  # cached per bank
+
+
+def test_spans_decoded_in_one_call_as_each_alone() -> None:
+    bank = calibration.duration_bank(PrimitiveSet.default(), stride=calibration.STRIDE)
+    rng = np.random.default_rng(3)
+    t = np.arange(400.0)
+    path = np.column_stack([40 * np.cos(t / 7), 30 * np.sin(t / 5)]) + rng.normal(0, 2, (400, 2))
+    costs = rng.uniform(0.5, 1.0, 400)
+    allowed = ~lobes.closed_copies(bank)
+    opts = {"kernel": "fast", "threads": 1}
+    spans = [(10, 80), (81, 200), (250, 399)]
+    together = _windows_apart(path, spans, bank, allowed, costs, 0.0, opts)
+    alone = [
+        _windows(path[a : b + 1], bank, allowed, costs[a : b + 1], 0.0, opts) for a, b in spans
+    ]
+    assert together[0].size > 10
+    assert together[0].tolist() == [
+        int(s) + a for (a, _), w in zip(spans, alone, strict=True) for s in w[0]
+    ]
+    assert together[1].tolist() == [int(k) for w in alone for k in w[1]]
+    np.testing.assert_allclose(together[2], np.concatenate([w[2] for w in alone]), rtol=1e-9)

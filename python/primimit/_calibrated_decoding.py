@@ -116,15 +116,19 @@ def _windows(
     costs: FloatArray,
     step: float,
     opts: dict[str, Any],
+    scale: float = 1.0,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
-    """The decoded windows of ``path`` among the ``allowed`` copies: starts, copies, gains."""
+    """The decoded windows of ``path`` among the ``allowed`` copies: starts, copies, gains.
+
+    The penalty is ``scale`` times the mode's (for :func:`_windows_apart`).
+    """
     chosen = np.flatnonzero(allowed)
     starts, which, gains = _core.decode(
         np.ascontiguousarray(path),
         [bank.gradients[i] for i in chosen],
         np.ascontiguousarray(bank.chance[chosen]),
         cal.KAPPA,
-        cal.PENALTY / cal.STRIDE,
+        cal.PENALTY / cal.STRIDE * scale,
         float(step),
         opts["kernel"],
         int(opts["threads"]),
@@ -158,23 +162,63 @@ def _unclose_lobes(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
     keep = np.ones(starts.size, dtype=bool)
-    parts = [(starts, which, gains)]
+    redo: list[tuple[int, int]] = []
     for first, last in spans:  # disjoint, in order; each holds whole windows
         a, b = first // stride, last // stride
         lo, hi = np.searchsorted(starts, (a, b))  # the windows inside (starts sorted)
-        if not closed[which[lo:hi]].any():
-            continue  # the decoding restricted to the span is already without them
-        keep[lo:hi] = False
-        s2, w2, g2 = _windows(
-            path[a : b + 1], bank, allowed & ~closed, costs[a : b + 1], step, opts
-        )
-        parts.append((s2 + a, w2, g2))
-    if len(parts) == 1:
+        if closed[which[lo:hi]].any():  # else the decoding there is already without them
+            keep[lo:hi] = False
+            redo.append((a, b))
+    if not redo:
         return starts, which, gains
-    parts[0] = (starts[keep], which[keep], gains[keep])
-    starts, which, gains = (np.concatenate(column) for column in zip(*parts, strict=True))
+    s2, w2, g2 = _windows_apart(path, redo, bank, allowed & ~closed, costs, step, opts)
+    starts = np.concatenate([starts[keep], s2])
     order = np.argsort(starts, kind="stable")
-    return starts[order], which[order], gains[order]
+    return (
+        starts[order],
+        np.concatenate([which[keep], w2])[order],
+        np.concatenate([gains[keep], g2])[order],
+    )
+
+
+BARRIER = 1e6
+""":func:`_windows_apart` divides the boundary factors by this and multiplies the penalty
+by it, so that a window starting or ending between two spans pays ``BARRIER`` penalties
+(the factors must lie in [0, 1]) and a window in a span pays what it pays alone."""
+
+
+def _windows_apart(
+    path: FloatArray,
+    spans: list[tuple[int, int]],
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    costs: FloatArray,
+    step: float,
+    opts: dict[str, Any],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The windows of each span ``path[a ..= b]`` decoded on its own, in one call.
+
+    The spans are laid end to end, each followed by the path standing still for longer
+    than any copy (so no window reaches from one span into the next), where no window may
+    start or end (:data:`BARRIER`); starts are returned in ``path``'s gradients.
+    """
+    gap = int(bank.lengths[allowed].max()) + 1  # longer than any copy that may fit
+    rows: list[FloatArray] = []
+    factors: list[FloatArray] = []
+    offsets: list[int] = []
+    at = 0
+    for a, b in spans:
+        offsets.append(at - a)
+        rows += [path[a : b + 1], np.repeat(path[b : b + 1], gap, axis=0)]
+        factors += [costs[a : b + 1] / BARRIER, np.ones(gap)]
+        at += b - a + 1 + gap
+    s2, w2, g2 = _windows(
+        np.vstack(rows), bank, allowed, np.concatenate(factors), step, opts, BARRIER
+    )
+    # each window back to its span: the last span starting at or before it
+    bounds = np.asarray([o + a for o, (a, _) in zip(offsets, spans, strict=True)])
+    shift = np.asarray(offsets)[np.searchsorted(bounds, s2, side="right") - 1]
+    return s2 - shift, w2, g2
 
 
 def _check_options(

@@ -106,11 +106,19 @@ def _runs(
     return decoded[first], decoded[last], total
 
 
-def _centre(path: FloatArray, a: int, b: int) -> tuple[FloatArray, float]:
-    """Mean point of ``path[a ..= b]`` and the RMS distance of its points from it."""
-    points = path[a : b + 1]
-    centre = points.mean(axis=0)
-    return centre, float(np.sqrt(np.mean(np.sum((points - centre) ** 2, axis=1))))
+def _centres(path: FloatArray, a: IntArray, b: IntArray) -> tuple[FloatArray, FloatArray]:
+    """Mean points of the stretches ``path[a ..= b]`` and their points' RMS distances."""
+    # prefix sums of the coordinates and squared norms (from the first point), per column
+    x, y = path[:, 0] - path[0, 0], path[:, 1] - path[0, 1]
+    sums = np.zeros((3, path.shape[0] + 1))
+    for row, column in zip(sums, (x, y, x * x + y * y), strict=True):
+        np.cumsum(column, out=row[1:])
+    sums = sums.T
+    count = (b - a + 1).astype(np.float64)[:, None]
+    stretch = (sums[b + 1] - sums[a]) / count
+    mean = stretch[:, :2]
+    spread = stretch[:, 2] - np.sum(mean * mean, axis=1)
+    return mean + path[0], np.sqrt(np.maximum(spread, 0.0))
 
 
 def lobe_spans(
@@ -144,20 +152,23 @@ def lobe_spans(
         return []
     head, tail, total = _runs(path, s, n, own, gap)
     loop = np.abs(total) >= LOBE_TURN
+    r = np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0))
+    first, end = s[head[r]], s[tail[r]] + n[tail[r]]
+    start, last = s[head[r + 1]], s[tail[r + 1]] + n[tail[r + 1]]
+    near = start - end <= LOBE_REACH * np.minimum(end - first, last - start)
+    r, first, end, start, last = r[near], first[near], end[near], start[near], last[near]
+    if r.size == 0:
+        return []
+    centre, radius = _centres(path, np.concatenate([first, start]), np.concatenate([end, last]))
+    (ca, cb), (ra, rb) = np.split(centre, 2), np.split(radius, 2)
+    r = r[np.hypot(*(ca - cb).T) >= LOBE_SIDE * 0.5 * (ra + rb)]
+    # out over the idle and undecoded frames to the neighbouring windows
+    before = np.where(r > 0, s[tail[r - 1]] + n[tail[r - 1]], 0)
+    after = np.where(r + 2 < head.size, s[head[np.minimum(r + 2, head.size - 1)]], len(path) - 1)
     spans: list[tuple[int, int]] = []
-    for r in np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0)):
-        first, end = int(s[head[r]]), int(s[tail[r]] + n[tail[r]])
-        start, last = int(s[head[r + 1]]), int(s[tail[r + 1]] + n[tail[r + 1]])
-        if start - end > LOBE_REACH * min(end - first, last - start):
-            continue
-        (ca, ra), (cb, rb) = _centre(path, first, end), _centre(path, start, last)
-        if float(np.hypot(*(ca - cb))) < LOBE_SIDE * 0.5 * (ra + rb):
-            continue
-        # out over the idle and undecoded frames to the neighbouring windows
-        first = int(s[tail[r - 1]] + n[tail[r - 1]]) if r > 0 else 0
-        last = int(s[head[r + 2]]) if r + 2 < head.size else path.shape[0] - 1
-        if spans and first <= spans[-1][1]:
-            spans[-1] = (spans[-1][0], last)
+    for lo, hi in zip(before.tolist(), after.tolist(), strict=True):
+        if spans and lo <= spans[-1][1]:
+            spans[-1] = (spans[-1][0], hi)
         else:
-            spans.append((first, last))
+            spans.append((lo, hi))
     return spans
