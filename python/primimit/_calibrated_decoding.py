@@ -156,8 +156,8 @@ def _unclose_lobes(
     path, costs = stream
     stride = cal.STRIDE
     closed = closed_copies(bank)
-    if not closed[which].any():  # nothing to take out (a set without full circles)
-        return starts, which, gains
+    if not closed[which].any() or not (allowed & ~closed & (bank.owner >= 0)).any():
+        return starts, which, gains  # nothing to take out, or nothing to explain lobes with
     spans = lobe_spans(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
