@@ -504,7 +504,8 @@ copies. The rotated copies are cut to one revolution first (by :func:`_turn`; th
 set's circles turn 410 to 440 degrees), so a rotated copy closes and chains round after
 round: circular roof F1 0.79 / 0.79 / 0.60 / 0.78 -> 0.91 / 0.87 / 0.81 / 0.93 at d = 0 /
 d = 5 / 0.7x / 1.4x, but the training motion at d = 5 0.86 -> 0.72 (closed circles also fit
-the figure eight's lobes; ``docs/modes.md``)."""
+the figure eight's lobes; ``docs/modes.md``; :mod:`primimit.lobes` now decodes two
+opposite lobes side by side again without the closed copies: 0.86)."""
 
 FULL_TURN = np.radians(300.0)
 """A description whose direction turns through at least this angle (:func:`_turn`) is a
