@@ -5,7 +5,8 @@ smoothed stream, read every :data:`~primimit.calibration.STRIDE`-th frame with s
 the local noise floor zeroed (:mod:`primimit.floor`), is explained by the non-overlapping
 windows of the duration bank with the largest total chance-calibrated gain
 (``primimit._core.decode``, a window between two stops paying less:
-:func:`~primimit.calibration.boundary_costs`); loops take over the windows that go on
+:func:`~primimit.calibration.boundary_costs`); a figure eight's lobes are decoded again
+without the closed copies (:mod:`primimit.lobes`); loops take over the windows that go on
 turning their way (:mod:`primimit.turns`), and windows of one description merge
 (:func:`~primimit.validation.merge_windows`). Validation is the caller's
 (``primimit.classification``, :func:`~primimit.validation.local_valid`).
@@ -26,6 +27,7 @@ from .classification import Responses, _Decoded, respond
 from .encoding import in_range
 from .errors import ParameterError
 from .floor import floored_path
+from .lobes import closed_copies, lobe_spans
 from .primitives import PrimitiveSet
 from .turns import continue_loops
 from .validation import MERGE_GAP, merge_windows
@@ -81,20 +83,12 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # else steps below the local floor are zeroed in the path (`floor`: the stream's)
     path, step = smoothed[::stride], opts["min_step"] * stride
     path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
-    chosen = np.flatnonzero(allowed)
-    starts, which, gains = _core.decode(
-        np.ascontiguousarray(path),
-        [bank.gradients[i] for i in chosen],
-        np.ascontiguousarray(bank.chance[chosen]),
-        cal.KAPPA,
-        cal.PENALTY / stride,
-        float(step),
-        opts["kernel"],
-        int(opts["threads"]),
-        # stops are read on the smoothed stream against its one floor (as measured)
-        cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor)),
+    # stops are read on the smoothed stream against its one floor (as measured)
+    costs = cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor))
+    starts, which, gains = _windows(path, bank, allowed, costs, step, opts)
+    starts, which, gains = _unclose_lobes(
+        smoothed, (starts, which, gains), (path, costs), bank, allowed, step, opts
     )
-    which = chosen[which]
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     starts, owner, lengths = continue_loops(
         smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
@@ -120,6 +114,118 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     keep = owner >= 0
     table = merge_windows(starts[keep], owner[keep], gains[keep], lengths[keep], MERGE_GAP)
     return _Decoded(Responses(best, response, matrix), table, idle)
+
+
+def _windows(
+    path: FloatArray,
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    costs: FloatArray,
+    step: float,
+    opts: dict[str, Any],
+    scale: float = 1.0,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The decoded windows of ``path`` among the ``allowed`` copies: starts, copies, gains.
+
+    The penalty is ``scale`` times the mode's (for :func:`_windows_apart`).
+    """
+    chosen = np.flatnonzero(allowed)
+    starts, which, gains = _core.decode(
+        np.ascontiguousarray(path),
+        [bank.gradients[i] for i in chosen],
+        np.ascontiguousarray(bank.chance[chosen]),
+        cal.KAPPA,
+        cal.PENALTY / cal.STRIDE * scale,
+        float(step),
+        opts["kernel"],
+        int(opts["threads"]),
+        np.ascontiguousarray(costs),
+    )
+    return np.asarray(starts), chosen[which], np.asarray(gains)
+
+
+def _unclose_lobes(
+    smoothed: FloatArray,
+    windows: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray],
+    stream: tuple[FloatArray, FloatArray],
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    step: float,
+    opts: dict[str, Any],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The windows with each figure eight's span decoded again without closed copies.
+
+    Spans by :func:`primimit.lobes.lobe_spans`, copies by
+    :func:`primimit.lobes.closed_copies`; ``stream`` is the decoded path and its boundary
+    costs, the windows are in its (decimated) gradients.
+    """
+    starts, which, gains = windows
+    path, costs = stream
+    stride = cal.STRIDE
+    closed = closed_copies(bank)
+    if not closed[which].any() or not (allowed & ~closed & (bank.owner >= 0)).any():
+        return starts, which, gains  # nothing to take out, or nothing to explain lobes with
+    spans = lobe_spans(
+        smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
+    )
+    keep = np.ones(starts.size, dtype=bool)
+    redo: list[tuple[int, int]] = []
+    for first, last in spans:  # disjoint, in order; each holds whole windows
+        a, b = first // stride, last // stride
+        lo, hi = np.searchsorted(starts, (a, b))  # the windows inside (starts sorted)
+        if closed[which[lo:hi]].any():  # else the decoding there is already without them
+            keep[lo:hi] = False
+            redo.append((a, b))
+    if not redo:
+        return starts, which, gains
+    s2, w2, g2 = _windows_apart(path, redo, bank, allowed & ~closed, costs, step, opts)
+    starts = np.concatenate([starts[keep], s2])
+    order = np.argsort(starts, kind="stable")
+    return (
+        starts[order],
+        np.concatenate([which[keep], w2])[order],
+        np.concatenate([gains[keep], g2])[order],
+    )
+
+
+BARRIER = 1e6
+""":func:`_windows_apart` divides the boundary factors by this and multiplies the penalty
+by it, so that a window starting or ending between two spans pays ``BARRIER`` penalties
+(the factors must lie in [0, 1]) and a window in a span pays what it pays alone."""
+
+
+def _windows_apart(
+    path: FloatArray,
+    spans: list[tuple[int, int]],
+    bank: cal.Bank,
+    allowed: npt.NDArray[np.bool_],
+    costs: FloatArray,
+    step: float,
+    opts: dict[str, Any],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+    """The windows of each span ``path[a ..= b]`` decoded on its own, in one call.
+
+    The spans are laid end to end, each followed by the path standing still for longer
+    than any copy (so no window reaches from one span into the next), where no window may
+    start or end (:data:`BARRIER`); starts are returned in ``path``'s gradients.
+    """
+    gap = int(bank.lengths[allowed].max()) + 1  # longer than any copy that may fit
+    rows: list[FloatArray] = []
+    factors: list[FloatArray] = []
+    offsets: list[int] = []
+    at = 0
+    for a, b in spans:
+        offsets.append(at - a)
+        rows += [path[a : b + 1], np.repeat(path[b : b + 1], gap, axis=0)]
+        factors += [costs[a : b + 1] / BARRIER, np.ones(gap)]
+        at += b - a + 1 + gap
+    s2, w2, g2 = _windows(
+        np.vstack(rows), bank, allowed, np.concatenate(factors), step, opts, BARRIER
+    )
+    # each window back to its span: the last span starting at or before it
+    bounds = np.asarray([o + a for o, (a, _) in zip(offsets, spans, strict=True)])
+    shift = np.asarray(offsets)[np.searchsorted(bounds, s2, side="right") - 1]
+    return s2 - shift, w2, g2
 
 
 def _check_options(
