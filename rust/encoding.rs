@@ -80,7 +80,9 @@ fn unit_step(from: &[f64], to: &[f64], min_step: f64, out: &mut [f64]) {
     let norm = norm.sqrt();
     if norm.is_finite() && norm > TINY {
         if norm >= min_step {
-            out.iter_mut().for_each(|o| *o /= norm);
+            for o in out.iter_mut() {
+                *o /= norm;
+            }
         } else {
             out.fill(0.0);
         }
@@ -94,11 +96,15 @@ fn unit_step(from: &[f64], to: &[f64], min_step: f64, out: &mut [f64]) {
         out.fill(0.0);
         return;
     }
-    out.iter_mut().for_each(|o| *o /= largest);
+    for o in out.iter_mut() {
+        *o /= largest;
+    }
     let scaled = out.iter().map(|o| o * o).sum::<f64>().sqrt();
     // the step's length is 2 * largest * scaled, compared without forming it
     if largest * scaled >= 0.5 * min_step {
-        out.iter_mut().for_each(|o| *o /= scaled);
+        for o in out.iter_mut() {
+            *o /= scaled;
+        }
     } else {
         out.fill(0.0);
     }
@@ -202,7 +208,12 @@ impl GradientStream {
                 let mut unit = [0.0; D];
                 for (u, e) in energy.iter_mut().enumerate() {
                     let at = (start + u) * D;
-                    unit_step(&data[at..at + D], &data[at + D..at + 2 * D], min_step, &mut unit);
+                    unit_step(
+                        &data[at..at + D],
+                        &data[at + D..at + 2 * D],
+                        min_step,
+                        &mut unit,
+                    );
                     let mut sum = 0.0;
                     for (part, &x) in parts.iter_mut().zip(&unit) {
                         part[u] = x;
