@@ -253,3 +253,46 @@ def test_a_body_that_cannot_be_measured_still_classifies(
     assert main(["imitate", str(table), "--out", str(tmp_path / "robot")]) == 1
     err = capsys.readouterr().err
     assert "cannot measure the performer's body (arm_length['left']" in err
+
+
+def test_match_labels_a_cut_gesture_with_each_mode(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from primimit import PrimitiveSet, synth
+    from primimit.matching import match
+    from primimit.pipeline import streams_from_file
+
+    motion = synth.default_training_motion()
+    path = str(motion.save(tmp_path / "m.npz"))
+    circle = next(t for t in motion.truth if t.arm == "left" and t.name == "circle_large")
+    frames = f"{circle.start_frame}-{circle.end_frame}"
+    x = streams_from_file(path).endpoints["left"][circle.start_frame : circle.end_frame + 1]
+    for mode in ("paper", "calibrated", "dtw"):
+        out = tmp_path / f"{mode}.json"
+        args = ["match", path, "--frames", frames, "--classifier", mode, "--json", str(out)]
+        assert main(args) == 0
+        assert "left" in capsys.readouterr().out
+        doc = json.loads(out.read_text())
+        expected = match(x, PrimitiveSet.default(), mode=mode)
+        assert doc["streams"]["left"]["name"] == expected.name
+        assert doc["streams"]["left"]["kind"] == "circle"
+        assert list(doc["streams"]["left"]["distances"].values()) == expected.distances.tolist()
+    assert main(["match", path, "--frames", "60-20"]) == 1
+    assert "--frames: expected FIRST < LAST" in capsys.readouterr().err
+
+
+def test_match_names_an_untracked_frame(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from primimit import synth
+
+    motion = synth.default_training_motion()
+    figure = motion.figure.copy()
+    figure[200:260, motion.joint_names.index("left_wrist")] = np.nan  # too long to fill
+    table = tmp_path / "tracked.npz"
+    np.savez(
+        table, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
+    )
+    assert main(["match", str(table), "--frames", "150-250"]) == 1
+    assert "left hand: untracked at frame 200" in capsys.readouterr().err
+    assert main(["match", str(table), "--frames", "20-54"]) == 0

@@ -42,8 +42,8 @@ def test_cli_lines_run(tmp_path: Path) -> None:
     assert demo.returncode == 0, demo.stderr
     assert (tmp_path / "primimit-demo" / "results.json").is_file()
     assert (tmp_path / "primimit-demo" / "report.html").is_file()
-    commands = re.findall(r"^primimit (?:classify|imitate|evaluate) .*$", README, flags=re.M)
-    assert len(commands) == 3
+    commands = re.findall(r"^primimit (?:classify|imitate|evaluate|match) .*$", README, flags=re.M)
+    assert len(commands) == 4
     for line in commands:
         run = subprocess.run(
             [sys.executable, "-m", "primimit", *line.split()[1:]],
@@ -54,5 +54,7 @@ def test_cli_lines_run(tmp_path: Path) -> None:
             check=False,
         )
         assert run.returncode == 0, run.stderr
+        if line.startswith("primimit match"):  # the training motion's large circle
+            assert "circle" in run.stdout.splitlines()[1], run.stdout
     assert (tmp_path / "segments.json").is_file()
     assert (tmp_path / "robot" / "torso.bvh").is_file()

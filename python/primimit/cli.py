@@ -18,12 +18,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
+import numpy as np
+
 from ._fileio import write_atomic
 from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .evaluate import Validity
+from .matching import MATCH_MODES, match
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
 from .validation import VALIDATION_WINDOW
@@ -136,6 +139,65 @@ def cmd_classify(args: argparse.Namespace) -> int:
         write_atomic(args.csv, _segment_csv(results))
     # after the files: a reader that stops early (`| head`) must not cost them
     print(_table(results))
+    return 0
+
+
+def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
+    """``FIRST-LAST`` (inclusive, as the classify table prints them), or every frame."""
+    if text is None:
+        return 0, n_frames - 1
+    first, sep, last = text.partition("-")
+    if not (sep and first.isdigit() and last.isdigit()):
+        raise ParameterError(f"--frames: expected FIRST-LAST, e.g. 120-184, got {text!r}")
+    a, b = int(first), int(last)
+    if not a < b < n_frames:
+        raise ParameterError(
+            f"--frames: expected FIRST < LAST < {n_frames} (the recording's frames), got {text}"
+        )
+    return a, b
+
+
+def cmd_match(args: argparse.Namespace) -> int:
+    primitives = _load_primitives(args.primitives)
+    streams = streams_from_file(args.trajectory, format=args.format)
+    n_frames = next(iter(streams.endpoints.values())).shape[0]
+    first, last = _frame_range(args.frames, n_frames)
+    found = {}
+    for arm, stream in streams.endpoints.items():
+        piece = stream[first : last + 1]
+        untracked = np.flatnonzero(~np.isfinite(piece).all(axis=1))
+        if untracked.size:
+            raise ParameterError(
+                f"{arm} hand: untracked at frame {first + int(untracked[0])}, a gap the "
+                f"cleaning could not fill; cut around it with --frames: {streams.source}"
+            )
+        own = arm if args.arms == "same" else None
+        found[arm] = match(piece, primitives, length=args.length, arm=own, mode=args.classifier)
+    if args.json:
+        doc = {
+            "source": streams.source,
+            "frames": [first, last],
+            "mode": args.classifier,
+            "length": args.length,
+            "streams": {
+                arm: {
+                    "name": m.name,
+                    "kind": m.kind,
+                    "index": m.index,
+                    "distances": dict(zip(primitives.names, m.distances.tolist(), strict=True)),
+                }
+                for arm, m in found.items()
+            },
+        }
+        write_atomic(args.json, _strict_json(doc))
+    print(f"{'arm':<7}{'frames':>12}  {'closest':<22}{'kind':<8}{'distance':>10}  next")
+    for arm, m in found.items():
+        order = [int(i) for i in np.argsort(m.distances, kind="stable")[:3]]
+        rest = ", ".join(f"{primitives.names[i]} {m.distances[i]:.3g}" for i in order[1:])
+        print(
+            f"{arm:<7}{f'{first}-{last}':>12}  {m.name:<22}{m.kind:<8}"
+            f"{m.distances[m.index]:>10.3g}  {rest}"
+        )
     return 0
 
 
@@ -445,6 +507,30 @@ def _parser() -> argparse.ArgumentParser:
     )
     common(cls)
     cls.set_defaults(run=cmd_classify)
+
+    mt = sub.add_parser("match", help="label a pre-cut gesture by its closest description")
+    mt.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
+    mt.add_argument("--frames", help="the gesture's frames FIRST-LAST (default: all)")
+    mt.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
+    mt.add_argument("--format", help="override the guessed file format")
+    mt.add_argument("--json", help="write each hand's closest description and distances here")
+    mt.add_argument(
+        "--length", type=int, default=32, help="common length in gradients (default 32)"
+    )
+    mt.add_argument(
+        "--arms",
+        choices=("all", "same"),
+        default="all",
+        help="compare each hand with all descriptions or its own arm's",
+    )
+    mt.add_argument(
+        "--classifier",
+        choices=MATCH_MODES,
+        default="paper",
+        help="Eq. 3 after resampling (default), banded DTW over the chance level "
+        "(calibrated) or unbanded DTW (dtw); docs/modes.md",
+    )
+    mt.set_defaults(run=cmd_match)
     return parser
 
 
