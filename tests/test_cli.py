@@ -4,11 +4,34 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from primimit.cli import main
+
+ARM_JOINTS = ("left_shoulder", "right_shoulder", "left_wrist", "right_wrist")
+
+
+def _arm_table(path: Path, wrist: np.ndarray, *, positions: np.ndarray | None = None) -> Path:
+    """A tracking table of two shoulders 50 px apart and two wrists (the right one the left
+    one shifted by the shoulders' offset), or the given ``(n, 4, 2)`` positions."""
+    if positions is None:
+        shoulder, apart = np.zeros_like(wrist), np.array([50.0, 0.0])
+        positions = np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1)
+    np.savez(path, positions=positions, joint_names=np.array(ARM_JOINTS), units="px", fps=30.0)
+    return path
+
+
+def _figure_table(path: Path, motion: Any) -> Path:
+    """The performer's whole figure as a tracking table, its left wrist lost in 200-259."""
+    figure = motion.figure.copy()
+    figure[200:260, motion.joint_names.index("left_wrist")] = np.nan  # too long to fill
+    np.savez(
+        path, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
+    )
+    return path
 
 
 def test_classify_writes_json_and_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -87,12 +110,7 @@ def test_evaluate_scores_a_motion_and_says_which_gaps_it_bridged(
 
     # The same figure as a tracking table with a 2 s tracker gap in the left wrist: the
     # cleaning keeps it (too long to interpolate), the evaluation bridges it and says so.
-    figure = motion.figure.copy()
-    figure[200:260, motion.joint_names.index("left_wrist")] = np.nan
-    table = tmp_path / "tracked.npz"
-    np.savez(
-        table, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
-    )
+    table = _figure_table(tmp_path / "tracked.npz", motion)
     truth = tmp_path / "truth.csv"
     truth.write_text(
         "arm,start_frame,end_frame,name,kind\n"
@@ -192,16 +210,7 @@ def test_a_closed_stdout_stops_quietly_after_writing_the_files(
 def test_evaluate_refuses_truth_rows_that_could_only_count_as_misses(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], row: str, message: str
 ) -> None:
-    path = tmp_path / "m.npz"
-    wrist = np.column_stack([np.arange(40.0), np.full(40, 60.0)])
-    shoulder, apart = np.zeros((40, 2)), np.array([50.0, 0.0])
-    np.savez(
-        path,
-        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
-        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
-        units="px",
-        fps=30.0,
-    )
+    path = _arm_table(tmp_path / "m.npz", np.column_stack([np.arange(40.0), np.full(40, 60.0)]))
     truth = tmp_path / "truth.csv"
     truth.write_text(f"arm,start_frame,end_frame,name,kind\n{row}\n")
     assert main(["evaluate", str(path), "--truth", str(truth)]) == 1
@@ -213,16 +222,8 @@ def test_evaluate_json_is_strict_json_with_null_for_what_was_not_measured(
 ) -> None:
     # No description fits a 12-frame stream: no valid segment, so no per-segment RMS. It
     # was written as a bare NaN, which jq, browsers and other languages refuse.
-    path = tmp_path / "short.npz"
     wrist = np.column_stack([np.arange(12.0) * 3, np.full(12, 60.0)])
-    shoulder, apart = np.zeros((12, 2)), np.array([50.0, 0.0])
-    np.savez(
-        path,
-        positions=np.stack([shoulder, shoulder + apart, wrist, wrist + apart], axis=1),
-        joint_names=np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"]),
-        units="px",
-        fps=30.0,
-    )
+    path = _arm_table(tmp_path / "short.npz", wrist)
     truth = tmp_path / "truth.csv"
     truth.write_text("arm,start_frame,end_frame,name,kind\nleft,0,11,x,line\n")
     out = tmp_path / "scores.json"
@@ -245,9 +246,7 @@ def test_a_body_that_cannot_be_measured_still_classifies(
     positions[:, 0] = positions[:, 2] = [120.0, 100.0]  # left shoulder = left wrist
     positions[:, 1] = [80.0, 100.0]
     positions[:, 3] = np.column_stack([60.0 + 2.0 * np.arange(n), np.full(n, 140.0)])
-    names = np.array(["left_shoulder", "right_shoulder", "left_wrist", "right_wrist"])
-    table = tmp_path / "arms.npz"
-    np.savez(table, positions=positions, joint_names=names, units="px", fps=30.0)
+    table = _arm_table(tmp_path / "arms.npz", positions[:, 2], positions=positions)
     assert main(["classify", str(table)]) == 0
     capsys.readouterr()
     assert main(["imitate", str(table), "--out", str(tmp_path / "robot")]) == 1
@@ -287,12 +286,7 @@ def test_match_names_an_untracked_frame(
     from primimit import synth
 
     motion = synth.default_training_motion()
-    figure = motion.figure.copy()
-    figure[200:260, motion.joint_names.index("left_wrist")] = np.nan  # too long to fill
-    table = tmp_path / "tracked.npz"
-    np.savez(
-        table, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
-    )
+    table = _figure_table(tmp_path / "tracked.npz", motion)
     assert main(["match", str(table), "--frames", "150-250"]) == 1
     assert "left hand: untracked at frame 200" in capsys.readouterr().err
     assert main(["match", str(table), "--frames", "20-54"]) == 0

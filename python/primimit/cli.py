@@ -97,6 +97,15 @@ def _table(results: dict[str, Classification]) -> str:
     return "\n".join(lines)
 
 
+def _arms_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--arms",
+        choices=("all", "same"),
+        default="all",
+        help="compare each hand with all descriptions (paper) or its own arm's",
+    )
+
+
 def _classifier_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--classifier",
@@ -431,12 +440,7 @@ def _parser() -> argparse.ArgumentParser:
             f"starting within {VALIDATION_WINDOW} frames (calibrated)"
         )
         p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
-        p.add_argument(
-            "--arms",
-            choices=("all", "same"),
-            default="all",
-            help="compare each hand with all descriptions (paper) or its own arm's",
-        )
+        _arms_option(p)
         _classifier_option(p)
 
     demo = sub.add_parser("demo", help="run the pipeline on the built-in synthetic motions")
@@ -517,12 +521,7 @@ def _parser() -> argparse.ArgumentParser:
     mt.add_argument(
         "--length", type=int, default=32, help="common length in gradients (default 32)"
     )
-    mt.add_argument(
-        "--arms",
-        choices=("all", "same"),
-        default="all",
-        help="compare each hand with all descriptions or its own arm's",
-    )
+    _arms_option(mt)
     mt.add_argument(
         "--classifier",
         choices=MATCH_MODES,
