@@ -29,6 +29,7 @@ from .errors import ParameterError
 from .floor import floored_path
 from .lobes import closed_copies, lobe_spans
 from .primitives import PrimitiveSet
+from .revolutions import nearest_closed, revolution_runs
 from .turns import continue_loops
 from .validation import MERGE_GAP, merge_windows
 
@@ -86,12 +87,20 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # stops are read on the smoothed stream against its one floor (as measured)
     costs = cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor))
     starts, which, gains = _windows(path, bank, allowed, costs, step, opts)
-    starts, which, gains = _unclose_lobes(
+    starts, which, gains, eights = _unclose_lobes(
         smoothed, (starts, which, gains), (path, costs), bank, allowed, step, opts
     )
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
+    owner = bank.owner[which]
+    loops = np.zeros(starts.size, dtype=bool)
+    eights = [(a * stride, b * stride) for a, b in eights]
+    for first, last in revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, eights):
+        a, b = int(starts[first]), int(starts[last] + lengths[last])
+        circle = nearest_closed(smoothed[a : b + 1 : stride], bank, allowed)
+        if circle >= 0:
+            owner[first : last + 1], loops[first : last + 1] = circle, True
     starts, owner, lengths = continue_loops(
-        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
+        smoothed, starts, owner, lengths, MERGE_GAP, floor / stride, loops
     )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)
@@ -152,19 +161,21 @@ def _unclose_lobes(
     allowed: npt.NDArray[np.bool_],
     step: float,
     opts: dict[str, Any],
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray, list[tuple[int, int]]]:
     """The windows with each figure eight's span decoded again without closed copies.
 
     Spans by :func:`primimit.lobes.lobe_spans`, copies by
     :func:`primimit.lobes.closed_copies`; ``stream`` is the decoded path and its boundary
-    costs, the windows are in its (decimated) gradients.
+    costs, the windows are in its (decimated) gradients. The figure eights' spans are
+    returned last (``(a, b)``, decimated gradients; also those already decoded without
+    closed copies).
     """
     starts, which, gains = windows
     path, costs = stream
     stride = cal.STRIDE
     closed = closed_copies(bank)
     if not closed[which].any() or not (allowed & ~closed & (bank.owner >= 0)).any():
-        return starts, which, gains  # nothing to take out, or nothing to explain lobes with
+        return starts, which, gains, []  # nothing to take out, or nothing to explain lobes with
     spans = lobe_spans(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
@@ -176,8 +187,9 @@ def _unclose_lobes(
         if closed[which[lo:hi]].any():  # else the decoding there is already without them
             keep[lo:hi] = False
             redo.append((a, b))
+    found = [(a // stride, b // stride) for a, b in spans]
     if not redo:
-        return starts, which, gains
+        return starts, which, gains, found
     s2, w2, g2 = _windows_apart(path, redo, bank, allowed & ~closed, costs, step, opts)
     starts = np.concatenate([starts[keep], s2])
     order = np.argsort(starts, kind="stable")
@@ -185,6 +197,7 @@ def _unclose_lobes(
         starts[order],
         np.concatenate([which[keep], w2])[order],
         np.concatenate([gains[keep], g2])[order],
+        found,
     )
 
 

@@ -25,7 +25,7 @@ from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
 from .turns import CONTINUE_TURN, window_turns
 
-__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
+__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans", "turning_runs"]
 
 LOBE_TURN = np.radians(240.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -83,19 +83,22 @@ def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
 _CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
 
 
-def _runs(
+def turning_runs(
     path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int
-) -> tuple[IntArray, IntArray, FloatArray]:
+) -> tuple[IntArray, IntArray, FloatArray, FloatArray]:
     """The decoded windows' runs, in order: first and last window, summed signed turn.
 
     A run is as in :func:`primimit.turns.continue_loops`: windows (idle ones skipped) at
     most ``gap`` frames apart, each turning the same way by at least :data:`CONTINUE_TURN`;
-    a window turning less is a run of its own.
+    a window turning less is a run of its own. Last, every window's own turn
+    (:func:`~primimit.turns.window_turns`; 0 for idle ones).
     """
     decoded = np.flatnonzero(own >= 0)
+    every = np.zeros(s.size)
     if decoded.size == 0:
-        return decoded, decoded, np.zeros(0)
+        return decoded, decoded, np.zeros(0), every
     turned = window_turns(path, s[decoded], n[decoded])
+    every[decoded] = turned
     sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
     ends = s[decoded] + n[decoded]
     joined = np.zeros(decoded.size, dtype=bool)  # window j continues window j - 1's run
@@ -103,7 +106,7 @@ def _runs(
     first = np.flatnonzero(~joined)
     last = np.append(first[1:], decoded.size) - 1
     total = np.add.reduceat(turned, first)
-    return decoded[first], decoded[last], total
+    return decoded[first], decoded[last], total, every
 
 
 def _centres(path: FloatArray, a: IntArray, b: IntArray) -> tuple[FloatArray, FloatArray]:
@@ -150,7 +153,7 @@ def lobe_spans(
     own = np.asarray(owner, dtype=np.int64)
     if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
         return []
-    head, tail, total = _runs(path, s, n, own, gap)
+    head, tail, total, _ = turning_runs(path, s, n, own, gap)
     loop = np.abs(total) >= LOBE_TURN
     r = np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0))
     first, end = s[head[r]], s[tail[r]] + n[tail[r]]

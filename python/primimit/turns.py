@@ -125,6 +125,7 @@ def continue_loops(
     lengths: IntArray,
     gap: int,
     floor: float = np.inf,
+    loops: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[IntArray, IntArray, IntArray]:
     """Starts, owners and lengths with every loop continued (the module's steps 1 and 2).
 
@@ -137,6 +138,8 @@ def continue_loops(
     :func:`primimit.validation.merge_windows` joins them, as before). Then the run's first window
     starts earlier and its last ends later over frames no window explains, while the steps
     exceed ``floor`` (per frame; the default ``inf`` skips this) and the path keeps turning.
+    ``loops`` marks further windows to count as loops (:mod:`primimit.revolutions`: a run
+    of windows turning a full revolution in all, relabelled one circle).
 
     Examples
     --------
@@ -153,6 +156,8 @@ def continue_loops(
     if s.size == 0:
         return s, out, n
     sense, run, loop = _runs(path, s, n, own, gap)
+    if loops is not None:  # windows the caller has already made one loop
+        loop = loop | (np.asarray(loops, dtype=bool) & (sense != 0))
     index = np.arange(s.size)
     before = np.maximum.accumulate(np.where(loop, index, -1))
     after = np.minimum.accumulate(np.where(loop, index, s.size)[::-1])[::-1]

@@ -1,0 +1,61 @@
+"""The calibrated mode's loops drawn in pieces (``primimit.revolutions``): a run of windows
+turning one way through a revolution is one circle, unless an opposite loop beside it makes
+it a figure eight's lobe or the path turns back within it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, revolutions
+from primimit._typing import FloatArray
+
+
+def _ellipse(n: int = 50, uneven: float = 0.7) -> FloatArray:
+    """Once round an ellipse (``n`` frames, speed varying by ``uneven``), rests either end."""
+    t = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    a = t + uneven * np.sin(t)
+    loop = np.column_stack([320 + 70 * np.cos(a), 240 + 49 * np.sin(a)])
+    return np.vstack([np.repeat(loop[:1], 15, axis=0), loop, np.repeat(loop[-1:], 15, axis=0)])
+
+
+def _kinds(path: FloatArray) -> list[str]:
+    c = classify(path, PrimitiveSet.default(), mode="calibrated")
+    return [s.kind for s in c.valid if s.kind != "idle"]
+
+
+def test_an_uneven_loop_is_one_circle(monkeypatch: pytest.MonkeyPatch) -> None:
+    path = _ellipse()
+    assert _kinds(path) == ["circle"]
+    # without the rule the default set reads it as an arc, a line and an arc
+    monkeypatch.setattr(_calibrated_decoding, "revolution_runs", lambda *a, **k: [])
+    assert _kinds(path) == ["arc", "line", "arc"]
+
+
+def test_runs_need_a_revolution_one_way_and_no_opposite_loop_beside() -> None:
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    once = np.column_stack([np.cos(t), np.sin(t)])
+    starts, lengths, owner = np.array([0, 20]), np.array([20, 20]), np.array([5, 6])
+    assert revolutions.revolution_runs(once, starts, owner, lengths, 3) == [(0, 1)]
+    half = np.column_stack([np.cos(t[:21]), np.sin(t[:21])])  # half round: too little
+    assert revolutions.revolution_runs(half, np.array([0, 10]), owner, np.array([10, 10]), 3) == []
+    # the same loop followed by one round the other way beside it: a figure eight
+    other = np.column_stack([2.0 - np.cos(t[1:]), np.sin(t[1:])])
+    eight = np.vstack([once, other])
+    s8, n8, o8 = np.array([0, 20, 40, 60]), np.array([20, 20, 20, 20]), np.array([5, 6, 7, 8])
+    assert revolutions.revolution_runs(eight, s8, o8, n8, 3) == []
+    # a known figure eight's span holds no revolution
+    assert revolutions.revolution_runs(once, starts, owner, lengths, 3, [(10, 30)]) == []
+    # a path that turns back within the run (a zigzag inside) is no revolution
+    wobble = once.copy()
+    wobble[10] += np.array([0.3, 0.3])
+    assert revolutions.revolution_runs(wobble, starts, owner, lengths, 3) == []
+
+
+def test_the_nearest_closed_copy_is_a_circle() -> None:
+    ps = PrimitiveSet.default()
+    bank = calibration.duration_bank(ps, stride=calibration.STRIDE)
+    allowed = np.ones(len(bank.gradients), dtype=bool)
+    path = _ellipse()[15:66:2]
+    assert ps[revolutions.nearest_closed(path, bank, allowed)].kind == "circle"
+    assert revolutions.nearest_closed(path, bank, np.zeros_like(allowed)) == -1
