@@ -44,8 +44,6 @@ def test_runs_need_a_revolution_one_way_and_no_opposite_loop_beside() -> None:
     eight = np.vstack([once, other])
     s8, n8, o8 = np.array([0, 20, 40, 60]), np.array([20, 20, 20, 20]), np.array([5, 6, 7, 8])
     assert revolutions.revolution_runs(eight, s8, o8, n8, 3) == []
-    # a known figure eight's span holds no revolution
-    assert revolutions.revolution_runs(once, starts, owner, lengths, 3, [(10, 30)]) == []
     # a path that turns back within the run (a zigzag inside) is no revolution
     wobble = once.copy()
     wobble[10] += np.array([0.3, 0.3])

@@ -6,7 +6,8 @@ the local noise floor zeroed (:mod:`primimit.floor`), is explained by the non-ov
 windows of the duration bank with the largest total chance-calibrated gain
 (``primimit._core.decode``, a window between two stops paying less:
 :func:`~primimit.calibration.boundary_costs`); a figure eight's lobes are decoded again
-without the closed copies (:mod:`primimit.lobes`); loops take over the windows that go on
+without the closed copies (:mod:`primimit.lobes`); a revolution drawn in pieces becomes one
+circle (:mod:`primimit.revolutions`); loops take over the windows that go on
 turning their way (:mod:`primimit.turns`), and windows of one description merge
 (:func:`~primimit.validation.merge_windows`). Validation is the caller's
 (``primimit.classification``, :func:`~primimit.validation.local_valid`).
@@ -87,14 +88,13 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # stops are read on the smoothed stream against its one floor (as measured)
     costs = cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor))
     starts, which, gains = _windows(path, bank, allowed, costs, step, opts)
-    starts, which, gains, eights = _unclose_lobes(
+    starts, which, gains = _unclose_lobes(
         smoothed, (starts, which, gains), (path, costs), bank, allowed, step, opts
     )
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     owner = bank.owner[which]
-    loops = np.zeros(starts.size, dtype=bool)
-    eights = [(a * stride, b * stride) for a, b in eights]
-    for first, last in revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, eights):
+    loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
+    for first, last in revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP):
         a, b = int(starts[first]), int(starts[last] + lengths[last])
         circle = nearest_closed(smoothed[a : b + 1 : stride], bank, allowed)
         if circle >= 0:
@@ -161,21 +161,19 @@ def _unclose_lobes(
     allowed: npt.NDArray[np.bool_],
     step: float,
     opts: dict[str, Any],
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray, list[tuple[int, int]]]:
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
     """The windows with each figure eight's span decoded again without closed copies.
 
     Spans by :func:`primimit.lobes.lobe_spans`, copies by
     :func:`primimit.lobes.closed_copies`; ``stream`` is the decoded path and its boundary
-    costs, the windows are in its (decimated) gradients. The figure eights' spans are
-    returned last (``(a, b)``, decimated gradients; also those already decoded without
-    closed copies).
+    costs, the windows are in its (decimated) gradients.
     """
     starts, which, gains = windows
     path, costs = stream
     stride = cal.STRIDE
     closed = closed_copies(bank)
     if not closed[which].any() or not (allowed & ~closed & (bank.owner >= 0)).any():
-        return starts, which, gains, []  # nothing to take out, or nothing to explain lobes with
+        return starts, which, gains  # nothing to take out, or nothing to explain lobes with
     spans = lobe_spans(
         smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
     )
@@ -187,9 +185,8 @@ def _unclose_lobes(
         if closed[which[lo:hi]].any():  # else the decoding there is already without them
             keep[lo:hi] = False
             redo.append((a, b))
-    found = [(a // stride, b // stride) for a, b in spans]
     if not redo:
-        return starts, which, gains, found
+        return starts, which, gains
     s2, w2, g2 = _windows_apart(path, redo, bank, allowed & ~closed, costs, step, opts)
     starts = np.concatenate([starts[keep], s2])
     order = np.argsort(starts, kind="stable")
@@ -197,7 +194,6 @@ def _unclose_lobes(
         starts[order],
         np.concatenate([which[keep], w2])[order],
         np.concatenate([gains[keep], g2])[order],
-        found,
     )
 
 

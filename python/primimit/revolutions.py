@@ -38,13 +38,29 @@ from .lobes import LOBE_REACH, LOBE_TURN, closed_copies, turning_runs
 from .matching import resample_path
 from .turns import LOOP_TURN, RUN_ON_BACK
 
-__all__ = ["REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
+__all__ = ["LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
 
 REVOLUTION_TURN = np.radians(300.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
-windows' :func:`~primimit.turns.window_turns`) is one revolution. It is
-:data:`primimit.calibration.FULL_TURN`, the turn that makes a description a full circle;
-measured alternatives are in ``docs/modes.md``."""
+windows' :func:`~primimit.turns.window_turns`) is one revolution; it is
+:data:`primimit.calibration.FULL_TURN`, the turn that makes a description a full circle.
+Of 270, 300, 330 and 360 degrees (every synthetic row of ``modes_table.py`` the same but
+the training sweep at d = 25, 0.586 / 0.586 / 0.542 / 0.542): MSRC-12 "wind it up" circle
+on p01+p03 18.7 / 17.8 / 13.3 / 10.3 % of frames (10.3 % without the rule: summed window
+turns read a loop low), "throw" 6.0 / 3.9 / 3.9 / 2.9 % (2.9 % without), "had enough" 16.1
+/ 15.5 / 15.5 / 15.5 %; 300 is the largest that keeps most of the loops."""
+
+LOBE_SPAN = 1.0 + LOBE_REACH
+"""A run is taken for a figure eight's lobe (and left alone) when the windows within this
+many times its own length before it, or after it, turn the other way through
+:data:`~primimit.lobes.LOBE_TURN` in all: the other lobe, up to
+:data:`~primimit.lobes.LOBE_REACH` lobe lengths away, and its own length. With the pair
+test of :func:`primimit.lobes.lobe_spans` instead (consecutive runs, side by side) the
+training motion fell 0.857 -> 0.741 at d = 0 and 0.679 at 0.7x: at d = 0 the lobes that
+the decoding explains by arcs lie 1.42 radii apart (below
+:data:`~primimit.lobes.LOBE_SIDE`), at 0.7x the first lobe is two runs (a 4-frame gap
+between its arcs). With no lobe test the training motion falls to 0.679 at d = 0 and
+0.720 at d = 5."""
 
 
 def revolution_runs(
@@ -53,15 +69,11 @@ def revolution_runs(
     owner: IntArray,
     lengths: IntArray,
     gap: int,
-    eights: list[tuple[int, int]] | None = None,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
     Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
-    disjoint; ``owner < 0`` is idle). ``eights`` are frame spans ``(first, end)`` already
-    found to be figure eights (the spans :func:`primimit.lobes.lobe_spans` gave before the
-    lobes were decoded again): no run reaching into one is a revolution. Returns
-    ``(first, last)`` window indices, inclusive.
+    disjoint; ``owner < 0`` is idle). Returns ``(first, last)`` window indices, inclusive.
 
     Examples
     --------
@@ -81,8 +93,8 @@ def revolution_runs(
     head, tail, total = head[runs], tail[runs], total[runs]
     first, end = s[head], s[tail] + n[tail]
     # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
-    # within (1 + LOBE_REACH) times the run's length before or after it
-    reach = (1.0 + LOBE_REACH) * (end - first)
+    # within LOBE_SPAN times the run's length before or after it
+    reach = LOBE_SPAN * (end - first)
     ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
     np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
     np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
@@ -95,23 +107,9 @@ def revolution_runs(
     out: list[tuple[int, int]] = []
     for a, b, t in zip(head[~lobe].tolist(), tail[~lobe].tolist(), total[~lobe], strict=True):
         span = int(s[a]), int(s[b] + n[b])
-        if any(span[0] < hi and lo < span[1] for lo, hi in eights or ()):
-            continue
         if _one_way(path[span[0] : span[1] + 1], float(np.sign(t))):
             out.append((a, b))
     return out
-
-
-def _one_way(path: FloatArray, sense: float) -> bool:
-    """Whether the path never turns back against ``sense`` by :data:`~primimit.turns.RUN_ON_BACK`.
-
-    Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
-    :func:`primimit.turns.continue_loops`).
-    """
-    steps = np.diff(path, axis=0)
-    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
-    turned = np.cumsum(sense * np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1)))
-    return bool(turned.size == 0 or (np.maximum.accumulate(turned) - turned).max() < RUN_ON_BACK)
 
 
 def nearest_closed(path: FloatArray, bank: Bank, allowed: npt.NDArray[np.bool_]) -> int:
@@ -131,3 +129,21 @@ def nearest_closed(path: FloatArray, bank: Bank, allowed: npt.NDArray[np.bool_])
             seen = encode(resample_path(path, g.shape[0] + 1))
             ratio[j] = float(np.sum((seen - g) ** 2)) / float(bank.chance[k])
     return int(bank.owner[copies[int(np.argmin(ratio))]])
+
+
+def _one_way(path: FloatArray, sense: float) -> bool:
+    """Whether the path never turns back against ``sense`` by ``RUN_ON_BACK``.
+
+    Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
+    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`). Without
+    this test every synthetic row is the same, but MSRC-12 "throw" gets circles on 9.4 /
+    5.5 % of the frames (p01+p03 / p11+p28; 3.9 / 2.5 % with it, 2.9 / 0.5 % without the
+    rule), slow curving lines whose frames lie in no loop of the loop mask; "wind it up"
+    17.8 / 31.5 % (17.8 / 30.1 % with it). A per-frame limit instead (no step turning back
+    by more than ``RUN_ON_BACK``, the loop mask's rule): "throw" 7.2 / 4.5 %, the rest the
+    same.
+    """
+    steps = np.diff(path, axis=0)
+    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
+    turned = np.cumsum(sense * np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1)))
+    return bool(turned.size == 0 or (np.maximum.accumulate(turned) - turned).max() < RUN_ON_BACK)
