@@ -84,21 +84,30 @@ _CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
 
 
 def turning_runs(
-    path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int
+    path: FloatArray,
+    s: IntArray,
+    n: IntArray,
+    own: IntArray,
+    gap: int,
+    turns: FloatArray | None = None,
 ) -> tuple[IntArray, IntArray, FloatArray, FloatArray]:
     """The decoded windows' runs, in order: first and last window, summed signed turn.
 
     A run is as in :func:`primimit.turns.continue_loops`: windows (idle ones skipped) at
     most ``gap`` frames apart, each turning the same way by at least :data:`CONTINUE_TURN`;
     a window turning less is a run of its own. Last, every window's own turn
-    (:func:`~primimit.turns.window_turns`; 0 for idle ones).
+    (:func:`~primimit.turns.window_turns`; 0 for idle ones), or ``turns`` if given (the
+    same, computed before).
     """
     decoded = np.flatnonzero(own >= 0)
     every = np.zeros(s.size)
     if decoded.size == 0:
         return decoded, decoded, np.zeros(0), every
-    turned = window_turns(path, s[decoded], n[decoded])
-    every[decoded] = turned
+    if turns is None:
+        every[decoded] = window_turns(path, s[decoded], n[decoded])
+    else:
+        every[decoded] = turns[decoded]
+    turned = every[decoded]
     sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
     ends = s[decoded] + n[decoded]
     joined = np.zeros(decoded.size, dtype=bool)  # window j continues window j - 1's run

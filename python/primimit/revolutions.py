@@ -69,11 +69,13 @@ def revolution_runs(
     owner: IntArray,
     lengths: IntArray,
     gap: int,
+    turns: FloatArray | None = None,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
     Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
-    disjoint; ``owner < 0`` is idle). Returns ``(first, last)`` window indices, inclusive.
+    disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
+    if computed before). Returns ``(first, last)`` window indices, inclusive.
 
     Examples
     --------
@@ -87,7 +89,7 @@ def revolution_runs(
     own = np.asarray(owner, dtype=np.int64)
     if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
         return []
-    head, tail, total, turned = turning_runs(path, s, n, own, gap)
+    head, tail, total, turned = turning_runs(path, s, n, own, gap, turns)
     loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
     runs = np.flatnonzero((np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0))
     head, tail, total = head[runs], tail[runs], total[runs]

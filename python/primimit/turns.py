@@ -77,12 +77,15 @@ def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> Float
 
 
 def _runs(
-    path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int
+    path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int, turns: FloatArray | None
 ) -> tuple[FloatArray, IntArray, npt.NDArray[np.bool_]]:
     """Per window: its turning sense (0: turns too little), run id, and whether a loop."""
     turned = np.zeros(s.size)
     decoded = own >= 0  # idle windows neither turn nor join
-    turned[decoded] = window_turns(path, s[decoded], n[decoded])
+    if turns is None:
+        turned[decoded] = window_turns(path, s[decoded], n[decoded])
+    else:
+        turned[decoded] = turns[decoded]
     sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
     joined = np.zeros(s.size, dtype=bool)  # window k continues window k - 1's run
     joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[1:] - (s[:-1] + n[:-1]) <= gap)
@@ -126,6 +129,7 @@ def continue_loops(
     gap: int,
     floor: float = np.inf,
     loops: npt.NDArray[np.bool_] | None = None,
+    turns: FloatArray | None = None,
 ) -> tuple[IntArray, IntArray, IntArray]:
     """Starts, owners and lengths with every loop continued (the module's steps 1 and 2).
 
@@ -139,7 +143,8 @@ def continue_loops(
     starts earlier and its last ends later over frames no window explains, while the steps
     exceed ``floor`` (per frame; the default ``inf`` skips this) and the path keeps turning.
     ``loops`` marks further windows to count as loops (:mod:`primimit.revolutions`: a run
-    of windows turning a full revolution in all, relabelled one circle).
+    of windows turning a full revolution in all, relabelled one circle); ``turns``, if
+    given, are the windows' :func:`window_turns` computed before (read for decoded ones).
 
     Examples
     --------
@@ -155,7 +160,7 @@ def continue_loops(
     out: IntArray = own.copy()
     if s.size == 0:
         return s, out, n
-    sense, run, loop = _runs(path, s, n, own, gap)
+    sense, run, loop = _runs(path, s, n, own, gap, turns)
     if loops is not None:  # windows the caller has already made one loop
         loop = loop | (np.asarray(loops, dtype=bool) & (sense != 0))
     index = np.arange(s.size)
