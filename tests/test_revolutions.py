@@ -7,8 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, revolutions
+from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, lobes, revolutions
 from primimit._typing import FloatArray
+from primimit.encoding import encode
+from primimit.matching import resample_path
 
 
 def _ellipse(n: int = 50, uneven: float = 0.7) -> FloatArray:
@@ -17,6 +19,10 @@ def _ellipse(n: int = 50, uneven: float = 0.7) -> FloatArray:
     a = t + uneven * np.sin(t)
     loop = np.column_stack([320 + 70 * np.cos(a), 240 + 49 * np.sin(a)])
     return np.vstack([np.repeat(loop[:1], 15, axis=0), loop, np.repeat(loop[-1:], 15, axis=0)])
+
+
+def _zero(gradients: FloatArray) -> FloatArray:
+    return np.vstack([np.zeros((1, gradients.shape[1])), gradients])
 
 
 def _kinds(path: FloatArray) -> list[str]:
@@ -54,6 +60,19 @@ def test_the_nearest_closed_copy_is_a_circle() -> None:
     ps = PrimitiveSet.default()
     bank = calibration.duration_bank(ps, stride=calibration.STRIDE)
     allowed = np.ones(len(bank.gradients), dtype=bool)
-    path = _ellipse()[15:66:2]
-    assert ps[revolutions.nearest_closed(path, bank, allowed)].kind == "circle"
-    assert revolutions.nearest_closed(path, bank, np.zeros_like(allowed)) == -1
+    path = _ellipse()[::2]
+    spans = np.array([[7, 33], [8, 30]])  # the loop (frames 15 to 66), and most of it
+    owners = revolutions.nearest_closed(path, spans, bank, allowed)
+    assert [ps[int(k)].kind for k in owners] == ["circle", "circle"]
+    # one span at a time, by resample_path and encode: the same copies
+    closed = np.flatnonzero(lobes.closed_copies(bank))
+    m = revolutions.COMPARED + 1
+    shapes = [
+        encode(resample_path(np.cumsum(_zero(bank.gradients[c]), axis=0), m)) for c in closed
+    ]
+    for (a, b), k in zip(spans, owners, strict=True):
+        seen = encode(resample_path(path[a : b + 1], m))
+        ratio = [np.sum((seen - g) ** 2) for g in shapes]
+        assert bank.owner[closed[int(np.argmin(ratio))]] == k
+    none = revolutions.nearest_closed(path, spans, bank, np.zeros_like(allowed))
+    assert none.tolist() == [-1, -1]

@@ -96,9 +96,10 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     turns = np.zeros(starts.size)  # of the decoded windows, read by both steps below
     turns[owner >= 0] = window_turns(smoothed, starts[owner >= 0], lengths[owner >= 0])
     loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
-    for first, last in revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns):
-        a, b = int(starts[first]), int(starts[last] + lengths[last])
-        circle = nearest_closed(smoothed[a : b + 1 : stride], bank, allowed)
+    runs = revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns)
+    spans = [(starts[i] // stride, (starts[j] + lengths[j]) // stride) for i, j in runs]
+    circles = nearest_closed(smoothed[::stride], np.asarray(spans), bank, allowed)
+    for (first, last), circle in zip(runs, circles.tolist(), strict=True):
         if circle >= 0:
             owner[first : last + 1], loops[first : last + 1] = circle, True
     starts, owner, lengths = continue_loops(

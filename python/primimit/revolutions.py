@@ -33,12 +33,10 @@ import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
-from .encoding import encode
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies, turning_runs
-from .matching import resample_path
 from .turns import LOOP_TURN, RUN_ON_BACK
 
-__all__ = ["LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
+__all__ = ["COMPARED", "LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
 
 REVOLUTION_TURN = np.radians(300.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -106,35 +104,75 @@ def revolution_runs(
     before = ways[other, head] - ways[other, lo]
     after = ways[other, hi] - ways[other, tail + 1]
     lobe = np.maximum(before, after) >= LOBE_TURN
-    out: list[tuple[int, int]] = []
-    for a, b, t in zip(head[~lobe].tolist(), tail[~lobe].tolist(), total[~lobe], strict=True):
-        span = int(s[a]), int(s[b] + n[b])
-        if _one_way(path[span[0] : span[1] + 1], float(np.sign(t))):
-            out.append((a, b))
+    head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
+    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total))
+    return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
+
+
+def nearest_closed(
+    path: FloatArray, spans: IntArray, bank: Bank, allowed: npt.NDArray[np.bool_]
+) -> IntArray:
+    """Per span, the owner of the ``allowed`` closed copy of ``bank`` nearest to it (-1: none).
+
+    ``path`` is the stream read at the bank's stride, ``spans`` ``(k, 2)`` positions
+    ``[a, b]`` of it (inclusive). Each span's stretch and each copy's path (its gradients
+    summed) are resampled evenly in time to :data:`COMPARED` gradients (linearly, as
+    :func:`primimit.matching.resample_path`) and encoded as unit gradients; the nearest
+    copy has the least squared Eq. 3 distance (``||u - g||^2 = ||u||^2 + ||g||^2 - 2 u.g``,
+    the dot products of all spans with all copies one matrix product).
+    """
+    spans = np.asarray(spans, dtype=np.int64).reshape(-1, 2)
+    out = np.full(spans.shape[0], -1, dtype=np.int64)
+    copies = np.flatnonzero(allowed & closed_copies(bank) & (bank.owner >= 0))
+    copies = copies[[bank.gradients[k].shape[1] == path.shape[1] for k in copies]]
+    if copies.size == 0 or spans.shape[0] == 0 or path.shape[0] < 2:
+        return out
+    shapes = np.vstack(
+        [
+            _resampled(
+                np.cumsum(_from_zero(bank.gradients[k]), axis=0), [[0, len(bank.gradients[k])]]
+            )
+            for k in copies
+        ]
+    )
+    seen = _resampled(path, spans)
+    dot = seen.reshape(seen.shape[0], -1) @ shapes.reshape(shapes.shape[0], -1).T
+    own = np.sum(seen * seen, axis=(1, 2))[:, None] + np.sum(shapes * shapes, axis=(1, 2))
+    out[:] = bank.owner[copies[np.argmin(own - 2.0 * dot, axis=1)]]
     return out
 
 
-def nearest_closed(path: FloatArray, bank: Bank, allowed: npt.NDArray[np.bool_]) -> int:
-    """The owner of the ``allowed`` closed copy of ``bank`` nearest to ``path`` (-1: none).
-
-    ``path`` (the stream's positions, read at the bank's stride) is resampled to each
-    copy's length and encoded; the distance is the squared Eq. 3 distance over the copy's
-    chance level.
-    """
-    copies = np.flatnonzero(allowed & closed_copies(bank) & (bank.owner >= 0))
-    if copies.size == 0 or path.shape[0] < 2:
-        return -1
-    ratio = np.full(copies.size, np.inf)
-    for j, k in enumerate(copies):
-        g = bank.gradients[k]
-        if g.shape[1] == path.shape[1]:
-            seen = encode(resample_path(path, g.shape[0] + 1))
-            ratio[j] = float(np.sum((seen - g) ** 2)) / float(bank.chance[k])
-    return int(bank.owner[copies[int(np.argmin(ratio))]])
+COMPARED = 16
+""":func:`nearest_closed` compares spans and copies resampled to this many gradients, about
+the middle of the default set's closed copies (5 to 32 gradients at stride 2, median 14).
+Comparing each copy at its own length instead (the span resampled to each) chose the same
+description for 165 of the 169 circle segments on MSRC-12 (the same kinds everywhere),
+but a stream of nothing but such loops (the test's uneven ellipse with its rests, tiled
+to 10^6 frames) ran at 7.5e5 frames/s against 1.32e6 (1.87e6 without the rule)."""
 
 
-def _one_way(path: FloatArray, sense: float) -> bool:
-    """Whether the path never turns back against ``sense`` by ``RUN_ON_BACK``.
+def _from_zero(gradients: FloatArray) -> FloatArray:
+    """The gradients with a zero step before them (their summed path starts at 0)."""
+    return np.vstack([np.zeros((1, gradients.shape[1])), gradients])
+
+
+def _resampled(path: FloatArray, spans: IntArray | list[list[int]]) -> FloatArray:
+    """Unit gradients of each ``path[a ..= b]`` resampled to :data:`COMPARED` gradients."""
+    ends = np.asarray(spans, dtype=np.float64).reshape(-1, 2)
+    a, b = ends[:, :1], ends[:, 1:]
+    at = a + (b - a) * np.linspace(0.0, 1.0, COMPARED + 1)[None, :]
+    i = np.minimum(at.astype(np.int64), path.shape[0] - 2)
+    f = (at - i)[..., None]
+    steps = np.diff(path[i] * (1.0 - f) + path[i + 1] * f, axis=1)
+    norm = np.sqrt(np.sum(steps * steps, axis=2, keepdims=True))
+    unit: FloatArray = np.divide(steps, norm, out=np.zeros_like(steps), where=norm > 0)
+    return unit
+
+
+def _one_way(
+    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray
+) -> npt.NDArray[np.bool_]:
+    """Whether each stretch ``path[first ..= end]`` never turns back by ``RUN_ON_BACK``.
 
     Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
     :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`). Without
@@ -145,7 +183,25 @@ def _one_way(path: FloatArray, sense: float) -> bool:
     by more than ``RUN_ON_BACK``, the loop mask's rule): "throw" 7.2 / 4.5 %, the rest the
     same.
     """
-    steps = np.diff(path, axis=0)
+    out = np.ones(first.size, dtype=bool)  # under 3 points: no bend to turn back
+    some = np.flatnonzero(end - first >= 2)
+    if some.size == 0:
+        return out
+    first, end, sense = first[some], end[some], sense[some]
+    size = end - first + 1  # points per stretch
+    # all stretches end to end; a bend is the angle from one step to the next, both inside
+    # one stretch (others, at the joins, count 0 and stay in the stretch before)
+    begin = np.cumsum(size) - size
+    stretch = np.repeat(np.arange(first.size), size)
+    points = path[first[stretch] + np.arange(int(size.sum())) - begin[stretch]]
+    steps = np.diff(points, axis=0)
     cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
-    turned = np.cumsum(sense * np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1)))
-    return bool(turned.size == 0 or (np.maximum.accumulate(turned) - turned).max() < RUN_ON_BACK)
+    bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    inside = stretch[:-2] == stretch[2:]
+    turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
+    # running turn and its running maximum per stretch: each stretch lifted above all before
+    lift = 2.0 * float(np.abs(turned).sum()) + 1.0
+    turned = np.cumsum(turned) + lift * stretch[:-2]
+    back = np.maximum.accumulate(turned) - turned
+    out[some] = np.maximum.reduceat(back, begin) < RUN_ON_BACK
+    return out
