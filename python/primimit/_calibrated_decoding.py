@@ -6,7 +6,8 @@ the local noise floor zeroed (:mod:`primimit.floor`), is explained by the non-ov
 windows of the duration bank with the largest total chance-calibrated gain
 (``primimit._core.decode``, a window between two stops paying less:
 :func:`~primimit.calibration.boundary_costs`); a figure eight's lobes are decoded again
-without the closed copies (:mod:`primimit.lobes`); loops take over the windows that go on
+without the closed copies (:mod:`primimit.lobes`); a revolution drawn in pieces becomes one
+circle (:mod:`primimit.revolutions`); loops take over the windows that go on
 turning their way (:mod:`primimit.turns`), and windows of one description merge
 (:func:`~primimit.validation.merge_windows`). Validation is the caller's
 (``primimit.classification``, :func:`~primimit.validation.local_valid`).
@@ -29,7 +30,8 @@ from .errors import ParameterError
 from .floor import floored_path
 from .lobes import closed_copies, lobe_spans
 from .primitives import PrimitiveSet
-from .turns import continue_loops
+from .revolutions import nearest_closed, revolution_runs
+from .turns import continue_loops, window_turns
 from .validation import MERGE_GAP, merge_windows
 
 __all__ = ["decode_calibrated"]
@@ -90,8 +92,18 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
         smoothed, (starts, which, gains), (path, costs), bank, allowed, step, opts
     )
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
+    owner = bank.owner[which]
+    turns = np.zeros(starts.size)  # of the decoded windows, read by both steps below
+    turns[owner >= 0] = window_turns(smoothed, starts[owner >= 0], lengths[owner >= 0])
+    loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
+    runs = revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns)
+    spans = [(starts[i] // stride, (starts[j] + lengths[j]) // stride) for i, j in runs]
+    circles = nearest_closed(smoothed[::stride], np.asarray(spans), bank, allowed)
+    for (first, last), circle in zip(runs, circles.tolist(), strict=True):
+        if circle >= 0:
+            owner[first : last + 1], loops[first : last + 1] = circle, True
     starts, owner, lengths = continue_loops(
-        smoothed, starts, bank.owner[which], lengths, MERGE_GAP, floor / stride
+        smoothed, starts, owner, lengths, MERGE_GAP, floor / stride, loops, turns
     )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)

@@ -1,0 +1,207 @@
+"""Loops drawn in pieces: a run of windows turning one way through a revolution is a circle.
+
+The decoding explains a loop drawn at an uneven speed, or with a straight stretch in it, by
+a chain of a line and an arc or of several arcs, no window of which turns through a full
+circle (``docs/modes.md``, "What wind it up draws": the p01 left hand draws each loop as a
+line and an arc), so :mod:`primimit.turns` finds no loop to continue. In the paper's
+taxonomy (lines, circles, arcs) a movement that goes once round is a circle. Here
+(:func:`revolution_runs`), after decoding and after a figure eight's lobes were decoded
+again (:mod:`primimit.lobes`):
+
+1. a run of decoded windows (as :func:`primimit.turns.continue_loops` reads them: at most
+   ``gap`` frames apart, each turning the same way by at least
+   :data:`~primimit.turns.CONTINUE_TURN`) whose windows turn through at least
+   :data:`REVOLUTION_TURN` in all, none of them a loop on its own
+   (:data:`~primimit.turns.LOOP_TURN`: those runs are already continued), that turns one
+   way frame by frame (:data:`~primimit.turns.RUN_ON_BACK`) and that may not be a figure
+   eight's lobe (no windows turning the other way through
+   :data:`~primimit.lobes.LOBE_TURN` just before or after it), is one revolution;
+2. all its windows take one description: the set's closed description (a circle,
+   :func:`primimit.lobes.closed_copies`) whose bank copy is nearest to the run's stretch
+   of the stream, both resampled to the copy's gradients (the squared Eq. 3 distance over
+   the copy's chance level); :func:`primimit.turns.continue_loops` then treats them as a
+   loop (it runs on over undecoded frames that go on turning) and the merge joins them.
+
+Everything is read from the stream's path and the copies' geometry, nothing from the
+descriptions' names or kinds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from ._typing import FloatArray, IntArray
+from .calibration import Bank
+from .lobes import LOBE_REACH, LOBE_TURN, closed_copies, turning_runs
+from .turns import LOOP_TURN, RUN_ON_BACK
+
+__all__ = ["COMPARED", "LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
+
+REVOLUTION_TURN = np.radians(300.0)
+"""A run of windows turning one way through at least this angle in all (the sum of its
+windows' :func:`~primimit.turns.window_turns`) is one revolution; it is
+:data:`primimit.calibration.FULL_TURN`, the turn that makes a description a full circle.
+Of 270, 300, 330 and 360 degrees (every synthetic row of ``modes_table.py`` the same but
+the training sweep at d = 25, 0.586 / 0.586 / 0.542 / 0.542): MSRC-12 "wind it up" circle
+on p01+p03 18.7 / 17.8 / 13.3 / 10.3 % of frames (10.3 % without the rule: summed window
+turns read a loop low), "throw" 6.0 / 3.9 / 3.9 / 2.9 % (2.9 % without), "had enough" 16.1
+/ 15.5 / 15.5 / 15.5 %; 300 is the largest that keeps most of the loops."""
+
+LOBE_SPAN = 1.0 + LOBE_REACH
+"""A run is taken for a figure eight's lobe (and left alone) when the windows within this
+many times its own length before it, or after it, turn the other way through
+:data:`~primimit.lobes.LOBE_TURN` in all: the other lobe, up to
+:data:`~primimit.lobes.LOBE_REACH` lobe lengths away, and its own length. With the pair
+test of :func:`primimit.lobes.lobe_spans` instead (consecutive runs, side by side) the
+training motion fell 0.857 -> 0.741 at d = 0 and 0.679 at 0.7x: at d = 0 the lobes that
+the decoding explains by arcs lie 1.42 radii apart (below
+:data:`~primimit.lobes.LOBE_SIDE`), at 0.7x the first lobe is two runs (a 4-frame gap
+between its arcs). With no lobe test the training motion falls to 0.679 at d = 0 and
+0.720 at d = 5."""
+
+
+def revolution_runs(
+    path: FloatArray,
+    starts: IntArray,
+    owner: IntArray,
+    lengths: IntArray,
+    gap: int,
+    turns: FloatArray | None = None,
+) -> list[tuple[int, int]]:
+    """The runs of windows that are one revolution drawn in pieces (the module's step 1).
+
+    Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
+    disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
+    if computed before). Returns ``(first, last)`` window indices, inclusive.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 2.0 * np.pi, 41)
+    >>> path = np.column_stack([np.cos(t), np.sin(t)])  # once round, in two halves
+    >>> revolution_runs(path, np.array([0, 20]), np.array([5, 6]), np.array([20, 20]), 3)
+    [(0, 1)]
+    """
+    s = np.asarray(starts, dtype=np.int64)
+    n = np.asarray(lengths, dtype=np.int64)
+    own = np.asarray(owner, dtype=np.int64)
+    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+        return []
+    head, tail, total, turned = turning_runs(path, s, n, own, gap, turns)
+    loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
+    runs = np.flatnonzero((np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0))
+    head, tail, total = head[runs], tail[runs], total[runs]
+    first, end = s[head], s[tail] + n[tail]
+    # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
+    # within LOBE_SPAN times the run's length before or after it
+    reach = LOBE_SPAN * (end - first)
+    ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
+    np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
+    np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
+    other = (total > 0).astype(np.int64)  # the opposite way's row, per run
+    lo = np.searchsorted(s, first - reach)
+    hi = np.searchsorted(s + n, end + reach, side="right")
+    before = ways[other, head] - ways[other, lo]
+    after = ways[other, hi] - ways[other, tail + 1]
+    lobe = np.maximum(before, after) >= LOBE_TURN
+    head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
+    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total))
+    return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
+
+
+def nearest_closed(
+    path: FloatArray, spans: IntArray, bank: Bank, allowed: npt.NDArray[np.bool_]
+) -> IntArray:
+    """Per span, the owner of the ``allowed`` closed copy of ``bank`` nearest to it (-1: none).
+
+    ``path`` is the stream read at the bank's stride, ``spans`` ``(k, 2)`` positions
+    ``[a, b]`` of it (inclusive). Each span's stretch and each copy's path (its gradients
+    summed) are resampled evenly in time to :data:`COMPARED` gradients (linearly, as
+    :func:`primimit.matching.resample_path`) and encoded as unit gradients; the nearest
+    copy has the least squared Eq. 3 distance (``||u - g||^2 = ||u||^2 + ||g||^2 - 2 u.g``,
+    the dot products of all spans with all copies one matrix product).
+    """
+    spans = np.asarray(spans, dtype=np.int64).reshape(-1, 2)
+    out = np.full(spans.shape[0], -1, dtype=np.int64)
+    copies = np.flatnonzero(allowed & closed_copies(bank) & (bank.owner >= 0))
+    copies = copies[[bank.gradients[k].shape[1] == path.shape[1] for k in copies]]
+    if copies.size == 0 or spans.shape[0] == 0 or path.shape[0] < 2:
+        return out
+    shapes = np.vstack(
+        [
+            _resampled(
+                np.cumsum(_from_zero(bank.gradients[k]), axis=0), [[0, len(bank.gradients[k])]]
+            )
+            for k in copies
+        ]
+    )
+    seen = _resampled(path, spans)
+    dot = seen.reshape(seen.shape[0], -1) @ shapes.reshape(shapes.shape[0], -1).T
+    own = np.sum(seen * seen, axis=(1, 2))[:, None] + np.sum(shapes * shapes, axis=(1, 2))
+    out[:] = bank.owner[copies[np.argmin(own - 2.0 * dot, axis=1)]]
+    return out
+
+
+COMPARED = 16
+""":func:`nearest_closed` compares spans and copies resampled to this many gradients, about
+the middle of the default set's closed copies (5 to 32 gradients at stride 2, median 14).
+Comparing each copy at its own length instead (the span resampled to each) chose the same
+description for 165 of the 169 circle segments on MSRC-12 (the same kinds everywhere),
+but a stream of nothing but such loops (the test's uneven ellipse with its rests, tiled
+to 10^6 frames) ran at 7.5e5 frames/s against 1.32e6 (1.87e6 without the rule)."""
+
+
+def _from_zero(gradients: FloatArray) -> FloatArray:
+    """The gradients with a zero step before them (their summed path starts at 0)."""
+    return np.vstack([np.zeros((1, gradients.shape[1])), gradients])
+
+
+def _resampled(path: FloatArray, spans: IntArray | list[list[int]]) -> FloatArray:
+    """Unit gradients of each ``path[a ..= b]`` resampled to :data:`COMPARED` gradients."""
+    ends = np.asarray(spans, dtype=np.float64).reshape(-1, 2)
+    a, b = ends[:, :1], ends[:, 1:]
+    at = a + (b - a) * np.linspace(0.0, 1.0, COMPARED + 1)[None, :]
+    i = np.minimum(at.astype(np.int64), path.shape[0] - 2)
+    f = (at - i)[..., None]
+    steps = np.diff(path[i] * (1.0 - f) + path[i + 1] * f, axis=1)
+    norm = np.sqrt(np.sum(steps * steps, axis=2, keepdims=True))
+    unit: FloatArray = np.divide(steps, norm, out=np.zeros_like(steps), where=norm > 0)
+    return unit
+
+
+def _one_way(
+    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray
+) -> npt.NDArray[np.bool_]:
+    """Whether each stretch ``path[first ..= end]`` never turns back by ``RUN_ON_BACK``.
+
+    Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
+    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`). Without
+    this test every synthetic row is the same, but MSRC-12 "throw" gets circles on 9.4 /
+    5.5 % of the frames (p01+p03 / p11+p28; 3.9 / 2.5 % with it, 2.9 / 0.5 % without the
+    rule), slow curving lines whose frames lie in no loop of the loop mask; "wind it up"
+    17.8 / 31.5 % (17.8 / 30.1 % with it). A per-frame limit instead (no step turning back
+    by more than ``RUN_ON_BACK``, the loop mask's rule): "throw" 7.2 / 4.5 %, the rest the
+    same.
+    """
+    out = np.ones(first.size, dtype=bool)  # under 3 points: no bend to turn back
+    some = np.flatnonzero(end - first >= 2)
+    if some.size == 0:
+        return out
+    first, end, sense = first[some], end[some], sense[some]
+    size = end - first + 1  # points per stretch
+    # all stretches end to end; a bend is the angle from one step to the next, both inside
+    # one stretch (others, at the joins, count 0 and stay in the stretch before)
+    begin = np.cumsum(size) - size
+    stretch = np.repeat(np.arange(first.size), size)
+    points = path[first[stretch] + np.arange(int(size.sum())) - begin[stretch]]
+    steps = np.diff(points, axis=0)
+    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
+    bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    inside = stretch[:-2] == stretch[2:]
+    turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
+    # running turn and its running maximum per stretch: each stretch lifted above all before
+    lift = 2.0 * float(np.abs(turned).sum()) + 1.0
+    turned = np.cumsum(turned) + lift * stretch[:-2]
+    back = np.maximum.accumulate(turned) - turned
+    out[some] = np.maximum.reduceat(back, begin) < RUN_ON_BACK
+    return out
