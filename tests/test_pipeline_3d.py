@@ -393,3 +393,35 @@ def test_frontal_projection_of_the_same_recording_is_2d(
         # (left, -up): what a camera in front of the performer sees, y down
         expected = np.column_stack([paths[arm][:, 1], -paths[arm][:, 2]])
         np.testing.assert_allclose(frontal.endpoints[arm], expected, atol=1e-6)
+
+
+def test_the_command_line_reads_a_3d_recording_with_a_3d_set(
+    tmp_path: Path,
+    motion: tuple[dict[str, FloatArray], dict[str, list[SegmentRow]]],
+    derived: PrimitiveSet,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import json
+
+    from primimit.cli import main
+
+    paths, truth = motion
+    table = str(write_table(skeleton(paths), tmp_path / "take.csv"))
+    primitives = str(derived.save(tmp_path / "set3d.json"))
+    out = tmp_path / "segments.json"
+    # a 3D set: the recording is read in 3D without being told
+    args = ["classify", table, "--primitives", primitives, "--arms", "same", "--json", str(out)]
+    assert main(args) == 0
+    streams = json.loads(out.read_text())["streams"]
+    for arm in ARMS:
+        names = [s["name"] for s in streams[arm]["valid"]]
+        assert names == [f"{arm}_{r.name}" for r in truth[arm]]
+    assert main(["match", table, "--primitives", primitives, "--frames", "0-40"]) == 0
+    robot = tmp_path / "robot"
+    assert main(["imitate", table, "--primitives", primitives, "--out", str(robot)]) == 0
+    summary = json.loads((robot / "imitation.json").read_text())
+    assert max(summary["tracking_rms_m"].values()) < 0.02
+    # asked for the front plane, the 3D set does not fit, and the error says so
+    capsys.readouterr()
+    assert main([*args[:-2], "--projection", "frontal"]) == 1
+    assert "n_dims 3" in capsys.readouterr().err

@@ -97,6 +97,15 @@ def _table(results: dict[str, Classification]) -> str:
     return "\n".join(lines)
 
 
+def _projection_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--projection",
+        choices=("frontal", "3d"),
+        help="3D recordings: the front plane as a camera sees it (2D) or forward, left, up "
+        "(3D); default: 3d for a 3D primitive set, else frontal",
+    )
+
+
 def _arms_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--arms",
@@ -132,9 +141,15 @@ def _load_primitives(path: str | None) -> PrimitiveSet:
     return PrimitiveSet.default() if path is None else PrimitiveSet.load(path)
 
 
+def _read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
+    # a 3D recording is projected to the front plane unless the set itself is 3D
+    projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
+    return streams_from_file(args.trajectory, format=args.format, projection=projection)
+
+
 def cmd_classify(args: argparse.Namespace) -> int:
     primitives = _load_primitives(args.primitives)
-    streams = streams_from_file(args.trajectory, format=args.format)
+    streams = _read_streams(args, primitives)
     results = _classify_streams(streams, primitives, args)
     if args.json:
         doc = {
@@ -168,7 +183,7 @@ def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
 
 def cmd_match(args: argparse.Namespace) -> int:
     primitives = _load_primitives(args.primitives)
-    streams = streams_from_file(args.trajectory, format=args.format)
+    streams = _read_streams(args, primitives)
     n_frames = next(iter(streams.endpoints.values())).shape[0]
     first, last = _frame_range(args.frames, n_frames)
     found = {}
@@ -305,7 +320,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from .primitives import _read_table
 
     primitives = _load_primitives(args.primitives)
-    streams = streams_from_file(args.trajectory, format=args.format)
+    streams = _read_streams(args, primitives)
     truth = list(_read_table(Path(args.truth))) if args.truth else list(streams.truth)
     if not truth:
         raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
@@ -376,7 +391,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     from .retarget import RobotProportions, retarget
 
     primitives = _load_primitives(args.primitives)
-    streams = streams_from_file(args.trajectory, format=args.format)
+    streams = _read_streams(args, primitives)
     results = _classify_streams(streams, primitives, args)
     paths = {
         arm: reconstruct(streams.endpoints[arm], c, primitives, mode=args.reconstruction)
@@ -464,6 +479,7 @@ def _parser() -> argparse.ArgumentParser:
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     im.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     im.add_argument("--format", help="override the guessed file format")
+    _projection_option(im)
     im.add_argument(
         "--out", default="primimit-imitation", help="output folder (default: %(default)s)"
     )
@@ -494,6 +510,7 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
     ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     ev.add_argument("--format", help="override the guessed file format")
+    _projection_option(ev)
     ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
     ev.set_defaults(run=cmd_evaluate)
@@ -502,6 +519,7 @@ def _parser() -> argparse.ArgumentParser:
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     cls.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     cls.add_argument("--format", help="override the guessed file format")
+    _projection_option(cls)
     cls.add_argument(
         "--json",
         help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
@@ -517,6 +535,7 @@ def _parser() -> argparse.ArgumentParser:
     mt.add_argument("--frames", help="the gesture's frames FIRST-LAST (default: all)")
     mt.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     mt.add_argument("--format", help="override the guessed file format")
+    _projection_option(mt)
     mt.add_argument("--json", help="write each hand's closest description and distances here")
     mt.add_argument(
         "--length", type=int, default=32, help="common length in gradients (default 32)"

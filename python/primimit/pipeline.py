@@ -100,11 +100,15 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     )
 
 
-def streams_from_file(path: str | os.PathLike[str], *, format: str | None = None) -> Streams:
+def streams_from_file(
+    path: str | os.PathLike[str], *, format: str | None = None, projection: str = "frontal"
+) -> Streams:
     """Read any supported file and return its end-point streams.
 
     Synthetic-performer motion files keep image pixels and their ground truth; every other
-    format goes through :func:`tracking_streams`.
+    format goes through :func:`tracking_streams`, with ``projection`` for 3D recordings
+    (``"frontal"``: 2D as a front camera sees them; ``"3d"``: forward, left, up; see
+    :func:`primimit.attend`).
     """
     from .io import guess_format
 
@@ -113,4 +117,4 @@ def streams_from_file(path: str | os.PathLike[str], *, format: str | None = None
         from .synth import Motion
 
         return motion_streams(Motion.load(path))
-    return tracking_streams(read_tracking(path, format=kind))
+    return tracking_streams(read_tracking(path, format=kind), projection=projection)
