@@ -90,6 +90,8 @@ def test_imitate_writes_the_robot_files(tmp_path: Path, engine: str) -> None:
     assert main(["imitate", str(path), "--out", str(out), "--engine", engine]) == 0
     summary = json.loads((out / "imitation.json").read_text())
     assert summary["engine"] == engine
+    assert (summary["classifier"], summary["threshold"], summary["arms"]) == ("paper", 0.02, "all")
+    assert (summary["primitives"], summary["mirror"]) == ("default", False)
     assert max(summary["tracking_rms_m"].values()) < 0.05
     assert (out / "joint_angles.csv").read_text().startswith("time_s,waist_yaw")
     assert "HIERARCHY" in (out / "torso.bvh").read_text()
