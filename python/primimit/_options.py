@@ -37,14 +37,13 @@ class StreamOptions:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class CheckedStream:
-    """A coerced stream with its checked options.
+    """A coerced stream with the options that checking turns into other values.
 
     ``min_step`` is a float and ``threads`` an int; ``competing`` lists the descriptions
     that compete under ``arms="same"`` (None: all of them).
     """
 
     trajectory: FloatArray
-    options: StreamOptions
     min_step: float
     threads: int
     competing: list[int] | None
@@ -62,7 +61,7 @@ def check_stream(
     check_choice(options.nan, "nan", ("raise", "split"))
     checked = as_trajectory(trajectory, allow_nan=options.nan == "split", copy=copy)
     step, competing = _check_stream_options(checked, primitives, options)
-    return CheckedStream(checked, options, step, int(options.threads), competing)
+    return CheckedStream(checked, step, int(options.threads), competing)
 
 
 def _check_stream_options(

@@ -1,5 +1,6 @@
-"""The ``primimit`` command line: ``demo``, ``classify`` (more commands as they land).
+"""The ``primimit`` command line.
 
+Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
 errors exit 2; ``--debug`` re-raises with the traceback. A closed stdout (``| head``) stops
 quietly with status 141, as SIGPIPE would; output files are written before the table.
