@@ -4,8 +4,9 @@ that go on turning its way, never those that turn back, and never another loop."
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from primimit import PrimitiveSet, classify, turns
+from primimit import PrimitiveSet, classify, revolutions, turns
 from primimit._typing import FloatArray
 
 
@@ -98,3 +99,23 @@ def test_a_loop_runs_on_over_undecoded_frames() -> None:
     u = np.linspace(0.0, np.pi, 21)[1:]  # on into a figure eight's other lobe
     eight = np.vstack([path[:41], np.column_stack([2.0 + np.cos(np.pi - u), np.sin(np.pi - u)])])
     assert run_on([0], [40], [3], eight) == ([0], [42])
+
+
+def test_a_rest_between_two_turning_windows_ends_their_run() -> None:
+    # once round in two halves, with a two-frame idle window between them (within the gap):
+    # the hand rested, so the halves are two runs for every rule that reads runs
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    once = np.column_stack([np.cos(t), np.sin(t)])
+    path = np.vstack([once[:21], np.repeat(once[20:21], 2, axis=0), once[20:]])
+    starts, lengths = np.array([0, 20, 22]), np.array([20, 2, 20])
+    owner = np.array([5, -1, 6])
+    head, tail, total, every = turns.turning_runs(path, starts, lengths, owner, 3)
+    assert head.tolist() == [0, 2]
+    assert tail.tolist() == [0, 2]
+    assert np.degrees(total) == pytest.approx([180.0, 180.0], abs=15.0)
+    assert every[1] == 0.0
+    assert revolutions.revolution_runs(path, starts, owner, lengths, 3) == []
+    # without the rest the two halves are one run of a whole revolution
+    joined = turns.turning_runs(once, np.array([0, 20]), np.array([20, 20]), np.array([5, 6]), 3)
+    assert joined[0].tolist() == [0]
+    assert joined[1].tolist() == [1]

@@ -23,9 +23,9 @@ import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
-from .turns import CONTINUE_TURN, window_turns
+from .turns import turning_runs
 
-__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans", "turning_runs"]
+__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
 
 LOBE_TURN = np.radians(240.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -81,41 +81,6 @@ def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
 
 
 _CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
-
-
-def turning_runs(
-    path: FloatArray,
-    s: IntArray,
-    n: IntArray,
-    own: IntArray,
-    gap: int,
-    turns: FloatArray | None = None,
-) -> tuple[IntArray, IntArray, FloatArray, FloatArray]:
-    """The decoded windows' runs, in order: first and last window, summed signed turn.
-
-    A run is as in :func:`primimit.turns.continue_loops`: windows (idle ones skipped) at
-    most ``gap`` frames apart, each turning the same way by at least :data:`CONTINUE_TURN`;
-    a window turning less is a run of its own. Last, every window's own turn
-    (:func:`~primimit.turns.window_turns`; 0 for idle ones), or ``turns`` if given (the
-    same, computed before).
-    """
-    decoded = np.flatnonzero(own >= 0)
-    every = np.zeros(s.size)
-    if decoded.size == 0:
-        return decoded, decoded, np.zeros(0), every
-    if turns is None:
-        every[decoded] = window_turns(path, s[decoded], n[decoded])
-    else:
-        every[decoded] = turns[decoded]
-    turned = every[decoded]
-    sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
-    ends = s[decoded] + n[decoded]
-    joined = np.zeros(decoded.size, dtype=bool)  # window j continues window j - 1's run
-    joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[decoded[1:]] - ends[:-1] <= gap)
-    first = np.flatnonzero(~joined)
-    last = np.append(first[1:], decoded.size) - 1
-    total = np.add.reduceat(turned, first)
-    return decoded[first], decoded[last], total, every
 
 
 def _centres(path: FloatArray, a: IntArray, b: IntArray) -> tuple[FloatArray, FloatArray]:

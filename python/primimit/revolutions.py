@@ -33,8 +33,8 @@ import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
-from .lobes import LOBE_REACH, LOBE_TURN, closed_copies, turning_runs
-from .turns import LOOP_TURN, RUN_ON_BACK
+from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
+from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
 
 __all__ = ["COMPARED", "LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
 

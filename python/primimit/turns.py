@@ -25,7 +25,14 @@ import numpy.typing as npt
 
 from ._typing import FloatArray, IntArray
 
-__all__ = ["CONTINUE_TURN", "LOOP_TURN", "RUN_ON_BACK", "continue_loops", "window_turns"]
+__all__ = [
+    "CONTINUE_TURN",
+    "LOOP_TURN",
+    "RUN_ON_BACK",
+    "continue_loops",
+    "turning_runs",
+    "window_turns",
+]
 
 LOOP_TURN = np.radians(270.0)
 """A decoded window whose stretch of the stream turns through at least this angle is a
@@ -76,10 +83,45 @@ def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> Float
     return np.where(n >= 4, turned, 0.0)
 
 
-def _runs(
+def turning_runs(
+    path: FloatArray,
+    s: IntArray,
+    n: IntArray,
+    own: IntArray,
+    gap: int,
+    turns: FloatArray | None = None,
+) -> tuple[IntArray, IntArray, FloatArray, FloatArray]:
+    """The decoded windows' runs, in order: first and last window, summed signed turn.
+
+    The one rule by which :func:`continue_loops`, :mod:`primimit.lobes` and
+    :mod:`primimit.revolutions` group windows (frames of ``path``, in order, disjoint;
+    ``own < 0`` is idle): a run is windows at most ``gap`` frames apart, each turning the
+    same way by at least :data:`CONTINUE_TURN`. A window turning less is a run of its own,
+    and an idle window (the hand rests) ends a run and is in none. Last, every window's own
+    turn (:func:`window_turns`; 0 for idle ones), or ``turns`` if given (the same, computed
+    before; read for decoded windows).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 2.0 * np.pi, 41)
+    >>> path = np.column_stack([np.cos(t), np.sin(t)])  # once round, in two halves
+    >>> head, tail, total, _ = turning_runs(
+    ...     path, np.array([0, 20]), np.array([20, 20]), np.array([5, 6]), 3)
+    >>> head.tolist(), tail.tolist(), round(float(np.degrees(total[0])))
+    ([0], [1], 360)
+    """
+    every, _, joined = _joins(path, s, n, own, gap, turns)
+    first = np.flatnonzero(~joined)
+    last = np.append(first[1:], s.size) - 1
+    total = np.add.reduceat(every, first) if first.size else every[:0]
+    decoded = own[first] >= 0
+    return first[decoded], last[decoded], total[decoded], every
+
+
+def _joins(
     path: FloatArray, s: IntArray, n: IntArray, own: IntArray, gap: int, turns: FloatArray | None
-) -> tuple[FloatArray, IntArray, npt.NDArray[np.bool_]]:
-    """Per window: its turning sense (0: turns too little), run id, and whether a loop."""
+) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
+    """Per window: its turn, its sense (0: turns too little, or idle), whether it joins."""
     turned = np.zeros(s.size)
     decoded = own >= 0  # idle windows neither turn nor join
     if turns is None:
@@ -89,8 +131,7 @@ def _runs(
     sense = np.where(np.abs(turned) >= CONTINUE_TURN, np.sign(turned), 0.0)
     joined = np.zeros(s.size, dtype=bool)  # window k continues window k - 1's run
     joined[1:] = (sense[1:] != 0) & (sense[1:] == sense[:-1]) & (s[1:] - (s[:-1] + n[:-1]) <= gap)
-    loop = (np.abs(turned) >= LOOP_TURN) & (sense != 0)
-    return sense, np.cumsum(~joined), loop
+    return turned, sense, joined
 
 
 def _bend(before: FloatArray, after: FloatArray) -> float:
@@ -160,7 +201,9 @@ def continue_loops(
     out: IntArray = own.copy()
     if s.size == 0:
         return s, out, n
-    sense, run, loop = _runs(path, s, n, own, gap, turns)
+    turned, sense, joined = _joins(path, s, n, own, gap, turns)
+    run = np.cumsum(~joined)
+    loop = (np.abs(turned) >= LOOP_TURN) & (sense != 0)
     if loops is not None:  # windows the caller has already made one loop
         loop = loop | (np.asarray(loops, dtype=bool) & (sense != 0))
     index = np.arange(s.size)
