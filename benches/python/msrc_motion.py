@@ -12,11 +12,18 @@ lower bound, independent of any classifier, on the share an honest classifier la
 movement. Rows are per gesture and per half of the persons (p01+p03, on which the
 calibrated mode was tuned; p11+p28 held out).
 
+With ``--strokes`` it prints how straight each person's strokes are: a stroke is half of a
+stretch of at least ``MIN_STROKE_FRAMES`` frames that moves more than 0.25 shoulder widths
+over the span, split where the hand is furthest from the stretch's start (a push out, its
+return), with a path of at least 0.3 shoulder widths; its bow is the largest distance of
+the path from its chord over the chord's length (0 for a straight stroke; about 0.21 for a
+quarter circle, 0.08 for a 36 degree arc).
+
 With ``--classified`` it also prints, as a reference for the thresholds, the same
 displacement's percentiles over the frames ``mode="calibrated"`` labels idle, none, and a
 primitive (all recordings, both hands).
 
-Run: ``python benches/python/msrc_motion.py [--classified] [--json out.json]``.
+Run: ``python benches/python/msrc_motion.py [--strokes] [--classified] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -38,6 +45,8 @@ SPAN_S = 0.5
 THRESHOLDS = (0.1, 0.25, 0.5)
 """Displacements over the span, in shoulder widths."""
 TUNING = ("p01", "p03")
+MIN_STROKE_FRAMES = 10
+"""Shortest moving stretch that is split into strokes (a third of a second at 30 fps)."""
 
 
 def displacements(path: np.ndarray, half: int) -> np.ndarray:
@@ -70,6 +79,43 @@ def measure(data: Path) -> dict[str, list[float]]:
     return {key: value.tolist() for key, value in counts.items()}
 
 
+def bows(stream: np.ndarray, half: int) -> list[float]:
+    """The bow of each stroke of one hand (the module's ``--strokes``)."""
+    moving = np.nan_to_num(displacements(stream, half)) > 0.25
+    edges = np.diff(np.concatenate([[0], moving.astype(np.int64), [0]]))
+    out = []
+    for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        stretch = stream[a:b]
+        if b - a < MIN_STROKE_FRAMES or not np.isfinite(stretch).all():
+            continue
+        far = int(np.argmax(np.linalg.norm(stretch - stretch[0], axis=1)))
+        for stroke in (stretch[: far + 1], stretch[far:]):
+            chord = stroke[-1] - stroke[0]
+            span = float(np.linalg.norm(chord))
+            if np.sum(np.linalg.norm(np.diff(stroke, axis=0), axis=1)) < 0.3 or span == 0.0:
+                continue
+            normal = np.array([-chord[1], chord[0]]) / span
+            out.append(float(np.max(np.abs((stroke - stroke[0]) @ normal)) / span))
+    return out
+
+
+def stroke_bows(data: Path) -> dict[str, list[float]]:
+    """Per gesture and person: strokes counted, then the median and 90th percentile bow."""
+    with (data / "sequences.csv").open() as handle:
+        gesture = {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
+    pooled: dict[str, list[float]] = defaultdict(list)
+    for path in sorted((data / "data").glob("*.csv")):
+        streams = tracking_streams(primimit.read_tracking(path))
+        half = max(1, round(SPAN_S * streams.fps / 2))
+        person = path.stem.rsplit("_", 1)[-1]
+        for hand in streams.endpoints.values():
+            pooled[f"{gesture[path.stem]} @ {person}"] += bows(hand, half)
+    return {
+        key: [len(v), *np.percentile(v, [50, 90]).tolist()] if v else [0, np.nan, np.nan]
+        for key, v in pooled.items()
+    }
+
+
 def by_label(data: Path) -> dict[str, list[float]]:
     """Percentiles 50, 90, 95 of the displacement over the frames the calibrated mode labels
     idle, none and a primitive (line, circle or arc)."""
@@ -97,6 +143,7 @@ def by_label(data: Path) -> dict[str, list[float]]:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--data", type=Path, default=DATA)
+    parser.add_argument("--strokes", action="store_true")
     parser.add_argument("--classified", action="store_true")
     parser.add_argument("--json")
     args = parser.parse_args()
@@ -112,6 +159,13 @@ def main() -> None:
         cells = " | ".join(f"{s:.0%}" for s in shares[key])
         print(f"| {key} | {n:.0f} | {cells} |")
     doc: dict[str, object] = {"span_s": SPAN_S, "thresholds": list(THRESHOLDS), "shares": shares}
+    if args.strokes:
+        doc["stroke_bows"] = table = stroke_bows(args.data)
+        print("\nbow of each stroke (distance from its chord / chord length), both hands:")
+        print("| gesture @ person | strokes | median | p90 |\n|---|---|---|---|")
+        for key in sorted(table, key=str.lower):
+            n, median, p90 = table[key]
+            print(f"| {key} | {n:.0f} | {median:.2f} | {p90:.2f} |")
     if args.classified:
         doc["calibrated_percentiles"] = percentiles = by_label(args.data)
         print(f"\ndisplacement in {SPAN_S:g} s (shoulder widths) over the calibrated labels:")
