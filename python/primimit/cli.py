@@ -385,6 +385,15 @@ def _save_hand_paths(imitation: Any, path: Path) -> None:
     plt.close(fig)
 
 
+def _basic_step(streams: Streams) -> float | str:
+    """The basic reconstruction's step length for these streams.
+
+    The paper's 1 px per frame on image pixels; on a recording's streams (shoulder widths)
+    the input's median step, since one shoulder width per frame would leave any reach.
+    """
+    return 1.0 if streams.units == "px" else "median"
+
+
 def cmd_imitate(args: argparse.Namespace) -> int:
     from .actuation import Torso, actuate
     from .export import write_bvh, write_joint_csv
@@ -395,7 +404,13 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     streams = _read_streams(args, primitives)
     results = _classify_streams(streams, primitives, args)
     paths = {
-        arm: reconstruct(streams.endpoints[arm], c, primitives, mode=args.reconstruction)
+        arm: reconstruct(
+            streams.endpoints[arm],
+            c,
+            primitives,
+            mode=args.reconstruction,
+            step_length=_basic_step(streams),
+        )
         for arm, c in results.items()
     }
     if streams.performer is None:
@@ -492,7 +507,8 @@ def _parser() -> argparse.ArgumentParser:
         "--reconstruction",
         choices=("scaled", "basic"),
         default="scaled",
-        help="reconstruction: Eq. 7 positioned and scaled (default) or basic",
+        help="reconstruction: Eq. 7 positioned and scaled (default) or basic (1 px per frame "
+        "on a synthetic motion, the median input step on a recording)",
     )
     im.add_argument(
         "--depth-m",

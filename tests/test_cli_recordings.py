@@ -1,0 +1,53 @@
+"""The command line on tracked recordings (not the synthetic performer's own files).
+
+Recordings reach the commands through cleaning and attention, so their streams are in
+shoulder widths, may keep tracker gaps longer than the cleaning limit, and the commands
+write files a user reads back. The fixtures are generated here; the tests on the shared
+MSRC-12 and video data skip when that data is absent.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from primimit.cli import main
+
+pytestmark = pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")
+
+
+def _tracked_figure(path: Path, *, gap: slice | None = None) -> Path:
+    """The synthetic performer's whole figure as a pixel tracking table (a "recording"),
+    optionally with its left wrist lost over ``gap`` (too long for the cleaning to fill)."""
+    from primimit import synth
+
+    motion = synth.test_motion("arm_waves", seed=0)
+    figure = motion.figure.copy()
+    if gap is not None:
+        figure[gap, motion.joint_names.index("left_wrist")] = np.nan
+    np.savez(
+        path, positions=figure, joint_names=np.array(motion.joint_names), units="px", fps=30.0
+    )
+    return path
+
+
+def _imitate(table: Path, out: Path, *options: str) -> dict[str, Any]:
+    argv = ["imitate", str(table), "--out", str(out), "--engine", "articulated", *options]
+    assert main(argv) == 0
+    summary: dict[str, Any] = json.loads((out / "imitation.json").read_text())
+    return summary
+
+
+def test_basic_imitation_of_a_recording_stays_within_reach(tmp_path: Path) -> None:
+    # A recording's streams are in shoulder widths: one unit per frame (the paper's 1 px
+    # on image pixels) ran the basic path out of the robot's reach in 319 of 320 frames.
+    summary = _imitate(
+        _tracked_figure(tmp_path / "rec.npz"), tmp_path / "robot", "--reconstruction", "basic"
+    )
+    assert summary["frames"] == 320
+    assert max(summary["unreachable_frames"].values()) < 0.2 * summary["frames"]
+    assert max(summary["tracking_rms_m"].values()) < 0.02
