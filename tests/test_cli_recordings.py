@@ -51,3 +51,11 @@ def test_basic_imitation_of_a_recording_stays_within_reach(tmp_path: Path) -> No
     assert summary["frames"] == 320
     assert max(summary["unreachable_frames"].values()) < 0.2 * summary["frames"]
     assert max(summary["tracking_rms_m"].values()) < 0.02
+
+
+def test_imitation_holds_through_a_long_tracker_gap_and_counts_it(tmp_path: Path) -> None:
+    # The cleaning keeps a 2 s gap; the reconstruction used to interpolate across it, so
+    # the robot followed an invented path and imitation.json said gap_frames 0.
+    table = _tracked_figure(tmp_path / "rec.npz", gap=slice(200, 260))
+    summary = _imitate(table, tmp_path / "robot")
+    assert summary["gap_frames"] == {"left": 60, "right": 0}

@@ -413,6 +413,10 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         )
         for arm, c in results.items()
     }
+    for arm, path in paths.items():
+        # The reconstruction interpolates across tracker gaps the cleaning kept (longer than
+        # its limit); the robot holds through them instead, and imitation.json counts them.
+        path[~np.isfinite(streams.endpoints[arm]).all(axis=1)] = np.nan
     if streams.performer is None:
         why = f" ({streams.performer_error})" if streams.performer_error else ""
         raise ParameterError(
