@@ -143,3 +143,18 @@ def test_exports_reparse(tmp_path: Path) -> None:
     # BVH axes (X, Y, Z) = robot (y, z, x)
     np.testing.assert_allclose(hand[:, [2, 0, 1]], points[:, -2], atol=1e-6)
     np.testing.assert_allclose(points[:, -2], out.hand_positions["left"], atol=1e-9)
+
+
+def test_the_torsos_bvh_reads_back_as_a_recording(tmp_path: Path) -> None:
+    # `primimit imitate` writes torso.bvh; reading it back (to classify the robot's own
+    # motion) used to fail (no hand joint among the torso's names) and, with the hand named,
+    # read its 82 cm of upper body as inches.
+    torso = Torso(engine="articulated")
+    out = actuate(_circle(torso, seconds=1.0), fps=30.0, torso=torso)
+    rec = primimit.read_tracking(write_bvh(out, tmp_path / "torso.bvh", torso=torso))
+    att = primimit.attend(rec, projection="3d", normalize=None)
+    assert att.measurements.arm_length["left"] == pytest.approx(torso.arm_length, abs=1e-6)
+    # body frame (forward, left, up) from the shoulder centre = robot frame from there
+    centre = (torso.shoulder_positions()["left"] + torso.shoulder_positions()["right"]) / 2
+    for arm in ("left", "right"):
+        np.testing.assert_allclose(att.endpoints[arm], out.hand_positions[arm] - centre, atol=5e-3)

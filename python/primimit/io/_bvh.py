@@ -13,8 +13,9 @@ in degrees in the file and radians here. Any order of the six channel kinds is a
 ``End Site`` blocks become joints named ``<parent>_end``.
 
 Positions come out in metres (``length_unit`` converts the file's unit; by default it is
-guessed from the skeleton's height) in the file's own axes, which for BVH are right-handed
-with y up. Attention builds a body frame from the joints, so the axes need no convention.
+guessed from the skeleton's arms, or its height) in the file's own axes, which for BVH are
+right-handed with y up. Attention builds a body frame from the joints, so the axes need no
+convention.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
 from ._common import check_values, estimate_fps, fail, finish, read_text
+from ._joints import resolve_joints
 from ._model import Tracking
 
 __all__ = ["LENGTH_UNITS", "read_bvh"]
@@ -210,17 +212,42 @@ def forward_kinematics(joints: list[_Joint], motion: FloatArray) -> FloatArray:
     return positions
 
 
+def _arm_length(joints: list[_Joint], rest: FloatArray) -> float:
+    """The rest pose's median shoulder-to-wrist distance in file units (0 without arms)."""
+    names = [j.name for j in joints]
+    roles = resolve_joints(names, "bvh")
+    lengths = [
+        float(
+            np.linalg.norm(
+                rest[names.index(roles[f"{s}_wrist"])] - rest[names.index(roles[f"{s}_shoulder"])]
+            )
+        )
+        for s in ("left", "right")
+        if f"{s}_shoulder" in roles and f"{s}_wrist" in roles
+    ]
+    return float(np.median(lengths)) if lengths else 0.0
+
+
 def _guess_unit(joints: list[_Joint], path: Path) -> float:
-    """Metres per file unit, from the rest pose's height (a person is about 1.7 m tall)."""
+    """Metres per file unit, from the rest pose's arms or, without arms, its height.
+
+    The arm (shoulder to wrist, about 0.58 m for an adult: 0.332 of stature, Winter 2009)
+    comes first because upper-body rigs, the simulated torso's own BVH among them, are far
+    shorter than a person is tall: 82 cm of torso read as 2.1 m in inches.
+    """
     rest = forward_kinematics(joints, np.zeros((1, sum(len(j.channels) for j in joints))))[0]
-    height = float((rest.max(axis=0) - rest.min(axis=0)).max())
-    if height <= 0:
+    arm = _arm_length(joints, rest)
+    if arm > 0:
+        size, expected, what = arm, 0.58, "arm"
+    else:
+        size, expected, what = float((rest.max(axis=0) - rest.min(axis=0)).max()), 1.7, "height"
+    if size <= 0:
         return 1.0
-    ratios = {unit: abs(np.log(height * scale / 1.7)) for unit, scale in LENGTH_UNITS.items()}
+    ratios = {unit: abs(np.log(size * scale / expected)) for unit, scale in LENGTH_UNITS.items()}
     unit = min(ratios, key=lambda u: ratios[u])
     if ratios[unit] > np.log(1.6):
         warnings.warn(
-            f"length_unit: cannot tell the BVH's unit from its skeleton (height {height:.3g} "
+            f"length_unit: cannot tell the BVH's unit from its skeleton ({what} {size:.3g} "
             f"units), assuming {unit}; pass length_unit= to set it: {os.fspath(path)}",
             PrimimitWarning,
             stacklevel=2,
@@ -310,8 +337,9 @@ def read_bvh(
         The ``.bvh`` file.
     length_unit : str or float, optional
         The file's length unit: one of `LENGTH_UNITS` (``"cm"``, ``"in"``, ...) or metres per
-        unit. By default it is guessed from the skeleton's height (warning if no unit gives
-        a human height).
+        unit. By default it is guessed from the rest pose's shoulder-to-wrist length (about
+        0.58 m), or from the skeleton's height (about 1.7 m) if it has no arms; a warning
+        says when no unit gives a human size.
     require_hands : bool
         Refuse a skeleton without wrist or hand joints (default True).
 

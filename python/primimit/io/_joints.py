@@ -76,6 +76,23 @@ _MEDIAPIPE = {
     "right_hip": "RIGHT_HIP",
 }
 
+# The simulated torso's own BVH (`primimit.export.write_bvh`, e.g. `primimit imitate`'s
+# torso.bvh): a 3-DOF joint is three BVH joints at one point, named after the robot's
+# degrees of freedom; the wrist chain's end site is the hand point the controller tracks.
+_TORSO = {
+    "left_shoulder": "left_shoulder_abduction",
+    "right_shoulder": "right_shoulder_abduction",
+    "left_elbow": "left_elbow_flexion",
+    "right_elbow": "right_elbow_flexion",
+    "left_wrist": "left_wrist_pronation",
+    "right_wrist": "right_wrist_pronation",
+    "left_hand": "left_wrist_deviation_end",
+    "right_hand": "right_wrist_deviation_end",
+    "neck": "neck_yaw",
+    "head": "neck_roll_end",
+    "hip_centre": "pelvis",
+}
+
 DEFAULT_JOINTS: Mapping[str, Mapping[str, str]] = {
     "kinect": _KINECT,
     "openpose": _OPENPOSE,
@@ -186,6 +203,8 @@ def resolve_joints(
     """
     names = set(joint_names)
     table = DEFAULT_JOINTS.get(format)
+    if table is None and {_TORSO["left_shoulder"], _TORSO["right_wrist"]} <= names:
+        table = _TORSO  # the torso's names match no pattern (its wrist is "*_pronation")
     if table is not None:
         roles = {role: name for role, name in table.items() if name in names}
     else:
