@@ -17,7 +17,7 @@ import pytest
 
 from primimit.cli import main
 
-pytestmark = pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")
+OUT_OF_REACH = "ignore:.*out of reach:primimit.errors.PrimimitWarning"
 
 
 def _tracked_figure(path: Path, *, gap: slice | None = None) -> Path:
@@ -42,6 +42,7 @@ def _imitate(table: Path, out: Path, *options: str) -> dict[str, Any]:
     return summary
 
 
+@pytest.mark.filterwarnings(OUT_OF_REACH)
 def test_basic_imitation_of_a_recording_stays_within_reach(tmp_path: Path) -> None:
     # A recording's streams are in shoulder widths: one unit per frame (the paper's 1 px
     # on image pixels) ran the basic path out of the robot's reach in 319 of 320 frames.
@@ -53,9 +54,22 @@ def test_basic_imitation_of_a_recording_stays_within_reach(tmp_path: Path) -> No
     assert max(summary["tracking_rms_m"].values()) < 0.02
 
 
+@pytest.mark.filterwarnings(OUT_OF_REACH)
 def test_imitation_holds_through_a_long_tracker_gap_and_counts_it(tmp_path: Path) -> None:
     # The cleaning keeps a 2 s gap; the reconstruction used to interpolate across it, so
     # the robot followed an invented path and imitation.json said gap_frames 0.
     table = _tracked_figure(tmp_path / "rec.npz", gap=slice(200, 260))
     summary = _imitate(table, tmp_path / "robot")
     assert summary["gap_frames"] == {"left": 60, "right": 0}
+
+
+@pytest.mark.filterwarnings("always::primimit.errors.PrimimitWarning")
+def test_warnings_are_one_line_naming_the_command(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # They were Python's two lines: ".../primimit/cli.py:414: PrimimitWarning: ..." and the
+    # quoted source line "imitation = actuate(via, fps=streams.fps, torso=torso)".
+    _imitate(_tracked_figure(tmp_path / "rec.npz"), tmp_path / "robot")
+    err = capsys.readouterr().err
+    assert err.startswith("primimit imitate: warning: ") and "out of reach" in err
+    assert "cli.py" not in err and "actuate(" not in err

@@ -2,7 +2,8 @@
 
 Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
-errors exit 2; ``--debug`` re-raises with the traceback. A closed stdout (``| head``) stops
+errors exit 2; ``--debug`` re-raises with the traceback. primimit's warnings print one line
+too, ``primimit <command>: warning: ...``. A closed stdout (``| head``) stops
 quietly with status 141, as SIGPIPE would; output files are written before the table.
 """
 
@@ -15,6 +16,7 @@ import json
 import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
@@ -25,7 +27,7 @@ from ._fileio import write_atomic
 from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
-from .errors import ParameterError, PrimimitError
+from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .matching import MATCH_MODES, match
 from .pipeline import Streams, streams_from_file
@@ -583,7 +585,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     run: Callable[[argparse.Namespace], int] = args.run
     try:
-        return run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command, warnings.showwarning)
+            return run(args)
     except PrimimitError as exc:
         if args.debug:
             raise
@@ -599,6 +603,29 @@ def main(argv: Sequence[str] | None = None) -> int:
         # command killed by SIGPIPE would, and keep Python from failing again at exit.
         _silence_stdout()
         return 141
+
+
+def _warning_line(command: str, show: Callable[..., None]) -> Callable[..., None]:
+    """Print primimit's warnings as one line naming the command, like its errors.
+
+    Python's own format names the library line that warned (``cli.py:414``) and quotes its
+    source, which tells a user of the command nothing; other warnings keep that format.
+    """
+
+    def show_warning(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        if issubclass(category, PrimimitWarning):
+            print(f"primimit {command}: warning: {message}", file=file or sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return show_warning
 
 
 def _silence_stdout() -> None:
