@@ -421,7 +421,14 @@ def test_the_command_line_reads_a_3d_recording_with_a_3d_set(
     assert main(["imitate", table, "--primitives", primitives, "--out", str(robot)]) == 0
     summary = json.loads((robot / "imitation.json").read_text())
     assert max(summary["tracking_rms_m"].values()) < 0.02
-    # asked for the front plane, the 3D set does not fit, and the error says so
+    # asked for the front plane, the 3D set does not fit, and the error says so in the
+    # command's terms (it named the library's `trajectory` and its shape)
     capsys.readouterr()
     assert main([*args[:-2], "--projection", "frontal"]) == 1
-    assert "n_dims 3" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--projection frontal: expected 3D end-points to match the 3D primitive set" in err
+    assert "pass --projection 3d or a 2D set with --primitives" in err
+    # the other way round: the shipped 2D set and a 3D projection
+    assert main(["classify", table, "--projection", "3d"]) == 1
+    err = capsys.readouterr().err
+    assert "--projection 3d: expected 2D end-points" in err and "(the shipped set)" in err

@@ -147,7 +147,19 @@ def _load_primitives(path: str | None) -> PrimitiveSet:
 def _read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
     # a 3D recording is projected to the front plane unless the set itself is 3D
     projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
-    return streams_from_file(args.trajectory, format=args.format, projection=projection)
+    streams = streams_from_file(args.trajectory, format=args.format, projection=projection)
+    n_dims = next(iter(streams.endpoints.values())).shape[1]
+    if n_dims != primitives.n_dims:
+        # said in the command's terms: the library's message names its `trajectory`
+        which = args.primitives or "the shipped set"
+        need = "3d" if primitives.n_dims == 3 else "frontal"
+        hint = f"--projection {need} or " if projection != need else ""
+        raise ParameterError(
+            f"--projection {projection}: expected {primitives.n_dims}D end-points to match "
+            f"the {primitives.n_dims}D primitive set ({which}), got {n_dims}D; pass {hint}a "
+            f"{n_dims}D set with --primitives: {streams.source}"
+        )
+    return streams
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
