@@ -23,15 +23,22 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from ._cli_input import (
+    arms_option,
+    classifier_option,
+    classify_streams,
+    input_options,
+    load_primitives,
+    read_streams,
+)
 from ._fileio import write_atomic
 from ._results_json import _finite
 from .actuation import ENGINES
-from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
+from .classification import DEFAULT_THRESHOLD, Classification
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .matching import MATCH_MODES, match
-from .pipeline import Streams, streams_from_file
-from .primitives import PrimitiveSet
+from .pipeline import Streams
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
@@ -100,72 +107,10 @@ def _table(results: dict[str, Classification]) -> str:
     return "\n".join(lines)
 
 
-def _projection_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--projection",
-        choices=("frontal", "3d"),
-        help="3D recordings: the front plane as a camera sees it (2D) or forward, left, up "
-        "(3D); default: 3d for a 3D primitive set, else frontal",
-    )
-
-
-def _arms_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--arms",
-        choices=("all", "same"),
-        default="all",
-        help="compare each hand with all descriptions (paper) or its own arm's",
-    )
-
-
-def _classifier_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--classifier",
-        choices=MODES,
-        default="paper",
-        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md)",
-    )
-
-
-def _classify_streams(
-    streams: Streams, primitives: PrimitiveSet, args: argparse.Namespace
-) -> dict[str, Classification]:
-    return classify_body(
-        streams.endpoints,
-        primitives,
-        threshold=args.threshold,
-        arms=args.arms,
-        mode=args.classifier,
-        nan="split",
-    )
-
-
-def _load_primitives(path: str | None) -> PrimitiveSet:
-    return PrimitiveSet.default() if path is None else PrimitiveSet.load(path)
-
-
-def _read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
-    # a 3D recording is projected to the front plane unless the set itself is 3D
-    projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
-    streams = streams_from_file(args.trajectory, format=args.format, projection=projection)
-    n_dims = next(iter(streams.endpoints.values())).shape[1]
-    if n_dims != primitives.n_dims:
-        # said in the command's terms: the library's message names its `trajectory`
-        which = args.primitives or "the shipped set"
-        need = "3d" if primitives.n_dims == 3 else "frontal"
-        hint = f"--projection {need} or " if projection != need else ""
-        raise ParameterError(
-            f"--projection {projection}: expected {primitives.n_dims}D end-points to match "
-            f"the {primitives.n_dims}D primitive set ({which}), got {n_dims}D; pass {hint}a "
-            f"{n_dims}D set with --primitives: {streams.source}"
-        )
-    return streams
-
-
 def cmd_classify(args: argparse.Namespace) -> int:
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
-    results = _classify_streams(streams, primitives, args)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
+    results = classify_streams(streams, primitives, args)
     if args.json:
         doc = {
             "source": streams.source,
@@ -197,8 +142,8 @@ def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
 
 
 def cmd_match(args: argparse.Namespace) -> int:
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
     n_frames = next(iter(streams.endpoints.values())).shape[0]
     first, last = _frame_range(args.frames, n_frames)
     found = {}
@@ -334,8 +279,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from .experiment import evaluate_motion
     from .primitives import _read_table
 
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
     truth = list(_read_table(Path(args.truth))) if args.truth else list(streams.truth)
     if not truth:
         raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
@@ -414,9 +359,9 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     from .reconstruction import reconstruct
     from .retarget import RobotProportions, retarget
 
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
-    results = _classify_streams(streams, primitives, args)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
+    results = classify_streams(streams, primitives, args)
     paths = {
         arm: reconstruct(
             streams.endpoints[arm],
@@ -493,8 +438,8 @@ def _parser() -> argparse.ArgumentParser:
             f"starting within {VALIDATION_WINDOW} frames (calibrated)"
         )
         p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
-        _arms_option(p)
-        _classifier_option(p)
+        arms_option(p)
+        classifier_option(p)
 
     demo = sub.add_parser("demo", help="run the pipeline on the built-in synthetic motions")
     demo.add_argument(
@@ -515,9 +460,7 @@ def _parser() -> argparse.ArgumentParser:
 
     im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
-    im.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    im.add_argument("--format", help="override the guessed file format")
-    _projection_option(im)
+    input_options(im)
     im.add_argument(
         "--out", default="primimit-imitation", help="output folder (default: %(default)s)"
     )
@@ -547,18 +490,14 @@ def _parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
     ev.add_argument("trajectory", help="tracking or motion file")
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
-    ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    ev.add_argument("--format", help="override the guessed file format")
-    _projection_option(ev)
+    input_options(ev)
     ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
     ev.set_defaults(run=cmd_evaluate)
 
     cls = sub.add_parser("classify", help="classify the hand movement in a tracking file")
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
-    cls.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    cls.add_argument("--format", help="override the guessed file format")
-    _projection_option(cls)
+    input_options(cls)
     cls.add_argument(
         "--json",
         help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
@@ -572,14 +511,12 @@ def _parser() -> argparse.ArgumentParser:
     mt = sub.add_parser("match", help="label a pre-cut gesture by its closest description")
     mt.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     mt.add_argument("--frames", help="the gesture's frames FIRST-LAST (default: all)")
-    mt.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    mt.add_argument("--format", help="override the guessed file format")
-    _projection_option(mt)
+    input_options(mt)
     mt.add_argument("--json", help="write each hand's closest description and distances here")
     mt.add_argument(
         "--length", type=int, default=32, help="common length in gradients (default 32)"
     )
-    _arms_option(mt)
+    arms_option(mt)
     mt.add_argument(
         "--classifier",
         choices=MATCH_MODES,
