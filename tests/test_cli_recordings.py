@@ -73,3 +73,48 @@ def test_warnings_are_one_line_naming_the_command(
     err = capsys.readouterr().err
     assert err.startswith("primimit imitate: warning: ") and "out of reach" in err
     assert "cli.py" not in err and "actuate(" not in err
+
+
+def _mediapipe_without_size(path: Path) -> Path:
+    """Normalized MediaPipe landmarks as CSV, as MediaPipe's Python API gives them: no size."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "tracking_fixtures", Path(__file__).parent / "data" / "tracking_fixtures.py"
+    )
+    assert spec is not None and spec.loader is not None
+    fixtures = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fixtures)
+    fixtures.write_mediapipe_csv(path)
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(line for line in lines if not line.startswith("#")))
+    return path
+
+
+def test_reader_options_on_the_command_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The readers' messages ask for frame_size= / fps= / length_unit=, which the commands
+    # had no way to pass: a MediaPipe CSV of normalized landmarks could not be read at all.
+    landmarks = str(_mediapipe_without_size(tmp_path / "pose.csv"))
+    assert main(["classify", landmarks]) == 1
+    assert "frame_size: expected (width, height)" in capsys.readouterr().err
+    out = tmp_path / "segments.json"
+    assert main(["classify", landmarks, "--frame-size", "640x480", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["fps"] == 30.0  # from the file's timestamps
+
+    # a table that stores no frame rate takes --fps (it warned "assuming 30")
+    figure = np.load(_tracked_figure(tmp_path / "rec.npz"))
+    table = tmp_path / "no_fps.npz"
+    np.savez(table, positions=figure["positions"], joint_names=figure["joint_names"], units="px")
+    assert main(["classify", str(table), "--fps", "25", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["fps"] == 25.0
+
+    # an option the file's reader does not take, or a malformed one, is a one-line error
+    capsys.readouterr()
+    assert main(["classify", landmarks, "--length-unit", "cm"]) == 1
+    assert "--length-unit: expected a recording of format bvh, got format mediapipe" in (
+        capsys.readouterr().err
+    )
+    assert main(["classify", landmarks, "--frame-size", "640"]) == 1
+    assert "--frame-size: expected WIDTHxHEIGHT" in capsys.readouterr().err

@@ -1,7 +1,8 @@
 """How the file commands (classify, imitate, evaluate, match) read their input.
 
 The options they share (the primitive set, the recording's format and projection, the
-classifier) and the end-point streams they classify, with errors in the command's terms.
+options its reader takes, the classifier) and the end-point streams they classify, with
+errors in the command's terms.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ import argparse
 
 from .classification import MODES, Classification, classify_body
 from .errors import ParameterError
+from .io import guess_format
+from .io._bvh import LENGTH_UNITS
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet
 
@@ -20,11 +23,12 @@ __all__ = [
     "input_options",
     "load_primitives",
     "read_streams",
+    "reader_options",
 ]
 
 
 def input_options(p: argparse.ArgumentParser) -> None:
-    """The options of a command that reads a recording: the set, the format, the projection."""
+    """The options of a command that reads a recording: set, format, projection, reader."""
     p.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
     p.add_argument("--format", help="override the guessed file format")
     p.add_argument(
@@ -33,6 +37,69 @@ def input_options(p: argparse.ArgumentParser) -> None:
         help="3D recordings: the front plane as a camera sees it (2D) or forward, left, up "
         "(3D); default: 3d for a 3D primitive set, else frontal",
     )
+    p.add_argument(
+        "--fps",
+        type=float,
+        help="frame rate of a recording that stores none (OpenPose JSON, MediaPipe, tables) "
+        "or of a video that states none",
+    )
+    p.add_argument(
+        "--frame-size",
+        metavar="WxH",
+        help="image size in pixels, e.g. 1920x1080, for normalized MediaPipe coordinates "
+        "or OpenPose JSON",
+    )
+    p.add_argument(
+        "--length-unit",
+        help=f"a BVH file's length unit ({', '.join(LENGTH_UNITS)} or metres per unit; "
+        "default: guessed from the skeleton)",
+    )
+
+
+# The reader options the command line passes on, and the formats whose readers take them.
+_READER_OPTIONS = {
+    "fps": ("openpose", "mediapipe", "table", "video"),
+    "frame_size": ("openpose", "mediapipe"),
+    "length_unit": ("bvh",),
+}
+
+
+def _frame_size(text: str) -> tuple[int, int]:
+    width, sep, height = text.lower().partition("x")
+    if not (sep and width.strip().isdigit() and height.strip().isdigit()):
+        raise ParameterError(f"--frame-size: expected WIDTHxHEIGHT, e.g. 1920x1080, got {text!r}")
+    return int(width), int(height)
+
+
+def _length_unit(text: str) -> str | float:
+    if text in LENGTH_UNITS:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(
+            f"--length-unit: expected one of {', '.join(LENGTH_UNITS)} or metres per unit, "
+            f"got {text!r}"
+        ) from None
+
+
+def reader_options(args: argparse.Namespace, kind: str) -> dict[str, object]:
+    """The reader options given on the command line, checked against the file's format."""
+    given: dict[str, object] = {}
+    if args.fps is not None:
+        given["fps"] = args.fps
+    if args.frame_size is not None:
+        given["frame_size"] = _frame_size(args.frame_size)
+    if args.length_unit is not None:
+        given["length_unit"] = _length_unit(args.length_unit)
+    for name in given:
+        if kind not in _READER_OPTIONS[name]:
+            flag = "--" + name.replace("_", "-")
+            raise ParameterError(
+                f"{flag}: expected a recording of format {', '.join(_READER_OPTIONS[name])}, "
+                f"got format {kind}, whose reader takes it from the file: {args.trajectory}"
+            )
+    return given
 
 
 def arms_option(p: argparse.ArgumentParser) -> None:
@@ -73,7 +140,9 @@ def load_primitives(path: str | None) -> PrimitiveSet:
 def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
     # a 3D recording is projected to the front plane unless the set itself is 3D
     projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
-    streams = streams_from_file(args.trajectory, format=args.format, projection=projection)
+    kind = args.format or guess_format(args.trajectory)
+    options = reader_options(args, kind)
+    streams = streams_from_file(args.trajectory, format=kind, projection=projection, **options)
     n_dims = next(iter(streams.endpoints.values())).shape[1]
     if n_dims != primitives.n_dims:
         # said in the command's terms: the library's message names its `trajectory`

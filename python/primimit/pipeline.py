@@ -101,20 +101,29 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
 
 
 def streams_from_file(
-    path: str | os.PathLike[str], *, format: str | None = None, projection: str = "frontal"
+    path: str | os.PathLike[str],
+    *,
+    format: str | None = None,
+    projection: str = "frontal",
+    **options: Any,
 ) -> Streams:
     """Read any supported file and return its end-point streams.
 
     Synthetic-performer motion files keep image pixels and their ground truth; every other
     format goes through :func:`tracking_streams`, with ``projection`` for 3D recordings
     (``"frontal"``: 2D as a front camera sees them; ``"3d"``: forward, left, up; see
-    :func:`primimit.attend`).
+    :func:`primimit.attend`). ``options`` go to the format's reader (``fps=``,
+    ``frame_size=``, ``length_unit=``, ...; see :func:`primimit.read_tracking`).
     """
     from .io import guess_format
 
     kind = format or guess_format(path)
     if kind == "synth":
+        if options:
+            raise ParameterError(
+                f"options: a synthetic motion file takes none, got {sorted(options)}: {path}"
+            )
         from .synth import Motion
 
         return motion_streams(Motion.load(path))
-    return tracking_streams(read_tracking(path, format=kind), projection=projection)
+    return tracking_streams(read_tracking(path, format=kind, **options), projection=projection)
