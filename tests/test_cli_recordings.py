@@ -118,3 +118,23 @@ def test_reader_options_on_the_command_line(
     )
     assert main(["classify", landmarks, "--frame-size", "640"]) == 1
     assert "--frame-size: expected WIDTHxHEIGHT" in capsys.readouterr().err
+
+
+MSRC12 = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "msrc12" / "data"
+
+
+@pytest.mark.filterwarnings(OUT_OF_REACH)
+def test_a_kinect_take_with_a_long_gap_imitates_and_reads_back(tmp_path: Path) -> None:
+    # MSRC-12 P1_1_7 (a bow): the tracker loses the left hand for 10 frames, longer than
+    # the cleaning bridges. The robot holds there; its own BVH reads back as a recording.
+    take = MSRC12 / "P1_1_7_p28.csv"
+    if not take.is_file():
+        pytest.skip(f"MSRC-12 data not found at {MSRC12}")
+    robot = tmp_path / "robot"
+    summary = _imitate(take, robot, "--reconstruction", "basic")
+    assert summary["frames"] == 1125
+    assert summary["gap_frames"] == {"left": 10, "right": 0}
+    assert max(summary["unreachable_frames"].values()) < 0.5 * summary["frames"]  # 206, was 1122
+    assert main(["classify", str(robot / "torso.bvh"), "--json", str(tmp_path / "s.json")]) == 0
+    doc = json.loads((tmp_path / "s.json").read_text())
+    assert doc["units"] == "shoulder_width" and doc["fps"] == pytest.approx(30.0, rel=0.01)
