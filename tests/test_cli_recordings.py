@@ -138,3 +138,45 @@ def test_a_kinect_take_with_a_long_gap_imitates_and_reads_back(tmp_path: Path) -
     assert main(["classify", str(robot / "torso.bvh"), "--json", str(tmp_path / "s.json")]) == 0
     doc = json.loads((tmp_path / "s.json").read_text())
     assert doc["units"] == "shoulder_width" and doc["fps"] == pytest.approx(30.0, rel=0.01)
+
+
+def test_evaluate_maps_the_files_truth_frames_to_the_cleaned_frames(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A recording that starts with 30 untracked frames: the cleaning trims them, so the
+    # truth (the file's frame numbers) was read 30 frames late, or refused past the end.
+    from primimit import synth
+
+    motion = synth.default_training_motion()
+    figure = motion.figure
+    names = np.array(motion.joint_names)
+    np.savez(tmp_path / "whole.npz", positions=figure, joint_names=names, units="px", fps=30.0)
+    late = np.concatenate([np.full((30, *figure.shape[1:]), np.nan), figure])
+    np.savez(tmp_path / "late.npz", positions=late, joint_names=names, units="px", fps=30.0)
+    scores = []
+    for take, shift in (("whole", 0), ("late", 30)):
+        truth = tmp_path / f"{take}.csv"
+        rows = [
+            f"{t.arm},{t.start_frame + shift},{t.end_frame + shift},{t.name},{t.kind}\n"
+            for t in motion.truth
+        ]
+        truth.write_text("arm,start_frame,end_frame,name,kind\n" + "".join(rows))
+        out = tmp_path / f"{take}.json"
+        argv = [
+            "evaluate",
+            str(tmp_path / f"{take}.npz"),
+            "--truth",
+            str(truth),
+            "--json",
+            str(out),
+        ]
+        assert main(argv) == 0
+        scores.append(json.loads(out.read_text())["left"]["validity"])
+    assert scores[1] == scores[0]
+    assert "note: --truth frames are the file's (629); the cleaning kept 599" in (
+        capsys.readouterr().out
+    )
+    # a truth segment wholly in the trimmed frames is refused, naming it
+    truth.write_text("arm,start_frame,end_frame,name,kind\nleft,0,20,up,line\n")
+    assert main(["evaluate", str(tmp_path / "late.npz"), "--truth", str(truth)]) == 1
+    assert "--truth: left 'up', file frames 0..20 lies outside" in capsys.readouterr().err

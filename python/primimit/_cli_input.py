@@ -8,13 +8,17 @@ errors in the command's terms.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
 
 from .classification import MODES, Classification, classify_body
 from .errors import ParameterError
 from .io import guess_format
 from .io._bvh import LENGTH_UNITS
 from .pipeline import Streams, streams_from_file
-from .primitives import PrimitiveSet
+from .primitives import PrimitiveSet, SegmentRow
 
 __all__ = [
     "arms_option",
@@ -24,6 +28,7 @@ __all__ = [
     "load_primitives",
     "read_streams",
     "reader_options",
+    "truth_on_stream_frames",
 ]
 
 
@@ -155,3 +160,46 @@ def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
             f"{n_dims}D set with --primitives: {streams.source}"
         )
     return streams
+
+
+def _nearest(times: np.ndarray, t: float) -> int:
+    i = int(np.clip(np.searchsorted(times, t), 1, max(len(times) - 1, 1)))
+    return i - 1 if len(times) == 1 or t - times[i - 1] <= times[i] - t else i
+
+
+def truth_on_stream_frames(
+    rows: Sequence[SegmentRow], streams: Streams
+) -> tuple[list[SegmentRow], str]:
+    """Map a truth table's frames, the file's own, to the cleaned streams' frames by time.
+
+    The cleaning trims untracked leading and trailing frames and may resample, so the
+    streams' frame ``i`` is not the file's frame ``i``. Returns the rows on the streams'
+    frames and a note saying so (empty when the frames are the file's).
+    """
+    before, after = streams.input_timestamps_s, streams.timestamps_s
+    if before is None or after is None or after.size == 0 or np.array_equal(before, after):
+        return list(rows), ""
+    step = 1.0 / streams.fps
+    mapped = []
+    for row in rows:
+        where = f"{row.arm} {row.name!r}, file frames {row.start_frame}..{row.end_frame}"
+        if not 0 <= row.start_frame <= row.end_frame < len(before):
+            raise ParameterError(
+                f"--truth: expected 0 <= start_frame <= end_frame < {len(before)} (the "
+                f"file's frames), got {where}"
+            )
+        first, last = before[row.start_frame], before[row.end_frame]
+        if last < after[0] - step / 2 or first > after[-1] + step / 2:
+            raise ParameterError(
+                f"--truth: {where} lies outside the cleaned recording (the cleaning trimmed "
+                f"the frames before {after[0]:.3f} s and after {after[-1]:.3f} s, where the "
+                f"arms were not tracked): {streams.source}"
+            )
+        start, end = _nearest(after, float(first)), _nearest(after, float(last))
+        mapped.append(replace(row, start_frame=start, end_frame=end))
+    note = (
+        f"note: --truth frames are the file's ({len(before)}); the cleaning kept "
+        f"{len(after)} frames at {streams.fps:g} fps from {after[0] - before[0]:.3f} s in, "
+        "so the truth was mapped to them by time"
+    )
+    return mapped, note

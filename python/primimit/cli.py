@@ -30,6 +30,7 @@ from ._cli_input import (
     input_options,
     load_primitives,
     read_streams,
+    truth_on_stream_frames,
 )
 from ._fileio import write_atomic
 from ._results_json import _finite
@@ -281,7 +282,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     primitives = load_primitives(args.primitives)
     streams = read_streams(args, primitives)
-    truth = list(_read_table(Path(args.truth))) if args.truth else list(streams.truth)
+    truth, note = list(streams.truth), ""
+    if args.truth:
+        truth, note = truth_on_stream_frames(list(_read_table(Path(args.truth))), streams)
     if not truth:
         raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
     result = evaluate_motion(
@@ -305,6 +308,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
             f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}{s.n_filled:>8}"
         )
+    if note:
+        print(note)
     filled = sum(s.n_filled for s in result.streams.values())
     if filled:
         # Gaps longer than the cleaning's limit stay NaN in classify/imitate; the evaluation

@@ -45,6 +45,11 @@ class Streams:
     :func:`primimit.retarget`); None where they could not be measured."""
     performer_error: str = ""
     """Why ``performer`` is None, when it is (retargeting needs it; classifying does not)."""
+    timestamps_s: FloatArray | None = None
+    """A recording's: each stream frame's time on the recording's clock (after cleaning)."""
+    input_timestamps_s: FloatArray | None = None
+    """A recording's: each of the file's own frames' times, before cleaning trimmed or
+    resampled them; with ``timestamps_s`` it maps the file's frame numbers to the streams'."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -97,6 +102,8 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         report,
         performer=performer,
         performer_error=why,
+        timestamps_s=np.array(attention.timestamps_s, dtype=np.float64),
+        input_timestamps_s=np.array(tracking.timestamps_s, dtype=np.float64),
     )
 
 
