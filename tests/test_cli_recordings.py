@@ -180,3 +180,27 @@ def test_evaluate_maps_the_files_truth_frames_to_the_cleaned_frames(
     truth.write_text("arm,start_frame,end_frame,name,kind\nleft,0,20,up,line\n")
     assert main(["evaluate", str(tmp_path / "late.npz"), "--truth", str(truth)]) == 1
     assert "--truth: left 'up', file frames 0..20 lies outside" in capsys.readouterr().err
+
+
+def test_classify_json_relates_the_frames_to_the_recording(tmp_path: Path) -> None:
+    # The frames are the cleaned recording's; the JSON gave no way back to the file's time.
+    figure = np.load(_tracked_figure(tmp_path / "rec.npz"))
+    late = np.concatenate(
+        [np.full((15, *figure["positions"].shape[1:]), np.nan), figure["positions"]]
+    )
+    table = tmp_path / "late.npz"
+    np.savez(table, positions=late, joint_names=figure["joint_names"], units="px", fps=30.0)
+    out = tmp_path / "segments.json"
+    assert main(["classify", str(table), "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert len(doc["timestamps_s"]) == 320 and doc["timestamps_s"][0] == pytest.approx(0.5)
+    assert doc["annotations"] == []
+    take = MSRC12 / "P3_1_5_p01.csv"
+    if not take.is_file():
+        pytest.skip(f"MSRC-12 data not found at {MSRC12}")
+    assert main(["classify", str(take), "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    tags = doc["annotations"]
+    assert len(tags) == 10 and tags[0]["label"] == "G5  Wind it up"
+    for tag in tags:  # each action point at its frame's time
+        assert doc["timestamps_s"][tag["frame"]] == pytest.approx(tag["time_s"], abs=0.02)

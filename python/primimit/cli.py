@@ -119,6 +119,12 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "units": streams.units,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
+        if streams.timestamps_s is not None:  # a recording: its frames' times and tags
+            doc["timestamps_s"] = streams.timestamps_s.tolist()
+            doc["annotations"] = [
+                {"frame": a.frame, "time_s": a.time_s, "label": a.label, "kind": a.kind}
+                for a in streams.annotations
+            ]
         write_atomic(args.json, _strict_json(doc))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))

@@ -47,6 +47,9 @@ class Streams:
     """Why ``performer`` is None, when it is (retargeting needs it; classifying does not)."""
     timestamps_s: FloatArray | None = None
     """A recording's: each stream frame's time on the recording's clock (after cleaning)."""
+    annotations: tuple[Any, ...] = ()
+    """A recording's time tags (`primimit.io.Annotation`, e.g. MSRC-12 action points), their
+    ``frame`` on the streams' frames."""
     input_timestamps_s: FloatArray | None = None
     """A recording's: each of the file's own frames' times, before cleaning trimmed or
     resampled them; with ``timestamps_s`` it maps the file's frame numbers to the streams'."""
@@ -103,6 +106,7 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         performer=performer,
         performer_error=why,
         timestamps_s=np.array(attention.timestamps_s, dtype=np.float64),
+        annotations=tuple(attention.annotations),
         input_timestamps_s=np.array(tracking.timestamps_s, dtype=np.float64),
     )
 
