@@ -204,3 +204,24 @@ def test_classify_json_relates_the_frames_to_the_recording(tmp_path: Path) -> No
     assert len(tags) == 10 and tags[0]["label"] == "G5  Wind it up"
     for tag in tags:  # each action point at its frame's time
         assert doc["timestamps_s"][tag["frame"]] == pytest.approx(tag["time_s"], abs=0.02)
+
+
+def test_evaluate_scores_a_recordings_basic_reconstruction_at_its_own_speed(
+    tmp_path: Path,
+) -> None:
+    # As in imitate: one unit per frame is one shoulder width per frame on a recording, so
+    # the --json basic RMS was tens of shoulder widths, whatever the classification.
+    from primimit import synth
+
+    truth = tmp_path / "truth.csv"
+    rows = [
+        f"{t.arm},{t.start_frame},{t.end_frame},{t.name},{t.kind}\n"
+        for t in synth.test_motion("arm_waves", seed=0).truth
+    ]
+    truth.write_text("arm,start_frame,end_frame,name,kind\n" + "".join(rows))
+    out = tmp_path / "scores.json"
+    table = str(_tracked_figure(tmp_path / "rec.npz"))
+    assert main(["evaluate", table, "--truth", str(truth), "--json", str(out)]) == 0
+    for arm, scores in json.loads(out.read_text()).items():
+        rms = scores["reconstruction_rms"]
+        assert rms["basic"] < 3 * rms["scaled"], (arm, rms)

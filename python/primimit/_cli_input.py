@@ -22,6 +22,7 @@ from .primitives import PrimitiveSet, SegmentRow
 
 __all__ = [
     "arms_option",
+    "basic_step",
     "classifier_option",
     "classify_streams",
     "input_options",
@@ -123,6 +124,15 @@ def classifier_option(p: argparse.ArgumentParser) -> None:
         default="paper",
         help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md)",
     )
+
+
+def basic_step(streams: Streams) -> float | str:
+    """The basic reconstruction's step length for these streams.
+
+    The paper's 1 px per frame on image pixels; on a recording's streams (shoulder widths)
+    the input's median step, since one shoulder width per frame would leave any reach.
+    """
+    return 1.0 if streams.units == "px" else "median"
 
 
 def classify_streams(

@@ -18,6 +18,7 @@ import sys
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -25,6 +26,7 @@ import numpy as np
 
 from ._cli_input import (
     arms_option,
+    basic_step,
     classifier_option,
     classify_streams,
     input_options,
@@ -39,7 +41,6 @@ from .classification import DEFAULT_THRESHOLD, Classification
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .matching import MATCH_MODES, match
-from .pipeline import Streams
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
@@ -285,6 +286,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from .experiment import evaluate_motion
     from .primitives import _read_table
+    from .reconstruction import reconstruct_segments
 
     primitives = load_primitives(args.primitives)
     streams = read_streams(args, primitives)
@@ -297,6 +299,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         streams,
         primitives,
         truth=truth,
+        reconstructor=partial(reconstruct_segments, step_length=basic_step(streams)),
         threshold=args.threshold,
         arms=args.arms,
         name=Path(args.trajectory).stem,
@@ -355,15 +358,6 @@ def _save_hand_paths(imitation: Any, path: Path) -> None:
     plt.close(fig)
 
 
-def _basic_step(streams: Streams) -> float | str:
-    """The basic reconstruction's step length for these streams.
-
-    The paper's 1 px per frame on image pixels; on a recording's streams (shoulder widths)
-    the input's median step, since one shoulder width per frame would leave any reach.
-    """
-    return 1.0 if streams.units == "px" else "median"
-
-
 def cmd_imitate(args: argparse.Namespace) -> int:
     from .actuation import Torso, actuate
     from .export import write_bvh, write_joint_csv
@@ -379,7 +373,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             c,
             primitives,
             mode=args.reconstruction,
-            step_length=_basic_step(streams),
+            step_length=basic_step(streams),
         )
         for arm, c in results.items()
     }
