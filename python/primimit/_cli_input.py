@@ -46,8 +46,8 @@ def input_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--fps",
         type=float,
-        help="frame rate of a recording that stores none (OpenPose JSON, MediaPipe, tables) "
-        "or of a video that states none",
+        help="the recording's frame rate, where the file stores none or to override it "
+        "(OpenPose JSON, MediaPipe, tables, video)",
     )
     p.add_argument(
         "--frame-size",
