@@ -239,6 +239,9 @@ def test_nan_split_classifies_each_finite_run() -> None:
     gappy[100:110] = np.nan
     with pytest.raises(ParameterError, match="frame 100"):
         classify(gappy, ps)
+    # a recording's streams keep long tracker gaps: the error names the hand and the cure
+    with pytest.raises(ParameterError, match=r"\(left hand\).*10 frames with NaN.*nan=\"split\""):
+        primimit.classify_body({"left": gappy, "right": x}, ps)
     split = classify(gappy, ps, nan="split", keep_responses=True)
     first, second = classify(x[:100], ps), classify(x[110:], ps)
     np.testing.assert_array_equal(split.best[:99], first.best)
