@@ -68,6 +68,12 @@ def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
 
 def motion_streams(motion: Any) -> Streams:
     """Wrist streams of a synthetic ``Motion`` in pixels, dropouts filled."""
+    if isinstance(motion, Tracking) or not hasattr(motion, "figure"):
+        raise ParameterError(
+            f"motion: expected a synthetic Motion, got {type(motion).__name__}; a recording "
+            "goes through tracking_streams(tracking) or streams_from_file(path), which clean "
+            "it and attend to its hands"
+        )
     tracking = motion_to_tracking(motion)
     cleaned, report = clean(tracking, trim=False, repair_glitches=True)
     names = list(cleaned.joint_names)
