@@ -148,6 +148,15 @@ def test_npz_with_objects_or_huge_declared_arrays(tmp_path: Path) -> None:
     _raises(bogus, "")
 
 
+def test_npz_table_without_units_names_the_member(tmp_path: Path) -> None:
+    # It asked for "a units entry ('# units: px' ...) at the header", a CSV's, of an NPZ
+    # (e.g. the MSRC-12 subset file, 48 takes in one array with no units).
+    path = tmp_path / "take.npz"
+    np.savez(path, positions=np.zeros((3, 2, 3)), joint_names=np.array(["l_wrist", "r_wrist"]))
+    message = _raises(path, "expected a 'units' member ('px', 'm', 'cm' or 'mm'), got none")
+    assert "header" not in message
+
+
 # ---------------------------------------------------------------- fuzz
 
 _WRITERS: dict[str, Callable[[Path], Path]] = {

@@ -46,8 +46,10 @@ _TO_METRES = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 _TIME = {"time_s": 1.0, "timestamp_s": 1.0, "time_ms": 1e-3, "timestamp_ms": 1e-3}
 
 
-def _units(value: str | None, path: Path) -> tuple[str, float]:
+def _units(value: str | None, path: Path, *, npz: bool = False) -> tuple[str, float]:
     if value is None:
+        if npz:  # an NPZ has members, not a header
+            raise fail("expected a 'units' member ('px', 'm', 'cm' or 'mm'), got none", path)
         raise fail("expected a units entry ('# units: px' or '# units: m')", path, "the header")
     unit = value.strip().lower()
     if unit == "px":
@@ -167,7 +169,7 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
     names = tuple(str(n) for n in names_array)
     if len(set(names)) != len(names):
         raise fail("expected unique joint names", path)
-    unit, scale = _units(units or _string(arrays, "units", path), path)
+    unit, scale = _units(units or _string(arrays, "units", path), path, npz=True)
     times = arrays.get("timestamps_s")
     if times is not None:
         if times.shape != positions.shape[:1] or times.dtype.kind not in "iuf":
