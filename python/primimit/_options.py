@@ -59,19 +59,29 @@ def check_stream(
     if not isinstance(primitives, PrimitiveSet):
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
     check_choice(options.nan, "nan", ("raise", "split"))
-    checked = as_trajectory(trajectory, allow_nan=True, copy=copy)
-    gaps = np.flatnonzero(np.isnan(checked).any(axis=1))
-    if options.nan == "raise" and gaps.size:
-        # A recording's tracker gaps the cleaning kept (primimit.pipeline keeps them as NaN)
-        # are the usual cause: say which stream and what to do.
-        which = f" ({options.arm} hand)" if options.arm is not None else ""
-        raise ParameterError(
-            f"trajectory{which}: expected finite values, got {checked[gaps[0]].tolist()} at "
-            f"frame {gaps[0]} ({len(gaps)} frames with NaN, e.g. tracker gaps); "
-            'nan="split" classifies each run of finite frames on its own'
-        )
+    try:
+        checked = as_trajectory(trajectory, allow_nan=options.nan == "split", copy=copy)
+    except ParameterError:
+        _explain_nan(trajectory, options.arm)
+        raise
     step, competing = _check_stream_options(checked, primitives, options)
     return CheckedStream(checked, step, int(options.threads), competing)
+
+
+def _explain_nan(trajectory: ArrayLike, arm: str | None) -> None:
+    """Raise the error for NaN rows with nan="raise", if that was the trouble.
+
+    A recording's tracker gaps the cleaning kept (primimit.pipeline keeps them as NaN) are
+    the usual cause: say which stream and what to do.
+    """
+    values = as_trajectory(trajectory, allow_nan=True)  # raises for infinities as before
+    gaps = np.flatnonzero(np.isnan(values).any(axis=1))
+    which = f" ({arm} hand)" if arm is not None else ""
+    raise ParameterError(
+        f"trajectory{which}: expected finite values, got {values[gaps[0]].tolist()} at frame "
+        f'{gaps[0]} ({gaps.size} frames with NaN, e.g. tracker gaps); nan="split" '
+        "classifies each run of finite frames on its own"
+    )
 
 
 def _check_stream_options(
