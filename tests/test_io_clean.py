@@ -130,6 +130,17 @@ def test_glitch_is_detected_and_repaired() -> None:
     assert untouched.glitches == 0
 
 
+def test_unknown_joint_names_with_untracked_frames_clean_quietly() -> None:
+    # Without shoulders by name the glitch threshold comes from the skeleton's size; the
+    # untracked frames of a real recording made numpy warn "All-NaN slice encountered".
+    rec = _recording()
+    positions = rec.positions.copy()
+    positions[:5] = np.nan
+    custom = Tracking(positions, rec.timestamps_s, 30.0, ("A", "B", "C", "D"), "px", "t", "table")
+    cleaned, report = clean(custom)  # filterwarnings = error: a RuntimeWarning fails here
+    assert report.trimmed_leading_frames == 5 and cleaned.n_frames == 95
+
+
 def test_fast_smooth_motion_is_not_a_glitch() -> None:
     t = np.arange(200) / 30.0
     positions = np.zeros((200, 4, 2))

@@ -177,7 +177,9 @@ def _body_scale(tracking: Tracking) -> float:
         width = width[np.isfinite(width) & (width > 0)]
         if width.size:
             return float(np.median(width))
-    extent = np.nanmax(positions, axis=1) - np.nanmin(positions, axis=1)
+    # frames with a tracked joint only: an untracked frame's all-NaN slice made numpy warn
+    seen = positions[np.asarray(np.isfinite(positions).all(axis=2)).any(axis=1)]
+    extent = np.nanmax(seen, axis=1) - np.nanmin(seen, axis=1)
     diagonal = np.linalg.norm(extent, axis=1)
     diagonal = diagonal[np.isfinite(diagonal) & (diagonal > 0)]
     return float(np.median(diagonal)) / 4.0 if diagonal.size else 1.0
