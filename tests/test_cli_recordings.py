@@ -225,3 +225,40 @@ def test_evaluate_scores_a_recordings_basic_reconstruction_at_its_own_speed(
     for arm, scores in json.loads(out.read_text()).items():
         rms = scores["reconstruction_rms"]
         assert rms["basic"] < 3 * rms["scaled"], (arm, rms)
+
+
+def test_joints_maps_names_primimit_does_not_know(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A lab's own marker names: refused by the reader (no hand joint), with no way round it
+    # on the command line. Mapped with --joints, the take classifies as with known names.
+    figure = np.load(_tracked_figure(tmp_path / "rec.npz"))
+    known = [str(n) for n in figure["joint_names"]]
+    custom = [f"M{i:02d}" for i in range(len(known))]
+    table = tmp_path / "lab.npz"
+    np.savez(
+        table, positions=figure["positions"], joint_names=np.array(custom), units="px", fps=30.0
+    )
+    assert main(["classify", str(table)]) == 1
+    err = capsys.readouterr().err
+    assert "skeleton has no left hand or wrist joint" in err and "--joints" in err
+    roles = (
+        "left_shoulder",
+        "right_shoulder",
+        "left_elbow",
+        "right_elbow",
+        "left_wrist",
+        "right_wrist",
+    )
+    mapping = ",".join(f"{role}={custom[known.index(role)]}" for role in roles)
+    outs = {}
+    for name, argv in (
+        ("known", [str(tmp_path / "rec.npz")]),
+        ("lab", [str(table), "--joints", mapping]),
+    ):
+        outs[name] = tmp_path / f"{name}.json"
+        assert main(["classify", *argv, "--json", str(outs[name])]) == 0
+    known_doc, lab_doc = (json.loads(p.read_text())["streams"] for p in outs.values())
+    assert lab_doc == known_doc
+    assert main(["classify", str(table), "--joints", "left_wrist"]) == 1
+    assert "--joints: expected ROLE=NAME pairs" in capsys.readouterr().err

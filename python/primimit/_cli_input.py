@@ -56,6 +56,13 @@ def input_options(p: argparse.ArgumentParser) -> None:
         "or OpenPose JSON",
     )
     p.add_argument(
+        "--joints",
+        metavar="ROLE=NAME,...",
+        help="which of the recording's joints play which role, for names primimit does not "
+        "know, e.g. left_shoulder=LSJC,left_wrist=LWJC,right_shoulder=RSJC,right_wrist=RWJC "
+        "(roles: primimit.io.ROLES)",
+    )
+    p.add_argument(
         "--length-unit",
         help=f"a BVH file's length unit ({', '.join(LENGTH_UNITS)} or metres per unit; "
         "default: guessed from the skeleton)",
@@ -87,6 +94,16 @@ def _length_unit(text: str) -> str | float:
             f"--length-unit: expected one of {', '.join(LENGTH_UNITS)} or metres per unit, "
             f"got {text!r}"
         ) from None
+
+
+def _joints(text: str) -> dict[str, str]:
+    pairs = [item.partition("=") for item in text.split(",") if item.strip()]
+    if not pairs or any(not (sep and role.strip() and name.strip()) for role, sep, name in pairs):
+        raise ParameterError(
+            f"--joints: expected ROLE=NAME pairs separated by commas, e.g. "
+            f"left_wrist=LWJC,right_wrist=RWJC, got {text!r}"
+        )
+    return {role.strip(): name.strip() for role, _, name in pairs}
 
 
 def reader_options(args: argparse.Namespace, kind: str) -> dict[str, object]:
@@ -157,7 +174,14 @@ def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
     projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
     kind = args.format or guess_format(args.trajectory)
     options = reader_options(args, kind)
-    streams = streams_from_file(args.trajectory, format=kind, projection=projection, **options)
+    joints = None
+    if args.joints is not None:
+        # the reader's own hand check knows only the names primimit knows; attention then
+        # checks the hands with the mapping
+        joints, options["require_hands"] = _joints(args.joints), False
+    streams = streams_from_file(
+        args.trajectory, format=kind, projection=projection, joints=joints, **options
+    )
     n_dims = next(iter(streams.endpoints.values())).shape[1]
     if n_dims != primitives.n_dims:
         # said in the command's terms: the library's message names its `trajectory`

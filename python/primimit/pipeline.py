@@ -15,6 +15,7 @@ Two entry points give ``{"left": (T, d), "right": (T, d)}`` streams ready for
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,6 +25,8 @@ from ._typing import FloatArray
 from .attention import attend
 from .errors import ParameterError
 from .io import CleaningReport, Tracking, clean, read_tracking
+from .io._clean import _ARM_ROLES as ARM_ROLES
+from .io._joints import resolve_joints
 from .io._synth import motion_to_tracking
 from .retarget import PerformerProportions
 
@@ -93,9 +96,29 @@ def motion_streams(motion: Any) -> Streams:
     )
 
 
+def _clean_options(tracking: Tracking, joints: Mapping[str, str] | None) -> dict[str, Any]:
+    """Cleaning options for a role -> joint mapping of names primimit does not know.
+
+    The cleaning then checks the mapped arm joints and scales its glitch test by the mapped
+    shoulders, as it does by itself for the names it knows.
+    """
+    if not joints:
+        return {}
+    roles = resolve_joints(tracking.joint_names, tracking.format, joints)
+    arm = [roles[r] for r in ARM_ROLES if r in roles]
+    options: dict[str, Any] = {"joints": list(dict.fromkeys(arm))} if arm else {}
+    if "left_shoulder" in roles and "right_shoulder" in roles:
+        span = tracking.joint(roles["left_shoulder"]) - tracking.joint(roles["right_shoulder"])
+        width = np.linalg.norm(span, axis=1)
+        width = width[np.isfinite(width) & (width > 0)]
+        if width.size:  # clean's default: half the median shoulder width
+            options["glitch_threshold"] = 0.5 * float(np.median(width))
+    return options
+
+
 def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     """Clean a recording and attend to both hands (body frame; see :func:`primimit.attend`)."""
-    cleaned, report = clean(tracking)
+    cleaned, report = clean(tracking, **_clean_options(tracking, attend_options.get("joints")))
     attention = attend(cleaned, **attend_options)
     endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
     performer, why = None, ""
@@ -122,6 +145,7 @@ def streams_from_file(
     *,
     format: str | None = None,
     projection: str = "frontal",
+    joints: Mapping[str, str] | None = None,
     **options: Any,
 ) -> Streams:
     """Read any supported file and return its end-point streams.
@@ -129,18 +153,22 @@ def streams_from_file(
     Synthetic-performer motion files keep image pixels and their ground truth; every other
     format goes through :func:`tracking_streams`, with ``projection`` for 3D recordings
     (``"frontal"``: 2D as a front camera sees them; ``"3d"``: forward, left, up; see
-    :func:`primimit.attend`). ``options`` go to the format's reader (``fps=``,
-    ``frame_size=``, ``length_unit=``, ...; see :func:`primimit.read_tracking`).
+    :func:`primimit.attend`) and ``joints`` (role -> joint name, for names primimit does
+    not know). ``options`` go to the format's reader (``fps=``, ``frame_size=``,
+    ``length_unit=``, ...; see :func:`primimit.read_tracking`).
     """
     from .io import guess_format
 
     kind = format or guess_format(path)
     if kind == "synth":
-        if options:
+        if options or joints:
+            given = sorted(options) + (["joints"] if joints else [])
             raise ParameterError(
-                f"options: a synthetic motion file takes none, got {sorted(options)}: {path}"
+                f"options: a synthetic motion file takes none, got {given}: {path}"
             )
         from .synth import Motion
 
         return motion_streams(Motion.load(path))
-    return tracking_streams(read_tracking(path, format=kind, **options), projection=projection)
+    return tracking_streams(
+        read_tracking(path, format=kind, **options), projection=projection, joints=joints
+    )

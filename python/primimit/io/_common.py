@@ -162,7 +162,9 @@ def finish(
         names = [roles[r] for r in (f"{side}_hand", f"{side}_wrist") if r in roles]
         if not names:
             raise fail(
-                f"skeleton has no {side} hand or wrist joint among {list(tracking.joint_names)}",
+                f"skeleton has no {side} hand or wrist joint among {list(tracking.joint_names)}"
+                " (names primimit does not know: read with require_hands=False and map them"
+                " with attend(joints=...), or --joints on the command line)",
                 path,
                 joints_where,
             )
