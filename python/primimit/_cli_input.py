@@ -178,7 +178,9 @@ def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
     if args.joints is not None:
         # the reader's own hand check knows only the names primimit knows; attention then
         # checks the hands with the mapping
-        joints, options["require_hands"] = _joints(args.joints), False
+        joints = _joints(args.joints)
+        if kind != "synth":  # a synthetic motion file takes no options: its error says so
+            options["require_hands"] = False
     streams = streams_from_file(
         args.trajectory, format=kind, projection=projection, joints=joints, **options
     )
