@@ -2,7 +2,8 @@
 
 Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
-errors exit 2; ``--debug`` re-raises with the traceback. A closed stdout (``| head``) stops
+errors exit 2; ``--debug`` re-raises with the traceback. primimit's warnings print one line
+too, ``primimit <command>: warning: ...``. A closed stdout (``| head``) stops
 quietly with status 141, as SIGPIPE would; output files are written before the table.
 """
 
@@ -15,21 +16,31 @@ import json
 import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
+from ._cli_input import (
+    arms_option,
+    basic_step,
+    classifier_option,
+    classify_streams,
+    input_options,
+    load_primitives,
+    read_streams,
+    truth_on_stream_frames,
+)
 from ._fileio import write_atomic
 from ._results_json import _finite
 from .actuation import ENGINES
-from .classification import DEFAULT_THRESHOLD, MODES, Classification, classify_body
-from .errors import ParameterError, PrimimitError
+from .classification import DEFAULT_THRESHOLD, Classification
+from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .matching import MATCH_MODES, match
-from .pipeline import Streams, streams_from_file
-from .primitives import PrimitiveSet
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
@@ -98,60 +109,10 @@ def _table(results: dict[str, Classification]) -> str:
     return "\n".join(lines)
 
 
-def _projection_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--projection",
-        choices=("frontal", "3d"),
-        help="3D recordings: the front plane as a camera sees it (2D) or forward, left, up "
-        "(3D); default: 3d for a 3D primitive set, else frontal",
-    )
-
-
-def _arms_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--arms",
-        choices=("all", "same"),
-        default="all",
-        help="compare each hand with all descriptions (paper) or its own arm's",
-    )
-
-
-def _classifier_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--classifier",
-        choices=MODES,
-        default="paper",
-        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md)",
-    )
-
-
-def _classify_streams(
-    streams: Streams, primitives: PrimitiveSet, args: argparse.Namespace
-) -> dict[str, Classification]:
-    return classify_body(
-        streams.endpoints,
-        primitives,
-        threshold=args.threshold,
-        arms=args.arms,
-        mode=args.classifier,
-        nan="split",
-    )
-
-
-def _load_primitives(path: str | None) -> PrimitiveSet:
-    return PrimitiveSet.default() if path is None else PrimitiveSet.load(path)
-
-
-def _read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
-    # a 3D recording is projected to the front plane unless the set itself is 3D
-    projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
-    return streams_from_file(args.trajectory, format=args.format, projection=projection)
-
-
 def cmd_classify(args: argparse.Namespace) -> int:
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
-    results = _classify_streams(streams, primitives, args)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
+    results = classify_streams(streams, primitives, args)
     if args.json:
         doc = {
             "source": streams.source,
@@ -159,6 +120,12 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "units": streams.units,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
+        if streams.timestamps_s is not None:  # a recording: its frames' times and tags
+            doc["timestamps_s"] = streams.timestamps_s.tolist()
+            doc["annotations"] = [
+                {"frame": a.frame, "time_s": a.time_s, "label": a.label, "kind": a.kind}
+                for a in streams.annotations
+            ]
         write_atomic(args.json, _strict_json(doc))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))
@@ -183,8 +150,8 @@ def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
 
 
 def cmd_match(args: argparse.Namespace) -> int:
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
     n_frames = next(iter(streams.endpoints.values())).shape[0]
     first, last = _frame_range(args.frames, n_frames)
     found = {}
@@ -319,16 +286,20 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from .experiment import evaluate_motion
     from .primitives import _read_table
+    from .reconstruction import reconstruct_segments
 
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
-    truth = list(_read_table(Path(args.truth))) if args.truth else list(streams.truth)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
+    truth, note = list(streams.truth), ""
+    if args.truth:
+        truth, note = truth_on_stream_frames(list(_read_table(Path(args.truth))), streams)
     if not truth:
         raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
     result = evaluate_motion(
         streams,
         primitives,
         truth=truth,
+        reconstructor=partial(reconstruct_segments, step_length=basic_step(streams)),
         threshold=args.threshold,
         arms=args.arms,
         name=Path(args.trajectory).stem,
@@ -346,6 +317,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
             f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}{s.n_filled:>8}"
         )
+    if note:
+        print(note)
     filled = sum(s.n_filled for s in result.streams.values())
     if filled:
         # Gaps longer than the cleaning's limit stay NaN in classify/imitate; the evaluation
@@ -391,13 +364,23 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     from .reconstruction import reconstruct
     from .retarget import RobotProportions, retarget
 
-    primitives = _load_primitives(args.primitives)
-    streams = _read_streams(args, primitives)
-    results = _classify_streams(streams, primitives, args)
+    primitives = load_primitives(args.primitives)
+    streams = read_streams(args, primitives)
+    results = classify_streams(streams, primitives, args)
     paths = {
-        arm: reconstruct(streams.endpoints[arm], c, primitives, mode=args.reconstruction)
+        arm: reconstruct(
+            streams.endpoints[arm],
+            c,
+            primitives,
+            mode=args.reconstruction,
+            step_length=basic_step(streams),
+        )
         for arm, c in results.items()
     }
+    for arm, path in paths.items():
+        # The reconstruction interpolates across tracker gaps the cleaning kept (longer than
+        # its limit); the robot holds through them instead, and imitation.json counts them.
+        path[~np.isfinite(streams.endpoints[arm]).all(axis=1)] = np.nan
     if streams.performer is None:
         why = f" ({streams.performer_error})" if streams.performer_error else ""
         raise ParameterError(
@@ -460,8 +443,8 @@ def _parser() -> argparse.ArgumentParser:
             f"starting within {VALIDATION_WINDOW} frames (calibrated)"
         )
         p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
-        _arms_option(p)
-        _classifier_option(p)
+        arms_option(p)
+        classifier_option(p)
 
     demo = sub.add_parser("demo", help="run the pipeline on the built-in synthetic motions")
     demo.add_argument(
@@ -482,9 +465,7 @@ def _parser() -> argparse.ArgumentParser:
 
     im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
-    im.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    im.add_argument("--format", help="override the guessed file format")
-    _projection_option(im)
+    input_options(im)
     im.add_argument(
         "--out", default="primimit-imitation", help="output folder (default: %(default)s)"
     )
@@ -492,7 +473,8 @@ def _parser() -> argparse.ArgumentParser:
         "--reconstruction",
         choices=("scaled", "basic"),
         default="scaled",
-        help="reconstruction: Eq. 7 positioned and scaled (default) or basic",
+        help="reconstruction: Eq. 7 positioned and scaled (default) or basic (1 px per frame "
+        "on a synthetic motion, the median input step on a recording)",
     )
     im.add_argument(
         "--depth-m",
@@ -513,18 +495,14 @@ def _parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
     ev.add_argument("trajectory", help="tracking or motion file")
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
-    ev.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    ev.add_argument("--format", help="override the guessed file format")
-    _projection_option(ev)
+    input_options(ev)
     ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
     ev.set_defaults(run=cmd_evaluate)
 
     cls = sub.add_parser("classify", help="classify the hand movement in a tracking file")
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
-    cls.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    cls.add_argument("--format", help="override the guessed file format")
-    _projection_option(cls)
+    input_options(cls)
     cls.add_argument(
         "--json",
         help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
@@ -538,14 +516,12 @@ def _parser() -> argparse.ArgumentParser:
     mt = sub.add_parser("match", help="label a pre-cut gesture by its closest description")
     mt.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     mt.add_argument("--frames", help="the gesture's frames FIRST-LAST (default: all)")
-    mt.add_argument("--primitives", help="primitive-set JSON (default: the shipped set)")
-    mt.add_argument("--format", help="override the guessed file format")
-    _projection_option(mt)
+    input_options(mt)
     mt.add_argument("--json", help="write each hand's closest description and distances here")
     mt.add_argument(
         "--length", type=int, default=32, help="common length in gradients (default 32)"
     )
-    _arms_option(mt)
+    arms_option(mt)
     mt.add_argument(
         "--classifier",
         choices=MATCH_MODES,
@@ -563,7 +539,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     run: Callable[[argparse.Namespace], int] = args.run
     try:
-        return run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command, warnings.showwarning)
+            return run(args)
     except PrimimitError as exc:
         if args.debug:
             raise
@@ -579,6 +557,29 @@ def main(argv: Sequence[str] | None = None) -> int:
         # command killed by SIGPIPE would, and keep Python from failing again at exit.
         _silence_stdout()
         return 141
+
+
+def _warning_line(command: str, show: Callable[..., None]) -> Callable[..., None]:
+    """Print primimit's warnings as one line naming the command, like its errors.
+
+    Python's own format names the library line that warned (``cli.py:414``) and quotes its
+    source, which tells a user of the command nothing; other warnings keep that format.
+    """
+
+    def show_warning(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        if issubclass(category, PrimimitWarning):
+            print(f"primimit {command}: warning: {message}", file=file or sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return show_warning
 
 
 def _silence_stdout() -> None:
