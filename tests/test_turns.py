@@ -57,7 +57,7 @@ def test_loops_keep_their_own_owners() -> None:
     assert owner.tolist() == [1, 1, 3]
 
 
-def test_gaps_idle_and_other_dimensions_stop_a_run() -> None:
+def test_gaps_and_idle_stop_a_run_in_2d_and_3d() -> None:
     t = np.linspace(0.0, 3.0 * np.pi, 71)
     path = np.column_stack([np.cos(t), np.sin(t)])
 
@@ -71,7 +71,7 @@ def test_gaps_idle_and_other_dimensions_stop_a_run() -> None:
     assert merged(path, [0, 48], [40, 22], [1, 2]) == [1, 2]  # 8 frames apart
     assert merged(path, [0, 40], [40, 30], [1, -1]) == [1, -1]  # idle is never taken over
     flat = np.column_stack([path, np.zeros(len(path))])
-    assert merged(flat, [0, 40], [40, 30], [1, 2]) == [1, 2]  # 3-D: no turn is measured
+    assert merged(flat, [0, 40], [40, 30], [1, 2]) == merged(path, [0, 40], [40, 30], [1, 2])
 
 
 def test_a_loop_runs_on_over_undecoded_frames() -> None:

@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._turning import chord_turn_vectors
 from ._typing import FloatArray, IntArray
 from .encoding import encode
 from .errors import ParameterError
@@ -516,12 +517,16 @@ training motion 0.12 to 0.24 and painted circles on "duck" and "push right"; not
 
 
 def _turn(steps: FloatArray) -> tuple[float, float]:
-    """Robust total turn of a 2-D path's steps, and its starting heading (radians).
+    """Robust total turn of a path's steps (2-D: signed), and its starting heading (radians).
 
     The steps are cut into quarters; each quarter's chord averages out jittery ends, and the
-    three turns between consecutive chords cover three quarters of the path.
+    three turns between consecutive chords cover three quarters of the path. 3-D steps turn
+    by the length of their turn vector (:mod:`primimit._turning`; never negative), heading 0.
     """
     quarters = [q.sum(axis=0) for q in np.array_split(steps, 4)]
+    if steps.shape[1] == 3:
+        vector = chord_turn_vectors(np.asarray(quarters)) * (4.0 / 3.0)
+        return float(np.sqrt(vector @ vector)), 0.0
     heading = np.arctan2([q[1] for q in quarters], [q[0] for q in quarters])
     turns = np.angle(np.exp(1j * np.diff(heading)))
     total = float(np.sum(turns) * 4.0 / 3.0)
@@ -535,7 +540,7 @@ def _phases(path: FloatArray) -> list[FloatArray]:
     descriptions are unit gradients: a circle performed at varying speed does not close).
     """
     steps = np.diff(path, axis=0)
-    if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] != 2:
+    if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] not in (2, 3):
         return [path]
     total = abs(_turn(steps)[0])
     if total < FULL_TURN:

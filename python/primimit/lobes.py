@@ -71,7 +71,7 @@ def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
         return hit[1]
     full = np.zeros(len(bank.gradients), dtype=bool)
     for k, g in enumerate(bank.gradients):
-        if bank.owner[k] >= 0 and g.ndim == 2 and g.shape[1] == 2 and g.shape[0] >= 4:
+        if bank.owner[k] >= 0 and g.ndim == 2 and g.shape[1] in (2, 3) and g.shape[0] >= 4:
             full[k] = abs(_turn(np.asarray(g, dtype=np.float64))[0]) >= FULL_TURN
     out = np.isin(bank.owner, bank.owner[full])
     if len(_CLOSED) >= 16:
@@ -86,15 +86,19 @@ _CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
 def _centres(path: FloatArray, a: IntArray, b: IntArray) -> tuple[FloatArray, FloatArray]:
     """Mean points of the stretches ``path[a ..= b]`` and their points' RMS distances."""
     # prefix sums of the coordinates and squared norms (from the first point), per column
-    x, y = path[:, 0] - path[0, 0], path[:, 1] - path[0, 1]
-    sums = np.zeros((3, path.shape[0] + 1))
-    for row, column in zip(sums, (x, y, x * x + y * y), strict=True):
+    d = path.shape[1]
+    x = [path[:, j] - path[0, j] for j in range(d)]
+    square = x[0] * x[0] + x[1] * x[1]
+    if d == 3:
+        square = square + x[2] * x[2]
+    sums = np.zeros((d + 1, path.shape[0] + 1))
+    for row, column in zip(sums, (*x, square), strict=True):
         np.cumsum(column, out=row[1:])
     sums = sums.T
     count = (b - a + 1).astype(np.float64)[:, None]
     stretch = (sums[b + 1] - sums[a]) / count
-    mean = stretch[:, :2]
-    spread = stretch[:, 2] - np.sum(mean * mean, axis=1)
+    mean = stretch[:, :d]
+    spread = stretch[:, d] - np.sum(mean * mean, axis=1)
     return mean + path[0], np.sqrt(np.maximum(spread, 0.0))
 
 
@@ -125,7 +129,7 @@ def lobe_spans(
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     own = np.asarray(owner, dtype=np.int64)
-    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+    if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
     head, tail, total, _ = turning_runs(path, s, n, own, gap)
     loop = np.abs(total) >= LOBE_TURN
@@ -138,7 +142,8 @@ def lobe_spans(
         return []
     centre, radius = _centres(path, np.concatenate([first, start]), np.concatenate([end, last]))
     (ca, cb), (ra, rb) = np.split(centre, 2), np.split(radius, 2)
-    r = r[np.hypot(*(ca - cb).T) >= LOBE_SIDE * 0.5 * (ra + rb)]
+    apart = np.hypot(*(ca - cb).T) if path.shape[1] == 2 else np.linalg.norm(ca - cb, axis=1)
+    r = r[apart >= LOBE_SIDE * 0.5 * (ra + rb)]
     # out over the idle and undecoded frames to the neighbouring windows
     before = np.where(r > 0, s[tail[r - 1]] + n[tail[r - 1]], 0)
     after = np.where(r + 2 < head.size, s[head[np.minimum(r + 2, head.size - 1)]], len(path) - 1)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ._turning import bends_about, turn_vectors
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
@@ -85,7 +86,7 @@ def revolution_runs(
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     own = np.asarray(owner, dtype=np.int64)
-    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+    if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
     head, tail, total, turned = turning_runs(path, s, n, own, gap, turns)
     loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
@@ -105,7 +106,12 @@ def revolution_runs(
     after = ways[other, hi] - ways[other, tail + 1]
     lobe = np.maximum(before, after) >= LOBE_TURN
     head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
-    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total))
+    axes = None
+    if path.shape[1] == 3:  # each run's axis: its windows' turn vectors summed
+        summed = np.cumsum(np.vstack([np.zeros((1, 3)), turn_vectors(path, s, n)]), axis=0)
+        axes = summed[tail + 1] - summed[head]
+        axes /= np.maximum(np.sqrt(np.sum(axes * axes, axis=1, keepdims=True)), 1e-300)
+    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes)
     return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
 
 
@@ -170,12 +176,18 @@ def _resampled(path: FloatArray, spans: IntArray | list[list[int]]) -> FloatArra
 
 
 def _one_way(
-    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray
+    path: FloatArray,
+    first: IntArray,
+    end: IntArray,
+    sense: FloatArray,
+    axes: FloatArray | None = None,
 ) -> npt.NDArray[np.bool_]:
     """Whether each stretch ``path[first ..= end]`` never turns back by ``RUN_ON_BACK``.
 
     Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
-    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`). Without
+    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`); on a 3-D
+    path about each stretch's unit ``axes`` (pointing the way it turns; ``sense`` is then
+    not read), :func:`primimit._turning.bends_about`. Without
     this test every synthetic row is the same, but MSRC-12 "throw" gets circles on 9.4 /
     5.5 % of the frames (p01+p03 / p11+p28; 3.9 / 2.5 % with it, 2.9 / 0.5 % without the
     rule), slow curving lines whose frames lie in no loop of the loop mask; "wind it up"
@@ -188,6 +200,8 @@ def _one_way(
     if some.size == 0:
         return out
     first, end, sense = first[some], end[some], sense[some]
+    if axes is not None:
+        axes, sense = axes[some], np.ones(some.size)
     size = end - first + 1  # points per stretch
     # all stretches end to end; a bend is the angle from one step to the next, both inside
     # one stretch (others, at the joins, count 0 and stay in the stretch before)
@@ -195,8 +209,11 @@ def _one_way(
     stretch = np.repeat(np.arange(first.size), size)
     points = path[first[stretch] + np.arange(int(size.sum())) - begin[stretch]]
     steps = np.diff(points, axis=0)
-    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
-    bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    if axes is None:
+        cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
+        bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    else:
+        bend = bends_about(steps[:-1], steps[1:], axes[stretch[:-2]])
     inside = stretch[:-2] == stretch[2:]
     turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
     # running turn and its running maximum per stretch: each stretch lifted above all before

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ._turning import bends_about, oriented, turn_vectors
 from ._typing import FloatArray, IntArray
 
 __all__ = [
@@ -67,11 +68,16 @@ def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> Float
 
     Window ``k`` covers frames ``starts[k] ..= starts[k] + lengths[k]`` of ``path``; the
     turn is :func:`primimit.calibration._turn` of its steps (quarter chords), for all
-    windows at once. Paths that are not 2-D, and windows of fewer than 4 steps, turn 0.
+    windows at once. Windows of fewer than 4 steps turn 0. On a 3-D path a window's turn
+    is the length of its turn vector, signed by whether its axis points the way of the
+    previous turning window's (:func:`primimit._turning.oriented`, anchors turning at least
+    :data:`CONTINUE_TURN`): the 2-D turns, or all of them negated, for a planar path.
     """
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     out = np.zeros(s.shape[0])
+    if path.ndim == 2 and path.shape[1] == 3 and s.size:
+        return oriented(turn_vectors(path, s, n), CONTINUE_TURN)
     if path.ndim != 2 or path.shape[1] != 2 or s.size == 0:
         return out
     # the quarters of np.array_split: the first n % 4 are one step longer
@@ -140,21 +146,36 @@ def _bend(before: FloatArray, after: FloatArray) -> float:
     return float(np.arctan2(cross, before @ after))
 
 
-def _run_on(path: FloatArray, frame: int, limit: int, sense: float, floor: float) -> int:
+def _run_on(
+    path: FloatArray,
+    frame: int,
+    limit: int,
+    sense: float,
+    floor: float,
+    axis: FloatArray | None = None,
+) -> int:
     """The frame the path runs on to from ``frame`` towards ``limit`` (either way).
 
     It goes on while the steps exceed ``floor`` and it keeps turning by ``sense``: it stops
     where it has turned back by :data:`RUN_ON_BACK` from the furthest it had turned (over
-    one frame or several), and at ``limit`` at most.
+    one frame or several), and at ``limit`` at most. On a 3-D path the bends are about
+    ``axis``, the loop's unit turn vector (:func:`primimit._turning.bends_about`; ``sense``
+    is then 1: the axis points the way the loop turns).
     """
     way = 1 if limit > frame else -1
     f, turned, furthest = frame, 0.0, 0.0
     while f != limit and 1 <= f < path.shape[0] - 1:
         # the step to take and the one taken before it, in the direction of travel
         step, previous = path[f + way] - path[f], path[f] - path[f - way]
-        if np.hypot(*step) <= floor:
-            break
-        turned += sense * way * _bend(previous * way, step * way)
+        if axis is None:
+            if np.hypot(*step) <= floor:
+                break
+            bend = _bend(previous * way, step * way)
+        else:
+            if np.sqrt(step @ step) <= floor:
+                break
+            bend = float(bends_about(previous * way, step * way, axis))
+        turned += sense * way * bend
         furthest = max(furthest, turned)
         if turned <= furthest - RUN_ON_BACK:
             break
@@ -219,16 +240,24 @@ def continue_loops(
         return s, out, n
     looped = has_before | has_after
     last = path.shape[0] - 1
-    for k in np.flatnonzero(looped):
+    ends = np.flatnonzero(looped)
+    axes: list[FloatArray | None] = [None] * s.size
+    if path.shape[1] == 3 and ends.size:  # each loop's own axis (the way it turns)
+        vectors = turn_vectors(path, s[ends], n[ends])
+        size = np.sqrt(np.sum(vectors * vectors, axis=1, keepdims=True))
+        for k, v in zip(ends.tolist(), vectors / np.maximum(size, 1e-300), strict=True):
+            axes[k] = v
+    for k in ends:
+        turning = 1.0 if axes[k] is not None else sense[k]
         if k + 1 == s.size or run[k + 1] != run[k]:  # the run's last window
             limit = int(s[k + 1]) - gap - 1 if k + 1 < s.size else last
             end = int(s[k] + n[k])
             if limit > end:
-                n[k] = _run_on(path, end, limit, sense[k], floor) - s[k]
+                n[k] = _run_on(path, end, limit, turning, floor, axes[k]) - s[k]
         if k == 0 or run[k - 1] != run[k]:  # the run's first window
             limit = int(s[k - 1] + n[k - 1]) + gap + 1 if k > 0 else 0
             if limit < s[k]:
-                begin = _run_on(path, int(s[k]), limit, sense[k], floor)
+                begin = _run_on(path, int(s[k]), limit, turning, floor, axes[k])
                 n[k] += s[k] - begin
                 s[k] = begin
     return s, out, n

@@ -1,0 +1,192 @@
+"""The calibrated mode in 3-D (``primimit._turning``): a planar motion embedded in 3-D by any
+rotation, classified with its set embedded by the same rotation, gives the 2-D segments.
+
+The turn-based rules (the bank's rotated circle copies, loops that run on, figure eights,
+loops drawn in pieces) read 3-D turns as turn vectors, their signs chained by axis; for a
+planar path these are the 2-D turns, or all of them negated, and no rule's outcome depends
+on that global sign."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from primimit import PrimitiveSet, Segment, _turning, calibration, classify, lobes, synth, turns
+from primimit._typing import FloatArray
+from primimit.pipeline import motion_streams
+from primimit.revolutions import revolution_runs
+
+seeds = st.integers(0, 2**32 - 1)
+
+
+def _rotation(seed: int) -> FloatArray:
+    """A random proper rotation (QR of a Gaussian matrix, signs fixed)."""
+    q, r = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    if np.linalg.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    out: FloatArray = q
+    return out
+
+
+def _embed(x: FloatArray, rotation: FloatArray) -> FloatArray:
+    out: FloatArray = np.column_stack([x, np.zeros(len(x))]) @ rotation.T
+    return out
+
+
+def _embed_set(ps: PrimitiveSet, rotation: FloatArray) -> PrimitiveSet:
+    return PrimitiveSet.from_arrays(
+        [_embed(g, rotation) for g in ps.gradients], names=ps.names, kinds=ps.kinds, arms=ps.arms
+    )
+
+
+def _circle(phase: float = 0.0, revolutions: int = 1, radius: float = 20.0) -> FloatArray:
+    """A minimum-jerk circle (60 frames a revolution) from angle ``phase`` (in pi), 15
+    frames of rest either end, 0.3 of noise: the geometric set's circle drawn elsewhere."""
+    u = np.linspace(0.0, 1.0, 60 * revolutions + 1)
+    a = 2.0 * np.pi * revolutions * (10 * u**3 - 15 * u**4 + 6 * u**5) + phase * np.pi
+    c = np.column_stack([radius * np.sin(a), radius * (1.0 - np.cos(a))])
+    x = np.vstack([np.repeat(c[:1], 15, axis=0), c, np.repeat(c[-1:], 15, axis=0)])
+    out: FloatArray = x + np.random.default_rng(0).normal(0.0, 0.3, x.shape)
+    return out
+
+
+def _same(a: tuple[Segment, ...], b: tuple[Segment, ...]) -> None:
+    assert [(s.start, s.end, s.index, s.name, s.kind, s.valid) for s in a] == [
+        (s.start, s.end, s.index, s.name, s.kind, s.valid) for s in b
+    ]
+    assert [s.weight for s in a] == pytest.approx([s.weight for s in b], rel=1e-9)
+
+
+def _wiggle(n: int = 200) -> FloatArray:
+    """A path that loops both ways and goes straight in between."""
+    t = np.linspace(0.0, 1.0, n)
+    out: FloatArray = np.column_stack(
+        [np.cos(9 * t) + 2 * t + 0.3 * np.sin(23 * t), np.sin(11 * t) * (1 + t)]
+    )
+    return out
+
+
+@given(seeds)
+def test_window_turns_of_a_planar_path_are_the_2d_ones_up_to_one_sign(seed: int) -> None:
+    path = _wiggle()
+    rng = np.random.default_rng(seed)
+    starts = np.sort(rng.integers(0, 150, 12))
+    lengths = rng.integers(2, 50, 12)
+    flat = turns.window_turns(path, starts, lengths)
+    turned = turns.window_turns(_embed(path, _rotation(seed)), starts, lengths)
+    sign = np.sign(turned[np.argmax(np.abs(flat))] / flat[np.argmax(np.abs(flat))])
+    assert turned == pytest.approx(sign * flat, abs=1e-9)
+    steps = np.diff(path[20:90], axis=0)
+    total, _ = calibration._turn(_embed(steps, _rotation(seed)))
+    assert total == pytest.approx(abs(calibration._turn(steps)[0]), abs=1e-9)
+
+
+def test_signs_chain_by_the_neighbouring_axes() -> None:
+    z, y = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
+    # the first turning window is positive; a later one is too if its axis is within
+    # 90 degrees of the last turning window's, whatever plane it turns in
+    tilted = np.array([0.0, 0.7, 0.7])
+    assert _turning.oriented(np.array([z, tilted, y, -y]), 0.5).tolist() == pytest.approx(
+        [1.0, 0.98994949, 1.0, -1.0]
+    )
+    # windows turning too little take their sign against the last anchor before them
+    assert _turning.oriented(np.array([0.1 * z, -z, 0.1 * z]), 0.5).tolist() == [-0.1, 1.0, -0.1]
+    assert _turning.oriented(np.zeros((0, 3)), 0.5).size == 0
+    # a bend out of the loop's plane counts little; in it, as in 2-D
+    a, b = np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
+    assert _turning.bends_about(a, b, z).tolist() == pytest.approx([np.pi / 2])
+    assert _turning.bends_about(a, b, -z).tolist() == pytest.approx([-np.pi / 2])
+    assert _turning.bends_about(a, b, y).tolist() == pytest.approx([0.0])
+
+
+@pytest.mark.parametrize(
+    ("phase", "revolutions", "first", "last"), [(0.5, 1, 22, 70), (0.0, 2, 24, 126)]
+)
+def test_a_circle_in_3d_is_a_circle(phase: float, revolutions: int, first: int, last: int) -> None:
+    # before the rules read 3-D turns: a line and an arc (one revolution started elsewhere),
+    # three arcs (twice round); in 2-D one circle
+    x = _circle(phase, revolutions)
+    flat = classify(x, PrimitiveSet.geometric(), mode="calibrated")
+    assert [(s.kind, s.first_frame, s.last_frame) for s in flat.valid] == [("circle", first, last)]
+    c = classify(_embed(x, np.eye(3)), PrimitiveSet.geometric(n_dims=3), mode="calibrated")
+    assert [(s.kind, s.first_frame, s.last_frame) for s in c.valid] == [("circle", first, last)]
+
+
+def test_closed_copies_in_3d() -> None:
+    ps = PrimitiveSet.geometric(n_dims=3)
+    bank = calibration.duration_bank(ps, stride=calibration.STRIDE)
+    kinds = np.array([ps[int(o)].kind if o >= 0 else "idle" for o in bank.owner])
+    assert np.array_equal(lobes.closed_copies(bank), kinds == "circle")
+    # a full circle also enters rotated to start half-way round (twice the copies), as in 2-D
+    copies = np.bincount(bank.owner[bank.owner >= 0], minlength=len(ps))
+    circles = np.array([k == "circle" for k in ps.kinds])
+    assert set(copies[circles].tolist()) == {2 * len(calibration.DEFAULT_FACTORS)}
+    assert set(copies[~circles].tolist()) == {len(calibration.DEFAULT_FACTORS)}
+
+
+@given(seeds)
+def test_lobes_and_revolutions_read_a_turned_plane_as_2d(seed: int) -> None:
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    once = np.column_stack([np.cos(t), np.sin(t)])
+    eight = np.vstack([once - [1.0, 0.0], np.column_stack([1.0 - np.cos(t), np.sin(t)])[1:]])
+    rotation = _rotation(seed)
+    s8, o8, n8 = np.array([0, 40]), np.array([1, 1]), np.array([40, 40])
+    assert lobes.lobe_spans(_embed(eight, rotation), s8, o8, n8, 3) == [(0, 80)]
+    s, o, n = np.array([0, 20]), np.array([5, 6]), np.array([20, 20])
+    assert revolution_runs(_embed(once, rotation), s, o, n, 3) == [(0, 1)]
+    s, _, n = turns.continue_loops(
+        _embed(np.vstack([once, once[1:21]]), rotation),
+        np.array([0]),
+        np.array([3]),
+        np.array([40]),
+        3,
+        floor=0.01,
+    )
+    assert (s.tolist(), n.tolist()) == ([0], [60])
+
+
+STREAMS = [
+    ("training", "left"),
+    ("roof_circular", "left"),
+    ("roof_circular", "right"),
+    ("arm_waves", "right"),
+]
+
+
+@pytest.fixture(scope="module")
+def performer() -> dict[tuple[str, str], FloatArray]:
+    out = {}
+    for name, arm in STREAMS:
+        m = synth.default_training_motion() if name == "training" else synth.test_motion(name, 0)
+        out[name, arm] = motion_streams(m).endpoints[arm]
+    return out
+
+
+@settings(max_examples=6)
+@given(seeds, st.sampled_from([0.0, 1.0]))
+def test_a_rotated_planar_stream_is_classified_as_in_2d(
+    performer: dict[tuple[str, str], FloatArray], seed: int, min_step: float
+) -> None:
+    # min_step 0: each stream's own noise floor, whose white part is per coordinate and so
+    # not rotation invariant (on these streams the rest part decides it)
+    rotation = _rotation(seed)
+    ps = PrimitiveSet.default()
+    turned = _embed_set(ps, rotation)
+    for (_, arm), x in performer.items():
+        flat = classify(x, ps, arm=arm, mode="calibrated", min_step=min_step)
+        c = classify(_embed(x, rotation), turned, arm=arm, mode="calibrated", min_step=min_step)
+        _same(c.segments, flat.segments)
+    for phase, revolutions in ((0.5, 1), (0.0, 2)):
+        x = _circle(phase, revolutions)
+        geometric = PrimitiveSet.geometric()
+        flat = classify(x, geometric, mode="calibrated", min_step=min_step)
+        c = classify(
+            _embed(x, rotation),
+            _embed_set(geometric, rotation),
+            mode="calibrated",
+            min_step=min_step,
+        )
+        _same(c.segments, flat.segments)
