@@ -190,3 +190,34 @@ def test_a_rotated_planar_stream_is_classified_as_in_2d(
             min_step=min_step,
         )
         _same(c.segments, flat.segments)
+
+
+def _tilted(points: FloatArray, degrees: float) -> FloatArray:
+    """2-D points in the plane whose normal is ``z`` turned by ``degrees`` about ``x``."""
+    a = np.radians(degrees)
+    out: FloatArray = np.column_stack(
+        [points[:, 0], np.cos(a) * points[:, 1], np.sin(a) * points[:, 1]]
+    )
+    return out
+
+
+def test_a_loop_in_another_plane_turns_neither_way() -> None:
+    # a loop whose axis is 95 degrees from the next one's is not "the other way round":
+    # it neither makes the next, a revolution in two halves, a figure eight's lobe, nor is
+    # the pair of them a figure eight (by chained signs alone it was both)
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    circle = np.column_stack([np.cos(t) - 1.0, np.sin(t)])
+    other = _tilted(circle, 95.0) + np.array([-2.0, 0.0, 0.0])  # ends at (-2, 0, 0)
+    line = np.column_stack([np.linspace(-2.0, 0.0, 11), np.zeros(11), np.zeros(11)])[1:]
+    flat = np.column_stack([1.0 - np.cos(t), -np.sin(t), np.zeros(41)])[1:]  # from 0, about +z
+    path = np.vstack([other, line, flat])
+    starts, lengths = np.array([0, 50, 70]), np.array([40, 20, 20])
+    owner = np.array([1, 5, 6])
+    turned = turns.window_turns(path, starts, lengths)
+    assert turned[0] * turned[1] < 0  # the chained signs: opposite
+    assert revolution_runs(path, starts, owner, lengths, 3) == [(1, 2)]
+    pair = np.vstack([other, flat])  # side by side, one after the other
+    assert lobes.lobe_spans(pair, np.array([0, 40]), np.array([1, 1]), np.array([40, 40]), 3) == []
+    # the same two loops in one plane (axes opposite): a figure eight, not a revolution
+    eight = np.vstack([_tilted(circle, 180.0), flat])
+    assert lobes.lobe_spans(eight, np.array([0, 40]), np.array([1, 1]), np.array([40, 40]), 3)

@@ -28,18 +28,39 @@ from primimit.evaluate import Validity, segment_validity
 from primimit.primitives import SegmentRow
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
-from test_pipeline_3d import ARMS, START, _pieces
+from test_pipeline_3d import ARMS, START, _pieces, _progress
 
 REST = 15
+VARIANTS = ("as in the test", "circles twice round from half-way")
 SIGMAS = (0.0, 0.003, 0.006, 0.01, 0.02)
 
 
-def rested_motion() -> tuple[dict[str, np.ndarray], dict[str, list[SegmentRow]]]:
-    """The test's pieces with ``REST`` still frames around each; truth tables shifted."""
+def _twice(piece: np.ndarray) -> np.ndarray:
+    """A circle piece of the test drawn twice round (twice the frames) from half-way."""
+    plane = [k for k in range(3) if np.ptp(piece[:, k]) > 0]
+    radius = np.ptp(piece[:, plane[1]]) / 2.0
+    frames = 2 * (len(piece) - 1)
+    turn = np.arctan2(piece[1, plane[0]], radius - piece[1, plane[1]])  # the test's sense
+    angle = np.pi + np.sign(turn) * 4.0 * np.pi * _progress(frames, "minimum_jerk")
+    out = np.zeros((frames + 1, 3))
+    out[:, plane[0]] = radius * np.sin(angle)
+    out[:, plane[1]] = radius * (1.0 - np.cos(angle))
+    return out
+
+
+def rested_motion(
+    variant: str = VARIANTS[0],
+) -> tuple[dict[str, np.ndarray], dict[str, list[SegmentRow]]]:
+    """The test's pieces with ``REST`` still frames around each; truth tables shifted.
+
+    ``variant`` ``VARIANTS[1]``: each circle twice round, starting half-way (one truth
+    segment), which the 2-D rules need (the rotated copies, loops that run on)."""
     paths, truth = {}, {}
     for arm in ARMS:
         points, rows, frame = [np.repeat(START[arm][None, :], REST + 1, axis=0)], [], REST
         for name, kind, piece in _pieces(arm, "minimum_jerk"):
+            if kind == "circle" and variant == VARIANTS[1]:
+                piece = _twice(piece)
             moved = points[-1][-1] + piece[1:] - piece[0]
             points += [moved, np.repeat(moved[-1:], REST, axis=0)]
             rows.append(SegmentRow(arm, frame, frame + len(piece) - 1, name, kind))
@@ -62,7 +83,7 @@ def turned(ps: primimit.PrimitiveSet, rot: np.ndarray) -> primimit.PrimitiveSet:
     )
 
 
-def table(rotated: bool) -> dict[str, Any]:
+def table(rotated: bool, variant: str) -> dict[str, Any]:
     from test_pipeline_3d import hand_motion
 
     clean, clean_truth = hand_motion()
@@ -70,7 +91,7 @@ def table(rotated: bool) -> dict[str, Any]:
         clean, [row for arm in ARMS for row in clean_truth[arm]]
     )
     sets = {"derived": derived, "geometric": primimit.PrimitiveSet.geometric(n_dims=3)}
-    paths, truth = rested_motion()
+    paths, truth = rested_motion(variant)
     out: dict[str, Any] = {}
     for set_name, ps in sets.items():
         for sigma in SIGMAS:
@@ -84,7 +105,7 @@ def table(rotated: bool) -> dict[str, Any]:
                         x = paths[arm] + rng.normal(0.0, sigma, paths[arm].shape)
                         c = primimit.classify(x @ rot.T, rps, arm=arm, mode=mode)
                         v = v + segment_validity(c.valid, truth[arm])
-                key = f"{set_name}, sigma={sigma:g} m, {mode}"
+                key = f"{variant}, {set_name}, sigma={sigma:g} m, {mode}"
                 out[key] = [v.precision, v.recall, v.f1]
                 print(f"| {key} | {v.precision:.2f} | {v.recall:.2f} | {v.f1:.3f} |", flush=True)
     return out
@@ -110,7 +131,10 @@ def main() -> None:
     parser.add_argument("--rotated", action="store_true")
     args = parser.parse_args()
     print("| set, noise, mode | P | R | F1 |\n|---|---|---|---|")
-    out = {"table": table(args.rotated), "seconds_1e5": speed()}
+    out = {
+        "table": {v: table(args.rotated, v) for v in VARIANTS},
+        "seconds_1e5": speed(),
+    }
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
 

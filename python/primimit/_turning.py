@@ -20,6 +20,12 @@ lobe). In 3-D a turn has an axis. Here:
   is rotated (every rule reads only "same way" and "opposite way", so a global flip
   changes no outcome); for loops in different planes, neighbouring windows compare their
   own axes, and no reference normal is needed.
+* two runs of windows (:func:`primimit.turns.turning_runs`) that are not neighbours are
+  compared by their summed turn vectors: a run turns the other way about a loop's axis by
+  the turn of its windows against that axis (:func:`turned_against`; a figure eight's
+  other lobe near a revolution, :mod:`primimit.revolutions`), and two loops are opposite
+  when each turns the other way about the other's axis (:mod:`primimit.lobes`). For a
+  planar path these are the 2-D sums; a loop in a perpendicular plane turns neither way.
 * a **bend** (from one step to the next, as a loop runs on frame by frame) is the angle
   about a loop's own axis (:func:`bends_about`): for a planar path and the plane's
   normal, the 2-D bend.
@@ -33,7 +39,15 @@ import numpy as np
 
 from ._typing import FloatArray, IntArray
 
-__all__ = ["bends_about", "chord_turn_vectors", "oriented", "turn_vectors"]
+__all__ = [
+    "bends_about",
+    "chord_turn_vectors",
+    "decoded_vectors",
+    "oriented",
+    "run_vectors",
+    "turn_vectors",
+    "turned_against",
+]
 
 
 def chord_turn_vectors(chords: FloatArray) -> FloatArray:
@@ -114,4 +128,48 @@ def bends_about(before: FloatArray, after: FloatArray, axis: FloatArray) -> Floa
     """
     cross = np.cross(before, after)
     out: FloatArray = np.arctan2(np.sum(cross * axis, axis=-1), np.sum(before * after, axis=-1))
+    return out
+
+
+def decoded_vectors(
+    path: FloatArray, starts: IntArray, lengths: IntArray, owner: IntArray
+) -> FloatArray:
+    """:func:`turn_vectors` of the windows with ``owner >= 0``; 0 for idle windows."""
+    out = np.zeros((np.asarray(starts).size, 3))
+    decoded = np.asarray(owner) >= 0
+    out[decoded] = turn_vectors(path, starts[decoded], lengths[decoded])
+    return out
+
+
+def run_vectors(vectors: FloatArray, head: IntArray, tail: IntArray) -> FloatArray:
+    """Summed turn vectors of the windows ``head[r] ..= tail[r]`` of each run ``r``."""
+    summed = np.cumsum(np.vstack([np.zeros((1, vectors.shape[1])), vectors]), axis=0)
+    out: FloatArray = summed[tail + 1] - summed[head]
+    return out
+
+
+def unit(vectors: FloatArray) -> FloatArray:
+    """Rows scaled to length 1 (zero rows stay 0)."""
+    size = np.sqrt(np.sum(vectors * vectors, axis=1, keepdims=True))
+    out: FloatArray = np.divide(vectors, size, out=np.zeros_like(vectors), where=size > 0)
+    return out
+
+
+def turned_against(
+    vectors: FloatArray, axes: FloatArray, lo: IntArray, hi: IntArray
+) -> FloatArray:
+    """Per run ``r``: how far windows ``lo[r] .. hi[r] - 1`` turn against unit ``axes[r]``.
+
+    The sum of ``max(-T . axis, 0)`` over their turn vectors ``T``: for a planar path the
+    2-D sum of the turns of the other sign.
+    """
+    count = np.maximum(hi - lo, 0)
+    run = np.repeat(np.arange(lo.size), count)
+    at = (
+        np.repeat(lo, count)
+        + np.arange(int(count.sum()))
+        - np.repeat(np.cumsum(count) - count, count)
+    )
+    against = np.maximum(-np.sum(vectors[at] * axes[run], axis=1), 0.0)
+    out: FloatArray = np.asarray(np.bincount(run, against, minlength=lo.size), dtype=np.float64)
     return out

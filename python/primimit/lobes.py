@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ._turning import decoded_vectors, run_vectors, unit
 from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
 from .turns import turning_runs
@@ -133,7 +134,14 @@ def lobe_spans(
         return []
     head, tail, total, _ = turning_runs(path, s, n, own, gap)
     loop = np.abs(total) >= LOBE_TURN
-    r = np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0))
+    if path.shape[1] == 3:  # each turns the other way about the other's axis
+        whole = run_vectors(decoded_vectors(path, s, n, own), head, tail)
+        axes = unit(whole)
+        a, b = (-np.sum(whole[1:] * axes[:-1], axis=1), -np.sum(whole[:-1] * axes[1:], axis=1))
+        opposite = (a >= LOBE_TURN) & (b >= LOBE_TURN)
+    else:
+        opposite = total[:-1] * total[1:] < 0
+    r = np.flatnonzero(loop[:-1] & loop[1:] & opposite)
     first, end = s[head[r]], s[tail[r]] + n[tail[r]]
     start, last = s[head[r + 1]], s[tail[r + 1]] + n[tail[r + 1]]
     near = start - end <= LOBE_REACH * np.minimum(end - first, last - start)

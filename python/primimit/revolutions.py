@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ._turning import bends_about, turn_vectors
+from ._turning import bends_about, decoded_vectors, run_vectors, turned_against, unit
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
@@ -96,21 +96,25 @@ def revolution_runs(
     # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
     # within LOBE_SPAN times the run's length before or after it
     reach = LOBE_SPAN * (end - first)
-    ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
-    np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
-    np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
-    other = (total > 0).astype(np.int64)  # the opposite way's row, per run
     lo = np.searchsorted(s, first - reach)
     hi = np.searchsorted(s + n, end + reach, side="right")
-    before = ways[other, head] - ways[other, lo]
-    after = ways[other, hi] - ways[other, tail + 1]
+    axes = None
+    if path.shape[1] == 3:  # about each run's own axis (its windows' turn vectors summed)
+        vectors = decoded_vectors(path, s, n, own)
+        axes = unit(run_vectors(vectors, head, tail))
+        before = turned_against(vectors, axes, lo, head)
+        after = turned_against(vectors, axes, tail + 1, hi)
+    else:
+        ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
+        np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
+        np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
+        other = (total > 0).astype(np.int64)  # the opposite way's row, per run
+        before = ways[other, head] - ways[other, lo]
+        after = ways[other, hi] - ways[other, tail + 1]
     lobe = np.maximum(before, after) >= LOBE_TURN
     head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
-    axes = None
-    if path.shape[1] == 3:  # each run's axis: its windows' turn vectors summed
-        summed = np.cumsum(np.vstack([np.zeros((1, 3)), turn_vectors(path, s, n)]), axis=0)
-        axes = summed[tail + 1] - summed[head]
-        axes /= np.maximum(np.sqrt(np.sum(axes * axes, axis=1, keepdims=True)), 1e-300)
+    if axes is not None:
+        axes = axes[~lobe]
     way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes)
     return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
 
