@@ -14,9 +14,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from primimit import PrimitiveSet, Segment, _turning, calibration, classify, lobes, synth, turns
+from primimit import revolutions as revolutions_module
 from primimit._typing import FloatArray
 from primimit.pipeline import motion_streams
+from primimit.primitives import SegmentRow
 from primimit.revolutions import revolution_runs
+from test_pipeline_3d import ARMS, START, _pieces, _progress
 
 seeds = st.integers(0, 2**32 - 1)
 
@@ -221,3 +224,70 @@ def test_a_loop_in_another_plane_turns_neither_way() -> None:
     # the same two loops in one plane (axes opposite): a figure eight, not a revolution
     eight = np.vstack([_tilted(circle, 180.0), flat])
     assert lobes.lobe_spans(eight, np.array([0, 40]), np.array([1, 1]), np.array([40, 40]), 3)
+
+
+REST = 15
+VARIANTS = ("as in the test", "circles twice round from half-way")
+"""Of :func:`rested_motion` (``benches/python/table_3d.py`` measures both)."""
+
+
+def _twice(piece: np.ndarray) -> np.ndarray:
+    """A circle piece of the test drawn twice round (twice the frames) from half-way."""
+    plane = [k for k in range(3) if np.ptp(piece[:, k]) > 0]
+    radius = np.ptp(piece[:, plane[1]]) / 2.0
+    frames = 2 * (len(piece) - 1)
+    turn = np.arctan2(piece[1, plane[0]], radius - piece[1, plane[1]])  # the test's sense
+    angle = np.pi + np.sign(turn) * 4.0 * np.pi * _progress(frames, "minimum_jerk")
+    out = np.zeros((frames + 1, 3))
+    out[:, plane[0]] = radius * np.sin(angle)
+    out[:, plane[1]] = radius * (1.0 - np.cos(angle))
+    return out
+
+
+def rested_motion(
+    variant: str = VARIANTS[0],
+) -> tuple[dict[str, np.ndarray], dict[str, list[SegmentRow]]]:
+    """The test's pieces with ``REST`` still frames around each; truth tables shifted.
+
+    ``variant`` ``VARIANTS[1]``: each circle twice round, starting half-way (one truth
+    segment), which the 2-D rules need (the rotated copies, loops that run on)."""
+    paths, truth = {}, {}
+    for arm in ARMS:
+        points, rows, frame = [np.repeat(START[arm][None, :], REST + 1, axis=0)], [], REST
+        for name, kind, piece in _pieces(arm, "minimum_jerk"):
+            if kind == "circle" and variant == VARIANTS[1]:
+                piece = _twice(piece)
+            moved = points[-1][-1] + piece[1:] - piece[0]
+            points += [moved, np.repeat(moved[-1:], REST, axis=0)]
+            rows.append(SegmentRow(arm, frame, frame + len(piece) - 1, name, kind))
+            frame += len(piece) - 1 + REST
+        paths[arm], truth[arm] = np.vstack(points), rows
+    return paths, truth
+
+
+def test_a_revolution_takes_a_circle_of_its_own_plane(monkeypatch: pytest.MonkeyPatch) -> None:
+    # the geometric set's circles lie in three perpendicular planes; a loop drawn in
+    # pieces takes the nearest closed copy about an axis near its own
+    # (revolutions.PLANE_ANGLE); else 9 of the 20 circle segments of these 12 streams
+    # take a circle of another plane
+    paths, truth = rested_motion(VARIANTS[1])
+    geometric = PrimitiveSet.geometric(n_dims=3)
+    plane = {"circle_frontal": "yz", "circle_level": "xy"}
+
+    def wrong() -> int:
+        count = 0
+        for seed in range(6):
+            rng = np.random.default_rng(seed)
+            for arm in ARMS:
+                x = paths[arm] + rng.normal(0.0, 0.003 * (seed > 0), paths[arm].shape)
+                c = classify(x, geometric, arm=arm, mode="calibrated")
+                for s in c.valid:
+                    for row in truth[arm]:
+                        inside = s.first_frame >= row.start_frame and s.last_frame <= row.end_frame
+                        if s.kind == row.kind == "circle" and inside:
+                            count += not s.name.endswith(plane[row.name])
+        return count
+
+    assert wrong() == 0
+    monkeypatch.setattr(revolutions_module, "PLANE_ANGLE", np.radians(89.9))
+    assert wrong() > 0, "without it"

@@ -1,7 +1,7 @@
 """The calibrated mode in 3-D: ``tests/test_pipeline_3d.py``'s motion with rests and noise.
 
 Per arm the test's hand path (three lines and two circles in different planes and one line
-off the axes, metres, minimum-jerk timing) with ``REST`` still frames inserted before,
+off the axes, metres, minimum-jerk timing) with 15 still frames inserted before,
 between and after the pieces, white noise of ``sigma`` metres on every coordinate (seeds
 0, 1, 2), classified in both modes with the two 3-D sets of the test (derived from the
 clean chained motion by Eq. 4; ``PrimitiveSet.geometric(n_dims=3)``). Segment validity as
@@ -25,48 +25,12 @@ import numpy as np
 
 import primimit
 from primimit.evaluate import Validity, segment_validity
-from primimit.primitives import SegmentRow
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
-from test_pipeline_3d import ARMS, START, _pieces, _progress
+from test_calibrated_3d import VARIANTS, rested_motion
+from test_pipeline_3d import ARMS
 
-REST = 15
-VARIANTS = ("as in the test", "circles twice round from half-way")
 SIGMAS = (0.0, 0.003, 0.006, 0.01, 0.02)
-
-
-def _twice(piece: np.ndarray) -> np.ndarray:
-    """A circle piece of the test drawn twice round (twice the frames) from half-way."""
-    plane = [k for k in range(3) if np.ptp(piece[:, k]) > 0]
-    radius = np.ptp(piece[:, plane[1]]) / 2.0
-    frames = 2 * (len(piece) - 1)
-    turn = np.arctan2(piece[1, plane[0]], radius - piece[1, plane[1]])  # the test's sense
-    angle = np.pi + np.sign(turn) * 4.0 * np.pi * _progress(frames, "minimum_jerk")
-    out = np.zeros((frames + 1, 3))
-    out[:, plane[0]] = radius * np.sin(angle)
-    out[:, plane[1]] = radius * (1.0 - np.cos(angle))
-    return out
-
-
-def rested_motion(
-    variant: str = VARIANTS[0],
-) -> tuple[dict[str, np.ndarray], dict[str, list[SegmentRow]]]:
-    """The test's pieces with ``REST`` still frames around each; truth tables shifted.
-
-    ``variant`` ``VARIANTS[1]``: each circle twice round, starting half-way (one truth
-    segment), which the 2-D rules need (the rotated copies, loops that run on)."""
-    paths, truth = {}, {}
-    for arm in ARMS:
-        points, rows, frame = [np.repeat(START[arm][None, :], REST + 1, axis=0)], [], REST
-        for name, kind, piece in _pieces(arm, "minimum_jerk"):
-            if kind == "circle" and variant == VARIANTS[1]:
-                piece = _twice(piece)
-            moved = points[-1][-1] + piece[1:] - piece[0]
-            points += [moved, np.repeat(moved[-1:], REST, axis=0)]
-            rows.append(SegmentRow(arm, frame, frame + len(piece) - 1, name, kind))
-            frame += len(piece) - 1 + REST
-        paths[arm], truth[arm] = np.vstack(points), rows
-    return paths, truth
 
 
 def rotation(seed: int) -> np.ndarray:

@@ -31,13 +31,27 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ._turning import bends_about, decoded_vectors, run_vectors, turned_against, unit
+from ._turning import (
+    bends_about,
+    decoded_vectors,
+    run_vectors,
+    turn_vectors,
+    turned_against,
+    unit,
+)
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
 from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
 
-__all__ = ["COMPARED", "LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
+__all__ = [
+    "COMPARED",
+    "LOBE_SPAN",
+    "PLANE_ANGLE",
+    "REVOLUTION_TURN",
+    "nearest_closed",
+    "revolution_runs",
+]
 
 REVOLUTION_TURN = np.radians(300.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -148,8 +162,48 @@ def nearest_closed(
     seen = _resampled(path, spans)
     dot = seen.reshape(seen.shape[0], -1) @ shapes.reshape(shapes.shape[0], -1).T
     own = np.sum(seen * seen, axis=(1, 2))[:, None] + np.sum(shapes * shapes, axis=(1, 2))
-    out[:] = bank.owner[copies[np.argmin(own - 2.0 * dot, axis=1)]]
+    distance = own - 2.0 * dot
+    if path.shape[1] == 3:
+        distance = np.where(_in_plane(path, spans, bank, copies), distance, np.inf)
+    out[:] = bank.owner[copies[np.argmin(distance, axis=1)]]
     return out
+
+
+PLANE_ANGLE = np.radians(45.0)
+"""In 3-D, :func:`nearest_closed` takes only the closed copies whose turn axis lies within
+this angle of the span's (either way round: the plane, not the sense, which the 2-D rule
+does not read either), where there are any. A closed copy drawn in another plane can be
+nearer by the Eq. 3 distance than the span's own plane's circle started at another phase:
+on ``benches/python/table_3d.py``'s circles drawn twice round from half-way (the
+geometric 3-D set, whose circles lie in three perpendicular planes), circle segments on a
+truth circle had their own plane's description 20 of 27 times without this test. 45
+degrees is half way between two of those planes; a planar set in a planar stream is never
+restricted (its copies' axes are the span's, or opposite)."""
+
+
+def _in_plane(
+    path: FloatArray, spans: IntArray, bank: Bank, copies: IntArray
+) -> npt.NDArray[np.bool_]:
+    """Whether each copy turns about an axis near each span's, ``(spans, copies)``.
+
+    Near: within :data:`PLANE_ANGLE`, either way round; every copy where none is.
+    """
+    seen = unit(turn_vectors(path, spans[:, 0], spans[:, 1] - spans[:, 0]))
+    axes = unit(
+        np.vstack(
+            [
+                turn_vectors(
+                    np.cumsum(_from_zero(bank.gradients[k]), axis=0),
+                    np.zeros(1, dtype=np.int64),
+                    np.array([len(bank.gradients[k])]),
+                )
+                for k in copies
+            ]
+        )
+    )
+    near: npt.NDArray[np.bool_] = np.abs(seen @ axes.T) >= np.cos(PLANE_ANGLE)
+    near[~near.any(axis=1)] = True
+    return near
 
 
 COMPARED = 16
