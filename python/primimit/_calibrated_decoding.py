@@ -31,7 +31,7 @@ from .floor import floored_path
 from .lobes import closed_copies, lobe_spans
 from .primitives import PrimitiveSet
 from .revolutions import nearest_closed, revolution_runs
-from .turns import continue_loops, window_turns
+from .turns import continue_loops, decoded_turns
 from .validation import MERGE_GAP, merge_windows
 
 __all__ = ["decode_calibrated"]
@@ -93,17 +93,17 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     )
     starts, lengths, gains = starts * stride, bank.lengths[which] * stride, gains * stride
     owner = bank.owner[which]
-    turns = np.zeros(starts.size)  # of the decoded windows, read by both steps below
-    turns[owner >= 0] = window_turns(smoothed, starts[owner >= 0], lengths[owner >= 0])
+    # the decoded windows' turns (3-D: and turn vectors), read by both steps below
+    turns, vectors = decoded_turns(smoothed, starts, lengths, owner)
     loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
-    runs = revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns)
+    runs = revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors)
     spans = [(starts[i] // stride, (starts[j] + lengths[j]) // stride) for i, j in runs]
     circles = nearest_closed(smoothed[::stride], np.asarray(spans), bank, allowed)
     for (first, last), circle in zip(runs, circles.tolist(), strict=True):
         if circle >= 0:
             owner[first : last + 1], loops[first : last + 1] = circle, True
     starts, owner, lengths = continue_loops(
-        smoothed, starts, owner, lengths, MERGE_GAP, floor / stride, loops, turns
+        smoothed, starts, owner, lengths, MERGE_GAP, floor / stride, loops, turns, vectors
     )
     n = x.shape[0] - 1
     # every decoded window's gradients, in order (windows are disjoint)

@@ -47,6 +47,7 @@ __all__ = [
     "run_vectors",
     "turn_vectors",
     "turned_against",
+    "unit",
 ]
 
 
@@ -58,11 +59,26 @@ def chord_turn_vectors(chords: FloatArray) -> FloatArray:
     (in 2-D the sign of such a turn is as arbitrary).
     """
     a, b = chords[..., :-1, :], chords[..., 1:, :]
-    cross = np.cross(a, b)
-    size = np.sqrt(np.sum(cross * cross, axis=-1))
-    angle = np.arctan2(size, np.sum(a * b, axis=-1))
+    cross = _cross(a, b)
+    size = np.sqrt(_dot(cross, cross))
+    angle = np.arctan2(size, _dot(a, b))
     unit = np.divide(cross, size[..., None], out=np.zeros_like(cross), where=size[..., None] > 0)
-    out: FloatArray = np.sum(angle[..., None] * unit, axis=-2)
+    out: FloatArray = np.einsum("...p,...pc->...c", angle, unit)
+    return out
+
+
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Dot products of 3-vectors along the last axis (broadcast; faster than a reduce)."""
+    out: FloatArray = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+    return out
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Cross products of 3-vectors along the last axis (same shapes)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
 
 
@@ -100,18 +116,18 @@ def oriented(vectors: FloatArray, turning: float) -> FloatArray:
     >>> oriented(z, 0.5).tolist()  # the first positive; the third turns back, the last not
     [1.0, 2.0, -1.5, 0.1]
     """
-    size: FloatArray = np.sqrt(np.sum(vectors * vectors, axis=1))
+    size: FloatArray = np.sqrt(_dot(vectors, vectors))
     if size.size == 0:
         return size
     anchor = size >= turning
     if not anchor.any():
         anchor = np.arange(size.size) == int(np.argmax(size))
     at = np.flatnonzero(anchor)
-    flips = np.sum(vectors[at[1:]] * vectors[at[:-1]], axis=1) <= 0.0
+    flips = _dot(vectors[at[1:]], vectors[at[:-1]]) <= 0.0
     sign_at = np.where(np.concatenate([[0], np.cumsum(flips)]) % 2 == 0, 1.0, -1.0)
     # each window's anchor: the last at or before it, else the first
     which = np.maximum(np.searchsorted(at, np.arange(size.size), side="right") - 1, 0)
-    along = np.sum(vectors * vectors[at[which]], axis=1)
+    along = _dot(vectors, vectors[at[which]])
     sign = sign_at[which] * np.where(anchor | (along >= 0.0), 1.0, -1.0)
     out: FloatArray = sign * size
     return out
@@ -126,8 +142,7 @@ def bends_about(before: FloatArray, after: FloatArray, axis: FloatArray) -> Floa
     by that component instead counts a small bend about another axis as a full one, of
     whatever sign rounding gives.)
     """
-    cross = np.cross(before, after)
-    out: FloatArray = np.arctan2(np.sum(cross * axis, axis=-1), np.sum(before * after, axis=-1))
+    out: FloatArray = np.arctan2(_dot(_cross(before, after), axis), _dot(before, after))
     return out
 
 
@@ -150,7 +165,7 @@ def run_vectors(vectors: FloatArray, head: IntArray, tail: IntArray) -> FloatArr
 
 def unit(vectors: FloatArray) -> FloatArray:
     """Rows scaled to length 1 (zero rows stay 0)."""
-    size = np.sqrt(np.sum(vectors * vectors, axis=1, keepdims=True))
+    size = np.sqrt(_dot(vectors, vectors))[:, None]
     out: FloatArray = np.divide(vectors, size, out=np.zeros_like(vectors), where=size > 0)
     return out
 
@@ -170,6 +185,6 @@ def turned_against(
         + np.arange(int(count.sum()))
         - np.repeat(np.cumsum(count) - count, count)
     )
-    against = np.maximum(-np.sum(vectors[at] * axes[run], axis=1), 0.0)
+    against = np.maximum(-_dot(vectors[at], axes[run]), 0.0)
     out: FloatArray = np.asarray(np.bincount(run, against, minlength=lo.size), dtype=np.float64)
     return out

@@ -21,10 +21,10 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ._turning import decoded_vectors, run_vectors, unit
+from ._turning import run_vectors, unit
 from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
-from .turns import turning_runs
+from .turns import decoded_turns, turning_runs
 
 __all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
 
@@ -132,10 +132,11 @@ def lobe_spans(
     own = np.asarray(owner, dtype=np.int64)
     if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
-    head, tail, total, _ = turning_runs(path, s, n, own, gap)
+    turns, vectors = decoded_turns(path, s, n, own)
+    head, tail, total, _ = turning_runs(path, s, n, own, gap, turns)
     loop = np.abs(total) >= LOBE_TURN
-    if path.shape[1] == 3:  # each turns the other way about the other's axis
-        whole = run_vectors(decoded_vectors(path, s, n, own), head, tail)
+    if vectors is not None:  # 3-D: each turns the other way about the other's axis
+        whole = run_vectors(vectors, head, tail)
         axes = unit(whole)
         a, b = (-np.sum(whole[1:] * axes[:-1], axis=1), -np.sum(whole[:-1] * axes[1:], axis=1))
         opposite = (a >= LOBE_TURN) & (b >= LOBE_TURN)

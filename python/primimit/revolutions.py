@@ -83,12 +83,15 @@ def revolution_runs(
     lengths: IntArray,
     gap: int,
     turns: FloatArray | None = None,
+    vectors: FloatArray | None = None,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
     Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
     disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
-    if computed before). Returns ``(first, last)`` window indices, inclusive.
+    if computed before, ``vectors`` their 3-D turn vectors, as
+    :func:`~primimit.turns.decoded_turns` gives both). Returns ``(first, last)`` window
+    indices, inclusive.
 
     Examples
     --------
@@ -114,7 +117,8 @@ def revolution_runs(
     hi = np.searchsorted(s + n, end + reach, side="right")
     axes = None
     if path.shape[1] == 3:  # about each run's own axis (its windows' turn vectors summed)
-        vectors = decoded_vectors(path, s, n, own)
+        if vectors is None:
+            vectors = decoded_vectors(path, s, n, own)
         axes = unit(run_vectors(vectors, head, tail))
         before = turned_against(vectors, axes, lo, head)
         after = turned_against(vectors, axes, tail + 1, hi)

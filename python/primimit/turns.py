@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ._turning import bends_about, oriented, turn_vectors
+from ._turning import bends_about, decoded_vectors, oriented, turn_vectors, unit
 from ._typing import FloatArray, IntArray
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "LOOP_TURN",
     "RUN_ON_BACK",
     "continue_loops",
+    "decoded_turns",
     "turning_runs",
     "window_turns",
 ]
@@ -87,6 +88,26 @@ def window_turns(path: FloatArray, starts: IntArray, lengths: IntArray) -> Float
     heading = np.arctan2(chords[..., 1], chords[..., 0])
     turned = np.angle(np.exp(1j * np.diff(heading, axis=1))).sum(axis=1) * 4.0 / 3.0
     return np.where(n >= 4, turned, 0.0)
+
+
+def decoded_turns(
+    path: FloatArray, starts: IntArray, lengths: IntArray, owner: IntArray
+) -> tuple[FloatArray, FloatArray | None]:
+    """The windows' turns, and in 3-D their turn vectors, computed once for the rules.
+
+    :func:`window_turns` of the decoded windows (``owner >= 0``; 0 for idle ones), and on
+    a 3-D path every window's turn vector (:func:`primimit._turning.decoded_vectors`;
+    ``None`` in 2-D).
+    """
+    decoded = np.asarray(owner) >= 0
+    turned = np.zeros(np.asarray(starts).size)
+    if path.ndim == 2 and path.shape[1] == 3:
+        vectors = decoded_vectors(path, starts, lengths, owner)
+        if decoded.any():
+            turned[decoded] = oriented(vectors[decoded], CONTINUE_TURN)
+        return turned, vectors
+    turned[decoded] = window_turns(path, starts[decoded], lengths[decoded])
+    return turned, None
 
 
 def turning_runs(
@@ -192,6 +213,7 @@ def continue_loops(
     floor: float = np.inf,
     loops: npt.NDArray[np.bool_] | None = None,
     turns: FloatArray | None = None,
+    vectors: FloatArray | None = None,
 ) -> tuple[IntArray, IntArray, IntArray]:
     """Starts, owners and lengths with every loop continued (the module's steps 1 and 2).
 
@@ -206,7 +228,9 @@ def continue_loops(
     exceed ``floor`` (per frame; the default ``inf`` skips this) and the path keeps turning.
     ``loops`` marks further windows to count as loops (:mod:`primimit.revolutions`: a run
     of windows turning a full revolution in all, relabelled one circle); ``turns``, if
-    given, are the windows' :func:`window_turns` computed before (read for decoded ones).
+    given, are the windows' :func:`window_turns` computed before (read for decoded ones),
+    ``vectors`` their 3-D turn vectors (:func:`decoded_turns`; a loop runs on about its own
+    axis).
 
     Examples
     --------
@@ -243,9 +267,8 @@ def continue_loops(
     ends = np.flatnonzero(looped)
     axes: list[FloatArray | None] = [None] * s.size
     if path.shape[1] == 3 and ends.size:  # each loop's own axis (the way it turns)
-        vectors = turn_vectors(path, s[ends], n[ends])
-        size = np.sqrt(np.sum(vectors * vectors, axis=1, keepdims=True))
-        for k, v in zip(ends.tolist(), vectors / np.maximum(size, 1e-300), strict=True):
+        own_vectors = turn_vectors(path, s[ends], n[ends]) if vectors is None else vectors[ends]
+        for k, v in zip(ends.tolist(), unit(own_vectors), strict=True):
             axes[k] = v
     for k in ends:
         turning = 1.0 if axes[k] is not None else sense[k]
