@@ -227,8 +227,8 @@ def test_a_loop_in_another_plane_turns_neither_way() -> None:
 
 
 REST = 15
-VARIANTS = ("as in the test", "circles twice round from half-way")
-"""Of :func:`rested_motion` (``benches/python/table_3d.py`` measures both)."""
+VARIANTS = ("as in the test", "circles twice round from half-way", "loops in three planes")
+"""Of :func:`rested_motion` (``benches/python/table_3d.py`` measures them)."""
 
 
 def _twice(piece: np.ndarray) -> np.ndarray:
@@ -250,7 +250,13 @@ def rested_motion(
     """The test's pieces with ``REST`` still frames around each; truth tables shifted.
 
     ``variant`` ``VARIANTS[1]``: each circle twice round, starting half-way (one truth
-    segment), which the 2-D rules need (the rotated copies, loops that run on)."""
+    segment), which the 2-D rules need (the rotated copies, loops that run on).
+    ``VARIANTS[2]``: six circles (0.08 m, 60 frames each, minimum jerk), in the planes
+    yz, xy, xz in turn, turning one way and the other in turn, one after the other
+    without rests (loops of different planes side by side).
+    """
+    if variant == VARIANTS[2]:
+        return _three_planes()
     paths, truth = {}, {}
     for arm in ARMS:
         points, rows, frame = [np.repeat(START[arm][None, :], REST + 1, axis=0)], [], REST
@@ -261,6 +267,25 @@ def rested_motion(
             points += [moved, np.repeat(moved[-1:], REST, axis=0)]
             rows.append(SegmentRow(arm, frame, frame + len(piece) - 1, name, kind))
             frame += len(piece) - 1 + REST
+        paths[arm], truth[arm] = np.vstack(points), rows
+    return paths, truth
+
+
+def _three_planes() -> tuple[dict[str, np.ndarray], dict[str, list[SegmentRow]]]:
+    planes = ((1, 2), (0, 1), (0, 2)) * 2
+    paths, truth = {}, {}
+    for arm in ARMS:
+        points, rows, frame = [np.repeat(START[arm][None, :], REST + 1, axis=0)], [], REST
+        for k, (a, b) in enumerate(planes):
+            angle = (-1.0) ** k * 2.0 * np.pi * _progress(60, "minimum_jerk")
+            piece = np.zeros((61, 3))
+            piece[:, a], piece[:, b] = 0.08 * np.sin(angle), 0.08 * (1.0 - np.cos(angle))
+            points.append(points[-1][-1] + piece[1:])
+            rows.append(
+                SegmentRow(arm, frame, frame + 60, f"circle_{'xyz'[a]}{'xyz'[b]}", "circle")
+            )
+            frame += 60
+        points.append(np.repeat(points[-1][-1:], REST, axis=0))
         paths[arm], truth[arm] = np.vstack(points), rows
     return paths, truth
 

@@ -7,9 +7,16 @@ between and after the pieces, white noise of ``sigma`` metres on every coordinat
 clean chained motion by Eq. 4; ``PrimitiveSet.geometric(n_dims=3)``). Segment validity as
 in ``modes_table.py`` (DESIGN.md section 7), both arms and the seeds pooled. Then the
 same with each stream and set turned by a random rotation (``--rotated``: the figures
-must not change) and the time of a 10^5-frame 3-D stream (the motion tiled).
+must not change) and the time of a 10^5-frame 3-D stream (the motion tiled). Variants of
+the motion (``tests/test_calibrated_3d.py``, ``rested_motion``): as in the test; each
+circle twice round from half-way; six loops in three planes side by side, no rests.
 
-Run: ``python benches/python/table_3d.py [--json out.json]``.
+Last, MSRC-12's goal gestures (skipped when ``../shared/data/msrc12`` is absent): frame
+shares as in ``modes_table.py``, calibrated mode, both halves of the persons, with
+``geometric()`` on the frontal projection and ``geometric(n_dims=3)`` on
+``attend(projection="3d")`` (forward, left, up).
+
+Run: ``python benches/python/table_3d.py [--rotated] [--skip-msrc] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import primimit
 from primimit.evaluate import Validity, segment_validity
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_calibrated_3d import VARIANTS, rested_motion
 from test_pipeline_3d import ARMS
 
@@ -89,15 +97,64 @@ def speed() -> float:
     return best
 
 
+def msrc() -> dict[str, dict[str, float]]:
+    """Goal gestures' frame shares, 2-D frontal (geometric) and 3-D (geometric 3-D)."""
+    from collections import Counter, defaultdict
+
+    from modes_table import DATA, GOAL_GESTURES, TUNING, gestures
+
+    from primimit.pipeline import tracking_streams
+
+    if not DATA.exists():
+        return {}
+    names = gestures()
+    sets = {
+        "2d": primimit.PrimitiveSet.geometric(),
+        "3d": primimit.PrimitiveSet.geometric(n_dims=3),
+    }
+    shares: dict[str, dict[str, Counter[str]]] = defaultdict(lambda: {k: Counter() for k in sets})
+    for path in sorted((DATA / "data").glob("*.csv")):
+        gesture = names[path.stem]
+        if gesture not in GOAL_GESTURES:
+            continue
+        tracking = primimit.read_tracking(path)
+        half = "p01+p03" if path.stem.endswith(TUNING) else "p11+p28"
+        for dim, ps in sets.items():
+            st = tracking_streams(tracking, projection="frontal" if dim == "2d" else "3d")
+            n = next(iter(st.endpoints.values())).shape[0]
+            for arm, x in st.endpoints.items():
+                c = primimit.classify(x, ps, arm=arm, nan="split", mode="calibrated")
+                labels = np.full(n, "none", dtype=object)
+                if c.idle is not None:
+                    labels[1:][c.idle] = "idle"
+                for s in c.valid:
+                    labels[s.first_frame : s.last_frame + 1] = s.kind
+                for key in (gesture, f"{gesture} @ {half}"):
+                    shares[key][dim].update(labels.tolist())
+    out: dict[str, dict[str, float]] = {}
+    print("\n| gesture | set | line | circle | arc | idle | none |\n|---|---|---|---|---|---|---|")
+    for key in sorted(shares):
+        for dim in sets:
+            counts = shares[key][dim]
+            total = sum(counts.values())
+            row = {k: counts[k] / total for k in ("line", "circle", "arc", "idle", "none")}
+            out[f"{key} {dim}"] = row
+            cells = " | ".join(f"{100 * v:.1f}%" for v in row.values())
+            print(f"| {key} | {dim} | {cells} |", flush=True)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--json")
     parser.add_argument("--rotated", action="store_true")
+    parser.add_argument("--skip-msrc", action="store_true")
     args = parser.parse_args()
     print("| set, noise, mode | P | R | F1 |\n|---|---|---|---|")
     out = {
         "table": {v: table(args.rotated, v) for v in VARIANTS},
         "seconds_1e5": speed(),
+        "msrc": {} if args.skip_msrc else msrc(),
     }
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
