@@ -19,7 +19,7 @@ lobe). In 3-D a turn has an axis. Here:
   planar path the signs are the 2-D ones or all of them flipped, whichever way the plane
   is rotated (every rule reads only "same way" and "opposite way", so a global flip
   changes no outcome); for loops in different planes, neighbouring windows compare their
-  own axes, and no reference normal is needed.
+  own axes, and no reference normal is needed (one was measured: :func:`oriented`).
 * two runs of windows (:func:`primimit.turns.turning_runs`) that are not neighbours are
   compared by their summed turn vectors: a run turns the other way about a loop's axis by
   the turn of its windows against that axis (:func:`turned_against`; a figure eight's
@@ -110,6 +110,12 @@ def oriented(vectors: FloatArray, turning: float) -> FloatArray:
     against the last anchor before it (the first after it, before the first anchor). With
     no anchor, the window turning most is the only one (positive).
 
+    Measured against a reference normal (every sign by the dot product with the principal
+    axis of all the windows' turn vectors), on ``benches/python/table_3d.py`` with the
+    geometric 3-D set at 3 mm of noise: six loops in three planes side by side F1 0.789
+    against 0.744, circles twice round 0.897 against 0.886 (before loops apart were
+    compared about their axes: 0.682 against 0.713); MSRC-12 in 3-D the same.
+
     Examples
     --------
     >>> z = np.array([[0, 0, 1.0], [0, 0, 2.0], [0, 0, -1.5], [0, 0, 0.1]])
@@ -140,7 +146,9 @@ def bends_about(before: FloatArray, after: FloatArray, axis: FloatArray) -> Floa
     a plane with normal ``axis`` it is the 2-D bend ``atan2(a x b, a . b)``; a bend out of
     that plane (about an axis in it) counts little. (The full angle between the steps signed
     by that component instead counts a small bend about another axis as a full one, of
-    whatever sign rounding gives.)
+    whatever sign rounding gives: ``table_3d.py`` the same, MSRC-12 in 3-D with the
+    geometric 3-D set "wind it up" circle 12.3 against 12.4 % of frames, "bow" 1.5 against
+    1.9 %.)
     """
     out: FloatArray = np.arctan2(_dot(_cross(before, after), axis), _dot(before, after))
     return out

@@ -538,6 +538,7 @@ def _phases(path: FloatArray) -> list[FloatArray]:
 
     A rotation shifts the steps cyclically and adds them up again from the first point (the
     descriptions are unit gradients: a circle performed at varying speed does not close).
+    2-D and 3-D descriptions alike (a 3-D one turns by the length of its turn vector).
     """
     steps = np.diff(path, axis=0)
     if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] not in (2, 3):

@@ -13,7 +13,10 @@ way, :func:`primimit.turns.window_turns`, as :func:`primimit.turns.continue_loop
 them); the calibrated decoding explains each pair's span again without the bank's closed
 copies (:func:`closed_copies`), so the lobes are explained by what the set has for parts of
 a circle. Everything is read from the stream's path and the copies' geometry, nothing
-from the descriptions' names or kinds.
+from the descriptions' names or kinds. In 3-D (:mod:`primimit._turning`) two loops are
+opposite when each turns the other way through :data:`LOBE_TURN` about the other's axis
+(summed turn vectors), so loops in perpendicular planes are never lobes; centres and radii
+are 3-D.
 """
 
 from __future__ import annotations

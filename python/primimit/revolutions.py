@@ -23,7 +23,10 @@ again (:mod:`primimit.lobes`):
    loop (it runs on over undecoded frames that go on turning) and the merge joins them.
 
 Everything is read from the stream's path and the copies' geometry, nothing from the
-descriptions' names or kinds.
+descriptions' names or kinds. In 3-D (:mod:`primimit._turning`) the other lobe's turn is
+measured against the run's own axis (its windows' summed turn vectors), the one-way test
+bends about that axis, and the circle is taken among the closed copies turning about an
+axis near it (:data:`PLANE_ANGLE`).
 """
 
 from __future__ import annotations

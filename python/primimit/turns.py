@@ -15,7 +15,11 @@ belong together. Here (:func:`continue_loops`), after decoding:
    frames short of any other window so that no two segments join that did not before.
 
 Everything is read from the stream's path (the robust turn of
-:func:`primimit.calibration._turn`), nothing from the descriptions' names or kinds.
+:func:`primimit.calibration._turn`), nothing from the descriptions' names or kinds. On a
+3-D path the turns are turn vectors (:mod:`primimit._turning`): a window turns by the length
+of its vector, "the same way" as its neighbour when their axes lie within 90 degrees, and
+a loop runs on while the path keeps turning about the loop's own axis; a planar path in any
+orientation is read as in 2-D.
 """
 
 from __future__ import annotations
