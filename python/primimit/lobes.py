@@ -13,7 +13,10 @@ way, :func:`primimit.turns.window_turns`, as :func:`primimit.turns.continue_loop
 them); the calibrated decoding explains each pair's span again without the bank's closed
 copies (:func:`closed_copies`), so the lobes are explained by what the set has for parts of
 a circle. Everything is read from the stream's path and the copies' geometry, nothing
-from the descriptions' names or kinds.
+from the descriptions' names or kinds. In 3-D (:mod:`primimit._turning`) two loops are
+opposite when each turns the other way through :data:`LOBE_TURN` about the other's axis
+(summed turn vectors), so loops in perpendicular planes are never lobes; centres and radii
+are 3-D.
 """
 
 from __future__ import annotations
@@ -21,9 +24,10 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ._turning import run_vectors, unit
 from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
-from .turns import turning_runs
+from .turns import decoded_turns, turning_runs
 
 __all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
 
@@ -71,7 +75,7 @@ def closed_copies(bank: Bank) -> npt.NDArray[np.bool_]:
         return hit[1]
     full = np.zeros(len(bank.gradients), dtype=bool)
     for k, g in enumerate(bank.gradients):
-        if bank.owner[k] >= 0 and g.ndim == 2 and g.shape[1] == 2 and g.shape[0] >= 4:
+        if bank.owner[k] >= 0 and g.ndim == 2 and g.shape[1] in (2, 3) and g.shape[0] >= 4:
             full[k] = abs(_turn(np.asarray(g, dtype=np.float64))[0]) >= FULL_TURN
     out = np.isin(bank.owner, bank.owner[full])
     if len(_CLOSED) >= 16:
@@ -86,15 +90,19 @@ _CLOSED: dict[int, tuple[Bank, npt.NDArray[np.bool_]]] = {}
 def _centres(path: FloatArray, a: IntArray, b: IntArray) -> tuple[FloatArray, FloatArray]:
     """Mean points of the stretches ``path[a ..= b]`` and their points' RMS distances."""
     # prefix sums of the coordinates and squared norms (from the first point), per column
-    x, y = path[:, 0] - path[0, 0], path[:, 1] - path[0, 1]
-    sums = np.zeros((3, path.shape[0] + 1))
-    for row, column in zip(sums, (x, y, x * x + y * y), strict=True):
+    d = path.shape[1]
+    x = [path[:, j] - path[0, j] for j in range(d)]
+    square = x[0] * x[0] + x[1] * x[1]
+    if d == 3:
+        square = square + x[2] * x[2]
+    sums = np.zeros((d + 1, path.shape[0] + 1))
+    for row, column in zip(sums, (*x, square), strict=True):
         np.cumsum(column, out=row[1:])
     sums = sums.T
     count = (b - a + 1).astype(np.float64)[:, None]
     stretch = (sums[b + 1] - sums[a]) / count
-    mean = stretch[:, :2]
-    spread = stretch[:, 2] - np.sum(mean * mean, axis=1)
+    mean = stretch[:, :d]
+    spread = stretch[:, d] - np.sum(mean * mean, axis=1)
     return mean + path[0], np.sqrt(np.maximum(spread, 0.0))
 
 
@@ -125,11 +133,19 @@ def lobe_spans(
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     own = np.asarray(owner, dtype=np.int64)
-    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+    if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
-    head, tail, total, _ = turning_runs(path, s, n, own, gap)
+    turns, vectors = decoded_turns(path, s, n, own)
+    head, tail, total, _ = turning_runs(path, s, n, own, gap, turns)
     loop = np.abs(total) >= LOBE_TURN
-    r = np.flatnonzero(loop[:-1] & loop[1:] & (total[:-1] * total[1:] < 0))
+    if vectors is not None:  # 3-D: each turns the other way about the other's axis
+        whole = run_vectors(vectors, head, tail)
+        axes = unit(whole)
+        a, b = (-np.sum(whole[1:] * axes[:-1], axis=1), -np.sum(whole[:-1] * axes[1:], axis=1))
+        opposite = (a >= LOBE_TURN) & (b >= LOBE_TURN)
+    else:
+        opposite = total[:-1] * total[1:] < 0
+    r = np.flatnonzero(loop[:-1] & loop[1:] & opposite)
     first, end = s[head[r]], s[tail[r]] + n[tail[r]]
     start, last = s[head[r + 1]], s[tail[r + 1]] + n[tail[r + 1]]
     near = start - end <= LOBE_REACH * np.minimum(end - first, last - start)
@@ -138,7 +154,8 @@ def lobe_spans(
         return []
     centre, radius = _centres(path, np.concatenate([first, start]), np.concatenate([end, last]))
     (ca, cb), (ra, rb) = np.split(centre, 2), np.split(radius, 2)
-    r = r[np.hypot(*(ca - cb).T) >= LOBE_SIDE * 0.5 * (ra + rb)]
+    apart = np.hypot(*(ca - cb).T) if path.shape[1] == 2 else np.linalg.norm(ca - cb, axis=1)
+    r = r[apart >= LOBE_SIDE * 0.5 * (ra + rb)]
     # out over the idle and undecoded frames to the neighbouring windows
     before = np.where(r > 0, s[tail[r - 1]] + n[tail[r - 1]], 0)
     after = np.where(r + 2 < head.size, s[head[np.minimum(r + 2, head.size - 1)]], len(path) - 1)

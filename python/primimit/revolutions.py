@@ -23,7 +23,10 @@ again (:mod:`primimit.lobes`):
    loop (it runs on over undecoded frames that go on turning) and the merge joins them.
 
 Everything is read from the stream's path and the copies' geometry, nothing from the
-descriptions' names or kinds.
+descriptions' names or kinds. In 3-D (:mod:`primimit._turning`) the other lobe's turn is
+measured against the run's own axis (its windows' summed turn vectors), the one-way test
+bends about that axis, and the circle is taken among the closed copies turning about an
+axis near it (:data:`PLANE_ANGLE`).
 """
 
 from __future__ import annotations
@@ -31,12 +34,27 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ._turning import (
+    bends_about,
+    decoded_vectors,
+    run_vectors,
+    turn_vectors,
+    turned_against,
+    unit,
+)
 from ._typing import FloatArray, IntArray
 from .calibration import Bank
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
 from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
 
-__all__ = ["COMPARED", "LOBE_SPAN", "REVOLUTION_TURN", "nearest_closed", "revolution_runs"]
+__all__ = [
+    "COMPARED",
+    "LOBE_SPAN",
+    "PLANE_ANGLE",
+    "REVOLUTION_TURN",
+    "nearest_closed",
+    "revolution_runs",
+]
 
 REVOLUTION_TURN = np.radians(300.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -68,12 +86,15 @@ def revolution_runs(
     lengths: IntArray,
     gap: int,
     turns: FloatArray | None = None,
+    vectors: FloatArray | None = None,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
     Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
     disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
-    if computed before). Returns ``(first, last)`` window indices, inclusive.
+    if computed before, ``vectors`` their 3-D turn vectors, as
+    :func:`~primimit.turns.decoded_turns` gives both). Returns ``(first, last)`` window
+    indices, inclusive.
 
     Examples
     --------
@@ -85,7 +106,7 @@ def revolution_runs(
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     own = np.asarray(owner, dtype=np.int64)
-    if path.ndim != 2 or path.shape[1] != 2 or s.size < 2:
+    if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
     head, tail, total, turned = turning_runs(path, s, n, own, gap, turns)
     loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
@@ -95,17 +116,27 @@ def revolution_runs(
     # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
     # within LOBE_SPAN times the run's length before or after it
     reach = LOBE_SPAN * (end - first)
-    ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
-    np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
-    np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
-    other = (total > 0).astype(np.int64)  # the opposite way's row, per run
     lo = np.searchsorted(s, first - reach)
     hi = np.searchsorted(s + n, end + reach, side="right")
-    before = ways[other, head] - ways[other, lo]
-    after = ways[other, hi] - ways[other, tail + 1]
+    axes = None
+    if path.shape[1] == 3:  # about each run's own axis (its windows' turn vectors summed)
+        if vectors is None:
+            vectors = decoded_vectors(path, s, n, own)
+        axes = unit(run_vectors(vectors, head, tail))
+        before = turned_against(vectors, axes, lo, head)
+        after = turned_against(vectors, axes, tail + 1, hi)
+    else:
+        ways = np.zeros((2, s.size + 1))  # running sums of the left and the right turns
+        np.cumsum(np.maximum(turned, 0.0), out=ways[0, 1:])
+        np.cumsum(np.maximum(-turned, 0.0), out=ways[1, 1:])
+        other = (total > 0).astype(np.int64)  # the opposite way's row, per run
+        before = ways[other, head] - ways[other, lo]
+        after = ways[other, hi] - ways[other, tail + 1]
     lobe = np.maximum(before, after) >= LOBE_TURN
     head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
-    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total))
+    if axes is not None:
+        axes = axes[~lobe]
+    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes)
     return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
 
 
@@ -138,8 +169,48 @@ def nearest_closed(
     seen = _resampled(path, spans)
     dot = seen.reshape(seen.shape[0], -1) @ shapes.reshape(shapes.shape[0], -1).T
     own = np.sum(seen * seen, axis=(1, 2))[:, None] + np.sum(shapes * shapes, axis=(1, 2))
-    out[:] = bank.owner[copies[np.argmin(own - 2.0 * dot, axis=1)]]
+    distance = own - 2.0 * dot
+    if path.shape[1] == 3:
+        distance = np.where(_in_plane(path, spans, bank, copies), distance, np.inf)
+    out[:] = bank.owner[copies[np.argmin(distance, axis=1)]]
     return out
+
+
+PLANE_ANGLE = np.radians(45.0)
+"""In 3-D, :func:`nearest_closed` takes only the closed copies whose turn axis lies within
+this angle of the span's (either way round: the plane, not the sense, which the 2-D rule
+does not read either), where there are any. A closed copy drawn in another plane can be
+nearer by the Eq. 3 distance than the span's own plane's circle started at another phase:
+on ``benches/python/table_3d.py``'s circles drawn twice round from half-way (the
+geometric 3-D set, whose circles lie in three perpendicular planes), circle segments on a
+truth circle had their own plane's description 20 of 27 times without this test. 45
+degrees is half way between two of those planes; a planar set in a planar stream is never
+restricted (its copies' axes are the span's, or opposite)."""
+
+
+def _in_plane(
+    path: FloatArray, spans: IntArray, bank: Bank, copies: IntArray
+) -> npt.NDArray[np.bool_]:
+    """Whether each copy turns about an axis near each span's, ``(spans, copies)``.
+
+    Near: within :data:`PLANE_ANGLE`, either way round; every copy where none is.
+    """
+    seen = unit(turn_vectors(path, spans[:, 0], spans[:, 1] - spans[:, 0]))
+    axes = unit(
+        np.vstack(
+            [
+                turn_vectors(
+                    np.cumsum(_from_zero(bank.gradients[k]), axis=0),
+                    np.zeros(1, dtype=np.int64),
+                    np.array([len(bank.gradients[k])]),
+                )
+                for k in copies
+            ]
+        )
+    )
+    near: npt.NDArray[np.bool_] = np.abs(seen @ axes.T) >= np.cos(PLANE_ANGLE)
+    near[~near.any(axis=1)] = True
+    return near
 
 
 COMPARED = 16
@@ -170,12 +241,18 @@ def _resampled(path: FloatArray, spans: IntArray | list[list[int]]) -> FloatArra
 
 
 def _one_way(
-    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray
+    path: FloatArray,
+    first: IntArray,
+    end: IntArray,
+    sense: FloatArray,
+    axes: FloatArray | None = None,
 ) -> npt.NDArray[np.bool_]:
     """Whether each stretch ``path[first ..= end]`` never turns back by ``RUN_ON_BACK``.
 
     Frame by frame, from the furthest it had turned ``sense``'s way (as a loop runs on,
-    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`). Without
+    :func:`primimit.turns.continue_loops`; :data:`~primimit.turns.RUN_ON_BACK`); on a 3-D
+    path about each stretch's unit ``axes`` (pointing the way it turns; ``sense`` is then
+    not read), :func:`primimit._turning.bends_about`. Without
     this test every synthetic row is the same, but MSRC-12 "throw" gets circles on 9.4 /
     5.5 % of the frames (p01+p03 / p11+p28; 3.9 / 2.5 % with it, 2.9 / 0.5 % without the
     rule), slow curving lines whose frames lie in no loop of the loop mask; "wind it up"
@@ -188,6 +265,8 @@ def _one_way(
     if some.size == 0:
         return out
     first, end, sense = first[some], end[some], sense[some]
+    if axes is not None:
+        axes, sense = axes[some], np.ones(some.size)
     size = end - first + 1  # points per stretch
     # all stretches end to end; a bend is the angle from one step to the next, both inside
     # one stretch (others, at the joins, count 0 and stay in the stretch before)
@@ -195,8 +274,11 @@ def _one_way(
     stretch = np.repeat(np.arange(first.size), size)
     points = path[first[stretch] + np.arange(int(size.sum())) - begin[stretch]]
     steps = np.diff(points, axis=0)
-    cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
-    bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    if axes is None:
+        cross = steps[:-1, 0] * steps[1:, 1] - steps[:-1, 1] * steps[1:, 0]
+        bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
+    else:
+        bend = bends_about(steps[:-1], steps[1:], axes[stretch[:-2]])
     inside = stretch[:-2] == stretch[2:]
     turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
     # running turn and its running maximum per stretch: each stretch lifted above all before
