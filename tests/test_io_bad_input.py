@@ -156,9 +156,7 @@ _WRITERS: dict[str, Callable[[Path], Path]] = {
     "mediapipe_csv": lambda d: FX.write_mediapipe_csv(d / "m.csv", n_frames=6),
     "mediapipe_json": lambda d: FX.write_mediapipe_json(d / "m.json", n_frames=4),
     "bvh": lambda d: FX.write_bvh(d / "r.bvh", n_frames=4),
-    "table": lambda d: write_table(
-        read_tracking(FX.write_kinect(d, n_frames=6, tags=False)), d / "t.csv"
-    ),
+    "table": lambda d: write_table(read_tracking(FX.write_kinect(d, n_frames=6)), d / "t.csv"),
 }
 
 

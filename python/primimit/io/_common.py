@@ -175,11 +175,15 @@ def finish(
     return tracking
 
 
-def read_csv(path: Path) -> tuple[list[str], FloatArray, list[int], dict[str, str]]:
+def read_csv(
+    path: Path, *, entries: list[tuple[int, str, str]] | None = None
+) -> tuple[list[str], FloatArray, list[int], dict[str, str]]:
     """Read a comma-separated table of numbers with a header row.
 
     Lines starting with ``#`` before the header are metadata, ``# key: value`` or
     ``# key = value``. Empty cells are NaN (a sample the tracker did not deliver).
+    ``entries``, when given, receives every metadata line as ``(line, key, value)``, in
+    order, so that a key may repeat (``meta`` keeps the last value of each).
 
     Returns
     -------
@@ -208,6 +212,8 @@ def read_csv(path: Path) -> tuple[list[str], FloatArray, list[int], dict[str, st
                 key, found, value = body.partition(sep)
                 if found:
                     meta[key.strip().lower()] = value.strip()
+                    if entries is not None:
+                        entries.append((number, key.strip().lower(), value.strip()))
                     break
             continue
         cells = [c.strip().strip('"') for c in stripped.split(",")]

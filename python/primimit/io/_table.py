@@ -15,13 +15,20 @@ before it::
   ``mm`` and ``cm`` are converted to metres on reading. It is required: a number without
   a unit cannot be placed.
 - Empty cells are missing samples (NaN).
+- ``# frame_size: <width> <height>`` (pixels) and one ``# annotation: <JSON object>`` line
+  per annotation, ``{"frame": 15, "time_s": 0.5, "kind": "action_point", "label": "G5  Wind
+  it up"}``, are optional (:mod:`primimit.io._table_fields`).
 
 **NPZ.** ``positions`` (n_frames, n_joints, 2 or 3) float, ``joint_names`` (n_joints,) str,
 ``units`` str, and either ``timestamps_s`` (n_frames,) or ``fps``; optional ``confidence``
-(n_frames, n_joints) and ``frame_size`` (2,) ``(width, height)``. Read with
-``allow_pickle=False``.
+(n_frames, n_joints), ``frame_size`` (2,) ``(width, height)``, and the annotations as four
+arrays of equal length: ``annotation_frames`` int, ``annotation_times_s`` float,
+``annotation_labels`` str and ``annotation_kinds`` str. Read with ``allow_pickle=False``.
 
-`write_table` writes either form from a `Tracking`, to a temporary name then renamed.
+`write_table` writes either form from a `Tracking`, to a temporary name then renamed, and
+`read_table` gives back every field: positions (NaN included), timestamps, fps, joint
+names, units, confidence, frame size and annotations, bit for bit (``source`` becomes the
+table's path and ``format`` ``"table"``).
 """
 
 from __future__ import annotations
@@ -39,6 +46,13 @@ from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
 from ._common import check_timestamps, estimate_fps, fail, finish, load_npz, read_csv
 from ._model import Tracking
+from ._table_fields import (
+    check_writable,
+    csv_field_lines,
+    npz_field_arrays,
+    read_csv_fields,
+    read_npz_fields,
+)
 
 __all__ = ["read_table", "write_table"]
 
@@ -81,7 +95,8 @@ def _fps(fps: float | None, meta_value: object, times: FloatArray | None, path: 
 
 
 def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
-    header, values, numbers, meta = read_csv(path)
+    entries: list[tuple[int, str, str]] = []
+    header, values, numbers, meta = read_csv(path, entries=entries)
     unit, scale = _units(units or meta.get("units"), path)
     times = None
     joints: dict[str, dict[str, int]] = {}
@@ -132,8 +147,18 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
     rate = _fps(fps, meta.get("fps"), times, path)
     if times is None:
         times = np.arange(len(values)) / rate
+    frame_size, annotations = read_csv_fields(entries, len(values), path)
     return Tracking(
-        positions * scale, times, rate, tuple(names), unit, os.fspath(path), "table", confidence
+        positions * scale,
+        times,
+        rate,
+        tuple(names),
+        unit,
+        os.fspath(path),
+        "table",
+        confidence,
+        annotations=annotations,
+        frame_size=frame_size,
     )
 
 
@@ -185,12 +210,7 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
         if confidence.shape != positions.shape[:2] or confidence.dtype.kind not in "iuf":
             raise fail(f"expected 'confidence' of shape {positions.shape[:2]}", path)
         confidence = np.clip(np.nan_to_num(confidence.astype(np.float64)), 0.0, 1.0)
-    size = arrays.get("frame_size")
-    frame_size = None
-    if size is not None:
-        if size.shape != (2,) or size.dtype.kind not in "iu" or (size <= 0).any():
-            raise fail("expected 'frame_size' as two positive integers", path)
-        frame_size = (int(size[0]), int(size[1]))
+    frame_size, annotations = read_npz_fields(arrays, len(positions), path)
     return Tracking(
         positions * scale,
         times,
@@ -200,6 +220,7 @@ def _read_npz(path: Path, units: str | None, fps: float | None) -> Tracking:
         os.fspath(path),
         "table",
         confidence,
+        annotations=annotations,
         frame_size=frame_size,
     )
 
@@ -232,7 +253,8 @@ def read_table(
     Raises
     ------
     TrackingFormatError
-        A malformed table; the message names the file and the line.
+        A malformed table, or a malformed ``frame_size`` or annotation entry; the message
+        names the file and the line (CSV) or the array (NPZ).
 
     Examples
     --------
@@ -255,8 +277,11 @@ def read_table(
 def write_table(tracking: Tracking, path: str | os.PathLike[str]) -> Path:
     """Write a `Tracking` as a plain ``.csv`` or ``.npz`` table that `read_table` reads back.
 
-    The file is written to a temporary name in the same folder and renamed, so an
-    interrupted write never leaves a half file. Annotations are not written.
+    Every field comes back from `read_table`: positions (NaN as empty cells), timestamps,
+    fps, joint names, units, confidence, ``frame_size`` and ``annotations`` (the layout is
+    in this module's docs), exactly, since numbers are written with ``repr``. The file is
+    written to a temporary name in the same folder and renamed, so an interrupted write
+    never leaves a half file.
 
     Parameters
     ----------
@@ -273,21 +298,39 @@ def write_table(tracking: Tracking, path: str | os.PathLike[str]) -> Path:
     Raises
     ------
     ParameterError
-        The suffix is neither ``.csv`` nor ``.npz``.
+        The suffix is neither ``.csv`` nor ``.npz``, or a field could not be read back
+        unchanged: a text with a NUL character, an annotation frame outside the recording
+        or a non-finite annotation time, a frame size that is not two integers > 0, a
+        confidence outside [0, 1], or (CSV only) a joint name with a comma, a quote, a
+        line break or surrounding spaces.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from primimit.io import Annotation, Tracking, read_table
+    >>> rec = Tracking(np.zeros((2, 2, 2)), np.array([0.0, 0.5]), 2.0, ("LWrist", "RWrist"),
+    ...                "px", "example", "table", frame_size=(640, 480),
+    ...                annotations=(Annotation(1, 0.5, "G5: wind, it up"),))
+    >>> path = write_table(rec, pathlib.Path(tempfile.mkdtemp()) / "hands.csv")
+    >>> print(path.read_text().splitlines()[2])
+    # frame_size: 640 480
+    >>> again = read_table(path)
+    >>> again.frame_size, again.annotations == rec.annotations
+    ((640, 480), True)
     """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".csv", ".npz"):
         raise ParameterError(f"path: expected a .csv or .npz name, got {os.fspath(path)!r}")
+    check_writable(tracking, csv=suffix == ".csv")
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     try:
         with os.fdopen(handle, "wb") as stream:
             if suffix == ".npz":
-                extra: dict[str, Any] = {}
+                extra: dict[str, Any] = npz_field_arrays(tracking)
                 if tracking.confidence is not None:
                     extra["confidence"] = tracking.confidence
-                if tracking.frame_size is not None:
-                    extra["frame_size"] = np.asarray(tracking.frame_size, dtype=np.int64)
                 np.savez_compressed(
                     stream,
                     positions=tracking.positions,
@@ -317,7 +360,9 @@ def _csv_text(tracking: Tracking) -> str:
             columns.append(f"{name}_confidence")
             blocks.append(tracking.confidence[:, j : j + 1])
     table = np.hstack(blocks)
-    lines = [f"# units: {tracking.units}", f"# fps: {tracking.fps!r}", ",".join(columns)]
+    lines = [f"# units: {tracking.units}", f"# fps: {tracking.fps!r}"]
+    lines += csv_field_lines(tracking)
+    lines.append(",".join(columns))
     for row in table:
         lines.append(",".join("" if np.isnan(v) else repr(float(v)) for v in row))
     return "\n".join(lines) + "\n"
