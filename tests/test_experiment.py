@@ -112,7 +112,9 @@ def test_load_refuses_what_is_not_results(tmp_path: Path) -> None:
     with pytest.raises(TrackingFormatError, match="format"):
         ExperimentResults.load(bad)
     bad.write_text(json.dumps({"format": "primimit-experiment", "format_version": 1}))
-    with pytest.raises(TrackingFormatError, match="malformed"):
+    with pytest.raises(
+        TrackingFormatError, match=r"^results.version: expected a value, got none \(missing key\)"
+    ):
         ExperimentResults.load(bad)
     with pytest.raises(TrackingFormatError):
         ExperimentResults.load(tmp_path / "missing.json")

@@ -9,13 +9,24 @@ noise sweep's types are in :mod:`primimit._sweep_results`, the whole experiment'
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ._results_json import _array, _floats, _key, _number, _row_dict, _segment
+from ._results_json import (
+    Field,
+    Malformed,
+    _key,
+    _row_dict,
+    floats,
+    read,
+    segment,
+    segment_row,
+    validity_counts,
+)
 from ._typing import FloatArray, IntArray
 from .classification import Segment
 from .evaluate import Validity
@@ -59,9 +70,24 @@ class SegmentPath:
         return {"first_frame": self.first_frame, "path": self.path.tolist(), "name": self.name}
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> SegmentPath:
-        """Rebuild from :meth:`to_dict` output."""
-        return cls(int(doc["first_frame"]), _array(doc["path"], 2), str(doc.get("name", "")))
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "segment_path") -> SegmentPath:
+        """Rebuild from :meth:`to_dict` output.
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> SegmentPath:
+        name = doc.get("name")
+        return cls(
+            doc["first_frame"].as_int(),
+            doc["path"].as_array(2),
+            "" if name is None else name.as_str(),
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -104,19 +130,26 @@ class StreamTrace:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> StreamTrace:
-        """Rebuild from :meth:`to_dict` output."""
-        responses = doc["responses"]
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "trace") -> StreamTrace:
+        """Rebuild from :meth:`to_dict` output.
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> StreamTrace:
+        responses = doc.nullable("responses")
         return cls(
-            trajectory=_array(doc["trajectory"], 2),
-            best=np.asarray(_array(doc["best"], 1), dtype=np.int64),
-            best_response=_array(doc["best_response"], 1),
-            responses=None if responses is None else _array(responses, 2),
-            reconstructions={str(k): _array(v, 2) for k, v in doc["reconstructions"].items()},
-            segment_paths={
-                str(k): tuple(SegmentPath.from_dict(p) for p in v)
-                for k, v in doc["segment_paths"].items()
-            },
+            trajectory=doc["trajectory"].as_array(2),
+            best=doc["best"].as_int_array(),
+            best_response=doc["best_response"].as_array(1),
+            responses=None if responses is None else responses.as_array(2),
+            reconstructions=doc["reconstructions"].mapping(lambda f: f.as_array(2)),
+            segment_paths=doc["segment_paths"].mapping(lambda f: f.each(SegmentPath._read)),
         )
 
 
@@ -176,20 +209,33 @@ class StreamResult:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> StreamResult:
-        """Rebuild from :meth:`to_dict` output."""
-        trace = doc["trace"]
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "stream") -> StreamResult:
+        """Rebuild from :meth:`to_dict` output.
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> StreamResult:
+        trace = doc.nullable("trace")
         return cls(
-            arm=str(doc["arm"]),
-            n_frames=int(doc["n_frames"]),
-            n_filled=int(doc["n_filled"]),
-            n_segments=int(doc["n_segments"]),
-            valid=tuple(_segment(s) for s in doc["valid"]),
-            validity=Validity.from_dict(doc["validity"]),
-            reconstruction_rms=_floats(doc["reconstruction_rms"]),
-            segment_rms=_floats(doc["segment_rms"]),
-            distortion_rms={float(k): _number(v) for k, v in doc["distortion_rms"].items()},
-            trace=None if trace is None else StreamTrace.from_dict(trace),
+            arm=doc["arm"].as_str(),
+            n_frames=doc["n_frames"].as_int(),
+            n_filled=doc["n_filled"].as_int(),
+            n_segments=doc["n_segments"].as_int(),
+            valid=doc["valid"].each(segment),
+            validity=Validity(*validity_counts(doc["validity"])),
+            reconstruction_rms=floats(doc["reconstruction_rms"]),
+            segment_rms=floats(doc["segment_rms"]),
+            distortion_rms={
+                _level(key, value): value.as_float()
+                for key, value in doc["distortion_rms"].items()
+            },
+            trace=None if trace is None else StreamTrace._read(trace),
         )
 
 
@@ -237,19 +283,29 @@ class RobotResult:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> RobotResult:
-        """Rebuild from :meth:`to_dict` output."""
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "robot") -> RobotResult:
+        """Rebuild from :meth:`to_dict` output.
+
+        ``unreachable_frames`` and ``joint_positions`` may be missing (older files).
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> RobotResult:
+        unreachable = doc.get("unreachable_frames")
+        joints = doc.optional("joint_positions")
         return cls(
-            source=str(doc["source"]),
-            tracking_rms=_floats(doc["tracking_rms"]),
-            hand_positions={str(k): _array(v, 2) for k, v in doc["hand_positions"].items()},
-            targets={str(k): _array(v, 2) for k, v in doc["targets"].items()},
-            unreachable_frames={
-                str(k): int(v) for k, v in doc.get("unreachable_frames", {}).items()
-            },
-            joint_positions=None
-            if doc.get("joint_positions") is None
-            else _array(doc["joint_positions"], 3),
+            source=doc["source"].as_str(),
+            tracking_rms=floats(doc["tracking_rms"]),
+            hand_positions=doc["hand_positions"].mapping(lambda f: f.as_array(2)),
+            targets=doc["targets"].mapping(lambda f: f.as_array(2)),
+            unreachable_frames={} if unreachable is None else unreachable.mapping(Field.as_int),
+            joint_positions=None if joints is None else joints.as_array(3),
         )
 
 
@@ -312,18 +368,53 @@ class MotionResult:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> MotionResult:
-        """Rebuild from :meth:`to_dict` output."""
-        seed = doc["seed"]
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "motion") -> MotionResult:
+        """Rebuild from :meth:`to_dict` output.
+
+        ``validity`` is recomputed from the streams (its values are checked for type only);
+        ``robot`` may be missing (older files).
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> MotionResult:
+        seed = doc.nullable("seed")
+        validity = doc.get("validity")
+        if validity is not None:
+            validity_counts(validity)
+        robot = doc.optional("robot")
         return cls(
-            name=str(doc["name"]),
-            fps=float(doc["fps"]),
-            seed=None if seed is None else int(seed),
-            n_frames=int(doc["n_frames"]),
-            truth=tuple(SegmentRow(**r) for r in doc["truth"]),
-            streams={str(k): StreamResult.from_dict(v) for k, v in doc["streams"].items()},
-            robot=None if doc.get("robot") is None else RobotResult.from_dict(doc["robot"]),
+            name=doc["name"].as_str(),
+            fps=_rate(doc["fps"]),
+            seed=None if seed is None else seed.as_int(minimum=None),
+            n_frames=doc["n_frames"].as_int(),
+            truth=doc["truth"].each(segment_row),
+            streams=doc["streams"].mapping(StreamResult._read),
+            robot=None if robot is None else RobotResult._read(robot),
         )
+
+
+def _rate(field: Field) -> float:
+    fps = field.as_float(nan=False)
+    if fps <= 0:
+        raise field.fail("a frame rate > 0")
+    return fps
+
+
+def _level(key: str, value: Field) -> float:
+    """A distortion level written as an object key (``"5"``, ``"15"``)."""
+    try:
+        level = float(key)
+    except ValueError:
+        level = float("nan")
+    if not (math.isfinite(level) and level >= 0):
+        raise Malformed(f"{value.path}: expected a distortion level >= 0 as the key, got {key!r}")
+    return level
 
 
 def pool(validities: Iterable[Validity]) -> Validity:

@@ -8,8 +8,12 @@ This module holds what ties them together and re-exports them all, so
 
 Every type is a frozen dataclass with ``to_dict`` (plain JSON data) and ``from_dict``;
 :class:`ExperimentResults` adds ``save``/``load``. Loading treats the file as untrusted:
-the format name and version are checked, the size is bounded, and any malformed field
-raises ``TrackingFormatError`` naming the file.
+the format name and version are checked, the size is bounded, and every value's JSON type
+is checked before it is used (:mod:`primimit._results_json`), so a malformed field (a
+missing key, a string where a number belongs, a list where an object belongs, NaN where a
+count belongs...) raises ``TrackingFormatError`` naming its key path and the file, e.g.
+``results.tests[2].streams.left.n_frames: expected an integer >= 0, got 'ten':
+results.json``. Nothing loads into an object that fails later.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from ._motion_results import (
     StreamTrace,
     pool,
 )
-from ._results_json import _finite
+from ._results_json import Field, Malformed, _finite
 from ._sweep_results import SWEEP_METRICS, NoiseSweep, SweepLevel
 from .errors import TrackingFormatError
 from .primitives import PrimitiveSet
@@ -127,30 +131,37 @@ class ExperimentResults:
         Raises
         ------
         TrackingFormatError
-            Not experiment results, another format version, or a malformed field.
+            Not experiment results, another format version, or a malformed field (the
+            message names its key path, ``results.<key>...``, and ``source``).
         """
         if not isinstance(doc, Mapping) or doc.get("format") != FORMAT:
             raise TrackingFormatError(f"results: expected format {FORMAT!r}: {source}")
-        if doc.get("format_version") != _FORMAT_VERSION:
+        format_version = doc.get("format_version")
+        if type(format_version) is not int or format_version != _FORMAT_VERSION:
             raise TrackingFormatError(
-                f"format_version: expected {_FORMAT_VERSION}, got {doc.get('format_version')!r}:"
+                f"results.format_version: expected {_FORMAT_VERSION}, got {format_version!r}:"
                 f" {source}"
             )
+        root = Field(doc, "results")
         try:
+            version = root["version"].as_str()
+            primitives = root["primitives"]
+            try:
+                primitive_set = PrimitiveSet.from_dict(primitives.value, source="")
+            except TrackingFormatError as exc:  # "<what>: <source>", with an empty source
+                raise Malformed(f"{primitives.path}: {str(exc).removesuffix(': ')}") from None
             return cls(
-                version=str(doc["version"]),
-                parameters=dict(doc["parameters"]),
-                primitives=PrimitiveSet.from_dict(doc["primitives"], source=source),
-                training=MotionResult.from_dict(doc["training"]),
-                tests=tuple(MotionResult.from_dict(m) for m in doc["tests"]),
-                sweep=NoiseSweep.from_dict(doc["sweep"]),
-                notes={str(k): str(v) for k, v in doc["notes"].items()},
-                elapsed_s=float(doc["elapsed_s"]),
+                version=version,
+                parameters=_parameters(root["parameters"]),
+                primitives=primitive_set,
+                training=MotionResult._read(root["training"]),
+                tests=root["tests"].each(MotionResult._read),
+                sweep=NoiseSweep._read(root["sweep"]),
+                notes=root["notes"].mapping(Field.as_str),
+                elapsed_s=root["elapsed_s"].as_float(nan=False, minimum=0.0),
             )
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
-            raise TrackingFormatError(
-                f"results: malformed field ({type(exc).__name__}: {exc}): {source}"
-            ) from None
+        except Malformed as exc:
+            raise TrackingFormatError(f"{exc}: {source}") from None
 
     def save(self, path: str | os.PathLike[str], *, traces: bool = True) -> Path:
         """Write strict JSON (to a temporary name, then renamed); return the path.
@@ -168,7 +179,8 @@ class ExperimentResults:
         Raises
         ------
         TrackingFormatError
-            Missing, oversized or malformed file.
+            Missing, oversized or malformed file; a malformed field is named by its key
+            path, as in :meth:`from_dict`.
         """
         source = Path(path)
         try:
@@ -181,3 +193,29 @@ class ExperimentResults:
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise TrackingFormatError(f"results: cannot read ({exc}): {source}") from None
         return cls.from_dict(doc, source=os.fspath(source))
+
+
+# The parameters paper_experiment records, and how each is read; report and the CLI use
+# them. Other keys (a newer writer's, a user's) are kept as they are.
+_PARAMETERS: dict[str, Any] = {
+    "seed": lambda f: None if f.value is None else f.as_int(minimum=None),
+    "mode": Field.as_str,
+    "threshold": lambda f: f.as_float(nan=False),
+    "arms": Field.as_str,
+    "min_overlap": lambda f: f.as_float(nan=False),
+    "distortion_levels": lambda f: list(f.each(lambda g: g.as_float(nan=False))),
+    "distortion_kind": Field.as_str,
+    "sweep_levels": lambda f: list(f.each(lambda g: g.as_float(nan=False))),
+    "sweep_seeds": lambda f: list(f.each(lambda g: g.as_int(minimum=None))),
+    "motions": lambda f: list(f.each(Field.as_str)),
+    "primitives": Field.as_str,
+    "gap_filling": Field.as_str,
+    "training_motion": Field.as_str,
+}
+
+
+def _parameters(field: Field) -> dict[str, Any]:
+    return {
+        key: _PARAMETERS[key](value) if key in _PARAMETERS else value.value
+        for key, value in field.items()
+    }

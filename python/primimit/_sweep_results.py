@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ._results_json import _number, _row_dict, _segment
+from ._results_json import Field, Malformed, _row_dict, read, segment, segment_row
 from ._typing import FloatArray
 from .classification import Segment
 from .errors import ParameterError
@@ -89,13 +89,40 @@ class SweepLevel:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> SweepLevel:
-        """Rebuild from :meth:`to_dict` output."""
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "level") -> SweepLevel:
+        """Rebuild from :meth:`to_dict` output.
+
+        ``mean`` and ``std`` are recomputed (their values are checked for type only).
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> SweepLevel:
+        for derived in ("mean", "std"):
+            summary = doc.get(derived)
+            if summary is not None:
+                summary.mapping(Field.as_float)
+        seeds = doc["seeds"].each(lambda f: f.as_int(minimum=None))
+        metrics = doc["metrics"]
+        missing = [m for m in SWEEP_METRICS if m not in metrics.as_object()]
+        if missing:
+            raise Malformed(
+                f"{metrics.path}: expected every metric of SWEEP_METRICS, got none for {missing}"
+            )
+        values = metrics.mapping(lambda f: f.each(Field.as_float))
+        for name, series in values.items():
+            if len(series) != len(seeds):
+                raise metrics[name].fail(f"one value per seed ({len(seeds)})")
         return cls(
-            level=float(doc["level"]),
-            seeds=tuple(int(s) for s in doc["seeds"]),
-            metrics={str(k): tuple(_number(x) for x in v) for k, v in doc["metrics"].items()},
-            valid={str(k): tuple(_segment(s) for s in v) for k, v in doc["valid"].items()},
+            level=doc["level"].as_float(nan=False, minimum=0.0),
+            seeds=seeds,
+            metrics=values,
+            valid=doc["valid"].mapping(lambda f: f.each(segment)),
         )
 
 
@@ -147,12 +174,29 @@ class NoiseSweep:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> NoiseSweep:
-        """Rebuild from :meth:`to_dict` output."""
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "sweep") -> NoiseSweep:
+        """Rebuild from :meth:`to_dict` output.
+
+        Raises
+        ------
+        TrackingFormatError
+            A value of the wrong type; the message names its key path, from ``path``.
+        """
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> NoiseSweep:
+        levels = doc["levels"].each(SweepLevel._read)
+        for k, level in enumerate(levels[1:], start=1):
+            if set(level.metrics) != set(levels[0].metrics):
+                raise Malformed(
+                    f"{doc.path}.levels[{k}].metrics: expected the metrics of levels[0], "
+                    f"{sorted(levels[0].metrics)}, got {sorted(level.metrics)}"
+                )
         return cls(
-            motion=str(doc["motion"]),
-            kind=str(doc["kind"]),
-            n_frames=int(doc["n_frames"]),
-            truth=tuple(SegmentRow(**r) for r in doc["truth"]),
-            levels=tuple(SweepLevel.from_dict(lv) for lv in doc["levels"]),
+            motion=doc["motion"].as_str(),
+            kind=doc["kind"].as_str(),
+            n_frames=doc["n_frames"].as_int(),
+            truth=doc["truth"].each(segment_row),
+            levels=levels,
         )
