@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 from pathlib import Path
 from types import ModuleType
@@ -158,3 +159,34 @@ def test_auto_passes_over_a_hand_that_is_never_tracked() -> None:
     assert np.isfinite(list(att.measurements.arm_length.values())).all()
     with pytest.raises(ParameterError, match="endpoint: the left hand joint left_hand is never"):
         attend(tracking, endpoint="hand")
+
+
+def _kinect_without_left_hand(folder: Path) -> Tracking:
+    rec = read_tracking(FX.write_kinect(folder))
+    positions = rec.positions.copy()
+    positions[:, rec.index("HAND_LEFT")] = np.nan  # the tracker never delivered it
+    return dataclasses.replace(rec, positions=positions)
+
+
+def test_auto_endpoint_is_chosen_per_arm(tmp_path: Path) -> None:
+    both = attend(read_tracking(FX.write_kinect(tmp_path)))
+    assert both.endpoint == "hand"
+    assert both.endpoint_joints == {"left": "hand", "right": "hand"}
+    rec = _kinect_without_left_hand(tmp_path)
+    att = attend(rec, projection="3d", normalize=None)
+    # The left arm falls back to its wrist, the right keeps its hand: not one "endpoint".
+    assert att.endpoint_joints == {"left": "wrist", "right": "hand"}
+    assert att.endpoint == "mixed"
+    assert att.axes is not None
+    for arm, joint in (("left", "WRIST_LEFT"), ("right", "HAND_RIGHT")):
+        expected = (rec.joint(joint) - att.shoulder_centre) @ att.axes.T
+        assert np.allclose(att.endpoints[arm], expected, equal_nan=True)
+    assert att.measurements.hand["left"] == 0.0
+    assert att.measurements.hand["right"] > 0.0
+    wrists = attend(rec, endpoint="wrist")
+    assert (wrists.endpoint, wrists.endpoint_joints) == (
+        "wrist",
+        {"left": "wrist", "right": "wrist"},
+    )
+    with pytest.raises(ParameterError, match="HAND_LEFT is never tracked"):
+        attend(rec, endpoint="hand")

@@ -236,6 +236,7 @@ def test_evaluate_json_is_strict_json_with_null_for_what_was_not_measured(
 
     doc = json.loads(out.read_text(), parse_constant=refuse)
     assert doc["left"]["segment_rms"] == {"basic": None, "scaled": None}
+    assert (doc["left"]["endpoint"], doc["right"]["endpoint"]) == ("wrist", "wrist")
 
 
 def test_a_body_that_cannot_be_measured_still_classifies(
@@ -292,3 +293,34 @@ def test_match_names_an_untracked_frame(
     assert main(["match", str(table), "--frames", "150-250"]) == 1
     assert "left hand: untracked at frame 200" in capsys.readouterr().err
     assert main(["match", str(table), "--frames", "20-54"]) == 0
+
+
+@pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")
+def test_the_json_files_say_which_joint_each_arm_followed(tmp_path: Path) -> None:
+    # A Kinect take whose left hand is never tracked: attend() follows the left wrist and the
+    # right hand, and the files say so per arm (one "endpoint" word would be wrong for one).
+    import dataclasses
+    import importlib.util
+
+    from primimit.io import read_tracking, write_table
+
+    spec = importlib.util.spec_from_file_location(
+        "tracking_fixtures", Path(__file__).parent / "data" / "tracking_fixtures.py"
+    )
+    assert spec is not None
+    assert spec.loader is not None
+    fixtures = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fixtures)
+    rec = read_tracking(fixtures.write_kinect(tmp_path))
+    positions = rec.positions.copy()
+    positions[:, rec.index("HAND_LEFT")] = np.nan
+    table = write_table(dataclasses.replace(rec, positions=positions), tmp_path / "take.npz")
+    expected = {"left": "wrist", "right": "hand"}
+    assert main(["classify", str(table), "--json", str(tmp_path / "c.json")]) == 0
+    assert json.loads((tmp_path / "c.json").read_text())["endpoint"] == expected
+    match = ["match", str(table), "--frames", "10-60", "--json", str(tmp_path / "m.json")]
+    assert main(match) == 0
+    assert json.loads((tmp_path / "m.json").read_text())["endpoint"] == expected
+    assert main(["imitate", str(table), "--out", str(tmp_path / "robot")]) == 0
+    summary = json.loads((tmp_path / "robot" / "imitation.json").read_text())
+    assert summary["endpoint"] == expected

@@ -121,11 +121,17 @@ class Attention:
     joints : dict of str to str
         The role -> joint-name mapping used.
     endpoint : str
-        ``"hand"`` or ``"wrist"``.
+        ``"hand"`` or ``"wrist"`` when both arms end at the same joint, ``"mixed"`` when
+        they differ (``endpoint="auto"`` falls back to the wrist, per arm, when a hand is
+        never tracked); ``endpoint_joints`` has the answer per arm.
     source : str
         The recording's source.
     annotations : tuple of Annotation
         The recording's annotations (frames unchanged).
+    endpoint_joints : dict of str to str
+        Per arm, the joint the end-point is: ``{"left": "wrist", "right": "hand"}``; its
+        name in the recording is ``joints[f"{arm}_{endpoint_joints[arm]}"]``. Empty only
+        for an `Attention` built by hand without it.
     """
 
     endpoints: dict[str, FloatArray]
@@ -143,6 +149,7 @@ class Attention:
     endpoint: str
     source: str
     annotations: tuple[Annotation, ...] = field(default=())
+    endpoint_joints: dict[str, str] = field(default_factory=dict)
 
     @property
     def n_frames(self) -> int:
@@ -230,7 +237,9 @@ def attend(
     endpoint : {"auto", "hand", "wrist"}
         Which joint ends the arm; ``"auto"`` takes the hand where the format's mapping has
         one (Kinect, Plug-in Gait) and is tracked in some frame, and the wrist otherwise
-        (OpenPose, MediaPipe, BVH).
+        (OpenPose, MediaPipe, BVH). It decides per arm, so the arms may differ; the result's
+        ``endpoint_joints`` says which joint each arm used (and ``endpoint`` is then
+        ``"mixed"``).
     normalize : {"shoulder_width", "arm_length", None}
         Divide by the median shoulder width (default) or the mean arm length, or keep the
         data's units.
@@ -323,6 +332,7 @@ def attend(
     if not (np.isfinite(scale) and scale > 0):
         raise ParameterError(f"normalize: cannot measure the {normalize} of this recording")
     endpoints = {arm: to_body(tracking.joint(chosen[arm])) / scale for arm in ARMS}
+    parts = {arm: "hand" if chosen[arm] == roles.get(f"{arm}_hand") else "wrist" for arm in ARMS}
     return Attention(
         endpoints=endpoints,
         fps=tracking.fps,
@@ -336,9 +346,10 @@ def attend(
         axes=axes,
         shoulder_centre=centre,
         joints=dict(roles),
-        endpoint="hand" if chosen["left"] == roles.get("left_hand") else "wrist",
+        endpoint=parts["left"] if parts["left"] == parts["right"] else "mixed",
         source=tracking.source,
         annotations=tracking.annotations,
+        endpoint_joints=parts,
     )
 
 

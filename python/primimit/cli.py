@@ -157,6 +157,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "source": streams.source,
             "fps": streams.fps,
             "units": streams.units,
+            "endpoint": streams.endpoint_joints,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
         write_atomic(args.json, _strict_json(doc))
@@ -201,6 +202,7 @@ def cmd_match(args: argparse.Namespace) -> int:
     if args.json:
         doc = {
             "source": streams.source,
+            "endpoint": streams.endpoint_joints,
             "frames": [first, last],
             "mode": args.classifier,
             "length": args.length,
@@ -361,6 +363,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                 "reconstruction_rms": s.reconstruction_rms,
                 "segment_rms": s.segment_rms,
                 "n_filled": s.n_filled,
+                "endpoint": streams.endpoint_joints.get(arm),
             }
             for arm, s in result.streams.items()
         }
@@ -420,6 +423,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "source": streams.source,
         "fps": streams.fps,
         "frames": int(next(iter(streams.endpoints.values())).shape[0]),
+        "endpoint": streams.endpoint_joints,
         "reconstruction": args.reconstruction,
         "classifier": args.classifier,
         "threshold": args.threshold,

@@ -45,6 +45,9 @@ class Streams:
     :func:`primimit.retarget`); None where they could not be measured."""
     performer_error: str = ""
     """Why ``performer`` is None, when it is (retargeting needs it; classifying does not)."""
+    endpoint_joints: dict[str, str] = field(default_factory=dict)
+    """Per arm, the joint each stream follows, ``"hand"`` or ``"wrist"`` (they may differ:
+    ``primimit.attend`` falls back to the wrist of an arm whose hand is never tracked)."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -76,6 +79,7 @@ def motion_streams(motion: Any) -> Streams:
         report,
         tuple(getattr(motion, "truth", ())),
         PerformerProportions.from_motion(motion),
+        endpoint_joints={"left": "wrist", "right": "wrist"},
     )
 
 
@@ -97,6 +101,7 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         report,
         performer=performer,
         performer_error=why,
+        endpoint_joints=dict(attention.endpoint_joints),
     )
 
 
