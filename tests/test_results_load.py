@@ -21,7 +21,8 @@ from hypothesis import strategies as st
 
 from primimit.cli import main
 from primimit.errors import TrackingFormatError
-from primimit.experiment import ExperimentResults, paper_experiment
+from primimit.evaluate import Validity
+from primimit.experiment import ExperimentResults, StreamResult, paper_experiment
 from primimit.report import summary_markdown
 
 Key = str | int
@@ -270,3 +271,13 @@ def test_report_on_a_malformed_file_is_one_line_and_exit_1(
     assert lines[0].startswith("primimit report: error: results")
     assert lines[0].endswith(str(file))
     assert not (tmp_path / "report").exists()
+
+
+def test_distortion_levels_keep_every_digit_as_keys() -> None:
+    # The keys were written with %g: 12.3456789 came back as 12.3457, and a lookup of the
+    # level the experiment ran (report, MotionResult.mean) found nothing.
+    levels = {12.3456789: 1.5, 5.0: 0.5, 1e-7: 0.25}
+    stream = StreamResult("left", 3, 0, 0, (), Validity(0, 0, 0, 0), {}, {}, levels)
+    doc = stream.to_dict()
+    assert set(doc["distortion_rms"]) == {"12.3456789", "5", "1e-07"}
+    assert StreamResult.from_dict(doc).distortion_rms == levels

@@ -34,7 +34,10 @@ T = TypeVar("T")
 
 
 def _key(level: float) -> str:
-    return f"{level:g}"
+    # "5", "15" as before; but a level that %g would round (12.3456789 -> "12.3457") is
+    # written exactly, or the reader would file its RMS under another level.
+    short = f"{level:g}"
+    return short if float(short) == level else repr(float(level))
 
 
 def _finite(doc: Any) -> Any:
