@@ -231,7 +231,8 @@ _CASES = [
     (
         ("primitives", "primitives", 0, "gradients", 0),
         ["0.5", "0.5"],
-        r"^results\.primitives: primitive 0: gradients: expected rows of 2 numbers: /",
+        r"^results\.primitives\.primitives\[0\]\.gradients\[0\]\[0\]: expected a number or null,"
+        r" got '0\.5': /",
     ),
 ]
 

@@ -146,6 +146,7 @@ class ExperimentResults:
         try:
             version = root["version"].as_str()
             primitives = root["primitives"]
+            _check_gradients(primitives)
             try:
                 primitive_set = PrimitiveSet.from_dict(primitives.value, source="")
             except TrackingFormatError as exc:  # "<what>: <source>", with an empty source
@@ -212,6 +213,18 @@ _PARAMETERS: dict[str, Any] = {
     "gap_filling": Field.as_str,
     "training_motion": Field.as_str,
 }
+
+
+def _check_gradients(primitives: Field) -> None:
+    """Refuse gradients that are not JSON numbers; `PrimitiveSet.from_dict` checks the rest.
+
+    Its ``np.array(..., dtype=float)`` would take ``"0.5"`` and ``true`` as numbers.
+    """
+    items = primitives.get("primitives") if isinstance(primitives.value, Mapping) else None
+    for item in items.as_list() if items is not None and isinstance(items.value, list) else []:
+        gradients = item.get("gradients") if isinstance(item.value, Mapping) else None
+        if gradients is not None:
+            gradients.as_array(2)
 
 
 def _parameters(field: Field) -> dict[str, Any]:

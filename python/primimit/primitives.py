@@ -508,8 +508,6 @@ class PrimitiveSet:
             where = f"primitive {number}"
             if not isinstance(item, dict):
                 raise fail(f"{where}: expected an object")
-            if "gradients" in item and not _numbers_only(item["gradients"]):
-                raise fail(f"{where}: gradients: expected rows of {n_dims} numbers")
             try:
                 gradients = np.array(item["gradients"], dtype=np.float64)
                 p = Primitive(item["name"], item["kind"], item["arm"], gradients)
@@ -526,13 +524,6 @@ class PrimitiveSet:
             return cls(tuple(primitives), provenance)
         except (ParameterError, ShapeError) as exc:
             raise fail(str(exc)) from None
-
-
-def _numbers_only(value: Any) -> bool:
-    """True for a (nested) list of JSON numbers: no strings, booleans or nulls."""
-    if isinstance(value, list):
-        return all(_numbers_only(v) for v in value)
-    return type(value) is int or type(value) is float
 
 
 def _streams_by_arm(trajectory: ArrayLike | Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
