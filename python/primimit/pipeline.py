@@ -15,6 +15,7 @@ Two entry points give ``{"left": (T, d), "right": (T, d)}`` streams ready for
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,6 +25,8 @@ from ._typing import FloatArray
 from .attention import attend
 from .errors import ParameterError
 from .io import CleaningReport, Tracking, clean, read_tracking
+from .io._clean import _ARM_ROLES as ARM_ROLES
+from .io._joints import resolve_joints
 from .io._synth import motion_to_tracking
 from .retarget import PerformerProportions
 
@@ -45,6 +48,14 @@ class Streams:
     :func:`primimit.retarget`); None where they could not be measured."""
     performer_error: str = ""
     """Why ``performer`` is None, when it is (retargeting needs it; classifying does not)."""
+    timestamps_s: FloatArray | None = None
+    """A recording's: each stream frame's time on the recording's clock (after cleaning)."""
+    annotations: tuple[Any, ...] = ()
+    """A recording's time tags (`primimit.io.Annotation`, e.g. MSRC-12 action points), their
+    ``frame`` on the streams' frames."""
+    input_timestamps_s: FloatArray | None = None
+    """A recording's: each of the file's own frames' times, before cleaning trimmed or
+    resampled them; with ``timestamps_s`` it maps the file's frame numbers to the streams'."""
     endpoint_joints: dict[str, str] = field(default_factory=dict)
     """Per arm, the joint each stream follows, ``"hand"`` or ``"wrist"`` (they may differ:
     ``primimit.attend`` falls back to the wrist of an arm whose hand is never tracked)."""
@@ -63,6 +74,12 @@ def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
 
 def motion_streams(motion: Any) -> Streams:
     """Wrist streams of a synthetic ``Motion`` in pixels, dropouts filled."""
+    if isinstance(motion, Tracking) or not hasattr(motion, "figure"):
+        raise ParameterError(
+            f"motion: expected a synthetic Motion, got {type(motion).__name__}; a recording "
+            "goes through tracking_streams(tracking) or streams_from_file(path), which clean "
+            "it and attend to its hands"
+        )
     tracking = motion_to_tracking(motion)
     cleaned, report = clean(tracking, trim=False, repair_glitches=True)
     names = list(cleaned.joint_names)
@@ -83,9 +100,29 @@ def motion_streams(motion: Any) -> Streams:
     )
 
 
+def _clean_options(tracking: Tracking, joints: Mapping[str, str] | None) -> dict[str, Any]:
+    """Cleaning options for a role -> joint mapping of names primimit does not know.
+
+    The cleaning then checks the mapped arm joints and scales its glitch test by the mapped
+    shoulders, as it does by itself for the names it knows.
+    """
+    if not joints:
+        return {}
+    roles = resolve_joints(tracking.joint_names, tracking.format, joints)
+    arm = [roles[r] for r in ARM_ROLES if r in roles]
+    options: dict[str, Any] = {"joints": list(dict.fromkeys(arm))} if arm else {}
+    if "left_shoulder" in roles and "right_shoulder" in roles:
+        span = tracking.joint(roles["left_shoulder"]) - tracking.joint(roles["right_shoulder"])
+        width = np.linalg.norm(span, axis=1)
+        width = width[np.isfinite(width) & (width > 0)]
+        if width.size:  # clean's default: half the median shoulder width
+            options["glitch_threshold"] = 0.5 * float(np.median(width))
+    return options
+
+
 def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
     """Clean a recording and attend to both hands (body frame; see :func:`primimit.attend`)."""
-    cleaned, report = clean(tracking)
+    cleaned, report = clean(tracking, **_clean_options(tracking, attend_options.get("joints")))
     attention = attend(cleaned, **attend_options)
     endpoints = {arm: np.ascontiguousarray(v) for arm, v in attention.endpoints.items()}
     performer, why = None, ""
@@ -101,25 +138,42 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         report,
         performer=performer,
         performer_error=why,
+        timestamps_s=np.array(attention.timestamps_s, dtype=np.float64),
+        annotations=tuple(attention.annotations),
+        input_timestamps_s=np.array(tracking.timestamps_s, dtype=np.float64),
         endpoint_joints=dict(attention.endpoint_joints),
     )
 
 
 def streams_from_file(
-    path: str | os.PathLike[str], *, format: str | None = None, projection: str = "frontal"
+    path: str | os.PathLike[str],
+    *,
+    format: str | None = None,
+    projection: str = "frontal",
+    joints: Mapping[str, str] | None = None,
+    **options: Any,
 ) -> Streams:
     """Read any supported file and return its end-point streams.
 
     Synthetic-performer motion files keep image pixels and their ground truth; every other
     format goes through :func:`tracking_streams`, with ``projection`` for 3D recordings
     (``"frontal"``: 2D as a front camera sees them; ``"3d"``: forward, left, up; see
-    :func:`primimit.attend`).
+    :func:`primimit.attend`) and ``joints`` (role -> joint name, for names primimit does
+    not know). ``options`` go to the format's reader (``fps=``, ``frame_size=``,
+    ``length_unit=``, ...; see :func:`primimit.read_tracking`).
     """
     from .io import guess_format
 
     kind = format or guess_format(path)
     if kind == "synth":
+        if options or joints:
+            given = sorted(options) + (["joints"] if joints else [])
+            raise ParameterError(
+                f"options: a synthetic motion file takes none, got {given}: {path}"
+            )
         from .synth import Motion
 
         return motion_streams(Motion.load(path))
-    return tracking_streams(read_tracking(path, format=kind), projection=projection)
+    return tracking_streams(
+        read_tracking(path, format=kind, **options), projection=projection, joints=joints
+    )
