@@ -282,3 +282,10 @@ def test_distortion_levels_keep_every_digit_as_keys() -> None:
     doc = stream.to_dict()
     assert set(doc["distortion_rms"]) == {"12.3456789", "5", "1e-07"}
     assert StreamResult.from_dict(doc).distortion_rms == levels
+
+
+def test_json_nested_too_deeply_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "deep.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(TrackingFormatError, match="nested too deeply"):
+        ExperimentResults.load(path)

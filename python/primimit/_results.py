@@ -193,6 +193,10 @@ class ExperimentResults:
             doc = json.loads(source.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise TrackingFormatError(f"results: cannot read ({exc}): {source}") from None
+        except RecursionError:
+            raise TrackingFormatError(
+                f"results: invalid JSON (nested too deeply): {source}"
+            ) from None
         return cls.from_dict(doc, source=os.fspath(source))
 
 
