@@ -8,7 +8,7 @@ Reading is strict, since a results file is untrusted input: each value goes thro
 :class:`Field`, which knows its key path (``results.tests[2].streams.left.n_frames``) and
 checks the JSON type before converting (no ``str()`` or ``float()`` of whatever is there: a
 number where a string belongs is refused, not turned into ``"3"``). A wrong value raises
-:class:`Malformed`, which the public ``from_dict`` turn into ``TrackingFormatError`` naming
+:class:`Malformed`, which each public ``from_dict`` turns into ``TrackingFormatError`` naming
 the key path (and ``ExperimentResults.load`` the file).
 
 What may be NaN: metrics that can be "not measured" (RMS values, rates, sweep values,
