@@ -56,6 +56,9 @@ class Streams:
     input_timestamps_s: FloatArray | None = None
     """A recording's: each of the file's own frames' times, before cleaning trimmed or
     resampled them; with ``timestamps_s`` it maps the file's frame numbers to the streams'."""
+    endpoint_joints: dict[str, str] = field(default_factory=dict)
+    """Per arm, the joint each stream follows, ``"hand"`` or ``"wrist"`` (they may differ:
+    ``primimit.attend`` falls back to the wrist of an arm whose hand is never tracked)."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -93,6 +96,7 @@ def motion_streams(motion: Any) -> Streams:
         report,
         tuple(getattr(motion, "truth", ())),
         PerformerProportions.from_motion(motion),
+        endpoint_joints={"left": "wrist", "right": "wrist"},
     )
 
 
@@ -137,6 +141,7 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         timestamps_s=np.array(attention.timestamps_s, dtype=np.float64),
         annotations=tuple(attention.annotations),
         input_timestamps_s=np.array(tracking.timestamps_s, dtype=np.float64),
+        endpoint_joints=dict(attention.endpoint_joints),
     )
 
 
