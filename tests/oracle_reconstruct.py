@@ -125,3 +125,26 @@ def _apply_fill(out: Array, segments: Sequence[Laid], fill: str) -> Array:
     if fill == "nan":
         out[~covered(out.shape[0], segments)] = np.nan
     return out
+
+
+def blended(trajectory: Array, segments: Sequence[Laid], blend: int, *, fill: str) -> Array:
+    """Eq. 7 with junction blending: each laid path's point k of l + 1 weighs
+    min(1, min(k + 1, l - k + 1) / (blend + 1)); the bridged input takes the weight the
+    paths leave, max(0, 1 - sum of weights), at every frame."""
+    n, d = trajectory.shape
+    x = bridge(trajectory)
+    out = np.zeros((n, d))
+    for t in range(n):
+        total = np.zeros(d)
+        weight = 0.0
+        for s in segments:
+            k = t - s.anchor
+            length = s.gradients.shape[0]
+            if 0 <= k <= length:
+                w = min(1.0, min(k + 1, length - k + 1) / (blend + 1))
+                path = unravel(s.gradients)
+                total = total + w * (x[s.anchor] + scale(trajectory, s) * path[k])
+                weight += w
+        rest = max(0.0, 1.0 - weight)
+        out[t] = (total + rest * x[t]) / (weight + rest)
+    return _apply_fill(out, segments, fill)

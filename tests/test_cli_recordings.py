@@ -63,6 +63,19 @@ def test_imitation_holds_through_a_long_tracker_gap_and_counts_it(tmp_path: Path
     assert summary["gap_frames"] == {"left": 60, "right": 0}
 
 
+@pytest.mark.filterwarnings(OUT_OF_REACH)
+def test_imitation_blends_segment_junctions_by_default(tmp_path: Path) -> None:
+    # Eq. 7's laid paths start at the input but end wherever the description's shape took
+    # them: the average stepped where segments start and end, and the controller clipped
+    # its torques at those steps (docs/reconstruction.md, "Junctions").
+    table = _tracked_figure(tmp_path / "rec.npz")
+    blended = _imitate(table, tmp_path / "blended")
+    plain = _imitate(table, tmp_path / "plain", "--blend", "0")
+    assert (blended["blend_frames"], plain["blend_frames"]) == (10, 0)
+    assert plain["clipped_steps"] > 100
+    assert blended["clipped_steps"] < plain["clipped_steps"] / 4
+
+
 @pytest.mark.filterwarnings("always::primimit.errors.PrimimitWarning")
 def test_warnings_are_one_line_naming_the_command(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]

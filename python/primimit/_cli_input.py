@@ -21,6 +21,7 @@ from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet, SegmentRow
 
 __all__ = [
+    "IMITATE_BLEND",
     "arms_option",
     "basic_step",
     "classifier_option",
@@ -29,6 +30,7 @@ __all__ = [
     "load_primitives",
     "read_streams",
     "reader_options",
+    "reconstruction_options",
     "truth_on_stream_frames",
 ]
 
@@ -131,6 +133,30 @@ def arms_option(p: argparse.ArgumentParser) -> None:
         choices=("all", "same"),
         default="all",
         help="compare each hand with all descriptions (paper) or its own arm's",
+    )
+
+
+IMITATE_BLEND = 10
+"""``primimit imitate``'s junction blending window, frames (docs/reconstruction.md)."""
+
+
+def reconstruction_options(p: argparse.ArgumentParser) -> None:
+    """``imitate``'s reconstruction: the mode, and the scaled mode's junction blending."""
+    p.add_argument(
+        "--reconstruction",
+        choices=("scaled", "basic"),
+        default="scaled",
+        help="reconstruction: Eq. 7 positioned and scaled (default) or basic (1 px per frame "
+        "on a synthetic motion, the median input step on a recording)",
+    )
+    p.add_argument(
+        "--blend",
+        type=int,
+        default=IMITATE_BLEND,
+        metavar="FRAMES",
+        help="scaled reconstruction: fade each segment's path in and out over this many "
+        "frames, the input filling the rest, so the via-points do not jump where segments "
+        "start and end (default %(default)s; 0: Eq. 7's plain average)",
     )
 
 

@@ -274,11 +274,16 @@ def _basic(
 
 
 def _scaled(
-    trajectory: FloatArray, bridged: FloatArray, plan: _Plan, primitives: PrimitiveSet
+    trajectory: FloatArray,
+    bridged: FloatArray,
+    plan: _Plan,
+    primitives: PrimitiveSet,
+    blend: int = 0,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     n_frames, n_dims = trajectory.shape
     if not plan.segments:
-        return np.zeros((n_frames, n_dims)), np.zeros((0, n_dims)), np.zeros((0, n_dims))
+        empty = bridged.copy() if blend else np.zeros((n_frames, n_dims))
+        return empty, np.zeros((0, n_dims)), np.zeros((0, n_dims))
     paths, path_first, path_lo, path_hi = _stacked_paths(primitives)
     index = plan.source
     lo, hi = _bounding_boxes(trajectory, bridged, plan.box_first, plan.box_last)
@@ -289,6 +294,29 @@ def _scaled(
     rows = paths[path_first[index][plan.point_seg] + plan.point_k]
     points = offsets[plan.point_seg] + scales[plan.point_seg] * rows
     frames = plan.start[plan.point_seg] + plan.point_k
+    if blend:
+        return _blended(bridged, plan, points, frames, blend), offsets, scales
     summed = _accumulate(frames, points, n_frames)
     count = np.bincount(frames, minlength=n_frames)[:, None]
     return summed / np.maximum(count, 1), offsets, scales
+
+
+def _blended(
+    bridged: FloatArray, plan: _Plan, points: FloatArray, frames: IntArray, blend: int
+) -> FloatArray:
+    """Eq. 7's laid paths averaged with weights that fade in and out over ``blend`` frames.
+
+    Point ``k`` of a path of ``l + 1`` points weighs ``min(1, min(k + 1, l - k + 1) /
+    (blend + 1))``, so a path enters and leaves the average gradually instead of in one
+    step. Where the weights sum to less than 1 (coverage edges, short segments, frames no
+    segment covers) the bridged input makes up the rest: ``max(0, 1 - sum w)``.
+    """
+    n_frames = bridged.shape[0]
+    lengths = plan.lengths[plan.point_seg]
+    ramp = np.minimum(plan.point_k + 1, lengths - plan.point_k + 1) / (blend + 1.0)
+    weights = np.minimum(1.0, ramp)
+    summed = _accumulate(frames, weights[:, None] * points, n_frames)
+    total = np.bincount(frames, weights=weights, minlength=n_frames)
+    fallback = np.maximum(0.0, 1.0 - total)
+    out = (summed + fallback[:, None] * bridged) / (total + fallback)[:, None]
+    return np.asarray(out, dtype=np.float64)

@@ -32,6 +32,7 @@ from ._cli_input import (
     input_options,
     load_primitives,
     read_streams,
+    reconstruction_options,
     truth_on_stream_frames,
 )
 from ._fileio import write_atomic
@@ -377,6 +378,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             primitives,
             mode=args.reconstruction,
             step_length=basic_step(streams),
+            blend=args.blend if args.reconstruction == "scaled" else 0,
         )
         for arm, c in results.items()
     }
@@ -408,6 +410,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "frames": int(next(iter(streams.endpoints.values())).shape[0]),
         "endpoint": streams.endpoint_joints,
         "reconstruction": args.reconstruction,
+        "blend_frames": args.blend if args.reconstruction == "scaled" else 0,
         "classifier": args.classifier,
         "threshold": args.threshold,
         "arms": args.arms,
@@ -473,13 +476,7 @@ def _parser() -> argparse.ArgumentParser:
     im.add_argument(
         "--out", default="primimit-imitation", help="output folder (default: %(default)s)"
     )
-    im.add_argument(
-        "--reconstruction",
-        choices=("scaled", "basic"),
-        default="scaled",
-        help="reconstruction: Eq. 7 positioned and scaled (default) or basic (1 px per frame "
-        "on a synthetic motion, the median input step on a recording)",
-    )
+    reconstruction_options(im)
     im.add_argument(
         "--depth-m",
         type=float,

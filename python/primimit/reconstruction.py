@@ -12,7 +12,9 @@ trajectory". :func:`reconstruct` does it in one of two modes, as DESIGN.md secti
 - ``mode="scaled"`` (Eq. 7): each valid segment's description is unravelled, scaled per axis
   so that its bounding box has the size of the input's over the segment's frames, and
   placed at the input's position at the segment's first frame; overlapping contributions
-  are averaged.
+  are averaged. ``blend=`` (an extension, off by default) fades each laid path in and out
+  over a few frames, with the input filling what the paths leave uncovered, so that the
+  result has no steps where segments start and end (what ``primimit imitate`` uses).
 
 :func:`reconstruct_segments` returns the same trajectory together with every segment's own
 reconstruction (the paper's Fig. 10). ``docs/reconstruction.md`` gives the measured errors.
@@ -118,6 +120,8 @@ class Reconstruction:
         The basic mode's step length in data units per frame (NaN in scaled mode).
     fps : float or None
         The input's frame rate, carried through.
+    blend : int
+        The junction blending window in frames (0: Eq. 7's plain average).
     """
 
     trajectory: FloatArray
@@ -127,6 +131,7 @@ class Reconstruction:
     fill: str
     step_length: float
     fps: float | None
+    blend: int = 0
 
     @property
     def n_frames(self) -> int:
@@ -141,6 +146,17 @@ def _check_step_length(step_length: float | str, trajectory: FloatArray) -> floa
     return check_positive(step_length, "step_length")
 
 
+def _check_blend(blend: int, mode: str) -> int:
+    if isinstance(blend, bool) or not isinstance(blend, int | np.integer) or blend < 0:
+        raise ParameterError(f"blend: expected an integer >= 0 (frames), got {blend!r}")
+    if blend and mode != "scaled":
+        raise ParameterError(
+            f'blend: junction blending needs mode="scaled" (basic mode has no position '
+            f"jumps to blend), got blend={blend} with mode={mode!r}"
+        )
+    return int(blend)
+
+
 def reconstruct_segments(
     trajectory: ArrayLike,
     classification: Classification | Iterable[Segment],
@@ -151,6 +167,7 @@ def reconstruct_segments(
     step_length: float | str = 1.0,
     anchor: str = "start",
     fps: float | None = None,
+    blend: int = 0,
 ) -> Reconstruction:
     r"""Reconstruct an end-point stream from its valid segments, segment by segment.
 
@@ -210,6 +227,14 @@ def reconstruct_segments(
         matches the input's.
     fps : float, optional
         The input's frame rate, carried into the result.
+    blend : int, default 0
+        Scaled mode only, an extension (``docs/reconstruction.md``, "Junctions"): 0 is
+        Eq. 7 as above. ``blend = W > 0`` weighs point :math:`k` of segment :math:`j`'s
+        laid path by :math:`w = \min(1, \min(k + 1, l_j - k + 1) / (W + 1))` in the
+        average, and gives the input (dropped frames bridged) the weight
+        :math:`\max(0, 1 - \sum w)` that the paths leave, so a path fades in and out
+        over ``W`` frames instead of starting and ending with a step, and frames no
+        segment covers follow the input instead of holding. ``primimit imitate`` uses 10.
 
     Returns
     -------
@@ -225,7 +250,8 @@ def reconstruct_segments(
         length differs from the classification's.
     ParameterError
         Infinite values or no finite frame, unknown options, a non-positive
-        ``step_length`` or ``fps``, another primitive set than the classification's, or a
+        ``step_length`` or ``fps``, a ``blend`` that is not an integer >= 0 or is
+        set in basic mode, another primitive set than the classification's, or a
         segment that does not fit the stream or the set.
 
     Examples
@@ -254,6 +280,7 @@ def reconstruct_segments(
     check_choice(mode, "mode", MODES)
     check_choice(fill, "fill", FILLS)
     check_choice(anchor, "anchor", ANCHORS)
+    window = _check_blend(blend, mode)
     rate = None if fps is None else check_positive(fps, "fps")
     step = _check_step_length(step_length, checked) if mode == "basic" else float("nan")
     plan = _plan(classification, primitives, checked.shape[0], anchor)
@@ -262,9 +289,9 @@ def reconstruct_segments(
     if mode == "basic":
         out, offsets, scales = _basic(bridged, plan, primitives, step)
     else:
-        out, offsets, scales = _scaled(checked, bridged, plan, primitives)
+        out, offsets, scales = _scaled(checked, bridged, plan, primitives, window)
     covered = _covered(plan, checked.shape[0])
-    out = _hold(out, covered, bridged[0]) if mode == "scaled" else out
+    out = _hold(out, covered, bridged[0]) if mode == "scaled" and not window else out
     if fill == "nan":
         out[~covered] = np.nan
     return Reconstruction(
@@ -275,6 +302,7 @@ def reconstruct_segments(
         fill=fill,
         step_length=step,
         fps=rate,
+        blend=window,
     )
 
 
@@ -287,6 +315,7 @@ def reconstruct(
     fill: str = "hold",
     step_length: float | str = 1.0,
     anchor: str = "start",
+    blend: int = 0,
 ) -> FloatArray:
     r"""Reconstruct an end-point trajectory from a stream's valid segments.
 
@@ -315,6 +344,9 @@ def reconstruct(
         Basic mode's step length in data units (the paper's: 1).
     anchor : {"start", "best"}, default "start"
         Lay each description at its segment's start (DESIGN.md) or best window.
+    blend : int, default 0
+        Scaled mode: fade laid paths in and out over this many frames, the input filling
+        the rest (an extension; 0 is Eq. 7).
 
     Returns
     -------
@@ -346,6 +378,7 @@ def reconstruct(
         fill=fill,
         step_length=step_length,
         anchor=anchor,
+        blend=blend,
     ).trajectory
 
 
