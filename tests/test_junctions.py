@@ -11,12 +11,12 @@ import numpy.typing as npt
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_reconstruction import PATH, PS, _laid, _segment, problems
 
 import oracle_reconstruct as oracle
 from primimit import ParameterError, PrimitiveSet
 from primimit.classification import Segment
 from primimit.reconstruction import reconstruct, reconstruct_segments
+from test_reconstruction import PATH, PS, _laid, _segment, problems
 
 Array = npt.NDArray[np.float64]
 
@@ -99,5 +99,5 @@ def test_blend_zero_is_eq7() -> None:
     ],
 )
 def test_bad_blend(kwargs: dict[str, Any]) -> None:
-    with pytest.raises(ParameterError, match="^blend: "):
+    with pytest.raises(ParameterError, match=r"^blend: "):
         reconstruct_segments(PATH, [], PS, **kwargs)
