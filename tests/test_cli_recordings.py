@@ -98,7 +98,7 @@ def test_reader_options_on_the_command_line(
     # had no way to pass: a MediaPipe CSV of normalized landmarks could not be read at all.
     landmarks = str(_mediapipe_without_size(tmp_path / "pose.csv"))
     assert main(["classify", landmarks]) == 1
-    assert "frame_size: expected (width, height)" in capsys.readouterr().err
+    assert "--frame-size: expected WIDTHxHEIGHT" in capsys.readouterr().err
     out = tmp_path / "segments.json"
     assert main(["classify", landmarks, "--frame-size", "640x480", "--json", str(out)]) == 0
     assert json.loads(out.read_text())["fps"] == 30.0  # from the file's timestamps

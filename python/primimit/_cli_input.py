@@ -2,19 +2,21 @@
 
 The options they share (the primitive set, the recording's format and projection, the
 options its reader takes, the classifier) and the end-point streams they classify, with
-errors in the command's terms.
+errors in the command's terms: `in_command_terms` rewrites the library's messages, which
+name Python parameters (``fps:``, ``pass length_unit=``), to name the command's flags.
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
 
 from .classification import MODES, Classification, classify_body
-from .errors import ParameterError
+from .errors import ParameterError, PrimimitError
 from .io import guess_format
 from .io._bvh import LENGTH_UNITS
 from .pipeline import Streams, streams_from_file
@@ -25,6 +27,7 @@ __all__ = [
     "basic_step",
     "classifier_option",
     "classify_streams",
+    "in_command_terms",
     "input_options",
     "load_primitives",
     "read_streams",
@@ -79,8 +82,12 @@ _READER_OPTIONS = {
 
 def _frame_size(text: str) -> tuple[int, int]:
     width, sep, height = text.lower().partition("x")
-    if not (sep and width.strip().isdigit() and height.strip().isdigit()):
-        raise ParameterError(f"--frame-size: expected WIDTHxHEIGHT, e.g. 1920x1080, got {text!r}")
+    if not (sep and width.strip().isdigit() and height.strip().isdigit()) or not (
+        int(width) > 0 and int(height) > 0
+    ):
+        raise ParameterError(
+            f"--frame-size: expected WIDTHxHEIGHT, two integers > 0, e.g. 1920x1080, got {text!r}"
+        )
     return int(width), int(height)
 
 
@@ -123,6 +130,59 @@ def reader_options(args: argparse.Namespace, kind: str) -> dict[str, object]:
                 f"got format {kind}, whose reader takes it from the file: {args.trajectory}"
             )
     return given
+
+
+# The library's parameters that a command's flags set, by the flag's argparse dest; a
+# parameter is named as a flag only in a command that has the flag.
+_FLAG_OF_PARAMETER = {
+    "fps": "fps",
+    "frame_size": "frame_size",
+    "length_unit": "length_unit",
+    "format": "format",
+    "joints": "joints",
+    "threshold": "threshold",
+    "depth_m": "depth_m",
+    "length": "length",
+    "seed": "seed",
+    "projection": "projection",
+    "mode": "classifier",
+}
+# Advice written for API users, said as the command line's.
+_ADVICE = (
+    (
+        "read with require_hands=False and map them with attend(joints=...), or --joints on "
+        "the command line",
+        "map them with --joints ROLE=NAME,...",
+    ),
+    ("pass joints={role: name}", "pass --joints ROLE=NAME,..."),
+    ("--frame-size: expected (width, height)", "--frame-size: expected WIDTHxHEIGHT"),
+)
+
+
+def in_command_terms(
+    message: str, args: argparse.Namespace, error: type[Warning | Exception] = PrimimitError
+) -> str:
+    """A library error's or warning's message, naming the command's flags.
+
+    ``pass fps=`` becomes ``pass --fps``; a message's leading ``fps:`` becomes ``--fps:``
+    in a parameter error or a warning that says to pass it, not in a file's error (a file's
+    own ``fps`` entry is no flag). Only the flags the command has are named.
+    """
+    flags = {
+        name: "--" + dest.replace("_", "-")
+        for name, dest in _FLAG_OF_PARAMETER.items()
+        if dest in vars(args)
+    }
+    for name, flag in flags.items():
+        message = re.sub(rf"\bpass {name}=(?= )", f"pass {flag}", message)
+    head, sep, rest = message.partition(":")
+    if sep and head in flags:
+        asks = issubclass(error, ParameterError) or f"pass {flags[head]}" in message
+        if asks:
+            message = flags[head] + sep + rest
+    for api, command in _ADVICE:
+        message = message.replace(api, command)
+    return message
 
 
 def arms_option(p: argparse.ArgumentParser) -> None:

@@ -29,6 +29,7 @@ from ._cli_input import (
     basic_step,
     classifier_option,
     classify_streams,
+    in_command_terms,
     input_options,
     load_primitives,
     read_streams,
@@ -544,12 +545,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     run: Callable[[argparse.Namespace], int] = args.run
     try:
         with warnings.catch_warnings():
-            warnings.showwarning = _warning_line(args.command, warnings.showwarning)
+            warnings.showwarning = _warning_line(args, warnings.showwarning)
             return run(args)
     except PrimimitError as exc:
         if args.debug:
             raise
-        print(f"primimit {args.command}: error: {exc}", file=sys.stderr)
+        message = in_command_terms(str(exc), args, type(exc))
+        print(f"primimit {args.command}: error: {message}", file=sys.stderr)
         return 1
     except ImportError as exc:  # an optional extra (video, c3d, plot) is not installed
         if args.debug:
@@ -563,8 +565,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
-def _warning_line(command: str, show: Callable[..., None]) -> Callable[..., None]:
-    """Print primimit's warnings as one line naming the command, like its errors.
+def _warning_line(args: argparse.Namespace, show: Callable[..., None]) -> Callable[..., None]:
+    """Print primimit's warnings as one line naming the command and its flags, like its errors.
 
     Python's own format names the library line that warned (``cli.py:414``) and quotes its
     source, which tells a user of the command nothing; other warnings keep that format.
@@ -579,7 +581,8 @@ def _warning_line(command: str, show: Callable[..., None]) -> Callable[..., None
         line: str | None = None,
     ) -> None:
         if issubclass(category, PrimimitWarning):
-            print(f"primimit {command}: warning: {message}", file=file or sys.stderr)
+            line = in_command_terms(str(message), args, category)
+            print(f"primimit {args.command}: warning: {line}", file=file or sys.stderr)
         else:
             show(message, category, filename, lineno, file, line)
 

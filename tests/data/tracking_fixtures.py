@@ -382,8 +382,11 @@ def write_bvh(path: Path, n_frames: int = 40, *, channel_order: str | None = Non
     return path
 
 
-def write_c3d(path: Path, n_frames: int = 50) -> Path:
-    """A C3D file of Plug-in Gait upper-body markers in millimetres (needs ``c3d``)."""
+def write_c3d(path: Path, n_frames: int = 50, *, rename: dict[str, str] | None = None) -> Path:
+    """A C3D file of Plug-in Gait upper-body markers in millimetres (needs ``c3d``).
+
+    ``rename`` gives markers a lab's own names, e.g. ``{"LWRA": "WristL"}``.
+    """
     import c3d  # type: ignore[import-untyped, unused-ignore]
 
     labels = ["LSHO", "RSHO", "LELB", "RELB", "LWRA", "RWRA", "LFIN", "RFIN", "C7", "LASI", "RASI"]
@@ -406,7 +409,7 @@ def write_c3d(path: Path, n_frames: int = 50) -> Path:
             points[4, :3] = 0.0
         frames.append((points, np.zeros((0, 0), dtype=np.float32)))
     writer.add_frames(frames)
-    writer.set_point_labels(labels)
+    writer.set_point_labels([(rename or {}).get(label, label) for label in labels])
     with path.open("wb") as handle, warnings.catch_warnings():
         warnings.simplefilter("ignore")  # c3d warns that the file has no analog channels
         writer.write(handle)

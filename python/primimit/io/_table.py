@@ -89,7 +89,8 @@ def _fps(fps: float | None, meta_value: object, times: FloatArray | None, path: 
     if times is not None and len(times) > 1:
         return estimate_fps(times)
     warnings.warn(
-        f"fps: the table has no time column and no fps entry, assuming 30: {os.fspath(path)}",
+        "fps: the table has no time column and no fps entry, assuming 30; pass fps= to set "
+        f"it: {os.fspath(path)}",
         PrimimitWarning,
         stacklevel=2,
     )
