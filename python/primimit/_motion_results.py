@@ -16,13 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from ._json_fields import Field, Malformed, read
 from ._results_json import (
-    Field,
-    Malformed,
     _key,
     _row_dict,
     floats,
-    read,
     segment,
     segment_row,
     validity_counts,

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from ._fileio import write_atomic
+from ._json_fields import Field, Malformed
 from ._motion_results import (
     MotionResult,
     RobotResult,
@@ -34,7 +35,7 @@ from ._motion_results import (
     StreamTrace,
     pool,
 )
-from ._results_json import Field, Malformed, _finite
+from ._results_json import _finite
 from ._sweep_results import SWEEP_METRICS, NoiseSweep, SweepLevel
 from .errors import TrackingFormatError
 from .primitives import PrimitiveSet

@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from ._results_json import Field, Malformed, _row_dict, read, segment, segment_row
+from ._json_fields import Field, Malformed, read
+from ._results_json import _row_dict, segment, segment_row
 from ._typing import FloatArray
 from .classification import Segment
 from .errors import ParameterError
