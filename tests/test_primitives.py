@@ -72,7 +72,10 @@ def test_nan_inside_a_training_segment_is_named() -> None:
         (lambda d: d.update(version=99), "version 1"),
         (lambda d: d.update(primitives=[]), "non-empty"),
         (lambda d: d["primitives"][0].pop("gradients"), "missing field"),
-        (lambda d: d["primitives"][0].update(gradients=[[1.0, "x"]]), "primitive 0"),
+        (
+            lambda d: d["primitives"][0].update(gradients=[[1.0, "x"]]),
+            r"primitives\[0\]\.gradients\[0\]\[1\]: expected a number",
+        ),
         (lambda d: d["primitives"][0].update(gradients=[]), "primitive 0"),
         (lambda d: d["primitives"][0].update(arm="head"), "arm"),
         (lambda d: d["primitives"][1].update(name=d["primitives"][0]["name"]), "unique"),
@@ -82,7 +85,10 @@ def test_nan_inside_a_training_segment_is_named() -> None:
         (lambda d: d["primitives"][0].update(kind=5), "kind: expected a non-empty string, got 5"),
         (lambda d: d["primitives"][0].update(arm=["left"]), r"arm: expected .*got \['left'\]"),
         (lambda d: d.update(n_dims="2"), "\"n_dims\" 2 or 3, got '2'"),
-        (lambda d: d["primitives"][0]["gradients"].append([1.0]), "0: gradients: expected rows"),
+        (
+            lambda d: d["primitives"][0]["gradients"].append([1.0]),
+            r"primitives\[0\]\.gradients\[20\]: expected 2 items as in the first row, got 1",
+        ),
     ],
 )
 def test_load_refuses_malformed_files(tmp_path: Path, mutate: object, pattern: str) -> None:
@@ -93,6 +99,21 @@ def test_load_refuses_malformed_files(tmp_path: Path, mutate: object, pattern: s
     with pytest.raises(TrackingFormatError, match=pattern) as info:
         PrimitiveSet.load(path)
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize("value", ["0.5", True, "nan"])
+def test_load_refuses_gradients_that_are_not_json_numbers(tmp_path: Path, value: object) -> None:
+    # np.array(..., dtype=float) read "0.5" as 0.5 and true as 1.0: the file loaded. A
+    # results file's embedded set was refused; the standalone file now is too, by key path.
+    doc = PrimitiveSet.geometric().to_dict()
+    doc["primitives"][3]["gradients"][2][0] = value
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(TrackingFormatError) as info:
+        PrimitiveSet.load(path)
+    assert str(info.value) == (
+        f"primitives[3].gradients[2][0]: expected a number or null, got {value!r}: {path}"
+    )
 
 
 def test_load_names_the_line_of_a_json_syntax_error(tmp_path: Path) -> None:

@@ -57,7 +57,9 @@ class Field:
         return Malformed(f"{self.path}: expected {expected}, got {_describe(self.value)}")
 
     def _child(self, key: str) -> str:
-        return f"{self.path}.{key}" if key.isidentifier() else f"{self.path}[{key!r}]"
+        if key.isidentifier():
+            return f"{self.path}.{key}" if self.path else key  # a document's root: no path
+        return f"{self.path}[{key!r}]"
 
     def as_object(self) -> Mapping[str, Any]:
         """The value as a JSON object."""

@@ -35,6 +35,7 @@ from ._motion_results import (
     StreamTrace,
     pool,
 )
+from ._primitive_files import check_gradients
 from ._results_json import _finite
 from ._sweep_results import SWEEP_METRICS, NoiseSweep, SweepLevel
 from .errors import TrackingFormatError
@@ -147,7 +148,7 @@ class ExperimentResults:
         try:
             version = root["version"].as_str()
             primitives = root["primitives"]
-            _check_gradients(primitives)
+            check_gradients(primitives)  # the key path in the results file
             try:
                 primitive_set = PrimitiveSet.from_dict(primitives.value, source="")
             except TrackingFormatError as exc:  # "<what>: <source>", with an empty source
@@ -218,18 +219,6 @@ _PARAMETERS: dict[str, Any] = {
     "gap_filling": Field.as_str,
     "training_motion": Field.as_str,
 }
-
-
-def _check_gradients(primitives: Field) -> None:
-    """Refuse gradients that are not JSON numbers; `PrimitiveSet.from_dict` checks the rest.
-
-    Its ``np.array(..., dtype=float)`` would take ``"0.5"`` and ``true`` as numbers.
-    """
-    items = primitives.get("primitives") if isinstance(primitives.value, Mapping) else None
-    for item in items.as_list() if items is not None and isinstance(items.value, list) else []:
-        gradients = item.get("gradients") if isinstance(item.value, Mapping) else None
-        if gradients is not None:
-            gradients.as_array(2)
 
 
 def _parameters(field: Field) -> dict[str, Any]:

@@ -19,7 +19,10 @@ File format (``.json``, version 1)::
     }
 
 Floats are written with Python's shortest round-trip ``repr``, so a save/load cycle is
-exact and the same set always gives the same bytes.
+exact and the same set always gives the same bytes. Reading is strict (a file is untrusted
+input): a gradient must be a JSON number, not ``"0.5"`` or ``true``, and a wrong value is
+named by its key path, ``primitives[3].gradients[2][0]``, as in a results file. Reading and
+writing live in :mod:`primimit._primitive_files`.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ from ._typing import ArrayLike, FloatArray
 from ._validate import as_float_array, as_trajectory, check_choice, first_nonfinite_frame
 from .encoding import encode
 from .errors import ParameterError, ShapeError, TrackingFormatError
-from .io._common import load_json, read_text
+from .io._common import read_text
 
 __all__ = ["ARMS", "FORMAT", "FORMAT_VERSION", "Primitive", "PrimitiveSet", "SegmentRow"]
 
@@ -445,27 +448,18 @@ class PrimitiveSet:
         text = resource.read_text(encoding="utf-8")
         return cls.from_dict(json.loads(text), source=f"primimit/data/{_DEFAULT_RESOURCE}")
 
-    # -- files ----------------------------------------------------------------------------
+    # -- files (read and written by primimit._primitive_files) ---------------------------
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of the file format (plain lists and scalars)."""
-        return {
-            "format": FORMAT,
-            "version": FORMAT_VERSION,
-            "n_dims": self.n_dims,
-            "provenance": dict(self.provenance),
-            "primitives": [
-                dict(name=p.name, kind=p.kind, arm=p.arm, gradients=p.gradients.tolist())
-                for p in self.primitives
-            ],
-        }
+        from ._primitive_files import to_dict
+
+        return to_dict(self)
 
     def to_json(self) -> str:
         """The file's text: deterministic, one description per line."""
-        doc = self.to_dict()
-        items = doc.pop("primitives")
-        head = json.dumps(doc, sort_keys=True)[:-1]
-        body = ",\n".join(json.dumps(item, sort_keys=True) for item in items)
-        return f'{head}, "primitives": [\n{body}\n]}}\n'
+        from ._primitive_files import to_json
+
+        return to_json(self)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the set to ``path`` (JSON, see the module docs), atomically."""
@@ -479,51 +473,26 @@ class PrimitiveSet:
         ------
         TrackingFormatError
             Unreadable, too large, not JSON, wrong format or version, or a malformed
-            description (the message names the file, and the line or description).
+            description (the message names the file, and the line, the description or
+            the key path: a gradient that is not a JSON number, ``"0.5"`` or ``true``,
+            is named as ``primitives[3].gradients[2][0]``).
         """
-        return cls.from_dict(load_json(Path(path)), source=os.fspath(path))
+        from ._primitive_files import load
+
+        return load(path)
 
     @classmethod
     def from_dict(cls, doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
-        """Validate and build a set from the JSON document of the file format."""
+        """Validate and build a set from the JSON document of the file format.
 
-        def fail(what: str) -> TrackingFormatError:
-            return TrackingFormatError(f"{what}: {source}")
+        Raises
+        ------
+        TrackingFormatError
+            As :meth:`load`, naming ``source``.
+        """
+        from ._primitive_files import from_dict
 
-        if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-            raise fail(f'expected "format": "{FORMAT}"')
-        if doc.get("version") != FORMAT_VERSION:
-            raise fail(f"expected version {FORMAT_VERSION}, got {doc.get('version')!r}")
-        items = doc.get("primitives")
-        if not isinstance(items, list) or not items:
-            raise fail('expected a non-empty "primitives" list')
-        n_dims = doc.get("n_dims")
-        if type(n_dims) is not int or n_dims not in (2, 3):
-            raise fail(f'expected "n_dims" 2 or 3, got {n_dims!r}')
-        provenance = doc.get("provenance", {})
-        if not isinstance(provenance, dict):
-            raise fail('expected "provenance" to be an object')
-        primitives = []
-        for number, item in enumerate(items):
-            where = f"primitive {number}"
-            if not isinstance(item, dict):
-                raise fail(f"{where}: expected an object")
-            try:
-                gradients = np.array(item["gradients"], dtype=np.float64)
-                p = Primitive(item["name"], item["kind"], item["arm"], gradients)
-            except KeyError as exc:
-                raise fail(f"{where}: missing field {exc}") from None
-            except (ParameterError, ShapeError) as exc:
-                raise fail(f"{where}: {exc}") from None
-            except (ValueError, TypeError):
-                raise fail(f"{where}: gradients: expected rows of {n_dims} numbers") from None
-            if p.gradients.shape[1] != n_dims:
-                raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
-            primitives.append(p)
-        try:
-            return cls(tuple(primitives), provenance)
-        except (ParameterError, ShapeError) as exc:
-            raise fail(str(exc)) from None
+        return from_dict(doc, source=source)
 
 
 def _streams_by_arm(trajectory: ArrayLike | Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
