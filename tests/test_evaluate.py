@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from primimit import ParameterError, ShapeError, evaluate, synth
+from primimit import ParameterError, ShapeError, TrackingFormatError, evaluate, synth
 from primimit.evaluate import (
     Validity,
     expected_distortion_rms,
@@ -188,10 +188,19 @@ def test_validity_adds_and_round_trips() -> None:
     assert total == Validity(5, 1, 3, 8)
     assert total.n_detected == 6
     assert Validity.from_dict(total.to_dict()) == total
-    with pytest.raises(ParameterError, match="true_positives"):
-        Validity.from_dict({"true_positives": -1})
-    with pytest.raises(ParameterError):
-        Validity.from_dict({**total.to_dict(), "n_truth": 2.5})
+    # a malformed dict is a malformed document, as for the other results types' from_dict
+    # (it raised ParameterError, naming the bare key)
+    for doc, message in (
+        ({"true_positives": -1}, "validity.true_positives: expected an integer >= 0, got -1"),
+        ({**total.to_dict(), "n_truth": 2.5}, "validity.n_truth: expected an integer >= 0"),
+        ({**total.to_dict(), "f1": "1"}, "validity.f1: expected a finite number or null"),
+        ([1, 2], "validity: expected an object, got a list"),
+    ):
+        with pytest.raises(TrackingFormatError) as info:
+            Validity.from_dict(doc)  # type: ignore[arg-type]
+        assert str(info.value).startswith(message), info.value
+    with pytest.raises(TrackingFormatError, match=r"^streams\.left\.false_positives"):
+        Validity.from_dict({"true_positives": 1}, path="streams.left")
 
 
 # -- distortion --------------------------------------------------------------------------------

@@ -23,7 +23,6 @@ from ._results_json import (
     floats,
     segment,
     segment_row,
-    validity_counts,
 )
 from ._typing import FloatArray, IntArray
 from .classification import Segment
@@ -226,7 +225,7 @@ class StreamResult:
             n_filled=doc["n_filled"].as_int(),
             n_segments=doc["n_segments"].as_int(),
             valid=doc["valid"].each(segment),
-            validity=Validity(*validity_counts(doc["validity"])),
+            validity=Validity._read(doc["validity"]),
             reconstruction_rms=floats(doc["reconstruction_rms"]),
             segment_rms=floats(doc["segment_rms"]),
             distortion_rms={
@@ -384,7 +383,7 @@ class MotionResult:
         seed = doc.nullable("seed")
         validity = doc.get("validity")
         if validity is not None:
-            validity_counts(validity)
+            Validity._read(validity)
         robot = doc.optional("robot")
         return cls(
             name=doc["name"].as_str(),

@@ -88,16 +88,3 @@ def segment_row(field: Field) -> SegmentRow:
         name=field["name"].as_str(),
         kind=field["kind"].as_str(),
     )
-
-
-def validity_counts(field: Field) -> tuple[int, int, int, int]:
-    """The four counts of a `Validity`; its rates, derived, must be numbers or null."""
-    for derived in ("precision", "recall", "f1"):
-        value = field.get(derived)
-        if value is not None:
-            value.as_float()
-    tp, fp, fn, n_truth = (
-        field[key].as_int()
-        for key in ("true_positives", "false_positives", "false_negatives", "n_truth")
-    )
-    return tp, fp, fn, n_truth

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from ._json_fields import Field, read
 from ._typing import ArrayLike
 from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
 from .errors import ParameterError, ShapeError
@@ -158,21 +159,31 @@ class Validity:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> Validity:
+    def from_dict(cls, doc: Mapping[str, Any], *, path: str = "validity") -> Validity:
         """Rebuild from :meth:`to_dict` output (the rates are recomputed, not read).
 
         Raises
         ------
-        ParameterError
-            A count is missing, negative or not an integer.
+        TrackingFormatError
+            A count is missing, negative or not an integer, or a rate is there but not a
+            number or null; the message names its key path, from ``path``, as the other
+            results types' ``from_dict`` do.
         """
-        counts = []
-        for key in ("true_positives", "false_positives", "false_negatives", "n_truth"):
-            value = doc.get(key) if isinstance(doc, Mapping) else None
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ParameterError(f"{key}: expected an integer >= 0, got {value!r}")
-            counts.append(value)
-        return cls(*counts)
+        return read(cls._read, doc, path)
+
+    @classmethod
+    def _read(cls, doc: Field) -> Validity:
+        """The four counts; the rates, derived, must be numbers or null where present."""
+        for derived in ("precision", "recall", "f1"):
+            value = doc.get(derived)
+            if value is not None:
+                value.as_float()
+        return cls(
+            *(
+                doc[key].as_int()
+                for key in ("true_positives", "false_positives", "false_negatives", "n_truth")
+            )
+        )
 
 
 def _overlap(a0: int, a1: int, b0: int, b1: int) -> int:
