@@ -182,7 +182,16 @@ def test_messages_name_the_commands_flags(
         assert err.count("\n") == 1, err
 
 
-def test_demo_threshold_is_the_flag(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    assert main(["demo", "--threshold", "0", "--quiet", "--out", str(tmp_path)]) == 1
-    err = capsys.readouterr().err
-    assert err == "primimit demo: error: --threshold: expected a number in (0, 1], got 0.0\n"
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        (["--threshold", "0"], "--threshold: expected a number in (0, 1], got 0.0"),
+        # NumPy's bare ValueError escaped as a traceback
+        (["--seed", "-1"], "--seed: expected None or an integer >= 0, got -1"),
+    ],
+)
+def test_demo_options_are_the_flags(
+    option: list[str], message: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    assert main(["demo", *option, "--quiet", "--out", str(tmp_path)]) == 1
+    assert capsys.readouterr().err == f"primimit demo: error: {message}\n"

@@ -87,3 +87,18 @@ def test_errors() -> None:
         synth.distort(np.zeros(3), 1.0)
     with pytest.raises(ParameterError, match="trajectory"):
         synth.distort(np.array([["a", "b"]]), 1.0)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: synth.distort(np.zeros((4, 2)), 1.0, seed=-1),
+        lambda: synth.test_motion("arm_waves", seed=-1),
+        lambda: synth.default_training_motion(-1),
+    ],
+)
+def test_a_negative_seed_is_a_parameter_error(call: object) -> None:
+    # NumPy's bare "ValueError: expected non-negative integer" named nothing, and escaped
+    # `primimit demo --seed -1` as a traceback
+    with pytest.raises(ParameterError, match=r"^seed: expected None or an integer >= 0, got -1"):
+        call()  # type: ignore[operator]

@@ -20,6 +20,7 @@ __all__ = [
     "check_fraction",
     "check_nonnegative",
     "check_positive",
+    "check_seed",
     "first_nonfinite_frame",
 ]
 
@@ -135,6 +136,19 @@ def check_fraction(value: float, name: str) -> float:
     if not 0.0 < number <= 1.0:
         raise ParameterError(f"{name}: expected a number in (0, 1], got {value!r}")
     return number
+
+
+def check_seed(seed: int | None, name: str = "seed") -> int | None:
+    """Return ``seed`` if it is None or an integer >= 0, else raise ParameterError.
+
+    NumPy's own refusal of a negative seed is a bare ``ValueError`` from deep inside
+    ``default_rng``/``SeedSequence``, naming no parameter.
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"{name}: expected None or an integer >= 0, got {seed!r}")
+    return int(seed)
 
 
 def check_choice(value: str, name: str, choices: Iterable[str]) -> str:

@@ -73,7 +73,7 @@ from ._results import (
     StreamTrace,
     SweepLevel,
 )
-from ._validate import check_choice, check_nonnegative
+from ._validate import check_choice, check_nonnegative, check_seed
 from .classification import DEFAULT_MODE, DEFAULT_THRESHOLD, Segment
 from .errors import ParameterError
 from .primitives import PrimitiveSet
@@ -366,6 +366,7 @@ def paper_experiment(
     from . import __version__, synth
 
     started = time.perf_counter()
+    check_seed(seed)  # before any work: the training motion, the sweep's seeds start here
     names = tuple(synth.TEST_MOTIONS if motions is None else motions)
     for motion_name in names:
         check_choice(motion_name, "motions", synth.TEST_MOTIONS)

@@ -9,7 +9,7 @@ from typing import overload
 import numpy as np
 
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, check_choice, check_nonnegative
+from .._validate import as_float_array, check_choice, check_nonnegative, check_seed
 from ..errors import ShapeError
 from ._motion import Motion
 
@@ -92,7 +92,7 @@ def distort(
     """
     d = check_nonnegative(level, "level")
     check_choice(kind, "kind", DISTORTION_KINDS)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed(seed))
     if isinstance(trajectory, Motion):
         return replace(trajectory, figure=_noisy(trajectory.figure, d, kind, rng, "trajectory"))
     if isinstance(trajectory, Mapping):

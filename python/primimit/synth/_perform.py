@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .._typing import FloatArray, IntArray
-from .._validate import check_positive
+from .._validate import check_positive, check_seed
 from ..errors import ParameterError
 from ._actions import REST_POSE_M, Action, Point
 from ._figure import ARMS, BODY, JOINT_NAMES, Body, Camera, arm_elbows, side_sign
@@ -129,6 +129,7 @@ def perform(
     if not isinstance(tracker, TrackerNoise):
         raise ParameterError(f"tracker: expected a TrackerNoise, got {tracker!r}")
     body, camera = BODY, Camera(width, height)
+    seed = check_seed(seed)
     streams = dict(zip(STREAMS, np.random.SeedSequence(seed).spawn(len(STREAMS)), strict=True))
     rng = {key: np.random.default_rng(s) for key, s in streams.items()}
     scripts = {
