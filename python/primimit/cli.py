@@ -3,7 +3,8 @@
 Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
 errors exit 2; ``--debug`` re-raises with the traceback. primimit's warnings print one line
-too, ``primimit <command>: warning: ...``. A closed stdout (``| head``) stops
+too, ``primimit <command>: warning: ...``; both name the command's flags (``--fps``) where
+the library's messages name its parameters (``fps=``). A closed stdout (``| head``) stops
 quietly with status 141, as SIGPIPE would; output files are written before the table.
 """
 
