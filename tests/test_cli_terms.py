@@ -150,6 +150,10 @@ CASES: dict[str, tuple[str, Make, list[str], int, str, str]] = {
         "imitate", _table, ["--depth-m", "-1", "--engine", "articulated"], 1,
         "error: --depth-m: expected a finite number >= 0", "depth_m",
     ),
+    "bad --blend": (
+        "imitate", _table, ["--blend", "-1", "--engine", "articulated"], 1,
+        "error: --blend: expected an integer >= 0", " blend:",
+    ),
     "bad --length": (
         "match", _table, ["--length", "0"], 1, "error: --length: expected", " length:",
     ),

@@ -147,6 +147,7 @@ _FLAG_OF_PARAMETER = {
     "length": "length",
     "seed": "seed",
     "projection": "projection",
+    "blend": "blend",
     "mode": "classifier",
 }
 # Advice written for API users, said as the command line's.
