@@ -3,29 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
+import tracking_fixtures as FX
 
 from primimit.attention import attend
 from primimit.errors import ParameterError
 from primimit.io import Tracking, clean, read_tracking
-
-
-def _fixtures() -> ModuleType:
-    path = Path(__file__).parent / "data" / "tracking_fixtures.py"
-    spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-FX = _fixtures()
 
 
 def _image(scale: float = 1.0, shift: tuple[float, float] = (0.0, 0.0)) -> Tracking:

@@ -8,29 +8,16 @@ entries (its ``fps`` header) are not flags and keep their names.
 
 from __future__ import annotations
 
-import importlib.util
 import re
 from collections.abc import Callable
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
+import tracking_fixtures as FX
 
 from primimit.cli import main
 
-
-def _fixtures() -> ModuleType:
-    spec = importlib.util.spec_from_file_location(
-        "tracking_fixtures", Path(__file__).parent / "data" / "tracking_fixtures.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-FX = _fixtures()
 LAB = {
     "LSHO": "ShL", "RSHO": "ShR", "LELB": "ElL", "RELB": "ElR", "LWRA": "WrL", "RWRA": "WrR",
     "LFIN": "FiL", "RFIN": "FiR", "C7": "Nk", "LASI": "HpL", "RASI": "HpR",

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
+import tracking_fixtures as FX
 
 from primimit.errors import ParameterError, PrimimitWarning, TrackingFormatError
 from primimit.io import (
@@ -23,20 +22,6 @@ from primimit.io import (
     read_tracking,
     write_table,
 )
-
-
-def _fixtures() -> ModuleType:
-    path = Path(__file__).parent / "data" / "tracking_fixtures.py"
-    spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-FX = _fixtures()
-
 
 # ---------------------------------------------------------------- Kinect
 

@@ -2,32 +2,18 @@
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 import pytest
+import tracking_fixtures as FX
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from primimit.errors import ParameterError, TrackingFormatError
 from primimit.io import Annotation, Tracking, read_table, read_tracking, write_table
-
-
-def _fixtures() -> ModuleType:
-    path = Path(__file__).parent / "data" / "tracking_fixtures.py"
-    spec = importlib.util.spec_from_file_location("tracking_fixtures", path)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-FX = _fixtures()
 
 
 def assert_same_tracking(again: Tracking, original: Tracking) -> None:
