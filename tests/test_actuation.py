@@ -10,6 +10,7 @@ import pytest
 import primimit
 from primimit import ImpedanceGains, ParameterError, PrimimitWarning, ShapeError, Torso, actuate
 from primimit.export import joint_positions, write_bvh, write_joint_csv
+from primimit.retarget import PerformerProportions, RobotProportions, retarget
 
 
 def _circle(torso: Torso, seconds: float = 3.0, fps: float = 30.0) -> dict[str, np.ndarray]:
@@ -37,6 +38,7 @@ def test_circle_is_tracked_within_half_a_centimetre() -> None:
     assert out.hand_positions["left"].shape == (90, 3)
     assert max(out.tracking_rms.values()) < 0.005
     assert out.unreachable_frames == {"left": 0, "right": 0}
+    assert out.max_saturation_m == {"left": 0.0, "right": 0.0}
     assert np.abs(out.torques).max() <= torso.torque_limits.max() + 1e-9
 
 
@@ -76,6 +78,47 @@ def test_gaps_jumps_and_unreachable_points_stay_finite() -> None:
     assert out.unreachable_frames["right"] > 0
     for array in (out.joint_angles, out.torques, *out.hand_positions.values()):
         assert np.isfinite(array).all()
+
+
+def test_how_far_out_of_reach_is_measured() -> None:
+    torso = Torso(engine="articulated")
+    via = _circle(torso, seconds=1.0)
+    shoulder = torso.shoulder_positions()["right"]
+    via["right"][10] = shoulder + np.array([0.0, 0.0, -(torso.reach + 0.3)])  # 30 cm below
+    with pytest.warns(PrimimitWarning, match=r"by at most 0\.0 / 30\.0 cm"):
+        out = actuate(via, fps=30.0, torso=torso)
+    assert out.unreachable_frames == {"left": 0, "right": 1}
+    assert out.max_saturation_m["left"] == 0.0
+    assert out.max_saturation_m["right"] == pytest.approx(0.3, abs=1e-12)
+
+
+@pytest.mark.parametrize("n_dims", [2, 3])
+def test_a_performers_straight_arm_is_within_the_robots_reach(n_dims: int) -> None:
+    # A hanging or outstretched arm is at the performer's full arm length. Before the
+    # performer's reach mapped onto the robot's workspace (0.95 arm lengths), it mapped onto
+    # the robot's whole arm length, out of reach: 40 % of the MSRC-12 hands' frames.
+    torso = Torso(engine="articulated")
+    angle = np.linspace(0.0, np.pi, 31)
+    if n_dims == 2:  # image pixels, y down: from hanging to out sideways to straight up
+        shoulders = {"left": np.array([200.0, 100.0]), "right": np.array([120.0, 100.0])}
+        sweep = np.column_stack([np.sin(angle), np.cos(angle)])
+        side = {"left": 1.0, "right": -1.0}
+    else:  # body frame metres (forward, left, up): from hanging to straight ahead to up
+        shoulders = {"left": np.array([0.0, 0.2, 0.0]), "right": np.array([0.0, -0.2, 0.0])}
+        sweep = np.column_stack([np.sin(angle), 0 * angle, -np.cos(angle)])
+        side = {"left": 1.0, "right": 1.0}
+    length = 90.0 if n_dims == 2 else 0.62
+    performer = PerformerProportions(
+        shoulders, {"left": length, "right": length}, "px" if n_dims == 2 else "m"
+    )
+    hands = {
+        arm: shoulders[arm] + length * sweep * ([side[arm], 1.0] if n_dims == 2 else 1.0)
+        for arm in ("left", "right")
+    }
+    out = actuate(
+        retarget(hands, performer, RobotProportions.from_torso(torso)), fps=30.0, torso=torso
+    )
+    assert out.unreachable_frames == {"left": 0, "right": 0}
 
 
 def test_gains_and_the_papers_spring_damper() -> None:

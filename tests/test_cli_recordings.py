@@ -51,6 +51,8 @@ def test_basic_imitation_of_a_recording_stays_within_reach(tmp_path: Path) -> No
     )
     assert summary["frames"] == 320
     assert max(summary["unreachable_frames"].values()) < 0.2 * summary["frames"]
+    assert set(summary["max_saturation_m"]) == {"left", "right"}
+    assert all(0.0 <= v < 0.2 for v in summary["max_saturation_m"].values())
     assert max(summary["tracking_rms_m"].values()) < 0.02
 
 

@@ -312,7 +312,7 @@ def test_retarget_maps_3d_without_projection(
     paths, _ = motion
     robot = RobotProportions.from_torso(Torso())
     via = retarget(paths, _performer(), robot, depth_m=5.0)  # depth_m is for 2D only
-    ratio = robot.arm_length_m / (UPPER_ARM_M + FOREARM_M)
+    ratio = robot.reach_m / (UPPER_ARM_M + FOREARM_M)  # the arm's length onto the robot's reach
     for arm in ARMS:
         assert via[arm].shape == (241, 3)
         expected = robot.shoulders[arm] + ratio * (paths[arm] - SHOULDERS[arm])

@@ -47,12 +47,15 @@ def test_directions_in_the_image() -> None:
         depth_m=0.25,
     )
     # Shoulder to shoulder; image right (the performer's left side) to robot +y; image up to +z.
+    # A full reach in the image becomes the robot's full reach in the plane 0.25 m ahead.
+    rho = np.sqrt(0.6**2 - 0.25**2)
     np.testing.assert_allclose(out["left"][0], [0.27, 0.2, 0.5])
-    np.testing.assert_allclose(out["left"][1], [0.27, 0.8, 0.5])
-    np.testing.assert_allclose(out["left"][2], [0.27, 0.2, 1.1])
-    np.testing.assert_allclose(out["left"][3], [0.27, 0.2, 0.2])
-    # The right arm, 80 px long, reaching out to its own side (image left): robot -y, 0.6 m.
-    np.testing.assert_allclose(out["right"][1], [0.27, -0.8, 0.5])
+    np.testing.assert_allclose(out["left"][1], [0.27, 0.2 + rho, 0.5])
+    np.testing.assert_allclose(out["left"][2], [0.27, 0.2, 0.5 + rho])
+    np.testing.assert_allclose(out["left"][3], [0.27, 0.2, 0.5 - rho / 2])
+    np.testing.assert_allclose(np.linalg.norm(out["left"][1] - [0.02, 0.2, 0.5]), 0.6)
+    # The right arm, 80 px long, reaching out to its own side (image left): robot -y.
+    np.testing.assert_allclose(out["right"][1], [0.27, -0.2 - rho, 0.5])
 
 
 def test_synthetic_performer_arms_land_on_their_own_sides() -> None:
@@ -79,13 +82,17 @@ def test_attention_and_motion_agree() -> None:
         assert np.nanmax(np.abs(from_motion[arm] - from_attention[arm])) < 0.01  # metres
 
 
-@given(_paths(2), st.floats(0.0, 1.0), st.booleans())
+@given(_paths(2), st.floats(0.0, 0.59), st.booleans())
 def test_image_mapping_is_the_formula(path: Array, depth: float, mirror: bool) -> None:
     out = retarget({"left": path, "right": path}, PERFORMER, ROBOT, depth_m=depth, mirror=mirror)
     sign = -1.0 if mirror else 1.0
     for arm in ("left", "right"):
         robot_arm = {"left": "right", "right": "left"}[arm] if mirror else arm
-        u = (path - PERFORMER.shoulders[arm]) * 0.6 / PERFORMER.arm_length[arm]
+        u = (
+            (path - PERFORMER.shoulders[arm])
+            * np.sqrt(0.36 - depth**2)
+            / PERFORMER.arm_length[arm]
+        )
         want = ROBOT.shoulders[robot_arm] + np.column_stack(
             [np.full(len(path), depth), sign * u[:, 0], -u[:, 1]]
         )
@@ -108,6 +115,33 @@ def test_3d_goes_through_without_projection(path: Array, mirror: bool) -> None:
     np.testing.assert_allclose(out[robot_arm], robot.shoulders[robot_arm] + relative, atol=1e-9)
 
 
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(1, 30), st.just(3)), elements=st.floats(-1, 1)),
+    st.integers(2, 3),
+    st.floats(0.5, 1.0),
+    st.floats(0.0, 0.3),
+)
+def test_the_performers_reach_lands_in_the_robots(
+    unit: Array, n_dims: int, fraction: float, depth: float
+) -> None:
+    # Hands anywhere within the performer's arm length of the shoulder, in the image or in
+    # 3D, land within the robot's workspace; at the arm's length, on its boundary.
+    direction = (
+        unit[:, :n_dims] / np.maximum(np.linalg.norm(unit[:, :n_dims], axis=1), 1e-9)[:, None]
+    )
+    radius = np.clip(np.abs(unit[:, 2]), 0.0, 1.0)[:, None]
+    radius[0] = 1.0
+    shoulders = {"left": np.full(n_dims, 3.0), "right": np.full(n_dims, -3.0)}
+    performer = PerformerProportions(shoulders, {"left": 2.0, "right": 2.0}, "m")
+    robot = RobotProportions(arm_length_m=0.6, reach_fraction=fraction)
+    path = shoulders["left"] + 2.0 * radius * direction
+    out = retarget({"left": path}, performer, robot, depth_m=depth)["left"]
+    distance = np.linalg.norm(out - robot.shoulders["left"], axis=1)
+    assert (distance <= robot.reach_m * (1 + 1e-12)).all()
+    if np.linalg.norm(unit[0, :n_dims]) > 1e-6:
+        assert distance[0] == pytest.approx(robot.reach_m, rel=1e-12)
+
+
 @given(_paths(2))
 def test_mirror_is_the_reflection_of_the_swapped_performance(path: Array) -> None:
     # A symmetric performer and robot: mirroring the left arm's path equals the anatomical
@@ -127,8 +161,9 @@ def test_scale_is_per_arm() -> None:
     left = PERFORMER.shoulders["left"] + np.array([[10.0, 0.0]])
     right = PERFORMER.shoulders["right"] + np.array([[10.0, 0.0]])
     out = retarget({"left": left, "right": right}, PERFORMER, ROBOT)
-    assert out["left"][0, 1] - 0.2 == pytest.approx(10.0 * 0.6 / 100.0)
-    assert out["right"][0, 1] + 0.2 == pytest.approx(10.0 * 0.6 / 80.0)
+    rho = np.sqrt(0.6**2 - 0.1**2)  # the robot's reach in the plane 0.1 m (depth_m) ahead
+    assert out["left"][0, 1] - 0.2 == pytest.approx(10.0 * rho / 100.0)
+    assert out["right"][0, 1] + 0.2 == pytest.approx(10.0 * rho / 80.0)
 
 
 def test_nan_rows_stay_nan_and_per_frame_shoulders() -> None:
@@ -159,8 +194,14 @@ def test_robot_from_torso() -> None:
 
     robot = RobotProportions.from_torso(FakeTorso())
     assert robot.arm_length_m == 0.55 and robot.shoulders["right"].tolist() == [0.0, -0.2, 0.4]
+    assert robot.reach_m == 0.55  # no .reach: the whole arm
     with pytest.raises(ParameterError, match=r"^torso: "):
         RobotProportions.from_torso(object())
+    torso = primimit.Torso(engine="articulated")
+    robot = RobotProportions.from_torso(torso)
+    assert robot.reach_m == pytest.approx(torso.reach) and torso.reach == pytest.approx(
+        0.95 * torso.arm_length
+    )
 
 
 def test_defaults_are_documented_numbers() -> None:
@@ -193,7 +234,10 @@ BAD: list[tuple[Any, type[Exception], str]] = [
     (lambda: retarget({"left": Z2}, PERFORMER, depth_m=-0.1), ParameterError, "depth_m"),
     (lambda: retarget({"left": Z2}, PERFORMER, depth_m=np.nan), ParameterError, "depth_m"),
     (lambda: retarget({"left": Z2}, PERFORMER, mirror=1), ParameterError, "mirror"),  # type: ignore[arg-type]
+    (lambda: retarget({"left": Z2}, PERFORMER, ROBOT, depth_m=0.6), ParameterError, "depth_m"),
     (lambda: RobotProportions(arm_length_m=0.0), ParameterError, "arm_length_m"),
+    (lambda: RobotProportions(reach_fraction=0.0), ParameterError, "reach_fraction"),
+    (lambda: RobotProportions(reach_fraction=1.01), ParameterError, "reach_fraction"),
     (lambda: RobotProportions(shoulders={"left": np.zeros(3)}), ParameterError, "shoulders"),
     (lambda: RobotProportions(shoulders={"left": Z2[0], "right": Z2[1]}), ShapeError, SHOULDER),
     (lambda: _performer([0.0, 0.0], [0.0, 0.0, 0.0]), ShapeError, "shoulders"),

@@ -2,12 +2,14 @@
 "Junctions"): ``primimit imitate``'s pipeline run with the retargeted input itself, with
 Eq. 7 (``--blend 0``) and with junction blending, on the same takes, and the torso's
 clipped torque steps, joints at their limit, the via-points' largest steps and where they
-lie, the robot hand's RMS against the retargeted input, and unreachable frames.
+lie, the robot hand's RMS against the retargeted input and against its own (saturated,
+interpolated) targets, and unreachable frames (with the largest distance a via-point was
+moved onto the workspace).
 
 The MSRC-12 data is research-use only and never copied into the project. Run, e.g.:
 ``python benches/python/junction_table.py ../shared/data/msrc12/data/P3_1_5_p01.csv
 --blend 0 10`` (any file ``primimit imitate`` reads; a synthetic motion saved with
-``primimit.synth.save_motion`` too). Prints one Markdown row per take, classifier and
+``Motion.save`` too). Prints one Markdown row per take, classifier and
 via-points.
 """
 
@@ -85,7 +87,8 @@ def measure(path: str, classifier: str, blend: int | None, engine: str) -> str:
     return (
         f"| {Path(path).stem} | {classifier} | {label} | {im.clipped_steps} | {at_limit} | "
         f"{100 * largest:.1f} | {big} ({at_junctions}) | {100 * np.mean(rms):.1f} | "
-        f"{sum(im.unreachable_frames.values())} |"
+        f"{100 * np.mean(list(im.tracking_rms.values())):.1f} | "
+        f"{sum(im.unreachable_frames.values())} ({100 * max(im.max_saturation_m.values()):.1f}) |"
     )
 
 
@@ -98,9 +101,10 @@ def main() -> None:
     warnings.simplefilter("ignore")  # out-of-reach warnings: counted in the table
     print(
         "| take | classifier | via-points | clipped | at limit | largest step (cm) | "
-        "steps > 10 cm (at junctions) | RMS to input (cm) | unreachable frames |"
+        "steps > 10 cm (at junctions) | RMS to input (cm) | RMS to own targets (cm) | "
+        "unreachable frames (by at most, cm) |"
     )
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for path in options.files:
         for classifier in ("paper", "calibrated"):
             for blend in (None, *options.blend):

@@ -118,6 +118,9 @@ class Imitation:
     unreachable_frames, gap_frames : dict of str to int
         Via-point frames moved to the workspace boundary, and frames that were NaN gaps
         (the last valid target is held), per arm.
+    max_saturation_m : dict of str to float
+        The largest distance a via-point was moved to reach the workspace, metres, per arm
+        (0 when none was out of reach): how far out of reach the unreachable frames were.
     max_abs_torque : ndarray of shape (20,)
         Largest |torque| per joint over every step, N·m.
     clipped_steps, n_steps : int
@@ -137,6 +140,7 @@ class Imitation:
     targets: dict[str, FloatArray]
     tracking_rms: dict[str, float]
     unreachable_frames: dict[str, int]
+    max_saturation_m: dict[str, float]
     gap_frames: dict[str, int]
     max_abs_torque: FloatArray
     clipped_steps: int
@@ -203,6 +207,16 @@ class Torso:
     def arm_length(self) -> float:
         """Shoulder to hand point (the hand's centre of mass) at full extension, metres."""
         return float(self._sim.arm_length())
+
+    @property
+    def reach(self) -> float:
+        """Radius of each hand's workspace about its rest shoulder, metres.
+
+        0.95 :attr:`arm_length` (a straight arm is singular). :func:`actuate` moves
+        via-points beyond it onto it, and :func:`primimit.retarget` maps a performer's arm
+        length onto it.
+        """
+        return float(self._sim.reach())
 
     def shoulder_positions(self) -> dict[str, FloatArray]:
         """Shoulder joint centres in the robot frame (x forward, y left, z up), metres."""
@@ -394,10 +408,12 @@ def actuate(
         settle,
     )
     unreachable = dict(zip(ARMS, (int(v) for v in out["unreachable_frames"]), strict=True))
+    saturation = dict(zip(ARMS, (float(v) for v in out["max_saturation_m"]), strict=True))
     if any(unreachable.values()):
         warnings.warn(
             f"{unreachable['left']} left and {unreachable['right']} right via-point frames"
-            " were out of reach and saturated at the workspace boundary",
+            " were out of reach and moved onto the workspace boundary, by at most"
+            f" {100 * saturation['left']:.1f} / {100 * saturation['right']:.1f} cm",
             PrimimitWarning,
             stacklevel=2,
         )
@@ -411,6 +427,7 @@ def actuate(
         targets={"left": out["target_left"], "right": out["target_right"]},
         tracking_rms=dict(zip(ARMS, (float(v) for v in out["tracking_rms_m"]), strict=True)),
         unreachable_frames=unreachable,
+        max_saturation_m=saturation,
         gap_frames=dict(zip(ARMS, (int(v) for v in out["gap_frames"]), strict=True)),
         max_abs_torque=out["max_abs_torque_nm"],
         clipped_steps=int(out["clipped_steps"]),

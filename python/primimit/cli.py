@@ -422,6 +422,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
         "tracking_rms_m": imitation.tracking_rms,
         "unreachable_frames": imitation.unreachable_frames,
+        "max_saturation_m": imitation.max_saturation_m,
         "gap_frames": imitation.gap_frames,
         "max_abs_torque_nm": dict(
             zip(imitation.joint_names, imitation.max_abs_torque.tolist(), strict=True)

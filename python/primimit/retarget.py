@@ -3,15 +3,20 @@ r"""Retargeting: end-point via-points from the performer's body to the robot's.
 The paper transforms the reconstructed via-points "using the proportions of the
 simulation, specifically the ratios of the lengths of each arm and positions of shoulders"
 (Sec. 5.5). :func:`retarget` does that: each hand's path is taken relative to its own
-shoulder, scaled by ``robot arm length / performer arm length`` (per arm), and placed at
-the robot's shoulder, in the robot frame (DESIGN.md section 2: metres, x forward, y left,
-z up, origin at the waist joint).
+shoulder, scaled by ``robot reach / performer arm length`` (per arm), and placed at the
+robot's shoulder, in the robot frame (DESIGN.md section 2: metres, x forward, y left, z up,
+origin at the waist joint). The robot's reach is the radius its hands may go to: its arm
+length for :class:`RobotProportions`' defaults, 0.95 of it for the simulated torso
+(:meth:`RobotProportions.from_torso`), whose workspace stops short of a straight arm. So a
+performer's outstretched or hanging arm becomes the robot's arm as far out as it goes, not a
+target beyond its workspace (measured on the 48 MSRC-12 recordings: docs/torso.md).
 
 - **Image input** (``n_dims = 2``: pixels, x right, y down; or an ``Attention``'s frontal
   end-points, x towards the performer's left, y down). The performer faces the camera, so
   the image's right (+x) is the performer's own left, which becomes the robot's left
   (+y); image down (+y) becomes robot down (-z). The hand plane lies ``depth_m`` in front
-  of the robot's shoulders (+x).
+  of the robot's shoulders (+x), and the performer's reach maps onto the robot's reach in
+  that plane, ``sqrt(reach**2 - depth_m**2)``.
 - **3D input** (``n_dims = 3``: metres, the body frame ``(forward, left, up)``, e.g.
   ``attend(..., projection="3d")``) goes through the same mapping without the projection;
   ``depth_m`` is not used.
@@ -108,6 +113,10 @@ class RobotProportions:
         joint). Default: ``(0, +-0.19, 0.45)``.
     arm_length_m : float
         Shoulder to the hand point, metres. Default 0.581 m.
+    reach_fraction : float, default 1.0
+        How far the hands may go, as a share of ``arm_length_m`` (0 < f <= 1): the robot's
+        workspace radius about each shoulder. :func:`retarget` maps the performer's arm
+        length onto ``reach_m``. :meth:`from_torso` takes the torso's own (0.95).
 
     Notes
     -----
@@ -122,12 +131,13 @@ class RobotProportions:
     Examples
     --------
     >>> robot = RobotProportions()
-    >>> robot.shoulders["left"].tolist(), robot.arm_length_m
-    ([0.0, 0.19, 0.45], 0.581)
+    >>> robot.shoulders["left"].tolist(), robot.arm_length_m, robot.reach_m
+    ([0.0, 0.19, 0.45], 0.581, 0.581)
     """
 
     shoulders: Mapping[str, FloatArray] = field(default_factory=_default_shoulders)
     arm_length_m: float = _ARM_M
+    reach_fraction: float = 1.0
 
     def __post_init__(self) -> None:
         shoulders = _check_arms(self.shoulders, "shoulders")
@@ -142,16 +152,28 @@ class RobotProportions:
             checked[arm] = position
         object.__setattr__(self, "shoulders", checked)
         object.__setattr__(self, "arm_length_m", check_positive(self.arm_length_m, "arm_length_m"))
+        fraction = check_positive(self.reach_fraction, "reach_fraction")
+        if fraction > 1.0:
+            raise ParameterError(
+                f"reach_fraction: expected a share of the arm length in (0, 1], got {fraction}"
+            )
+        object.__setattr__(self, "reach_fraction", fraction)
+
+    @property
+    def reach_m(self) -> float:
+        """The hands' workspace radius about each shoulder, metres."""
+        return self.reach_fraction * self.arm_length_m
 
     @classmethod
     def from_torso(cls, torso: Any) -> RobotProportions:
-        """Read the proportions of a torso with ``.shoulder_positions()`` and ``.arm_length``.
+        """Read a torso's ``.shoulder_positions()``, ``.arm_length`` and ``.reach``.
 
         Parameters
         ----------
         torso : primimit.Torso or alike
             ``shoulder_positions()`` returns ``{"left": (3,), "right": (3,)}`` in metres,
-            robot frame; ``arm_length`` is in metres.
+            robot frame; ``arm_length`` and ``reach`` (the workspace radius; the arm length
+            where absent) are in metres.
 
         Returns
         -------
@@ -159,13 +181,14 @@ class RobotProportions:
         """
         try:
             shoulders = torso.shoulder_positions()
-            length = torso.arm_length
+            length = float(torso.arm_length)
         except AttributeError:
             raise ParameterError(
                 "torso: expected .shoulder_positions() and .arm_length, "
                 f"got {type(torso).__name__}"
             ) from None
-        return cls(shoulders=shoulders, arm_length_m=float(length))
+        reach = float(getattr(torso, "reach", length))
+        return cls(shoulders=shoulders, arm_length_m=length, reach_fraction=reach / length)
 
 
 @dataclass(frozen=True, slots=True)
@@ -316,13 +339,16 @@ def retarget(
 
     .. math::
 
-        u(t) = \frac{L^r}{L^p_a} \bigl(x(t) - S^p_a\bigr), \qquad
+        u(t) = \frac{\rho}{L^p_a} \bigl(x(t) - S^p_a\bigr), \qquad
         y(t) = S^r_r + \begin{cases}
             (\delta,\ \sigma u_x,\ -u_y) & \text{image input (y down)} \\
             (u_1,\ \sigma u_2,\ u_3) & \text{3D input (forward, left, up)}
         \end{cases}
 
-    with :math:`\delta` = ``depth_m`` and :math:`\sigma = -1` when mirrored, else 1.
+    with :math:`\delta` = ``depth_m``, :math:`\sigma = -1` when mirrored, else 1, and the
+    robot's reach in the hands' space: :math:`\rho = R` (``robot.reach_m``) for 3D input,
+    :math:`\rho = \sqrt{R^2 - \delta^2}` in the image's plane. The performer's arm length
+    maps onto it, so the performer's whole reach lands inside the robot's.
 
     Parameters
     ----------
@@ -339,9 +365,9 @@ def retarget(
         The robot's shoulders and arm length; the standard adult of
         :class:`RobotProportions` by default.
     depth_m : float, default 0.1
-        Image input only: the hand plane's distance in front of the shoulders, metres.
-        Small, so that a hand at the image's full reach stays within the robot's reach
-        (``sqrt(0.581**2 - 0.1**2) = 0.572`` of the 0.581 m arm in the plane).
+        Image input only: the hand plane's distance in front of the shoulders, metres,
+        less than ``robot.reach_m``. Small, so that the plane keeps most of the robot's
+        reach (``sqrt(0.581**2 - 0.1**2) = 0.572`` m of the default 0.581 m).
     mirror : bool, default False
         Mirrored imitation: the performer's left drives the robot's right.
 
@@ -356,8 +382,9 @@ def retarget(
         A path that is not ``(n_frames, n_dims)`` with the performer's ``n_dims``, or
         per-frame shoulders of another length.
     ParameterError
-        Unknown arm keys, infinite values, a negative or non-finite ``depth_m``, a
-        non-bool ``mirror``, or a performer that cannot be measured.
+        Unknown arm keys, infinite values, a negative or non-finite ``depth_m`` or one not
+        less than the robot's reach, a non-bool ``mirror``, or a performer that cannot be
+        measured.
 
     Examples
     --------
@@ -367,10 +394,10 @@ def retarget(
     >>> robot = RobotProportions(arm_length_m=0.5)
     >>> hand = np.array([[300.0, 115.0], [200.0, 15.0]])   # out to the left; straight up
     >>> out = retarget({"left": hand}, performer, robot)
-    >>> out["left"].round(3).tolist()
-    [[0.1, 0.69, 0.45], [0.1, 0.19, 0.95]]
+    >>> out["left"].round(3).tolist()   # reach in the plane: sqrt(0.5**2 - 0.1**2) = 0.49
+    [[0.1, 0.68, 0.45], [0.1, 0.19, 0.94]]
     >>> retarget({"left": hand}, performer, robot, mirror=True)["right"].round(3).tolist()
-    [[0.1, -0.69, 0.45], [0.1, -0.19, 0.95]]
+    [[0.1, -0.68, 0.45], [0.1, -0.19, 0.94]]
     """
     body = _performer(performer)
     target = RobotProportions() if robot is None else robot
@@ -379,6 +406,12 @@ def retarget(
     if not isinstance(mirror, bool):
         raise ParameterError(f"mirror: expected a bool, got {mirror!r}")
     depth = check_nonnegative(depth_m, "depth_m")
+    if body.n_dims == 2 and depth >= target.reach_m:
+        raise ParameterError(
+            f"depth_m: expected less than the robot's reach {target.reach_m:.3f} m, got {depth}"
+        )
+    # The performer's arm length maps onto the robot's reach in the hands' space.
+    reach = target.reach_m if body.n_dims == 3 else float(np.sqrt(target.reach_m**2 - depth**2))
     if not isinstance(via_points, Mapping) or not via_points:
         raise ParameterError(
             "via_points: expected a non-empty mapping of arm to trajectory, "
@@ -403,7 +436,7 @@ def retarget(
                 f"performer's per-frame shoulders, got shape {path.shape}"
             )
         robot_arm = ("right" if arm == "left" else "left") if mirror else arm
-        relative = (path - shoulder) * (target.arm_length_m / body.arm_length[arm])
+        relative = (path - shoulder) * (reach / body.arm_length[arm])
         if body.n_dims == 2:
             offset = np.column_stack(
                 [np.full(path.shape[0], depth), sign * relative[:, 0], -relative[:, 1]]

@@ -161,6 +161,10 @@ impl PyTorsoSim {
         self.sim.arm_length()
     }
 
+    fn reach(&self) -> f64 {
+        self.sim.reach()
+    }
+
     fn joint_limits(&self) -> Vec<Vec<f64>> {
         self.sim.joint_limits().iter().map(|p| p.to_vec()).collect()
     }
@@ -278,6 +282,7 @@ impl PyTorsoSim {
         d.set_item("torques", out.torques.into_pyarray(py))?;
         d.set_item("tracking_rms_m", out.tracking_rms_m.to_vec())?;
         d.set_item("unreachable_frames", out.unreachable_frames.to_vec())?;
+        d.set_item("max_saturation_m", out.max_saturation_m.to_vec())?;
         d.set_item("gap_frames", out.gap_frames.to_vec())?;
         let max_torque: Bound<'py, PyArray1<f64>> = out.max_abs_torque_nm.to_vec().into_pyarray(py);
         d.set_item("max_abs_torque_nm", max_torque)?;

@@ -194,6 +194,14 @@ impl TorsoSim {
         self.model.arm_length_m()
     }
 
+    /// Radius of each hand's workspace about its rest shoulder, metres:
+    /// [`targets::REACH_FRACTION`] of [`Self::arm_length`]. Via-points beyond it are moved
+    /// onto it.
+    #[must_use]
+    pub fn reach(&self) -> f64 {
+        self.workspace.radius_m
+    }
+
     /// Joint ranges of motion, `[lower, upper]` radians, per joint.
     #[must_use]
     pub fn joint_limits(&self) -> [[f64; 2]; N_DOF] {

@@ -99,6 +99,8 @@ pub struct Rollout {
     pub tracking_rms_m: [f64; 2],
     /// Via-point frames moved to the workspace boundary, per arm.
     pub unreachable_frames: [usize; 2],
+    /// The largest distance a via-point was moved to the workspace boundary, metres, per arm.
+    pub max_saturation_m: [f64; 2],
     /// Via-point frames that were gaps (non-finite), per arm.
     pub gap_frames: [usize; 2],
     /// Largest |torque| per joint over every step, N·m.
@@ -315,6 +317,7 @@ impl RolloutRun {
             torques: table(self.torques, N_DOF),
             tracking_rms_m: rms,
             unreachable_frames: self.plan.unreachable_frames(),
+            max_saturation_m: self.plan.max_saturation_m(),
             gap_frames: self.plan.gap_frames(),
             max_abs_torque_nm: self.max_torque,
             clipped_steps: self.clipped_steps,

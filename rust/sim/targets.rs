@@ -21,6 +21,9 @@ use crate::{Error, Result};
 
 /// Fraction of the arm length the workspace ball reaches (a straight arm is singular).
 pub const REACH_FRACTION: f64 = 0.95;
+/// How far beyond the workspace a via-point may lie and still count as within it, metres: a
+/// point retargeted onto the boundary lands on either side of it by rounding.
+const BOUNDARY_TOLERANCE_M: f64 = 1e-9;
 /// Default position of the plane behind which targets are unreachable, metres along x.
 pub const DEFAULT_MIN_X_M: f64 = -0.10;
 
@@ -36,17 +39,18 @@ pub struct Workspace {
 }
 
 impl Workspace {
-    /// Moves `p` into the workspace of `side`; returns whether it moved.
+    /// Moves `p` into the workspace of `side` (a point within a nanometre of it counts as
+    /// inside); returns whether it moved.
     pub fn saturate(&self, side: usize, p: &mut Vector3<f64>) -> bool {
         let mut moved = false;
-        if p.x < self.min_x_m {
+        if p.x < self.min_x_m - BOUNDARY_TOLERANCE_M {
             p.x = self.min_x_m;
             moved = true;
         }
         let c = self.shoulders[side];
         let d = *p - c;
         let n = d.norm();
-        if n > self.radius_m {
+        if n > self.radius_m + BOUNDARY_TOLERANCE_M {
             *p = c + d * (self.radius_m / n);
             moved = true;
         }
@@ -60,9 +64,18 @@ pub struct ViaPlan {
     points: [Vec<Vector3<f64>>; 2],
     fps: f64,
     unreachable: [usize; 2],
+    max_saturation_m: [f64; 2],
     gaps: [usize; 2],
     workspace: Workspace,
     max_speed: f64,
+}
+
+/// One arm's cleaned via-points with what cleaning them did.
+struct CleanArm {
+    points: Vec<Vector3<f64>>,
+    unreachable: usize,
+    max_saturation_m: f64,
+    gaps: usize,
 }
 
 fn clean_arm(
@@ -71,7 +84,7 @@ fn clean_arm(
     side: usize,
     workspace: &Workspace,
     fallback: Vector3<f64>,
-) -> Result<(Vec<Vector3<f64>>, usize, usize)> {
+) -> Result<CleanArm> {
     if via.ncols() != 3 {
         return Err(Error::shape(name, "(n_frames, 3)", via.shape()));
     }
@@ -93,11 +106,13 @@ fn clean_arm(
     let mut last = first.unwrap_or(fallback);
     workspace.saturate(side, &mut last);
     let mut points = Vec::with_capacity(via.nrows());
-    let (mut unreachable, mut gaps) = (0, 0);
+    let (mut unreachable, mut gaps, mut max_saturation_m) = (0, 0, 0.0_f64);
     for i in 0..via.nrows() {
         if let Some(mut p) = valid(i) {
+            let given = p;
             if workspace.saturate(side, &mut p) {
                 unreachable += 1;
+                max_saturation_m = max_saturation_m.max((p - given).norm());
             }
             last = p;
         } else {
@@ -105,7 +120,12 @@ fn clean_arm(
         }
         points.push(last);
     }
-    Ok((points, unreachable, gaps))
+    Ok(CleanArm {
+        points,
+        unreachable,
+        max_saturation_m,
+        gaps,
+    })
 }
 
 impl ViaPlan {
@@ -138,20 +158,21 @@ impl ViaPlan {
                 got: max_speed,
             });
         }
-        let (left, ul, gl) = clean_arm("via_left", &via_left, 0, &workspace, fallback[0])?;
-        let (right, ur, gr) = clean_arm("via_right", &via_right, 1, &workspace, fallback[1])?;
-        if left.len() != right.len() {
+        let left = clean_arm("via_left", &via_left, 0, &workspace, fallback[0])?;
+        let right = clean_arm("via_right", &via_right, 1, &workspace, fallback[1])?;
+        if left.points.len() != right.points.len() {
             return Err(Error::shape(
                 "via_right",
-                format!("({}, 3) like via_left", left.len()),
+                format!("({}, 3) like via_left", left.points.len()),
                 via_right.shape(),
             ));
         }
         Ok(Self {
-            points: [left, right],
+            unreachable: [left.unreachable, right.unreachable],
+            max_saturation_m: [left.max_saturation_m, right.max_saturation_m],
+            gaps: [left.gaps, right.gaps],
+            points: [left.points, right.points],
             fps,
-            unreachable: [ul, ur],
-            gaps: [gl, gr],
             workspace,
             max_speed,
         })
@@ -179,6 +200,13 @@ impl ViaPlan {
     #[must_use]
     pub fn unreachable_frames(&self) -> [usize; 2] {
         self.unreachable
+    }
+
+    /// The largest distance a via-point was moved to reach the workspace, metres, per arm
+    /// (0 when none was out of reach).
+    #[must_use]
+    pub fn max_saturation_m(&self) -> [f64; 2] {
+        self.max_saturation_m
     }
 
     /// Frames that were gaps (non-finite), per arm.
@@ -336,6 +364,9 @@ mod tests {
         )
         .unwrap();
         assert_eq!(plan.unreachable_frames(), [2, 0]);
+        // 3 m ahead goes back 2.4 m onto the ball; 0.5 m behind, 0.4 m onto the plane.
+        assert_relative_eq!(plan.max_saturation_m()[0], 2.4, epsilon = 1e-12);
+        assert_relative_eq!(plan.max_saturation_m()[1], 0.0);
         let p = plan.via_point(0, 2);
         assert_relative_eq!((p - ws().shoulders[0]).norm(), 0.6, epsilon = 1e-12);
         assert!(plan.via_point(0, 3).x >= -0.1);
