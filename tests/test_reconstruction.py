@@ -451,3 +451,41 @@ def test_time_warped_segments_lay_their_description_resampled() -> None:
     for piece in out.segments:
         assert len(piece.path) == piece.segment.length + 1
     assert primimit.evaluate.rms(streams.endpoints["left"], out.trajectory) < 20.0
+
+
+def _circle_set() -> PrimitiveSet:
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    circle = np.column_stack([np.cos(t), np.sin(t)])
+    line = np.column_stack([np.linspace(0.0, 1.0, 31), np.zeros(31)])
+    return PrimitiveSet.from_arrays(
+        [primimit.encode(circle), primimit.encode(line)],
+        names=["circle", "right"],
+        kinds=["circle", "line"],
+    )
+
+
+def _laps(phase: float, laps: int, radius: float = 30.0) -> Array:
+    u = np.linspace(0.0, 2.0 * np.pi * laps, 40 * laps + 1) + phase
+    loop = 100.0 + radius * np.column_stack([np.cos(u), np.sin(u)])
+    return np.vstack([np.repeat(loop[:1], 15, axis=0), loop, np.repeat(loop[-1:], 15, axis=0)])
+
+
+@pytest.mark.parametrize(("phase", "laps"), [(np.pi, 1), (np.pi, 3), (np.pi / 2, 2), (0.0, 2)])
+def test_calibrated_windows_are_laid_as_matched(phase: float, laps: int) -> None:
+    # The calibrated classifier matches a circle from any starting point and chains it lap
+    # after lap. Laying the stored circle once from the segment's start, scaled to the whole
+    # chain's box, put the reconstruction 54 to 84 px from a 30 px circle drawn from
+    # half-way round or twice; each window laid as matched, 5 to 9 px.
+    ps = _circle_set()
+    x = _laps(phase, laps)
+    c = classify(x, ps, mode="calibrated")
+    assert [s.name for s in c.valid] == ["circle"]
+    r = reconstruct_segments(x, c, ps, mode="scaled")
+    assert len(r.segments) == laps  # one laid copy per window of the chain
+    for piece in r.segments:  # Eq. 7 per window: the path spans the input's box there
+        box = x[piece.frames[0] : piece.frames[-1] + 1]
+        np.testing.assert_allclose(np.ptp(piece.path, axis=0), np.ptp(box, axis=0), rtol=1e-9)
+    moving = slice(15, x.shape[0] - 15)
+    assert primimit.evaluate.rms(x[moving], r.trajectory[moving]) < 0.35 * 30.0
+    # The same segments given bare keep the stored reading: laid once, from the start.
+    assert len(reconstruct_segments(x, c.valid, ps, mode="scaled").segments) == 1

@@ -1,0 +1,86 @@
+"""Eq. 7 from the calibrated classifier's segments: laid as stored against laid as matched
+(docs/reconstruction.md, "Calibrated segments").
+
+``reconstruct_segments(x, classification, ...)`` with a calibrated ``Classification`` lays
+every window of a chain, each the copy of its description the classifier matched (moving
+part, and for a circle its phase and revolutions); given the same segments bare
+(``classification.valid``) it lays each segment once from its start, the stored
+description resampled to the last window's length, scaled to the whole chain's box (the
+paper mode's reading, and what primimit did for both modes before).
+
+Rows: the synthetic performer's motions (seed 0) at d = 0 and d = 5 (seeds 0-2), whole-motion
+RMS in pixels, mean of both arms; and, where the data is beside the repository, every
+MSRC-12 recording (both hands; median and mean RMS in shoulder widths). Run:
+``python benches/python/calibrated_reconstruction.py [--msrc DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+import primimit
+from primimit import synth
+from primimit.pipeline import motion_streams, streams_from_file
+
+Array = npt.NDArray[np.float64]
+DEFAULT_MSRC = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12" / "data"
+
+
+def _rms(x: Array, y: Array) -> float:
+    ok = np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1)
+    return float(np.sqrt(np.mean(np.sum((x[ok] - y[ok]) ** 2, axis=1))))
+
+
+def both(x: Array, c: Any, ps: primimit.PrimitiveSet) -> tuple[float, float]:
+    """RMS of the scaled reconstruction laid as stored and as matched."""
+    stored = primimit.reconstruct_segments(x, c.valid, ps, mode="scaled").trajectory
+    matched = primimit.reconstruct_segments(x, c, ps, mode="scaled").trajectory
+    return _rms(x, stored), _rms(x, matched)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--msrc", type=Path, default=DEFAULT_MSRC)
+    options = parser.parse_args()
+    ps = primimit.PrimitiveSet.default()
+    print("| motion | d = 0: as stored | as matched | d = 5: as stored | as matched |")
+    print("|---|---:|---:|---:|---:|")
+    for name in ("training", *synth.TEST_MOTIONS):
+        m = synth.default_training_motion() if name == "training" else synth.test_motion(name, 0)
+        clean = motion_streams(m).endpoints
+        cells = []
+        for d in (0.0, 5.0):
+            pairs = []
+            for seed in (0, 1, 2) if d else (0,):
+                streams = synth.distort(clean, d, seed=seed) if d else clean
+                for arm, x in streams.items():
+                    c = primimit.classify(x, ps, arm=arm, mode="calibrated", nan="split")
+                    pairs.append(both(np.asarray(x, dtype=np.float64), c, ps))
+            cells += [
+                f"{np.mean([p[0] for p in pairs]):.1f}",
+                f"{np.mean([p[1] for p in pairs]):.1f}",
+            ]
+        print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
+    files = sorted(options.msrc.glob("*.csv")) if options.msrc.is_dir() else []
+    pairs = []
+    for path in files:
+        streams = streams_from_file(path)
+        results = primimit.classify_body(streams.endpoints, ps, nan="split", mode="calibrated")
+        pairs += [both(streams.endpoints[arm], c, ps) for arm, c in results.items()]
+    if pairs:
+        stored, matched = np.array(pairs).T
+        print(
+            f"\nMSRC-12, {len(files)} recordings, {len(pairs)} hands, RMS in shoulder widths:"
+            f" as stored median {np.median(stored):.3f} mean {np.mean(stored):.3f};"
+            f" as matched median {np.median(matched):.3f} mean {np.mean(matched):.3f};"
+            f" better on {int((matched < stored).sum())}, worse on {int((matched > stored).sum())}"
+        )
+
+
+if __name__ == "__main__":
+    main()
