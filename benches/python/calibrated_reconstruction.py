@@ -10,13 +10,15 @@ paper mode's reading, and what primimit did for both modes before).
 
 Rows: the synthetic performer's motions (seed 0) at d = 0 and d = 5 (seeds 0-2), whole-motion
 RMS in pixels, mean of both arms; and, where the data is beside the repository, every
-MSRC-12 recording (both hands; median and mean RMS in shoulder widths). Run:
-``python benches/python/calibrated_reconstruction.py [--msrc DIR]``.
+MSRC-12 recording (both hands; median and mean RMS in shoulder widths). With ``--time``,
+also the time of both on one long stream (the six test motions' left arms, 40 times over;
+median of 3). Run: ``python benches/python/calibrated_reconstruction.py [--msrc DIR] [--time]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 from typing import Any
 
@@ -43,9 +45,29 @@ def both(x: Array, c: Any, ps: primimit.PrimitiveSet) -> tuple[float, float]:
     return _rms(x, stored), _rms(x, matched)
 
 
+def timing(ps: primimit.PrimitiveSet) -> None:
+    """Seconds to reconstruct one long calibrated stream, as stored and as matched."""
+    pieces = [
+        motion_streams(synth.test_motion(n, 0)).endpoints["left"] for n in synth.TEST_MOTIONS
+    ]
+    x = np.vstack(pieces * 40)
+    x = x[np.isfinite(x).all(axis=1)]
+    c = primimit.classify(x, ps, mode="calibrated")
+    cells = []
+    for label, given in (("as stored", c.valid), ("as matched", c)):
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            primimit.reconstruct(x, given, ps, mode="scaled")
+            times.append(time.perf_counter() - t0)
+        cells.append(f"{label} {np.median(times):.2f} s")
+    print(f"\n{x.shape[0]} frames, {len(c.valid)} valid segments: " + ", ".join(cells))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--msrc", type=Path, default=DEFAULT_MSRC)
+    parser.add_argument("--time", action="store_true")
     options = parser.parse_args()
     ps = primimit.PrimitiveSet.default()
     print("| motion | d = 0: as stored | as matched | d = 5: as stored | as matched |")
@@ -80,6 +102,8 @@ def main() -> None:
             f" as matched median {np.median(matched):.3f} mean {np.mean(matched):.3f};"
             f" better on {int((matched < stored).sum())}, worse on {int((matched > stored).sum())}"
         )
+    if options.time:
+        timing(ps)
 
 
 if __name__ == "__main__":
