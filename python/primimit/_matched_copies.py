@@ -119,6 +119,7 @@ def matched_copies(
         return primitives, plan
     smoothed = smooth(bridged)
     shapes: dict[int, tuple[FloatArray, FloatArray | None]] = {}
+    open_copies: dict[tuple[int, int], FloatArray] = {}  # (description, length): its copy
     extra: list[FloatArray] = []
     for j, s in enumerate(plan.segments):
         if s.index not in shapes:
@@ -127,7 +128,10 @@ def matched_copies(
         moving, one = shapes[s.index]
         a, n = int(plan.start[j]), int(plan.lengths[j])
         if one is None or n < 4:
-            extra.append(encode(resample_path(moving, n + 1)))
+            key = (s.index, n)
+            if key not in open_copies:
+                open_copies[key] = encode(resample_path(moving, n + 1))
+            extra.append(open_copies[key])
         else:
             target = encode(smoothed[a : a + n + 1])
             extra.append(_best_loop(one, target))
