@@ -128,6 +128,16 @@ def test_reconstruction_draws_input_and_each_reconstruction(results: ExperimentR
         plot.reconstruction(trace.trajectory, {"bad": np.zeros(4)})
 
 
+def test_reconstruction_labels_the_paths_units() -> None:
+    # A recording's streams are in shoulder widths, not pixels: the labels said "px".
+    path = np.column_stack([np.linspace(0, 1, 20), np.linspace(0, 0.5, 20)])
+    ax = plot.reconstruction(path, {"scaled": path}, units="shoulder_width")
+    assert ax.get_xlabel() == "x (shoulder width)"
+    assert ax.get_ylabel() == "y (shoulder width, down)"
+    ax = plot.reconstruction(path, {"scaled": path})
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x (px)", "y (px, down)")
+
+
 def test_segment_reconstructions_two_lines_per_segment(results: ExperimentResults) -> None:
     trace = results.training.streams["left"].trace
     assert trace is not None

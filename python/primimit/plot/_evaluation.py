@@ -23,19 +23,24 @@ def reconstruction(
     ax: Axes | None = None,
     *,
     title: str | None = None,
+    units: str = "px",
 ) -> Axes:
     """Draw reconstructions against the input path in the image plane (Fig. 8, 12).
 
     Parameters
     ----------
     trajectory : array_like of shape (n_frames, 2)
-        The input end-point path (pixels, y down).
+        The input end-point path (image-plane axes, y down: pixels for the synthetic
+        performer, shoulder widths for a recording's streams).
     reconstructions : mapping of str to array_like of shape (n_frames, 2)
         Label to reconstructed path (e.g. ``{"basic": ..., "scaled": ...}``).
     ax : matplotlib Axes, optional
         Where to draw; a new figure if None.
     title : str, optional
         Axes title.
+    units : str, default "px"
+        The paths' unit, for the axis labels (``Streams.units`` of a recording:
+        ``"shoulder_width"``).
 
     Returns
     -------
@@ -58,8 +63,9 @@ def reconstruction(
             label=label,
         )
     image_axes(ax)
-    ax.set_xlabel("x (px)")
-    ax.set_ylabel("y (px, down)")
+    unit = units.replace("_", " ")
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit}, down)")
     ax.legend(fontsize=7, loc="upper right")  # not "best": slow, and it warns, on long paths
     if title:
         ax.set_title(title, fontsize=9)
