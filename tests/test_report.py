@@ -181,7 +181,9 @@ def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:
         from types import SimpleNamespace
 
         hands = {arm: v + np.array([0.0, 0.0, -0.01]) for arm, v in via_points.items()}
-        return SimpleNamespace(hand_positions=hands, targets=via_points)
+        return SimpleNamespace(
+            hand_positions=hands, targets=via_points, unreachable_frames={"left": 7, "right": 0}
+        )
 
     results = paper_experiment(
         motions=("roof_circular",), sweep_levels=(0.0,), sweep_seeds=1, imitator=fake_actuate
@@ -192,3 +194,7 @@ def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:
     text = page.read_text(encoding="utf-8")
     assert 'id="robot"' in text
     assert "hand RMS (cm)" in text and "<td>1.00</td>" in text
+    # The RMS is against targets moved inside the robot's reach: the count must be beside it.
+    n = results.motions[0].n_frames
+    assert "left frames out of reach" in text and f"<td>7 of {n}</td>" in text
+    assert f"<td>0 of {n}</td>" in text

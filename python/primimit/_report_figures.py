@@ -172,8 +172,9 @@ def _robot_figures(results: ExperimentResults) -> Iterator[_Shown]:
     yield _Shown(
         "robot",
         "The robot's hand paths against the via-points",
-        "Seen from the front (the robot's y against z, metres): dashed, the via-points (the"
-        " retargeted reconstruction); solid, the simulated hands.",
+        "Seen from the front (the robot's y against z, metres): dashed, the hands' targets"
+        " (the retargeted reconstruction, moved to the edge of the robot's reach where it"
+        " lies beyond; the table counts those frames); solid, the simulated hands.",
         fig,
         "robot",
     )

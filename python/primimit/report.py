@@ -41,7 +41,7 @@ import numpy as np
 
 from ._fileio import write_atomic
 from ._report_figures import _animated_motion, _figures, _png, _torso_animation
-from ._results import ExperimentResults
+from ._results import ExperimentResults, MotionResult
 from .errors import ParameterError
 
 __all__ = ["Check", "expectations", "summary_markdown", "write_report"]
@@ -358,11 +358,31 @@ def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
     rows = [
         [m.name, m.robot.source]
         + [_fmt(100 * m.robot.tracking_rms.get(arm, np.nan), 2) for arm in arms]
+        + [_out_of_reach(m, arm) for arm in arms]
         for m in driven
         if m.robot is not None
     ]
-    header = ["motion", "via-points from", *[f"{a} hand RMS (cm)" for a in arms]]
-    return f"<p>{note}</p>{_html_table(header, rows)}{''.join(figures)}"
+    header = [
+        "motion",
+        "via-points from",
+        *[f"{a} hand RMS (cm)" for a in arms],
+        *[f"{a} frames out of reach" for a in arms],
+    ]
+    # The RMS is against the targets the robot was given, which are the via-points moved
+    # to the edge of its reach where they lie beyond it: without the count a hand that
+    # never got where the reconstruction asked reads as a good imitation.
+    reach = (
+        "<p>Hand RMS: the simulated hand against its targets. Via-points beyond the"
+        " robot's reach are moved to the edge of its workspace first (out of reach: how"
+        " many frames of the motion), so the RMS says how well the controller tracks,"
+        " not how much of the reconstruction the robot could follow.</p>"
+    )
+    return f"<p>{note}</p>{reach}{_html_table(header, rows)}{''.join(figures)}"
+
+
+def _out_of_reach(m: MotionResult, arm: str) -> str:
+    count = None if m.robot is None else m.robot.unreachable_frames.get(arm)
+    return "n/a" if count is None else f"{count} of {m.n_frames}"
 
 
 def _page(
