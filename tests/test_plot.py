@@ -202,6 +202,43 @@ def test_robot_hand_paths_two_lines_per_arm() -> None:
         plot.robot_hand_paths({"left": np.zeros((5, 2))}, {})
 
 
+def test_robot_hand_paths_show_the_via_points_beyond_reach() -> None:
+    # Imitation.targets are moved inside the robot's reach: drawn alone as "via-points",
+    # a recording whose hands were out of reach in 538 of 786 frames looked well imitated.
+    targets = {"left": _circle(50, 0.15, (0.3, 0.2, 0.4))}
+    asked = {"left": _circle(50, 0.15, (0.3, 0.2, -0.4))}
+    ax = plot.robot_hand_paths(targets, targets, requested=asked)
+    _render(ax)
+    assert len(ax.lines) == 3
+    np.testing.assert_allclose(np.asarray(ax.lines[0].get_ydata()), asked["left"][:, 2])
+    labels = [ln.get_label() for ln in ax.lines]
+    assert labels == ["left via-points requested", "left targets (within reach)", "left hand"]
+    assert ax.dataLim.y0 < -0.5  # the requested path, below the targets
+    with pytest.raises(ShapeError, match="requested"):
+        plot.robot_hand_paths(targets, targets, requested={"left": np.zeros((5, 2))})
+
+
+def test_imitate_figure_states_rms_and_frames_out_of_reach() -> None:
+    from types import SimpleNamespace
+
+    from primimit._imitation_figure import hand_paths_figure
+
+    via = {arm: _circle(40, 0.1, (0.3, y, 0.3)) for arm, y in (("left", 0.2), ("right", -0.2))}
+    imitation = SimpleNamespace(
+        hand_positions=via,
+        targets=via,
+        tracking_rms={"left": 0.007, "right": 0.0071},
+        unreachable_frames={"left": 12, "right": 0},
+    )
+    fig = hand_paths_figure(imitation, via, source="/data/P3_1_5_p01.csv")
+    (ax,) = fig.axes
+    assert len(ax.lines) == 6
+    title = ax.get_title()
+    assert title.startswith("P3_1_5_p01.csv")
+    assert "left hand: RMS 0.70 cm to its targets, 12 of 40 frames out of reach" in title
+    assert "right hand: RMS 0.71 cm to its targets, 0 of 40 frames out of reach" in title
+
+
 BONES = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 5)]
 
 

@@ -347,24 +347,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _save_hand_paths(imitation: Any, path: Path) -> None:
-    """The robot's hand paths against the via-points (skipped if matplotlib is missing)."""
-    try:
-        import matplotlib
-    except ImportError:
-        return
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .plot import robot_hand_paths
-
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
-    robot_hand_paths(imitation.hand_positions, imitation.targets, ax=ax)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
 def cmd_imitate(args: argparse.Namespace) -> int:
+    from ._imitation_figure import save_hand_paths
     from .actuation import Torso, actuate
     from .export import write_bvh, write_joint_csv
     from .reconstruction import reconstruct
@@ -430,7 +414,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "clipped_steps": imitation.clipped_steps,
     }
     write_atomic(out / "imitation.json", _strict_json(summary))
-    _save_hand_paths(imitation, out / "hand_paths.png")
+    save_hand_paths(imitation, via, out / "hand_paths.png", source=streams.source)
     print(_table(results))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
     print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")

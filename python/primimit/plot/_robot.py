@@ -22,6 +22,8 @@ def robot_hand_paths(
     hand_positions: Mapping[str, ArrayLike],
     targets: Mapping[str, ArrayLike],
     ax: Axes | None = None,
+    *,
+    requested: Mapping[str, ArrayLike] | None = None,
 ) -> Axes:
     """Draw the robot's hand paths against the via-points, from the front (y against z).
 
@@ -30,17 +32,34 @@ def robot_hand_paths(
     hand_positions : mapping of str to array_like of shape (n, 3)
         Per arm, the simulated hand positions (metres, robot frame).
     targets : mapping of str to array_like of shape (n, 3)
-        Per arm, the via-points (same frame).
+        Per arm, the via-points (same frame): ``Imitation.targets``, which are moved to the
+        edge of the workspace where the via-points given lie beyond the robot's reach.
     ax : matplotlib Axes, optional
         Where to draw; a new figure if None.
+    requested : mapping of str to array_like of shape (m, 3), optional
+        Per arm, the via-points as given to ``primimit.actuate``, before that move: drawn
+        in grey under the rest, so that what the robot could not reach shows. With them the
+        ``targets`` are labelled "targets (within reach)".
 
     Returns
     -------
     matplotlib Axes
-        Two lines per arm.
+        Two lines per arm, plus one per arm of ``requested`` (drawn first).
     """
     ax = axes(ax, (5.0, 4.5))
     colours = {"left": "tab:blue", "right": "tab:red"}
+    asked_for = dict(requested or {})
+    for arm in sorted(asked_for):
+        asked = as_trajectory(asked_for[arm], f"requested[{arm!r}]", dims=(3,), allow_nan=True)
+        ax.plot(
+            asked[:, 1],
+            asked[:, 2],
+            color="0.6",
+            linewidth=0.8,
+            linestyle=":" if arm == "right" else "-",
+            label=f"{arm} via-points requested",
+        )
+    reached = "targets (within reach)" if requested else "via-points"
     for arm in sorted(set(hand_positions) | set(targets)):
         colour = colours.get(arm, "tab:purple")
         if arm in targets:
@@ -51,7 +70,7 @@ def robot_hand_paths(
                 linestyle="--",
                 color=colour,
                 linewidth=0.8,
-                label=f"{arm} via-points",
+                label=f"{arm} {reached}",
             )
         if arm in hand_positions:
             hand = as_trajectory(
