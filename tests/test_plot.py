@@ -86,6 +86,17 @@ def test_active_description_marks_kinds(results: ExperimentResults) -> None:
     assert sum(np.size(ln.get_xdata()) for ln in ax.lines) == inside
 
 
+def test_active_description_legend_hides_no_marker(results: ExperimentResults) -> None:
+    # The legend sat in the lower right corner, over the training motion's late arcs.
+    ax = plot.active_description(results.training.streams["left"], primitives=results.primitives)
+    _render(ax)
+    legend = ax.get_legend()
+    assert legend is not None
+    assert [t.get_text() for t in legend.get_texts()] == ["line", "circle", "arc"]
+    renderer = ax.figure.canvas.get_renderer()  # type: ignore[attr-defined]
+    assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
+
+
 def test_segmentation_stairs_against_truth(results: ExperimentResults) -> None:
     training = results.training
     found = [s for stream in training.streams.values() for s in stream.valid]

@@ -183,8 +183,9 @@ def active_description(
 ) -> Axes:
     """Draw ``Q(t)`` with the kinds by marker (the paper's Fig. 7).
 
-    Crosses for lines, circles for circles, triangles for arcs. With ``valid_only=True``
-    only the instants inside valid segments are drawn (Fig. 7, right: after thresholding).
+    Crosses for lines, circles for circles, triangles for arcs, named by a legend beside the
+    axes. With ``valid_only=True`` only the instants inside valid segments are drawn (Fig.
+    7, right: after thresholding).
 
     Parameters
     ----------
@@ -234,7 +235,9 @@ def active_description(
     ax.set_xlabel("t (frame)")
     ax.set_ylabel("$Q(t)$ (description)")
     if ax.lines:
-        ax.legend(loc="lower right", fontsize=7, ncols=3)
+        # Beside the axes, not in them: inside, any corner hides markers (lower right: the
+        # arcs, which come last in index and in time in the training motion).
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, frameon=False)
     return ax
 
 
