@@ -113,6 +113,26 @@ def test_segmentation_stairs_against_truth(results: ExperimentResults) -> None:
     assert len(ax.patches) == sum(t.kind in ("line", "circle", "arc") for t in throwing.truth)
 
 
+def test_segmentation_ticks_each_segment_start(results: ExperimentResults) -> None:
+    # Two overlapping detections of one description drew as one bar: a tick at each start
+    # tells them apart (on a Kinect take, dozens of circle segments made one line).
+    (motion,) = [m for m in results.tests if m.name == "roof_circular"]
+    valid = motion.streams["left"].valid
+    ax = plot.segmentation(valid, results.primitives)
+    _render(ax)
+    assert len(ax.lines) == len(valid)
+    assert all(ln.get_marker() == "|" and ln.get_markevery() == [0] for ln in ax.lines)
+    starts = sorted(float(np.asarray(ln.get_xdata())[0]) for ln in ax.lines)
+    assert starts == sorted(float(s.first_frame) for s in valid)
+    overlapping = [
+        (a, b)
+        for a in valid
+        for b in valid
+        if a is not b and a.index == b.index and a.first_frame <= b.first_frame <= a.last_frame
+    ]
+    assert overlapping  # the case the ticks are for
+
+
 def test_noise_segmentation_one_panel_per_level(results: ExperimentResults) -> None:
     panels = plot.noise_segmentation(results.sweep, results.primitives)
     _render(panels[0])

@@ -105,8 +105,10 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
     yield _Shown(
         "fig11-training",
         "Fig. 11: valid segments of the training motion",
-        "Both arms' valid segments at their description's index; the grey bars are"
-        " the ground truth. Descriptions are indexed in training order: stairs.",
+        "Both arms' valid segments at their description's index (blue lines, red circles,"
+        " green arcs; a tick where each starts); the grey bars are the ground truth."
+        " Descriptions are indexed in training order: a correct segmentation is a stair"
+        " of coloured bars on grey ones.",
         fig,
     )
     n = 1 + len(results.sweep.levels)
@@ -119,8 +121,9 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
     yield _Shown(
         "fig11-noise",
         "Fig. 11: segmentation under increasing noise",
-        "The manual segmentation, then the valid segments (first seed, both arms) of"
-        " the training motion distorted at each level d.",
+        "The manual segmentation, then the valid segments (first seed, both arms; colour"
+        " by kind, a tick where each starts) of the training motion distorted at each"
+        " level d: bars off the grey stair are false positives.",
         fig,
     )
     yield from _reconstruction_figures(results)
@@ -204,8 +207,9 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
             f"recon-{m.name}",
             f"{figno}: {m.name}",
             "Input path (black) and reconstructions (basic, and positioned and scaled"
-            " by Eq. 7); right, the valid segments against the truth (shaded by kind"
-            " where the truth has no description of its own)." + note,
+            " by Eq. 7); right, the valid segments of both arms (a tick where each starts)"
+            " against the truth (shaded by kind where the truth has no description of its"
+            " own)." + note,
             fig,
         )
         if m.name == "training" and traced and available:

@@ -252,10 +252,12 @@ def segmentation(
     """Draw valid segments as a stair step against ground truth (the paper's Fig. 11).
 
     A segment is a horizontal bar at its description's index over the frames it explains,
-    coloured by kind. A truth segment whose name is a description's (``name`` or
-    ``<arm>_<name>``) is a wide grey bar at that index; the descriptions are indexed in
-    the order they appear in the training motion, hence the stairs. Other primitive truth
-    segments (test motions) are shaded spans coloured by kind.
+    coloured by kind, with a tick where it starts (overlapping detections of one
+    description would otherwise merge into one bar). A truth segment whose name is a
+    description's (``name`` or ``<arm>_<name>``) is a wide grey bar at that index; the
+    descriptions are indexed in the order they appear in the training motion, hence the
+    stairs. Other primitive truth segments (test motions) are shaded spans coloured by
+    kind.
 
     Parameters
     ----------
@@ -294,12 +296,19 @@ def segmentation(
                 solid_capstyle="butt",
             )
     for seg in segments:
+        # The tick at the start tells segments apart: consecutive detections of one
+        # description overlap (each explains l_i frames past its last window start) and
+        # their bars would merge into one, hiding dozens of segments on a recording.
         ax.plot(
             [seg.first_frame, seg.last_frame],
             [seg.index, seg.index],
             color=colour(seg.kind),
             linewidth=2.5,
             solid_capstyle="butt",
+            marker="|",
+            markersize=7,
+            markeredgewidth=1.2,
+            markevery=[0],
         )
     ax.set_ylim(len(primitives) - 0.5, -0.5)
     ax.set_xlabel("frame")
