@@ -89,6 +89,22 @@ def test_every_image_resolves_and_nothing_needs_the_network(
     assert (page.parent / "results.json").is_file()
 
 
+def test_reconstruction_legends_carry_the_tables_rms(
+    demo: tuple[ExperimentResults, Path],
+) -> None:
+    # Fig. 8 and 12 showed paths without the numbers the tables give for them.
+    from primimit._report_figures import _figures
+
+    results, _ = demo
+    shown = {s.key: s for s in _figures(results)}
+    fig = shown["recon-training"].figure
+    legend = fig.axes[0].get_legend()
+    assert legend is not None
+    rms = results.training.streams["left"].reconstruction_rms
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert texts == ["input"] + [f"{mode} (RMS {rms[mode]:.1f} px)" for mode in results.modes]
+
+
 def test_report_states_parameters_version_and_numbers(
     demo: tuple[ExperimentResults, Path],
 ) -> None:

@@ -197,8 +197,14 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
             for k, arm in enumerate(arms):
                 trace = m.streams[arm].trace
                 assert trace is not None  # checked above
+                # Each path's RMS in its legend: the tables' number beside its picture.
+                rms = m.streams[arm].reconstruction_rms
+                labelled = {
+                    f"{mode} (RMS {rms.get(mode, np.nan):.1f} px)": path
+                    for mode, path in trace.reconstructions.items()
+                }
                 plot.reconstruction(
-                    trace.trajectory, trace.reconstructions, ax=ax[0, k], title=f"{arm} end-point"
+                    trace.trajectory, labelled, ax=ax[0, k], title=f"{arm} end-point"
                 )
         found = [s for a in arms for s in m.streams[a].valid]
         plot.segmentation(found, ps, truth=m.truth, ax=ax[0, -1], title="valid segments vs truth")
@@ -207,9 +213,9 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
             f"recon-{m.name}",
             f"{figno}: {m.name}",
             "Input path (black) and reconstructions (basic, and positioned and scaled"
-            " by Eq. 7); right, the valid segments of both arms (a tick where each starts)"
-            " against the truth (shaded by kind where the truth has no description of its"
-            " own)." + note,
+            " by Eq. 7), each with its whole-motion RMS against the input; right, the"
+            " valid segments of both arms (a tick where each starts) against the truth"
+            " (shaded by kind where the truth has no description of its own)." + note,
             fig,
         )
         if m.name == "training" and traced and available:
