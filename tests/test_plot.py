@@ -212,6 +212,20 @@ def test_noise_sweep_one_errorbar_per_metric(results: ExperimentResults) -> None
     np.testing.assert_allclose(np.asarray(line.get_ydata()), results.sweep.means("precision"))
 
 
+def test_noise_sweep_legend_in_words(results: ExperimentResults) -> None:
+    # The legend showed the metrics' keys ("reconstruction_rms:basic", "true_positives").
+    metrics = ("f1", "true_positives", "reconstruction_rms:scaled", "segment_rms:basic")
+    ax = plot.noise_sweep(results.sweep, metrics=metrics)
+    legend = ax.get_legend()
+    assert legend is not None
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "F1",
+        "true positives",
+        "RMS (scaled)",
+        "per-segment RMS (basic)",
+    ]
+
+
 def _circle(n: int, radius: float, centre: tuple[float, float, float]) -> np.ndarray:
     t = np.linspace(0, 2 * np.pi, n)
     return np.column_stack(

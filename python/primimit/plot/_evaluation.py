@@ -240,7 +240,8 @@ def noise_sweep(
     ax : matplotlib Axes, optional
         Where to draw; a new figure if None.
     metrics : sequence of str
-        Metric names of the sweep's levels (``sweep.metric_names``).
+        Metric names of the sweep's levels (``sweep.metric_names``); the legend spells
+        them out (``"reconstruction_rms:scaled"`` is "RMS (scaled)", ``"f1"`` is "F1").
     ylabel : str, optional
         Y-axis label.
 
@@ -259,7 +260,7 @@ def noise_sweep(
             marker="o",
             markersize=3,
             capsize=3,
-            label=metric,
+            label=_metric_label(metric),
         )
     ax.set_xlabel("distortion level d (px)")
     if ylabel:
@@ -273,3 +274,19 @@ def noise_sweep(
         fontsize=9,
     )
     return ax
+
+
+_METRIC_WORDS = {
+    "f1": "F1",
+    "n_valid": "valid segments",
+    "reconstruction_rms": "RMS",
+    "segment_rms": "per-segment RMS",
+    "distortion_rms": "distortion RMS",
+}
+
+
+def _metric_label(metric: str) -> str:
+    """A sweep metric's name in words: ``"segment_rms:basic"`` -> "per-segment RMS (basic)"."""
+    name, _, mode = metric.partition(":")
+    words = _METRIC_WORDS.get(name, name.replace("_", " "))
+    return f"{words} ({mode})" if mode else words
