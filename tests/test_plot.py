@@ -191,6 +191,30 @@ def test_evaluation_bars(results: ExperimentResults, metric: str) -> None:
     assert [t.get_text() for t in ax.get_xticklabels()] == [m.name for m in results.motions]
 
 
+def test_evaluation_bars_colour_modes_as_the_reconstruction_figure(
+    results: ExperimentResults,
+) -> None:
+    # Fig. 9 drew basic in blue and scaled in orange, Fig. 8 the other way round, and the
+    # distortions in the green and red that mean TP and FP (and arcs and circles) elsewhere.
+    from matplotlib.colors import to_rgba
+
+    trace = results.training.streams["left"].trace
+    assert trace is not None
+    lines = plot.reconstruction(trace.trajectory, trace.reconstructions).lines[1:]
+    line_colour = {ln.get_label(): to_rgba(ln.get_color()) for ln in lines}
+    ax = plot.evaluation_bars(results, metric="rms")
+    handles, labels = ax.get_legend_handles_labels()
+    bar_colour = {
+        lab: h.patches[0].get_facecolor()  # type: ignore[attr-defined]  # a BarContainer
+        for h, lab in zip(handles, labels, strict=True)
+    }
+    for mode in results.modes:
+        assert bar_colour[f"reconstruction ({mode})"] == line_colour[mode]
+    distortions = [c for lab, c in bar_colour.items() if lab.startswith("distortion")]
+    assert len(distortions) == 2
+    assert all(c[0] == c[1] == c[2] for c in distortions)  # grey
+
+
 def test_evaluation_bars_say_when_reconstruction_did_not_run() -> None:
     r = paper_experiment(
         motions=("throwing",), sweep_levels=(0.0,), sweep_seeds=1, reconstructor=None

@@ -17,6 +17,13 @@ if TYPE_CHECKING:
     from .._results import ExperimentResults, NoiseSweep
 
 
+_MODE_COLOURS = ("tab:orange", "tab:blue", "tab:green")
+"""The k-th reconstruction's colour, in :func:`reconstruction` and :func:`evaluation_bars`
+alike (basic orange, scaled blue in the experiment's order)."""
+_DISTORTION_GREYS = ("0.45", "0.7", "0.85")
+"""Distortion bars are grey: references, and clear of the kinds' and TP/FP colours."""
+
+
 def reconstruction(
     trajectory: ArrayLike,
     reconstructions: Mapping[str, ArrayLike],
@@ -51,7 +58,7 @@ def reconstruction(
     x = as_trajectory(trajectory, "trajectory", allow_nan=True)
     ax.plot(x[:, 0], x[:, 1], color="black", linewidth=1.2, label="input")
     styles = ["--", ":", "-."]
-    colours = ["tab:orange", "tab:blue", "tab:green"]
+    colours = _MODE_COLOURS
     for k, (label, path) in enumerate(reconstructions.items()):
         r = as_trajectory(path, f"reconstructions[{label!r}]", allow_nan=True)
         ax.plot(
@@ -151,7 +158,8 @@ def evaluation_bars(
     """Draw the paper's Fig. 9 evaluations per motion as grouped bars.
 
     - ``"rms"``: whole-motion RMS against the input (mean of the arms) of each
-      reconstruction mode and of each distortion level;
+      reconstruction mode (coloured as in :func:`reconstruction`: basic orange, scaled
+      blue) and of each distortion level (grey);
     - ``"segment_rms"``: mean per-segment RMS of each reconstruction mode;
     - ``"validity"``: true positives, false positives and false negatives, stacked.
 
@@ -188,19 +196,23 @@ def evaluation_bars(
             bottom += counts
         ax.set_ylabel("segments")
     else:
-        series: list[tuple[str, list[float]]] = []
+        series: list[tuple[str, list[float], str]] = []
         field = "reconstruction_rms" if metric == "rms" else "segment_rms"
-        for mode in results.modes:
-            series.append((f"reconstruction ({mode})", [m.mean(field, mode) for m in motions]))
+        for k, mode in enumerate(results.modes):
+            values = [m.mean(field, mode) for m in motions]
+            series.append((f"reconstruction ({mode})", values, _MODE_COLOURS[k % 3]))
         if metric == "rms":
-            for d in results.parameters.get("distortion_levels", []):
-                series.append(
-                    (f"distortion d={d:g}", [m.mean("distortion_rms", float(d)) for m in motions])
-                )
+            for k, d in enumerate(results.parameters.get("distortion_levels", [])):
+                values = [m.mean("distortion_rms", float(d)) for m in motions]
+                series.append((f"distortion d={d:g}", values, _DISTORTION_GREYS[k % 3]))
         width = 0.8 / max(1, len(series))
-        for k, (label, values) in enumerate(series):
+        for k, (label, values, colour) in enumerate(series):
             ax.bar(
-                x + (k - (len(series) - 1) / 2) * width, np.nan_to_num(values), width, label=label
+                x + (k - (len(series) - 1) / 2) * width,
+                np.nan_to_num(values),
+                width,
+                label=label,
+                color=colour,
             )
         if not results.modes:
             ax.text(
