@@ -250,6 +250,20 @@ def test_noise_sweep_legend_in_words(results: ExperimentResults) -> None:
     ]
 
 
+def test_noise_sweep_colours_modes_as_the_reconstruction_figure(
+    results: ExperimentResults,
+) -> None:
+    from matplotlib.colors import to_rgba
+
+    metrics = [m for m in results.sweep.metric_names if ":" in m]
+    ax = plot.noise_sweep(results.sweep, metrics=metrics)
+    expected = {"basic": to_rgba("tab:orange"), "scaled": to_rgba("tab:blue")}
+    for metric, container in zip(metrics, ax.containers, strict=True):
+        line = container[0]
+        assert to_rgba(line.get_color()) == expected[metric.partition(":")[2]]
+        assert line.get_linestyle() == ("--" if metric.startswith("segment_rms") else "-")
+
+
 def _circle(n: int, radius: float, centre: tuple[float, float, float]) -> np.ndarray:
     t = np.linspace(0, 2 * np.pi, n)
     return np.column_stack(

@@ -20,6 +20,9 @@ if TYPE_CHECKING:
 _MODE_COLOURS = ("tab:orange", "tab:blue", "tab:green")
 """The k-th reconstruction's colour, in :func:`reconstruction` and :func:`evaluation_bars`
 alike (basic orange, scaled blue in the experiment's order)."""
+_MODES = ("basic", "scaled")
+"""The experiment's reconstruction modes, in order: a sweep metric ``"...:basic"`` takes the
+first colour."""
 _DISTORTION_GREYS = ("0.45", "0.7", "0.85")
 """Distortion bars are grey: references, and clear of the kinds' and TP/FP colours."""
 
@@ -254,6 +257,8 @@ def noise_sweep(
     metrics : sequence of str
         Metric names of the sweep's levels (``sweep.metric_names``); the legend spells
         them out (``"reconstruction_rms:scaled"`` is "RMS (scaled)", ``"f1"`` is "F1").
+        Metrics of a reconstruction mode take its colour in :func:`reconstruction` (basic
+        orange, scaled blue); per-segment RMS is dashed.
     ylabel : str, optional
         Y-axis label.
 
@@ -265,6 +270,11 @@ def noise_sweep(
     ax = axes(ax, (6.0, 3.5))
     levels = np.asarray([lv.level for lv in sweep.levels])
     for metric in metrics:
+        name, _, mode = metric.partition(":")
+        style: dict[str, Any] = {}
+        if mode in _MODES:  # the modes' colours of Fig. 8 and 9; per-segment RMS dashed
+            style["color"] = _MODE_COLOURS[_MODES.index(mode)]
+            style["linestyle"] = "--" if name == "segment_rms" else "-"
         ax.errorbar(
             levels,
             sweep.means(metric),
@@ -273,6 +283,7 @@ def noise_sweep(
             markersize=3,
             capsize=3,
             label=_metric_label(metric),
+            **style,
         )
     ax.set_xlabel("distortion level d (px)")
     if ylabel:
