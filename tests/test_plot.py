@@ -355,6 +355,27 @@ def test_torso_animation_writes_a_gif(tmp_path: Path) -> None:
         plot.torso_animation(np.zeros((3, 4, 2)), BONES, tmp_path / "bad.gif")
 
 
+def test_torso_animation_keeps_its_labels_inside_and_shows_the_time() -> None:
+    # The GIF's z label was cut off at the left edge, and no frame said when it was.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from primimit.plot._robot import _animation_frames
+
+    fig = Figure(figsize=(4.0, 4.0))
+    FigureCanvasAgg(fig)
+    draw = _animation_frames(fig, _figure_frames(12), BONES, 0.1)
+    draw(5)
+    fig.canvas.draw()
+    (ax,) = fig.axes
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    box = fig.bbox
+    for label in (ax.xaxis.label, ax.yaxis.label):
+        extent = label.get_window_extent(renderer)
+        assert extent.x0 >= box.x0 and extent.y0 >= box.y0, label.get_text()
+    assert ax.texts[0].get_text() == "t = 0.5 s"
+
+
 def test_plot_functions_draw_on_a_given_axes(results: ExperimentResults) -> None:
     fig, axes = plt.subplots(2, 2)
     ax = plot.primitive_paths(results.primitives, ax=axes[0, 0])

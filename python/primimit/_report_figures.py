@@ -292,5 +292,5 @@ def _torso_animation(motion: MotionResult, folder: Path, *, embed: bool) -> str:
         f'<figure id="torso-animation"><h3>{html.escape(title)}</h3>'
         f'<img src="{src}" alt="{html.escape(title)}">'
         "<figcaption>The simulated torso's joints seen from the front (every third frame,"
-        " real time).</figcaption></figure>"
+        " real time; the clock is the motion's time).</figcaption></figure>"
     )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -127,6 +127,8 @@ def torso_animation(
 ) -> Path:
     """Write the torso's stick figure over time as a GIF (matplotlib's PillowWriter).
 
+    Seen from the front (y against z, metres), with the time of each frame in a corner.
+
     Parameters
     ----------
     frames : array_like of shape (n_frames, n_points, 3)
@@ -169,30 +171,12 @@ def torso_animation(
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ParameterError(f"every: expected an integer >= 1, got {every!r}")
     pairs = _bones(bones, data.shape[1])
-    data = data[::every]
     fig = Figure(figsize=(4.0, 4.0))
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    lines = [
-        ax.plot([], [], color="black", linewidth=2, marker="o", markersize=3)[0] for _ in pairs
-    ]
-    finite = data[np.isfinite(data).all(axis=2)]
-    low, high = finite.min(axis=0), finite.max(axis=0)
-    pad = 0.1 * float(np.max(high - low) or 1.0)
-    ax.set_xlim(low[1] - pad, high[1] + pad)
-    ax.set_ylim(low[2] - pad, high[2] + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("y (m)")
-    ax.set_ylabel("z (m)")
-
-    def draw(k: int) -> list[Any]:
-        for line, (a, b) in zip(lines, pairs, strict=True):
-            line.set_data(data[k, [a, b], 1], data[k, [a, b], 2])
-        return lines
-
+    draw = _animation_frames(fig, data[::every], pairs, every / rate)
     target = Path(path)
     tmp = target.with_name(f".{target.stem}.{os.getpid()}.tmp{target.suffix or '.gif'}")
-    animation = FuncAnimation(fig, draw, frames=len(data), blit=False)
+    animation = FuncAnimation(fig, draw, frames=len(data[::every]), blit=False)
     try:
         animation.save(tmp, writer=PillowWriter(fps=max(1, round(rate / every))), dpi=dpi)
         tmp.replace(target)
@@ -200,6 +184,39 @@ def torso_animation(
         if tmp.exists():
             tmp.unlink()
     return target
+
+
+def _animation_frames(
+    fig: Any, data: FloatArray, pairs: list[tuple[int, int]], dt_s: float
+) -> Callable[[int], list[Any]]:
+    """Lay out the stick figure's axes on ``fig``; return the function drawing frame k.
+
+    The layout is fixed once, before the first frame, so that the labels stay inside the
+    image (the GIF's frames are all the same size), and a clock in the corner says which
+    moment of the motion a frame shows.
+    """
+    ax = fig.add_subplot()
+    lines = [
+        ax.plot([], [], color="black", linewidth=2, marker="o", markersize=3)[0] for _ in pairs
+    ]
+    clock = ax.text(0.03, 0.97, "", transform=ax.transAxes, va="top", fontsize=8)
+    finite = data[np.isfinite(data).all(axis=2)]
+    low, high = finite.min(axis=0), finite.max(axis=0)
+    pad = 0.1 * float(np.max(high - low) or 1.0)
+    ax.set_xlim(low[1] - pad, high[1] + pad)
+    ax.set_ylim(low[2] - pad, high[2] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("y (m, robot's left)")
+    ax.set_ylabel("z (m, up)")
+    fig.tight_layout()
+
+    def draw(k: int) -> list[Any]:
+        for line, (a, b) in zip(lines, pairs, strict=True):
+            line.set_data(data[k, [a, b], 1], data[k, [a, b], 2])
+        clock.set_text(f"t = {k * dt_s:.1f} s")
+        return [*lines, clock]
+
+    return draw
 
 
 def _points(points: ArrayLike) -> FloatArray:
