@@ -141,7 +141,11 @@ def test_noise_segmentation_one_panel_per_level(results: ExperimentResults) -> N
     level = results.sweep.levels[2]
     n_found = sum(len(v) for v in level.valid.values())
     assert len(panels[3].lines) == 24 + n_found
-    assert panels[3].get_title() == f"d = {level.level:g}"
+    # Each panel's counts, its seed's, as in the sweep's table (the title said d alone).
+    tp, fp, fn = (
+        int(level.metrics[m][0]) for m in ("true_positives", "false_positives", "false_negatives")
+    )
+    assert panels[3].get_title() == f"d = {level.level:g}: TP {tp}, FP {fp}, FN {fn}"
     with pytest.raises(ParameterError, match="axes"):
         plot.noise_segmentation(results.sweep, results.primitives, axes=panels[:2])
 

@@ -123,7 +123,8 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
         "Fig. 11: segmentation under increasing noise",
         "The manual segmentation, then the valid segments (first seed, both arms; colour"
         " by kind, a tick where each starts) of the training motion distorted at each"
-        " level d: bars off the grey stair are false positives.",
+        " level d, titled with that seed's counts: bars off the grey stair are false"
+        " positives.",
         fig,
     )
     yield from _reconstruction_figures(results)

@@ -328,7 +328,8 @@ def noise_segmentation(
     """One stair-step panel per noise level, after the manual segmentation (Fig. 11).
 
     Panel 0 is the ground truth alone; panel ``k`` the first seed's valid segments (both
-    arms) at the sweep's ``k``-th level.
+    arms) at the sweep's ``k``-th level, titled with that seed's true positives, false
+    positives and false negatives (the default sweep's ``d = 1: TP 43, FP 55, FN 3``).
 
     Parameters
     ----------
@@ -361,5 +362,15 @@ def noise_segmentation(
     segmentation([], primitives, truth=sweep.truth, ax=panels[0], title="manual segmentation")
     for ax, level in zip(panels[1:], sweep.levels, strict=True):
         found = [s for arm in sorted(level.valid) for s in level.valid[arm]]
-        segmentation(found, primitives, truth=sweep.truth, ax=ax, title=f"d = {level.level:g}")
+        # The panel's counts (its seed's), so that it reads against the sweep's table.
+        counts = ", ".join(
+            f"{short} {level.metrics[name][0]:.0f}"
+            for name, short in _COUNTS
+            if level.metrics.get(name)
+        )
+        title = f"d = {level.level:g}" + (f": {counts}" if counts else "")
+        segmentation(found, primitives, truth=sweep.truth, ax=ax, title=title)
     return panels
+
+
+_COUNTS = (("true_positives", "TP"), ("false_positives", "FP"), ("false_negatives", "FN"))
