@@ -183,6 +183,14 @@ def test_segment_reconstructions_two_lines_per_segment(results: ExperimentResult
     _render(ax)
     assert len(ax.lines) == 2 * len(paths)
     assert len(ax.texts) == len(paths)
+    # Each cell has its own scale, so each says its RMS; their mean is the table's value.
+    texts = [t.get_text() for t in ax.texts]
+    assert all(
+        t.startswith(p.name) and t.endswith(" px)") for t, p in zip(texts, paths, strict=True)
+    )
+    values = [float(t.rsplit("(", 1)[1].split()[0]) for t in texts]
+    stream = results.training.streams["left"]
+    assert np.mean(values) == pytest.approx(stream.segment_rms["scaled"], abs=0.05)
 
 
 @pytest.mark.parametrize("metric", ["rms", "segment_rms", "validity"])

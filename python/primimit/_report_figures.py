@@ -249,7 +249,8 @@ def _segment_figure(m: MotionResult, mode: str) -> _Shown:
         "fig10",
         "Fig. 10: each valid segment's own reconstruction",
         "Solid: the input over the frames the segment's reconstruction spans;"
-        f" dotted: the reconstruction ({mode} mode). Each cell is scaled to fit.",
+        f" dotted: the reconstruction ({mode} mode). Each cell is scaled to fit, so each"
+        " gives its RMS against the input (px); their mean is the per-stream table's seg. RMS.",
         fig,
     )
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from .._typing import ArrayLike
 from .._validate import as_float_array, as_trajectory, check_choice
+from ..evaluate import rms
 from ._common import axes, image_axes
 
 if TYPE_CHECKING:
@@ -89,11 +90,15 @@ def segment_reconstructions(
     *,
     columns: int = 6,
     title: str | None = None,
+    units: str = "px",
 ) -> Axes:
     """Draw each valid segment's own reconstruction against the input (the paper's Fig. 10).
 
     Each segment gets a cell: the input over the frames its path spans (solid) and the
-    path (dotted), both scaled by the input's extent there, y down.
+    path (dotted), both scaled by the input's extent there, y down. Since every cell has
+    its own scale, each is labelled with its RMS against the input
+    (:func:`primimit.evaluate.rms`, in ``units``); their mean is
+    :func:`primimit.evaluate.segment_path_rms`.
 
     Parameters
     ----------
@@ -109,11 +114,13 @@ def segment_reconstructions(
         Cells per row.
     title : str, optional
         Axes title.
+    units : str, default "px"
+        The paths' unit, for the cells' RMS labels.
 
     Returns
     -------
     matplotlib Axes
-        Two lines per segment.
+        Two lines and one label per segment.
     """
     ax = axes(ax, (10.0, 4.0))
     x = as_trajectory(trajectory, "trajectory", allow_nan=True)
@@ -140,7 +147,9 @@ def segment_reconstructions(
                 linewidth=1.0,
             )
         name = getattr(item, "name", "") or getattr(getattr(item, "segment", None), "name", "")
-        ax.text(col, row - 0.5, str(name), ha="center", va="bottom", fontsize=6)
+        error = rms(original, path)
+        label = f"{name} ({error:.1f} {units.replace('_', ' ')})".lstrip()
+        ax.text(col, row - 0.5, label, ha="center", va="bottom", fontsize=6)
     rows = max(1, -(-len(items) // columns))
     ax.set_xlim(-0.6, columns - 0.4)
     ax.set_ylim(rows - 0.4, -0.6)
