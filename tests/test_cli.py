@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -324,3 +325,26 @@ def test_the_json_files_say_which_joint_each_arm_followed(tmp_path: Path) -> Non
     assert main(["imitate", str(table), "--out", str(tmp_path / "robot")]) == 0
     summary = json.loads((tmp_path / "robot" / "imitation.json").read_text())
     assert summary["endpoint"] == expected
+
+
+def test_demo_table_gives_both_arms_robot_rms(capsys: pytest.CaptureFixture[str]) -> None:
+    # The column was the worse arm's RMS beside a mean-of-arms reconstruction RMS, unsaid.
+    from types import SimpleNamespace
+
+    from primimit.cli import _print_results
+    from primimit.experiment import paper_experiment
+
+    def fake_actuate(via_points: Mapping[str, np.ndarray], *, fps: float) -> Any:
+        hands = {
+            arm: v + np.array([0.0, 0.0, 0.01 if arm == "left" else 0.02])
+            for arm, v in via_points.items()
+        }
+        return SimpleNamespace(hand_positions=hands, targets=via_points)
+
+    results = paper_experiment(
+        motions=("egyptian",), sweep_levels=(0.0,), sweep_seeds=1, imitator=fake_actuate
+    )
+    _print_results(results)
+    header, *rows = capsys.readouterr().out.splitlines()[1:]
+    assert header.endswith("robot RMS cm L/R")
+    assert rows[-1].split()[0] == "egyptian" and rows[-1].endswith("1.00/2.00")

@@ -229,20 +229,20 @@ def _print_results(results: Any) -> None:
     print(f"classifier: {results.parameters.get('mode', 'paper')}")
     print(
         f"{'motion':<18}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
-        f"{'RMS Eq.7 px':>13}{'robot RMS cm':>14}"
+        f"{'RMS Eq.7 px':>13}{'robot RMS cm L/R':>18}"
     )
     for m in results.motions:
         v = Validity(0, 0, 0, 0)
         for stream in m.streams.values():
             v = v + stream.validity
         scaled = [s.reconstruction_rms.get("scaled", float("nan")) for s in m.streams.values()]
-        robot = float("nan")
-        if m.robot is not None and m.robot.tracking_rms:
-            robot = 100 * max(m.robot.tracking_rms.values())
+        # Both arms, as the report's table: the worse arm alone read as the motion's RMS.
+        rms = {} if m.robot is None else m.robot.tracking_rms
+        robot = "/".join(f"{100 * rms.get(arm, float('nan')):.2f}" for arm in ("left", "right"))
         print(
             f"{m.name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
             f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{sum(scaled) / len(scaled):>13.1f}{robot:>14.2f}"
+            f"{sum(scaled) / len(scaled):>13.1f}{robot:>18}"
         )
 
 
