@@ -66,6 +66,36 @@ def test_imitation_holds_through_a_long_tracker_gap_and_counts_it(tmp_path: Path
 
 
 @pytest.mark.filterwarnings(OUT_OF_REACH)
+def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path) -> None:
+    # imitate drew only the robot: nothing showed how far the reconstruction it drives
+    # (about one shoulder width on a Kinect take) is from the recording, nor the segments.
+    pytest.importorskip("matplotlib")
+    from primimit import PrimitiveSet, classify_body
+    from primimit._imitation_figure import reconstruction_figure
+    from primimit.evaluate import rms
+    from primimit.pipeline import streams_from_file
+    from primimit.reconstruction import reconstruct
+
+    table = _tracked_figure(tmp_path / "rec.npz", gap=slice(200, 260))
+    _imitate(table, tmp_path / "robot")
+    assert (tmp_path / "robot" / "reconstruction.png").read_bytes().startswith(b"\x89PNG")
+
+    streams = streams_from_file(table)
+    ps = PrimitiveSet.default()
+    found = classify_body(streams.endpoints, ps, nan="split")
+    paths = {a: reconstruct(streams.endpoints[a], c, ps, mode="scaled") for a, c in found.items()}
+    fig = reconstruction_figure(streams, found, paths, "scaled")
+    left, _right, segments = fig.axes
+    assert left.get_xlabel() == "x (shoulder width)"
+    assert left.get_title() == f"left end-point: {len(found['left'].valid)} valid segments"
+    legend = left.get_legend()
+    assert legend is not None
+    error = rms(streams.endpoints["left"], paths["left"])
+    assert legend.get_texts()[1].get_text() == f"scaled (RMS {error:.2f} shoulder width)"
+    assert len(segments.lines) == sum(len(c.valid) for c in found.values())
+
+
+@pytest.mark.filterwarnings(OUT_OF_REACH)
 def test_imitation_blends_segment_junctions_by_default(tmp_path: Path) -> None:
     # Eq. 7's laid paths start at the input but end wherever the description's shape took
     # them: the average stepped where segments start and end, and the controller clipped

@@ -1,8 +1,8 @@
-"""``primimit imitate``'s figure: the robot's hand paths, written as ``hand_paths.png``.
+"""``primimit imitate``'s figures: ``reconstruction.png`` and ``hand_paths.png``.
 
-Kept out of :mod:`primimit.cli` (which only calls :func:`save_hand_paths`) so that the
-command stays short; matplotlib is imported only here, and the figure is skipped when it is
-missing.
+Kept out of :mod:`primimit.cli` (which only calls :func:`save_figures`) so that the
+command stays short; matplotlib is imported only here, and the figures are skipped when it
+is missing.
 """
 
 from __future__ import annotations
@@ -17,23 +17,83 @@ import numpy as np
 
 from ._fileio import write_atomic
 from ._typing import FloatArray
+from .evaluate import rms
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["hand_paths_figure", "save_hand_paths"]
+    from .classification import Classification
+    from .pipeline import Streams
+
+__all__ = ["hand_paths_figure", "reconstruction_figure", "save_figures"]
 
 
-def save_hand_paths(
-    imitation: Any, via_points: Mapping[str, FloatArray], path: Path, *, source: str
-) -> Path | None:
-    """Write :func:`hand_paths_figure` as a PNG; None (nothing written) without matplotlib."""
+def save_figures(
+    out: Path,
+    streams: Streams,
+    found: Mapping[str, Classification],
+    paths: Mapping[str, FloatArray],
+    mode: str,
+    imitation: Any,
+    via_points: Mapping[str, FloatArray],
+) -> list[Path]:
+    """Write both figures into ``out``; nothing (an empty list) without matplotlib."""
     if importlib.util.find_spec("matplotlib") is None:
-        return None
-    fig = hand_paths_figure(imitation, via_points, source=source)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
-    return write_atomic(path, buffer.getvalue())
+        return []
+    figures = {
+        "reconstruction.png": reconstruction_figure(streams, found, paths, mode),
+        "hand_paths.png": hand_paths_figure(imitation, via_points, source=streams.source),
+    }
+    written = []
+    for name, fig in figures.items():
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=100)
+        written.append(write_atomic(out / name, buffer.getvalue()))
+    return written
+
+
+def _figure(width: float, height: float, cols: int) -> tuple[Figure, list[Any]]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, list(fig.subplots(1, cols, squeeze=False)[0])
+
+
+def reconstruction_figure(
+    streams: Streams,
+    found: Mapping[str, Classification],
+    paths: Mapping[str, FloatArray],
+    mode: str,
+) -> Figure:
+    """Per arm the input against the reconstruction the robot was given, then the segments.
+
+    Each arm's panel is in the streams' units (pixels, or a recording's shoulder widths),
+    y down, its legend giving the reconstruction's RMS against the input; the last panel
+    is both arms' valid segments at their descriptions' indices (a tick where each starts).
+    """
+    from .plot import reconstruction, segmentation
+
+    arms = sorted(paths)
+    fig, axes = _figure(4.6 * (len(arms) + 1), 4.6, len(arms) + 1)
+    unit = streams.units.replace("_", " ")
+    primitives = None
+    for ax, arm in zip(axes, arms, strict=False):
+        error = rms(streams.endpoints[arm], paths[arm])
+        reconstruction(
+            streams.endpoints[arm],
+            {f"{mode} (RMS {error:.2f} {unit})": paths[arm]},
+            ax=ax,
+            title=f"{arm} end-point: {len(found[arm].valid)} valid segments",
+            units=streams.units,
+        )
+        primitives = found[arm].primitives
+    if primitives is not None:
+        valid = [s for arm in arms for s in found[arm].valid]
+        segmentation(valid, primitives, ax=axes[-1], title="valid segments, both arms")
+    fig.suptitle(f"{Path(streams.source).name}: classification and reconstruction", fontsize=9)
+    return fig
 
 
 def hand_paths_figure(
@@ -45,20 +105,15 @@ def hand_paths_figure(
     and how many via-point frames lay beyond the robot's reach (moved to its edge): the
     numbers of ``imitation.json``, beside the picture that shows where they come from.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     from .plot import robot_hand_paths
 
-    fig = Figure(figsize=(6.4, 5.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
+    fig, (ax,) = _figure(6.4, 5.0, 1)
     robot_hand_paths(imitation.hand_positions, imitation.targets, ax=ax, requested=via_points)
     n = {arm: int(np.shape(v)[0]) for arm, v in via_points.items()}
     numbers = "".join(
-        f"\n{arm} hand: RMS {100 * rms:.2f} cm to its targets,"
+        f"\n{arm} hand: RMS {100 * value:.2f} cm to its targets,"
         f" {imitation.unreachable_frames.get(arm, 0)} of {n.get(arm, 0)} frames out of reach"
-        for arm, rms in sorted(imitation.tracking_rms.items())
+        for arm, value in sorted(imitation.tracking_rms.items())
     )
     ax.set_title(f"{Path(source).name}: the robot's hands from the front{numbers}", fontsize=8)
     ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=3)

@@ -348,7 +348,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_imitate(args: argparse.Namespace) -> int:
-    from ._imitation_figure import save_hand_paths
+    from ._imitation_figure import save_figures
     from .actuation import Torso, actuate
     from .export import write_bvh, write_joint_csv
     from .reconstruction import reconstruct
@@ -414,7 +414,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "clipped_steps": imitation.clipped_steps,
     }
     write_atomic(out / "imitation.json", _strict_json(summary))
-    save_hand_paths(imitation, via, out / "hand_paths.png", source=streams.source)
+    save_figures(out, streams, results, paths, args.reconstruction, imitation, via)
     print(_table(results))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
     print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")
