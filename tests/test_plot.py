@@ -173,6 +173,19 @@ def test_reconstruction_labels_the_paths_units() -> None:
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("x (px)", "y (px, down)")
 
 
+def test_reconstruction_styles_a_mode_by_its_name() -> None:
+    # imitate draws the scaled path alone: it came out orange dashed, basic's style.
+    from matplotlib.colors import to_rgba
+
+    path = np.column_stack([np.linspace(0, 1, 20), np.linspace(0, 0.5, 20)])
+    ax = plot.reconstruction(path, {"scaled (RMS 1.14 px)": path})
+    assert to_rgba(ax.lines[1].get_color()) == to_rgba("tab:blue")
+    assert ax.lines[1].get_linestyle() == ":"
+    ax = plot.reconstruction(path, {"basic": path, "scaled": path, "mine": path})
+    colours = [to_rgba(ln.get_color()) for ln in ax.lines[1:]]
+    assert colours == [to_rgba(c) for c in ("tab:orange", "tab:blue", "tab:green")]
+
+
 def test_segment_reconstructions_two_lines_per_segment(results: ExperimentResults) -> None:
     trace = results.training.streams["left"].trace
     assert trace is not None

@@ -44,7 +44,9 @@ def reconstruction(
         The input end-point path (image-plane axes, y down: pixels for the synthetic
         performer, shoulder widths for a recording's streams).
     reconstructions : mapping of str to array_like of shape (n_frames, 2)
-        Label to reconstructed path (e.g. ``{"basic": ..., "scaled": ...}``).
+        Label to reconstructed path (e.g. ``{"basic": ..., "scaled": ...}``). A label
+        starting with a mode's name takes that mode's style (basic orange dashed, scaled
+        blue dotted, as in :func:`evaluation_bars`); others take these in order.
     ax : matplotlib Axes, optional
         Where to draw; a new figure if None.
     title : str, optional
@@ -62,14 +64,17 @@ def reconstruction(
     x = as_trajectory(trajectory, "trajectory", allow_nan=True)
     ax.plot(x[:, 0], x[:, 1], color="black", linewidth=1.2, label="input")
     styles = ["--", ":", "-."]
-    colours = _MODE_COLOURS
     for k, (label, path) in enumerate(reconstructions.items()):
         r = as_trajectory(path, f"reconstructions[{label!r}]", allow_nan=True)
+        # A mode's style follows its name ("scaled ..." is blue wherever it is drawn,
+        # alone or after "basic"); other labels take the styles in order.
+        word = label.split(" ", 1)[0]
+        style = _MODES.index(word) if word in _MODES else k % 3
         ax.plot(
             r[:, 0],
             r[:, 1],
-            linestyle=styles[k % 3],
-            color=colours[k % 3],
+            linestyle=styles[style],
+            color=_MODE_COLOURS[style],
             linewidth=1.0,
             label=label,
         )
