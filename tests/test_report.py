@@ -105,6 +105,27 @@ def test_reconstruction_legends_carry_the_tables_rms(
     assert texts == ["input"] + [f"{mode} (RMS {rms[mode]:.1f} px)" for mode in results.modes]
 
 
+def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Path]) -> None:
+    # Fig. 12 mixed both arms' segments and truth in one panel: the still left hand's 28
+    # false positives of the throwing motion looked like the right hand's.
+    from primimit._report_figures import _figures
+
+    results, _ = demo
+    (throwing,) = [m for m in results.tests if m.name == "throwing"]
+    fig = {s.key: s for s in _figures(results)}["recon-throwing"].figure
+    assert len(fig.axes) == 4  # per arm: the paths above, the segments below
+    for ax, arm in zip(fig.axes[2:], ("left", "right"), strict=True):
+        stream = throwing.streams[arm]
+        truth = [t for t in throwing.truth if t.arm == arm and t.kind in ("line", "circle", "arc")]
+        assert len(ax.lines) == len(stream.valid)
+        assert len(ax.patches) == len(truth)
+        v = stream.validity
+        assert ax.get_title() == (
+            f"{arm} end-point: {len(stream.valid)} valid segments, TP {v.true_positives},"
+            f" FP {v.false_positives}, FN {v.false_negatives}"
+        )
+
+
 def test_report_states_parameters_version_and_numbers(
     demo: tuple[ExperimentResults, Path],
 ) -> None:

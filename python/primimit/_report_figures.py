@@ -193,30 +193,38 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
     for m in results.motions:
         arms = sorted(m.streams)
         traced = all(m.streams[a].trace is not None for a in arms)
-        fig, ax = _figure(13, 4.2, 1, len(arms) + 1)
-        if traced:
-            for k, arm in enumerate(arms):
-                trace = m.streams[arm].trace
-                assert trace is not None  # checked above
+        # One column per arm: its path above, its own segments against its own truth
+        # below (both arms in one panel hid which hand the false positives came from).
+        fig, ax = _figure(6.5 * len(arms), 7.6 if traced else 3.4, 1 + traced, len(arms))
+        for k, arm in enumerate(arms):
+            stream = m.streams[arm]
+            if stream.trace is not None and traced:
                 # Each path's RMS in its legend: the tables' number beside its picture.
-                rms = m.streams[arm].reconstruction_rms
                 labelled = {
-                    f"{mode} (RMS {rms.get(mode, np.nan):.1f} px)": path
-                    for mode, path in trace.reconstructions.items()
+                    f"{mode} (RMS {stream.reconstruction_rms.get(mode, np.nan):.1f} px)": path
+                    for mode, path in stream.trace.reconstructions.items()
                 }
                 plot.reconstruction(
-                    trace.trajectory, labelled, ax=ax[0, k], title=f"{arm} end-point"
+                    stream.trace.trajectory, labelled, ax=ax[0, k], title=f"{arm} end-point"
                 )
-        found = [s for a in arms for s in m.streams[a].valid]
-        plot.segmentation(found, ps, truth=m.truth, ax=ax[0, -1], title="valid segments vs truth")
+            v = stream.validity
+            plot.segmentation(
+                stream.valid,
+                ps,
+                truth=[t for t in m.truth if t.arm == arm],
+                ax=ax[-1, k],
+                title=f"{arm} end-point: {len(stream.valid)} valid segments, TP"
+                f" {v.true_positives}, FP {v.false_positives}, FN {v.false_negatives}",
+            )
         figno = "Fig. 8" if m.name == "training" else "Fig. 12"
         yield _Shown(
             f"recon-{m.name}",
             f"{figno}: {m.name}",
-            "Input path (black) and reconstructions (basic, and positioned and scaled"
-            " by Eq. 7), each with its whole-motion RMS against the input; right, the"
-            " valid segments of both arms (a tick where each starts) against the truth"
-            " (shaded by kind where the truth has no description of its own)." + note,
+            "Per arm, above: the input path (black) and the reconstructions (basic, and"
+            " positioned and scaled by Eq. 7), each with its whole-motion RMS against the"
+            " input; below: that arm's valid segments (a tick where each starts) against"
+            " its truth (grey bars, or spans shaded by kind where the truth has no"
+            " description of its own)." + note,
             fig,
         )
         if m.name == "training" and traced and available:
