@@ -55,6 +55,10 @@ def test_responses_heat_map_from_a_classification_and_from_results(
     assert shown is not None and shown.shape == (24, motion.n_frames - 1)
     ax = plot.responses(results.training.streams["left"], primitives=results.primitives)
     assert len(ax.images) == 1
+    # Rows are grouped by arm and kind; each says its index, the Q(t) of the other figures.
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert sorted(labels) == sorted(f"{n} ({i})" for i, n in enumerate(ps.names))
+    assert labels[1] == f"left_down ({ps.names.index('left_down')})"
     with pytest.raises(ParameterError, match="keep_responses"):
         plot.responses(primimit.classify(motion.endpoints["left"], ps))
     with pytest.raises(ParameterError, match="primitives"):

@@ -77,7 +77,8 @@ def responses(
     """Draw ``R_i(t)`` of one stream as a heat map (the paper's Fig. 6, right).
 
     Rows are descriptions grouped by arm (the paper's two columns), then lines, circles
-    and arcs; a white line separates the arms. Colours are logarithmic; where a
+    and arcs, each labelled with its name and its index in the set (the ``Q(t)`` of
+    :func:`active_description`); a white line separates the arms. Colours are logarithmic; where a
     description does not fit (``R = 0``) the cell is blank. One image and a colour bar.
 
     Parameters
@@ -126,7 +127,9 @@ def responses(
         extent=(-0.5, matrix.shape[1] - 0.5, len(order) - 0.5, -0.5),
     )
     ax.figure.colorbar(image, ax=ax, label="$R_i(t)$ (log scale)")
-    ax.set_yticks(range(len(order)), [ps.names[i] for i in order], fontsize=6)
+    # Each row's index too: Q(t) and the stair plots number descriptions in the set's
+    # order, these rows are grouped by arm and kind.
+    ax.set_yticks(range(len(order)), [f"{ps.names[i]} ({i})" for i in order], fontsize=6)
     arms = [ps.arms[i] for i in order]
     for k in range(1, len(arms)):
         if arms[k] != arms[k - 1]:
