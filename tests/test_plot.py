@@ -310,6 +310,8 @@ def test_robot_hand_paths_two_lines_per_arm() -> None:
     _render(ax)
     assert len(ax.lines) == 4
     np.testing.assert_allclose(np.asarray(ax.lines[0].get_xdata()), targets["left"][:, 1])
+    # They are targets, moved inside the reach where the via-points are not: not named so.
+    assert [ln.get_label() for ln in ax.lines[:2]] == ["left targets", "left hand"]
     with pytest.raises(ShapeError):
         plot.robot_hand_paths({"left": np.zeros((5, 2))}, {})
 

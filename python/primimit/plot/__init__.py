@@ -19,7 +19,7 @@ reconstruction            reconstructions against the input path (Fig. 8, 12)
 segment_reconstructions   each valid segment's own reconstruction (Fig. 10)
 evaluation_bars           whole-motion RMS, per-segment RMS, validity (Fig. 9)
 noise_sweep               metrics against the distortion level, mean and spread
-robot_hand_paths          the robot's hand paths against the via-points
+robot_hand_paths          the robot's hand paths against their targets (and the via-points)
 torso_frame               one frame of the torso's stick figure from the front
 torso_animation           the stick figure over time, as a GIF
 ========================  ==============================================================

@@ -25,7 +25,7 @@ def robot_hand_paths(
     *,
     requested: Mapping[str, ArrayLike] | None = None,
 ) -> Axes:
-    """Draw the robot's hand paths against the via-points, from the front (y against z).
+    """Draw the robot's hand paths against their targets, from the front (y against z).
 
     Parameters
     ----------
@@ -39,7 +39,8 @@ def robot_hand_paths(
     requested : mapping of str to array_like of shape (m, 3), optional
         Per arm, the via-points as given to ``primimit.actuate``, before that move: drawn
         in grey under the rest, so that what the robot could not reach shows. With them the
-        ``targets`` are labelled "targets (within reach)".
+        ``targets`` are labelled "targets (within reach)", else "targets" (never
+        "via-points": where the via-points lie beyond reach, the targets are not them).
 
     Returns
     -------
@@ -59,7 +60,7 @@ def robot_hand_paths(
             linestyle=":" if arm == "right" else "-",
             label=f"{arm} via-points requested",
         )
-    reached = "targets (within reach)" if requested else "via-points"
+    reached = "targets (within reach)" if requested else "targets"
     for arm in sorted(set(hand_positions) | set(targets)):
         colour = colours.get(arm, "tab:purple")
         if arm in targets:
