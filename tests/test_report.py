@@ -126,6 +126,24 @@ def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Pa
         )
 
 
+def test_captions_say_what_to_read(demo: tuple[ExperimentResults, Path]) -> None:
+    # Fig. 6 and 7 were captioned "brighter is a closer match" and "crosses are lines":
+    # nothing said what a reader should see in them.
+    from primimit._report_figures import _figures
+
+    results, _ = demo
+    captions = {s.key: s.caption for s in _figures(results)}
+    assert "a dot where each starts" in captions["fig6-descriptions"]
+    assert "one bright mark per row" in captions["fig6-responses"]  # seed 0: exact matches
+    assert "index in the set" in captions["fig6-responses"]
+    assert "the stairs of the training order" in captions["fig7"]
+    assert "the spikes are exact matches" in captions["fig7"]
+    other = paper_experiment(seed=1, motions=(), sweep_levels=(0.0,), sweep_seeds=1)
+    captions = {s.key: s.caption for s in _figures(other)}
+    assert "bright mark" not in captions["fig6-responses"]  # another performance
+    assert "exact" not in captions["fig7"]
+
+
 def test_report_states_parameters_version_and_numbers(
     demo: tuple[ExperimentResults, Path],
 ) -> None:

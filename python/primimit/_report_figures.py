@@ -61,9 +61,21 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
     yield _Shown(
         "fig6-descriptions",
         "Fig. 6 (left): the primitive descriptions",
-        f"The {len(ps)} descriptions' unit gradients, unravelled from the origin and"
-        " scaled into a cell each (lines, circles, arcs left to right).",
+        f"The {len(ps)} descriptions' unit gradients, unravelled from the origin (a dot"
+        " where each starts) and scaled into a cell each, y down as in the image: lines"
+        " (blue), circles (red), arcs (green) left to right, one row per arm.",
         fig,
+    )
+    # Seed 0's training motion is the performance the default set was cut from: each
+    # description then matches its own segment exactly (R = l / eps), which the captions
+    # say only when the responses show it.
+    exact = left.trace is not None and bool(np.any(left.trace.best_response > 1e9))
+    exact_note = (
+        f" The descriptions were cut from this performance: each of the {left.arm} arm's"
+        " matches its own segment exactly (R = l / eps, about 1e10), one bright mark per"
+        " row, in training order."
+        if exact
+        else ""
     )
     if traced and left.trace is not None and left.trace.responses is not None:
         fig, ax = _figure(12, 5)
@@ -72,7 +84,9 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
             "fig6-responses",
             "Fig. 6 (right): responses R_i(t)",
             f"Responses of the training motion's {left.arm} end-point to every"
-            " description; brighter is a closer match.",
+            " description (rows by arm and kind, each with its index in the set; log"
+            " colours, blank where a description no longer fits); brighter is a closer"
+            " match." + exact_note,
             fig,
         )
     if traced:
@@ -90,7 +104,12 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
         yield _Shown(
             "fig7",
             "Fig. 7: L(t) and Q(t) of the training motion",
-            "Crosses are lines, circles circles, triangles arcs.",
+            f"Top: L(t), the {left.arm} end-point's winning response (log axis"
+            + ("; the spikes are exact matches" if exact else "")
+            + "), its valid segments shaded by kind. Then Q(t), the"
+            " index of the winning description (crosses lines, circles circles, triangles"
+            " arcs), cluttered between primitives as the paper says, and for each arm Q(t)"
+            " inside valid segments only: the stairs of the training order.",
             fig,
         )
     fig, ax = _figure(10, 4.2)
