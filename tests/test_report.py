@@ -14,6 +14,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 pytest.importorskip("matplotlib")
@@ -124,6 +125,29 @@ def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Pa
             f"{arm} end-point: {len(stream.valid)} valid segments, TP {v.true_positives},"
             f" FP {v.false_positives}, FN {v.false_negatives}"
         )
+
+
+def test_both_arms_paths_share_one_scale(demo: tuple[ExperimentResults, Path]) -> None:
+    # Autoscaled, throwing's still left hand (3 px RMS) filled its panel as the throwing
+    # right hand did, and its tracker jitter read as motion.
+    from primimit._report_figures import _figures
+
+    results, _ = demo
+    fig = {s.key: s for s in _figures(results)}["recon-throwing"].figure
+    fig.canvas.draw()
+    left, right = fig.axes[:2]
+    spans = [(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim())) for ax in (left, right)]
+    assert spans[0] == pytest.approx(spans[1])
+    assert left.yaxis_inverted() and right.yaxis_inverted()
+    (throwing,) = [m for m in results.tests if m.name == "throwing"]
+    trace = throwing.streams["right"].trace
+    assert trace is not None
+    assert spans[1][0] >= np.nanmax(np.ptp(trace.trajectory, axis=0))  # the wider arm fits
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    for ax in (left, right):
+        legend = ax.get_legend()
+        assert legend is not None
+        assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
 
 
 def test_captions_say_what_to_read(demo: tuple[ExperimentResults, Path]) -> None:

@@ -226,6 +226,8 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
                 plot.reconstruction(
                     stream.trace.trajectory, labelled, ax=ax[0, k], title=f"{arm} end-point"
                 )
+            if k == len(arms) - 1 and traced:
+                _same_scale(list(ax[0]), [m.streams[a].trace for a in arms])
             v = stream.validity
             plot.segmentation(
                 stream.valid,
@@ -241,13 +243,41 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
             f"{figno}: {m.name}",
             "Per arm, above: the input path (black) and the reconstructions (basic, and"
             " positioned and scaled by Eq. 7), each with its whole-motion RMS against the"
-            " input; below: that arm's valid segments (a tick where each starts) against"
-            " its truth (grey bars, or spans shaded by kind where the truth has no"
-            " description of its own)." + note,
+            " input, both arms at one pixel scale; below: that arm's valid segments (a"
+            " tick where each starts) against its truth (grey bars, or spans shaded by"
+            " kind where the truth has no description of its own)." + note,
             fig,
         )
         if m.name == "training" and traced and available:
             yield _segment_figure(m, results.modes[-1])
+
+
+def _same_scale(panels: Sequence[Any], traces: Sequence[Any]) -> None:
+    """Give the arms' path panels one pixel span, each centred on its own paths.
+
+    Autoscaled, a hand that holds still filled its panel as a moving one did (the throwing
+    motion's left hand: 60 px against the right's 300), and its tracker jitter read as
+    motion.
+    """
+    boxes = []
+    for trace in traces:
+        points = np.concatenate(
+            [trace.trajectory[:, :2], *(p[:, :2] for p in trace.reconstructions.values())]
+        )
+        finite = points[np.isfinite(points).all(axis=1)]
+        if finite.size:
+            boxes.append((finite.min(axis=0), finite.max(axis=0)))
+    if len(boxes) != len(panels):
+        return
+    span = 1.05 * max(float(np.max(high - low)) for low, high in boxes) or 1.0
+    for ax, (low, high) in zip(panels, boxes, strict=True):
+        cx, cy = (low + high) / 2
+        ax.set_xlim(cx - span / 2, cx + span / 2)
+        ax.set_ylim(cy + span / 2, cy - span / 2)  # y down
+        ax.set_aspect("equal", adjustable="box")  # the limits stay; the box is square
+        # Beside the square box, where the wide figure has room: inside it, the legend
+        # covered the paths of whichever arm fills its span.
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
 
 
 def _segment_figure(m: MotionResult, mode: str) -> _Shown:
