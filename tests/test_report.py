@@ -162,6 +162,8 @@ def test_captions_say_what_to_read(demo: tuple[ExperimentResults, Path]) -> None
     assert "index in the set" in captions["fig6-responses"]
     assert "the stairs of the training order" in captions["fig7"]
     assert "the spikes are exact matches" in captions["fig7"]
+    assert "d = 5, 15" in captions["fig9"] and "FN the truth segments" in captions["fig9"]
+    assert "targets" in {s.key: s.title for s in _figures(results)}["robot"]
     other = paper_experiment(seed=1, motions=(), sweep_levels=(0.0,), sweep_seeds=1)
     captions = {s.key: s.caption for s in _figures(other)}
     assert "bright mark" not in captions["fig6-responses"]  # another performance

@@ -147,14 +147,17 @@ def _figures(results: ExperimentResults) -> Iterator[_Shown]:
         fig,
     )
     yield from _reconstruction_figures(results)
+    levels = ", ".join(f"{d:g}" for d in results.parameters.get("distortion_levels", []))
     fig, ax = _figure(13, 3.6, 1, 3)
     for k, metric in enumerate(("rms", "segment_rms", "validity")):
         plot.evaluation_bars(results, metric=metric, ax=ax[0, k])
     yield _Shown(
         "fig9",
         "Fig. 9: evaluation per motion",
-        "Whole-motion RMS against the input (reconstructions and the distortions),"
-        " mean per-segment RMS, and segment validity (counts over both arms).",
+        "Whole-motion RMS against the input (reconstructions, and in grey the distortions"
+        f" d = {levels} the paper compares them with), mean per-segment RMS, and segment"
+        " validity over both arms: TP + FP are the valid segments found, FN the truth"
+        " segments none of them matched.",
         fig,
     )
     sweep = results.sweep
@@ -194,7 +197,7 @@ def _robot_figures(results: ExperimentResults) -> Iterator[_Shown]:
         panel.set_title(m.name, fontsize=9)
     yield _Shown(
         "robot",
-        "The robot's hand paths against the via-points",
+        "The robot's hand paths against their targets",
         "Seen from the front (the robot's y against z, metres): dashed, the hands' targets"
         " (the retargeted reconstruction, moved to the edge of the robot's reach where it"
         " lies beyond; the table counts those frames); solid, the simulated hands.",
