@@ -77,13 +77,18 @@ def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path
     from primimit.reconstruction import reconstruct
 
     table = _tracked_figure(tmp_path / "rec.npz", gap=slice(200, 260))
-    _imitate(table, tmp_path / "robot")
+    summary = _imitate(table, tmp_path / "robot")
     assert (tmp_path / "robot" / "reconstruction.png").read_bytes().startswith(b"\x89PNG")
 
     streams = streams_from_file(table)
     ps = PrimitiveSet.default()
     found = classify_body(streams.endpoints, ps, nan="split")
-    paths = {a: reconstruct(streams.endpoints[a], c, ps, mode="scaled") for a, c in found.items()}
+    paths = {  # as imitate reconstructs, gaps kept
+        a: reconstruct(streams.endpoints[a], c, ps, mode="scaled", blend=10)
+        for a, c in found.items()
+    }
+    for a, path in paths.items():
+        path[~np.isfinite(streams.endpoints[a]).all(axis=1)] = np.nan
     fig = reconstruction_figure(streams, found, paths, "scaled")
     left, _right, segments = fig.axes
     assert left.get_xlabel() == "x (shoulder width)"
@@ -92,6 +97,9 @@ def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path
     assert legend is not None
     error = rms(streams.endpoints["left"], paths["left"])
     assert legend.get_texts()[1].get_text() == f"scaled (RMS {error:.2f} shoulder width)"
+    # ... and imitation.json has the same number, in the same units
+    assert summary["units"] == "shoulder_width"
+    assert summary["reconstruction_rms"]["left"] == pytest.approx(error)
     assert len(segments.lines) == sum(len(c.valid) for c in found.values())
 
 

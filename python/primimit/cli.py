@@ -350,6 +350,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_imitate(args: argparse.Namespace) -> int:
     from ._imitation_figure import save_figures
     from .actuation import Torso, actuate
+    from .evaluate import rms
     from .export import write_bvh, write_joint_csv
     from .reconstruction import reconstruct
     from .retarget import RobotProportions, retarget
@@ -404,6 +405,9 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "mirror": bool(args.mirror),
         "engine": torso.engine,
         "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
+        # reconstruction.png's numbers: how far the via-points' source is from the input
+        "units": streams.units,
+        "reconstruction_rms": {arm: rms(streams.endpoints[arm], p) for arm, p in paths.items()},
         "tracking_rms_m": imitation.tracking_rms,
         "unreachable_frames": imitation.unreachable_frames,
         "max_saturation_m": imitation.max_saturation_m,
