@@ -103,6 +103,25 @@ def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path
     assert len(segments.lines) == sum(len(c.valid) for c in found.values())
 
 
+def test_imitate_draws_3d_streams_from_the_front() -> None:
+    # 3-D streams (forward, left, up) were drawn forward against left, upside down.
+    pytest.importorskip("matplotlib")
+    from types import SimpleNamespace
+
+    from primimit import PrimitiveSet
+    from primimit._imitation_figure import reconstruction_figure
+
+    t = np.linspace(0, 2 * np.pi, 50)
+    path = np.column_stack([np.full(50, 0.3), np.cos(t), 1 + np.sin(t)])
+    streams = SimpleNamespace(endpoints={"left": path}, units="shoulder_width", source="a.c3d")
+    found = {"left": SimpleNamespace(valid=(), primitives=PrimitiveSet.default())}
+    fig = reconstruction_figure(streams, found, {"left": path + 0.1}, "scaled")  # type: ignore[arg-type]
+    ax = fig.axes[0]
+    np.testing.assert_allclose(np.asarray(ax.lines[0].get_xdata()), path[:, 1])
+    np.testing.assert_allclose(np.asarray(ax.lines[0].get_ydata()), -path[:, 2])
+    assert ax.yaxis_inverted()  # up on the page is up for the performer
+
+
 @pytest.mark.filterwarnings(OUT_OF_REACH)
 def test_imitation_blends_segment_junctions_by_default(tmp_path: Path) -> None:
     # Eq. 7's laid paths start at the input but end wherever the description's shape took

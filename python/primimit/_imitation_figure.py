@@ -70,7 +70,8 @@ def reconstruction_figure(
     """Per arm the input against the reconstruction the robot was given, then the segments.
 
     Each arm's panel is in the streams' units (pixels, or a recording's shoulder widths),
-    y down, its legend giving the reconstruction's RMS against the input; the last panel
+    seen from the front, y down (3-D streams by their left and up axes), its legend
+    giving the reconstruction's RMS against the input (in all its dimensions); the last panel
     is both arms' valid segments at their descriptions' indices (a tick where each starts).
     """
     from .plot import reconstruction, segmentation
@@ -82,8 +83,8 @@ def reconstruction_figure(
     for ax, arm in zip(axes, arms, strict=False):
         error = rms(streams.endpoints[arm], paths[arm])
         reconstruction(
-            streams.endpoints[arm],
-            {f"{mode} (RMS {error:.2f} {unit})": paths[arm]},
+            _front(streams.endpoints[arm]),
+            {f"{mode} (RMS {error:.2f} {unit})": _front(paths[arm])},
             ax=ax,
             title=f"{arm} end-point: {len(found[arm].valid)} valid segments",
             units=streams.units,
@@ -94,6 +95,17 @@ def reconstruction_figure(
         segmentation(valid, primitives, ax=axes[-1], title="valid segments, both arms")
     fig.suptitle(f"{Path(streams.source).name}: classification and reconstruction", fontsize=9)
     return fig
+
+
+def _front(path: FloatArray) -> FloatArray:
+    """A stream as a front camera sees it (x right, y down, as ``primimit.attend``).
+
+    2-D streams already are; 3-D ones (forward, left, up: ``projection="3d"``) become
+    (left, -up).
+    """
+    if path.shape[1] == 3:
+        return np.column_stack([path[:, 1], -path[:, 2]])
+    return path
 
 
 def hand_paths_figure(
