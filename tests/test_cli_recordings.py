@@ -101,6 +101,10 @@ def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path
     assert summary["units"] == "shoulder_width"
     assert summary["reconstruction_rms"]["left"] == pytest.approx(error)
     assert len(segments.lines) == sum(len(c.valid) for c in found.values())
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    # below the panel, not over the path
+    assert legend.get_window_extent(renderer).y1 <= left.get_window_extent(renderer).y0
 
 
 def test_imitate_draws_3d_streams_from_the_front() -> None:

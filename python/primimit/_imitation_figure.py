@@ -89,6 +89,8 @@ def reconstruction_figure(
             title=f"{arm} end-point: {len(found[arm].valid)} valid segments",
             units=streams.units,
         )
+        # below the panel: a recording's path fills its panel, and the corner hid it
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2)
         primitives = found[arm].primitives
     if primitives is not None:
         valid = [s for arm in arms for s in found[arm].valid]
