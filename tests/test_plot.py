@@ -343,6 +343,7 @@ def test_imitate_figure_states_rms_and_frames_out_of_reach() -> None:
         targets=via,
         tracking_rms={"left": 0.007, "right": 0.0071},
         unreachable_frames={"left": 12, "right": 0},
+        max_saturation_m={"left": 0.466, "right": 0.0},
     )
     fig = hand_paths_figure(imitation, via, source="/data/P3_1_5_p01.csv")
     (ax,) = fig.axes
@@ -350,7 +351,8 @@ def test_imitate_figure_states_rms_and_frames_out_of_reach() -> None:
     title = ax.get_title()
     assert title.startswith("P3_1_5_p01.csv")
     assert "left hand: RMS 0.70 cm to its targets, 12 of 40 frames out of reach" in title
-    assert "right hand: RMS 0.71 cm to its targets, 0 of 40 frames out of reach" in title
+    assert "12 of 40 frames out of reach (by up to 46.6 cm)" in title
+    assert title.endswith("right hand: RMS 0.71 cm to its targets, 0 of 40 frames out of reach")
 
 
 BONES = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 5)]

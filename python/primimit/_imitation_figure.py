@@ -116,17 +116,20 @@ def hand_paths_figure(
     """The hands, their targets and the via-points asked for, from the front.
 
     The title names the recording and gives, per arm, the hand's RMS against its targets
-    and how many via-point frames lay beyond the robot's reach (moved to its edge): the
-    numbers of ``imitation.json``, beside the picture that shows where they come from.
+    and how many via-point frames lay beyond the robot's reach (moved to its edge) and by
+    how much at most: the numbers of ``imitation.json``, beside the picture that shows
+    where they come from.
     """
     from .plot import robot_hand_paths
 
     fig, (ax,) = _figure(6.4, 5.0, 1)
     robot_hand_paths(imitation.hand_positions, imitation.targets, ax=ax, requested=via_points)
     n = {arm: int(np.shape(v)[0]) for arm, v in via_points.items()}
+    farthest = getattr(imitation, "max_saturation_m", {})
     numbers = "".join(
         f"\n{arm} hand: RMS {100 * value:.2f} cm to its targets,"
         f" {imitation.unreachable_frames.get(arm, 0)} of {n.get(arm, 0)} frames out of reach"
+        + (f" (by up to {100 * farthest[arm]:.1f} cm)" if farthest.get(arm) else "")
         for arm, value in sorted(imitation.tracking_rms.items())
     )
     ax.set_title(f"{Path(source).name}: the robot's hands from the front{numbers}", fontsize=8)
