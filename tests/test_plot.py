@@ -383,6 +383,14 @@ def test_torso_animation_writes_a_gif(tmp_path: Path) -> None:
     with image.open(path) as gif:
         assert gif.format == "GIF"
         assert gif.n_frames == 6
+        assert gif.size == (288, 288)  # 4 in at 72 dpi
+        assert abs(gif.info["duration"] - 1000 / 15) <= 10  # ms: 15 frames/s, in 10 ms steps
+        first = np.asarray(gif.convert("L"))
+        gif.seek(5)
+        last = np.asarray(gif.convert("L"))
+    # the figure moves over a static background (blitted): the frames differ, the axes not
+    assert (first != last).any()
+    assert (first[-20:] == last[-20:]).all()  # the x label's strip
     assert not list(tmp_path.glob(".*tmp*"))
     with pytest.raises(ShapeError):
         plot.torso_animation(np.zeros((3, 4, 2)), BONES, tmp_path / "bad.gif")

@@ -157,10 +157,9 @@ def torso_animation(
         ``frames`` is not ``(n_frames, n_points, 3)``.
     """
     try:
-        import PIL  # noqa: F401 - the GIF writer needs it
-        from matplotlib.animation import FuncAnimation, PillowWriter
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
+        from PIL import Image
     except ImportError:
         raise PrimimitError(
             "the torso animation needs matplotlib and pillow: pip install pillow"
@@ -172,14 +171,35 @@ def torso_animation(
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ParameterError(f"every: expected an integer >= 1, got {every!r}")
     pairs = _bones(bones, data.shape[1])
-    fig = Figure(figsize=(4.0, 4.0))
-    FigureCanvasAgg(fig)
-    draw = _animation_frames(fig, data[::every], pairs, every / rate)
+    kept = data[::every]
+    fig = Figure(figsize=(4.0, 4.0), dpi=dpi)
+    canvas: Any = FigureCanvasAgg(fig)  # its blitting methods are untyped
+    draw = _animation_frames(fig, kept, pairs, every / rate)
+    # The axes, ticks and labels are the same in every frame: draw them once and blit the
+    # moving artists over them (redrawing the text every frame was most of the time).
+    moving = draw(0)
+    for artist in moving:
+        artist.set_animated(True)
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k in range(kept.shape[0]):
+        draw(k)
+        canvas.restore_region(background)
+        for artist in moving:
+            fig.draw_artist(artist)
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
     target = Path(path)
     tmp = target.with_name(f".{target.stem}.{os.getpid()}.tmp{target.suffix or '.gif'}")
-    animation = FuncAnimation(fig, draw, frames=len(data[::every]), blit=False)
     try:
-        animation.save(tmp, writer=PillowWriter(fps=max(1, round(rate / every))), dpi=dpi)
+        images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=round(1000.0 / max(1, round(rate / every))),
+            loop=0,
+        )
         tmp.replace(target)
     finally:
         if tmp.exists():
