@@ -489,3 +489,26 @@ def test_calibrated_windows_are_laid_as_matched(phase: float, laps: int) -> None
     assert primimit.evaluate.rms(x[moving], r.trajectory[moving]) < 0.35 * 30.0
     # The same segments given bare keep the stored reading: laid once, from the start.
     assert len(reconstruct_segments(x, c.valid, ps, mode="scaled").segments) == 1
+
+
+@given(problems(), st.sampled_from([0, 10]))
+def test_calibrated_windows_property(
+    problem: tuple[Array, PrimitiveSet, list[Segment]], blend: int
+) -> None:
+    # Any stream and set: a calibrated classification's reconstruction lays one copy per
+    # window of each valid segment's chain, each of the window's length, within the stream,
+    # and stays finite with fill="hold".
+    from primimit._reconstruction_kernels import chain_starts
+
+    trajectory, primitives, _ = problem
+    if np.isnan(trajectory).all(axis=1).sum() > trajectory.shape[0] - 2:
+        return
+    c = classify(trajectory, primitives, mode="calibrated", nan="split")
+    r = reconstruct_segments(trajectory, c, primitives, mode="scaled", blend=blend)
+    assert np.isfinite(r.trajectory).all()
+    laid = [start for s in c.valid for start in chain_starts(s).tolist()]
+    assert [int(p.frames[0]) for p in r.segments] == laid
+    for piece in r.segments:
+        assert len(piece.frames) == piece.segment.length + 1 == len(piece.path)
+        assert piece.frames[0] >= 0 and piece.frames[-1] <= trajectory.shape[0] - 1
+        assert np.isfinite(piece.path).all()
