@@ -263,7 +263,10 @@ def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:
 
         hands = {arm: v + np.array([0.0, 0.0, -0.01]) for arm, v in via_points.items()}
         return SimpleNamespace(
-            hand_positions=hands, targets=via_points, unreachable_frames={"left": 7, "right": 0}
+            hand_positions=hands,
+            targets=via_points,
+            unreachable_frames={"left": 7, "right": 0},
+            max_saturation_m={"left": 0.123, "right": 0.0},
         )
 
     results = paper_experiment(
@@ -277,5 +280,7 @@ def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:
     assert "hand RMS (cm)" in text and "<td>1.00</td>" in text
     # The RMS is against targets moved inside the robot's reach: the count must be beside it.
     n = results.motions[0].n_frames
-    assert "left frames out of reach" in text and f"<td>7 of {n}</td>" in text
+    assert "left frames out of reach" in text and f"<td>7 of {n}, by at most 12.3 cm</td>" in text
     assert f"<td>0 of {n}</td>" in text
+    assert results.motions[0].robot is not None
+    assert results.motions[0].robot.max_saturation_m == {"left": 0.123, "right": 0.0}

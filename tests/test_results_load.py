@@ -229,6 +229,11 @@ _CASES = [
         r"robot\.unreachable_frames: expected an object, got None",
     ),
     (
+        ("training", "robot", "max_saturation_m", "left"),
+        -0.1,
+        r"robot\.max_saturation_m\.left: expected a finite number >= 0",
+    ),
+    (
         ("primitives", "primitives", 0, "gradients", 0),
         ["0.5", "0.5"],
         r"^results\.primitives\.primitives\[0\]\.gradients\[0\]\[0\]: expected a number or null,"
@@ -252,11 +257,15 @@ def test_optional_keys_of_older_files_may_be_missing(
 ) -> None:
     doc = json.loads(json.dumps(saved[1]))
     robot = doc["training"]["robot"]
-    del robot["unreachable_frames"], robot["joint_positions"], doc["tests"][0]["robot"]
+    kept = saved[1]["training"]["robot"]["max_saturation_m"]
+    assert set(kept) == {"left", "right"} and all(v >= 0 for v in kept.values())
+    del robot["unreachable_frames"], robot["joint_positions"], robot["max_saturation_m"]
+    del doc["tests"][0]["robot"]
     loaded = ExperimentResults.load(_written(doc, tmp_path))
     assert loaded.tests[0].robot is None
     assert loaded.training.robot is not None
     assert loaded.training.robot.unreachable_frames == {}
+    assert loaded.training.robot.max_saturation_m == {}
 
 
 @pytest.mark.parametrize("case", [0, 3, 7, 14])

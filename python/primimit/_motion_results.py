@@ -252,6 +252,8 @@ class RobotResult:
         Per robot arm, the via-points, sampled as ``hand_positions``.
     unreachable_frames : dict of str to int
         Per robot arm, via-point frames beyond reach (saturated at the workspace boundary).
+    max_saturation_m : dict of str to float
+        Per robot arm, how far the farthest of them lay beyond reach (metres; 0 when none).
     joint_positions : ndarray of shape (n, n_points, 3) or None
         The torso's joint centres over time (``primimit.export.joint_positions``), sampled
         as ``hand_positions``: what the stick-figure animation draws.
@@ -263,6 +265,7 @@ class RobotResult:
     targets: dict[str, FloatArray]
     unreachable_frames: dict[str, int] = field(default_factory=dict)
     joint_positions: FloatArray | None = None
+    max_saturation_m: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
         """Plain data for JSON (the paths only with ``traces``)."""
@@ -274,6 +277,7 @@ class RobotResult:
             else {},
             "targets": {k: v.tolist() for k, v in self.targets.items()} if traces else {},
             "unreachable_frames": dict(self.unreachable_frames),
+            "max_saturation_m": dict(self.max_saturation_m),
             "joint_positions": self.joint_positions.tolist()
             if traces and self.joint_positions is not None
             else None,
@@ -283,7 +287,8 @@ class RobotResult:
     def from_dict(cls, doc: Mapping[str, Any], *, path: str = "robot") -> RobotResult:
         """Rebuild from :meth:`to_dict` output.
 
-        ``unreachable_frames`` and ``joint_positions`` may be missing (older files).
+        ``unreachable_frames``, ``max_saturation_m`` and ``joint_positions`` may be missing
+        (older files).
 
         Raises
         ------
@@ -295,6 +300,7 @@ class RobotResult:
     @classmethod
     def _read(cls, doc: Field) -> RobotResult:
         unreachable = doc.get("unreachable_frames")
+        saturation = doc.get("max_saturation_m")
         joints = doc.optional("joint_positions")
         return cls(
             source=doc["source"].as_str(),
@@ -303,6 +309,9 @@ class RobotResult:
             targets=doc["targets"].mapping(lambda f: f.as_array(2)),
             unreachable_frames={} if unreachable is None else unreachable.mapping(Field.as_int),
             joint_positions=None if joints is None else joints.as_array(3),
+            max_saturation_m={}
+            if saturation is None
+            else saturation.mapping(lambda f: f.as_float(nan=False, minimum=0.0)),
         )
 
 

@@ -209,5 +209,8 @@ def imitate(result: MotionResult, motion: Any, imitator: Imitator | None) -> Mot
             str(k): int(v) for k, v in getattr(out, "unreachable_frames", {}).items()
         },
         joint_positions=_joint_positions(out, stride),
+        max_saturation_m={
+            str(k): float(v) for k, v in getattr(out, "max_saturation_m", {}).items()
+        },
     )
     return replace(result, robot=outcome)

@@ -382,7 +382,11 @@ def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
 
 def _out_of_reach(m: MotionResult, arm: str) -> str:
     count = None if m.robot is None else m.robot.unreachable_frames.get(arm)
-    return "n/a" if count is None else f"{count} of {m.n_frames}"
+    if count is None:
+        return "n/a"
+    farthest = None if m.robot is None else m.robot.max_saturation_m.get(arm)
+    by = "" if not count or farthest is None else f", by at most {100 * farthest:.1f} cm"
+    return f"{count} of {m.n_frames}{by}"
 
 
 def _page(
