@@ -139,6 +139,16 @@ def test_imitation_blends_segment_junctions_by_default(tmp_path: Path) -> None:
     assert blended["clipped_steps"] < plain["clipped_steps"] / 4
 
 
+@pytest.mark.filterwarnings(OUT_OF_REACH)
+def test_imitation_takes_the_reconstructions_anchor(tmp_path: Path) -> None:
+    # reconstruct(anchor="best") was out of the command line's reach.
+    table = _tracked_figure(tmp_path / "rec.npz")
+    start = _imitate(table, tmp_path / "start")
+    best = _imitate(table, tmp_path / "best", "--anchor", "best")
+    assert (start["anchor"], best["anchor"]) == ("start", "best")
+    assert best["reconstruction_rms"] != start["reconstruction_rms"]
+
+
 @pytest.mark.filterwarnings("always::primimit.errors.PrimimitWarning")
 def test_warnings_are_one_line_naming_the_command(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]

@@ -21,6 +21,7 @@ from .io import guess_format
 from .io._bvh import LENGTH_UNITS
 from .pipeline import Streams, streams_from_file
 from .primitives import PrimitiveSet, SegmentRow
+from .reconstruction import ANCHORS
 
 __all__ = [
     "IMITATE_BLEND",
@@ -218,6 +219,15 @@ def reconstruction_options(p: argparse.ArgumentParser) -> None:
         help="scaled reconstruction: fade each segment's path in and out over this many "
         "frames, the input filling the rest, so the via-points do not jump where segments "
         "start and end (default %(default)s; 0: Eq. 7's plain average)",
+    )
+    p.add_argument(
+        "--anchor",
+        choices=ANCHORS,
+        default="start",
+        help="where a paper-mode segment's description is laid: at its start (default, "
+        "DESIGN.md's reading of Eq. 7) or at its best-matching window, boxed over the laid "
+        "frames (closer to the input on 89 of 96 MSRC-12 hands; calibrated windows are laid "
+        "where they were matched either way)",
     )
 
 

@@ -366,6 +366,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             mode=args.reconstruction,
             step_length=basic_step(streams),
             blend=args.blend if args.reconstruction == "scaled" else 0,
+            anchor=args.anchor,
         )
         for arm, c in results.items()
     }
@@ -398,6 +399,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "endpoint": streams.endpoint_joints,
         "reconstruction": args.reconstruction,
         "blend_frames": args.blend if args.reconstruction == "scaled" else 0,
+        "anchor": args.anchor,
         "classifier": args.classifier,
         "threshold": args.threshold,
         "arms": args.arms,
