@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._typing import FloatArray
-from .calibration import FULL_TURN, TRIM, _turn, smooth
+from .calibration import _moving_span, _one_revolution, smooth
 from .encoding import encode
 from .matching import resample_path
 from .primitives import Primitive, PrimitiveSet
@@ -44,27 +44,11 @@ PHASE_STEPS = 24
 
 def _trimmed(path: FloatArray) -> FloatArray:
     """The stored path cut where the bank cuts its smoothed copy (its moving part)."""
-    speed = np.sqrt(np.sum(np.diff(smooth(path), axis=0) ** 2, axis=1))
-    if speed.size == 0 or not speed.max() > 0:
-        return path
-    fast = np.flatnonzero(speed >= TRIM * speed.max())
-    return path[fast[0] : fast[-1] + 2]
-
-
-def _one_revolution(path: FloatArray) -> FloatArray | None:
-    """The steps of one revolution of a full circle's path, or None for an open path."""
-    steps = np.diff(path, axis=0)
-    if steps.shape[0] < 4 or steps.shape[1] not in (2, 3):
-        return None
-    total = abs(_turn(steps)[0])
-    if total < FULL_TURN:
-        return None
-    one: FloatArray = steps[: max(4, round(steps.shape[0] * min(1.0, 2.0 * np.pi / total)))]
-    return one
+    return path[_moving_span(smooth(path))]
 
 
 def _unit(steps: FloatArray) -> FloatArray:
-    """Unit steps along the last axis; zero steps stay zero (as :func:`encode`)."""
+    """Unit steps along the last axis, 2-D or 3-D; zero steps stay zero (as :func:`encode`)."""
     norm = np.sqrt(np.sum(steps**2, axis=-1, keepdims=True))
     out: FloatArray = np.divide(steps, norm, out=np.zeros_like(steps), where=norm > 0)
     return out
@@ -124,7 +108,7 @@ def matched_copies(
     for j, s in enumerate(plan.segments):
         if s.index not in shapes:
             moving = _trimmed(primitives[s.index].path())
-            shapes[s.index] = (moving, _one_revolution(moving))
+            shapes[s.index] = (moving, _one_revolution(np.diff(moving, axis=0)))
         moving, one = shapes[s.index]
         a, n = int(plan.start[j]), int(plan.lengths[j])
         if one is None or n < 4:

@@ -484,14 +484,19 @@ that goes on without rest (circling, one line into the next) has no such ends. O
 0.82 at d = 0 / d = 5 / 0.7x / 1.4x, against 0.85 / 0.84 / 0.85 / 0.82 untrimmed."""
 
 
-def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
-    """The path from the first to the last step of at least ``fraction`` of the peak speed."""
+def _moving_span(path: FloatArray, fraction: float | None = None) -> slice:
+    """Positions from the first to the last step of >= ``fraction`` of peak speed (or all)."""
     frac = TRIM if fraction is None else fraction
     speed = np.sqrt(np.sum(np.diff(path, axis=0) ** 2, axis=1))
     if speed.size == 0 or not speed.max() > 0:
-        return path
+        return slice(None)
     fast = np.flatnonzero(speed >= frac * speed.max())
-    return path[fast[0] : fast[-1] + 2]
+    return slice(int(fast[0]), int(fast[-1]) + 2)
+
+
+def _moving_part(path: FloatArray, fraction: float | None = None) -> FloatArray:
+    """The path from the first to the last step of at least ``fraction`` of the peak speed."""
+    return path[_moving_span(path, fraction)]
 
 
 PHASES = 2
@@ -533,6 +538,17 @@ def _turn(steps: FloatArray) -> tuple[float, float]:
     return total, float(heading[0] - total / 8.0)
 
 
+def _one_revolution(steps: FloatArray) -> FloatArray | None:
+    """The first revolution of 2-D/3-D steps turning >= :data:`FULL_TURN`, else None."""
+    if steps.shape[0] < 4 or steps.shape[1] not in (2, 3):
+        return None
+    total = abs(_turn(steps)[0])
+    if total < FULL_TURN:
+        return None
+    one: FloatArray = steps[: max(4, round(steps.shape[0] * min(1.0, 2.0 * np.pi / total)))]
+    return one
+
+
 def _phases(path: FloatArray) -> list[FloatArray]:
     """The path, and for a full circle its rotations to start at other points.
 
@@ -541,13 +557,12 @@ def _phases(path: FloatArray) -> list[FloatArray]:
     2-D and 3-D descriptions alike (a 3-D one turns by the length of its turn vector).
     """
     steps = np.diff(path, axis=0)
-    if PHASES <= 1 or steps.shape[0] < max(PHASES, 4) or steps.shape[1] not in (2, 3):
-        return [path]
-    total = abs(_turn(steps)[0])
-    if total < FULL_TURN:
+    if PHASES <= 1 or steps.shape[0] < PHASES:
         return [path]
     # one revolution (by the robust total turn), so a rotation is a closed circle again
-    one = steps[: max(4, round(steps.shape[0] * min(1.0, 2.0 * np.pi / total)))]
+    one = _one_revolution(steps)
+    if one is None:
+        return [path]
     out = [path]
     for k in range(1, PHASES):
         rolled = np.roll(one, -round(k * one.shape[0] / PHASES), axis=0)
