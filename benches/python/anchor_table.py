@@ -13,18 +13,12 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-import numpy.typing as npt
 
 import primimit
+from primimit.evaluate import rms
 from primimit.pipeline import streams_from_file
 
-Array = npt.NDArray[np.float64]
 DEFAULT_MSRC = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12" / "data"
-
-
-def _rms(x: Array, y: Array) -> float:
-    ok = np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1)
-    return float(np.sqrt(np.mean(np.sum((x[ok] - y[ok]) ** 2, axis=1))))
 
 
 def main() -> None:
@@ -39,7 +33,7 @@ def main() -> None:
             x = streams.endpoints[arm]
             pairs.append(
                 [
-                    _rms(x, primimit.reconstruct(x, c, ps, mode="scaled", anchor=a))
+                    rms(x, primimit.reconstruct(x, c, ps, mode="scaled", anchor=a))
                     for a in ("start", "best")
                 ]
             )

@@ -27,22 +27,18 @@ import numpy.typing as npt
 
 import primimit
 from primimit import synth
+from primimit.evaluate import rms
 from primimit.pipeline import motion_streams, streams_from_file
 
 Array = npt.NDArray[np.float64]
 DEFAULT_MSRC = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12" / "data"
 
 
-def _rms(x: Array, y: Array) -> float:
-    ok = np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1)
-    return float(np.sqrt(np.mean(np.sum((x[ok] - y[ok]) ** 2, axis=1))))
-
-
 def both(x: Array, c: Any, ps: primimit.PrimitiveSet) -> tuple[float, float]:
     """RMS of the scaled reconstruction laid as stored and as matched."""
     stored = primimit.reconstruct_segments(x, c.valid, ps, mode="scaled").trajectory
     matched = primimit.reconstruct_segments(x, c, ps, mode="scaled").trajectory
-    return _rms(x, stored), _rms(x, matched)
+    return rms(x, stored), rms(x, matched)
 
 
 def timing(ps: primimit.PrimitiveSet) -> None:
