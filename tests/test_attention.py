@@ -12,6 +12,7 @@ import tracking_fixtures as FX
 from primimit.attention import attend
 from primimit.errors import ParameterError
 from primimit.io import Tracking, clean, read_tracking
+from primimit.retarget import PerformerProportions, RobotProportions, retarget
 
 
 def _image(scale: float = 1.0, shift: tuple[float, float] = (0.0, 0.0)) -> Tracking:
@@ -176,3 +177,45 @@ def test_auto_endpoint_is_chosen_per_arm(tmp_path: Path) -> None:
     )
     with pytest.raises(ParameterError, match="HAND_LEFT is never tracked"):
         attend(rec, endpoint="hand")
+
+
+def _stretching_kinect(n_frames: int = 300) -> Tracking:
+    """A Kinect-like take whose right arm straightens a third of the time, and whose bones
+    then measure 6 % longer than when bent, as a Kinect arm's do (not rigid)."""
+    skeleton = FX.kinect_skeleton(n_frames)
+    joint = FX.KINECT_JOINTS.index
+    shoulder = skeleton[:, joint("SHOULDER_RIGHT")]
+    straight = (np.arange(n_frames) // 50) % 3 == 2
+    down = np.array([0.0, -1.0, 0.0])
+    forward = np.array([0.0, 0.0, -1.0])
+    upper = np.where(straight[:, None], 1.06 * 0.30 * down, 0.30 * down)
+    fore = np.where(straight[:, None], 1.06 * 0.27 * down, 0.27 * forward)
+    hand = np.where(straight[:, None], 1.06 * 0.08 * down, 0.08 * forward)
+    skeleton[:, joint("ELBOW_RIGHT")] = shoulder + upper
+    skeleton[:, joint("WRIST_RIGHT")] = shoulder + upper + fore
+    skeleton[:, joint("HAND_RIGHT")] = shoulder + upper + fore + hand
+    return Tracking(
+        skeleton, np.arange(n_frames) / 30.0, 30.0, FX.KINECT_JOINTS, "m", "t", "kinect"
+    )
+
+
+def test_arm_length_covers_an_arm_whose_bones_stretch_when_straight() -> None:
+    tracking = _stretching_kinect()
+    att = attend(tracking, projection="3d", normalize=None)
+    m = att.measurements
+    chain = m.upper_arm["right"] + m.forearm["right"] + m.hand["right"]
+    assert chain == pytest.approx(0.65, abs=0.01)  # the bent arm's median bones
+    distance = np.linalg.norm(
+        tracking.joint("HAND_RIGHT") - tracking.joint("SHOULDER_RIGHT"), axis=1
+    )
+    # the straight arm's 0.69 m, not the median bones' 0.65 m: at most 1 % of frames beyond
+    assert m.arm_length["right"] == pytest.approx(np.percentile(distance, 99))
+    assert m.arm_length["right"] == pytest.approx(1.06 * 0.65, abs=0.01)
+    assert np.mean(distance > m.arm_length["right"]) <= 0.01
+    # so the straightened arm stays within the robot's reach once retargeted (within the
+    # 2 mm joint noise; on the median bones it went 3.5 cm beyond, a third of the frames)
+    body = attend(tracking, projection="3d")
+    robot = RobotProportions()
+    via = retarget(body.endpoints, PerformerProportions.from_attention(body), robot)
+    distance = np.linalg.norm(via["right"] - robot.shoulders["right"], axis=1)
+    assert distance.max() < robot.reach_m + 0.005

@@ -60,7 +60,9 @@ class BodyMeasurements:
         Per arm: shoulder-elbow, elbow-wrist and wrist-hand lengths (NaN where a joint is
         missing; ``hand`` is 0 when the end-point is the wrist).
     arm_length : dict of str to float
-        Per arm: shoulder to end-point along the chain, the reach retargeting scales by.
+        Per arm: the reach retargeting scales by, the larger of the lengths along the chain
+        and the 99th percentile of the shoulder-to-end-point distance (a tracker's bones
+        stretch when the arm straightens).
     units : str
         ``"px"``, ``"m"``, ``"shoulder_width"`` or ``"arm_length"``.
     """
@@ -183,6 +185,18 @@ def _lengths(a: FloatArray, b: FloatArray, planar: bool) -> float:
     if not length.size:
         return float("nan")
     return float(np.percentile(length, 90) if planar else np.median(length))
+
+
+EXTENT_PERCENTILE = 99.0
+"""The percentile of the shoulder-to-end-point distance taken as the arm's far reach: above
+what a straight arm measures from frame to frame, below a tracker's rare glitches."""
+
+
+def _extent(shoulder: FloatArray, end: FloatArray) -> float:
+    """The far end of the shoulder-to-end-point distance (NaN if never both seen)."""
+    distance = np.linalg.norm(end - shoulder, axis=1)
+    distance = distance[np.isfinite(distance)]
+    return float(np.percentile(distance, EXTENT_PERCENTILE)) if distance.size else float("nan")
 
 
 def _body_axes(
@@ -404,8 +418,11 @@ def _measure(
         uses_hand = wrist is not None and chosen[arm] != roles.get(f"{arm}_wrist")
         hand[arm] = _lengths(wrist, end, planar) if uses_hand and wrist is not None else 0.0
         chain = upper[arm] + fore[arm] + hand[arm]
-        # Without an elbow, the reach is the far end of the shoulder-to-end-point distance.
-        reach[arm] = chain if np.isfinite(chain) else _lengths(shoulder, end, True)
+        # A tracker's bones are not rigid: a straight Kinect arm measures longer than its
+        # median bones (17 % of MSRC-12 hand frames did), so the reach is also at least the
+        # far end of the shoulder-to-end-point distance; without an elbow it is only that.
+        extent = _extent(shoulder, end)
+        reach[arm] = float(np.fmax(chain, extent))  # NaN only where both are
     width = np.linalg.norm(
         tracking.joint(roles["left_shoulder"]) - tracking.joint(roles["right_shoulder"]), axis=1
     )

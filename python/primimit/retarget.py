@@ -251,7 +251,8 @@ class PerformerProportions:
 
         The shoulders are the figure's ``left_shoulder`` and ``right_shoulder`` joints in
         image pixels, the coordinates of ``motion.endpoints``; the arm lengths are those of
-        :func:`primimit.attend` (90th percentile of each projected segment, summed).
+        :func:`primimit.attend` (90th percentile of each projected segment, summed, or the
+        99th percentile of the shoulder-to-hand distance where that is longer).
 
         Parameters
         ----------
