@@ -92,4 +92,6 @@ class TorsoSim:
         record: str,
         every: int,
         rms_after_s: float,
+        elbow_left: npt.NDArray[np.float64] | None = None,
+        elbow_right: npt.NDArray[np.float64] | None = None,
     ) -> dict[str, Any]: ...

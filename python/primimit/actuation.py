@@ -43,7 +43,9 @@ class ImpedanceGains:
 
     with the upper arm held at the paper's constant orientation (perpendicular to the body,
     parallel to the shoulder line) in the null space of the hand task, and torques clipped
-    to human limits.
+    to human limits. Where :func:`actuate` is given elbow targets, the posture held is
+    instead, frame by frame, the arm's pose that puts the hand on its target and the elbow
+    nearest its own (inverse kinematics), with the same gains.
 
     Attributes
     ----------
@@ -300,6 +302,29 @@ def _point(values: Mapping[str, ArrayLike], arm: str, name: str) -> list[float]:
     return [float(v) for v in point]
 
 
+def _per_arm(values: Mapping[str, ArrayLike], name: str) -> dict[str, FloatArray]:
+    """Both arms' ``(n_frames, 3)`` float arrays, NaN rows allowed, the same shape."""
+    if not isinstance(values, Mapping) or set(values) != set(ARMS):
+        raise ParameterError(f"{name}: expected a mapping with keys 'left' and 'right'")
+    arrays = {}
+    for arm in ARMS:
+        points = as_float_array(values[arm], f"{name}[{arm!r}]")
+        if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 1:
+            raise ShapeError(f"{name}[{arm!r}]: expected shape (n_frames, 3), got {points.shape}")
+        if np.isinf(points).any():
+            frame = int(np.flatnonzero(np.isinf(points).any(axis=1))[0])
+            raise ParameterError(
+                f"{name}[{arm!r}]: expected finite values or NaN gaps, got inf at frame {frame}"
+            )
+        arrays[arm] = points
+    if arrays["left"].shape != arrays["right"].shape:
+        raise ShapeError(
+            f"{name}['right']: expected shape {arrays['left'].shape} like 'left',"
+            f" got {arrays['right'].shape}"
+        )
+    return arrays
+
+
 def actuate(
     via_points: Mapping[str, ArrayLike],
     *,
@@ -309,6 +334,7 @@ def actuate(
     dt_s: float = 0.001,
     record: str = "frame",
     rms_after_s: float = 0.0,
+    elbows: Mapping[str, ArrayLike] | None = None,
 ) -> Imitation:
     """Make the torso's hands follow via-points under Cartesian impedance control.
 
@@ -336,6 +362,13 @@ def actuate(
         Record one row per via-point frame, per physics step, or only the summary.
     rms_after_s : float, default 0.0
         Start the tracking RMS this many seconds in (skip the settling).
+    elbows : mapping with keys "left" and "right" of array_like of shape (n_frames, 3), optional
+        Elbow targets in the robot frame, one row per via-point frame: the performer's
+        tracked elbows through :func:`primimit.retarget`. At each frame the arm posture
+        held in the null space of the hand task is then the pose that puts the hand on its
+        via-point with the upper arm pointing as nearly as it can at the elbow target
+        (inverse kinematics, each frame starting from the last), instead of the paper's
+        constant posture; the hand task is unchanged. NaN rows: the paper's posture there.
 
     Returns
     -------
@@ -372,27 +405,15 @@ def actuate(
     settle = float(rms_after_s)
     if not np.isfinite(settle) or settle < 0:
         raise ParameterError(f"rms_after_s: expected a number >= 0, got {rms_after_s!r}")
-    if not isinstance(via_points, Mapping) or set(via_points) != set(ARMS):
-        raise ParameterError("via_points: expected a mapping with keys 'left' and 'right'")
-    arrays = {}
-    for arm in ARMS:
-        points = as_float_array(via_points[arm], f"via_points[{arm!r}]")
-        if points.ndim != 2 or points.shape[1] != 3 or points.shape[0] < 1:
+    arrays = _per_arm(via_points, "via_points")
+    targets = None
+    if elbows is not None:
+        targets = _per_arm(elbows, "elbows")
+        if targets["left"].shape != arrays["left"].shape:
             raise ShapeError(
-                f"via_points[{arm!r}]: expected shape (n_frames, 3), got {points.shape}"
+                f"elbows['left']: expected shape {arrays['left'].shape} like the via-points,"
+                f" got {targets['left'].shape}"
             )
-        if np.isinf(points).any():
-            frame = int(np.flatnonzero(np.isinf(points).any(axis=1))[0])
-            raise ParameterError(
-                f"via_points[{arm!r}]: expected finite values or NaN gaps,"
-                f" got inf at frame {frame}"
-            )
-        arrays[arm] = points
-    if arrays["left"].shape != arrays["right"].shape:
-        raise ShapeError(
-            f"via_points['right']: expected shape {arrays['left'].shape} like 'left',"
-            f" got {arrays['right'].shape}"
-        )
     robot = torso if torso is not None else Torso()
     g = gains if gains is not None else ImpedanceGains()
     out = robot._sim.rollout(
@@ -406,6 +427,8 @@ def actuate(
         record,
         1,
         settle,
+        None if targets is None else targets["left"],
+        None if targets is None else targets["right"],
     )
     unreachable = dict(zip(ARMS, (int(v) for v in out["unreachable_frames"]), strict=True))
     saturation = dict(zip(ARMS, (float(v) for v in out["max_saturation_m"]), strict=True))

@@ -134,6 +134,10 @@ class Attention:
         Per arm, the joint the end-point is: ``{"left": "wrist", "right": "hand"}``; its
         name in the recording is ``joints[f"{arm}_{endpoint_joints[arm]}"]``. Empty only
         for an `Attention` built by hand without it.
+    elbows : dict of str to ndarray of shape (n_frames, n_dims)
+        The elbows in the end-points' frame and units (NaN where untracked), for the
+        robot's elbows to follow (:func:`primimit.actuate`'s ``elbows``); empty when the
+        mapping has no elbow joints.
     """
 
     endpoints: dict[str, FloatArray]
@@ -152,6 +156,7 @@ class Attention:
     source: str
     annotations: tuple[Annotation, ...] = field(default=())
     endpoint_joints: dict[str, str] = field(default_factory=dict)
+    elbows: dict[str, FloatArray] = field(default_factory=dict)
 
     @property
     def n_frames(self) -> int:
@@ -347,6 +352,12 @@ def attend(
         raise ParameterError(f"normalize: cannot measure the {normalize} of this recording")
     endpoints = {arm: to_body(tracking.joint(chosen[arm])) / scale for arm in ARMS}
     parts = {arm: "hand" if chosen[arm] == roles.get(f"{arm}_hand") else "wrist" for arm in ARMS}
+    elbow_roles = [f"{arm}_elbow" for arm in ARMS]
+    elbows = (
+        {arm: to_body(tracking.joint(roles[f"{arm}_elbow"])) / scale for arm in ARMS}
+        if all(r in roles for r in elbow_roles)
+        else {}
+    )
     return Attention(
         endpoints=endpoints,
         fps=tracking.fps,
@@ -364,6 +375,7 @@ def attend(
         source=tracking.source,
         annotations=tracking.annotations,
         endpoint_joints=parts,
+        elbows=elbows,
     )
 
 

@@ -380,14 +380,16 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             f"trajectory: cannot measure the performer's body{why}: {streams.source}"
         )
     torso = Torso(engine=args.engine)
-    via = retarget(
-        paths,
-        streams.performer,
-        RobotProportions.from_torso(torso),
-        depth_m=args.depth_m,
-        mirror=args.mirror,
+    robot, place = RobotProportions.from_torso(torso), {"depth_m": args.depth_m}
+    via = retarget(paths, streams.performer, robot, **place, mirror=args.mirror)
+    if args.follow_elbows and not streams.elbows:
+        raise ParameterError(f"--follow-elbows: the recording has no elbows: {streams.source}")
+    elbows = (
+        retarget(streams.elbows, streams.performer, robot, **place, mirror=args.mirror)
+        if args.follow_elbows
+        else None
     )
-    imitation = actuate(via, fps=streams.fps, torso=torso)
+    imitation = actuate(via, fps=streams.fps, torso=torso, elbows=elbows)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_joint_csv(imitation, out / "joint_angles.csv")
@@ -405,6 +407,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         "arms": args.arms,
         "primitives": args.primitives or "default",
         "mirror": bool(args.mirror),
+        "follow_elbows": bool(args.follow_elbows),
         "engine": torso.engine,
         "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
         # reconstruction.png's numbers: how far the via-points' source is from the input
@@ -477,6 +480,11 @@ def _parser() -> argparse.ArgumentParser:
         help="hand plane in front of the shoulders for 2D input, metres",
     )
     im.add_argument("--mirror", action="store_true", help="mirror imitation (left drives right)")
+    im.add_argument(
+        "--follow-elbows",
+        action="store_true",
+        help="point the robot's upper arms at the performer's elbows (default: paper's posture)",
+    )
     im.add_argument(
         "--engine",
         choices=ENGINES,

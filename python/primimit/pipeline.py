@@ -59,6 +59,9 @@ class Streams:
     endpoint_joints: dict[str, str] = field(default_factory=dict)
     """Per arm, the joint each stream follows, ``"hand"`` or ``"wrist"`` (they may differ:
     ``primimit.attend`` falls back to the wrist of an arm whose hand is never tracked)."""
+    elbows: dict[str, FloatArray] = field(default_factory=dict)
+    """Per arm, the performer's elbow in the streams' coordinates (NaN where untracked), for
+    the robot's elbows to follow; empty where the recording has no elbows."""
 
 
 def _finite_rows(streams: dict[str, FloatArray], source: str) -> None:
@@ -88,6 +91,10 @@ def motion_streams(motion: Any) -> Streams:
         for arm in ("left", "right")
     }
     _finite_rows(endpoints, str(getattr(motion, "name", "motion")))
+    elbows = {
+        arm: np.ascontiguousarray(cleaned.positions[:, names.index(f"{arm}_elbow")])
+        for arm in ("left", "right")
+    }
     return Streams(
         endpoints,
         float(cleaned.fps),
@@ -97,6 +104,7 @@ def motion_streams(motion: Any) -> Streams:
         tuple(getattr(motion, "truth", ())),
         PerformerProportions.from_motion(motion),
         endpoint_joints={"left": "wrist", "right": "wrist"},
+        elbows=elbows,
     )
 
 
@@ -142,6 +150,7 @@ def tracking_streams(tracking: Tracking, **attend_options: Any) -> Streams:
         annotations=tuple(attention.annotations),
         input_timestamps_s=np.array(tracking.timestamps_s, dtype=np.float64),
         endpoint_joints=dict(attention.endpoint_joints),
+        elbows={arm: np.ascontiguousarray(v) for arm, v in attention.elbows.items()},
     )
 
 

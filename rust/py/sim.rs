@@ -230,7 +230,7 @@ impl PyTorsoSim {
     }
 
     #[pyo3(signature = (via_left, via_right, fps, gains, damping_mode, gravity_compensation,
-                        dt_s, record, every, rms_after_s))]
+                        dt_s, record, every, rms_after_s, elbow_left=None, elbow_right=None))]
     #[allow(clippy::too_many_arguments)] // mirrors the keyword options of primimit.actuate
     fn rollout<'py>(
         &mut self,
@@ -245,12 +245,23 @@ impl PyTorsoSim {
         record: &str,
         every: usize,
         rms_after_s: f64,
+        elbow_left: Option<PyReadonlyArray2<'py, f64>>,
+        elbow_right: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let gains = gains_from(&gains, damping_mode, gravity_compensation)?;
         let (left, right) = (
             via_left.as_array().to_owned(),
             via_right.as_array().to_owned(),
         );
+        let elbows = match (&elbow_left, &elbow_right) {
+            (Some(l), Some(r)) => Some([l.as_array(), r.as_array()]),
+            (None, None) => None,
+            _ => {
+                return Err(ParameterError::new_err(
+                    "elbows: expected both arms' elbow targets or neither",
+                ))
+            }
+        };
         // Run one frame period past the last via-point so every frame gets its row.
         let options = RolloutOptions::default()
             .record(record_from(record, every)?)
@@ -258,7 +269,15 @@ impl PyTorsoSim {
             .duration_s(left.nrows() as f64 / fps);
         let mut run = self
             .sim
-            .begin_rollout(left.view(), right.view(), fps, &gains, dt_s, &options)
+            .begin_rollout_with_elbows(
+                left.view(),
+                right.view(),
+                elbows,
+                fps,
+                &gains,
+                dt_s,
+                &options,
+            )
             .map_err(to_pyerr)?;
         loop {
             let sim = &mut self.sim;

@@ -18,7 +18,10 @@
 //! perpendicular to the body and parallel to the shoulder line (abduction 90 deg), as
 //! Jenkins, Matarić and Weber (2000, Sec. 5.5) hold it, elbow at 90 deg, wrist neutral. The
 //! posture thus resolves the arm's redundancy without pulling the hand off its target.
-//! The absolute damping lags the target by about `B |v| / K`.
+//! The absolute damping lags the target by about `B |v| / K`. Where a hand carries its own
+//! posture ([`HandInput::posture`]: the performer's arm pose, solved per frame so that the
+//! hand is on its target and the upper arm points at the performer's elbow), `q_p` is that
+//! instead.
 //!
 //! Waist and neck get `K (0 - q) - D qdot` towards upright. Gravity compensation adds
 //! `-G(q)`, the negated generalized gravity force, to every joint. The total is clipped to
@@ -44,6 +47,9 @@ pub struct HandInput {
     pub target_velocity: [f64; 3],
     /// Hand Jacobian over the arm's seven joints, rows x, y, z (m/rad).
     pub jacobian: [[f64; ARM_DOF]; 3],
+    /// The arm posture to hold in the null space at this step, radians, arm joint order;
+    /// `None`: [`Gains::arm_posture`].
+    pub posture: Option<[f64; ARM_DOF]>,
 }
 
 /// Everything the law reads.
@@ -132,7 +138,7 @@ pub fn control(gains: &Gains, input: &ControlInput<'_>) -> ControlOutput {
         }
         hand_forces[side] = force;
         let base = ARM_BASE[side];
-        let reference = gains.arm_posture();
+        let reference = hand.posture.unwrap_or_else(|| gains.arm_posture());
         let mut posture = [0.0; ARM_DOF];
         for (k, p) in posture.iter_mut().enumerate() {
             let (stiff, damp) = if k < 4 {
@@ -201,6 +207,7 @@ mod tests {
             target: [0.35, 0.15, 0.12],
             target_velocity: [0.0, 0.1, 0.0],
             jacobian: jac(),
+            posture: None,
         };
         ControlInput {
             q,
@@ -262,6 +269,39 @@ mod tests {
             along(&tau),
             along(&tau0)
         );
+    }
+
+    #[test]
+    fn a_hand_posture_replaces_the_gains_posture_for_its_arm_only() {
+        let q = [0.1; N_DOF];
+        let qd = [0.0; N_DOF];
+        let g = [0.0; N_DOF];
+        let lim = [1e9; N_DOF];
+        let own = [0.4, 0.3, -0.2, 1.0, 0.1, 0.0, -0.1];
+        let gains = Gains::default();
+        let mut inp = input(&q, &qd, &g, &lim);
+        inp.hands[0].posture = Some(own);
+        let out = control(&gains, &inp).torques;
+        let held = control(
+            &gains
+                .clone()
+                .into_builder()
+                .arm_posture(own)
+                .build()
+                .unwrap(),
+            &input(&q, &qd, &g, &lim),
+        )
+        .torques;
+        let paper = control(&gains, &input(&q, &qd, &g, &lim)).torques;
+        for k in 0..ARM_DOF {
+            assert_relative_eq!(out[ARM_BASE[0] + k], held[ARM_BASE[0] + k], epsilon = 1e-12);
+            assert_relative_eq!(
+                out[ARM_BASE[1] + k],
+                paper[ARM_BASE[1] + k],
+                epsilon = 1e-12
+            );
+        }
+        assert!((0..ARM_DOF).any(|k| (out[ARM_BASE[0] + k] - paper[ARM_BASE[0] + k]).abs() > 1e-3));
     }
 
     #[test]

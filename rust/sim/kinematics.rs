@@ -9,6 +9,8 @@
 
 use nalgebra::{Matrix3, Rotation3, SMatrix, Unit, Vector3};
 
+#[cfg(test)]
+use super::model::ELBOW_JOINT;
 use super::model::{Model, ARM_BASE, ARM_DOF, N_DOF};
 
 /// World poses of every link for one configuration.
@@ -191,6 +193,56 @@ pub fn reach(
     }
 }
 
+/// Shoulder abduction and flexion (radians) that point the upper arm of `side` along
+/// `direction` (robot frame, any length), with the shoulder rotation leaving it unchanged.
+///
+/// The arm points along `(sin f, cos f sin(s a), -cos f cos(s a))`, `s` = +1 left, -1 right,
+/// so `f = asin(d_x)` and `s a = atan2(d_y, -d_z)`, or `f' = pi - f`, `a' = a + pi`; of
+/// these (and their turns by 2 pi) the pair within both joints' ranges nearest `near` is
+/// returned. `None` for a zero or non-finite direction, one along the forward axis (where
+/// the abduction is undefined), or one no pair within the ranges reaches.
+#[must_use]
+pub fn shoulder_towards(
+    model: &Model,
+    side: usize,
+    direction: &Vector3<f64>,
+    near: (f64, f64),
+) -> Option<(f64, f64)> {
+    use std::f64::consts::{PI, TAU};
+    let n = direction.norm();
+    if !(n.is_finite() && n > 0.0) {
+        return None;
+    }
+    let d = direction / n;
+    let flexion = d.x.clamp(-1.0, 1.0).asin();
+    if flexion.cos() < 1e-6 {
+        return None;
+    }
+    let sign = if side == 0 { 1.0 } else { -1.0 };
+    let abduction = sign * d.y.atan2(-d.z);
+    let joints = model.joints();
+    let (ra, rf) = (
+        &joints[ARM_BASE[side]].range,
+        &joints[ARM_BASE[side] + 1].range,
+    );
+    let within =
+        |v: f64, r: &super::anthropometry::JointRange| (r.lower_rad..=r.upper_rad).contains(&v);
+    let mut best: Option<(f64, f64)> = None;
+    for (a0, f) in [(abduction, flexion), (abduction + PI, PI - flexion)] {
+        for turn in -2..=2 {
+            let a = a0 + f64::from(turn) * TAU;
+            if !(within(a, ra) && within(f, rf)) {
+                continue;
+            }
+            let cost = (a - near.0).powi(2) + (f - near.1).powi(2);
+            if best.is_none_or(|(ba, bf)| cost < (ba - near.0).powi(2) + (bf - near.1).powi(2)) {
+                best = Some((a, f));
+            }
+        }
+    }
+    best
+}
+
 /// Joint angles inside `[lower, upper]` of each joint's range of motion.
 pub fn clamp_to_limits(model: &Model, q: &mut [f64; N_DOF]) {
     for (qi, joint) in q.iter_mut().zip(model.joints()) {
@@ -204,6 +256,38 @@ mod tests {
     use crate::sim::anthropometry::Body;
     use crate::sim::model::test_pose;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn shoulder_towards_points_the_upper_arm_within_the_ranges() {
+        let model = Model::new(&Body::default());
+        for side in 0..2 {
+            let s = if side == 0 { 1.0 } else { -1.0 };
+            for d in [
+                Vector3::new(0.0, s, 0.0),
+                Vector3::new(0.3, -0.4, -0.8),
+                Vector3::new(-0.2, 0.1 * s, 0.9),
+                Vector3::new(0.0, 0.0, 1.0),
+                Vector3::new(0.5, 0.5, -0.2),
+            ] {
+                let (a, f) = shoulder_towards(&model, side, &d, (0.0, 0.0)).unwrap();
+                let mut q = [0.0; N_DOF];
+                q[ARM_BASE[side]] = a;
+                q[ARM_BASE[side] + 1] = f;
+                let mut clamped = q;
+                clamp_to_limits(&model, &mut clamped);
+                assert_relative_eq!(clamped[ARM_BASE[side]], a);
+                assert_relative_eq!(clamped[ARM_BASE[side] + 1], f);
+                let frames = Frames::new(&model, &q);
+                let upper = frames.pos[ARM_BASE[side] + ELBOW_JOINT] - frames.pos[ARM_BASE[side]];
+                assert_relative_eq!(upper.normalize(), d.normalize(), epsilon = 1e-12);
+            }
+        }
+        // straight up: abduction 180 deg, not the -180 outside its range
+        let (a, _) = shoulder_towards(&model, 1, &Vector3::z(), (1.0, 0.0)).unwrap();
+        assert_relative_eq!(a, std::f64::consts::PI, epsilon = 1e-12);
+        assert!(shoulder_towards(&model, 0, &Vector3::zeros(), (0.0, 0.0)).is_none());
+        assert!(shoulder_towards(&model, 1, &Vector3::new(2.0, 0.0, 0.0), (0.0, 0.0)).is_none());
+    }
 
     #[test]
     fn rest_pose_hands_hang_below_the_shoulders() {

@@ -39,6 +39,7 @@
 pub mod anthropometry;
 mod articulated;
 mod config;
+mod elbows;
 mod engine;
 pub mod gains;
 pub mod impedance;
@@ -344,7 +345,7 @@ impl TorsoSim {
             self.workspace.saturate(side, &mut goal[side]);
             goal_v[side] = v3(targets.velocities[side]);
         }
-        self.control_step(&goal, &goal_v)?;
+        self.control_step(&goal, &goal_v, &[None, None])?;
         Ok(self.state())
     }
 
@@ -367,11 +368,13 @@ impl TorsoSim {
         self.physics_step(torques)
     }
 
-    /// Controller + physics for one step; returns the hand points the controller saw.
+    /// Controller + physics for one step towards hand goals, each arm holding its own posture
+    /// where given (else the gains'); returns the hand points the controller saw.
     pub(crate) fn control_step(
         &mut self,
         goal: &[Vector3<f64>; 2],
         goal_v: &[Vector3<f64>; 2],
+        postures: &[Option<[f64; ARM_DOF]>; 2],
     ) -> Result<StepReport> {
         let (q, qd) = self.physics.state();
         self.frames.update(&self.model, &q);
@@ -400,6 +403,7 @@ impl TorsoSim {
                 target: [goal[side].x, goal[side].y, goal[side].z],
                 target_velocity: [goal_v[side].x, goal_v[side].y, goal_v[side].z],
                 jacobian: jac,
+                posture: postures[side],
             };
         }
         let out = impedance::control(
@@ -497,10 +501,36 @@ impl TorsoSim {
         dt_s: f64,
         options: &RolloutOptions,
     ) -> Result<RolloutRun> {
+        self.begin_rollout_with_elbows(via_left, via_right, None, fps, gains, dt_s, options)
+    }
+
+    /// [`TorsoSim::begin_rollout`] with elbow targets, `[left, right]`, `(n_frames, 3)` each
+    /// like the via-points (non-finite rows: no target there). At every frame with one, the
+    /// arm's posture held in the null space of the hand task ([`impedance`]) is the pose
+    /// that puts the hand on its (cleaned) via-point with the upper arm pointing as nearly
+    /// as it can at the elbow target ([`kinematics::shoulder_towards`], then
+    /// [`kinematics::reach`], each frame starting from the last), instead of the gains'
+    /// constant posture (the paper's). `None` is [`TorsoSim::begin_rollout`].
+    ///
+    /// # Errors
+    ///
+    /// As [`TorsoSim::begin_rollout`], and [`Error::Shape`] for elbow targets of another
+    /// shape than the via-points.
+    #[allow(clippy::too_many_arguments)] // begin_rollout's arguments and the elbows
+    pub fn begin_rollout_with_elbows(
+        &mut self,
+        via_left: ArrayView2<'_, f64>,
+        via_right: ArrayView2<'_, f64>,
+        elbows: Option<[ArrayView2<'_, f64>; 2]>,
+        fps: f64,
+        gains: &Gains,
+        dt_s: f64,
+        options: &RolloutOptions,
+    ) -> Result<RolloutRun> {
         check_dt(dt_s)?;
         let state = self.state();
         let fallback = state.hand_positions.map(v3);
-        let plan = targets::ViaPlan::new(
+        let mut plan = targets::ViaPlan::new(
             via_left,
             via_right,
             fps,
@@ -508,6 +538,10 @@ impl TorsoSim {
             fallback,
             gains.max_target_speed(),
         )?;
+        if let Some([left, right]) = elbows {
+            plan = plan.with_elbows(left, right)?;
+            elbows::solve_postures(&self.model, &mut plan, &state.joint_angles, gains);
+        }
         let run = RolloutRun::new(plan, dt_s, options)?;
         self.set_dt(dt_s)?;
         self.set_gains(gains.clone());
@@ -517,7 +551,11 @@ impl TorsoSim {
             let mut q = state.joint_angles;
             for side in 0..2 {
                 let target = run.plan().via_point(side, 0);
-                kinematics::reach(&self.model, &mut q, side, &target, &gains.arm_posture());
+                if let Some(pose) = run.plan().posture(side, 0.0) {
+                    q[ARM_BASE[side]..ARM_BASE[side] + ARM_DOF].copy_from_slice(&pose);
+                } else {
+                    kinematics::reach(&self.model, &mut q, side, &target, &gains.arm_posture());
+                }
             }
             self.physics.set_state(&q, &[0.0; N_DOF]);
         }

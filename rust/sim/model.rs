@@ -24,6 +24,8 @@ pub const N_DOF: usize = 20;
 pub const ARM_DOF: usize = 7;
 /// Index of each arm's first joint (shoulder abduction): left, right.
 pub const ARM_BASE: [usize; 2] = [6, 13];
+/// Offset of the elbow joint within an arm's joints (its origin is the elbow's centre).
+pub const ELBOW_JOINT: usize = 3;
 /// Index of the first waist joint.
 pub const WAIST_BASE: usize = 0;
 /// Index of the first neck joint.

@@ -261,7 +261,8 @@ impl RolloutRun {
             }
             let record = self.wants_record(t);
             let before = record.then(|| sim.physics.state());
-            let report = sim.control_step(&goal, &goal_v)?;
+            let postures = [0, 1].map(|side| self.plan.posture(side, t));
+            let report = sim.control_step(&goal, &goal_v, &postures)?;
             if t >= self.rms_after_s {
                 for ((sq, hand), g) in self.sq_err.iter_mut().zip(&report.hands).zip(&goal) {
                     *sq += (hand - g).norm_squared();

@@ -13,10 +13,17 @@
 //!   (C1, through every via-point), which gives the target velocity; after the last frame the
 //!   target holds still. The interpolated target is saturated again (a spline can overshoot
 //!   the boundary) and its velocity is clipped to a maximum speed.
+//!
+//! Elbow targets ([`ViaPlan::with_elbows`]) are optional, one row per frame like the
+//! via-points; a non-finite row means no elbow target there. They become per-frame arm
+//! postures ([`ViaPlan::set_postures`], solved by the simulator), which the controller holds
+//! in the null space of the hand task: between two frames that both have one the posture is
+//! interpolated linearly, else the nearer frame's holds.
 
 use nalgebra::Vector3;
 use ndarray::ArrayView2;
 
+use super::model::ARM_DOF;
 use crate::{Error, Result};
 
 /// Fraction of the arm length the workspace ball reaches (a straight arm is singular).
@@ -68,6 +75,8 @@ pub struct ViaPlan {
     gaps: [usize; 2],
     workspace: Workspace,
     max_speed: f64,
+    elbows: [Vec<Option<Vector3<f64>>>; 2],
+    postures: [Vec<Option<[f64; ARM_DOF]>>; 2],
 }
 
 /// One arm's cleaned via-points with what cleaning them did.
@@ -175,7 +184,88 @@ impl ViaPlan {
             fps,
             workspace,
             max_speed,
+            elbows: [Vec::new(), Vec::new()],
+            postures: [Vec::new(), Vec::new()],
         })
+    }
+
+    /// Adds elbow targets, `(n_frames, 3)` per arm like the via-points, robot frame, metres;
+    /// a row with a non-finite value is no target at that frame.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Shape`] unless both arrays are `(n_frames, 3)` with the via-points' `n_frames`.
+    pub fn with_elbows(
+        mut self,
+        elbow_left: ArrayView2<'_, f64>,
+        elbow_right: ArrayView2<'_, f64>,
+    ) -> Result<Self> {
+        let n = self.n_frames();
+        for (side, (name, rows)) in [("elbow_left", elbow_left), ("elbow_right", elbow_right)]
+            .into_iter()
+            .enumerate()
+        {
+            if rows.ncols() != 3 || rows.nrows() != n {
+                return Err(Error::shape(
+                    name,
+                    format!("({n}, 3) like the via-points"),
+                    rows.shape(),
+                ));
+            }
+            self.elbows[side] = rows
+                .rows()
+                .into_iter()
+                .map(|r| {
+                    r.iter()
+                        .all(|v| v.is_finite())
+                        .then(|| Vector3::new(r[0], r[1], r[2]))
+                })
+                .collect();
+        }
+        Ok(self)
+    }
+
+    /// The elbow target of `side` at `frame`, if the plan has one there.
+    #[must_use]
+    pub fn elbow(&self, side: usize, frame: usize) -> Option<Vector3<f64>> {
+        self.elbows[side].get(frame).copied().flatten()
+    }
+
+    /// Whether elbow targets were given.
+    #[must_use]
+    pub fn has_elbows(&self) -> bool {
+        !self.elbows[0].is_empty()
+    }
+
+    /// Sets the arm postures of `side`, one per frame (`None`: the gains' posture there).
+    pub fn set_postures(&mut self, side: usize, postures: Vec<Option<[f64; ARM_DOF]>>) {
+        self.postures[side] = postures;
+    }
+
+    /// The arm posture of `side` at time `t_s`, if the plan has one there: linear between two
+    /// frames that both have one, else the nearer frame's.
+    #[must_use]
+    pub fn posture(&self, side: usize, t_s: f64) -> Option<[f64; ARM_DOF]> {
+        let p = &self.postures[side];
+        let n = p.len();
+        if n == 0 {
+            return None;
+        }
+        let s = (t_s * self.fps).clamp(0.0, (n - 1) as f64);
+        // Truncation is the intent: s is finite and in [0, n - 1].
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let i = (s.floor() as usize).min(n - 1);
+        let u = s - i as f64;
+        match (p[i], p.get(i + 1).copied().flatten()) {
+            (Some(a), Some(b)) => Some(std::array::from_fn(|k| a[k] + (b[k] - a[k]) * u)),
+            (a, b) => {
+                if u < 0.5 {
+                    a.or(b)
+                } else {
+                    b.or(a)
+                }
+            }
+        }
     }
 
     /// Number of frames.

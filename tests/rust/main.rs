@@ -13,3 +13,4 @@
 
 mod response;
 mod sim;
+mod sim_elbows;
