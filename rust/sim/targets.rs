@@ -231,12 +231,6 @@ impl ViaPlan {
         self.elbows[side].get(frame).copied().flatten()
     }
 
-    /// Whether elbow targets were given.
-    #[must_use]
-    pub fn has_elbows(&self) -> bool {
-        !self.elbows[0].is_empty()
-    }
-
     /// Sets the arm postures of `side`, one per frame (`None`: the gains' posture there).
     pub fn set_postures(&mut self, side: usize, postures: Vec<Option<[f64; ARM_DOF]>>) {
         self.postures[side] = postures;
