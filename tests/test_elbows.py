@@ -131,3 +131,19 @@ def test_imitate_follow_elbows(tmp_path: Path) -> None:
     assert max(summary["tracking_rms_m"].values()) < 0.05
     assert main(args) == 0
     assert json.loads((out / "imitation.json").read_text())["follow_elbows"] is False
+
+
+def test_imitate_follow_elbows_refuses_a_recording_without_elbows(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    motion = synth.test_motion("egyptian", seed=0)
+    keep = [i for i, name in enumerate(motion.joint_names) if not name.endswith("_elbow")]
+    table = tmp_path / "no_elbows.npz"
+    names = np.array([motion.joint_names[i] for i in keep])
+    np.savez(table, positions=motion.figure[:, keep], joint_names=names, units="px", fps=30.0)
+    args = ["imitate", str(table), "--out", str(tmp_path / "robot"), "--engine", "articulated"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main([*args, "--follow-elbows"]) == 1
+        assert "--follow-elbows: the recording has no elbows" in capsys.readouterr().err
+        assert main(args) == 0
