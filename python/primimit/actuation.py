@@ -44,8 +44,9 @@ class ImpedanceGains:
     with the upper arm held at the paper's constant orientation (perpendicular to the body,
     parallel to the shoulder line) in the null space of the hand task, and torques clipped
     to human limits. Where :func:`actuate` is given elbow targets, the posture held is
-    instead, frame by frame, the arm's pose that puts the hand on its target and the elbow
-    nearest its own (inverse kinematics), with the same gains.
+    instead, frame by frame, the arm's pose that puts the hand on its target with the upper
+    arm pointing as nearly as it can at the elbow target (inverse kinematics), with the same
+    gains.
 
     Attributes
     ----------

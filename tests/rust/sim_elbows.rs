@@ -28,7 +28,8 @@ fn hanging(shoulder: [f64; 3], n: usize) -> Array2<f64> {
 /// Median angle, degrees, between the robot's upper arm and the direction to the target.
 fn upper_arm_error(sim: &TorsoSim, angles: &Array2<f64>, side: usize, target: [f64; 3]) -> f64 {
     use primimit::sim::kinematics::Frames;
-    let base = [6, 13][side];
+    use primimit::sim::model::{ARM_BASE, ELBOW_JOINT};
+    let base = ARM_BASE[side];
     let shoulder = sim.shoulder_positions()[side];
     let want = nalgebra::Vector3::new(
         target[0] - shoulder[0],
@@ -42,7 +43,7 @@ fn upper_arm_error(sim: &TorsoSim, angles: &Array2<f64>, side: usize, target: [f
         .map(|row| {
             let q: [f64; 20] = std::array::from_fn(|j| row[j]);
             let f = Frames::new(sim.model(), &q);
-            let upper = (f.pos[base + 3] - f.pos[base]).normalize();
+            let upper = (f.pos[base + ELBOW_JOINT] - f.pos[base]).normalize();
             upper.dot(&want).clamp(-1.0, 1.0).acos().to_degrees()
         })
         .collect();
