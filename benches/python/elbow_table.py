@@ -9,7 +9,9 @@ both ways, and per arm this prints:
 - *upper arm*: the median angle between the robot's upper arm (shoulder to elbow) and the
   retargeted performer's (robot shoulder to elbow target), degrees;
 - *swivel*: the median angle between the robot's and the performer's elbow offsets from
-  the shoulder-hand line (where round that line the elbow lies), degrees;
+  the shoulder-hand line (where round that line the elbow lies), degrees, over the frames
+  at which the performer's arm is bent by at least ``BENT_DEG`` (a straight arm's offset
+  is too short to have a direction), and the share of such frames;
 - *hand RMS*: the robot hand against its own targets, cm; *clipped*: physics steps with a
   torque at its limit (both arms).
 
@@ -33,6 +35,7 @@ from primimit.retarget import RobotProportions, retarget
 
 Array = npt.NDArray[np.float64]
 ARMS = ("left", "right")
+BENT_DEG = 30.0
 
 
 def _unit(v: Array) -> Array:
@@ -47,9 +50,11 @@ def _angle(a: Array, b: Array) -> float:
 
 
 def pose_errors(
-    imitation: Imitation, torso: Torso, elbow_targets: dict[str, Array]
-) -> dict[str, tuple[float, float]]:
-    """Per arm: median upper-arm and swivel angles against the elbow targets, degrees."""
+    imitation: Imitation, torso: Torso, elbow_targets: dict[str, Array], hands: dict[str, Array]
+) -> dict[str, tuple[float, float, float]]:
+    """Per arm: median upper-arm and swivel angles against the elbow targets, degrees, and
+    the share of frames the swivel is taken over (the performer's arm, elbow target to
+    hand target, bent by at least BENT_DEG)."""
     points = joint_positions(imitation, torso=torso)
     names = torso.joint_names
     out = {}
@@ -57,7 +62,10 @@ def pose_errors(
         shoulder = points[:, names.index(f"{arm}_shoulder_abduction") + 1]
         elbow = points[:, names.index(f"{arm}_elbow_flexion") + 1]
         target = elbow_targets[arm][: len(elbow)]
+        hand = hands[arm][: len(elbow)]
         axis = _unit(imitation.hand_positions[arm] - shoulder)
+        cos = (_unit(shoulder - target) * _unit(hand - target)).sum(axis=1)
+        bent = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))) <= 180.0 - BENT_DEG
 
         def offset(e: Array, axis: Array = axis, shoulder: Array = shoulder) -> Array:
             d = e - shoulder
@@ -65,7 +73,8 @@ def pose_errors(
 
         out[arm] = (
             _angle(elbow - shoulder, target - shoulder),
-            _angle(offset(elbow), offset(target)),
+            _angle(offset(elbow)[bent], offset(target)[bent]),
+            float(np.mean(bent)),
         )
     return out
 
@@ -83,9 +92,9 @@ def rows(label: str, streams: Streams) -> list[str]:
             imitation = actuate(
                 via, fps=streams.fps, torso=torso, elbows=targets if follow else None
             )
-        errors = pose_errors(imitation, torso, targets)
+        errors = pose_errors(imitation, torso, targets, via)
         upper = " / ".join(f"{errors[a][0]:.0f}" for a in ARMS)
-        swivel = " / ".join(f"{errors[a][1]:.0f}" for a in ARMS)
+        swivel = " / ".join(f"{errors[a][1]:.0f} ({100 * errors[a][2]:.0f} %)" for a in ARMS)
         hand = " / ".join(f"{100 * imitation.tracking_rms[a]:.2f}" for a in ARMS)
         how = "elbows" if follow else "paper posture"
         lines.append(
@@ -99,7 +108,7 @@ def main() -> None:
     parser.add_argument("files", nargs="+")
     options = parser.parse_args()
     print(
-        "| input | posture | upper arm (deg, L / R) | swivel (deg, L / R) "
+        "| input | posture | upper arm (deg, L / R) | swivel, bent arm (deg (frames), L / R) "
         "| hand RMS (cm, L / R) | clipped |"
     )
     print("|---|---|---:|---:|---:|---:|")
