@@ -23,7 +23,13 @@ With ``--classified`` it also prints, as a reference for the thresholds, the sam
 displacement's percentiles over the frames ``mode="calibrated"`` labels idle, none, and a
 primitive (all recordings, both hands).
 
-Run: ``python benches/python/msrc_motion.py [--strokes] [--classified] [--json out.json]``.
+With ``--resting`` it prints, per gesture, the share of the frames at which the hand moves
+at most ``RESTING`` shoulder widths over the span (about 0.3 m/s: "barely moving") that
+``mode="calibrated"`` labels idle or none, and circle: the goal for "duck", "bow" and "kick"
+read over the frames at which the hands do barely move.
+
+Run: ``python benches/python/msrc_motion.py [--strokes] [--classified] [--resting]
+[--json out.json]``.
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ import argparse
 import csv
 import json
 from collections import defaultdict
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +50,7 @@ DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
 SPAN_S = 0.5
 """Span over which a hand's displacement is measured: about one primitive's duration."""
 THRESHOLDS = (0.1, 0.25, 0.5)
+RESTING = 0.5
 """Displacements over the span, in shoulder widths."""
 TUNING = ("p01", "p03")
 MIN_STROKE_FRAMES = 10
@@ -116,11 +124,12 @@ def stroke_bows(data: Path) -> dict[str, list[float]]:
     }
 
 
-def by_label(data: Path) -> dict[str, list[float]]:
-    """Percentiles 50, 90, 95 of the displacement over the frames the calibrated mode labels
-    idle, none and a primitive (line, circle or arc)."""
+def labelled(data: Path) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+    """Per recording and hand: its gesture, each frame's calibrated label ("idle", "none",
+    or a primitive's kind) and its displacement over the span."""
+    with (data / "sequences.csv").open() as handle:
+        gesture = {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
     primitives = primimit.PrimitiveSet.default()
-    pooled: dict[str, list[np.ndarray]] = defaultdict(list)
     for path in sorted((data / "data").glob("*.csv")):
         streams = tracking_streams(primimit.read_tracking(path))
         half = max(1, round(SPAN_S * streams.fps / 2))
@@ -130,14 +139,37 @@ def by_label(data: Path) -> dict[str, list[float]]:
             if c.idle is not None:
                 labels[1:][c.idle] = "idle"
             for s in c.valid:
-                labels[s.first_frame : s.last_frame + 1] = "primitive"
-            moved = displacements(hand, half)
-            for label in ("idle", "none", "primitive"):
-                pooled[label].append(moved[np.isfinite(moved) & (labels == label)])
+                labels[s.first_frame : s.last_frame + 1] = s.kind
+            yield gesture[path.stem], labels, displacements(hand, half)
+
+
+def by_label(data: Path) -> dict[str, list[float]]:
+    """Percentiles 50, 90, 95 of the displacement over the frames the calibrated mode labels
+    idle, none and a primitive (line, circle or arc)."""
+    pooled: dict[str, list[np.ndarray]] = defaultdict(list)
+    for _gesture, labels, moved in labelled(data):
+        primitive = (labels != "idle") & (labels != "none")
+        for label, mask in (
+            ("idle", labels == "idle"),
+            ("none", labels == "none"),
+            ("primitive", primitive),
+        ):
+            pooled[label].append(moved[np.isfinite(moved) & mask])
     return {
         label: np.percentile(np.concatenate(v), [50, 90, 95]).tolist()
         for label, v in pooled.items()
     }
+
+
+def resting(data: Path) -> dict[str, list[float]]:
+    """Per gesture: the frames at which the hand moves at most RESTING over the span, and
+    the shares of them labelled idle or none, and circle."""
+    counts: dict[str, np.ndarray] = defaultdict(lambda: np.zeros(3))
+    for gesture, labels, moved in labelled(data):
+        slow = np.isfinite(moved) & (moved <= RESTING)
+        quiet = (labels == "idle") | (labels == "none")
+        counts[gesture] += [slow.sum(), (slow & quiet).sum(), (slow & (labels == "circle")).sum()]
+    return {g: [n, q / max(n, 1), c / max(n, 1)] for g, (n, q, c) in counts.items()}
 
 
 def main() -> None:
@@ -145,6 +177,7 @@ def main() -> None:
     parser.add_argument("--data", type=Path, default=DATA)
     parser.add_argument("--strokes", action="store_true")
     parser.add_argument("--classified", action="store_true")
+    parser.add_argument("--resting", action="store_true")
     parser.add_argument("--json")
     args = parser.parse_args()
     counts = measure(args.data)
@@ -172,6 +205,13 @@ def main() -> None:
         print("| label | p50 | p90 | p95 |\n|---|---|---|---|")
         for label, values in percentiles.items():
             print(f"| {label} | " + " | ".join(f"{v:.2f}" for v in values) + " |")
+    if args.resting:
+        doc["resting"] = rest = resting(args.data)
+        print(f"\nframes moving at most {RESTING:g} shoulder widths in {SPAN_S:g} s, calibrated:")
+        print("| gesture | frames | idle or none | circle |\n|---|---|---|---|")
+        for key in sorted(rest, key=str.lower):
+            n, quiet, circle = rest[key]
+            print(f"| {key} | {n:.0f} | {quiet:.0%} | {circle:.0%} |")
     if args.json:
         Path(args.json).write_text(json.dumps(doc, indent=1))
 
