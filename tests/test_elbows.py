@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import warnings
 from pathlib import Path
@@ -12,6 +13,7 @@ import pytest
 import tracking_fixtures as FX
 
 from primimit import ParameterError, ShapeError, Torso, actuate, synth
+from primimit.actuation import Imitation
 from primimit.attention import attend
 from primimit.cli import main
 from primimit.export import joint_positions
@@ -29,14 +31,24 @@ def _circle(torso: Torso, n: int = 60) -> dict[str, np.ndarray]:
     return {arm: sh[arm] + [0.3, 0.0, -0.2] + ring for arm in ARMS}
 
 
-def _upper_arm_angle(torso: Torso, imitation: object, arm: str, target: np.ndarray) -> float:
-    points = joint_positions(imitation, torso=torso)  # type: ignore[arg-type]
+def _upper_arm_angle(torso: Torso, imitation: Imitation, arm: str, target: np.ndarray) -> float:
+    points = joint_positions(imitation, torso=torso)
     names = torso.joint_names
     shoulder = points[:, names.index(f"{arm}_shoulder_abduction") + 1]
     elbow = points[:, names.index(f"{arm}_elbow_flexion") + 1]
     a = (elbow - shoulder) / np.linalg.norm(elbow - shoulder, axis=1, keepdims=True)
     b = (target - shoulder) / np.linalg.norm(target - shoulder, axis=1, keepdims=True)
     return float(np.median(np.degrees(np.arccos(np.clip((a * b).sum(axis=1), -1, 1)))))
+
+
+def _rows(imitation: Imitation, first: int, last: int) -> Imitation:
+    """The imitation's recorded frames ``first`` to ``last - 1``."""
+    return dataclasses.replace(
+        imitation,
+        times=imitation.times[first:last],
+        joint_angles=imitation.joint_angles[first:last],
+        hand_positions={a: v[first:last] for a, v in imitation.hand_positions.items()},
+    )
 
 
 @pytest.mark.parametrize("engine", ["rapier", "articulated"])
@@ -52,7 +64,15 @@ def test_elbow_targets_bring_the_upper_arm_down_and_the_hand_still_tracks(engine
         after = _upper_arm_angle(torso, follow, arm, hanging[arm])
         assert after < 25 < before - 20, (arm, before, after)
         assert follow.tracking_rms[arm] < 0.01
-    # NaN rows: the paper's posture there (all NaN: the paper's run, bit for bit)
+    # a gap holds the last target's direction: the upper arm stays down through it
+    gapped = {arm: hanging[arm].copy() for arm in ARMS}
+    for arm in ARMS:
+        gapped[arm][20:40] = np.nan
+    held = actuate(via, fps=30.0, torso=Torso(engine=engine), elbows=gapped)
+    for arm in ARMS:
+        inside = _upper_arm_angle(torso, _rows(held, 22, 40), arm, hanging[arm][22:40])
+        assert inside < 25, (arm, inside)
+    # before the first target, the paper's posture (all NaN: the paper's run, bit for bit)
     none = {arm: np.full((60, 3), np.nan) for arm in ARMS}
     again = actuate(via, fps=30.0, torso=Torso(engine=engine), elbows=none)
     np.testing.assert_array_equal(again.joint_angles, paper.joint_angles)

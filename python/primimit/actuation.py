@@ -369,7 +369,8 @@ def actuate(
         held in the null space of the hand task is then the pose that puts the hand on its
         via-point with the upper arm pointing as nearly as it can at the elbow target
         (inverse kinematics, each frame starting from the last), instead of the paper's
-        constant posture; the hand task is unchanged. NaN rows: the paper's posture there.
+        constant posture; the hand task is unchanged. NaN rows are gaps: the last elbow
+        target's direction holds (before the first one, the paper's posture).
 
     Returns
     -------

@@ -15,8 +15,9 @@
 //!   the boundary) and its velocity is clipped to a maximum speed.
 //!
 //! Elbow targets ([`ViaPlan::with_elbows`]) are optional, one row per frame like the
-//! via-points; a non-finite row means no elbow target there. They become per-frame arm
-//! postures ([`ViaPlan::set_postures`], solved by the simulator), which the controller holds
+//! via-points; a non-finite row means no elbow target there (the last one's direction holds,
+//! as a via-point gap holds the last via-point). They become per-frame arm postures
+//! ([`ViaPlan::set_postures`], solved by the simulator), which the controller holds
 //! in the null space of the hand task: between two frames that both have one the posture is
 //! interpolated linearly, else the nearer frame's holds.
 
