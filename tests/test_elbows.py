@@ -16,7 +16,7 @@ from primimit import ParameterError, ShapeError, Torso, actuate, synth
 from primimit.actuation import Imitation
 from primimit.attention import attend
 from primimit.cli import main
-from primimit.export import joint_positions
+from primimit.export import joint_positions, upper_arm_error
 from primimit.io import read_tracking
 from primimit.pipeline import motion_streams
 from primimit.retarget import RobotProportions, retarget
@@ -29,16 +29,6 @@ def _circle(torso: Torso, n: int = 60) -> dict[str, np.ndarray]:
     ring = 0.12 * np.column_stack([0 * t, np.cos(np.pi * t), np.sin(np.pi * t)])
     sh = torso.shoulder_positions()
     return {arm: sh[arm] + [0.3, 0.0, -0.2] + ring for arm in ARMS}
-
-
-def _upper_arm_angle(torso: Torso, imitation: Imitation, arm: str, target: np.ndarray) -> float:
-    points = joint_positions(imitation, torso=torso)
-    names = torso.joint_names
-    shoulder = points[:, names.index(f"{arm}_shoulder_abduction") + 1]
-    elbow = points[:, names.index(f"{arm}_elbow_flexion") + 1]
-    a = (elbow - shoulder) / np.linalg.norm(elbow - shoulder, axis=1, keepdims=True)
-    b = (target - shoulder) / np.linalg.norm(target - shoulder, axis=1, keepdims=True)
-    return float(np.median(np.degrees(np.arccos(np.clip((a * b).sum(axis=1), -1, 1)))))
 
 
 def _rows(imitation: Imitation, first: int, last: int) -> Imitation:
@@ -60,8 +50,8 @@ def test_elbow_targets_bring_the_upper_arm_down_and_the_hand_still_tracks(engine
     paper = actuate(via, fps=30.0, torso=torso)
     follow = actuate(via, fps=30.0, torso=torso, elbows=hanging)
     for arm in ARMS:
-        before = _upper_arm_angle(torso, paper, arm, hanging[arm])
-        after = _upper_arm_angle(torso, follow, arm, hanging[arm])
+        before = upper_arm_error(paper, hanging, torso=torso)[arm]
+        after = upper_arm_error(follow, hanging, torso=torso)[arm]
         assert after < 25 < before - 20, (arm, before, after)
         assert follow.tracking_rms[arm] < 0.01
     # a gap holds the last target's direction: the upper arm stays down through it
@@ -70,7 +60,9 @@ def test_elbow_targets_bring_the_upper_arm_down_and_the_hand_still_tracks(engine
         gapped[arm][20:40] = np.nan
     held = actuate(via, fps=30.0, torso=Torso(engine=engine), elbows=gapped)
     for arm in ARMS:
-        inside = _upper_arm_angle(torso, _rows(held, 22, 40), arm, hanging[arm][22:40])
+        inside = upper_arm_error(
+            _rows(held, 22, 40), {a: v[22:40] for a, v in hanging.items()}, torso=torso
+        )[arm]
         assert inside < 25, (arm, inside)
     # before the first target, the paper's posture (all NaN: the paper's run, bit for bit)
     none = {arm: np.full((60, 3), np.nan) for arm in ARMS}
@@ -134,8 +126,8 @@ def test_retargeted_synthetic_elbows_make_the_robot_take_the_performers_pose() -
         paper = actuate(via, fps=streams.fps, torso=torso)
         follow = actuate(via, fps=streams.fps, torso=torso, elbows=elbows)
     for arm in ARMS:
-        before = _upper_arm_angle(torso, paper, arm, elbows[arm][: len(paper.times)])
-        after = _upper_arm_angle(torso, follow, arm, elbows[arm][: len(follow.times)])
+        before = upper_arm_error(paper, elbows, torso=torso)[arm]
+        after = upper_arm_error(follow, elbows, torso=torso)[arm]
         assert after < before - 5, (arm, before, after)
         assert follow.tracking_rms[arm] < 0.015
 
@@ -150,7 +142,11 @@ def test_imitate_follow_elbows(tmp_path: Path) -> None:
     assert summary["follow_elbows"] is True
     assert max(summary["tracking_rms_m"].values()) < 0.05
     assert main(args) == 0
-    assert json.loads((out / "imitation.json").read_text())["follow_elbows"] is False
+    paper = json.loads((out / "imitation.json").read_text())
+    assert paper["follow_elbows"] is False
+    # both runs say how far the upper arms pointed from the performer's
+    following, held = summary["upper_arm_error_deg"], paper["upper_arm_error_deg"]
+    assert following["left"] < held["left"] - 10, (following, held)
 
 
 def test_imitate_follow_elbows_refuses_a_recording_without_elbows(
@@ -167,3 +163,29 @@ def test_imitate_follow_elbows_refuses_a_recording_without_elbows(
         assert main([*args, "--follow-elbows"]) == 1
         assert "--follow-elbows: the recording has no elbows" in capsys.readouterr().err
         assert main(args) == 0
+    assert (
+        json.loads((tmp_path / "robot" / "imitation.json").read_text())["upper_arm_error_deg"]
+        is None
+    )
+
+
+def test_upper_arm_error_against_known_poses() -> None:
+    torso = Torso(engine="articulated")
+    run = actuate(_circle(torso, 5), fps=30.0, torso=torso)
+    angles = np.zeros_like(run.joint_angles)
+    angles[:, torso.joint_names.index("left_shoulder_abduction")] = np.pi / 2  # out to the side
+    posed = dataclasses.replace(run, joint_angles=angles)
+    points = joint_positions(posed, torso=torso)
+    shoulder = {
+        arm: points[:, torso.joint_names.index(f"{arm}_shoulder_abduction") + 1] for arm in ARMS
+    }
+    side = {"left": [0.0, 0.3, 0.0], "right": [0.0, 0.0, -0.3]}  # the poses themselves
+    err = upper_arm_error(posed, {a: shoulder[a] + side[a] for a in ARMS}, torso=torso)
+    assert err == pytest.approx({"left": 0.0, "right": 0.0}, abs=1e-6)
+    across = {"left": [0.0, 0.0, -0.3], "right": [0.3, 0.0, 0.0]}  # a right angle off each
+    err = upper_arm_error(posed, {a: shoulder[a] + across[a] for a in ARMS}, torso=torso)
+    assert err == pytest.approx({"left": 90.0, "right": 90.0}, abs=1e-6)
+    nan = {a: np.full((5, 3), np.nan) for a in ARMS}
+    assert all(np.isnan(v) for v in upper_arm_error(posed, nan, torso=torso).values())
+    with pytest.raises(ShapeError, match=r"elbows\['left'\]"):
+        upper_arm_error(posed, {a: np.zeros((4, 3)) for a in ARMS}, torso=torso)

@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from primimit.actuation import Imitation, Torso, actuate
-from primimit.export import joint_positions
+from primimit.export import joint_positions, upper_arm_error
 from primimit.pipeline import Streams, streams_from_file
 from primimit.retarget import RobotProportions, retarget
 
@@ -57,6 +57,7 @@ def pose_errors(
     hand target, bent by at least BENT_DEG)."""
     points = joint_positions(imitation, torso=torso)
     names = torso.joint_names
+    upper = upper_arm_error(imitation, elbow_targets, torso=torso)
     out = {}
     for arm in ARMS:
         shoulder = points[:, names.index(f"{arm}_shoulder_abduction") + 1]
@@ -72,7 +73,7 @@ def pose_errors(
             return d - (d * axis).sum(axis=1, keepdims=True) * axis
 
         out[arm] = (
-            _angle(elbow - shoulder, target - shoulder),
+            upper[arm],
             _angle(offset(elbow)[bent], offset(target)[bent]),
             float(np.mean(bent)),
         )

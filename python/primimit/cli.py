@@ -38,6 +38,7 @@ from ._cli_input import (
     truth_on_stream_frames,
 )
 from ._fileio import write_atomic
+from ._imitate import cmd_imitate
 from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, Classification
@@ -344,89 +345,6 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             for arm, s in result.streams.items()
         }
         write_atomic(args.json, _strict_json(doc))
-    return 0
-
-
-def cmd_imitate(args: argparse.Namespace) -> int:
-    from ._imitation_figure import save_figures
-    from .actuation import Torso, actuate
-    from .evaluate import rms
-    from .export import write_bvh, write_joint_csv
-    from .reconstruction import reconstruct
-    from .retarget import RobotProportions, retarget
-
-    primitives = load_primitives(args.primitives)
-    streams = read_streams(args, primitives)
-    results = classify_streams(streams, primitives, args)
-    paths = {
-        arm: reconstruct(
-            streams.endpoints[arm],
-            c,
-            primitives,
-            mode=args.reconstruction,
-            step_length=basic_step(streams),
-            blend=args.blend if args.reconstruction == "scaled" else 0,
-            anchor=args.anchor,
-        )
-        for arm, c in results.items()
-    }
-    for arm, path in paths.items():
-        # The reconstruction interpolates across tracker gaps the cleaning kept (longer than
-        # its limit); the robot holds through them instead, and imitation.json counts them.
-        path[~np.isfinite(streams.endpoints[arm]).all(axis=1)] = np.nan
-    if streams.performer is None:
-        why = f" ({streams.performer_error})" if streams.performer_error else ""
-        raise ParameterError(
-            f"trajectory: cannot measure the performer's body{why}: {streams.source}"
-        )
-    torso = Torso(engine=args.engine)
-    robot, place = RobotProportions.from_torso(torso), {"depth_m": args.depth_m}
-    via = retarget(paths, streams.performer, robot, **place, mirror=args.mirror)
-    if args.follow_elbows and not streams.elbows:
-        raise ParameterError(f"--follow-elbows: the recording has no elbows: {streams.source}")
-    elbows = (
-        retarget(streams.elbows, streams.performer, robot, **place, mirror=args.mirror)
-        if args.follow_elbows
-        else None
-    )
-    imitation = actuate(via, fps=streams.fps, torso=torso, elbows=elbows)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_joint_csv(imitation, out / "joint_angles.csv")
-    write_bvh(imitation, out / "torso.bvh", torso=torso)
-    summary = {
-        "source": streams.source,
-        "fps": streams.fps,
-        "frames": int(next(iter(streams.endpoints.values())).shape[0]),
-        "endpoint": streams.endpoint_joints,
-        "reconstruction": args.reconstruction,
-        "blend_frames": args.blend if args.reconstruction == "scaled" else 0,
-        "anchor": args.anchor,
-        "classifier": args.classifier,
-        "threshold": args.threshold,
-        "arms": args.arms,
-        "primitives": args.primitives or "default",
-        "mirror": bool(args.mirror),
-        "follow_elbows": bool(args.follow_elbows),
-        "engine": torso.engine,
-        "valid_segments": {arm: len(c.valid) for arm, c in results.items()},
-        # reconstruction.png's numbers: how far the via-points' source is from the input
-        "units": streams.units,
-        "reconstruction_rms": {arm: rms(streams.endpoints[arm], p) for arm, p in paths.items()},
-        "tracking_rms_m": imitation.tracking_rms,
-        "unreachable_frames": imitation.unreachable_frames,
-        "max_saturation_m": imitation.max_saturation_m,
-        "gap_frames": imitation.gap_frames,
-        "max_abs_torque_nm": dict(
-            zip(imitation.joint_names, imitation.max_abs_torque.tolist(), strict=True)
-        ),
-        "clipped_steps": imitation.clipped_steps,
-    }
-    write_atomic(out / "imitation.json", _strict_json(summary))
-    save_figures(out, streams, results, paths, args.reconstruction, imitation, via)
-    print(_table(results))
-    rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
-    print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")
     return 0
 
 

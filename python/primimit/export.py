@@ -1,7 +1,7 @@
 """Exports of an imitation that a person can look at.
 
-Joint angles as CSV and as BVH (for animation tools), and the torso's joint positions for
-stick-figure plots.
+Joint angles as CSV and as BVH (for animation tools), the torso's joint positions for
+stick-figure plots, and how far its upper arms pointed from the performer's.
 
 BVH conventions: one BVH joint per revolute joint (a 3-DOF shoulder is three chained BVH
 joints at one point, as in the simulation), one rotation channel each, degrees; lengths in
@@ -13,16 +13,19 @@ from __future__ import annotations
 
 import io as _io
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._fileio import write_atomic
-from ._typing import FloatArray
+from ._typing import ArrayLike, FloatArray
+from ._validate import as_float_array
 from .actuation import Imitation, Torso
+from .errors import ShapeError
 
-__all__ = ["joint_positions", "torso_bones", "write_bvh", "write_joint_csv"]
+__all__ = ["joint_positions", "torso_bones", "upper_arm_error", "write_bvh", "write_joint_csv"]
 
 # robot axis index -> (BVH axis letter, BVH axis index)
 _TO_BVH = {0: ("Z", 2), 1: ("X", 0), 2: ("Y", 1)}
@@ -164,6 +167,58 @@ def joint_positions(imitation: Imitation, *, torso: Torso | None = None) -> Floa
         [np.zeros((n, 1, 3)), pos.transpose(1, 0, 2), np.stack(hands, axis=1)], axis=1
     )
     return points
+
+
+def upper_arm_error(
+    imitation: Imitation, elbows: Mapping[str, ArrayLike], *, torso: Torso | None = None
+) -> dict[str, float]:
+    """How far each robot upper arm pointed from the performer's, degrees.
+
+    Per arm, the median over the recorded rows of the angle between the robot's upper arm
+    (its shoulder joint to its elbow joint, :func:`joint_positions`) and the direction from
+    that shoulder to the performer's elbow in the robot frame (``elbows``, one row per
+    via-point frame, e.g. through :func:`primimit.retarget`; NaN rows are skipped). The
+    robot's proportions are not the performer's, so with the hands on their targets 0 is
+    rarely reachable; the figure compares postures (the paper's against
+    ``actuate(..., elbows=)``).
+
+    Parameters
+    ----------
+    imitation : Imitation
+        A result of :func:`primimit.actuate` recorded per frame.
+    elbows : mapping with keys "left" and "right" of array_like of shape (n_frames, 3)
+        The performer's elbows in the robot frame, at least as many rows as recorded.
+    torso : Torso, optional
+        The robot that produced it; a default torso otherwise.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"left": degrees, "right": degrees}``; NaN for an arm with no finite row.
+
+    Raises
+    ------
+    ShapeError
+        An arm's elbows are not ``(n, 3)`` with at least the recorded rows.
+    """
+    robot = torso if torso is not None else Torso()
+    points = joint_positions(imitation, torso=robot)
+    n = points.shape[0]
+    names = list(robot.joint_names)
+    out = {}
+    for arm in ("left", "right"):
+        target = as_float_array(elbows[arm], f"elbows[{arm!r}]")
+        if target.ndim != 2 or target.shape[1] != 3 or target.shape[0] < n:
+            raise ShapeError(f"elbows[{arm!r}]: expected shape (n >= {n}, 3), got {target.shape}")
+        shoulder = points[:, names.index(f"{arm}_shoulder_abduction") + 1]
+        upper = points[:, names.index(f"{arm}_elbow_flexion") + 1] - shoulder
+        wanted = target[:n] - shoulder
+        cos = np.sum(upper * wanted, axis=1) / (
+            np.linalg.norm(upper, axis=1) * np.linalg.norm(wanted, axis=1)
+        )
+        angles = np.degrees(np.arccos(np.clip(cos[np.isfinite(cos)], -1.0, 1.0)))
+        out[arm] = float(np.median(angles)) if angles.size else float("nan")
+    return out
 
 
 def torso_bones(torso: Torso | None = None) -> list[tuple[int, int]]:
