@@ -17,11 +17,16 @@ Shares are of the frames moving in 3-D (steps above 0.05 shoulder widths), so th
 compare on one denominator; the image plane's share of its own moving frames is printed
 too. The last columns are the variance shares of the velocity's principal axes.
 
-Run: ``python benches/python/loop_planes.py``.
+With ``--classified``, instead: for the streams the classifier reads (``tracking_streams``,
+the image plane), the share of loop-mask steps that ``mode="calibrated"`` labels circle
+(in a valid circle segment) and the share of its circle steps that lie in a loop, per half.
+
+Run: ``python benches/python/loop_planes.py [--classified]``.
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 from pathlib import Path
 
@@ -97,13 +102,46 @@ def views(path: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
-def main() -> None:
+def wind_it_up() -> dict[str, str]:
+    """Recording name of each person's "wind it up"."""
     with (DATA / "sequences.csv").open() as handle:
-        stems = {
+        return {
             row["seq_name"].rsplit("_", 1)[1]: row["seq_name"]
             for row in csv.DictReader(handle)
             if row["gesture"] == "Wind it up"
         }
+
+
+def classified() -> None:
+    """Loop steps labelled circle, and circle steps in a loop, per half of the persons."""
+    ps = primimit.PrimitiveSet.default()
+    counts: dict[str, np.ndarray] = {}
+    for person, stem in wind_it_up().items():
+        tracking = primimit.read_tracking(DATA / "data" / f"{stem}.csv")
+        streams = primimit.pipeline.tracking_streams(tracking).endpoints
+        for arm, x in streams.items():
+            loop, _ = loop_mask(np.asarray(x, dtype=float))
+            c = primimit.classify(x, ps, arm=arm, nan="split", mode="calibrated")
+            circle = np.zeros(loop.size, dtype=bool)
+            for s in c.valid:
+                if s.kind == "circle":
+                    circle[s.first_frame : s.last_frame] = True
+            half = "p01+p03" if person in ("p01", "p03") else "p11+p28"
+            both, seen = int((loop & circle).sum()), np.array([loop.sum(), circle.sum()])
+            counts[half] = counts.get(half, np.zeros(3)) + np.r_[both, seen]
+    print("| half | loop steps labelled circle | circle steps in a loop |")
+    print("|---|---|---|")
+    for half, (both, loops, circles) in sorted(counts.items()):
+        print(f"| {half} | {both / loops:.2f} | {both / circles:.2f} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--classified", action="store_true")
+    if parser.parse_args().classified:
+        classified()
+        return
+    stems = wind_it_up()
     names = ["image", "principal", *(f"principal/{w}" for w in WINDOWS), "sagittal", "transverse"]
     print(
         "| person | hand | moving 3-D | image: loop / its moving | "

@@ -20,12 +20,15 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   steps shorter than :func:`noise_floor` become zero gradients ("no motion"). The floor
   is the larger of two estimates: white jitter ``sigma`` (:func:`jitter`: median absolute
   deviation of second differences over ``sqrt(6)``, which a smooth movement barely
-  touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and :data:`REST_FACTOR` times
-  the lowest tenth of the smoothed steps (:func:`rest_step`), for trackers whose noise is a
-  slow wander rather than white (Kinect: smoothing does not shrink it, second differences
-  do not see it). Kinect's noise also changes with posture, so the floor is estimated
-  per stretch of the stream as well (:func:`primimit.floor.local_floor`) and raised where
-  a stretch is clearly noisier than the whole. An idle description (zero
+  touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and a rest floor, for trackers
+  whose noise is a slow wander rather than white (Kinect: smoothing does not shrink it,
+  second differences do not see it): :data:`REST_RUN_FACTOR` times the median of the steps
+  that stay below :data:`REST_FACTOR` times the lowest tenth of the smoothed steps
+  (:func:`rest_step`) for :data:`REST_RUN` frames or more, so that the turning points of
+  fast strokes do not pass for rest. Kinect's noise also changes with posture, so the
+  floor is estimated per stretch of the stream as well
+  (:func:`primimit.floor.local_floor`) and raised where a stretch is clearly noisier than
+  the whole. An idle description (zero
   gradients, :data:`IDLE_LENGTH`) competes like any other, so a resting hand is explained
   as idle (``Q = -1``, or the set's own ``"idle"`` description if it has one), never as a
   random primitive.
@@ -38,11 +41,9 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
 - **Stride.** The decoding reads every :data:`STRIDE`-th smoothed frame against copies
   with as many fewer gradients.
 - **Cheaper strokes between stops.** A window's ``penalty`` is scaled by the larger
-  :func:`boundary_costs` factor of its two ends: full where the movement goes on at speed
-  (mid-circle) or starts from rest, down to :data:`BOUNDARY_FLOOR` where it stops or
-  reverses between two fast stretches (one stroke ends and the next begins). Short fast
-  strokes (a line of 7 frames is 3 gradients at stride 2, whose best gain ``3 - penalty``
-  is 0) can pay for themselves; a chain of arcs round a circle cannot.
+  :func:`~primimit.boundaries.boundary_costs` factor of its two ends (its module says
+  how; re-exported here): down to half where the movement stops between two fast
+  stretches, so short fast strokes can pay for themselves.
 
 ``docs/modes.md`` has the measurements these defaults come from (tuned on the synthetic
 performer only) and the comparison with the paper's mode.
@@ -53,11 +54,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ._turning import chord_turn_vectors
 from ._typing import FloatArray, IntArray
+from .boundaries import BOUNDARY_FLOOR, BOUNDARY_MOTION, BOUNDARY_WINDOW, boundary_costs
 from .encoding import encode
-from .errors import ParameterError
 from .matching import resample_path
 from .primitives import PrimitiveSet
 
@@ -73,6 +75,8 @@ __all__ = [
     "REST_CAP",
     "REST_FACTOR",
     "REST_QUANTILE",
+    "REST_RUN",
+    "REST_RUN_FACTOR",
     "SMOOTH_FRAMES",
     "STEADY",
     "STEP_SIGMAS",
@@ -84,6 +88,7 @@ __all__ = [
     "duration_bank",
     "jitter",
     "noise_floor",
+    "rest_run_steps",
     "rest_step",
     "smooth",
 ]
@@ -123,6 +128,25 @@ REST_CAP = 20.0
 floor by at most this factor (on the 96 MSRC-12 hand streams the ratio is 1.4 to 14, median
 4; a noiseless stream whose slow pieces would pass for rest has a white floor of 0)."""
 
+REST_RUN = 8
+"""Frames: the steps below the :data:`REST_FACTOR` bound count as rest only in runs at least
+this long (the :data:`IDLE_LENGTH` of a rest), and the rest floor is :data:`REST_RUN_FACTOR`
+times their median, kept between the white floor and that bound; with no such run, the
+white floor. A stream that rests for less than a tenth of its frames (a fast
+back-and-forth) has the turning points of its strokes in its lowest tenth of steps, which
+put the bound at up to 5 times the white floor there (synthetic performer, "raising the
+roof" at 1.4x); the turning points last 1 to 3 steps, a rest longer. Measured with
+``python benches/python/seeds_table.py`` (performer seeds 0 to 4): 6, 8, 10 and 12 frames
+give the same F1 but at 1.4x (lowest of the seeds 0.885, 0.903, 0.903, 0.913; 0.825
+without runs), and MSRC-12 the same shares within a point (``docs/modes.md``)."""
+
+REST_RUN_FACTOR = 3.5
+"""The rest floor is this many times the median step of the rest runs (:data:`REST_RUN`).
+
+Of 2.5, 3, 3.5 and 4, the smallest that leaves MSRC-12 persons p01 and p03 as they were
+(duck / bow / kick 81 / 70 / 81 % idle or none; 3 gives 80 / 69 / 81 %); for Rayleigh rest
+steps it is the 99.98th percentile, Kinect's wander has longer tails."""
+
 IDLE_LENGTH = 8
 """Length (gradients) of the implicit idle description."""
 
@@ -131,38 +155,7 @@ KAPPA = 0.3
 
 PENALTY = 6.0
 """Gain cost per decoded window (in gradients of perfect fit), scaled by the larger
-:func:`boundary_costs` factor of the window's ends."""
-
-BOUNDARY_WINDOW = 3
-"""Steps on each side of a gradient position (of the decimated stream) that
-:func:`boundary_costs` compares its speed with (3 steps of 2 frames: a line of the test
-motions performed 1.4x as fast lasts 7 to 10 frames).
-
-Measured with :data:`BOUNDARY_MOTION` 3 and :data:`BOUNDARY_FLOOR` 0.5 (synthetic
-performer, pooled F1 at 1.4x; d = 0, d = 5 and 0.7x do not move): 2 steps 0.907, 3 and 4
-steps 0.911 (4: MSRC-12 p01+p03 "bow" 66.1 % idle or none against 66.6 %, "push right"
-line 88.2 % of primitive frames against 89.0 %)."""
-
-BOUNDARY_MOTION = 3.0
-"""A stop counts only between stretches faster than this many noise floors.
-
-:func:`boundary_costs` takes the speed at a stop to be at least this many noise floors, so
-a stop is as cheap as :data:`BOUNDARY_FLOOR` only between stretches at least
-``BOUNDARY_MOTION / BOUNDARY_FLOOR`` = 6 floors fast (the synthetic performer's lines at
-1.4x: 5 to 7). Kinect hands that "rest" make small back-and-forth moves; without this
-rule their stops were as cheap as the performer's. Measured (pooled F1 at 1.4x; MSRC-12
-p01+p03 "bow" / "duck" idle or none, against 0.881 and 67.4 / 72.7 % with one cost
-everywhere): 0 gives 0.922 but 61 / 64 % (training d = 5 0.724 -> 0.744); 2: 0.918,
-66.0 / 71.5 %; 2.5: 0.918, 66.4 / 72.3 % ("push right" line 89.0 -> 88.2 % of primitive
-frames); 3: 0.911, 66.6 / 72.4 %; 4: 0.900, 66.9 / 72.7 %."""
-
-BOUNDARY_FLOOR = 0.5
-"""The least fraction of ``penalty`` a window pays (:func:`boundary_costs`).
-
-With :data:`BOUNDARY_MOTION` 3 the floor is rarely reached: 0, 0.3, 0.5 and 0.7 give the
-same synthetic F1 (pooled 1.4x 0.911) and MSRC-12 p01+p03 "bow" 66.4 to 66.6 % idle or
-none. It bounds the discount on streams without noise (a floor of 0 would make a stroke
-between two stops free); 1 is the uniform cost."""
+:func:`~primimit.boundaries.boundary_costs` factor of the window's ends."""
 
 
 def chance_levels(gradients: list[FloatArray]) -> FloatArray:
@@ -283,11 +276,14 @@ def noise_floor(
     """``min_step`` for the smoothed stream: the larger of a white and a rest estimate.
 
     White jitter ``sigma`` smoothed by kernel ``k`` moves each coordinate by a step of
-    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the floor is ``sigmas`` times
-    that, or ``rest_factor`` times :func:`rest_step` of the smoothed stream (pass it as
-    ``smoothed`` if it is at hand) but at most :data:`REST_CAP` times the white floor,
-    whichever is larger. With ``stride`` > 1 both are for
-    steps of ``stride`` frames (every ``stride``-th smoothed frame).
+    standard deviation ``sigma sqrt(sum (k_j - k_{j-1})^2)``; the white floor is ``sigmas``
+    times that. The rest floor is bounded by ``rest_factor`` times :func:`rest_step` of the
+    smoothed stream (pass it as ``smoothed`` if it is at hand), at most :data:`REST_CAP`
+    times the white floor; within that bound it is :data:`REST_RUN_FACTOR` times the median
+    of the steps below the bound that come in runs of :data:`REST_RUN` frames or more (a
+    rest, not the turning point of a stroke). The floor is the larger of the two. With
+    ``stride`` > 1 both are for steps of ``stride`` frames (every ``stride``-th smoothed
+    frame).
 
     Examples
     --------
@@ -306,18 +302,54 @@ def noise_floor(
     if x.shape[0] < 2:
         return white
     steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
-    return float(_rest_floors(steps[None, :], white, rest_factor)[0])
+    return float(_rest_floors(steps[None, :], white, rest_factor, rest_run_steps(stride))[0])
 
 
-def _rest_floors(steps: FloatArray, white: float, rest_factor: float) -> FloatArray:
+def rest_run_steps(stride: int) -> int:
+    """:data:`REST_RUN` in steps of ``stride`` frames (at least 1)."""
+    return max(1, -(-REST_RUN // max(int(stride), 1)))
+
+
+def _rest_floors(steps: FloatArray, white: float, rest_factor: float, run: int) -> FloatArray:
     """The floor of :func:`noise_floor` for each row of step lengths.
 
-    ``rest_factor`` times the row's :func:`rest_step`, kept between ``white`` and
-    :data:`REST_CAP` times ``white``.
+    The bound is ``rest_factor`` times the row's :func:`rest_step`, kept between ``white``
+    and :data:`REST_CAP` times ``white``; the floor is :data:`REST_RUN_FACTOR` times the
+    median of the row's steps below the bound in runs of at least ``run`` steps, kept
+    between ``white`` and the bound, or ``white`` without such a run.
     """
     low, median = np.quantile(steps, [REST_QUANTILE, 0.5], axis=1)
     rest = np.where(low > STEADY * median, 0.0, low)
-    out: FloatArray = np.maximum(white, np.minimum(rest_factor * rest, REST_CAP * white))
+    bound = np.maximum(white, np.minimum(rest_factor * rest, REST_CAP * white))
+    out: FloatArray = np.full(bound.shape, float(white))
+    rows = np.flatnonzero(bound > white)
+    if rows.size == 0:
+        return out
+    still = _in_runs(steps[rows] < bound[rows, None], run)
+    rests = rows[still.any(axis=1)]
+    if rests.size:
+        kept = np.where(still[still.any(axis=1)], steps[rests], np.nan)
+        typical = np.nanmedian(kept, axis=1)
+        out[rests] = np.clip(REST_RUN_FACTOR * typical, white, bound[rests])
+    return out
+
+
+def _in_runs(mask: npt.NDArray[np.bool_], run: int) -> npt.NDArray[np.bool_]:
+    """Which entries of ``mask`` lie in a run of at least ``run`` consecutive True.
+
+    Along the last axis: each row of a 2-D ``mask`` has its own runs.
+    """
+    rows = np.atleast_2d(mask)
+    # a False after each row keeps runs from reaching into the next one
+    flat = np.pad(rows, ((0, 0), (0, 1))).ravel()
+    edges = np.flatnonzero(np.diff(np.r_[0, flat.astype(np.int8), 0]))
+    starts, ends = edges[::2], edges[1::2]
+    long = ends - starts >= run
+    cover = np.zeros(flat.size + 1, dtype=np.int64)
+    cover[starts[long]] += 1  # runs are disjoint: no index repeats
+    cover[ends[long]] -= 1
+    inside = (np.cumsum(cover[:-1]) > 0).reshape(rows.shape[0], -1)[:, :-1]
+    out: npt.NDArray[np.bool_] = inside.reshape(np.shape(mask))
     return out
 
 
@@ -331,83 +363,6 @@ def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, str
     else:
         sigma *= float(np.sqrt(2.0))
     return sigmas * sigma
-
-
-def boundary_costs(
-    positions: FloatArray,
-    *,
-    window: int = BOUNDARY_WINDOW,
-    floor: float = BOUNDARY_FLOOR,
-    still: float = 0.0,
-    motion: float = BOUNDARY_MOTION,
-) -> FloatArray:
-    """Cost factor of a segment end at each gradient position: low where the movement stops.
-
-    Position ``k`` lies between steps ``k - 1`` and ``k`` of ``positions``. Its speed is the
-    shorter of those two steps (but at least ``motion`` times ``still``, the noise floor),
-    compared with the slower side: the longest of the ``window`` steps before ``k`` and the
-    longest of the ``window`` steps after it, whichever is shorter. The factor is that
-    ratio, between ``floor`` and 1. It is 1 wherever the movement goes on through ``k``
-    (accelerating, decelerating, at a peak of speed: a circle), where a rest begins or
-    ends (one slow side) and where the movement around ``k`` is within ``motion`` noise
-    floors of still; it falls towards ``floor`` only at a stop or a reversal between two
-    stretches that both move fast (one stroke ends and the next begins). The decoding
-    charges a window ``penalty`` times the larger factor of its two ends
-    (``primimit._core.decode``), so a stroke from one stop to the next pays less than a
-    piece cut out of a longer movement.
-
-    Parameters
-    ----------
-    positions : array of shape (n + 1, n_dims)
-        The (smoothed, decimated) stream the decoding reads.
-    window : int
-        Steps on each side (>= 1).
-    floor : float
-        Least factor, in [0, 1].
-    still : float
-        The stream's noise floor (a step shorter than it is no motion), >= 0.
-    motion : float
-        The speed at a stop counts as at least this many ``still`` steps.
-
-    Returns
-    -------
-    ndarray of shape (n + 1,)
-        Factors in ``[floor, 1]``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> there_and_back = np.c_[[0.0, 2, 4, 5, 5.2, 5, 4, 2, 0], np.zeros(9)]
-    >>> boundary_costs(there_and_back, window=2, floor=0.1).round(2)
-    array([1. , 1. , 1. , 1. , 0.2, 1. , 1. , 1. , 1. ])
-    >>> boundary_costs(there_and_back, window=2, floor=0.1, still=0.2).round(2)
-    array([1. , 1. , 1. , 1. , 0.6, 1. , 1. , 1. , 1. ])
-    >>> a = np.linspace(0, 2 * np.pi, 13)
-    >>> float(boundary_costs(np.c_[np.cos(a), np.sin(a)]).min().round(9))  # no stop
-    1.0
-    """
-    if window < 1 or not 0.0 <= floor <= 1.0:
-        raise ParameterError(f"window >= 1 and floor in [0, 1], got {window!r}, {floor!r}")
-    x = np.asarray(positions, dtype=np.float64)
-    n = x.shape[0] - 1
-    if n < 1:
-        return np.ones(max(n + 1, 0))
-    steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
-    # position k: steps k - window .. k - 1 before it, k .. k + window - 1 after it
-    padded = np.pad(steps, window, mode="edge")
-    before = padded[: n + 1].copy()
-    after = padded[2 * window - 1 : 2 * window + n].copy()
-    for j in range(1, window):
-        np.maximum(before, padded[j : j + n + 1], out=before)
-        np.maximum(after, padded[2 * window - 1 - j : 2 * window - 1 - j + n + 1], out=after)
-    here = np.maximum(
-        np.minimum(padded[window - 1 : window + n], padded[window : window + n + 1]),
-        motion * still,
-    )
-    side = np.minimum(before, after)
-    ratio = np.divide(here, side, out=np.ones(n + 1), where=side > 0)
-    out: FloatArray = np.clip(ratio, floor, 1.0)
-    return out
 
 
 @dataclass(frozen=True, slots=True, eq=False)

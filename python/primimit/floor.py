@@ -19,6 +19,7 @@ from .calibration import (
     _rest_floors,
     _white_floor,
     noise_floor,
+    rest_run_steps,
     smooth,
 )
 
@@ -100,12 +101,13 @@ def _local_floor(
     white = _white_floor(trajectory, sigma_frames, sigmas, stride)
     if n == 0 or rest_factor <= 0:
         return np.full(n, white), white
-    whole = float(_rest_floors(steps[None, :], white, rest_factor)[0])
+    run = rest_run_steps(stride)
+    whole = float(_rest_floors(steps[None, :], white, rest_factor, run)[0])
     count = n // LOCAL_BLOCK if LOCAL_RAISE > 0 else 0
     if count < 2:
         return np.full(n, whole), whole
     size = n // count
-    own = _rest_floors(steps[: count * size].reshape(count, size), white, rest_factor)
+    own = _rest_floors(steps[: count * size].reshape(count, size), white, rest_factor, run)
     floors = np.where(own > LOCAL_RAISE * whole, own, whole)
     out: FloatArray = np.interp(np.arange(n) + 0.5, (np.arange(count) + 0.5) * size, floors)
     return out, whole
