@@ -93,3 +93,26 @@ def test_spans_decoded_in_one_call_as_each_alone() -> None:
     ]
     assert together[1].tolist() == [int(k) for w in alone for k in w[1]]
     np.testing.assert_allclose(together[2], np.concatenate([w[2] for w in alone]), rtol=1e-9)
+
+
+def test_a_lobe_drawn_as_two_arcs_with_a_pause_is_one_loop(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The training motion performed with seed 2: the left arm's second lobe decodes as two
+    # arcs 4 frames apart (157 and 149 degrees), one loop only if runs may span the pause;
+    # with the merge gap of 3 the first lobe stays a circle.
+    import primimit
+    from primimit import _calibrated_decoding
+
+    motion = primimit.synth.training_motion(2)
+    x = primimit.pipeline.motion_streams(motion).endpoints["left"]
+    eight = [t for t in motion.truth if t.arm == "left" and t.kind == "arc"]
+    first, last = eight[0].start_frame, eight[-1].end_frame
+
+    def kinds() -> set[str]:
+        c = classify(x, PrimitiveSet.default(), arm="left", mode="calibrated")
+        return {s.kind for s in c.valid if s.last_frame > first and s.first_frame < last}
+
+    assert lobes.LOBE_GAP > 3 and kinds() == {"arc"}
+    monkeypatch.setattr(_calibrated_decoding, "LOBE_GAP", 3)
+    assert "circle" in kinds()

@@ -28,7 +28,7 @@ from .classification import Responses, _Decoded, respond
 from .encoding import in_range
 from .errors import ParameterError
 from .floor import floored_path
-from .lobes import closed_copies, lobe_spans
+from .lobes import LOBE_GAP, closed_copies, lobe_spans
 from .primitives import PrimitiveSet
 from .revolutions import nearest_closed, revolution_runs
 from .turns import continue_loops, decoded_turns
@@ -178,7 +178,7 @@ def _unclose_lobes(
     if not closed[which].any() or not (allowed & ~closed & (bank.owner >= 0)).any():
         return starts, which, gains  # nothing to take out, or nothing to explain lobes with
     spans = lobe_spans(
-        smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, MERGE_GAP
+        smoothed, starts * stride, bank.owner[which], bank.lengths[which] * stride, LOBE_GAP
     )
     keep = np.ones(starts.size, dtype=bool)
     redo: list[tuple[int, int]] = []

@@ -29,7 +29,7 @@ from ._typing import FloatArray, IntArray
 from .calibration import FULL_TURN, Bank, _turn
 from .turns import decoded_turns, turning_runs
 
-__all__ = ["LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
+__all__ = ["LOBE_GAP", "LOBE_REACH", "LOBE_SIDE", "LOBE_TURN", "closed_copies", "lobe_spans"]
 
 LOBE_TURN = np.radians(240.0)
 """A run of windows turning one way through at least this angle in all (the sum of its
@@ -39,6 +39,17 @@ d = 5 0.819 / 0.857 / 0.857 / 0.857 / 0.857, 1.4x 0.800 / 0.857 / 0.857 / 0.857 
 d = 9 0.658 / 0.730 / 0.798 / 0.798 / 0.798, d = 15 0.614 / 0.623 / 0.623 / 0.638 /
 0.638 (every other synthetic row unchanged); 240, two thirds of a revolution, is the
 largest that has the d = 9 figure (under noise a lobe's turn reads low)."""
+
+LOBE_GAP = 5
+"""Frames between two decoded windows that still belong to one loop here (the calibrated
+decoding passes it as :func:`lobe_spans`' ``gap``; ``validation.MERGE_GAP``, 3, elsewhere).
+At stride 2 windows start and end on even frames, so 3 lets one decimated step pass and 5
+two: a lobe drawn as two arcs with a pause of 4 frames between them (the training motion
+performed with seed 2: arcs of 157 and 149 degrees, 552 -> 556) is then one loop of 306
+degrees and pairs with the other lobe. Over the performances of seeds 0 to 4
+(``benches/python/seeds_table.py`` and the training motion at d = 5): training
+performance 2 at d = 0 0.786 -> 0.842, performance 4 at d = 5 0.814 -> 0.845, every other
+figure and ``modes_table.py`` as with 3; 7 and 11 give the same as 5."""
 
 LOBE_REACH = 1.5
 """Two loops are one after the other when the second starts within this many of the
