@@ -319,3 +319,30 @@ def test_match_reads_any_finite_scale_the_same(mode: str) -> None:
     biggest = np.finfo(np.float64).max
     zigzag = np.tile([[biggest, 0.0], [-biggest, 0.0]], (20, 1))
     assert np.isfinite(primimit.match(zigzag, ps, mode=mode).distances).all()
+
+
+def test_the_shortest_copies_find_lines_drawn_twice_as_fast(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # linear roof at 2x: lines of 5 to 8 frames, 2 to 4 gradients at stride 2; the bank's
+    # copies of 0.2 of each description's duration fit them, its 0.3 copies mostly do not
+    import primimit.calibration as cal
+    from primimit.evaluate import segment_validity
+
+    motion = primimit.synth.test_motion("roof_linear", 0, speed=2.0)
+    streams = primimit.pipeline.motion_streams(motion).endpoints
+    ps = primimit.PrimitiveSet.default()
+
+    def recall() -> float:
+        v = None
+        for arm, x in streams.items():
+            c = primimit.classify(x, ps, arm=arm, mode="calibrated")
+            found = [s for s in c.valid if s.kind != "idle"]
+            w = segment_validity(found, [t for t in motion.truth if t.arm == arm])
+            v = w if v is None else v + w
+        assert v is not None
+        return v.recall
+
+    assert min(cal.DEFAULT_FACTORS) == 0.2 and recall() > 0.65
+    monkeypatch.setattr(cal.duration_bank, "__defaults__", (cal.DEFAULT_FACTORS[1:],))
+    assert recall() < 0.3

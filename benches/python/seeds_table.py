@@ -4,9 +4,9 @@
 draws them with seed 0. The performer varies amplitude, duration, curvature and jitter
 from seed to seed (DESIGN.md section 5), so a rule tuned on seed 0 can hold there and fail
 on the next performance. This scores both modes on the performances of ``--seeds``
-(default 0 to 4), each at d = 0, d = 5 (distortion seeds 0, 1, 2), 0.7x and 1.4x, the six
-test motions pooled, and the training motion at d = 0; then the lowest and the pooled F1
-over the seeds for each condition.
+(default 0 to 4), each at d = 0, d = 5 (distortion seeds 0, 1, 2), 0.7x and 1.4x, and
+beyond the issue's speeds at 1.7x and 2x, the six test motions pooled, and the training
+motion at d = 0; then the lowest and the pooled F1 over the seeds for each condition.
 
 Run: ``python benches/python/seeds_table.py [--seeds 0 1 2 3 4]``.
 """
@@ -24,7 +24,14 @@ from primimit.evaluate import Validity
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from modes_table import MODES, streams, validity
 
-CONDITIONS = {"d=0": (1.0, 0.0), "d=5": (1.0, 5.0), "0.7x": (0.7, 0.0), "1.4x": (1.4, 0.0)}
+CONDITIONS = {
+    "d=0": (1.0, 0.0),
+    "d=5": (1.0, 5.0),
+    "0.7x": (0.7, 0.0),
+    "1.4x": (1.4, 0.0),
+    "1.7x": (1.7, 0.0),
+    "2x": (2.0, 0.0),
+}
 EMPTY = Validity(0, 0, 0, 0)
 
 

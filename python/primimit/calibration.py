@@ -34,10 +34,11 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   random primitive.
 - **Time warp.** Each description's path is smoothed, cut to its moving part
   (:data:`TRIM`) and resampled to the durations :data:`DEFAULT_FACTORS` times its own (a
-  bank of 6 copies); a copy that wins is reported as its original description. Lines of
-  the test motions last 9 to 15 frames against 24 to 34 in the training motion, hence the
-  short end of the bank. A description that turns through a full circle enters the bank
-  starting at :data:`PHASES` points of its path (a circle has no start).
+  bank of 7 copies); a copy that wins is reported as its original description. Lines of
+  the test motions last 9 to 15 frames against 24 to 34 in the training motion (5 to 8 at
+  twice the speed), hence the short end of the bank. A description that turns through a
+  full circle enters the bank starting at :data:`PHASES` points of its path (a circle has
+  no start).
 - **Stride.** The decoding reads every :data:`STRIDE`-th smoothed frame against copies
   with as many fewer gradients.
 - **Cheaper strokes between stops.** A window's ``penalty`` is scaled by the larger
@@ -100,8 +101,13 @@ STRIDE = 2
 programme. Measured at T = 10^6, N = 24: 7.9e5 frames/s at stride 1, 1.5e6 at 2 (the
 synthetic performer's pooled F1 moves by -0.03 to +0.05, ``docs/modes.md``)."""
 
-DEFAULT_FACTORS = (0.3, 0.4, 0.55, 0.75, 1.0, 1.3)
-"""Durations of the bank's copies of each description, as fractions of its own length."""
+DEFAULT_FACTORS = (0.2, 0.3, 0.4, 0.55, 0.75, 1.0, 1.3)
+"""Durations of the bank's copies of each description, as fractions of its own length.
+
+0.2 is for motion faster than the issue's 1.4x (a line at 2x lasts 5 to 8 frames). Over
+the performer's seeds 0 to 4, the six test motions pooled per seed went from 0.838 -
+0.885 to 0.891 - 0.921 at 1.7x and from 0.751 - 0.788 to 0.836 - 0.871 at 2x when it was
+added; the rest: ``docs/modes.md``, "Faster than 1.4x"."""
 
 SMOOTH_FRAMES = 1.5
 """Standard deviation (frames) of the Gaussian that smooths stream and description paths."""
@@ -406,7 +412,7 @@ def duration_bank(
     --------
     >>> ps = PrimitiveSet.geometric()
     >>> b = duration_bank(ps)  # its 2 full circles enter at 2 phases each
-    >>> len(b.gradients) == 6 * (len(ps) + 2) + 1, int(b.owner[-1])
+    >>> len(b.gradients) == 7 * (len(ps) + 2) + 1, int(b.owner[-1])
     (True, -1)
     """
     key = (
