@@ -10,7 +10,7 @@ import primimit
 from primimit import _core, calibration
 from primimit.calibration import boundary_costs, chance_levels
 from primimit.errors import ParameterError, ShapeError
-from primimit.evaluate import segment_validity
+from recall import calibrated_recall
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -65,23 +65,12 @@ def test_stops_are_cheap_circles_and_small_wander_are_not() -> None:
     assert np.allclose(boundary_costs(np.column_stack([np.cos(a), np.sin(a)])), 1.0)
 
 
-def _line_recall(motion: primimit.synth.Motion, ps: primimit.PrimitiveSet) -> float:
-    v = None
-    for arm, x in primimit.pipeline.motion_streams(motion).endpoints.items():
-        c = primimit.classify(x, ps, arm=arm, mode="calibrated")
-        found = [s for s in c.valid if s.kind != "idle"]
-        w = segment_validity(found, [t for t in motion.truth if t.arm == arm])
-        v = w if v is None else v + w
-    assert v is not None
-    return v.recall
-
-
 @pytest.mark.parametrize("seed", [1, 2])
 def test_fast_strokes_pay_less_and_are_found(monkeypatch: pytest.MonkeyPatch, seed: int) -> None:
     # roof linear 1.4x as fast: lines of 7 to 10 frames, 3 to 4 gradients at stride 2
     # (performances 1 and 2: 1.0 against 0.81 each; performance 0 is 1.0 against 0.94)
     motion = primimit.synth.test_motion("roof_linear", seed, speed=1.4)
     ps = primimit.PrimitiveSet.default()
-    assert _line_recall(motion, ps) >= 0.95
+    assert calibrated_recall(motion, ps) >= 0.95
     monkeypatch.setattr(calibration, "boundary_costs", lambda x, **_: np.ones(x.shape[0]))
-    assert _line_recall(motion, ps) < 0.85
+    assert calibrated_recall(motion, ps) < 0.85

@@ -327,22 +327,11 @@ def test_the_shortest_copies_find_lines_drawn_twice_as_fast(
     # linear roof at 2x: lines of 5 to 8 frames, 2 to 4 gradients at stride 2; the bank's
     # copies of 0.2 of each description's duration fit them, its 0.3 copies mostly do not
     import primimit.calibration as cal
-    from primimit.evaluate import segment_validity
+    from recall import calibrated_recall
 
     motion = primimit.synth.test_motion("roof_linear", 0, speed=2.0)
-    streams = primimit.pipeline.motion_streams(motion).endpoints
     ps = primimit.PrimitiveSet.default()
 
-    def recall() -> float:
-        v = None
-        for arm, x in streams.items():
-            c = primimit.classify(x, ps, arm=arm, mode="calibrated")
-            found = [s for s in c.valid if s.kind != "idle"]
-            w = segment_validity(found, [t for t in motion.truth if t.arm == arm])
-            v = w if v is None else v + w
-        assert v is not None
-        return v.recall
-
-    assert min(cal.DEFAULT_FACTORS) == 0.2 and recall() > 0.65
+    assert min(cal.DEFAULT_FACTORS) == 0.2 and calibrated_recall(motion, ps) > 0.65
     monkeypatch.setattr(cal.duration_bank, "__defaults__", (cal.DEFAULT_FACTORS[1:],))
-    assert recall() < 0.3
+    assert calibrated_recall(motion, ps) < 0.3
