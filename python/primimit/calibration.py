@@ -143,8 +143,9 @@ back-and-forth) has the turning points of its strokes in its lowest tenth of ste
 put the bound at up to 5 times the white floor there (synthetic performer, "raising the
 roof" at 1.4x); the turning points last 1 to 3 steps, a rest longer. Measured with
 ``python benches/python/seeds_table.py`` (performer seeds 0 to 4): 6, 8, 10 and 12 frames
-give the same F1 but at 1.4x (lowest of the seeds 0.885, 0.903, 0.903, 0.913; 0.825
-without runs), and MSRC-12 the same shares within a point (``docs/modes.md``)."""
+give F1 within 0.004 of each other but at 1.4x (lowest of the seeds 0.885, 0.903, 0.903,
+0.913; 0.825 without runs), and MSRC-12 the same shares within 2 points
+(``docs/modes.md``)."""
 
 REST_RUN_FACTOR = 3.5
 """The rest floor is this many times the median step of the rest runs (:data:`REST_RUN`).
@@ -332,9 +333,10 @@ def _rest_floors(steps: FloatArray, white: float, rest_factor: float, run: int) 
     if rows.size == 0:
         return out
     still = _in_runs(steps[rows] < bound[rows, None], run)
-    rests = rows[still.any(axis=1)]
+    rested = still.any(axis=1)
+    rests = rows[rested]
     if rests.size:
-        kept = np.where(still[still.any(axis=1)], steps[rests], np.nan)
+        kept = np.where(still[rested], steps[rests], np.nan)
         typical = np.nanmedian(kept, axis=1)
         out[rests] = np.clip(REST_RUN_FACTOR * typical, white, bound[rests])
     return out
