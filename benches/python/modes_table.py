@@ -82,6 +82,18 @@ def validity(m: Any, eps: dict[str, np.ndarray], mode: str, ps: primimit.Primiti
     return v
 
 
+def noisy_cells(m: Any, d: float, ps: primimit.PrimitiveSet) -> dict[str, Validity]:
+    """Both modes' validity on motion ``m`` at level ``d`` (distortion seeds 0, 1, 2 pooled;
+    the input itself at d = 0)."""
+    eps = streams(m)
+    cell = {mode: Validity(0, 0, 0, 0) for mode in MODES}
+    for seed in (0, 1, 2) if d else (0,):
+        noisy = synth.distort(eps, d, seed=seed) if d else eps
+        for mode in MODES:
+            cell[mode] = cell[mode] + validity(m, noisy, mode, ps)
+    return cell
+
+
 def synthetic(ps: primimit.PrimitiveSet) -> list[tuple[str, dict[str, Validity]]]:
     rows: list[tuple[str, dict[str, Validity]]] = []
     names = ("training", *synth.TEST_MOTIONS)
@@ -90,13 +102,7 @@ def synthetic(ps: primimit.PrimitiveSet) -> list[tuple[str, dict[str, Validity]]
             pooled = {mode: Validity(0, 0, 0, 0) for mode in MODES}
             for name in names:
                 m = motion(name, speed)
-                eps = streams(m)
-                seeds = (0, 1, 2) if d else (0,)
-                cell = {mode: Validity(0, 0, 0, 0) for mode in MODES}
-                for seed in seeds:
-                    noisy = synth.distort(eps, d, seed=seed) if d else eps
-                    for mode in MODES:
-                        cell[mode] = cell[mode] + validity(m, noisy, mode, ps)
+                cell = noisy_cells(m, d, ps)
                 rows.append((f"{name}, d={d:g}, {speed:g}x", cell))
                 if name != "training":
                     for mode in MODES:

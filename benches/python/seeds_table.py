@@ -22,7 +22,7 @@ from primimit import synth
 from primimit.evaluate import Validity
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from modes_table import MODES, streams, validity
+from modes_table import MODES, noisy_cells
 
 CONDITIONS = {
     "d=0": (1.0, 0.0),
@@ -39,20 +39,15 @@ def pooled_tests(seed: int, speed: float, level: float, ps: primimit.PrimitiveSe
     """Both modes' validity over the six test motions performed with ``seed``."""
     out = {mode: EMPTY for mode in MODES}
     for name in synth.TEST_MOTIONS:
-        m = synth.test_motion(name, seed, speed=speed)
-        eps = streams(m)
-        for noise_seed in (0, 1, 2) if level else (0,):
-            noisy = synth.distort(eps, level, seed=noise_seed) if level else eps
-            for mode in MODES:
-                out[mode] = out[mode] + validity(m, noisy, mode, ps)
+        cell = noisy_cells(synth.test_motion(name, seed, speed=speed), level, ps)
+        out = {mode: out[mode] + cell[mode] for mode in MODES}
     return out
 
 
 def training(seed: int, ps: primimit.PrimitiveSet) -> dict:
     """Both modes' validity on the training motion performed with ``seed``, d = 0."""
     m = synth.default_training_motion() if seed == 0 else synth.training_motion(seed)
-    eps = streams(m)
-    return {mode: validity(m, eps, mode, ps) for mode in MODES}
+    return noisy_cells(m, 0.0, ps)
 
 
 def main() -> None:
@@ -72,17 +67,16 @@ def main() -> None:
     for seed in args.seeds:
         row = [" / ".join(f"{cells[c][seed][m].f1:.3f}" for m in MODES) for c in columns]
         print(f"| {seed} | " + " | ".join(row) + " |")
-    for label, pick in (("lowest", min), ("pooled", None)):
-        row = []
-        for c in columns:
-            if pick is None:
-                pooled = {m: sum((cells[c][s][m] for s in args.seeds), EMPTY) for m in MODES}
-                row.append(" / ".join(f"{pooled[m].f1:.3f}" for m in MODES))
-            else:
-                row.append(
-                    " / ".join(f"{pick(cells[c][s][m].f1 for s in args.seeds):.3f}" for m in MODES)
-                )
-        print(f"| {label} | " + " | ".join(row) + " |")
+    lowest = [
+        " / ".join(f"{min(cells[c][s][m].f1 for s in args.seeds):.3f}" for m in MODES)
+        for c in columns
+    ]
+    print("| lowest | " + " | ".join(lowest) + " |")
+    pooled = [
+        " / ".join(f"{sum((cells[c][s][m] for s in args.seeds), EMPTY).f1:.3f}" for m in MODES)
+        for c in columns
+    ]
+    print("| pooled | " + " | ".join(pooled) + " |")
 
 
 if __name__ == "__main__":
