@@ -169,7 +169,10 @@ def test_a_circle_has_no_start(monkeypatch: pytest.MonkeyPatch) -> None:
     assert len(cal._phases(ps[0].path())) == cal.PHASES == 2
     assert len(cal._phases(ps[1].path())) == 1
     c = primimit.classify(x, ps, mode="calibrated")
-    assert [(s.name, s.first_frame, s.last_frame) for s in c.valid] == [("circle", 20, 140)]
+    # one circle over the three revolutions (frames 20 to 140), give or take the light
+    # smoothing's blur of the start and the stop
+    assert [s.name for s in c.valid] == ["circle"]
+    assert abs(c.valid[0].first_frame - 20) <= 3 and abs(c.valid[0].last_frame - 140) <= 6
     monkeypatch.setattr(cal, "PHASES", 1)
     monkeypatch.setattr(cal, "_CACHE", {})
     # the loop merge (primimit.turns) alone also gives the arc to the circle it continues
@@ -227,16 +230,19 @@ def test_turn_is_robust_to_jittery_ends() -> None:
 def test_a_noisier_stretch_gets_its_own_floor(monkeypatch: pytest.MonkeyPatch) -> None:
     # A quiet rest sets the stream's floor; a longer stretch of Kinect-like wobble (posture
     # dependent noise) is then read as primitives unless its stretches get their own floor.
-    # The real move after the wobble stays a line either way.
+    # The real move after the wobble stays a line either way. (The wobble is white noise
+    # smoothed by 1 frame: its fourth differences read 0.54 of its second, against 0.62 to
+    # 1.04 for MSRC-12's hands; smoothed by 3 frames, 0.10, and the rest floor's cap of
+    # REST_CAP white floors holds every stretch down.)
     import primimit.calibration as cal
     import primimit.floor as fl
 
     ps = primimit.PrimitiveSet.default()
     rng = np.random.default_rng(0)
     quiet = np.cumsum(rng.normal(0, 0.05, (400, 2)), axis=0)
-    wobble = quiet[-1] + cal.smooth(rng.normal(0, 3.0, (600, 2)), 3.0)
+    wobble = quiet[-1] + cal.smooth(rng.normal(0, 3.0, (600, 2)), 1.0)
     up = np.column_stack([np.zeros(25), -6.0 * np.arange(1, 26)]) + wobble[-1]
-    x = np.vstack([quiet, wobble, up, up[-1] + cal.smooth(rng.normal(0, 3.0, (200, 2)), 3.0)])
+    x = np.vstack([quiet, wobble, up, up[-1] + cal.smooth(rng.normal(0, 3.0, (200, 2)), 1.0)])
     floors = fl.local_floor(x, stride=2)
     assert floors.shape == (x[::2].shape[0] - 1,)
     assert floors[:100].max() == pytest.approx(cal.noise_floor(x, stride=2))

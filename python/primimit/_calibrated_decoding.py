@@ -1,7 +1,8 @@
 """The calibrated mode's decoding of one stream (``classify(..., mode="calibrated")``).
 
 :func:`decode_calibrated` splits the stream at NaN gaps and decodes each finite run: the
-smoothed stream, read every :data:`~primimit.calibration.STRIDE`-th frame with steps below
+stream, smoothed as its jitter asks (:func:`~primimit.floor.adaptive_path`), read every
+:data:`~primimit.calibration.STRIDE`-th frame with steps below
 the local noise floor zeroed (:mod:`primimit.floor`), is explained by the non-overlapping
 windows of the duration bank with the largest total chance-calibrated gain
 (``primimit._core.decode``, a window between two stops paying less:
@@ -27,7 +28,7 @@ from ._typing import ArrayLike, FloatArray
 from .classification import Responses, _Decoded, respond
 from .encoding import in_range
 from .errors import ParameterError
-from .floor import floored_path
+from .floor import adaptive_path
 from .lobes import LOBE_GAP, closed_copies, lobe_spans
 from .primitives import PrimitiveSet
 from .revolutions import nearest_closed, revolution_runs
@@ -76,15 +77,20 @@ def decode_calibrated(
 def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any]) -> _Decoded:
     """Decode one finite run of frames (at least two)."""
     stride = cal.STRIDE
-    bank = cal.duration_bank(primitives, stride=stride)
+    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales
+    # (and keeps the light smoothing it was given for); else the stream is smoothed as its
+    # jitter asks and steps below the local floor are zeroed (`floor`: the stream's)
+    step = opts["min_step"] * stride
+    if step > 0:
+        width, smoothed = cal.SMOOTH_FRAMES, cal.smooth(x)
+        path, floor = smoothed[::stride], step
+    else:
+        width, smoothed, path, floor = adaptive_path(x, stride)
+    # the descriptions are smoothed as the stream is, so that their turns blur alike
+    bank = cal.duration_bank(primitives, stride=stride, sigma_frames=width)
     allowed = np.ones(len(bank.gradients), dtype=bool)
     if opts["competing"] is not None:
         allowed = np.isin(bank.owner, [*opts["competing"], -1])
-    smoothed = cal.smooth(x)
-    # a step of the decimated stream spans `stride` frames: a per-frame min_step scales;
-    # else steps below the local floor are zeroed in the path (`floor`: the stream's)
-    path, step = smoothed[::stride], opts["min_step"] * stride
-    path, floor = (path, step) if step > 0 else floored_path(x, smoothed, stride)
     # stops are read on the smoothed stream against its one floor (as measured)
     costs = cal.boundary_costs(np.ascontiguousarray(smoothed[::stride]), still=float(floor))
     starts, which, gains = _windows(path, bank, allowed, costs, step, opts)

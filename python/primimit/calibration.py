@@ -16,13 +16,15 @@ decoding of calibrated gains (``primimit._core.decode``, ``rust/response/decode.
   segment so one circle beats a chain of arcs that fit slightly better. The stream is
   explained by the non-overlapping windows of largest total gain (a dynamic programme);
   unexplained frames have ``Q = -1``.
-- **Idle and noise floor.** The stream is smoothed lightly (:data:`SMOOTH_FRAMES`) and
+- **Idle and noise floor.** The stream is smoothed lightly (:data:`SMOOTH_FRAMES`, wider
+  where its white jitter is large against its movement:
+  :func:`primimit.floor.smoothing_width`) and
   steps shorter than :func:`noise_floor` become zero gradients ("no motion"). The floor
   is the larger of two estimates: white jitter ``sigma`` (:func:`jitter`: median absolute
-  deviation of second differences over ``sqrt(6)``, which a smooth movement barely
+  deviation of fourth differences over ``sqrt(70)``, which a smooth movement barely
   touches) times :data:`STEP_SIGMAS` smoothed-jitter steps; and a rest floor, for trackers
   whose noise is a slow wander rather than white (Kinect: smoothing does not shrink it,
-  second differences do not see it): :data:`REST_RUN_FACTOR` times the median of the steps
+  high differences do not see it): :data:`REST_RUN_FACTOR` times the median of the steps
   that stay below :data:`REST_FACTOR` times the lowest tenth of the smoothed steps
   (:func:`rest_step`) for :data:`REST_RUN` frames or more, so that the turning points of
   fast strokes do not pass for rest. Kinect's noise also changes with posture, so the
@@ -52,6 +54,7 @@ performer only) and the comparison with the paper's mode.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +73,7 @@ __all__ = [
     "BOUNDARY_WINDOW",
     "DEFAULT_FACTORS",
     "IDLE_LENGTH",
+    "JITTER_ORDER",
     "KAPPA",
     "PENALTY",
     "PHASES",
@@ -110,7 +114,18 @@ the performer's seeds 0 to 4, the six test motions pooled per seed went from 0.8
 added; the rest: ``docs/modes.md``, "Faster than 1.4x"."""
 
 SMOOTH_FRAMES = 1.5
-"""Standard deviation (frames) of the Gaussian that smooths stream and description paths."""
+"""Standard deviation (frames) of the Gaussian that smooths stream and description paths
+(the least: :func:`primimit.floor.smoothing_width` widens it for noisy streams)."""
+
+JITTER_ORDER = 4
+""":func:`jitter` reads differences of this order. A curved movement's second differences
+are its acceleration, which grows with the square of its speed: on the synthetic
+performer's circular roof at 2x, second differences read 1.5 px of jitter where fourth
+differences read 0.5 (0.54 and 0.43 at 1x). The rest floor is capped at :data:`REST_CAP`
+white floors, and with the inflated one the right arm's reached its median step, zeroing
+two thirds of its steps (13 % with fourth differences). Fourth differences moved the six
+test motions' F1 at 2x, pooled over performer seeds 0 to 4, from 0.859 to 0.867 and no
+synthetic F1 at the issue's speeds (``docs/modes.md``)."""
 
 STEP_SIGMAS = 3.0
 """A step shorter than this many standard deviations of pure-jitter steps is still."""
@@ -217,10 +232,11 @@ def smooth(trajectory: FloatArray, sigma_frames: float = SMOOTH_FRAMES) -> Float
 def jitter(trajectory: FloatArray) -> float:
     """Robust per-coordinate jitter ``sigma`` of a stream, in its units.
 
-    For white noise of standard deviation ``sigma`` the second difference has standard
-    deviation ``sqrt(6) sigma``; a smooth movement's second differences are small and
-    sparse, so the median absolute deviation (times 1.4826) of the second differences,
-    over ``sqrt(6)``, estimates ``sigma`` (mean over coordinates).
+    For white noise of standard deviation ``sigma`` the :data:`JITTER_ORDER`-th difference
+    has standard deviation ``sqrt(C(2k, k)) sigma`` (``k`` the order: ``sqrt(70)`` at 4);
+    a smooth movement's high differences are small, so the median absolute deviation (times
+    1.4826) of those differences, over that factor, estimates ``sigma`` (mean over
+    coordinates).
 
     Examples
     --------
@@ -230,15 +246,15 @@ def jitter(trajectory: FloatArray) -> float:
     2.0
     """
     x = np.asarray(trajectory, dtype=np.float64)
-    if x.shape[0] < 3:
+    if x.shape[0] <= JITTER_ORDER:
         return 0.0
     # one contiguous row per coordinate: the medians' partitions run over contiguous
     # memory (about 40 % faster at 10^6 frames than along the strided axis 0)
-    d2 = np.diff(x, 2, axis=0).T.copy()
-    d2 -= np.median(d2, axis=1)[:, None]
-    np.abs(d2, out=d2)
-    mad = np.median(d2, axis=1, overwrite_input=True) * 1.4826
-    return float(np.mean(mad) / np.sqrt(6.0))
+    dk = np.diff(x, JITTER_ORDER, axis=0).T.copy()
+    dk -= np.median(dk, axis=1)[:, None]
+    np.abs(dk, out=dk)
+    mad = np.median(dk, axis=1, overwrite_input=True) * 1.4826
+    return float(np.mean(mad) / np.sqrt(math.comb(2 * JITTER_ORDER, JITTER_ORDER)))
 
 
 STEADY = 0.6
@@ -298,9 +314,9 @@ def noise_floor(
     >>> rng = np.random.default_rng(0)
     >>> wander = np.cumsum(rng.normal(0, 0.1, (3000, 2)), axis=0)  # not white
     >>> round(noise_floor(wander) / noise_floor(wander, rest_factor=0.0), 1)
-    3.3
+    3.6
     """
-    white = _white_floor(trajectory, sigma_frames, sigmas, stride)
+    white = _white_floor(jitter(trajectory), sigma_frames, sigmas, stride)
     if rest_factor <= 0:
         return white
     if smoothed is None:
@@ -361,9 +377,12 @@ def _in_runs(mask: npt.NDArray[np.bool_], run: int) -> npt.NDArray[np.bool_]:
     return out
 
 
-def _white_floor(trajectory: FloatArray, sigma_frames: float, sigmas: float, stride: int) -> float:
-    """``sigmas`` standard deviations of a smoothed white-jitter step of ``stride`` frames."""
-    sigma = jitter(trajectory)
+def _white_floor(noise: float, sigma_frames: float, sigmas: float, stride: int) -> float:
+    """``sigmas`` standard deviations of a smoothed white-jitter step of ``stride`` frames.
+
+    ``noise`` is the jitter's standard deviation (:func:`jitter`).
+    """
+    sigma = noise
     if sigma_frames > 0:
         pad = np.zeros(stride)
         k = np.r_[pad, _kernel(sigma_frames), pad]

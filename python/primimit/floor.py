@@ -5,6 +5,8 @@ changes with the body's posture (a hand that rests quietly before a gesture wobb
 the body crouches or kicks), so :func:`local_floor` raises the floor in the stretches that
 are clearly noisier than the whole stream, and :func:`floored_path` zeroes the steps below
 it before the decoding (``primimit._core.decode`` takes one scalar ``min_step``).
+:func:`adaptive_path` widens the smoothing first where the stream's white jitter is large
+against its movement (:func:`smoothing_width`).
 """
 
 from __future__ import annotations
@@ -18,12 +20,23 @@ from .calibration import (
     STEP_SIGMAS,
     _rest_floors,
     _white_floor,
+    jitter,
     noise_floor,
     rest_run_steps,
     smooth,
 )
 
-__all__ = ["LOCAL_BLOCK", "LOCAL_RAISE", "floored_path", "local_floor"]
+__all__ = [
+    "LOCAL_BLOCK",
+    "LOCAL_RAISE",
+    "SMOOTH_MAX",
+    "SMOOTH_NOISE",
+    "SMOOTH_QUANTUM",
+    "adaptive_path",
+    "floored_path",
+    "local_floor",
+    "smoothing_width",
+]
 
 LOCAL_BLOCK = 112
 """Steps of the decimated stream per stretch of :func:`local_floor` (at stride 2, 224
@@ -75,7 +88,7 @@ def local_floor(
     >>> import numpy as np
     >>> rng = np.random.default_rng(0)
     >>> quiet = np.cumsum(rng.normal(0, 0.05, (400, 2)), axis=0)
-    >>> wobble = quiet[-1] + smooth(rng.normal(0, 3.0, (600, 2)), 3.0)
+    >>> wobble = quiet[-1] + smooth(rng.normal(0, 3.0, (600, 2)), 1.5)
     >>> x = np.vstack([quiet, wobble])
     >>> f = local_floor(x, stride=2)
     >>> f.shape, bool(f[0] == noise_floor(x, stride=2)), bool(f[-1] > 3 * f[0])
@@ -85,11 +98,11 @@ def local_floor(
         smoothed = smooth(trajectory, sigma_frames)
     x = np.asarray(smoothed, dtype=np.float64)[::stride]
     steps = np.sqrt(np.sum(np.diff(x, axis=0) ** 2, axis=1))
-    return _local_floor(trajectory, steps, stride, sigma_frames, sigmas, rest_factor)[0]
+    return _local_floor(jitter(trajectory), steps, stride, sigma_frames, sigmas, rest_factor)[0]
 
 
 def _local_floor(
-    trajectory: FloatArray,
+    noise: float,
     steps: FloatArray,
     stride: int,
     sigma_frames: float = SMOOTH_FRAMES,
@@ -98,7 +111,7 @@ def _local_floor(
 ) -> tuple[FloatArray, float]:
     """:func:`local_floor` given the decimated stream's step lengths; and the stream's floor."""
     n = steps.size
-    white = _white_floor(trajectory, sigma_frames, sigmas, stride)
+    white = _white_floor(noise, sigma_frames, sigmas, stride)
     if n == 0 or rest_factor <= 0:
         return np.full(n, white), white
     run = rest_run_steps(stride)
@@ -114,7 +127,12 @@ def _local_floor(
 
 
 def floored_path(
-    trajectory: FloatArray, smoothed: FloatArray, stride: int
+    trajectory: FloatArray,
+    smoothed: FloatArray,
+    stride: int,
+    sigma_frames: float = SMOOTH_FRAMES,
+    *,
+    noise: float | None = None,
 ) -> tuple[FloatArray, float]:
     """The stream read every ``stride``-th smoothed frame, steps below the local floor zeroed.
 
@@ -122,6 +140,8 @@ def floored_path(
     running sum of the kept steps (gradients see differences only), for encoding with
     ``min_step`` 0. Also returns the stream's :func:`~primimit.calibration.noise_floor`
     (for steps of ``stride`` frames), for what takes one floor for the whole stream.
+    ``smoothed`` is ``trajectory`` smoothed by ``sigma_frames``; ``noise`` is the stream's
+    :func:`~primimit.calibration.jitter` if it is at hand.
 
     Examples
     --------
@@ -134,11 +154,96 @@ def floored_path(
     y = np.asarray(smoothed, dtype=np.float64)[::stride]
     out: FloatArray = np.array(y)
     if y.shape[0] < 2:
-        return out, noise_floor(trajectory, smoothed=smoothed, stride=stride)
+        return out, noise_floor(
+            trajectory, smoothed=smoothed, stride=stride, sigma_frames=sigma_frames
+        )
     dy = np.diff(y, axis=0)
     steps = np.sqrt(np.sum(dy * dy, axis=1))
-    floors, whole = _local_floor(trajectory, steps, stride)
+    sigma = jitter(trajectory) if noise is None else noise
+    floors, whole = _local_floor(sigma, steps, stride, sigma_frames)
     dy[steps < floors] = 0.0
     np.cumsum(dy, axis=0, out=out[1:])
     out[1:] += y[0]
     return out, whole
+
+
+SMOOTH_NOISE = 0.12
+"""Relative jitter (:func:`smoothing_width`) above which the smoothing widens.
+
+The synthetic performer's noiseless streams are at 0.03 to 0.15 (a resting arm up to 0.5),
+at d = 5 at 0.12 to 0.35 (a resting arm 0.9), the training motion at d = 9 / 15 / 25 at
+0.26 to 0.28 / 0.36 to 0.41 / 0.47 to 0.58; MSRC-12's 96 hand streams at 0.017 to 0.152.
+Of 0.1, 0.12 and 0.15, 0.12 gave the training sweep at d = 15 0.80 (0.85, 0.78) and the six
+test motions at d = 5 on performer seed 2 0.913 (0.916, 0.906); 0.15 cost seed 2 at d = 0
+0.910 -> 0.906, and 0.1 widens Kinect hands from 0.117 rather than 0.141 (three MSRC-12
+streams at 0.12; ``docs/modes.md``)."""
+
+SMOOTH_MAX = 3.0
+"""The widest smoothing (frames). Smoothing every stream by 3 frames gave the training
+sweep at d = 15 its best F1 (0.83, against 0.76 at 2 and 2.5 and 0.81 at 4) but cost the
+six test motions at 1.4x 0.927 -> 0.800: a wide Gaussian blurs fast strokes' turns."""
+
+SMOOTH_QUANTUM = 0.25
+"""Widths are rounded to multiples of this (frames), so that streams share banks."""
+
+
+def smoothing_width(trajectory: FloatArray, path: FloatArray, noise: float | None = None) -> float:
+    """The Gaussian width (frames) that a stream's white jitter asks for.
+
+    ``path`` is the stream smoothed by :data:`~primimit.calibration.SMOOTH_FRAMES`, read
+    every ``stride``-th frame, steps below the floor zeroed (:func:`floored_path`). Its
+    relative jitter ``r`` is :func:`~primimit.calibration.jitter` over the median of the
+    path's non-zero steps: the tracker's noise against the movement's own speed, free of
+    units and of how long the stream rests. The width is ``SMOOTH_FRAMES sqrt(r /
+    SMOOTH_NOISE)``, rounded to :data:`SMOOTH_QUANTUM`, between ``SMOOTH_FRAMES`` and
+    :data:`SMOOTH_MAX`: a noisier stream is smoothed more, since its steps' directions are
+    noise at the light smoothing, and a still one keeps the light smoothing. The jitter is
+    the stream's median (``noise`` if it is at hand): a tracker whose noise changes within
+    a stream gets the width of the majority of its frames.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit.calibration import smooth
+    >>> t = np.arange(600.0)
+    >>> x = np.column_stack([60 * np.cos(t / 20), 60 * np.sin(t / 20)])
+    >>> noisy = x + np.random.default_rng(0).normal(0, 1.5, x.shape)
+    >>> [smoothing_width(y, floored_path(y, smooth(y), 2)[0]) for y in (x, noisy)]
+    [1.5, 2.0]
+    """
+    y = np.asarray(path, dtype=np.float64)
+    steps = np.sqrt(np.sum(np.diff(y, axis=0) ** 2, axis=1)) if y.shape[0] > 1 else y[:0, 0]
+    moving = steps[steps > 0]
+    if moving.size == 0:
+        return SMOOTH_FRAMES
+    relative = (jitter(trajectory) if noise is None else noise) / float(np.median(moving))
+    width = SMOOTH_FRAMES * np.sqrt(relative / SMOOTH_NOISE)
+    width = np.round(width / SMOOTH_QUANTUM) * SMOOTH_QUANTUM
+    return float(np.clip(width, SMOOTH_FRAMES, SMOOTH_MAX))
+
+
+def adaptive_path(
+    trajectory: FloatArray, stride: int
+) -> tuple[float, FloatArray, FloatArray, float]:
+    """The stream smoothed by its own :func:`smoothing_width`, read for the decoding.
+
+    Returns the width, the smoothed stream, its :func:`floored_path` (every ``stride``-th
+    frame, steps below the local floor zeroed) and the stream's floor, all for that width
+    (the floor's white estimate is for jitter smoothed by it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.column_stack([np.arange(50.0), np.zeros(50)])
+    >>> width, smoothed, path, floor = adaptive_path(x, 2)
+    >>> width, path.shape, floor
+    (1.5, (25, 2), 0.0)
+    """
+    noise = jitter(trajectory)
+    smoothed = smooth(trajectory)
+    path, floor = floored_path(trajectory, smoothed, stride, noise=noise)
+    width = smoothing_width(trajectory, path, noise)
+    if width > SMOOTH_FRAMES:
+        smoothed = smooth(trajectory, width)
+        path, floor = floored_path(trajectory, smoothed, stride, width, noise=noise)
+    return width, smoothed, path, floor
