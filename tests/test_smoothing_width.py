@@ -103,3 +103,29 @@ def test_the_training_motion_under_heavy_noise(monkeypatch: pytest.MonkeyPatch) 
     assert _validity(motion, 15.0, ps).f1 >= 0.75
     monkeypatch.setattr(floor, "SMOOTH_MAX", cal.SMOOTH_FRAMES)
     assert _validity(motion, 15.0, ps).f1 < 0.7
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    noise=st.floats(0.0, 50.0),
+    scale=st.floats(1e-3, 1e4),
+    n=st.integers(3, 400),
+    seed=st.integers(0, 2**16),
+)
+def test_any_noise_decodes_finitely_and_deterministically(
+    noise: float, scale: float, n: int, seed: int
+) -> None:
+    x = scale * (_circle(n, noise, seed=seed) / 60.0)
+    width, smoothed, path, whole = floor.adaptive_path(x, 2)
+    assert cal.SMOOTH_FRAMES <= width <= floor.SMOOTH_MAX
+    assert np.isfinite(smoothed).all() and np.isfinite(path).all()
+    assert np.isfinite(whole) and whole >= 0
+    ps = primimit.PrimitiveSet.geometric()
+    first = primimit.classify(x, ps, mode="calibrated")
+    again = primimit.classify(x, ps, mode="calibrated")
+    assert np.isfinite(first.best_response).all()
+    np.testing.assert_array_equal(first.best, again.best)
+    assert [(s.first_frame, s.last_frame, s.name) for s in first.valid] == [
+        (s.first_frame, s.last_frame, s.name) for s in again.valid
+    ]
+    assert all(0 <= s.first_frame <= s.last_frame <= n - 1 for s in first.valid)
