@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 import primimit
 from primimit import calibration as cal
 from primimit import floor
-from primimit.evaluate import Validity, segment_validity
+from recall import calibrated_validity
 
 
 def _width(x: np.ndarray) -> float:
@@ -73,36 +73,24 @@ def test_adaptive_path_uses_the_width_throughout() -> None:
     assert whole == floor_again == stream
 
 
-def _validity(motion: primimit.synth.Motion, level: float, ps: primimit.PrimitiveSet) -> Validity:
-    """Calibrated validity of ``motion`` under distortion ``level``, noise seeds 0 to 2."""
-    streams = primimit.pipeline.motion_streams(motion).endpoints
-    v = Validity(0, 0, 0, 0)
-    for seed in (0, 1, 2):
-        for arm, x in primimit.synth.distort(streams, level, seed=seed).items():
-            c = primimit.classify(x, ps, arm=arm, mode="calibrated")
-            found = [s for s in c.valid if s.kind != "idle"]
-            v = v + segment_validity(found, [t for t in motion.truth if t.arm == arm])
-    return v
-
-
 def test_noisy_small_lines_are_found(monkeypatch: pytest.MonkeyPatch) -> None:
     # "Egyptian", performance 2, at d = 5: lines of 22 to 29 px under 5 px of noise. At the
     # light smoothing their steps' directions are noise (recall 0.55); smoothed as their
     # jitter asks, 0.90.
     ps = primimit.PrimitiveSet.default()
     motion = primimit.synth.test_motion("egyptian", 2)
-    assert _validity(motion, 5.0, ps).recall >= 0.85
+    assert calibrated_validity(motion, ps, 5.0).recall >= 0.85
     monkeypatch.setattr(floor, "SMOOTH_MAX", cal.SMOOTH_FRAMES)
-    assert _validity(motion, 5.0, ps).recall < 0.7
+    assert calibrated_validity(motion, ps, 5.0).recall < 0.7
 
 
 def test_the_training_motion_under_heavy_noise(monkeypatch: pytest.MonkeyPatch) -> None:
     # d = 15: F1 0.62 at the light smoothing, 0.80 smoothed as the jitter asks
     ps = primimit.PrimitiveSet.default()
     motion = primimit.synth.default_training_motion()
-    assert _validity(motion, 15.0, ps).f1 >= 0.75
+    assert calibrated_validity(motion, ps, 15.0).f1 >= 0.75
     monkeypatch.setattr(floor, "SMOOTH_MAX", cal.SMOOTH_FRAMES)
-    assert _validity(motion, 15.0, ps).f1 < 0.7
+    assert calibrated_validity(motion, ps, 15.0).f1 < 0.7
 
 
 @settings(max_examples=20, deadline=None)
