@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from primimit import PrimitiveSet, Segment, _turning, calibration, classify, lobes, synth, turns
 from primimit import revolutions as revolutions_module
 from primimit._typing import FloatArray
+from primimit.evaluate import Validity, segment_validity
 from primimit.pipeline import motion_streams
 from primimit.primitives import SegmentRow
 from primimit.revolutions import revolution_runs
@@ -316,3 +317,40 @@ def test_a_revolution_takes_a_circle_of_its_own_plane(monkeypatch: pytest.Monkey
     assert wrong() == 0
     monkeypatch.setattr(revolutions_module, "PLANE_ANGLE", np.radians(89.9))
     assert wrong() > 0, "without it"
+
+
+def test_a_revolution_slowing_under_the_floor_is_one_circle(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # each circle twice round, 3 mm of noise: the wider smoothing this noise asks for (1.75
+    # frames) leaves the ends of a loop slowing to rest under the floor, their directions
+    # noise; read as turning back, they cost the second loop its revolution (three arcs)
+    paths, truth = rested_motion(VARIANTS[1])
+    geometric = PrimitiveSet.geometric(n_dims=3)
+
+    def f1() -> float:
+        v = Validity(0, 0, 0, 0)
+        for seed in range(3):
+            rng = np.random.default_rng(seed)
+            for arm in ARMS:
+                x = paths[arm] + rng.normal(0.0, 0.003, paths[arm].shape)
+                v = v + segment_validity(
+                    classify(x, geometric, arm=arm, mode="calibrated").valid, truth[arm]
+                )
+        return v.f1
+
+    assert f1() >= 0.9  # 0.923
+    one_way = revolutions_module._one_way
+
+    def floorless(
+        path: FloatArray,
+        first: np.ndarray,
+        end: np.ndarray,
+        sense: np.ndarray,
+        axes: object,
+        floor: float = 0.0,
+    ) -> np.ndarray:
+        return one_way(path, first, end, sense, axes, 0.0)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(revolutions_module, "_one_way", floorless)
+    assert f1() < 0.9, "with every step's direction read"  # 0.875

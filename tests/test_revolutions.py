@@ -56,6 +56,20 @@ def test_runs_need_a_revolution_one_way_and_no_opposite_loop_beside() -> None:
     assert revolutions.revolution_runs(wobble, starts, owner, lengths, 3) == []
 
 
+def test_steps_under_the_floor_do_not_turn_back() -> None:
+    # once round (steps of 0.157), then three steps of 0.01 bending back by 90 degrees: a
+    # hand slowing to rest, its last directions noise; the run is kept when the floor
+    # (per frame) says those steps are noise, and not when they are real steps
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    once = np.column_stack([np.cos(t), np.sin(t)])
+    for size, floor, kept in ((0.01, 0.05, True), (0.01, 0.0, False), (0.1, 0.05, False)):
+        tail = once[-1] + size * np.array([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0]])
+        path = np.vstack([once, tail])
+        starts, lengths, owner = np.array([0, 20]), np.array([20, 23]), np.array([5, 6])
+        runs = revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor)
+        assert runs == ([(0, 1)] if kept else []), (size, floor)
+
+
 def test_the_nearest_closed_copy_is_a_circle() -> None:
     ps = PrimitiveSet.default()
     bank = calibration.duration_bank(ps, stride=calibration.STRIDE)

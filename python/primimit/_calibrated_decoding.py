@@ -102,7 +102,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # the decoded windows' turns (3-D: and turn vectors), read by both steps below
     turns, vectors = decoded_turns(smoothed, starts, lengths, owner)
     loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
-    runs = revolution_runs(smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors)
+    runs = revolution_runs(
+        smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors, floor / stride
+    )
     spans = [(starts[i] // stride, (starts[j] + lengths[j]) // stride) for i, j in runs]
     circles = nearest_closed(smoothed[::stride], np.asarray(spans), bank, allowed)
     for (first, last), circle in zip(runs, circles.tolist(), strict=True):

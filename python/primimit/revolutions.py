@@ -13,7 +13,8 @@ again (:mod:`primimit.lobes`):
    :data:`~primimit.turns.CONTINUE_TURN`) whose windows turn through at least
    :data:`REVOLUTION_TURN` in all, none of them a loop on its own
    (:data:`~primimit.turns.LOOP_TURN`: those runs are already continued), that turns one
-   way frame by frame (:data:`~primimit.turns.RUN_ON_BACK`) and that may not be a figure
+   way frame by frame (:data:`~primimit.turns.RUN_ON_BACK`; steps at or below the noise
+   floor, whose directions are noise, turn neither way) and that may not be a figure
    eight's lobe (no windows turning the other way through
    :data:`~primimit.lobes.LOBE_TURN` just before or after it), is one revolution;
 2. all its windows take one description: the set's closed description (a circle,
@@ -87,14 +88,16 @@ def revolution_runs(
     gap: int,
     turns: FloatArray | None = None,
     vectors: FloatArray | None = None,
+    floor: float = 0.0,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
     Windows as in :func:`primimit.turns.continue_loops` (frames of ``path``, in order,
     disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
     if computed before, ``vectors`` their 3-D turn vectors, as
-    :func:`~primimit.turns.decoded_turns` gives both). Returns ``(first, last)`` window
-    indices, inclusive.
+    :func:`~primimit.turns.decoded_turns` gives both; ``floor``: the noise floor per
+    frame, as :func:`~primimit.turns.continue_loops` takes it). Returns ``(first, last)``
+    window indices, inclusive.
 
     Examples
     --------
@@ -136,7 +139,7 @@ def revolution_runs(
     head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
     if axes is not None:
         axes = axes[~lobe]
-    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes)
+    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes, floor)
     return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
 
 
@@ -246,6 +249,7 @@ def _one_way(
     end: IntArray,
     sense: FloatArray,
     axes: FloatArray | None = None,
+    floor: float = 0.0,
 ) -> npt.NDArray[np.bool_]:
     """Whether each stretch ``path[first ..= end]`` never turns back by ``RUN_ON_BACK``.
 
@@ -259,6 +263,14 @@ def _one_way(
     17.8 / 31.5 % (17.8 / 30.1 % with it). A per-frame limit instead (no step turning back
     by more than ``RUN_ON_BACK``, the loop mask's rule): "throw" 7.2 / 4.5 %, the rest the
     same.
+
+    A bend counts only between two steps longer than ``floor`` (per frame): a loop
+    slowing to rest has steps whose directions are noise (``continue_loops`` stops running
+    on at them too). Without that, the geometric 3-D set's circles twice round
+    (``benches/python/table_3d.py``) at 3 / 6 mm of noise gave 0.875 / 0.861 once the
+    smoothing widened with the noise (the second loop's last frames, under the floor,
+    turned back 0.37 rad), against 0.923 / 0.909 with it; no synthetic 2-D row moves, and
+    MSRC-12 "wind it up" circle goes 24.4 -> 25.2 % of frames (p11+p28 29.9 -> 31.3 %).
     """
     out = np.ones(first.size, dtype=bool)  # under 3 points: no bend to turn back
     some = np.flatnonzero(end - first >= 2)
@@ -279,7 +291,9 @@ def _one_way(
         bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
     else:
         bend = bends_about(steps[:-1], steps[1:], axes[stretch[:-2]])
-    inside = stretch[:-2] == stretch[2:]
+    # a step at or below the noise floor has no direction to turn from (as `_run_on`)
+    moving = np.sqrt(np.sum(steps * steps, axis=1)) > floor
+    inside = (stretch[:-2] == stretch[2:]) & moving[:-1] & moving[1:]
     turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
     # running turn and its running maximum per stretch: each stretch lifted above all before
     lift = 2.0 * float(np.abs(turned).sum()) + 1.0
