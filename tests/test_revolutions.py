@@ -10,6 +10,7 @@ import pytest
 from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, lobes, revolutions
 from primimit._typing import FloatArray
 from primimit.encoding import encode
+from primimit.errors import ParameterError
 from primimit.matching import resample_path
 
 
@@ -68,6 +69,9 @@ def test_steps_under_the_floor_do_not_turn_back() -> None:
         starts, lengths, owner = np.array([0, 20]), np.array([20, 23]), np.array([5, 6])
         runs = revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor)
         assert runs == ([(0, 1)] if kept else []), (size, floor)
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ParameterError, match="floor"):
+            revolutions.revolution_runs(once, starts, owner, lengths, 3, floor=bad)
 
 
 def test_the_nearest_closed_copy_is_a_circle() -> None:

@@ -44,6 +44,7 @@ from ._turning import (
     unit,
 )
 from ._typing import FloatArray, IntArray
+from ._validate import check_nonnegative
 from .calibration import Bank
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
 from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
@@ -106,6 +107,7 @@ def revolution_runs(
     >>> revolution_runs(path, np.array([0, 20]), np.array([5, 6]), np.array([20, 20]), 3)
     [(0, 1)]
     """
+    floor = check_nonnegative(floor, "floor")
     s = np.asarray(starts, dtype=np.int64)
     n = np.asarray(lengths, dtype=np.int64)
     own = np.asarray(owner, dtype=np.int64)
