@@ -8,12 +8,24 @@ on that global sign."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from primimit import PrimitiveSet, Segment, _turning, calibration, classify, lobes, synth, turns
+from primimit import (
+    PrimitiveSet,
+    Segment,
+    _calibrated_decoding,
+    _turning,
+    calibration,
+    classify,
+    lobes,
+    synth,
+    turns,
+)
 from primimit import revolutions as revolutions_module
 from primimit._typing import FloatArray
 from primimit.evaluate import Validity, segment_validity
@@ -319,27 +331,28 @@ def test_a_revolution_takes_a_circle_of_its_own_plane(monkeypatch: pytest.Monkey
     assert wrong() > 0, "without it"
 
 
+def _noisy_f1(variant: str, sigma: float) -> float:
+    """Calibrated F1 of the geometric 3-D set on ``variant`` with ``sigma`` m of noise, both
+    arms and noise seeds 0 to 2 pooled (as ``benches/python/table_3d.py``)."""
+    paths, truth = rested_motion(variant)
+    geometric = PrimitiveSet.geometric(n_dims=3)
+    v = Validity(0, 0, 0, 0)
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        for arm in ARMS:
+            x = paths[arm] + rng.normal(0.0, sigma, paths[arm].shape)
+            c = classify(x, geometric, arm=arm, mode="calibrated")
+            v = v + segment_validity(c.valid, truth[arm])
+    return v.f1
+
+
 def test_a_revolution_slowing_under_the_floor_is_one_circle(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     # each circle twice round, 3 mm of noise: the wider smoothing this noise asks for (1.75
     # frames) leaves the ends of a loop slowing to rest under the floor, their directions
     # noise; read as turning back, they cost the second loop its revolution (three arcs)
-    paths, truth = rested_motion(VARIANTS[1])
-    geometric = PrimitiveSet.geometric(n_dims=3)
-
-    def f1() -> float:
-        v = Validity(0, 0, 0, 0)
-        for seed in range(3):
-            rng = np.random.default_rng(seed)
-            for arm in ARMS:
-                x = paths[arm] + rng.normal(0.0, 0.003, paths[arm].shape)
-                v = v + segment_validity(
-                    classify(x, geometric, arm=arm, mode="calibrated").valid, truth[arm]
-                )
-        return v.f1
-
-    assert f1() >= 0.9  # 0.923
+    assert _noisy_f1(VARIANTS[1], 0.003) >= 0.9  # 0.923
     one_way = revolutions_module._one_way
 
     def floorless(
@@ -353,4 +366,18 @@ def test_a_revolution_slowing_under_the_floor_is_one_circle(
         return one_way(path, first, end, sense, axes, 0.0)  # type: ignore[arg-type]
 
     monkeypatch.setattr(revolutions_module, "_one_way", floorless)
-    assert f1() < 0.9, "with every step's direction read"  # 0.875
+    assert _noisy_f1(VARIANTS[1], 0.003) < 0.9, "with every step's direction read"  # 0.875
+
+
+def test_loops_read_as_arcs_under_noise_are_circles(monkeypatch: pytest.MonkeyPatch) -> None:
+    # six loops side by side in three planes, 6 mm of noise: each loop's slow ends fall
+    # under the floor and the decoding explains what is left (290 degrees) by one arc of
+    # the geometric set; `revolution_runs` reads such a window as a revolution
+    assert _noisy_f1(VARIANTS[2], 0.006) >= 0.7  # 0.775
+    runs = revolutions_module.revolution_runs
+
+    def runs_only(*args: Any) -> list[tuple[int, int]]:
+        return runs(*args[:8])  # without `unclosed`
+
+    monkeypatch.setattr(_calibrated_decoding, "revolution_runs", runs_only)
+    assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.075

@@ -69,7 +69,7 @@ def test_steps_under_the_floor_do_not_turn_back() -> None:
         starts, lengths, owner = np.array([0, 20]), np.array([20, 23]), np.array([5, 6])
         runs = revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor)
         assert runs == ([(0, 1)] if kept else []), (size, floor)
-    for bad in (-0.1, float("nan"), float("inf")):
+    for bad in (-0.1, float("nan"), float("inf")):  # refused, named
         with pytest.raises(ParameterError, match="floor"):
             revolutions.revolution_runs(once, starts, owner, lengths, 3, floor=bad)
 
@@ -94,3 +94,22 @@ def test_the_nearest_closed_copy_is_a_circle() -> None:
         assert bank.owner[closed[int(np.argmin(ratio))]] == k
     none = revolutions.nearest_closed(path, spans, bank, np.zeros_like(allowed))
     assert none.tolist() == [-1, -1]
+
+
+def test_one_window_turning_a_loop_as_an_arc_is_a_revolution() -> None:
+    # 300 degrees in one decoded window (then a rest): a loop whose slow ends fell under
+    # the floor; decoded as a description with no closed copy, it is a revolution, unless
+    # it is a figure eight's lobe; decoded as a closed one, `continue_loops` has it already
+    t = np.linspace(0.0, np.radians(300.0), 31)
+    loop = np.column_stack([np.cos(t), np.sin(t)])
+    path = np.vstack([loop, np.repeat(loop[-1:], 10, axis=0)])
+    starts, lengths, owner = np.array([0, 30]), np.array([30, 10]), np.array([5, -1])
+    runs = revolutions.revolution_runs
+    assert runs(path, starts, owner, lengths, 3, unclosed=np.array([True, False])) == [(0, 0)]
+    assert runs(path, starts, owner, lengths, 3, unclosed=np.array([False, False])) == []
+    assert runs(path, starts, owner, lengths, 3) == []
+    # the same loop with one round the other way beside it: a lobe, left alone
+    other = 2.0 * loop[-1] - loop[::-1]  # turned half round about the end: the other way
+    eight = np.vstack([loop, other[1:]])
+    s8, n8, o8 = np.array([0, 30]), np.array([30, 30]), np.array([5, 6])
+    assert runs(eight, s8, o8, n8, 3, unclosed=np.array([True, True])) == []

@@ -102,8 +102,11 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # the decoded windows' turns (3-D: and turn vectors), read by both steps below
     turns, vectors = decoded_turns(smoothed, starts, lengths, owner)
     loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
+    # windows of descriptions with no closed copy: one of them turning a loop is a candidate
+    closed = np.unique(bank.owner[closed_copies(bank) & (bank.owner >= 0)])
+    unclosed = (owner >= 0) & ~np.isin(owner, closed)
     runs = revolution_runs(
-        smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors, floor / stride
+        smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors, floor / stride, unclosed
     )
     spans = [(starts[i] // stride, (starts[j] + lengths[j]) // stride) for i, j in runs]
     circles = nearest_closed(smoothed[::stride], np.asarray(spans), bank, allowed)

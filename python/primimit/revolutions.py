@@ -16,7 +16,10 @@ again (:mod:`primimit.lobes`):
    way frame by frame (:data:`~primimit.turns.RUN_ON_BACK`; steps at or below the noise
    floor, whose directions are noise, turn neither way) and that may not be a figure
    eight's lobe (no windows turning the other way through
-   :data:`~primimit.lobes.LOBE_TURN` just before or after it), is one revolution;
+   :data:`~primimit.lobes.LOBE_TURN` just before or after it), is one revolution; so is,
+   under the same two tests, one window that turns a loop on its own but was decoded as a
+   description with no closed copy (an arc: under noise a loop's slow ends fall under the
+   floor, and what is left can fit an arc better than a circle);
 2. all its windows take one description: the set's closed description (a circle,
    :func:`primimit.lobes.closed_copies`) whose bank copy is nearest to the run's stretch
    of the stream, both resampled to the copy's gradients (the squared Eq. 3 distance over
@@ -90,6 +93,7 @@ def revolution_runs(
     turns: FloatArray | None = None,
     vectors: FloatArray | None = None,
     floor: float = 0.0,
+    unclosed: npt.NDArray[np.bool_] | None = None,
 ) -> list[tuple[int, int]]:
     """The runs of windows that are one revolution drawn in pieces (the module's step 1).
 
@@ -97,8 +101,12 @@ def revolution_runs(
     disjoint; ``owner < 0`` is idle; ``turns``: their :func:`~primimit.turns.window_turns`
     if computed before, ``vectors`` their 3-D turn vectors, as
     :func:`~primimit.turns.decoded_turns` gives both; ``floor``: the noise floor per
-    frame, as :func:`~primimit.turns.continue_loops` takes it). Returns ``(first, last)``
-    window indices, inclusive.
+    frame, as :func:`~primimit.turns.continue_loops` takes it). ``unclosed`` marks the
+    windows whose description has no closed copy (:func:`primimit.lobes.closed_copies`);
+    such a window that turns a loop (:data:`~primimit.turns.LOOP_TURN`) on its own is a
+    run of its own here, held to the same lobe and one-way tests (under noise a loop can be
+    explained by one arc: its slow ends under the floor, the rest turning 290 degrees).
+    Returns ``(first, last)`` window indices, inclusive.
 
     Examples
     --------
@@ -117,6 +125,11 @@ def revolution_runs(
     loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
     runs = np.flatnonzero((np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0))
     head, tail, total = head[runs], tail[runs], total[runs]
+    if unclosed is not None:  # a loop on its own, decoded as an open description
+        single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & np.asarray(unclosed, dtype=bool))
+        order = np.argsort(np.r_[head, single], kind="stable")
+        head, tail = np.r_[head, single][order], np.r_[tail, single][order]
+        total = np.r_[total, turned[single]][order]
     first, end = s[head], s[tail] + n[tail]
     # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
     # within LOBE_SPAN times the run's length before or after it
