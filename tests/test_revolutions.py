@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, lobes, revolutions
 from primimit._typing import FloatArray
@@ -113,3 +115,49 @@ def test_one_window_turning_a_loop_as_an_arc_is_a_revolution() -> None:
     eight = np.vstack([loop, other[1:]])
     s8, n8, o8 = np.array([0, 30]), np.array([30, 30]), np.array([5, 6])
     assert runs(eight, s8, o8, n8, 3, unclosed=np.array([True, True])) == []
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    dims=st.sampled_from([2, 3]),
+    count=st.integers(2, 12),
+    floor=st.floats(0.0, 0.5),
+)
+def test_runs_are_ordered_disjoint_windows_and_closed_ones_add_nothing(
+    seed: int, dims: int, count: int, floor: float
+) -> None:
+    # a curling path cut into windows, some idle: the runs are in order, disjoint and
+    # within the windows, a run of one window is an unclosed one; marking no window
+    # unclosed is the same as not passing the mask; the same input gives the same runs
+    rng = np.random.default_rng(seed)
+    lengths = rng.integers(3, 24, count)
+    gaps = rng.integers(0, 4, count)
+    starts = np.cumsum(gaps + np.r_[0, lengths[:-1]])
+    owner = np.where(rng.random(count) < 0.1, -1, rng.integers(0, 6, count))
+    # a path that curls about once in 20 frames, wobbling (of such draws, about 1 in 6 has
+    # a run of several windows and 2 in 3 a window that turns a loop on its own)
+    steps = rng.normal(0.0, 0.1, (int(starts[-1] + lengths[-1]), dims))
+    turning = np.cumsum(rng.normal(0.3, 0.1, steps.shape[0]))
+    steps[:, 0] += np.cos(turning)
+    steps[:, 1] += np.sin(turning)
+    path = np.vstack([np.zeros((1, dims)), np.cumsum(steps, axis=0)])
+    unclosed = (owner >= 0) & (rng.random(count) < 0.5)
+    runs = revolutions.revolution_runs(
+        path, starts, owner, lengths, 3, floor=floor, unclosed=unclosed
+    )
+    ends = [b for _, b in runs]
+    assert all(0 <= a <= b < count for a, b in runs)
+    assert all(b < c for b, (c, _) in zip(ends, runs[1:], strict=False))
+    assert all(owner[a] >= 0 for a, _ in runs)
+    assert all(unclosed[a] for a, b in runs if a == b)  # one window: an unclosed loop
+    none = revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor)
+    marked = np.zeros(count, dtype=bool)
+    assert (
+        revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor, unclosed=marked)
+        == none
+    )
+    again = revolutions.revolution_runs(
+        path, starts, owner, lengths, 3, floor=floor, unclosed=unclosed
+    )
+    assert again == runs
