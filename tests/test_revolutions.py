@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, lobes, revolutions
 from primimit._typing import FloatArray
 from primimit.encoding import encode
-from primimit.errors import ParameterError
+from primimit.errors import ParameterError, ShapeError
 from primimit.matching import resample_path
 
 
@@ -110,6 +110,8 @@ def test_one_window_turning_a_loop_as_an_arc_is_a_revolution() -> None:
     assert runs(path, starts, owner, lengths, 3, unclosed=np.array([True, False])) == [(0, 0)]
     assert runs(path, starts, owner, lengths, 3, unclosed=np.array([False, False])) == []
     assert runs(path, starts, owner, lengths, 3) == []
+    with pytest.raises(ShapeError, match="unclosed"):
+        runs(path, starts, owner, lengths, 3, unclosed=np.array([True]))
     # the same loop with one round the other way beside it: a lobe, left alone
     other = 2.0 * loop[-1] - loop[::-1]  # turned half round about the end: the other way
     eight = np.vstack([loop, other[1:]])

@@ -49,6 +49,7 @@ from ._turning import (
 from ._typing import FloatArray, IntArray
 from ._validate import check_nonnegative
 from .calibration import Bank
+from .errors import ShapeError
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
 from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
 
@@ -126,7 +127,10 @@ def revolution_runs(
     runs = np.flatnonzero((np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0))
     head, tail, total = head[runs], tail[runs], total[runs]
     if unclosed is not None:  # a loop on its own, decoded as an open description
-        single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & np.asarray(unclosed, dtype=bool))
+        mask = np.asarray(unclosed, dtype=bool)
+        if mask.shape != s.shape:
+            raise ShapeError(f"unclosed: expected one flag per window {s.shape}, got {mask.shape}")
+        single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & mask)
         order = np.argsort(np.r_[head, single], kind="stable")
         head, tail = np.r_[head, single][order], np.r_[tail, single][order]
         total = np.r_[total, turned[single]][order]
