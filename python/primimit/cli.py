@@ -67,12 +67,16 @@ SEGMENT_COLUMNS = (
 class Progress:
     """Progress on stderr for long steps, silenced by ``--quiet``.
 
-    ``update`` is the ``progress(message, done, total)`` callback the library accepts.
+    ``update`` is the ``progress(message, done, total)`` callback the library accepts. On a
+    terminal it redraws one bar; on anything else (a log file, a pipe, CI) it writes one
+    plain line per step, so a log does not fill with carriage returns.
     """
 
     def __init__(self, *, quiet: bool, stream: TextIO | None = None) -> None:
         self.quiet = quiet
         self.stream = stream or sys.stderr
+        isatty = getattr(self.stream, "isatty", None)
+        self.interactive = bool(isatty()) if callable(isatty) else False
         self.started = time.perf_counter()
         self.shown = False
 
@@ -80,6 +84,9 @@ class Progress:
         if self.quiet:
             return
         elapsed = time.perf_counter() - self.started
+        if not self.interactive:
+            print(f"{done}/{total} {message} ({elapsed:.1f} s)", file=self.stream, flush=True)
+            return
         filled = 20 * done // max(total, 1)
         line = f"[{'#' * filled:<20}] {done}/{total} {message[:40]:<40} {elapsed:6.1f} s"
         print(f"\r{line}", end="", file=self.stream, flush=True)
