@@ -381,3 +381,14 @@ def test_loops_read_as_arcs_under_noise_are_circles(monkeypatch: pytest.MonkeyPa
 
     monkeypatch.setattr(_calibrated_decoding, "revolution_runs", runs_only)
     assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.075
+
+
+def test_a_loop_read_as_a_line_an_arc_and_a_line_is_one_circle(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the test's motion with 1 cm of noise: a circle's slow ends decode as short lines
+    # turning 30 to 45 degrees either side of an arc; they continue its run
+    # (turns.CONTINUE_TURN 30 degrees) and the run is one revolution
+    assert _noisy_f1(VARIANTS[0], 0.01) >= 0.9  # 0.959
+    monkeypatch.setattr(turns, "CONTINUE_TURN", np.radians(45.0))
+    assert _noisy_f1(VARIANTS[0], 0.01) < 0.85, "at 45 degrees"  # 0.810

@@ -48,11 +48,21 @@ and 300 (:data:`CONTINUE_TURN` 45, both steps): "wind it up" circle on p01+p03 1
 / 9.6 % of frames (8.3 % with neither step), the training motion at d = 5 0.720 / 0.728 /
 0.724 (0.724 with neither), the other synthetic rows within 0.005 of each other."""
 
-CONTINUE_TURN = np.radians(45.0)
+CONTINUE_TURN = np.radians(30.0)
 """A neighbour continues a loop when its stretch turns the loop's way by at least this.
 Of 20, 45 and 90 degrees (:data:`LOOP_TURN` 270, both steps): the synthetic rows and
 p01+p03 are the same at 20 and 45 (10.5 % circle on "wind it up"), 90 gives 9.8 % there
-and the training motion at d = 5 0.724 against 0.728; of the tie, 45 is the stricter."""
+and the training motion at d = 5 0.724 against 0.728; of that tie, 45 was the stricter.
+Stop 10 measured it again with the rules of :mod:`primimit.revolutions`, in 3-D
+(``benches/python/table_3d.py``): under noise a loop's slow ends decode as short lines
+turning 30 to 45 degrees either side of an arc, so at 45 they broke the run and the loop
+stayed a line, an arc and a line. The geometric set's test motion at 1 cm gives 0.810 /
+0.857 / 0.959 / 0.959 at 45 / 40 / 35 / 30 degrees, its six three-plane loops at 3 mm 0.895
+/ 0.946 / 1.000 / 1.000 and at 6 mm 0.775 / 0.775 / 0.821 / 0.868. At 30 the synthetic 2-D
+rows are the same but the training sweep at d = 25 (0.66 -> 0.70), ``seeds_table.py`` is
+the same, and MSRC-12 "wind it up" circle goes 26.1 -> 26.6 % of frames, "push right" line
+82.4 -> 81.6 % of primitive frames (circle 0.8 -> 1.1 % of frames). 25 and 20 add circles
+on MSRC-12 "throw" and "beat both" (+0.2 to +0.4 points), so 30 is kept."""
 
 RUN_ON_BACK = 0.3
 """A loop runs on over undecoded frames until the stream has turned back against it by
