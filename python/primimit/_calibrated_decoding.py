@@ -102,9 +102,9 @@ def _decode_piece(x: FloatArray, primitives: PrimitiveSet, opts: dict[str, Any])
     # the decoded windows' turns (3-D: and turn vectors), read by both steps below
     turns, vectors = decoded_turns(smoothed, starts, lengths, owner)
     loops = np.zeros(starts.size, dtype=bool)  # revolutions drawn in pieces
-    # windows of descriptions with no closed copy: one of them turning a loop is a candidate
-    closed = np.unique(bank.owner[closed_copies(bank) & (bank.owner >= 0)])
-    unclosed = (owner >= 0) & ~np.isin(owner, closed)
+    # windows of descriptions with no closed copy (closed_copies marks every copy of a
+    # closed description): one of them turning a loop is a candidate
+    unclosed = (owner >= 0) & ~closed_copies(bank)[which]
     runs = revolution_runs(
         smoothed, starts, owner, lengths, MERGE_GAP, turns, vectors, floor / stride, unclosed
     )
