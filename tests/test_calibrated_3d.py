@@ -373,14 +373,14 @@ def test_loops_read_as_arcs_under_noise_are_circles(monkeypatch: pytest.MonkeyPa
     # six loops side by side in three planes, 6 mm of noise: each loop's slow ends fall
     # under the floor and the decoding explains what is left (290 degrees) by one arc of
     # the geometric set; `revolution_runs` reads such a window as a revolution
-    assert _noisy_f1(VARIANTS[2], 0.006) >= 0.7  # 0.775
+    assert _noisy_f1(VARIANTS[2], 0.006) >= 0.7  # 0.868 (0.775 before CONTINUE_TURN 30)
     runs = revolutions_module.revolution_runs
 
     def runs_only(*args: Any) -> list[tuple[int, int]]:
         return runs(*args[:8])  # without `unclosed`
 
     monkeypatch.setattr(_calibrated_decoding, "revolution_runs", runs_only)
-    assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.075
+    assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.132
 
 
 def test_a_loop_read_as_a_line_an_arc_and_a_line_is_one_circle(
