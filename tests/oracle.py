@@ -142,3 +142,32 @@ def decode_case(rng: np.random.Generator) -> tuple[Array, list[Array]]:
         encode(np.cumsum(rng.normal(size=(int(n) + 1, 2)), axis=0)) for n in rng.integers(2, 12, 4)
     ]
     return trajectory, descriptions
+
+
+RUN_ON_BACK = 0.3  # primimit.turns.RUN_ON_BACK
+
+
+def run_on(
+    path: Array, frame: int, limit: int, sense: float, floor: float, axis: Array | None = None
+) -> int:
+    """``primimit.turns.run_on`` for one walk, frame by frame: from ``frame`` towards
+    ``limit``, on while the steps exceed ``floor`` and the path keeps turning ``sense``'s
+    way (about the unit ``axis`` in 3-D), until it has turned back by ``RUN_ON_BACK``."""
+    way = 1 if limit > frame else -1
+    f, turned, furthest = frame, 0.0, 0.0
+    while f != limit and 1 <= f < path.shape[0] - 1:
+        step = (path[f + way] - path[f]) * way
+        previous = (path[f] - path[f - way]) * way
+        if math.sqrt(float(step @ step)) <= floor:
+            break
+        if axis is None:
+            cross = previous[0] * step[1] - previous[1] * step[0]
+            bend = sense * math.atan2(cross, float(previous @ step))
+        else:
+            bend = math.atan2(float(np.cross(previous, step) @ axis), float(previous @ step))
+        turned += way * bend
+        furthest = max(furthest, turned)
+        if turned <= furthest - RUN_ON_BACK:
+            break
+        f += way
+    return f

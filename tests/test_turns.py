@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+import oracle
 from primimit import PrimitiveSet, classify, revolutions, turns
 from primimit._typing import FloatArray
 
@@ -32,6 +35,57 @@ def test_a_loop_run_on_is_one_circle() -> None:
 def _windows(path: FloatArray, bounds: list[int]) -> tuple[np.ndarray, np.ndarray]:
     starts = np.asarray(bounds[:-1], dtype=np.int64)
     return starts, np.diff(np.asarray(bounds, dtype=np.int64))
+
+
+def test_a_run_spans_the_turning_frames_around_it_up_to_the_next_window() -> None:
+    # once round (frames 0-40), one window at 10-30 and an idle one at 36-40: the run goes
+    # back to the path's start and on to `gap` frames short of the idle window, only on
+    # the sides asked for, and not at all over steps under the floor
+    t = np.linspace(0.0, 2.0 * np.pi, 41)
+    path = np.column_stack([np.cos(t), np.sin(t)])
+    windows, run = (np.array([10, 36]), np.array([20, 4])), (np.array([0]), np.array([0]))
+
+    def span(sense: float, floor: float, ends: tuple[bool, bool] = (True, True)) -> list[int]:
+        way = (np.array([sense]), floor)
+        return [int(e[0]) for e in turns.run_on_spans(path, windows, run, 3, way, None, ends)]
+
+    assert span(1.0, 0.01) == [0, 32]
+    assert span(1.0, 0.01, (False, True)) == [10, 32]
+    assert span(1.0, 0.01, (True, False)) == [0, 30]
+    assert span(1.0, 1.0) == [10, 30]  # every step under the floor
+    assert span(-1.0, 0.01) == [9, 31]  # turning the other way: two frames each side
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    dims=st.sampled_from([2, 3]),
+    walks=st.integers(1, 8),
+    floor=st.floats(0.0, 0.3),
+)
+def test_run_on_is_the_frame_by_frame_walk(seed: int, dims: int, walks: int, floor: float) -> None:
+    # many walks at once on a wobbling, curling path (some under the floor, some turning
+    # back) end where tests/oracle.py's frame-by-frame walk ends, either way and at the
+    # path's ends
+    rng = np.random.default_rng(seed)
+    size = int(rng.integers(3, 60))
+    steps = rng.normal(0.0, 0.3, (size, dims)) * rng.choice([0.1, 1.0], (size, 1))
+    curl = np.cumsum(rng.normal(0.2, 0.3, size))
+    steps[:, 0] += np.cos(curl)
+    steps[:, 1] += np.sin(curl)
+    path = np.vstack([np.zeros((1, dims)), np.cumsum(steps, axis=0)])
+    frames = rng.integers(0, size + 1, walks)
+    limits = rng.integers(-3, size + 4, walks)
+    sense = rng.choice([-1.0, 1.0], walks)
+    axes = None
+    if dims == 3:
+        axes = rng.normal(size=(walks, 3))
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    got = turns.run_on(path, frames, limits, sense, floor, axes)
+    for k in range(walks):
+        axis = None if axes is None else axes[k]
+        want = oracle.run_on(path, int(frames[k]), int(limits[k]), float(sense[k]), floor, axis)
+        assert got[k] == want, k
 
 
 def test_turning_back_is_not_merged() -> None:

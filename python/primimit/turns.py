@@ -36,6 +36,8 @@ __all__ = [
     "RUN_ON_BACK",
     "continue_loops",
     "decoded_turns",
+    "run_on",
+    "run_on_spans",
     "turning_runs",
     "window_turns",
 ]
@@ -175,47 +177,101 @@ def _joins(
     return turned, sense, joined
 
 
-def _bend(before: FloatArray, after: FloatArray) -> float:
-    """Signed angle (radians) from one step to the next."""
-    cross = before[0] * after[1] - before[1] * after[0]
-    return float(np.arctan2(cross, before @ after))
-
-
-def _run_on(
+def run_on(
     path: FloatArray,
-    frame: int,
-    limit: int,
-    sense: float,
+    frames: IntArray,
+    limits: IntArray,
+    sense: FloatArray,
     floor: float,
-    axis: FloatArray | None = None,
-) -> int:
-    """The frame the path runs on to from ``frame`` towards ``limit`` (either way).
+    axes: FloatArray | None = None,
+) -> IntArray:
+    """The frame each walk runs on to from ``frames[k]`` towards ``limits[k]`` (either way).
 
-    It goes on while the steps exceed ``floor`` and it keeps turning by ``sense``: it stops
-    where it has turned back by :data:`RUN_ON_BACK` from the furthest it had turned (over
-    one frame or several), and at ``limit`` at most. On a 3-D path the bends are about
-    ``axis``, the loop's unit turn vector (:func:`primimit._turning.bends_about`; ``sense``
-    is then 1: the axis points the way the loop turns).
+    Step 2's rule, for many walks at once: a walk goes on while the steps exceed ``floor``
+    and it keeps turning by ``sense[k]``; it stops where it has turned back by
+    :data:`RUN_ON_BACK` from the furthest it had turned (over one frame or several), at
+    its limit, and where the path ends (a frame needs a step on and one behind). On a 3-D
+    path the bends are about ``axes[k]``, each loop's unit turn vector
+    (:func:`primimit._turning.bends_about`; ``sense`` is then not read: the axis points the
+    way the loop turns). ``tests/oracle.py`` has it frame by frame.
     """
-    way = 1 if limit > frame else -1
-    f, turned, furthest = frame, 0.0, 0.0
-    while f != limit and 1 <= f < path.shape[0] - 1:
-        # the step to take and the one taken before it, in the direction of travel
-        step, previous = path[f + way] - path[f], path[f] - path[f - way]
-        if axis is None:
-            if np.hypot(*step) <= floor:
-                break
-            bend = _bend(previous * way, step * way)
-        else:
-            if np.sqrt(step @ step) <= floor:
-                break
-            bend = float(bends_about(previous * way, step * way, axis))
-        turned += sense * way * bend
-        furthest = max(furthest, turned)
-        if turned <= furthest - RUN_ON_BACK:
-            break
-        f += way
-    return f
+    f0 = np.asarray(frames, dtype=np.int64)
+    limit = np.asarray(limits, dtype=np.int64)
+    last = path.shape[0] - 1
+    way = np.where(limit > f0, 1, -1)
+    stop = np.where(way > 0, np.minimum(limit, last), np.maximum(limit, 0))
+    count = np.where((f0 >= 1) & (f0 < last), np.maximum((stop - f0) * way, 0), 0)
+    out = np.where(count > 0, stop, f0)
+    live = np.flatnonzero(count > 0)
+    if live.size == 0:
+        return out
+    walk = np.repeat(live, count[live])
+    begin = np.cumsum(count[live]) - count[live]
+    k = np.arange(walk.size) - np.repeat(begin, count[live])  # frames walked so far
+    at = f0[walk] + way[walk] * k
+    ahead = path[at + way[walk]] - path[at]
+    behind = (path[at] - path[at - way[walk]]) * way[walk][:, None]
+    ahead_way = ahead * way[walk][:, None]
+    if axes is None:
+        moving = np.hypot(ahead[:, 0], ahead[:, 1]) > floor
+        cross = behind[:, 0] * ahead_way[:, 1] - behind[:, 1] * ahead_way[:, 0]
+        dot = behind[:, 0] * ahead_way[:, 0] + behind[:, 1] * ahead_way[:, 1]
+        turned = np.asarray(sense, dtype=np.float64)[walk] * way[walk] * np.arctan2(cross, dot)
+    else:
+        moving = np.sqrt(np.sum(ahead * ahead, axis=1)) > floor
+        turned = way[walk] * bends_about(behind, ahead_way, np.asarray(axes)[walk])
+    # each walk's running turn and the furthest it got (at least 0), walks kept apart by
+    # lifting each above all before it
+    lift = 2.0 * float(np.abs(turned).sum()) + 1.0
+    running = np.cumsum(turned)
+    running -= np.repeat(running[begin] - turned[begin], count[live])
+    furthest = np.maximum.accumulate(running + lift * walk) - lift * walk
+    stops = ~moving | (running <= np.maximum(furthest, 0.0) - RUN_ON_BACK)
+    first = np.minimum.reduceat(np.where(stops, k, np.iinfo(np.int64).max), begin)
+    broke = first < count[live]
+    out[live[broke]] = f0[live[broke]] + way[live[broke]] * first[broke]
+    return out
+
+
+def run_on_spans(
+    path: FloatArray,
+    windows: tuple[IntArray, IntArray],
+    runs: tuple[IntArray, IntArray],
+    gap: int,
+    way: tuple[FloatArray, float],
+    axes: FloatArray | None = None,
+    ends: tuple[bool, bool] = (True, True),
+) -> tuple[IntArray, IntArray]:
+    """The frames runs of windows span once run on over the undecoded frames around them.
+
+    ``windows`` are starts and lengths (frames of ``path``, in order, disjoint), ``runs``
+    each run's first and last window, ``way`` the runs' senses and the noise floor, ``axes``
+    their 3-D unit axes. Each run's end runs on and its start runs back (:func:`run_on`),
+    only on the sides ``ends`` (``(back, on)``) asks, each stopping more than ``gap``
+    frames short of the neighbouring window (idle ones too) or at the path's ends; the
+    limits are read from ``windows`` as given. Returns ``(begin, end)``: run ``r`` then
+    covers frames ``begin[r] ..= end[r]``.
+    """
+    s, n = windows
+    first, last = (np.asarray(r, dtype=np.int64) for r in runs)
+    sense, floor = way
+    begin, end = s[first].copy(), s[last] + n[last]
+    back, on = ends
+    if on:
+        after = s[np.minimum(last + 1, s.size - 1)] - gap - 1
+        limit = np.where(last + 1 < s.size, after, path.shape[0] - 1)
+        go = np.flatnonzero(limit > end)
+        end[go] = run_on(
+            path, end[go], limit[go], sense[go], floor, None if axes is None else axes[go]
+        )
+    if back:
+        before = s[np.maximum(first - 1, 0)] + n[np.maximum(first - 1, 0)] + gap + 1
+        limit = np.where(first > 0, before, 0)
+        go = np.flatnonzero(limit < begin)
+        begin[go] = run_on(
+            path, begin[go], limit[go], sense[go], floor, None if axes is None else axes[go]
+        )
+    return begin, end
 
 
 def continue_loops(
@@ -277,24 +333,28 @@ def continue_loops(
     if not np.isfinite(floor):
         return s, out, n
     looped = has_before | has_after
-    last = path.shape[0] - 1
     ends = np.flatnonzero(looped)
-    axes: list[FloatArray | None] = [None] * s.size
-    if path.shape[1] == 3 and ends.size:  # each loop's own axis (the way it turns)
-        own_vectors = turn_vectors(path, s[ends], n[ends]) if vectors is None else vectors[ends]
-        for k, v in zip(ends.tolist(), unit(own_vectors), strict=True):
-            axes[k] = v
-    for k in ends:
-        turning = 1.0 if axes[k] is not None else sense[k]
-        if k + 1 == s.size or run[k + 1] != run[k]:  # the run's last window
-            limit = int(s[k + 1]) - gap - 1 if k + 1 < s.size else last
-            end = int(s[k] + n[k])
-            if limit > end:
-                n[k] = _run_on(path, end, limit, turning, floor, axes[k]) - s[k]
-        if k == 0 or run[k - 1] != run[k]:  # the run's first window
-            limit = int(s[k - 1] + n[k - 1]) + gap + 1 if k > 0 else 0
-            if limit < s[k]:
-                begin = _run_on(path, int(s[k]), limit, turning, floor, axes[k])
-                n[k] += s[k] - begin
-                s[k] = begin
+    axes = None
+    if path.shape[1] == 3:  # each loop's own axis (the way it turns)
+        axes = np.zeros((s.size, 3))
+        if ends.size:
+            looping = turn_vectors(path, s[ends], n[ends]) if vectors is None else vectors[ends]
+            axes[ends] = unit(looping)
+    # each run's last window runs on, then its first runs back (up to the ends run on)
+    last = ends[(ends + 1 == s.size) | (run[np.minimum(ends + 1, s.size - 1)] != run[ends])]
+    _, end = run_on_spans(
+        path, (s, n), (last, last), gap, (sense[last], floor), _rows(axes, last), (False, True)
+    )
+    n[last] = end - s[last]
+    first = ends[(ends == 0) | (run[np.maximum(ends - 1, 0)] != run[ends])]
+    begin, _ = run_on_spans(
+        path, (s, n), (first, first), gap, (sense[first], floor), _rows(axes, first), (True, False)
+    )
+    n[first] += s[first] - begin
+    s[first] = begin
     return s, out, n
+
+
+def _rows(axes: FloatArray | None, rows: IntArray) -> FloatArray | None:
+    """``axes[rows]``, or ``None`` for none (2-D)."""
+    return None if axes is None else axes[rows]
