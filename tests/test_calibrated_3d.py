@@ -372,15 +372,25 @@ def test_a_revolution_slowing_under_the_floor_is_one_circle(
 def test_loops_read_as_arcs_under_noise_are_circles(monkeypatch: pytest.MonkeyPatch) -> None:
     # six loops side by side in three planes, 6 mm of noise: each loop's slow ends fall
     # under the floor and the decoding explains what is left (290 degrees) by one arc of
-    # the geometric set; `revolution_runs` reads such a window as a revolution
-    assert _noisy_f1(VARIANTS[2], 0.006) >= 0.7  # 0.868 (0.775 before CONTINUE_TURN 30)
+    # the geometric set; `revolution_runs` reads such a window as a revolution, and one
+    # turning less as one when the undecoded frames it runs on over complete the loop
+    assert _noisy_f1(VARIANTS[2], 0.006) >= 0.9  # 0.919
+    run_on = revolutions_module._run_on_turns
+
+    def none_grown(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        first, end, grown = run_on(*args)
+        return first, end, np.zeros_like(grown)
+
+    with monkeypatch.context() as patched:
+        patched.setattr(revolutions_module, "_run_on_turns", none_grown)
+        assert _noisy_f1(VARIANTS[2], 0.006) < 0.9, "without runs run on"  # 0.868
     runs = revolutions_module.revolution_runs
 
     def runs_only(*args: Any) -> list[tuple[int, int]]:
         return runs(*args[:8])  # without `unclosed`
 
     monkeypatch.setattr(_calibrated_decoding, "revolution_runs", runs_only)
-    assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.132
+    assert _noisy_f1(VARIANTS[2], 0.006) < 0.2, "without single windows"  # 0.162
 
 
 def test_a_loop_read_as_a_line_an_arc_and_a_line_is_one_circle(

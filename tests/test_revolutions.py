@@ -1,19 +1,33 @@
 """The calibrated mode's loops drawn in pieces (``primimit.revolutions``): a run of windows
 turning one way through a revolution is one circle, unless an opposite loop beside it makes
-it a figure eight's lobe or the path turns back within it."""
+it a figure eight's lobe or the path turns back within it; so is one turning less that the
+undecoded frames it runs on over complete, unless it bends like a hairpin."""
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from primimit import PrimitiveSet, _calibrated_decoding, calibration, classify, lobes, revolutions
+from primimit import (
+    PrimitiveSet,
+    _calibrated_decoding,
+    calibration,
+    classify,
+    lobes,
+    read_tracking,
+    revolutions,
+    turns,
+)
 from primimit._typing import FloatArray
 from primimit.encoding import encode
 from primimit.errors import ParameterError, ShapeError
 from primimit.matching import resample_path
+from primimit.pipeline import tracking_streams
 
 
 def _ellipse(n: int = 50, uneven: float = 0.7) -> FloatArray:
@@ -119,6 +133,74 @@ def test_one_window_turning_a_loop_as_an_arc_is_a_revolution() -> None:
     assert runs(eight, s8, o8, n8, 3, unclosed=np.array([True, True])) == []
 
 
+def _rested(points: FloatArray, rest: int = 10) -> FloatArray:
+    """``points`` with ``rest`` still frames before and after."""
+    return np.vstack([np.repeat(points[:1], rest, 0), points, np.repeat(points[-1:], rest, 0)])
+
+
+def test_a_run_turns_a_revolution_with_the_undecoded_frames_it_runs_on_over() -> None:
+    # 350 degrees from rest to rest; the decoding explained only the middle 175 degrees
+    # (one arc window) and left the loop's ends undecoded. Run on over them, as a loop
+    # runs on, the stretch turns a revolution; with straight ends, or run on over nothing
+    # (a floor above every step), it does not
+    t = np.linspace(0.0, np.radians(350.0), 41)
+    loop = np.column_stack([np.cos(t), np.sin(t)])
+    starts, lengths, owner = np.array([0, 20]), np.array([5, 20]), np.array([-1, 5])
+    runs = revolutions.revolution_runs
+    assert runs(_rested(loop), starts, owner, lengths, 3, floor=0.01) == [(1, 1)]
+    assert runs(_rested(loop), starts, owner, lengths, 3, floor=1.0) == []
+    # the arc's own frames, then on along its tangents at either end
+    before = loop[10] - np.outer(np.arange(10, 0, -1), [-np.sin(t[10]), np.cos(t[10])]) * 0.15
+    after = loop[30] + np.outer(np.arange(1, 11), [-np.sin(t[30]), np.cos(t[30])]) * 0.15
+    straight = np.vstack([before, loop[10:31], after])
+    assert runs(_rested(straight), starts, owner, lengths, 3, floor=0.01) == []
+
+
+def test_a_hairpin_run_on_is_no_loop(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a stroke out, a turn back (175 degrees in one frame), a stroke back and a curve on
+    # through 125 degrees: 359 degrees at equal path length, one way frame by frame, but
+    # its quarters bend 175 degrees where it turns back (a stroke and its return)
+    heading = np.radians(np.r_[np.zeros(11), np.full(12, 175.0), np.linspace(175, 300, 22)])
+    path = np.vstack(
+        [[0.0, 0.0], np.cumsum(np.column_stack([np.cos(heading), np.sin(heading)]), 0)]
+    )
+    starts, lengths, owner = np.array([0, 33]), np.array([5, 22]), np.array([-1, 5])
+    runs = revolutions.revolution_runs
+    assert runs(_rested(path), starts, owner, lengths, 3, floor=0.01) == []
+    monkeypatch.setattr(revolutions, "HAIRPIN", np.pi)
+    assert runs(_rested(path), starts, owner, lengths, 3, floor=0.01) == [(1, 1)]
+
+
+MSRC12 = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "msrc12" / "data"
+
+
+def test_wind_it_up_loops_decoded_as_arcs_are_circles(monkeypatch: pytest.MonkeyPatch) -> None:
+    # MSRC-12 "wind it up" (P3_2_5_p11), right hand: three of its loops (frames 0-28,
+    # 227-256, 516-550) go round unevenly; the decoding explains each one's fast part by
+    # an arc and leaves its slow ends undecoded. Run on over them, each is one circle
+    take = MSRC12 / "P3_2_5_p11.csv"
+    if not take.is_file():
+        pytest.skip(f"MSRC-12 data not found at {MSRC12}")
+    hand = tracking_streams(read_tracking(take)).endpoints["right"]
+
+    def circle_shares() -> list[float]:
+        c = classify(hand, PrimitiveSet.default(), arm="right", nan="split", mode="calibrated")
+        circle = np.zeros(len(hand), dtype=bool)
+        for s in c.valid:
+            circle[s.first_frame : s.last_frame] |= s.kind == "circle"
+        return [float(circle[a:b].mean()) for a, b in ((0, 28), (227, 256), (516, 550))]
+
+    assert min(circle_shares()) >= 0.9  # 1.0 each
+    run_on = revolutions._run_on_turns
+
+    def none_grown(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        first, end, grown = run_on(*args)
+        return first, end, np.zeros_like(grown)
+
+    monkeypatch.setattr(revolutions, "_run_on_turns", none_grown)
+    assert sorted(circle_shares())[:2] == [0.0, 0.0], "without the rule"  # 0, 0, 0.71
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -129,17 +211,20 @@ def test_one_window_turning_a_loop_as_an_arc_is_a_revolution() -> None:
 def test_runs_are_ordered_disjoint_windows_and_closed_ones_add_nothing(
     seed: int, dims: int, count: int, floor: float
 ) -> None:
-    # a curling path cut into windows, some idle: the runs are in order, disjoint and
-    # within the windows, a run of one window is an unclosed one; marking no window
-    # unclosed is the same as not passing the mask; the same input gives the same runs
+    # a curling path cut into windows, some idle, with undecoded frames between some: the
+    # runs are in order, disjoint and within the windows; a run of one window is an
+    # unclosed one or no loop on its own (one that turns a revolution with the frames it
+    # runs on over); marking no window unclosed is the same as not passing the mask; the
+    # same input gives the same runs
     rng = np.random.default_rng(seed)
     lengths = rng.integers(3, 24, count)
-    gaps = rng.integers(0, 4, count)
+    gaps = rng.integers(0, 10, count)
     starts = np.cumsum(gaps + np.r_[0, lengths[:-1]])
     owner = np.where(rng.random(count) < 0.1, -1, rng.integers(0, 6, count))
-    # a path that curls about once in 20 frames, wobbling (of such draws, about 1 in 6 has
-    # a run of several windows and 2 in 3 a window that turns a loop on its own)
-    steps = rng.normal(0.0, 0.1, (int(starts[-1] + lengths[-1]), dims))
+    # a path that curls about once in 20 frames, wobbling (of 3000 such draws, 30 % have a
+    # run of several windows, 67 % a window that turns a loop on its own and 43 % a single
+    # window that is no loop on its own but turns a revolution run on)
+    steps = rng.normal(0.0, 0.1, (int(starts[-1] + lengths[-1] + gaps[0]), dims))
     turning = np.cumsum(rng.normal(0.3, 0.1, steps.shape[0]))
     steps[:, 0] += np.cos(turning)
     steps[:, 1] += np.sin(turning)
@@ -152,7 +237,8 @@ def test_runs_are_ordered_disjoint_windows_and_closed_ones_add_nothing(
     assert all(0 <= a <= b < count for a, b in runs)
     assert all(b < c for b, (c, _) in zip(ends, runs[1:], strict=False))
     assert all(owner[a] >= 0 for a, _ in runs)
-    assert all(unclosed[a] for a, b in runs if a == b)  # one window: an unclosed loop
+    own = np.abs(turns.window_turns(path, starts, lengths))
+    assert all(unclosed[a] or own[a] < turns.LOOP_TURN for a, b in runs if a == b)
     none = revolutions.revolution_runs(path, starts, owner, lengths, 3, floor=floor)
     marked = np.zeros(count, dtype=bool)
     assert (

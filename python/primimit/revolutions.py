@@ -19,7 +19,12 @@ again (:mod:`primimit.lobes`):
    :data:`~primimit.lobes.LOBE_TURN` just before or after it), is one revolution; so is,
    under the same two tests, one window that turns a loop on its own but was decoded as a
    description with no closed copy (an arc: under noise a loop's slow ends fall under the
-   floor, and what is left can fit an arc better than a circle);
+   floor, and what is left can fit an arc better than a circle); and so is a run (one
+   window or several, none a loop) that turns a revolution only with the undecoded frames
+   around it that it runs on over (as step 2 of :mod:`primimit.turns` would run a loop
+   on), its whole stretch read at equal path length (a loop drawn at an uneven speed: the
+   decoding explains its fast part by an arc and leaves its ends, which fit no window,
+   undecoded), unless that stretch bends like a hairpin (:data:`HAIRPIN`);
 2. all its windows take one description: the set's closed description (a circle,
    :func:`primimit.lobes.closed_copies`) whose bank copy is nearest to the run's stretch
    of the stream, both resampled to the copy's gradients (the squared Eq. 3 distance over
@@ -40,6 +45,7 @@ import numpy.typing as npt
 
 from ._turning import (
     bends_about,
+    chord_turn_vectors,
     decoded_vectors,
     run_vectors,
     turn_vectors,
@@ -51,10 +57,11 @@ from ._validate import check_nonnegative
 from .calibration import Bank
 from .errors import ShapeError
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
-from .turns import LOOP_TURN, RUN_ON_BACK, turning_runs
+from .turns import CONTINUE_TURN, LOOP_TURN, RUN_ON_BACK, run_on_spans, turning_runs
 
 __all__ = [
     "COMPARED",
+    "HAIRPIN",
     "LOBE_SPAN",
     "PLANE_ANGLE",
     "REVOLUTION_TURN",
@@ -107,7 +114,10 @@ def revolution_runs(
     such a window that turns a loop (:data:`~primimit.turns.LOOP_TURN`) on its own is a
     run of its own here, held to the same lobe and one-way tests (under noise a loop can be
     explained by one arc: its slow ends under the floor, the rest turning 290 degrees).
-    Returns ``(first, last)`` window indices, inclusive.
+    A run turning less, with no loop in it, is run on over the undecoded frames before and
+    after it (:func:`primimit.turns.run_on_spans`, with ``floor``) and is a revolution when
+    that stretch turns through :data:`REVOLUTION_TURN` at equal path length (the same two
+    tests then read the whole stretch). Returns ``(first, last)`` window indices, inclusive.
 
     Examples
     --------
@@ -122,28 +132,39 @@ def revolution_runs(
     own = np.asarray(owner, dtype=np.int64)
     if path.ndim != 2 or path.shape[1] not in (2, 3) or s.size < 2:
         return []
+    if unclosed is not None and np.shape(unclosed) != s.shape:
+        raise ShapeError(
+            f"unclosed: expected one flag per window {s.shape}, got {np.shape(unclosed)}"
+        )
+    if path.shape[1] != 3:
+        vectors = None
+    elif vectors is None:
+        vectors = decoded_vectors(path, s, n, own)
     head, tail, total, turned = turning_runs(path, s, n, own, gap, turns)
     loops = np.add.reduceat(np.abs(turned) >= LOOP_TURN, head) if head.size else head
-    runs = np.flatnonzero((np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0))
-    head, tail, total = head[runs], tail[runs], total[runs]
+    whole = (np.abs(total) >= REVOLUTION_TURN) & (tail > head) & (loops == 0)
+    first, end = s[head], s[tail] + n[tail]
+    # a run that turns a revolution only with the undecoded frames it runs on over
+    rest = np.flatnonzero(~whole & (loops == 0) & (np.abs(total) >= CONTINUE_TURN))
+    first[rest], end[rest], grown = _run_on_turns(
+        path, (s, n), (head[rest], tail[rest]), np.sign(total[rest]), gap, floor, vectors
+    )
+    whole[rest[grown]] = True
+    head, tail, total, first, end = (a[whole] for a in (head, tail, total, first, end))
     if unclosed is not None:  # a loop on its own, decoded as an open description
-        mask = np.asarray(unclosed, dtype=bool)
-        if mask.shape != s.shape:
-            raise ShapeError(f"unclosed: expected one flag per window {s.shape}, got {mask.shape}")
-        single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & mask)
+        single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & np.asarray(unclosed, dtype=bool))
         order = np.argsort(np.r_[head, single], kind="stable")
         head, tail = np.r_[head, single][order], np.r_[tail, single][order]
         total = np.r_[total, turned[single]][order]
-    first, end = s[head], s[tail] + n[tail]
+        first = np.r_[first, s[single]][order]
+        end = np.r_[end, s[single] + n[single]][order]
     # a figure eight's other lobe: windows turning the other way through LOBE_TURN in all,
     # within LOBE_SPAN times the run's length before or after it
     reach = LOBE_SPAN * (end - first)
     lo = np.searchsorted(s, first - reach)
     hi = np.searchsorted(s + n, end + reach, side="right")
     axes = None
-    if path.shape[1] == 3:  # about each run's own axis (its windows' turn vectors summed)
-        if vectors is None:
-            vectors = decoded_vectors(path, s, n, own)
+    if vectors is not None:  # 3-D: about each run's own axis (its windows' turn vectors summed)
         axes = unit(run_vectors(vectors, head, tail))
         before = turned_against(vectors, axes, lo, head)
         after = turned_against(vectors, axes, tail + 1, hi)
@@ -158,8 +179,91 @@ def revolution_runs(
     head, tail, total = head[~lobe], tail[~lobe], total[~lobe]
     if axes is not None:
         axes = axes[~lobe]
-    way = _one_way(path, s[head], s[tail] + n[tail], np.sign(total), axes, floor)
+    way = _one_way(path, first[~lobe], end[~lobe], np.sign(total), axes, floor)
     return list(zip(head[way].tolist(), tail[way].tolist(), strict=True))
+
+
+HAIRPIN = np.radians(135.0)
+"""A stretch whose quarters (at equal path length, :func:`_path_turns`) bend by more than
+this from one to the next is a stroke and its return, not a loop: the rule of runs that
+turn a revolution only with the frames they run on over (:func:`revolution_runs`) leaves
+it alone. On MSRC-12 (default set, frontal projection) the stretches that rule reads as
+turning 300 degrees or more bend at most 97 to 135 degrees between quarters on "wind it
+up" (6 stretches), 113 and 161 on "bow" (p28's right hand: a stroke down and back up, then
+across, 161 / 52 / 26), 121 to 178 on "beat both". Without this test "bow", "beat both"
+and "change weapon" gain 0.4 to 0.8 points of circle more (2.4 / 4.7 / 4.9 % of frames,
+against 1.6 / 4.3 / 4.5 % before the rule; none of the added frames in a loop of the loop
+mask of ``docs/modes.md``). Of 120 / 135 / 145 / 150 degrees: 120 loses a "wind it up"
+loop (28.8 -> 28.4 % circle); 145 and 150 read every 2-D row as 135 does, and 145 adds
+a 3-D hairpin on "bow" (``benches/python/table_3d.py``: 1.5 -> 1.7 % circle)."""
+
+
+def _run_on_turns(
+    path: FloatArray,
+    windows: tuple[IntArray, IntArray],
+    runs: tuple[IntArray, IntArray],
+    sense: FloatArray,
+    gap: int,
+    floor: float,
+    vectors: FloatArray | None,
+) -> tuple[IntArray, IntArray, npt.NDArray[np.bool_]]:
+    """Per run: the frames it spans run on, and whether it then turns a revolution.
+
+    ``windows`` are the starts and lengths, ``runs`` the runs' first and last windows,
+    ``sense`` their ways (2-D), ``vectors`` the windows' turn vectors (3-D, else
+    ``None``). Each run runs on over the undecoded frames around it as
+    :func:`primimit.turns.continue_loops` would run a loop on
+    (:func:`~primimit.turns.run_on_spans`); it turns a revolution when that stretch, read
+    at equal path length (:func:`_path_turns`), turns its way by at least
+    :data:`REVOLUTION_TURN`.
+    """
+    head, tail = runs
+    axes = None if vectors is None else unit(run_vectors(vectors, head, tail))
+    first, end = run_on_spans(path, windows, runs, gap, (sense, floor), axes)
+    return first, end, _path_turns(path, first, end, sense, axes) >= REVOLUTION_TURN
+
+
+def _path_turns(
+    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray, axes: FloatArray | None
+) -> FloatArray:
+    """Each stretch's turn by four chords at equal path length, signed: ``sense``'s way.
+
+    As :func:`primimit.turns.window_turns` (three bends between quarter chords, times 4/3),
+    but the quarters are of the path's length, not of its frames, so that a slow wander
+    (noise, at a stroke's end) weighs as little as it travels. In 3-D it is the turn
+    vector's length, negative when it points away from the stretch's unit ``axes`` row
+    (``sense`` is not read). A stretch of fewer than 5 points or of no length, or one
+    bending more than :data:`HAIRPIN` between two quarters, turns 0.
+    """
+    out = np.zeros(first.size)
+    some = np.flatnonzero(end - first >= 4)
+    if some.size == 0:
+        return out
+    steps = np.diff(path, axis=0)
+    travelled = np.r_[0.0, np.cumsum(np.sqrt(np.sum(steps * steps, axis=1)))]
+    a, b = first[some], end[some]
+    # the points at 0, 1/4, 1/2, 3/4 and all of each stretch's length, between frames
+    at = travelled[a, None] + (travelled[b] - travelled[a])[:, None] * np.arange(5) / 4.0
+    i = np.clip(np.searchsorted(travelled, at, side="right") - 1, a[:, None], b[:, None] - 1)
+    span = travelled[i + 1] - travelled[i]
+    f = np.divide(at - travelled[i], span, out=np.zeros_like(at), where=span > 0)
+    points = path[i] + np.clip(f, 0.0, 1.0)[..., None] * steps[i]
+    chords = np.diff(points, axis=1)
+    if axes is None:
+        heading = np.arctan2(chords[..., 1], chords[..., 0])
+        bends = np.angle(np.exp(1j * np.diff(heading, axis=1)))
+        turned = sense[some] * bends.sum(axis=1) * 4.0 / 3.0
+        sharp = np.abs(bends).max(axis=1)
+    else:
+        cross = np.cross(chords[:, :-1], chords[:, 1:])
+        dots = np.sum(chords[:, :-1] * chords[:, 1:], axis=2)
+        sharp = np.arctan2(np.sqrt(np.sum(cross * cross, axis=2)), dots).max(axis=1)
+        vector = chord_turn_vectors(chords) * 4.0 / 3.0
+        size = np.sqrt(np.sum(vector * vector, axis=1))
+        turned = np.where(np.sum(vector * axes[some], axis=1) > 0, size, -size)
+    long = travelled[b] > travelled[a]
+    out[some] = np.where(long & (sharp <= HAIRPIN), turned, 0.0)
+    return out
 
 
 def nearest_closed(
@@ -310,7 +414,7 @@ def _one_way(
         bend = np.arctan2(cross, np.sum(steps[:-1] * steps[1:], axis=1))
     else:
         bend = bends_about(steps[:-1], steps[1:], axes[stretch[:-2]])
-    # a step at or below the noise floor has no direction to turn from (as `_run_on`)
+    # a step at or below the noise floor has no direction to turn from (as `turns.run_on`)
     moving = np.sqrt(np.sum(steps * steps, axis=1)) > floor
     inside = (stretch[:-2] == stretch[2:]) & moving[:-1] & moving[1:]
     turned = np.where(inside, sense[stretch[:-2]] * bend, 0.0)
