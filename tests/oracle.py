@@ -3,6 +3,7 @@ DESIGN.md section 3 reads it. The package's Rust kernels are tested against thes
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -171,3 +172,40 @@ def run_on(
             break
         f += way
     return f
+
+
+HAIRPIN = math.radians(135.0)  # primimit.revolutions.HAIRPIN
+
+
+def path_turn(points: Array, sense: float, axis: Array | None = None) -> float:
+    """``primimit.revolutions._path_turns`` for one stretch: the three bends between chords
+    of its four quarters of path length (``np.interp`` along the travelled distance), times
+    4/3, ``sense``'s way (3-D: the turn vector's length, signed by ``axis``); 0 for a
+    stretch of under 5 points, of no length, or with a bend over ``HAIRPIN``."""
+    steps = np.diff(points, axis=0)
+    travelled = np.concatenate([[0.0], np.cumsum([math.sqrt(float(s @ s)) for s in steps])])
+    if points.shape[0] < 5 or travelled[-1] <= 0.0:
+        return 0.0
+    at = travelled[-1] * np.arange(5) / 4.0
+    quarters = np.column_stack(
+        [np.interp(at, travelled, points[:, d]) for d in range(points.shape[1])]
+    )
+    chords = np.diff(quarters, axis=0)
+    total, vector = 0.0, np.zeros(3)
+    for c0, c1 in itertools.pairwise(chords):
+        if axis is None:
+            bend = math.atan2(c0[0] * c1[1] - c0[1] * c1[0], float(c0 @ c1))
+            sharp = abs(bend)
+            total += bend
+        else:
+            cross = np.cross(c0, c1)
+            size = math.sqrt(float(cross @ cross))
+            sharp = math.atan2(size, float(c0 @ c1))
+            if size > 0:
+                vector += sharp * cross / size
+        if sharp > HAIRPIN:
+            return 0.0
+    if axis is None:
+        return sense * total * 4.0 / 3.0
+    length = math.sqrt(float(vector @ vector)) * 4.0 / 3.0
+    return length if float(vector @ axis) > 0 else -length

@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import oracle
 from primimit import (
     PrimitiveSet,
     _calibrated_decoding,
@@ -199,6 +200,32 @@ def test_wind_it_up_loops_decoded_as_arcs_are_circles(monkeypatch: pytest.Monkey
 
     monkeypatch.setattr(revolutions, "_run_on_turns", none_grown)
     assert sorted(circle_shares())[:2] == [0.0, 0.0], "without the rule"  # 0, 0, 0.71
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), dims=st.sampled_from([2, 3]), count=st.integers(1, 6))
+def test_path_turns_are_the_oracles(seed: int, dims: int, count: int) -> None:
+    # stretches of a curling path with pauses (repeated points) and wild steps, read at
+    # equal path length all at once, turn as tests/oracle.py reads each one
+    rng = np.random.default_rng(seed)
+    steps = rng.normal(0.0, 0.5, (80, dims)) * rng.choice([0.0, 0.2, 1.0], (80, 1))
+    curl = np.cumsum(rng.normal(0.25, 0.4, 80))
+    moving = rng.random(80) < 0.9
+    steps[:, 0] += np.cos(curl) * moving
+    steps[:, 1] += np.sin(curl) * moving
+    path = np.vstack([np.zeros((1, dims)), np.cumsum(steps, axis=0)])
+    first = rng.integers(0, 70, count)
+    end = np.minimum(first + rng.integers(0, 40, count), 80)
+    sense = rng.choice([-1.0, 1.0], count)
+    axes = None
+    if dims == 3:
+        axes = rng.normal(size=(count, 3))
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    got = revolutions._path_turns(path, first, end, sense, axes)
+    for k in range(count):
+        axis = None if axes is None else axes[k]
+        want = oracle.path_turn(path[first[k] : end[k] + 1], float(sense[k]), axis)
+        assert got[k] == pytest.approx(want, abs=1e-9), k
 
 
 @settings(max_examples=40, deadline=None)
