@@ -177,6 +177,12 @@ def test_calibrated_idle_shows_in_the_table_and_the_json(
     assert main(["classify", str(path), "--json", str(out)]) == 0
     assert "(idle)" not in capsys.readouterr().out
     assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())
+    # `--mode`, the API's name for the option, is the same option
+    calibrated = json.loads(out.read_text())
+    assert main(["classify", str(path), "--mode", "calibrated", "--json", str(out)]) == 0
+    assert "(idle)" in capsys.readouterr().out
+    assert json.loads(out.read_text())["streams"] == streams
+    assert calibrated["streams"] != streams
 
 
 class _ClosedPipe:

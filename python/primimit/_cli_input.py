@@ -234,9 +234,12 @@ def reconstruction_options(p: argparse.ArgumentParser) -> None:
 def classifier_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--classifier",
+        "--mode",
+        dest="classifier",
         choices=MODES,
         default="paper",
-        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md)",
+        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md); "
+        "--mode is the same option under the API's name",
     )
 
 

@@ -451,10 +451,12 @@ def _parser() -> argparse.ArgumentParser:
     arms_option(mt)
     mt.add_argument(
         "--classifier",
+        "--mode",
+        dest="classifier",
         choices=MATCH_MODES,
         default="paper",
         help="Eq. 3 after resampling (default), banded DTW over the chance level "
-        "(calibrated) or unbanded DTW (dtw); docs/modes.md",
+        "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match)
     return parser
