@@ -177,6 +177,51 @@ def test_reconstruction_labels_the_paths_units() -> None:
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("x (px)", "y (px, down)")
 
 
+def _arm_in_3d() -> np.ndarray:
+    """A hand circling in front of the body, 3-D (forward, left, up): little forward."""
+    t = np.linspace(0.0, 2.0 * np.pi, 40)
+    return np.column_stack([0.05 * np.cos(3 * t), 0.8 * np.cos(t), 1.2 + 0.6 * np.sin(t)])
+
+
+def test_a_3d_path_is_drawn_by_the_two_coordinates_it_spans_most() -> None:
+    # 3-D end-points were drawn by their first two coordinates (forward and left: a top
+    # view) and labelled as the image plane, y down
+    path = _arm_in_3d()
+    ax = plot.reconstruction(path, {"scaled": path + 0.01}, units="shoulder_width")
+    x, y = ax.lines[0].get_data()
+    assert np.array_equal(x, path[:, 1]) and np.array_equal(y, path[:, 2])
+    assert np.array_equal(ax.lines[1].get_data()[1], path[:, 2] + 0.01)
+    assert ax.get_xlabel() == "coordinate 1 (shoulder width)"
+    assert ax.get_ylabel() == "coordinate 2 (shoulder width)"
+    assert not ax.yaxis_inverted()  # up is drawn up
+    ax = plot.reconstruction(path, {"scaled": path}, view=(0, 2))
+    assert np.array_equal(ax.lines[0].get_data()[0], path[:, 0])
+    for bad in ((1, 1), (0, 3), "xy", 2):
+        with pytest.raises(ParameterError, match="view"):
+            plot.reconstruction(path, {"scaled": path}, view=bad)  # type: ignore[arg-type]
+    with pytest.raises(ShapeError, match="scaled"):
+        plot.reconstruction(path, {"scaled": path[:, :2]})
+
+
+def test_segment_reconstructions_of_a_3d_path_read_every_coordinate() -> None:
+    # a segment's reconstruction off the input only along the axis the view leaves out:
+    # its RMS label says so (the label read only the first two coordinates)
+    from types import SimpleNamespace
+
+    path = _arm_in_3d()
+    off = path + np.array([0.3, 0.0, 0.0])
+    item = SimpleNamespace(frames=np.arange(40), path=off, name="circle")
+    ax = plot.segment_reconstructions(path, [item], units="shoulder_width")
+    assert [t.get_text() for t in ax.texts] == ["circle (0.3 shoulder width)"]
+    x, y = (np.asarray(d, dtype=float) for d in ax.lines[0].get_data())
+    left, up = path[:, 1], path[:, 2]
+    scale = max(np.ptp(left), np.ptp(up))  # the cell's scale: the wider of the two drawn
+    assert np.allclose(x, (left - (left.max() + left.min()) / 2) / scale * 0.85)
+    assert ax.yaxis_inverted() and y[np.argmax(up)] == y.min()  # up drawn up: at the top
+    with pytest.raises(ShapeError, match="paths"):
+        plot.segment_reconstructions(path, [SimpleNamespace(frames=[0], path=np.zeros((1, 2)))])
+
+
 def test_reconstruction_styles_a_mode_by_its_name() -> None:
     # imitate draws the scaled path alone: it came out orange dashed, basic's style.
     from matplotlib.colors import to_rgba

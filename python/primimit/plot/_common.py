@@ -23,6 +23,7 @@ __all__ = [
     "image_axes",
     "rank",
     "signals",
+    "view_axes",
 ]
 
 KIND_MARKERS = {"line": "x", "circle": "o", "arc": "^"}
@@ -68,6 +69,35 @@ def image_axes(ax: Axes) -> None:
     ax.set_aspect("equal", adjustable="datalim")
     if not ax.yaxis_inverted():
         ax.invert_yaxis()
+
+
+def view_axes(path: FloatArray, view: Any = None) -> tuple[int, int]:
+    """The two coordinates of ``path`` a figure draws, horizontal then vertical.
+
+    ``view`` if given (two different coordinate indices); else ``(0, 1)`` for a 2-D path
+    (the image plane) and, for a 3-D one, the two coordinates it spans most, in order (for
+    ``attend(..., projection="3d")``'s forward, left, up and a hand moving in front of the
+    body: left and up). Refused, naming ``view``, when it is not two different indices of
+    the path's coordinates.
+    """
+    dims = path.shape[1]
+    if view is None:
+        if dims == 2:
+            return 0, 1
+        finite = path[np.isfinite(path).all(axis=1)]
+        spread = np.ptp(finite, axis=0) if len(finite) else np.zeros(dims)
+        first, second = sorted(np.argsort(-spread, kind="stable")[:2].tolist())
+        return int(first), int(second)
+    try:
+        first, second = (int(v) for v in view)
+    except (TypeError, ValueError):
+        raise ParameterError(f"view: expected two coordinate indices, got {view!r}") from None
+    if first == second or not (0 <= first < dims and 0 <= second < dims):
+        raise ParameterError(
+            f"view: expected two different coordinates of a {dims}-D path (0 to {dims - 1}), "
+            f"got {view!r}"
+        )
+    return first, second
 
 
 class Signals:

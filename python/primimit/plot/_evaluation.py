@@ -9,8 +9,9 @@ import numpy as np
 
 from .._typing import ArrayLike
 from .._validate import as_float_array, as_trajectory, check_choice
+from ..errors import ShapeError
 from ..evaluate import rms
-from ._common import axes, image_axes
+from ._common import axes, image_axes, view_axes
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -35,15 +36,16 @@ def reconstruction(
     *,
     title: str | None = None,
     units: str = "px",
+    view: tuple[int, int] | None = None,
 ) -> Axes:
     """Draw reconstructions against the input path in the image plane (Fig. 8, 12).
 
     Parameters
     ----------
-    trajectory : array_like of shape (n_frames, 2)
+    trajectory : array_like of shape (n_frames, 2) or (n_frames, 3)
         The input end-point path (image-plane axes, y down: pixels for the synthetic
-        performer, shoulder widths for a recording's streams).
-    reconstructions : mapping of str to array_like of shape (n_frames, 2)
+        performer, shoulder widths for a recording's streams; or 3-D end-points).
+    reconstructions : mapping of str to array_like of the same width
         Label to reconstructed path (e.g. ``{"basic": ..., "scaled": ...}``). A label
         starting with a mode's name takes that mode's style (basic orange dashed, scaled
         blue dotted, as in :func:`evaluation_bars`); others take these in order.
@@ -54,34 +56,54 @@ def reconstruction(
     units : str, default "px"
         The paths' unit, for the axis labels (``Streams.units`` of a recording:
         ``"shoulder_width"``).
+    view : (int, int), optional
+        The two coordinates to draw, horizontal then vertical. By default a 2-D path is
+        drawn in the image plane (y down) and a 3-D one by the two coordinates it spans
+        most (labelled by their indices, up drawn up): for ``attend(...,
+        projection="3d")`` end-points (forward, left, up) of a hand moving in front of the
+        body, left and up.
 
     Returns
     -------
     matplotlib Axes
         ``1 + len(reconstructions)`` lines.
     """
-    ax = axes(ax, (5.0, 4.5))
     x = as_trajectory(trajectory, "trajectory", allow_nan=True)
-    ax.plot(x[:, 0], x[:, 1], color="black", linewidth=1.2, label="input")
-    styles = ["--", ":", "-."]
+    i, j = view_axes(x, view)
+    drawn = []
     for k, (label, path) in enumerate(reconstructions.items()):
         r = as_trajectory(path, f"reconstructions[{label!r}]", allow_nan=True)
+        if r.shape[1] != x.shape[1]:
+            raise ShapeError(
+                f"reconstructions[{label!r}]: expected {x.shape[1]}-D points as the "
+                f"trajectory's, got {r.shape[1]}-D"
+            )
+        drawn.append((k, label, r))
+    ax = axes(ax, (5.0, 4.5))
+    ax.plot(x[:, i], x[:, j], color="black", linewidth=1.2, label="input")
+    styles = ["--", ":", "-."]
+    for k, label, r in drawn:
         # A mode's style follows its name ("scaled ..." is blue wherever it is drawn,
         # alone or after "basic"); other labels take the styles in order.
         word = label.split(" ", 1)[0]
         style = _MODES.index(word) if word in _MODES else k % 3
         ax.plot(
-            r[:, 0],
-            r[:, 1],
+            r[:, i],
+            r[:, j],
             linestyle=styles[style],
             color=_MODE_COLOURS[style],
             linewidth=1.0,
             label=label,
         )
-    image_axes(ax)
     unit = units.replace("_", " ")
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit}, down)")
+    if x.shape[1] == 2 and (i, j) == (0, 1):
+        image_axes(ax)
+        ax.set_xlabel(f"x ({unit})")
+        ax.set_ylabel(f"y ({unit}, down)")
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(f"coordinate {i} ({unit})")
+        ax.set_ylabel(f"coordinate {j} ({unit})")
     ax.legend(fontsize=7, loc="upper right")  # not "best": slow, and it warns, on long paths
     if title:
         ax.set_title(title, fontsize=9)
@@ -96,20 +118,21 @@ def segment_reconstructions(
     columns: int = 6,
     title: str | None = None,
     units: str = "px",
+    view: tuple[int, int] | None = None,
 ) -> Axes:
     """Draw each valid segment's own reconstruction against the input (the paper's Fig. 10).
 
     Each segment gets a cell: the input over the frames its path spans (solid) and the
     path (dotted), both scaled by the input's extent there, y down. Since every cell has
     its own scale, each is labelled with its RMS against the input
-    (:func:`primimit.evaluate.rms`, in ``units``); their mean is
+    (:func:`primimit.evaluate.rms`, in ``units``, over every coordinate); their mean is
     :func:`primimit.evaluate.segment_path_rms`.
 
     Parameters
     ----------
-    trajectory : array_like of shape (n_frames, 2)
+    trajectory : array_like of shape (n_frames, 2) or (n_frames, 3)
         The input end-point path.
-    paths : iterable of objects with ``frames`` (n,) and ``path`` (n, 2)
+    paths : iterable of objects with ``frames`` (n,) and ``path`` (n, 2) (or (n, 3))
         Segment reconstructions (``primimit.experiment.SegmentPath``, or
         ``primimit.reconstruction.SegmentReconstruction``); a ``name`` attribute, or a
         ``segment.name``, labels the cell.
@@ -121,29 +144,41 @@ def segment_reconstructions(
         Axes title.
     units : str, default "px"
         The paths' unit, for the cells' RMS labels.
+    view : (int, int), optional
+        The two coordinates to draw, as in :func:`reconstruction` (a 3-D path by the two
+        coordinates the whole input spans most, up drawn up).
 
     Returns
     -------
     matplotlib Axes
         Two lines and one label per segment.
     """
-    ax = axes(ax, (10.0, 4.0))
     x = as_trajectory(trajectory, "trajectory", allow_nan=True)
+    i, j = view_axes(x, view)
+    # the image plane is drawn y down; any other view with its second coordinate up
+    down = 1.0 if x.shape[1] == 2 and (i, j) == (0, 1) else -1.0
     items = list(paths)
+    cells = []
     for k, item in enumerate(items):
         frames = np.asarray(item.frames, dtype=np.int64)
-        path = as_float_array(item.path, f"paths[{k}].path")[:, :2]
+        path = as_float_array(item.path, f"paths[{k}].path")
+        if path.ndim != 2 or path.shape[1] != x.shape[1]:
+            raise ShapeError(
+                f"paths[{k}].path: expected (n, {x.shape[1]}) points as the trajectory's, "
+                f"got shape {path.shape}"
+            )
         keep = (frames >= 0) & (frames < len(x))
-        original = x[frames[keep], :2]
-        path = path[keep]
+        cells.append((k, item, x[frames[keep]], path[keep]))
+    ax = axes(ax, (10.0, 4.0))
+    for k, item, original, path in cells:
         if not len(original):
             continue
-        low, high = np.nanmin(original, axis=0), np.nanmax(original, axis=0)
+        low, high = np.nanmin(original, axis=0)[[i, j]], np.nanmax(original, axis=0)[[i, j]]
         scale = float(np.max(high - low)) or 1.0
         centre = (low + high) / 2
         col, row = k % columns, k // columns
-        for data, style in ((original, "-"), (path, ":")):
-            cell = (data - centre) / scale * 0.85 + [col, row]
+        for data, style in ((original[:, [i, j]], "-"), (path[:, [i, j]], ":")):
+            cell = (data - centre) / scale * 0.85 * [1.0, down] + [col, row]
             ax.plot(
                 cell[:, 0],
                 cell[:, 1],
