@@ -157,6 +157,24 @@ def test_a_run_turns_a_revolution_with_the_undecoded_frames_it_runs_on_over() ->
     assert runs(_rested(straight), starts, owner, lengths, 3, floor=0.01) == []
 
 
+def test_two_runs_with_a_turning_gap_between_them_are_one_revolution(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # 350 degrees from rest to rest, decoded as a line window turning 60 degrees and an arc
+    # of 180 with 6 undecoded frames between them (more than the gap): neither turns a
+    # revolution run on alone, the two with the frames between do; with the hand pausing
+    # in those frames (steps under the floor) they do not, nor without the rule
+    t = np.radians(np.arange(71) * 5.0)
+    loop = np.column_stack([np.cos(t), np.sin(t)])
+    owner, lengths = np.array([-1, 3, 5]), np.array([5, 12, 36])
+    runs = revolutions.revolution_runs
+    assert runs(_rested(loop), np.array([0, 15, 33]), owner, lengths, 3, floor=0.01) == [(1, 2)]
+    paused = _rested(np.vstack([loop[:21], np.repeat(loop[20:21], 4, 0), loop[21:]]))
+    assert runs(paused, np.array([0, 15, 37]), owner, lengths, 3, floor=0.01) == []
+    monkeypatch.setattr(revolutions, "_bridged", lambda *a: [])
+    assert runs(_rested(loop), np.array([0, 15, 33]), owner, lengths, 3, floor=0.01) == []
+
+
 def test_a_hairpin_run_on_is_no_loop(monkeypatch: pytest.MonkeyPatch) -> None:
     # a stroke out, a turn back (175 degrees in one frame), a stroke back and a curve on
     # through 125 degrees: 359 degrees at equal path length, one way frame by frame, but
@@ -175,21 +193,28 @@ def test_a_hairpin_run_on_is_no_loop(monkeypatch: pytest.MonkeyPatch) -> None:
 MSRC12 = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "msrc12" / "data"
 
 
+def _circle_shares(arm: str, loops: tuple[tuple[int, int], ...]) -> list[float]:
+    """Share of each of ``loops`` (frames) in a circle segment: MSRC-12 P3_2_5_p11's
+    ("wind it up") ``arm`` hand, calibrated mode."""
+    take = MSRC12 / "P3_2_5_p11.csv"
+    if not take.is_file():
+        pytest.skip(f"MSRC-12 data not found at {MSRC12}")
+    hand = tracking_streams(read_tracking(take)).endpoints[arm]
+    c = classify(hand, PrimitiveSet.default(), arm=arm, nan="split", mode="calibrated")
+    circle = np.zeros(len(hand), dtype=bool)
+    for s in c.valid:
+        circle[s.first_frame : s.last_frame] |= s.kind == "circle"
+    return [float(circle[a:b].mean()) for a, b in loops]
+
+
 def test_wind_it_up_loops_decoded_as_arcs_are_circles(monkeypatch: pytest.MonkeyPatch) -> None:
     # MSRC-12 "wind it up" (P3_2_5_p11), right hand: three of its loops (frames 0-28,
     # 227-256, 516-550) go round unevenly; the decoding explains each one's fast part by
     # an arc and leaves its slow ends undecoded. Run on over them, each is one circle
-    take = MSRC12 / "P3_2_5_p11.csv"
-    if not take.is_file():
-        pytest.skip(f"MSRC-12 data not found at {MSRC12}")
-    hand = tracking_streams(read_tracking(take)).endpoints["right"]
+    loops = ((0, 28), (227, 256), (516, 550))
 
     def circle_shares() -> list[float]:
-        c = classify(hand, PrimitiveSet.default(), arm="right", nan="split", mode="calibrated")
-        circle = np.zeros(len(hand), dtype=bool)
-        for s in c.valid:
-            circle[s.first_frame : s.last_frame] |= s.kind == "circle"
-        return [float(circle[a:b].mean()) for a, b in ((0, 28), (227, 256), (516, 550))]
+        return _circle_shares("right", loops)
 
     assert min(circle_shares()) >= 0.9  # 1.0 each
     run_on = revolutions._run_on_turns
@@ -200,6 +225,17 @@ def test_wind_it_up_loops_decoded_as_arcs_are_circles(monkeypatch: pytest.Monkey
 
     monkeypatch.setattr(revolutions, "_run_on_turns", none_grown)
     assert sorted(circle_shares())[:2] == [0.0, 0.0], "without the rule"  # 0, 0, 0.71
+
+
+def test_wind_it_up_loops_read_as_a_line_and_an_arc_are_circles(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the same recording's left hand: two loops (frames 73-107, 300-337) decoded as a line
+    # and an arc 4 frames apart, the frames between moving on round; one circle each
+    loops = ((73, 107), (300, 337))
+    assert min(_circle_shares("left", loops)) >= 0.8  # 0.88, 0.86
+    monkeypatch.setattr(revolutions, "_bridged", lambda *a: [])
+    assert _circle_shares("left", loops) == [0.0, 0.0], "without the rule"
 
 
 @settings(max_examples=60, deadline=None)

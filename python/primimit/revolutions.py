@@ -24,7 +24,10 @@ again (:mod:`primimit.lobes`):
    around it that it runs on over (as step 2 of :mod:`primimit.turns` would run a loop
    on), its whole stretch read at equal path length (a loop drawn at an uneven speed: the
    decoding explains its fast part by an arc and leaves its ends, which fit no window,
-   undecoded), unless that stretch bends like a hairpin (:data:`HAIRPIN`);
+   undecoded), unless that stretch bends like a hairpin (:data:`HAIRPIN`); and so are two
+   such runs one after the other, turning the same way, when the undecoded frames between
+   them go on round (the first runs on over all of them: a loop read as a line and an
+   arc a few frames apart);
 2. all its windows take one description: the set's closed description (a circle,
    :func:`primimit.lobes.closed_copies`) whose bank copy is nearest to the run's stretch
    of the stream, both resampled to the copy's gradients (the squared Eq. 3 distance over
@@ -57,7 +60,7 @@ from ._validate import check_nonnegative
 from .calibration import Bank
 from .errors import ShapeError
 from .lobes import LOBE_REACH, LOBE_TURN, closed_copies
-from .turns import CONTINUE_TURN, LOOP_TURN, RUN_ON_BACK, run_on_spans, turning_runs
+from .turns import CONTINUE_TURN, LOOP_TURN, RUN_ON_BACK, run_on, run_on_spans, turning_runs
 
 __all__ = [
     "COMPARED",
@@ -117,7 +120,9 @@ def revolution_runs(
     A run turning less, with no loop in it, is run on over the undecoded frames before and
     after it (:func:`primimit.turns.run_on_spans`, with ``floor``) and is a revolution when
     that stretch turns through :data:`REVOLUTION_TURN` at equal path length (the same two
-    tests then read the whole stretch). Returns ``(first, last)`` window indices, inclusive.
+    tests then read the whole stretch); two such runs one after the other, the same way
+    round, are read as one when the first runs on over every undecoded frame between them.
+    Returns ``(first, last)`` window indices, inclusive.
 
     Examples
     --------
@@ -150,6 +155,12 @@ def revolution_runs(
         path, (s, n), (head[rest], tail[rest]), np.sign(total[rest]), gap, floor, vectors
     )
     whole[rest[grown]] = True
+    # two such runs, one after the other, whose gap the first runs on over: one stretch
+    for r0, r1, begin, stop in _bridged(
+        path, (s, n), (head, tail, total), rest[~grown], gap, floor, vectors
+    ):
+        tail[r0], total[r0], first[r0], end[r0] = tail[r1], total[r0] + total[r1], begin, stop
+        whole[r0], whole[r1] = True, False
     head, tail, total, first, end = (a[whole] for a in (head, tail, total, first, end))
     if unclosed is not None:  # a loop on its own, decoded as an open description
         single = np.flatnonzero((np.abs(turned) >= LOOP_TURN) & np.asarray(unclosed, dtype=bool))
@@ -221,6 +232,48 @@ def _run_on_turns(
     axes = None if vectors is None else unit(run_vectors(vectors, head, tail))
     first, end = run_on_spans(path, windows, runs, gap, (sense, floor), axes)
     return first, end, _path_turns(path, first, end, sense, axes) >= REVOLUTION_TURN
+
+
+def _bridged(
+    path: FloatArray,
+    windows: tuple[IntArray, IntArray],
+    runs: tuple[IntArray, IntArray, FloatArray],
+    left: IntArray,
+    gap: int,
+    floor: float,
+    vectors: FloatArray | None,
+) -> list[tuple[int, int, int, int]]:
+    """Pairs of runs that are one revolution with the undecoded frames between them.
+
+    ``left`` are the runs (indices into ``runs``: first windows, last windows, summed
+    turns) that turn a revolution neither on their own nor run on. Two of them one after
+    the other, turning the same way, with more than ``gap`` undecoded frames between them
+    that the first runs on over all the way to the second (:func:`primimit.turns.run_on`:
+    moving above ``floor`` and turning on), are read as one run (:func:`_run_on_turns` over
+    both; a loop the decoding explained by a line and an arc, the frames between them
+    fitting no window). Returns ``(first run, second run, begin, end)`` of each pair that
+    turns a revolution, in order, no run in two.
+    """
+    s, n = windows
+    head, tail, total = runs
+    r0, r1 = left[:-1], left[1:]
+    space = s[head[r1]] - (s[tail[r0]] + n[tail[r0]])
+    pair = (r1 == r0 + 1) & (np.sign(total[r0]) == np.sign(total[r1])) & (space > gap)
+    r0, r1 = r0[pair], r1[pair]
+    if r0.size == 0:
+        return []
+    axes = None if vectors is None else unit(run_vectors(vectors, head[r0], tail[r0]))
+    meet = s[head[r1]]
+    crossed = run_on(path, s[tail[r0]] + n[tail[r0]], meet, np.sign(total[r0]), floor, axes)
+    r0, r1 = r0[crossed >= meet], r1[crossed >= meet]
+    first, end, turned = _run_on_turns(
+        path, windows, (head[r0], tail[r1]), np.sign(total[r0]), gap, floor, vectors
+    )
+    out: list[tuple[int, int, int, int]] = []
+    for k in np.flatnonzero(turned).tolist():
+        if not out or out[-1][1] != r0[k]:  # a run joins one pair at most
+            out.append((int(r0[k]), int(r1[k]), int(first[k]), int(end[k])))
+    return out
 
 
 def _path_turns(
