@@ -257,7 +257,8 @@ def test_path_turns_are_the_oracles(seed: int, dims: int, count: int) -> None:
     if dims == 3:
         axes = rng.normal(size=(count, 3))
         axes /= np.linalg.norm(axes, axis=1, keepdims=True)
-    got = revolutions._path_turns(path, first, end, sense, axes)
+    stream = (path, revolutions._travelled(path))
+    got = revolutions._path_turns(stream, (first, end), sense, axes)
     for k in range(count):
         axis = None if axes is None else axes[k]
         want = oracle.path_turn(path[first[k] : end[k] + 1], float(sense[k]), axis)

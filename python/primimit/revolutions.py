@@ -151,13 +151,19 @@ def revolution_runs(
     first, end = s[head], s[tail] + n[tail]
     # a run that turns a revolution only with the undecoded frames it runs on over
     rest = np.flatnonzero(~whole & (loops == 0) & (np.abs(total) >= CONTINUE_TURN))
+    travelled = _travelled(path) if rest.size else np.zeros(0)
     first[rest], end[rest], grown = _run_on_turns(
-        path, (s, n), (head[rest], tail[rest]), np.sign(total[rest]), gap, floor, vectors
+        (path, travelled),
+        (s, n),
+        (head[rest], tail[rest]),
+        np.sign(total[rest]),
+        (gap, floor),
+        vectors,
     )
     whole[rest[grown]] = True
     # two such runs, one after the other, whose gap the first runs on over: one stretch
     for r0, r1, begin, stop in _bridged(
-        path, (s, n), (head, tail, total), rest[~grown], gap, floor, vectors
+        (path, travelled), (s, n), (head, tail, total), rest[~grown], (gap, floor), vectors
     ):
         tail[r0], total[r0], first[r0], end[r0] = tail[r1], total[r0] + total[r1], begin, stop
         whole[r0], whole[r1] = True, False
@@ -210,37 +216,39 @@ a 3-D hairpin on "bow" (``benches/python/table_3d.py``: 1.5 -> 1.7 % circle)."""
 
 
 def _run_on_turns(
-    path: FloatArray,
+    stream: tuple[FloatArray, FloatArray],
     windows: tuple[IntArray, IntArray],
     runs: tuple[IntArray, IntArray],
     sense: FloatArray,
-    gap: int,
-    floor: float,
+    limits: tuple[int, float],
     vectors: FloatArray | None,
 ) -> tuple[IntArray, IntArray, npt.NDArray[np.bool_]]:
     """Per run: the frames it spans run on, and whether it then turns a revolution.
 
-    ``windows`` are the starts and lengths, ``runs`` the runs' first and last windows,
-    ``sense`` their ways (2-D), ``vectors`` the windows' turn vectors (3-D, else
-    ``None``). Each run runs on over the undecoded frames around it as
+    ``stream`` is the path and its :func:`_travelled` distances, ``windows`` the starts and
+    lengths, ``runs`` the runs' first and last windows, ``sense`` their ways (2-D),
+    ``limits`` the gap and the noise floor, ``vectors`` the windows' turn vectors (3-D,
+    else ``None``). Each run runs on over the undecoded frames around it as
     :func:`primimit.turns.continue_loops` would run a loop on
     (:func:`~primimit.turns.run_on_spans`); it turns a revolution when that stretch, read
     at equal path length (:func:`_path_turns`), turns its way by at least
     :data:`REVOLUTION_TURN`.
     """
+    path, _ = stream
+    gap, floor = limits
     head, tail = runs
     axes = None if vectors is None else unit(run_vectors(vectors, head, tail))
     first, end = run_on_spans(path, windows, runs, gap, (sense, floor), axes)
-    return first, end, _path_turns(path, first, end, sense, axes) >= REVOLUTION_TURN
+    turned = _path_turns(stream, (first, end), sense, axes)
+    return first, end, turned >= REVOLUTION_TURN
 
 
 def _bridged(
-    path: FloatArray,
+    stream: tuple[FloatArray, FloatArray],
     windows: tuple[IntArray, IntArray],
     runs: tuple[IntArray, IntArray, FloatArray],
     left: IntArray,
-    gap: int,
-    floor: float,
+    limits: tuple[int, float],
     vectors: FloatArray | None,
 ) -> list[tuple[int, int, int, int]]:
     """Pairs of runs that are one revolution with the undecoded frames between them.
@@ -251,9 +259,12 @@ def _bridged(
     that the first runs on over all the way to the second (:func:`primimit.turns.run_on`:
     moving above ``floor`` and turning on), are read as one run (:func:`_run_on_turns` over
     both; a loop the decoding explained by a line and an arc, the frames between them
-    fitting no window). Returns ``(first run, second run, begin, end)`` of each pair that
-    turns a revolution, in order, no run in two.
+    fitting no window). ``stream``, ``limits`` and ``vectors`` as :func:`_run_on_turns`
+    takes them. Returns ``(first run, second run, begin, end)`` of each pair that turns a
+    revolution, in order, no run in two.
     """
+    path, _ = stream
+    gap, floor = limits
     s, n = windows
     head, tail, total = runs
     r0, r1 = left[:-1], left[1:]
@@ -267,7 +278,7 @@ def _bridged(
     crossed = run_on(path, s[tail[r0]] + n[tail[r0]], meet, np.sign(total[r0]), floor, axes)
     r0, r1 = r0[crossed >= meet], r1[crossed >= meet]
     first, end, turned = _run_on_turns(
-        path, windows, (head[r0], tail[r1]), np.sign(total[r0]), gap, floor, vectors
+        stream, windows, (head[r0], tail[r1]), np.sign(total[r0]), limits, vectors
     )
     out: list[tuple[int, int, int, int]] = []
     for k in np.flatnonzero(turned).tolist():
@@ -276,8 +287,18 @@ def _bridged(
     return out
 
 
+def _travelled(path: FloatArray) -> FloatArray:
+    """The distance travelled along ``path`` to each of its points (0 at the first)."""
+    steps = np.diff(path, axis=0)
+    out: FloatArray = np.r_[0.0, np.cumsum(np.sqrt(np.sum(steps * steps, axis=1)))]
+    return out
+
+
 def _path_turns(
-    path: FloatArray, first: IntArray, end: IntArray, sense: FloatArray, axes: FloatArray | None
+    stream: tuple[FloatArray, FloatArray],
+    stretches: tuple[IntArray, IntArray],
+    sense: FloatArray,
+    axes: FloatArray | None,
 ) -> FloatArray:
     """Each stretch's turn by four chords at equal path length, signed: ``sense``'s way.
 
@@ -286,21 +307,22 @@ def _path_turns(
     (noise, at a stroke's end) weighs as little as it travels. In 3-D it is the turn
     vector's length, negative when it points away from the stretch's unit ``axes`` row
     (``sense`` is not read). A stretch of fewer than 5 points or of no length, or one
-    bending more than :data:`HAIRPIN` between two quarters, turns 0.
+    bending more than :data:`HAIRPIN` between two quarters, turns 0. ``stream`` is the path
+    and its :func:`_travelled` distances, ``stretches`` the first and last frames.
     """
+    path, travelled = stream
+    first, end = stretches
     out = np.zeros(first.size)
     some = np.flatnonzero(end - first >= 4)
     if some.size == 0:
         return out
-    steps = np.diff(path, axis=0)
-    travelled = np.r_[0.0, np.cumsum(np.sqrt(np.sum(steps * steps, axis=1)))]
     a, b = first[some], end[some]
     # the points at 0, 1/4, 1/2, 3/4 and all of each stretch's length, between frames
     at = travelled[a, None] + (travelled[b] - travelled[a])[:, None] * np.arange(5) / 4.0
     i = np.clip(np.searchsorted(travelled, at, side="right") - 1, a[:, None], b[:, None] - 1)
     span = travelled[i + 1] - travelled[i]
     f = np.divide(at - travelled[i], span, out=np.zeros_like(at), where=span > 0)
-    points = path[i] + np.clip(f, 0.0, 1.0)[..., None] * steps[i]
+    points = path[i] + np.clip(f, 0.0, 1.0)[..., None] * (path[i + 1] - path[i])
     chords = np.diff(points, axis=1)
     if axes is None:
         heading = np.arctan2(chords[..., 1], chords[..., 0])
