@@ -32,6 +32,7 @@ from primimit.evaluate import Validity, segment_validity
 from primimit.pipeline import motion_streams
 from primimit.primitives import SegmentRow
 from primimit.revolutions import revolution_runs
+from rule_switches import without_runs_run_on
 from test_pipeline_3d import ARMS, START, _pieces, _progress
 
 seeds = st.integers(0, 2**32 - 1)
@@ -375,14 +376,8 @@ def test_loops_read_as_arcs_under_noise_are_circles(monkeypatch: pytest.MonkeyPa
     # the geometric set; `revolution_runs` reads such a window as a revolution, and one
     # turning less as one when the undecoded frames it runs on over complete the loop
     assert _noisy_f1(VARIANTS[2], 0.006) >= 0.9  # 0.919
-    run_on = revolutions_module._run_on_turns
-
-    def none_grown(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        first, end, grown = run_on(*args)
-        return first, end, np.zeros_like(grown)
-
     with monkeypatch.context() as patched:
-        patched.setattr(revolutions_module, "_run_on_turns", none_grown)
+        without_runs_run_on(patched)
         assert _noisy_f1(VARIANTS[2], 0.006) < 0.9, "without runs run on"  # 0.868
     runs = revolutions_module.revolution_runs
 

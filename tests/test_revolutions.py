@@ -6,7 +6,6 @@ undecoded frames it runs on over complete, unless it bends like a hairpin."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -29,6 +28,7 @@ from primimit.encoding import encode
 from primimit.errors import ParameterError, ShapeError
 from primimit.matching import resample_path
 from primimit.pipeline import tracking_streams
+from rule_switches import without_runs_run_on
 
 
 def _ellipse(n: int = 50, uneven: float = 0.7) -> FloatArray:
@@ -217,13 +217,7 @@ def test_wind_it_up_loops_decoded_as_arcs_are_circles(monkeypatch: pytest.Monkey
         return _circle_shares("right", loops)
 
     assert min(circle_shares()) >= 0.9  # 1.0 each
-    run_on = revolutions._run_on_turns
-
-    def none_grown(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        first, end, grown = run_on(*args)
-        return first, end, np.zeros_like(grown)
-
-    monkeypatch.setattr(revolutions, "_run_on_turns", none_grown)
+    without_runs_run_on(monkeypatch)
     assert sorted(circle_shares())[:2] == [0.0, 0.0], "without the rule"  # 0, 0, 0.71
 
 
