@@ -6,6 +6,7 @@
 //! the `python` feature. Conventions (time on axis 0, pixels vs metres) are in
 //! DESIGN.md section 2.
 
+pub mod decoder;
 pub mod encoding;
 pub mod error;
 mod parallel;

@@ -25,6 +25,7 @@ from .classification import (
     classify_body,
     respond,
 )
+from .decoder import DecoderConfig
 from .encoding import encode
 from .errors import (
     NotFittedError,
@@ -56,6 +57,7 @@ __all__ = [
     "Attention",
     "Classification",
     "CleaningReport",
+    "DecoderConfig",
     "Imitation",
     "ImpedanceGains",
     "Match",

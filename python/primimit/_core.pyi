@@ -4,10 +4,12 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "DecoderModel",
     "TorsoSim",
     "__version__",
     "best_response",
     "decode",
+    "decoder_defaults",
     "default_gains",
     "encode",
     "responses",
@@ -56,6 +58,42 @@ def decode(
     boundaries: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def default_gains() -> dict[str, float]: ...
+def decoder_defaults() -> tuple[float, float, float, int, int, float, float, float, float]: ...
+
+_F = npt.NDArray[np.float64]
+_I = npt.NDArray[np.int64]
+_Edge = tuple[int, int, float]
+
+@final
+class DecoderModel:
+    def __new__(
+        cls,
+        descriptions: list[_F],
+        groups: list[int],
+        kappa: float,
+        segment_cost: float,
+        warp_cost: float,
+        max_stays: int,
+        max_skip: int,
+        state_ratio: float,
+        lap: float,
+        smoothing_frames: float,
+        floor_sigmas: float,
+    ) -> DecoderModel: ...
+    def descriptions(self) -> tuple[list[bool], list[int]]: ...
+    def n_states(self) -> int: ...
+    def graph(
+        self,
+    ) -> tuple[_F, _F, _F, list[int], list[int], list[int], list[_Edge], list[_Edge]]: ...
+    def decode(
+        self, trajectory: _F, threads: int
+    ) -> tuple[
+        tuple[_I, _I, _I, _F, _F, _F],
+        list[_F],
+        _I,
+        npt.NDArray[np.bool_],
+        tuple[_I, _I, _F, _F],
+    ]: ...
 
 @final
 class TorsoSim:

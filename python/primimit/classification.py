@@ -26,6 +26,7 @@ from ._validate import (
     check_choice,
     check_fraction,
 )
+from .decoder import DecoderConfig, DecoderOutput, run_decoder
 from .errors import ParameterError, ShapeError
 from .primitives import PrimitiveSet
 from .validation import VALIDATION_WINDOW, local_valid
@@ -49,10 +50,11 @@ DEFAULT_THRESHOLD = 0.02
 synthetic training motion the default set was derived from (``docs/classify.md`` has the
 measurement and the command that prints it)."""
 
-MODES = ("paper", "calibrated")
+MODES = ("paper", "calibrated", "decoder")
 """Classification modes: ``"paper"`` is Eq. 5 and 6 exactly; ``"calibrated"`` decodes
 chance-calibrated gains over a bank of durations with an idle description and local
-validation (:mod:`primimit.calibration`, ``docs/modes.md``)."""
+validation (:mod:`primimit.calibration`, ``docs/modes.md``); ``"decoder"`` is one dynamic
+programme over the descriptions' states (:mod:`primimit.decoder`, ``docs/decoder.md``)."""
 
 DEFAULT_MODE = "paper"
 """The default mode (``docs/modes.md`` says why)."""
@@ -75,6 +77,8 @@ class Segment:
     length: int
     weight: float
     valid: bool
+    confidence: float | None = None
+    turns: float | None = None
 
     @property
     def first_frame(self) -> int:
@@ -100,6 +104,8 @@ class Segment:
             "length": self.length,
             "weight": self.weight,
             "valid": self.valid,
+            **({} if self.confidence is None else {"confidence": self.confidence}),
+            **({} if self.turns is None else {"turns": self.turns}),
         }
 
 
@@ -147,9 +153,12 @@ class Classification:
     primitives : PrimitiveSet
         The set classified against.
     idle : ndarray of bool, shape (n_frames - 1,), or None
-        Calibrated mode: the gradients the implicit idle description explains (a resting
+        Calibrated and decoder modes: the gradients the idle state explains (a resting
         hand; ``Q = -1`` there, and no segment, since the set has no such description).
         None in paper mode.
+    decoding : DecoderOutput or None
+        Decoder mode: the decoder's own output (costs, confidences, turns, the per-frame
+        alignment and each segment's laid path). None in the other modes.
     """
 
     best: IntArray
@@ -160,6 +169,7 @@ class Classification:
     arm: str | None
     primitives: PrimitiveSet
     idle: npt.NDArray[np.bool_] | None = None
+    decoding: DecoderOutput | None = None
 
     @functools.cached_property
     def segments(self) -> tuple[Segment, ...]:
@@ -171,6 +181,9 @@ class Classification:
         seg_lengths = (
             own.tolist() if own is not None else [lengths[i] for i in t["index"].tolist()]
         )
+        n_rows = len(seg_lengths)
+        confidences = t["confidence"].tolist() if "confidence" in t else [None] * n_rows
+        turns = t["turns"].tolist() if "turns" in t else [None] * n_rows
         return tuple(
             Segment(
                 start=s,
@@ -182,14 +195,18 @@ class Classification:
                 length=n,
                 weight=w,
                 valid=v,
+                confidence=c,
+                turns=r,
             )
-            for s, e, i, w, v, n in zip(
+            for s, e, i, w, v, n, c, r in zip(
                 t["start"].tolist(),
                 t["end"].tolist(),
                 t["index"].tolist(),
                 t["weight"].tolist(),
                 t["valid"].tolist(),
                 seg_lengths,
+                confidences,
+                turns,
                 strict=True,
             )
         )
@@ -359,6 +376,7 @@ def classify(
     nan: str = "raise",
     scales: ArrayLike | None = None,
     mode: str = DEFAULT_MODE,
+    config: DecoderConfig | None = None,
 ) -> Classification:
     r"""Classify one end-point stream into primitives.
 
@@ -412,7 +430,15 @@ def classify(
         window's gain per gradient, segment weights are the summed gains, a segment is
         valid when its weight exceeds ``threshold`` times the largest weight within
         ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
-        from the stream" (:func:`primimit.floor.local_floor`).
+        from the stream" (:func:`primimit.floor.local_floor`). ``"decoder"``: one dynamic
+        programme over the descriptions' states (:mod:`primimit.decoder`); ``Q(t)`` is the
+        description whose segment explains gradient ``t`` (-1: idle or nothing), ``L(t)``
+        that segment's confidence, segment weights are their gains (minus their costs),
+        and a segment is valid when its confidence reaches ``threshold``; the stream's
+        noise floor is estimated from the stream (``min_step`` must stay 0) and NaN rows
+        split it with ``nan="split"``.
+    config : DecoderConfig, optional
+        The decoder's parameters (``mode="decoder"`` only); default ``DecoderConfig()``.
 
     Returns
     -------
@@ -451,6 +477,10 @@ def classify(
         nan=nan,
         scales=scales,
     )
+    if config is not None and mode != "decoder":
+        raise ParameterError(f"config: only mode='decoder' takes it, got mode={mode!r}")
+    if mode == "decoder":
+        return _classify_decoder(trajectory, primitives, options, a, config or DecoderConfig())
     if mode == "calibrated":
         from ._calibrated_decoding import decode_calibrated
 
@@ -525,3 +555,60 @@ def _validate_locally(table: dict[str, npt.NDArray[Any]], a: float) -> dict[str,
     out = dict(table)
     out["valid"] = local_valid(table["start"], table["weight"], a, VALIDATION_WINDOW)
     return out
+
+
+def _classify_decoder(
+    trajectory: ArrayLike,
+    primitives: PrimitiveSet,
+    options: StreamOptions,
+    threshold: float,
+    config: DecoderConfig,
+) -> Classification:
+    """``mode="decoder"``: segments, idle runs and the alignment from the Rust decoder."""
+    if not isinstance(config, DecoderConfig):
+        raise ParameterError(f"config: expected a DecoderConfig, got {type(config)}")
+    if options.keep_responses:
+        raise ParameterError("keep_responses: the decoder computes no Eq. 5 responses")
+    if options.scales is not None:
+        raise ParameterError("scales: paper mode only")
+    if options.min_step != 0.0:
+        raise ParameterError(
+            f"min_step: the decoder estimates the noise floor itself, got {options.min_step}"
+        )
+    stream = check_stream(trajectory, primitives, options, copy=False)
+    competing = list(range(len(primitives))) if stream.competing is None else stream.competing
+    out = run_decoder(stream.trajectory, primitives, competing, config, stream.threads)
+    t = out.table
+    n = stream.trajectory.shape[0] - 1
+    best = np.full(n, -1, dtype=np.int64)
+    response = np.zeros(n)
+    for i, s, e, c in zip(
+        t["index"].tolist(),
+        t["start"].tolist(),
+        t["end"].tolist(),
+        t["confidence"].tolist(),
+        strict=True,
+    ):
+        best[s : e + 1] = i
+        response[s : e + 1] = c
+    table = {
+        "start": t["start"],
+        "end": t["end"],
+        "index": t["index"],
+        "weight": -t["cost"],
+        "valid": t["confidence"] >= threshold,
+        "length": np.ones_like(t["start"]),
+        "confidence": t["confidence"],
+        "turns": t["turns"],
+    }
+    return Classification(
+        best=best,
+        best_response=response,
+        responses=None,
+        table=table,
+        threshold=threshold,
+        arm=options.arm,
+        primitives=primitives,
+        idle=out.idle,
+        decoding=out,
+    )

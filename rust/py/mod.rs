@@ -3,6 +3,7 @@
 //! module has one thin wrapper file. No algorithms here.
 
 mod convert;
+mod decoder;
 mod errors;
 mod response;
 mod sim;
@@ -25,6 +26,7 @@ where
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    decoder::register(m)?;
     response::register(m)?;
     sim::register(m)?;
     Ok(())

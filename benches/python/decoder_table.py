@@ -1,0 +1,115 @@
+"""Issue 20's goal rows for ``mode="decoder"``, with ``mode="calibrated"`` beside it.
+
+Pooled segment validity (DESIGN.md section 7 rule) over the six test motions, seeds 0-2,
+both arms, the default set; a detected line that is not a true positive but overlaps a
+pose-to-pose ``transition`` of the truth by half of the shorter of the two counts neither
+true nor false (the truth marks transitions; the set has no description for them). Then
+the training motion, and the speed of one stream of T frames against the paper mode.
+
+Run: ``python benches/python/decoder_table.py [--frames 100000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import primimit
+from primimit import synth
+from primimit.evaluate import Validity, segment_validity
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from modes_table import streams
+
+MODES = ("calibrated", "decoder")
+
+
+def _overlaps(d: Any, t: Any) -> bool:
+    shorter = min(d.last_frame - d.first_frame, t.end_frame - t.start_frame) + 1
+    overlap = min(d.last_frame, t.end_frame) - max(d.first_frame, t.start_frame) + 1
+    return overlap >= 0.5 * shorter
+
+
+def validity(m: Any, mode: str, ps: primimit.PrimitiveSet, d: float, seed: int) -> Validity:
+    """One motion, both arms; transitions read as lines are left out."""
+    total = Validity(0, 0, 0, 0)
+    for arm, x in streams(m).items():
+        if d:
+            x = synth.distort(x, d, seed=seed)
+        c = primimit.classify(x, ps, arm=arm, mode=mode)
+        truth = [t for t in m.truth if t.arm == arm]
+        found = []
+        for s in c.valid:
+            tp = segment_validity([s], truth).true_positives
+            moved = s.kind == "line" and any(
+                t.kind == "transition" and _overlaps(s, t) for t in truth
+            )
+            if tp or not moved:
+                found.append(s)
+        v = segment_validity(found, truth)
+        total = Validity(
+            total.true_positives + v.true_positives,
+            total.false_positives + v.false_positives,
+            total.false_negatives + v.false_negatives,
+            0,
+        )
+    return total
+
+
+def pooled(mode: str, ps: primimit.PrimitiveSet, *, d: float = 0.0, speed: float = 1.0) -> float:
+    v = Validity(0, 0, 0, 0)
+    for name in synth.TEST_MOTIONS:
+        for seed in (0, 1, 2):
+            w = validity(synth.test_motion(name, seed, speed=speed), mode, ps, d, seed)
+            v = Validity(
+                v.true_positives + w.true_positives,
+                v.false_positives + w.false_positives,
+                v.false_negatives + w.false_negatives,
+                0,
+            )
+    return v.f1
+
+
+def speed(frames: int, repeat: int = 3) -> dict[str, float]:
+    rng = np.random.default_rng(0)
+    x = np.cumsum(rng.normal(size=(frames, 2)), axis=0)
+    ps = primimit.PrimitiveSet.default()
+    rates: dict[str, list[float]] = {"paper": [], "decoder": []}
+    for _ in range(repeat):
+        for mode in rates:
+            t = time.perf_counter()
+            primimit.classify(x, ps, mode=mode, threads=2)
+            rates[mode].append(frames / (time.perf_counter() - t))
+    return {mode: float(np.median(r)) for mode, r in rates.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--frames", type=int, default=100_000)
+    args = parser.parse_args()
+    ps = primimit.PrimitiveSet.default()
+    rows = [("d = 0", {}), ("d = 5", {"d": 5.0})]
+    rows += [(f"{s}x speed", {"speed": s}) for s in (0.5, 0.7, 1.4, 2.0)]
+    rows += [("d = 15", {"d": 15.0})]
+    print("| six test motions pooled, seeds 0-2 | " + " | ".join(MODES) + " |")
+    print("|---|" + "---|" * len(MODES))
+    for label, kw in rows:
+        cells = [f"{pooled(mode, ps, **kw):.3f}" for mode in MODES]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    training = synth.default_training_motion()
+    cells = [f"{validity(training, mode, ps, 0.0, 0).f1:.3f}" for mode in MODES]
+    print("| training motion, d = 0 | " + " | ".join(cells) + " |")
+    rate = speed(args.frames)
+    print(
+        f"speed, T = {args.frames}, N = 24, 2 threads: paper {rate['paper']:.3g} frames/s,"
+        f" decoder {rate['decoder']:.3g} frames/s, ratio {rate['decoder'] / rate['paper']:.3f}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,456 @@
+//! The decoder's states: every description a chain of states, a loop a cyclic chain.
+//!
+//! A description's path (its unravelled gradients) is smoothed as the stream is, and
+//! resampled to `n = max(2, round(state_ratio l))` states evenly spaced along its arc
+//! length, so that a state is a piece of the shape, not of the training performance's
+//! timing (which the alignment absorbs). State `j` holds the unit gradient from point `j`
+//! to `j + 1` of the resampled path.
+//!
+//! A description whose smoothed path winds a full turn about its centroid is **cyclic**: its
+//! path is cut at the first point where the winding reaches one turn, and that lap is the
+//! cyclic chain `C_0 .. C_{n-1}`, `C_{n-1}` leading back to `C_0`. It may be entered at any
+//! phase but may end only after most of a lap: `K = config.phases()` first-lap chains
+//! `F^k` (chain `k` starts at phase `o_k = round(k n / K)` and runs a whole lap, then
+//! continues into `C`), each entered only in its first `o_{k+1} - o_k` states, and only `C`
+//! may be left. So a loop runs at least `1 - 1/K` of a turn before it ends and then any
+//! number of turns; a straight stroke cannot be a loop, since a lap has to turn through
+//! every direction. A linear chain is entered at its first state and left from its last.
+//!
+//! Transitions inside a chain: stay (cost `warp_cost`), advance one position (free), or
+//! skip `m <= max_skip` positions (cost `m warp_cost`). A position is held for at most
+//! `1 + max_stays` frames (it is that many states, one per frame stayed), so a description
+//! is performed at no less than `1 / (1 + max_stays)` of its states per frame: a loop
+//! cannot explain a straight stretch by waiting on the state that points along it, nor a
+//! stroke back and forth by waiting while the hand comes back. Entering a description
+//! costs `segment_cost`.
+
+use ndarray::ArrayView2;
+
+use super::config::DecoderConfig;
+use super::shape::{resample, smooth, unit_steps, unravel, winding};
+use crate::encoding::check_finite;
+use crate::error::{Error, Result};
+
+/// A transition that is not allowed.
+pub(crate) const BLOCKED: f64 = f64::INFINITY;
+
+/// One description as the decoder models it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescriptionModel {
+    /// Its first state.
+    pub first_state: usize,
+    /// Its number of states (all chains).
+    pub n_states: usize,
+    /// States of one lap (cyclic) or of the chain (linear).
+    pub lap_states: usize,
+    /// Whether it is cyclic.
+    pub cyclic: bool,
+    /// Its confidence group: segments are compared with explanations that use no
+    /// description of the same group.
+    pub group: usize,
+    /// The resampled path, `(lap_states + 1) x d` row-major (a lap, for a cyclic one).
+    pub path: Vec<f64>,
+}
+
+/// The model's states and transitions written out ([`Model::graph`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Graph {
+    /// State gradients, `(S, d)`.
+    pub gradients: ndarray::Array2<f64>,
+    /// Per state `||p||^2 (1 - kappa) - kappa`.
+    pub bias: ndarray::Array1<f64>,
+    /// Per state, the cost of entering it from the pool (infinite: not an entry).
+    pub entry: ndarray::Array1<f64>,
+    /// States a segment may end in.
+    pub exits: Vec<usize>,
+    /// Description of each state.
+    pub owner: Vec<usize>,
+    /// Phase of each state.
+    pub phase: Vec<usize>,
+    /// The transitions `(from, to, penalty)` inside a chain, stays included.
+    pub edges: Vec<(usize, usize, f64)>,
+    /// The transitions across chains (lap ends, wraps), tried after entries.
+    pub extra: Vec<(usize, usize, f64)>,
+}
+
+/// The states and transitions of every description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub(crate) n_dims: usize,
+    pub(crate) n_states: usize,
+    /// Gradients, component-major: `grad[c * n_states + s]`.
+    pub(crate) grad: Vec<f64>,
+    /// `||p||^2 (1 - kappa) - kappa`: a frame `g` costs `||g||^2 + bias - 2 g.p`.
+    pub(crate) bias: Vec<f64>,
+    /// Penalty of a self-loop on `s` (blocked: a stay moves to the next sub-state).
+    pub(crate) stay: Vec<f64>,
+    /// Penalty of `s - 1 - k -> s`: `step[k][s]`.
+    pub(crate) step: Vec<Vec<f64>>,
+    /// Penalty of entering `s` from the pool.
+    pub(crate) entry: Vec<f64>,
+    /// Transitions across chains (lap ends and wraps): `(from, to, penalty)`.
+    pub(crate) extra: Vec<(usize, usize, f64)>,
+    /// States a segment may end in, ascending.
+    pub(crate) exits: Vec<usize>,
+    /// Description of each state.
+    pub(crate) owner: Vec<usize>,
+    /// Phase of each state in its description's lap (or its chain position).
+    pub(crate) phase: Vec<usize>,
+    /// Per description.
+    pub(crate) descriptions: Vec<DescriptionModel>,
+    pub(crate) warp_cost: f64,
+    pub(crate) kappa: f64,
+    /// The stream's smoothing width (frames), as the descriptions were smoothed.
+    pub(crate) smoothing: f64,
+    /// The noise floor, in smoothed noise steps.
+    pub(crate) floor_sigmas: f64,
+}
+
+/// A lap and whether the path is cyclic: the path up to the first point where its winding
+/// reaches one turn, or the whole path.
+fn lap_of(path: &[f64], d: usize) -> (Vec<f64>, bool) {
+    let w = winding(path, d);
+    match w.iter().position(|a| a.abs() >= std::f64::consts::TAU) {
+        Some(end) if end >= 2 => (path[..=end * d].to_vec(), true),
+        _ => (path.to_vec(), false),
+    }
+}
+
+struct Builder {
+    d: usize,
+    max_skip: usize,
+    /// States per chain position: a position is held for at most this many frames.
+    depth: usize,
+    warp: f64,
+    grads: Vec<Vec<f64>>,
+    stay: Vec<f64>,
+    step: Vec<Vec<f64>>,
+    entry: Vec<f64>,
+    extra: Vec<(usize, usize, f64)>,
+    exits: Vec<usize>,
+    owner: Vec<usize>,
+    phase: Vec<usize>,
+}
+
+impl Builder {
+    fn len(&self) -> usize {
+        self.owner.len()
+    }
+
+    /// A chain of positions with the given gradients (row-major, per phase), linked inside;
+    /// position `j` is `depth` states `(j, r)`, `r` the frames it has stayed.
+    fn chain(&mut self, gradients: &[f64], phases: &[usize], owner: usize) -> usize {
+        let first = self.len();
+        let depth = self.depth;
+        for (j, &phase) in phases.iter().enumerate() {
+            for r in 0..depth {
+                self.grads
+                    .push(gradients[phase * self.d..(phase + 1) * self.d].to_vec());
+                // the state `k + 1` before this one, for k in 0 .. step.len()
+                for (k, step) in self.step.iter_mut().enumerate() {
+                    let back = k + 1;
+                    let penalty = if r > 0 {
+                        // (j, r - 1) -> (j, r): a stay
+                        if back == 1 {
+                            self.warp
+                        } else {
+                            BLOCKED
+                        }
+                    } else if back <= j * depth {
+                        // (j - 1 - m, any r) -> (j, 0): an advance over m skipped positions
+                        let m = j - 1 - (j * depth - back) / depth;
+                        if m <= self.max_skip {
+                            m as f64 * self.warp
+                        } else {
+                            BLOCKED
+                        }
+                    } else {
+                        BLOCKED
+                    };
+                    step.push(penalty);
+                }
+                self.stay.push(BLOCKED);
+                self.entry.push(BLOCKED);
+                self.owner.push(owner);
+                self.phase.push(phase);
+            }
+        }
+        first
+    }
+
+    /// A cyclic description of `n` positions: `phases` first-lap chains, each entered in its
+    /// first positions, continuing into the cyclic chain, which alone may be left.
+    fn cyclic(&mut self, steps: &[f64], n: usize, phases: usize, owner: usize, cost: f64) {
+        let depth = self.depth;
+        let offsets: Vec<usize> = (0..=phases).map(|k| k * n / phases).collect();
+        let heads: Vec<usize> = offsets[..phases]
+            .iter()
+            .map(|&o| {
+                let order: Vec<usize> = (0..n).map(|j| (o + j) % n).collect();
+                self.chain(steps, &order, owner)
+            })
+            .collect();
+        let order: Vec<usize> = (0..n).collect();
+        let cycle = self.chain(steps, &order, owner);
+        for (k, &head) in heads.iter().enumerate() {
+            for j in 0..offsets[k + 1] - offsets[k] {
+                self.entry[head + j * depth] = cost;
+            }
+            self.continue_into(head, n, cycle, n, offsets[k]);
+        }
+        self.continue_into(cycle, n, cycle, n, 0);
+        self.exits.extend(cycle..cycle + n * depth);
+    }
+
+    /// A linear description of `n` positions: entered at the first, left from the last.
+    fn linear(&mut self, steps: &[f64], n: usize, owner: usize, cost: f64) {
+        let depth = self.depth;
+        let order: Vec<usize> = (0..n).collect();
+        let head = self.chain(steps, &order, owner);
+        self.entry[head] = cost;
+        self.exits.extend(head + (n - 1) * depth..head + n * depth);
+    }
+
+    /// Links the end of a chain of `len` positions at `from_first` on into the cyclic chain
+    /// at `cycle` (`n` positions), whose position `(start + j) % n` follows chain position
+    /// `j` (`j >= len` beyond its end).
+    fn continue_into(
+        &mut self,
+        from_first: usize,
+        len: usize,
+        cycle: usize,
+        n: usize,
+        start: usize,
+    ) {
+        let depth = self.depth;
+        for m in 0..=self.max_skip {
+            for j in len.saturating_sub(1 + m)..len {
+                let target = j + 1 + m; // chain position reached, >= len
+                let to = cycle + ((start + target) % n) * depth;
+                for r in 0..depth {
+                    self.extra
+                        .push((from_first + j * depth + r, to, m as f64 * self.warp));
+                }
+            }
+        }
+    }
+}
+
+impl Model {
+    /// Builds the states of `descriptions` (each `(l_i, d)` unit or zero gradients), with
+    /// `groups[i]` the confidence group of description `i`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] for no descriptions or an empty one, [`Error::Shape`] for `d` not
+    /// 2 or 3 or differing, or `groups` of the wrong length, [`Error::NonFinite`] for NaN.
+    pub fn new(
+        descriptions: &[ArrayView2<'_, f64>],
+        groups: &[usize],
+        config: &DecoderConfig,
+    ) -> Result<Self> {
+        let Some(first) = descriptions.first() else {
+            return Err(Error::Empty {
+                name: "primitives",
+                expected: "at least one description",
+            });
+        };
+        let d = first.ncols();
+        if groups.len() != descriptions.len() {
+            return Err(Error::shape(
+                "groups",
+                format!("one group per description ({})", descriptions.len()),
+                &[groups.len()],
+            ));
+        }
+        let max_skip = config.max_skip();
+        let depth = config.max_stays() + 1;
+        let mut b = Builder {
+            d,
+            max_skip,
+            depth,
+            warp: config.warp_cost(),
+            grads: Vec::new(),
+            stay: Vec::new(),
+            step: vec![Vec::new(); depth * (max_skip + 1)],
+            entry: Vec::new(),
+            extra: Vec::new(),
+            exits: Vec::new(),
+            owner: Vec::new(),
+            phase: Vec::new(),
+        };
+        let mut models = Vec::with_capacity(descriptions.len());
+        for (i, description) in descriptions.iter().enumerate() {
+            let (l, di) = description.dim();
+            if !(2..=3).contains(&di) || di != d {
+                return Err(Error::shape(
+                    "primitives",
+                    format!("descriptions of shape (l, {d}) with d 2 or 3"),
+                    &[l, di],
+                ));
+            }
+            if l == 0 {
+                return Err(Error::Empty {
+                    name: "primitives",
+                    expected: "descriptions of at least one gradient",
+                });
+            }
+            check_finite("primitives", *description)?;
+            let gradients: Vec<f64> = description.iter().copied().collect();
+            let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
+            let (lap, cyclic) = lap_of(&path, d);
+            let lap_steps = lap.len() / d - 1;
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
+            let n = ((config.state_ratio() * lap_steps as f64).round() as usize).max(2);
+            // a frame may not skip a whole lap: a loop has more states than one frame passes
+            let n = if cyclic { n.max(max_skip + 2) } else { n };
+            let points = resample(&lap, d, n);
+            let steps = unit_steps(&points, d);
+            let first_state = b.len();
+            if cyclic {
+                b.cyclic(&steps, n, config.phases().min(n), i, config.segment_cost());
+            } else {
+                b.linear(&steps, n, i, config.segment_cost());
+            }
+            models.push(DescriptionModel {
+                first_state,
+                n_states: b.len() - first_state,
+                lap_states: n,
+                cyclic,
+                group: groups[i],
+                path: points,
+            });
+        }
+        let n_states = b.len();
+        let kappa = config.kappa();
+        let mut grad = vec![0.0; d * n_states];
+        let mut bias = vec![0.0; n_states];
+        for (s, g) in b.grads.iter().enumerate() {
+            let energy: f64 = g.iter().map(|v| v * v).sum();
+            bias[s] = energy * (1.0 - kappa) - kappa;
+            for c in 0..d {
+                grad[c * n_states + s] = g[c];
+            }
+        }
+        Ok(Self {
+            n_dims: d,
+            n_states,
+            grad,
+            bias,
+            stay: b.stay,
+            step: b.step,
+            entry: b.entry,
+            extra: b.extra,
+            exits: b.exits,
+            owner: b.owner,
+            phase: b.phase,
+            descriptions: models,
+            warp_cost: config.warp_cost(),
+            kappa,
+            smoothing: config.smoothing_frames(),
+            floor_sigmas: config.floor_sigmas(),
+        })
+    }
+
+    /// The modelled descriptions, in the order given.
+    #[must_use]
+    pub fn descriptions(&self) -> &[DescriptionModel] {
+        &self.descriptions
+    }
+
+    /// The number of states.
+    #[must_use]
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// The state graph written out, every transition an edge (for oracle tests).
+    #[must_use]
+    pub fn graph(&self) -> Graph {
+        let (s_n, d) = (self.n_states, self.n_dims);
+        let gradients = ndarray::Array2::from_shape_fn((s_n, d), |(s, c)| self.grad[c * s_n + s]);
+        let mut edges: Vec<(usize, usize, f64)> = (0..s_n)
+            .filter(|&s| self.stay[s].is_finite())
+            .map(|s| (s, s, self.stay[s]))
+            .collect();
+        for (m, step) in self.step.iter().enumerate() {
+            for (s, &penalty) in step.iter().enumerate() {
+                if penalty.is_finite() {
+                    edges.push((s - 1 - m, s, penalty));
+                }
+            }
+        }
+        Graph {
+            gradients,
+            bias: ndarray::Array1::from(self.bias.clone()),
+            entry: ndarray::Array1::from(self.entry.clone()),
+            exits: self.exits.clone(),
+            owner: self.owner.clone(),
+            phase: self.phase.clone(),
+            edges,
+            extra: self.extra.clone(),
+        }
+    }
+
+    /// The cost of frame gradient `g` on state `s`.
+    #[inline]
+    pub(crate) fn cost(&self, g: &[f64], s: usize) -> f64 {
+        let mut energy = 0.0;
+        let mut cross = 0.0;
+        for (c, gc) in g.iter().enumerate() {
+            energy += gc * gc;
+            cross += gc * self.grad[c * self.n_states + s];
+        }
+        energy + self.bias[s] - 2.0 * cross
+    }
+
+    /// The cost of frame gradient `g` on the idle state (a still hand: zero gradient).
+    #[inline]
+    pub(crate) fn idle_cost(&self, g: &[f64]) -> f64 {
+        g.iter().map(|v| v * v).sum::<f64>() - self.kappa
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array2;
+
+    fn loop_gradients(n: usize, turns: f64) -> Array2<f64> {
+        Array2::from_shape_fn((n, 2), |(j, c)| {
+            let a = turns * std::f64::consts::TAU * (j as f64 + 0.5) / n as f64;
+            if c == 0 {
+                -a.sin()
+            } else {
+                a.cos()
+            }
+        })
+    }
+
+    #[test]
+    fn a_loop_is_cyclic_with_phase_chains_and_a_stroke_is_linear() {
+        let config = DecoderConfig::default();
+        let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
+        let circle = loop_gradients(60, 1.3);
+        let model = Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap();
+        let [l, c] = model.descriptions() else {
+            panic!("two descriptions")
+        };
+        assert!(!l.cyclic && c.cyclic);
+        assert_eq!(l.lap_states, 10);
+        let depth = config.max_stays() + 1;
+        assert_eq!(l.n_states, 10 * depth);
+        // one lap of 60 / 1.3 gradients at half the states
+        assert!((21..=25).contains(&c.lap_states), "{}", c.lap_states);
+        assert_eq!(c.n_states, (config.phases() + 1) * c.lap_states * depth);
+        // every phase of the lap can be entered exactly once
+        let entries: Vec<usize> = (c.first_state..c.first_state + c.n_states)
+            .filter(|&s| model.entry[s].is_finite())
+            .map(|s| model.phase[s])
+            .collect();
+        let mut sorted = entries.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..c.lap_states).collect::<Vec<_>>());
+        // only the cyclic chain can be left
+        assert_eq!(model.exits.len(), depth * (1 + c.lap_states));
+    }
+}

@@ -1,0 +1,229 @@
+//! Wrapper of `decoder`: a reusable model of a primitive set and its decoding of a stream.
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use super::{detached, errors::to_pyerr};
+use crate::decoder::{decode, DecoderConfig, Model};
+
+type Vector<'py, T> = Bound<'py, PyArray1<T>>;
+type Matrix<'py> = Bound<'py, PyArray2<f64>>;
+
+/// The segments as columns: description, first and last gradient, cost, confidence, turns.
+type Table<'py> = (
+    Vector<'py, i64>,
+    Vector<'py, i64>,
+    Vector<'py, i64>,
+    Vector<'py, f64>,
+    Vector<'py, f64>,
+    Vector<'py, f64>,
+);
+
+/// The runs as columns: first and last frame, jitter, floor.
+type Runs<'py> = (
+    Vector<'py, i64>,
+    Vector<'py, i64>,
+    Vector<'py, f64>,
+    Vector<'py, f64>,
+);
+
+fn to_i64(v: usize) -> i64 {
+    i64::try_from(v).unwrap_or(i64::MAX)
+}
+
+/// `DecoderModel(descriptions, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
+/// state_ratio, lap, smoothing_frames, floor_sigmas)`: built once per set and config.
+#[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
+struct PyDecoderModel {
+    model: Model,
+}
+
+#[pymethods]
+impl PyDecoderModel {
+    #[new]
+    #[allow(clippy::too_many_arguments)] // the config's fields, one each
+    fn new(
+        descriptions: Vec<PyReadonlyArray2<'_, f64>>,
+        groups: Vec<usize>,
+        kappa: f64,
+        segment_cost: f64,
+        warp_cost: f64,
+        max_stays: usize,
+        max_skip: usize,
+        state_ratio: f64,
+        lap: f64,
+        smoothing_frames: f64,
+        floor_sigmas: f64,
+    ) -> PyResult<Self> {
+        let config = DecoderConfig::new(
+            kappa,
+            segment_cost,
+            warp_cost,
+            max_stays,
+            max_skip,
+            state_ratio,
+            lap,
+            smoothing_frames,
+            floor_sigmas,
+        )
+        .map_err(to_pyerr)?;
+        let views: Vec<_> = descriptions
+            .iter()
+            .map(PyReadonlyArray2::as_array)
+            .collect();
+        let model = Model::new(&views, &groups, &config).map_err(to_pyerr)?;
+        Ok(Self { model })
+    }
+
+    /// Per description: whether it is cyclic, and its states per lap (or chain).
+    fn descriptions(&self) -> (Vec<bool>, Vec<usize>) {
+        let d = self.model.descriptions();
+        (
+            d.iter().map(|m| m.cyclic).collect(),
+            d.iter().map(|m| m.lap_states).collect(),
+        )
+    }
+
+    /// The number of states.
+    fn n_states(&self) -> usize {
+        self.model.n_states()
+    }
+
+    /// The state graph, for tests: `(gradients (S, d), bias (S,), entry (S,), exits,
+    /// owner (S,), phase (S,), edges, extra)`, edges `(from, to, penalty)` inside chains
+    /// (stays included) and across them.
+    #[allow(clippy::type_complexity)] // a plain tuple for the oracle test
+    fn graph<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Matrix<'py>,
+        Vector<'py, f64>,
+        Vector<'py, f64>,
+        Vec<usize>,
+        Vec<usize>,
+        Vec<usize>,
+        Vec<(usize, usize, f64)>,
+        Vec<(usize, usize, f64)>,
+    ) {
+        let g = self.model.graph();
+        (
+            g.gradients.into_pyarray(py),
+            g.bias.into_pyarray(py),
+            g.entry.into_pyarray(py),
+            g.exits,
+            g.owner,
+            g.phase,
+            g.edges,
+            g.extra,
+        )
+    }
+
+    /// `decode(trajectory, threads) -> (table, positions, phases, idle, runs)`.
+    #[allow(clippy::type_complexity)] // plain columns for Python, named in the stub
+    fn decode<'py>(
+        &self,
+        py: Python<'py>,
+        trajectory: PyReadonlyArray2<'py, f64>,
+        threads: usize,
+    ) -> PyResult<(
+        Table<'py>,
+        Vec<Matrix<'py>>,
+        Vector<'py, i64>,
+        Vector<'py, bool>,
+        Runs<'py>,
+    )> {
+        let owned = trajectory.as_array().to_owned();
+        let d = owned.ncols();
+        let model = &self.model;
+        let out = detached(py, move || decode(owned.view(), model, threads))?;
+        let n_gradients = out.idle.len();
+        let mut phases = vec![-1i64; n_gradients];
+        let mut positions = Vec::with_capacity(out.segments.len());
+        for s in &out.segments {
+            for (k, &p) in s.phases.iter().enumerate() {
+                phases[s.first + k] = to_i64(p);
+            }
+            let rows = s.positions.len() / d.max(1);
+            let array = ndarray::Array2::from_shape_vec((rows, d), s.positions.clone())
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+            positions.push(array.into_pyarray(py));
+        }
+        let seg = &out.segments;
+        let table = (
+            seg.iter()
+                .map(|s| to_i64(s.description))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            seg.iter()
+                .map(|s| to_i64(s.first))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            seg.iter()
+                .map(|s| to_i64(s.last))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            seg.iter()
+                .map(|s| s.cost)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            seg.iter()
+                .map(|s| s.confidence)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            seg.iter()
+                .map(|s| s.turns)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        );
+        let r = &out.runs;
+        let runs = (
+            r.iter()
+                .map(|x| to_i64(x.first_frame))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            r.iter()
+                .map(|x| to_i64(x.last_frame))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            r.iter()
+                .map(|x| x.jitter)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+            r.iter()
+                .map(|x| x.floor)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        );
+        Ok((
+            table,
+            positions,
+            phases.into_pyarray(py),
+            out.idle.into_pyarray(py),
+            runs,
+        ))
+    }
+}
+
+/// The config's defaults, in field order.
+#[pyfunction]
+fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, f64, f64, f64) {
+    let c = DecoderConfig::default();
+    (
+        c.kappa(),
+        c.segment_cost(),
+        c.warp_cost(),
+        c.max_stays(),
+        c.max_skip(),
+        c.state_ratio(),
+        c.lap(),
+        c.smoothing_frames(),
+        c.floor_sigmas(),
+    )
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDecoderModel>()?;
+    m.add_function(wrap_pyfunction!(decoder_defaults, m)?)?;
+    Ok(())
+}

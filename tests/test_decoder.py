@@ -1,0 +1,203 @@
+"""The decoder (mode="decoder"): against a slow oracle, cyclic and warped descriptions,
+thread counts, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import primimit
+from decoder_oracle import alignment_cost, viterbi
+from primimit import DecoderConfig, PrimitiveSet, classify
+from primimit.decoder import decoder_model
+from primimit.errors import ParameterError, ShapeError
+
+RAW = DecoderConfig(smoothing_frames=0.0, floor_sigmas=0.0)
+
+
+def _circle(n: int, turns: float, phase: float = 0.0, radius: float = 20.0) -> np.ndarray:
+    a = phase + turns * 2 * np.pi * np.arange(n + 1) / n
+    out: np.ndarray = np.column_stack([radius * np.cos(a), radius * np.sin(a)])
+    return out
+
+
+def _line(n: int, angle: float, step: float = 2.0) -> np.ndarray:
+    k = np.arange(n + 1)[:, None]
+    out: np.ndarray = step * k * np.array([[np.cos(angle), np.sin(angle)]])
+    return out
+
+
+def _set() -> PrimitiveSet:
+    gradients = [
+        primimit.encode(_line(20, 0.0)),
+        primimit.encode(_line(20, np.pi / 2)),
+        primimit.encode(_circle(40, 1.25)),
+    ]
+    return PrimitiveSet.from_arrays(
+        gradients, names=["right", "down", "circle"], kinds=["line", "line", "circle"]
+    )
+
+
+@st.composite
+def _cases(draw: st.DrawFn) -> tuple[PrimitiveSet, np.ndarray, DecoderConfig]:
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n_desc = draw(st.integers(1, 3))
+    gradients, kinds = [], []
+    for _ in range(n_desc):
+        if draw(st.booleans()):
+            path = _circle(int(rng.integers(8, 16)), 1.2, phase=rng.uniform(0, 6))
+            kinds.append("circle")
+        else:
+            path = np.cumsum(rng.normal(size=(int(rng.integers(3, 9)), 2)), axis=0)
+            kinds.append("line")
+        gradients.append(primimit.encode(path))
+    n = draw(st.integers(3, 40))
+    steps = rng.normal(size=(n, 2))
+    steps[rng.random(n) < 0.2] = 0.0  # still frames, for the idle state
+    x = np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
+    config = dataclasses.replace(
+        RAW,
+        segment_cost=draw(st.sampled_from([0.5, 2.0])),
+        warp_cost=draw(st.sampled_from([0.0, 0.1, 0.4])),
+        max_stays=draw(st.integers(0, 3)),
+        max_skip=draw(st.integers(0, 2)),
+        state_ratio=draw(st.sampled_from([0.5, 1.0, 1.5])),
+        lap=draw(st.sampled_from([0.5, 0.75, 0.9])),
+    )
+    return PrimitiveSet.from_arrays(gradients, kinds=kinds), x, config
+
+
+@settings(max_examples=150, deadline=None)
+@given(_cases())
+def test_decoder_equals_the_slow_oracle(
+    case: tuple[PrimitiveSet, np.ndarray, DecoderConfig],
+) -> None:
+    ps, x, config = case
+    c = classify(x, ps, mode="decoder", config=config)
+    model = decoder_model(ps, list(range(len(ps))), config)
+    expected, idle = viterbi(model.graph(), primimit.encode(x), config.kappa)
+    assert c.decoding is not None
+    t = c.decoding.table
+    got = list(zip(t["index"].tolist(), t["start"].tolist(), t["end"].tolist(), strict=True))
+    assert got == [(s.description, s.first, s.last) for s in expected]
+    np.testing.assert_allclose(
+        np.asarray(t["cost"], dtype=float), np.array([s.cost for s in expected]), atol=1e-9, rtol=0
+    )
+    assert c.idle is not None
+    assert c.idle.tolist() == idle
+    gradients = primimit.encode(x)
+    costs = (config.kappa, config.segment_cost, config.warp_cost)
+    for s in expected:
+        phases = c.decoding.phases[s.first : s.last + 1].tolist()
+        assert alignment_cost(model.graph(), gradients, s.description, s.first, phases, costs) == (
+            pytest.approx(s.cost, abs=1e-9)
+        )
+
+
+@pytest.mark.parametrize("turns", [1.0, 2.0, 3.5])
+@pytest.mark.parametrize("phase", [0.0, 1.3, 4.0])
+def test_a_circle_of_k_turns_at_any_phase_is_one_segment_of_k_turns(
+    turns: float, phase: float
+) -> None:
+    x = _circle(int(30 * turns), turns, phase=phase)
+    c = classify(x, _set(), mode="decoder")
+    assert [(s.name, s.first_frame, s.last_frame) for s in c.segments] == [
+        ("circle", 0, x.shape[0] - 1)
+    ]
+    assert c.segments[0].turns == pytest.approx(turns, abs=0.15)
+
+
+def test_a_straight_stroke_is_a_line() -> None:
+    c = classify(_line(30, 0.0), _set(), mode="decoder")
+    assert [s.name for s in c.segments] == ["right"]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known weakness (docs/decoder.md): a circle bridges the cusp of a quick swing",
+)
+def test_a_quick_swing_back_and_forth_is_no_circle() -> None:
+    # a hand up and back down a quarter circle in 9 frames each way, minimum jerk, four
+    # times: the default set's circles take it, though no lap is drawn
+    s = np.linspace(0.0, 1.0, 10)
+    a = 0.25 * 2 * np.pi * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    half = 40 * np.column_stack([np.cos(a), np.sin(a)])
+    swing = np.vstack([half, half[::-1][1:]] * 4)
+    swing += np.random.default_rng(0).normal(scale=0.5, size=swing.shape)
+    c = classify(swing, PrimitiveSet.default(), mode="decoder")
+    assert "circle" not in [s.kind for s in c.segments]
+
+
+@pytest.mark.parametrize("speed", [0.5, 0.7, 1.4, 2.0])
+def test_a_description_performed_faster_or_slower_is_one_segment_of_it(speed: float) -> None:
+    ps = _set()
+    n = round(20 / speed)
+    x = np.vstack(
+        [
+            _line(n, 0.0, step=2.0 * speed),
+            _line(n, np.pi / 2, step=2.0 * speed)[1:] + np.array([2.0 * speed * n, 0.0]),
+        ]
+    )
+    c = classify(x, ps, mode="decoder")
+    assert [s.name for s in c.segments] == ["right", "down"]
+
+
+def test_results_do_not_depend_on_the_thread_count() -> None:
+    rng = np.random.default_rng(3)
+    x = np.vstack([_circle(60, 2.0), _line(40, 1.0)[1:] + np.array([20.0, 0.0])])
+    x = np.vstack([x, x + 5.0]) + rng.normal(scale=0.3, size=(2 * x.shape[0], 2))
+    x[50:53] = np.nan
+    one = classify(x, _set(), mode="decoder", nan="split", threads=1)
+    two = classify(x, _set(), mode="decoder", nan="split", threads=2)
+    assert one.table.keys() == two.table.keys()
+    for key in one.table:
+        np.testing.assert_array_equal(one.table[key], two.table[key])
+    assert one.decoding is not None and two.decoding is not None
+    np.testing.assert_array_equal(one.decoding.phases, two.decoding.phases)
+
+
+def test_nan_rows_split_the_stream_and_no_segment_spans_them() -> None:
+    x = np.vstack([_circle(60, 2.0), _circle(60, 2.0)])
+    x[58:63] = np.nan
+    c = classify(x, _set(), mode="decoder", nan="split")
+    assert c.decoding is not None
+    assert c.decoding.runs["first_frame"].tolist() == [0, 63]
+    for s in c.segments:
+        assert s.last_frame < 58 or s.first_frame >= 63
+    with pytest.raises(ParameterError, match="NaN"):
+        classify(x, _set(), mode="decoder")
+
+
+def test_bad_input_gets_typed_errors_naming_the_parameter() -> None:
+    ps = _set()
+    x = _line(10, 0.0)
+    with pytest.raises(ParameterError, match=r"^kappa:"):
+        classify(x, ps, mode="decoder", config=DecoderConfig(kappa=0.0))
+    with pytest.raises(ParameterError, match=r"^max_skip:"):
+        classify(x, ps, mode="decoder", config=DecoderConfig(max_skip=9))
+    with pytest.raises(ParameterError, match=r"^config:"):
+        classify(x, ps, config=DecoderConfig())
+    with pytest.raises(ParameterError, match=r"^keep_responses:"):
+        classify(x, ps, mode="decoder", keep_responses=True)
+    with pytest.raises(ShapeError, match="trajectory"):
+        classify(np.zeros((10, 3)), ps, mode="decoder")
+    bad = x.copy()
+    bad[3, 0] = np.inf
+    with pytest.raises(ParameterError, match="trajectory"):
+        classify(bad, ps, mode="decoder", nan="split")
+
+
+def test_confidence_is_in_0_1_and_threshold_selects_on_it() -> None:
+    x = np.vstack([_line(20, 0.0), _circle(40, 1.0, phase=np.pi)[1:] + np.array([60.0, 0.0])])
+    c = classify(x, _set(), mode="decoder", threshold=0.5)
+    for s in c.segments:
+        assert s.confidence is not None and 0.0 <= s.confidence <= 1.0
+        assert s.valid == (s.confidence >= 0.5)
+
+
+def test_the_python_config_mirrors_the_rust_defaults() -> None:
+    assert dataclasses.astuple(DecoderConfig()) == primimit._core.decoder_defaults()
