@@ -40,8 +40,16 @@ STREAMS = (
     "drift",
     "glitches",
     "dropouts",
+    "tilt_left",
+    "tilt_right",
+    "circle_speed_left",
+    "circle_speed_right",
 )
-"""The independent random streams, in the order they are spawned from the seed."""
+"""The independent random streams, in the order they are spawned from the seed.
+
+New streams go at the end: a stream's numbers depend only on its position, so appending
+one leaves every earlier stream, and so every existing motion, unchanged.
+"""
 
 Script = Sequence[Action | dict[str, Any]]
 
@@ -147,6 +155,8 @@ def perform(
             geometry_rng=rng[f"geometry_{arm}"],
             # Both arms read the same timing stream: simultaneous scripts stay in step.
             timing_rng=np.random.default_rng(streams["timing"]),
+            tilt_rng=rng[f"tilt_{arm}"],
+            circle_speed_rng=rng[f"circle_speed_{arm}"],
             speed=speed,
         )
     total_s = max(sum(s.duration_s for s in strokes[arm]) for arm in ARMS)

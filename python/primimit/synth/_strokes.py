@@ -9,7 +9,7 @@ against the nominal script, so a bad script fails the same way whatever the seed
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,12 +31,11 @@ from ._actions import (
     check_kind,
     parse_action,
 )
+from ._circles import PathFn, tilted, uneven
 from ._figure import Body
 from ._variability import Variability
 
 __all__ = ["Stroke", "expand_script", "transition_duration_s"]
-
-PathFn = Callable[[FloatArray], FloatArray]
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,20 +62,33 @@ def transition_duration_s(distance_m: float) -> float:
 class _Draws:
     """Per-action random factors; always drawn, so scripts stay aligned across arms."""
 
-    def __init__(
-        self,
-        geometry: np.random.Generator,
-        timing: np.random.Generator,
-        variability: Variability,
-    ) -> None:
-        z = np.clip(geometry.standard_normal(4), -3.0, 3.0)
-        t = np.clip(timing.standard_normal(2), -3.0, 3.0)
+    def __init__(self, rngs: _Streams, variability: Variability, tilt_direction: float) -> None:
+        z = np.clip(rngs.geometry.standard_normal(4), -3.0, 3.0)
+        t = np.clip(rngs.timing.standard_normal(2), -3.0, 3.0)
         v = variability
         self.amplitude = 1.0 + v.amplitude_cv * float(z[0])
         self.offset = (v.position_sd_m * float(z[1]), v.position_sd_m * float(z[2]))
         self.shape = v.curvature_sd * float(z[3])
         self.duration = 1.0 + v.duration_cv * float(t[0])
         self.transition = 1.0 + v.duration_cv * float(t[1])
+        # Own streams, so that switching tilt or uneven speed on leaves the rest as it was.
+        self.cos_tilt = math.cos(v.circle_tilt_rad)
+        self.tilt_direction = tilt_direction
+        self.speed_ratio = v.circle_speed_ratio
+        self.speed_phase = float(rngs.circle_speed.uniform(0.0, 2.0 * math.pi))
+
+    def seen(self, path: PathFn, center: Point) -> PathFn:
+        """The path as the camera sees it when drawn in the tilted plane."""
+        return tilted(path, center, cos_tilt=self.cos_tilt, direction_rad=self.tilt_direction)
+
+
+@dataclass(frozen=True, slots=True)
+class _Streams:
+    """One arm's random streams for the per-action factors."""
+
+    geometry: np.random.Generator
+    timing: np.random.Generator
+    circle_speed: np.random.Generator
 
 
 def _line(start: Point, end: Point, bow: float) -> PathFn:
@@ -200,6 +212,8 @@ def expand_script(
     variability: Variability,
     geometry_rng: np.random.Generator,
     timing_rng: np.random.Generator,
+    tilt_rng: np.random.Generator,
+    circle_speed_rng: np.random.Generator,
     speed: float,
 ) -> list[Stroke]:
     """Validate ``script`` and expand it into strokes for ``arm``.
@@ -213,12 +227,16 @@ def expand_script(
     current = np.asarray(start_m, dtype=np.float64)  # where the hand actually is
     nominal: Point = start_m  # where the script says it is
     strokes: list[Stroke] = []
+    rngs = _Streams(geometry_rng, timing_rng, circle_speed_rng)
+    # Drawn up front: a reach into a tilted shape aims at where that shape starts.
+    directions = tilt_rng.uniform(0.0, math.pi, len(script))
+    cos_tilt = math.cos(variability.circle_tilt_rad)
     for index, raw in enumerate(script):
         action = parse_action(raw, index)
         check = _Checker(arm, index, action, body)
         check.name(action.name)
         duration = check.positive("duration_s", action.duration_s)
-        draws = _Draws(geometry_rng, timing_rng, variability)
+        draws = _Draws(rngs, variability, float(directions[index]))
         time_s = duration * draws.duration / speed
         if isinstance(action, Hold):
             strokes.append(_stroke(time_s, _still(_pt(current)), [(action.name, "rest")]))
@@ -226,7 +244,8 @@ def expand_script(
         if isinstance(action, Reach | Move):
             target = _point(check, "target_m", action.target_m)
             check.reachable("target_m", _line(nominal, target, 0.0))
-            aim = np.asarray(target) + draws.offset
+            ahead = _tilted_start(script, index, target, arm, body, cos_tilt, directions)
+            aim = np.asarray(target if ahead is None else ahead) + draws.offset
             end = current + draws.amplitude * (aim - current)
             path = _line(_pt(current), _pt(end), draws.shape)
             strokes.append(_stroke(time_s, path, [(action.name, action.kind)]))
@@ -264,6 +283,46 @@ def expand_script(
     return strokes
 
 
+def _tilted_start(
+    script: Sequence[Action | dict[str, Any]],
+    index: int,
+    target: Point,
+    arm: str,
+    body: Body,
+    cos_tilt: float,
+    directions: FloatArray,
+) -> Point | None:
+    """Where a tilted circle or arc that the reach at ``index`` leads into starts.
+
+    A script that reaches to the start of a circle or arc (past any holds) means the hand
+    to arrive there; drawn in a tilted plane, the shape starts elsewhere, so the reach
+    aims there instead (still a straight line; its truth is unchanged). Otherwise, or if
+    the shape is malformed (the main loop reports that), None.
+    """
+    if cos_tilt == 1.0:
+        return None
+    for ahead in range(index + 1, len(script)):
+        try:
+            action = parse_action(script[ahead], ahead)
+            if isinstance(action, Hold):
+                continue
+            if not isinstance(action, Circle | Arc):
+                return None
+            check = _Checker(arm, ahead, action, body)
+            center = _point(check, "center_m", action.center_m)
+            radius = check.positive("radius_m", action.radius_m)
+            angle = check.finite("start_angle", action.start_angle)
+        except ParameterError:
+            return None
+        start = (center[0] + radius * math.cos(angle), center[1] + radius * math.sin(angle))
+        if math.hypot(start[0] - target[0], start[1] - target[1]) >= SNAP_M:
+            return None
+        direction = float(directions[ahead])
+        seen = tilted(_still(start), center, cos_tilt=cos_tilt, direction_rad=direction)
+        return _last(seen)
+    return None
+
+
 def _round_action(
     action: Circle | Arc | FigureEight, check: _Checker, draws: _Draws
 ) -> tuple[list[PathFn], list[PathFn], list[list[tuple[str, str]]]]:
@@ -281,8 +340,14 @@ def _round_action(
         angle = check.finite("start_angle", action.start_angle)
         sweep = (-2.0 if action.clockwise else 2.0) * math.pi * action.turns
         labels = [[(action.name, "circle")] * action.turns]
+        drawn = uneven(
+            _round(moved, scaled, angle, sweep, ecc),
+            revolutions=action.turns,
+            ratio=draws.speed_ratio,
+            phase_rad=draws.speed_phase,
+        )
         return (
-            [_round(moved, scaled, angle, sweep, ecc)],
+            [draws.seen(drawn, moved)],
             [_round(center, radius, angle, sweep, 0.0)],
             labels,
         )
@@ -292,7 +357,7 @@ def _round_action(
         if sweep == 0.0 or abs(sweep) >= 2.0 * math.pi:
             raise check.fail("sweep", "a non-zero angle under one full turn (radians)", sweep)
         return (
-            [_round(moved, scaled, angle, sweep, ecc)],
+            [draws.seen(_round(moved, scaled, angle, sweep, ecc), moved)],
             [_round(center, radius, angle, sweep, 0.0)],
             [[(action.name, "arc")]],
         )
@@ -309,7 +374,8 @@ def _round_action(
 
     names = [f"{action.name}_{k}" for k in range(1, 5)]
     labels = [[(names[0], "arc"), (names[1], "arc")], [(names[2], "arc"), (names[3], "arc")]]
-    return lobes(moved, scaled, ecc), lobes(center, radius, 0.0), labels
+    seen = [draws.seen(lobe, moved) for lobe in lobes(moved, scaled, ecc)]
+    return seen, lobes(center, radius, 0.0), labels
 
 
 def _stroke(

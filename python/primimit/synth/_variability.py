@@ -4,16 +4,17 @@ Two groups, each a frozen dataclass whose fields are the knobs, each knob with a
 and the reason for it (docs/synth.md has the longer story):
 
 * :class:`Variability`, the performer: per-repetition amplitude, duration and position,
-  slight path curvature, physiological tremor and body sway. Lengths in metres.
+  slight path curvature, physiological tremor and body sway; optionally, round shapes
+  drawn in a tilted plane and circles drawn at uneven speed. Lengths in metres.
 * :class:`TrackerNoise`, the tracker: pixel jitter and slow drift, sampling-time jitter,
   dropped frames (NaN rows) and rare outlier glitches. Lengths in pixels *at the default
   320 x 240 camera*; they scale with the image height.
 
-Every knob is switched off by setting it to zero, and ``Variability.off()`` /
-``TrackerNoise.off()`` switch a whole group off. Each effect draws from its own random
-stream (spawned from the motion's seed), so switching one effect off leaves the others'
-samples unchanged: ``training_motion(seed=0)`` and the same call without dropouts differ
-only in the dropped frames.
+Every knob is switched off by setting it to zero (``circle_speed_ratio``: to one), and
+``Variability.off()`` / ``TrackerNoise.off()`` switch a whole group off. Each effect draws
+from its own random stream (spawned from the motion's seed), so switching one effect off
+leaves the others' samples unchanged: ``training_motion(seed=0)`` and the same call without
+dropouts differ only in the dropped frames.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._typing import FloatArray
-from .._validate import check_nonnegative
+from .._validate import check_nonnegative, check_positive
 from ..errors import ParameterError
 
 __all__ = ["TrackerNoise", "Variability", "band_noise", "burst_mask"]
@@ -55,6 +56,19 @@ class Variability:
         Standard deviation of the slow sway of the whole body. Default 0.008 m.
     sway_time_s : float
         Time scale of the sway. Default 2 s.
+    circle_tilt_rad : float
+        Tilt of the plane every circle, arc and figure eight is drawn in, away from the
+        image plane, in radians, in [0, pi/2). The camera sees each shape compressed by
+        ``cos(circle_tilt_rad)`` along a direction drawn uniformly per action (aspect 0.5
+        at ``math.radians(60)``); lines are untouched and the ground truth is the same.
+        Default 0 (drawn facing the camera). Issue 20's tilted-circle goal uses 60 degrees.
+    circle_speed_ratio : float
+        Fastest over slowest hand speed within each revolution of a circle, >= 1: the phase
+        advances at ``1 + a cos(2 pi n s + phase)`` times its even rate, ``a`` giving this
+        ratio and ``phase`` drawn uniformly per action; every revolution keeps its start
+        frame and duration (the ground truth is unchanged). Multiplies the stroke's own
+        timing profile; arcs and figure eights are not affected. Default 1 (even speed).
+        Real arm circles reach about 10 (0.005 to 0.07 m per frame on mocap, issue 20).
 
     Examples
     --------
@@ -70,6 +84,8 @@ class Variability:
     tremor_band_hz: tuple[float, float] = (8.0, 12.0)
     sway_sd_m: float = 0.008
     sway_time_s: float = 2.0
+    circle_tilt_rad: float = 0.0
+    circle_speed_ratio: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("amplitude_cv", "duration_cv"):
@@ -85,6 +101,15 @@ class Variability:
             )
         if not self.sway_time_s > 0.0:
             raise ParameterError(f"sway_time_s: expected > 0, got {self.sway_time_s!r}")
+        if not check_nonnegative(self.circle_tilt_rad, "circle_tilt_rad") < np.pi / 2.0:
+            raise ParameterError(
+                f"circle_tilt_rad: expected an angle in [0, pi/2) radians, "
+                f"got {self.circle_tilt_rad!r}"
+            )
+        if not check_positive(self.circle_speed_ratio, "circle_speed_ratio") >= 1.0:
+            raise ParameterError(
+                f"circle_speed_ratio: expected a number >= 1, got {self.circle_speed_ratio!r}"
+            )
 
     @classmethod
     def off(cls) -> Variability:
