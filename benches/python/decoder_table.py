@@ -52,26 +52,25 @@ def validity(m: Any, mode: str, ps: primimit.PrimitiveSet, d: float, seed: int) 
             if tp or not moved:
                 found.append(s)
         v = segment_validity(found, truth)
-        total = Validity(
-            total.true_positives + v.true_positives,
-            total.false_positives + v.false_positives,
-            total.false_negatives + v.false_negatives,
-            0,
-        )
+        total = add(total, v)
     return total
+
+
+def add(a: Validity, b: Validity) -> Validity:
+    """Pooled counts."""
+    return Validity(
+        a.true_positives + b.true_positives,
+        a.false_positives + b.false_positives,
+        a.false_negatives + b.false_negatives,
+        a.n_truth + b.n_truth,
+    )
 
 
 def pooled(mode: str, ps: primimit.PrimitiveSet, *, d: float = 0.0, speed: float = 1.0) -> float:
     v = Validity(0, 0, 0, 0)
     for name in synth.TEST_MOTIONS:
         for seed in (0, 1, 2):
-            w = validity(synth.test_motion(name, seed, speed=speed), mode, ps, d, seed)
-            v = Validity(
-                v.true_positives + w.true_positives,
-                v.false_positives + w.false_positives,
-                v.false_negatives + w.false_negatives,
-                0,
-            )
+            v = add(v, validity(synth.test_motion(name, seed, speed=speed), mode, ps, d, seed))
     return v.f1
 
 

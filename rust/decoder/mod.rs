@@ -1,11 +1,11 @@
 //! The decoder: one dynamic programme that explains an end-point stream as a sequence of
 //! description segments, idle runs and unexplained frames (DESIGN.md section 6b).
 //!
-//! - [`prepare`]: smoothing and the noise floor turn positions into unit gradients;
+//! - `prepare`: smoothing and the noise floor turn positions into unit gradients;
 //! - [`model`]: every description a chain of states, a loop a cyclic chain with a lap to
 //!   run before it may end;
-//! - [`viterbi`]: the forward pass and the segment-level traceback;
-//! - [`align`]: each segment's alignment, turns, laid path and confidence.
+//! - `viterbi`: the forward pass and the segment-level traceback;
+//! - `align`: each segment's alignment, turns, laid path and confidence.
 //!
 //! A frame `g` on a state with gradient `p` costs `||g - p||^2 - kappa (1 + ||p||^2)`: its
 //! squared distance against `kappa` times the chance level (the expected squared distance
@@ -62,7 +62,7 @@ pub struct DecodedSegment {
     /// Its cost, segment cost included (negative: it explains the frames better than
     /// nothing).
     pub cost: f64,
-    /// Its confidence in [0, 1] (see [`align`]).
+    /// Its confidence in [0, 1] (the segment's cost against the best explanation of its frames by other kinds; `docs/decoder.md`).
     pub confidence: f64,
     /// Laps (cyclic) or passes (linear) of the description it ran.
     pub turns: f64,
