@@ -201,3 +201,29 @@ def test_confidence_is_in_0_1_and_threshold_selects_on_it() -> None:
 
 def test_the_python_config_mirrors_the_rust_defaults() -> None:
     assert dataclasses.astuple(DecoderConfig()) == primimit._core.decoder_defaults()
+
+
+@pytest.mark.parametrize("speed", [1.0, 1.4])
+def test_a_circle_reconstructs_along_its_alignment(speed: float) -> None:
+    # two turns at a speed varying 3x within each turn, at 1x and 1.4x the description's
+    # pace; a lap has 16 positions, so a frame's laid point is off by up to a position
+    # (22.5 degrees: 0.39 radii) where it skips: RMS within 0.2 radii (3.5 and 4.5 px
+    # measured; 11.8 px at 2x, where every frame skips)
+    n = round(64 / speed)
+    u = np.arange(n + 1) / n
+    phase = 2 * 2 * np.pi * (u + 0.04 * np.sin(2 * 2 * np.pi * u))
+    x = 30.0 * np.column_stack([np.cos(phase), np.sin(phase)])
+    c = classify(x, _set(), mode="decoder")
+    assert [s.name for s in c.valid] == ["circle"]
+    r = primimit.reconstruct_segments(x, c, _set(), mode="scaled")
+    assert r.covered.all()
+    assert primimit.evaluate.rms(x, r.trajectory) < 0.2 * 30.0
+    basic = primimit.reconstruct(x, c, _set(), mode="basic")
+    assert basic.shape == x.shape and np.isfinite(basic).all()
+
+
+def test_reconstruction_of_a_decoder_classification_refuses_another_length() -> None:
+    x = _circle(60, 2.0)
+    c = classify(x, _set(), mode="decoder")
+    with pytest.raises(ShapeError, match="frames"):
+        primimit.reconstruct(x[:-1], c, _set(), mode="scaled")

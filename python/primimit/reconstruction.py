@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _aligned_reconstruction as aligned
 from ._matched_copies import matched_copies
 from ._reconstruction_kernels import (
     BoolArray,
@@ -292,6 +293,8 @@ def reconstruct_segments(
     window = _check_blend(blend, mode)
     rate = None if fps is None else check_positive(fps, "fps")
     step = _check_step_length(step_length, checked) if mode == "basic" else float("nan")
+    if isinstance(classification, Classification) and classification.decoding is not None:
+        return _along_alignment(checked, classification, mode, fill, step, rate, window)
     plan = _plan(classification, primitives, checked.shape[0], anchor)
     bridged = _bridge(checked)
     if calibrated(classification):
@@ -395,6 +398,41 @@ def reconstruct(
         anchor=anchor,
         blend=blend,
     ).trajectory
+
+
+def _along_alignment(
+    checked: FloatArray,
+    classification: Classification,
+    mode: str,
+    fill: str,
+    step: float,
+    rate: float | None,
+    window: int,
+) -> Reconstruction:
+    """A decoder classification: every valid segment laid along its alignment."""
+    if classification.n_frames != checked.shape[0]:
+        raise ShapeError(
+            f"trajectory: expected {classification.n_frames} frames like the "
+            f"classification, got shape {checked.shape}"
+        )
+    bridged = _bridge(checked)
+    laid = aligned.laid_segments(classification, bridged, step if mode == "basic" else None)
+    if mode == "basic":
+        out, covered = aligned.basic(laid, bridged)
+    else:
+        out, covered = aligned.overlay(laid, bridged, window, _hold)
+    if fill == "nan":
+        out[~covered] = np.nan
+    return Reconstruction(
+        trajectory=np.ascontiguousarray(out),
+        segments=tuple(SegmentReconstruction(*piece) for piece in laid),
+        covered=covered,
+        mode=mode,
+        fill=fill,
+        step_length=step,
+        fps=rate,
+        blend=window,
+    )
 
 
 def _per_segment(

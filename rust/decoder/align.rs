@@ -108,11 +108,22 @@ pub(crate) fn align(model: &Model, index: usize, gradients: &[f64]) -> Alignment
     for pair in phases.windows(2) {
         advanced += (pair[1] + lap - pair[0]) % lap;
     }
-    let point = |k: usize| &desc.path[k * d..(k + 1) * d];
+    let point = |k: usize, c: usize| desc.path[k * d + c];
     let mut positions = Vec::with_capacity((n + 1) * d);
-    positions.extend_from_slice(point(phases[0]));
-    for &phase in &phases {
-        positions.extend_from_slice(point(phase + 1));
+    positions.extend((0..d).map(|c| point(phases[0], c)));
+    // the frames that hold one position share its step evenly, so a slow stretch is laid
+    // as a slow stretch, not as a stop and a jump
+    let mut t = 0;
+    while t < n {
+        let phase = phases[t];
+        let held = phases[t..].iter().take_while(|&&p| p == phase).count();
+        for i in 1..=held {
+            let u = i as f64 / held as f64;
+            positions.extend(
+                (0..d).map(|c| point(phase, c) + u * (point(phase + 1, c) - point(phase, c))),
+            );
+        }
+        t += held;
     }
     Alignment {
         phases,

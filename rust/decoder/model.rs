@@ -86,6 +86,12 @@ pub struct Model {
     pub(crate) stay: Vec<f64>,
     /// Penalty of `s - 1 - k -> s`: `step[k][s]`.
     pub(crate) step: Vec<Vec<f64>>,
+    /// States per chain position (`1 + max_stays`): state `s` is position `s / depth`, held
+    /// `s % depth` frames.
+    pub(crate) depth: usize,
+    /// Penalty of advancing from position `p - 1 - m` (any state) to position `p`:
+    /// `advance[m][p]`, the same transitions as `step` read per position.
+    pub(crate) advance: Vec<Vec<f64>>,
     /// Penalty of entering `s` from the pool.
     pub(crate) entry: Vec<f64>,
     /// Transitions across chains (lap ends and wraps): `(from, to, penalty)`.
@@ -106,13 +112,38 @@ pub struct Model {
     pub(crate) floor_sigmas: f64,
 }
 
-/// A lap and whether the path is cyclic: the path up to the first point where its winding
-/// reaches one turn, or the whole path.
+/// A lap and whether the path is cyclic. A path that winds a full turn about its centroid
+/// is cut where it comes back closest to its start, among the points that have wound
+/// between three quarters of a turn and one and a quarter; otherwise the whole path.
 fn lap_of(path: &[f64], d: usize) -> (Vec<f64>, bool) {
     let w = winding(path, d);
-    match w.iter().position(|a| a.abs() >= std::f64::consts::TAU) {
-        Some(end) if end >= 2 => (path[..=end * d].to_vec(), true),
-        _ => (path.to_vec(), false),
+    let turn = std::f64::consts::TAU;
+    if !w.iter().any(|a| a.abs() >= turn) {
+        return (path.to_vec(), false);
+    }
+    let gap = |i: usize| -> f64 {
+        (0..d)
+            .map(|c| (path[i * d + c] - path[c]).powi(2))
+            .sum::<f64>()
+    };
+    let end = (2..w.len())
+        .filter(|&i| (0.75 * turn..=1.25 * turn).contains(&w[i].abs()))
+        .min_by(|&a, &b| gap(a).total_cmp(&gap(b)));
+    match end {
+        Some(end) => (path[..=end * d].to_vec(), true),
+        None => (path.to_vec(), false),
+    }
+}
+
+/// Shears a lap's resampled points so that its last point is its first (the closure error
+/// spread evenly along it), so that a loop laid round after round does not drift.
+fn close(points: &mut [f64], d: usize) {
+    let n = points.len() / d - 1;
+    for c in 0..d {
+        let error = points[n * d + c] - points[c];
+        for k in 0..=n {
+            points[k * d + c] -= error * k as f64 / n as f64;
+        }
     }
 }
 
@@ -236,6 +267,65 @@ impl Builder {
     }
 }
 
+/// Checks one description: `(l >= 1, d)` with `d` the set's, finite.
+fn check_description(description: ArrayView2<'_, f64>, d: usize) -> Result<()> {
+    let (l, di) = description.dim();
+    if !(2..=3).contains(&di) || di != d {
+        return Err(Error::shape(
+            "primitives",
+            format!("descriptions of shape (l, {d}) with d 2 or 3"),
+            &[l, di],
+        ));
+    }
+    if l == 0 {
+        return Err(Error::Empty {
+            name: "primitives",
+            expected: "descriptions of at least one gradient",
+        });
+    }
+    check_finite("primitives", description)
+}
+
+impl Builder {
+    /// The states of one (checked) description.
+    fn description(
+        &mut self,
+        description: ArrayView2<'_, f64>,
+        i: usize,
+        group: usize,
+        config: &DecoderConfig,
+    ) -> DescriptionModel {
+        let d = self.d;
+        let gradients: Vec<f64> = description.iter().copied().collect();
+        let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
+        let (lap, cyclic) = lap_of(&path, d);
+        let lap_steps = lap.len() / d - 1;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
+        let n = ((config.state_ratio() * lap_steps as f64).round() as usize).max(2);
+        // a frame may not skip a whole lap: a loop has more states than one frame passes
+        let n = if cyclic { n.max(self.max_skip + 2) } else { n };
+        let mut points = resample(&lap, d, n);
+        if cyclic {
+            close(&mut points, d);
+        }
+        let steps = unit_steps(&points, d);
+        let first_state = self.len();
+        if cyclic {
+            self.cyclic(&steps, n, config.phases().min(n), i, config.segment_cost());
+        } else {
+            self.linear(&steps, n, i, config.segment_cost());
+        }
+        DescriptionModel {
+            first_state,
+            n_states: self.len() - first_state,
+            lap_states: n,
+            cyclic,
+            group,
+            path: points,
+        }
+    }
+}
+
 impl Model {
     /// Builds the states of `descriptions` (each `(l_i, d)` unit or zero gradients), with
     /// `groups[i]` the confidence group of description `i`.
@@ -280,45 +370,8 @@ impl Model {
         };
         let mut models = Vec::with_capacity(descriptions.len());
         for (i, description) in descriptions.iter().enumerate() {
-            let (l, di) = description.dim();
-            if !(2..=3).contains(&di) || di != d {
-                return Err(Error::shape(
-                    "primitives",
-                    format!("descriptions of shape (l, {d}) with d 2 or 3"),
-                    &[l, di],
-                ));
-            }
-            if l == 0 {
-                return Err(Error::Empty {
-                    name: "primitives",
-                    expected: "descriptions of at least one gradient",
-                });
-            }
-            check_finite("primitives", *description)?;
-            let gradients: Vec<f64> = description.iter().copied().collect();
-            let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
-            let (lap, cyclic) = lap_of(&path, d);
-            let lap_steps = lap.len() / d - 1;
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
-            let n = ((config.state_ratio() * lap_steps as f64).round() as usize).max(2);
-            // a frame may not skip a whole lap: a loop has more states than one frame passes
-            let n = if cyclic { n.max(max_skip + 2) } else { n };
-            let points = resample(&lap, d, n);
-            let steps = unit_steps(&points, d);
-            let first_state = b.len();
-            if cyclic {
-                b.cyclic(&steps, n, config.phases().min(n), i, config.segment_cost());
-            } else {
-                b.linear(&steps, n, i, config.segment_cost());
-            }
-            models.push(DescriptionModel {
-                first_state,
-                n_states: b.len() - first_state,
-                lap_states: n,
-                cyclic,
-                group: groups[i],
-                path: points,
-            });
+            check_description(*description, d)?;
+            models.push(b.description(*description, i, groups[i], config));
         }
         let n_states = b.len();
         let kappa = config.kappa();
@@ -337,6 +390,13 @@ impl Model {
             grad,
             bias,
             stay: b.stay,
+            advance: (0..=max_skip)
+                .map(|m| {
+                    let column = &b.step[(1 + m) * depth - 1];
+                    column.iter().step_by(depth).copied().collect()
+                })
+                .collect(),
+            depth,
             step: b.step,
             entry: b.entry,
             extra: b.extra,

@@ -18,8 +18,10 @@ fn kernel(sigma: f64) -> Vec<f64> {
     weights.into_iter().map(|w| w / total).collect()
 }
 
-/// Gaussian smoothing along time with the edges held (the first and last points repeated);
-/// `sigma <= 0` or fewer than two points returns a copy.
+/// Gaussian smoothing along time, the path continued past its ends by point reflection
+/// (`x(-k) = 2 x(0) - x(k)`), which keeps a movement's direction and speed at its ends
+/// where holding the end point would slow it down; `sigma <= 0` or fewer than two points
+/// returns a copy.
 pub(crate) fn smooth(path: &[f64], d: usize, sigma: f64) -> Vec<f64> {
     let n = path.len() / d;
     if sigma <= 0.0 || n < 2 {
@@ -27,12 +29,34 @@ pub(crate) fn smooth(path: &[f64], d: usize, sigma: f64) -> Vec<f64> {
     }
     let k = kernel(sigma);
     let r = (k.len() - 1) / 2;
+    let last = n - 1;
+    let end = isize::try_from(last).unwrap_or(isize::MAX);
+    let value = |index: isize, c: usize| -> f64 {
+        // reflect as often as needed (a kernel wider than the path)
+        let mut i = index;
+        let mut sign = 1.0;
+        let mut base = 0.0;
+        while i < 0 || i > end {
+            if i < 0 {
+                base += sign * 2.0 * path[c];
+                i = -i;
+            } else {
+                base += sign * 2.0 * path[last * d + c];
+                i = 2 * end - i;
+            }
+            sign = -sign;
+        }
+        #[allow(clippy::cast_sign_loss)] // 0 <= i <= last here
+        let at = i as usize;
+        base + sign * path[at * d + c]
+    };
     let mut out = vec![0.0; path.len()];
     for t in 0..n {
         for (i, w) in k.iter().enumerate() {
-            let src = (t + i).saturating_sub(r).min(n - 1);
+            let src =
+                isize::try_from(t + i).unwrap_or(isize::MAX) - isize::try_from(r).unwrap_or(0);
             for c in 0..d {
-                out[t * d + c] += w * path[src * d + c];
+                out[t * d + c] += w * value(src, c);
             }
         }
     }
@@ -215,10 +239,17 @@ mod tests {
     }
 
     #[test]
-    fn smoothing_keeps_a_straight_line_and_the_ends_held() {
-        let line: Vec<f64> = (0..30).flat_map(|i| [f64::from(i), 0.0]).collect();
-        let out = smooth(&line, 2, 1.5);
-        assert_abs_diff_eq!(out[20], 10.0, epsilon = 1e-12);
-        assert!(out[0] > 0.0 && out[0] < 1.0);
+    fn smoothing_keeps_a_straight_line_to_its_ends() {
+        let line: Vec<f64> = (0..30)
+            .flat_map(|i| [f64::from(i), 0.5 * f64::from(i)])
+            .collect();
+        for (a, b) in smooth(&line, 2, 1.5).iter().zip(&line) {
+            assert_abs_diff_eq!(a, b, epsilon = 1e-12);
+        }
+        // a kernel wider than the path still reflects
+        let short = [0.0, 0.0, 1.0, 1.0, 2.0, 2.0];
+        for (a, b) in smooth(&short, 2, 4.0).iter().zip(&short) {
+            assert_abs_diff_eq!(a, b, epsilon = 1e-12);
+        }
     }
 }

@@ -72,6 +72,10 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pas
     let mut old_b = vec![0usize; pad + states];
     let mut new_v = old_v.clone();
     let mut new_b = old_b.clone();
+    let (depth, skips) = (model.depth, model.advance.len());
+    let positions = states / depth;
+    let mut held_v = vec![BLOCKED; skips + positions];
+    let mut held_b = vec![0usize; skips + positions];
     let mut pass = Pass {
         ended: Vec::with_capacity(n),
         began: Vec::with_capacity(n),
@@ -85,24 +89,17 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pas
             idle_began = t;
         }
         idle += model.idle_cost(g);
-        for s in 0..states {
-            let mut v = old_v[pad + s] + model.stay[s];
-            let mut b = old_b[pad + s];
-            for (m, step) in model.step.iter().enumerate() {
-                let c = old_v[pad + s - 1 - m] + step[s];
-                if c < v {
-                    v = c;
-                    b = old_b[pad + s - 1 - m];
-                }
-            }
-            let e = pool + entry[s];
-            if e < v {
-                v = e;
-                b = t;
-            }
-            new_v[pad + s] = v;
-            new_b[pad + s] = b;
-        }
+        step_positions(
+            model,
+            Frame {
+                t,
+                pool,
+                entry: &entry,
+            },
+            (&old_v, &old_b),
+            (&mut new_v, &mut new_b),
+            (&mut held_v, &mut held_b),
+        );
         for &(from, to, penalty) in &model.extra {
             let c = old_v[pad + from] + penalty;
             if c < new_v[pad + to] {
@@ -110,8 +107,11 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pas
                 new_b[pad + to] = old_b[pad + from];
             }
         }
-        for s in 0..states {
-            new_v[pad + s] += model.cost(g, s);
+        for p in 0..positions {
+            let c = model.cost(g, p * depth);
+            for v in &mut new_v[pad + p * depth..pad + (p + 1) * depth] {
+                *v += c;
+            }
         }
         let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
         if idle < best {
@@ -132,6 +132,65 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pas
         std::mem::swap(&mut old_b, &mut new_b);
     }
     pass
+}
+
+/// The frame being stepped to, as the per-position update needs it.
+struct Frame<'a> {
+    t: usize,
+    pool: f64,
+    entry: &'a [f64],
+}
+
+/// Every state's best predecessor at one frame, before the frame's cost and the
+/// cross-chain edges: the cheapest state of each position (ties to the longest held, as the
+/// edges of `Model::graph` are ordered), then each position's first state from those (an
+/// advance, a skip or an entry), and each later state from the one before it (a stay).
+#[allow(clippy::type_complexity)] // value and segment-start buffers, read and written in pairs
+fn step_positions(
+    model: &Model,
+    frame: Frame<'_>,
+    (old_v, old_b): (&[f64], &[usize]),
+    (new_v, new_b): (&mut [f64], &mut [usize]),
+    (held_v, held_b): (&mut [f64], &mut [usize]),
+) {
+    let pad = model.step.len();
+    let (depth, skips) = (model.depth, model.advance.len());
+    let positions = model.n_states / depth;
+    let stay = &model.step[0];
+    for p in 0..positions {
+        let base = pad + p * depth;
+        let (mut v, mut b) = (old_v[base + depth - 1], old_b[base + depth - 1]);
+        for r in (0..depth - 1).rev() {
+            if old_v[base + r] < v {
+                v = old_v[base + r];
+                b = old_b[base + r];
+            }
+        }
+        held_v[skips + p] = v;
+        held_b[skips + p] = b;
+    }
+    for p in 0..positions {
+        let (mut v, mut b) = (BLOCKED, 0);
+        for (m, advance) in model.advance.iter().enumerate() {
+            let c = held_v[skips + p - 1 - m] + advance[p];
+            if c < v {
+                v = c;
+                b = held_b[skips + p - 1 - m];
+            }
+        }
+        let s = p * depth;
+        let e = frame.pool + frame.entry[s];
+        if e < v {
+            v = e;
+            b = frame.t;
+        }
+        new_v[pad + s] = v;
+        new_b[pad + s] = b;
+        for r in 1..depth {
+            new_v[pad + s + r] = old_v[pad + s + r - 1] + stay[s + r];
+            new_b[pad + s + r] = old_b[pad + s + r - 1];
+        }
+    }
 }
 
 /// The explanation the pass found, in frame order; consecutive unexplained frames and
