@@ -8,7 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from primimit import ParameterError, PrimitiveSet, SegmentRow, ShapeError, TrackingFormatError
+from primimit import (
+    ParameterError,
+    PrimitiveSet,
+    PrimitiveSetError,
+    SegmentRow,
+    ShapeError,
+    TrackingFormatError,
+)
 
 PATH = np.column_stack(
     [np.r_[np.arange(15.0), np.full(15, 14.0)], np.r_[np.zeros(15), -np.arange(1.0, 16.0)]]
@@ -96,9 +103,12 @@ def test_load_refuses_malformed_files(tmp_path: Path, mutate: object, pattern: s
     mutate(doc)  # type: ignore[operator]
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(TrackingFormatError, match=pattern) as info:
+    with pytest.raises(PrimitiveSetError, match=pattern) as info:
         PrimitiveSet.load(path)
     assert str(path) in str(info.value)
+    # a primitive set is not tracking: the class says which kind of file was wrong
+    assert not isinstance(info.value, TrackingFormatError)
+    assert isinstance(info.value, ValueError)
 
 
 @pytest.mark.parametrize("value", ["0.5", True, "nan"])
@@ -109,7 +119,7 @@ def test_load_refuses_gradients_that_are_not_json_numbers(tmp_path: Path, value:
     doc["primitives"][3]["gradients"][2][0] = value
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(TrackingFormatError) as info:
+    with pytest.raises(PrimitiveSetError) as info:
         PrimitiveSet.load(path)
     assert str(info.value) == (
         f"primitives[3].gradients[2][0]: expected a number or null, got {value!r}: {path}"

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ._json_fields import Field, Malformed
-from .errors import ParameterError, ShapeError, TrackingFormatError
+from .errors import ParameterError, PrimitiveSetError, ShapeError
 from .io._common import load_json
 from .primitives import FORMAT, FORMAT_VERSION, Primitive, PrimitiveSet
 
@@ -70,8 +70,8 @@ def check_gradients(doc: Field) -> None:
 def from_dict(doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
     """Validate and build a set from the JSON document of the file format."""
 
-    def fail(what: str) -> TrackingFormatError:
-        return TrackingFormatError(f"{what}: {source}")
+    def fail(what: str) -> PrimitiveSetError:
+        return PrimitiveSetError(f"{what}: {source}")
 
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise fail(f'expected "format": "{FORMAT}"')

@@ -38,7 +38,7 @@ from ._motion_results import (
 from ._primitive_files import check_gradients
 from ._results_json import _finite
 from ._sweep_results import SWEEP_METRICS, NoiseSweep, SweepLevel
-from .errors import TrackingFormatError
+from .errors import PrimitiveSetError, TrackingFormatError
 from .primitives import PrimitiveSet
 
 __all__ = [
@@ -151,7 +151,7 @@ class ExperimentResults:
             check_gradients(primitives)  # the key path in the results file
             try:
                 primitive_set = PrimitiveSet.from_dict(primitives.value, source="")
-            except TrackingFormatError as exc:  # "<what>: <source>", with an empty source
+            except PrimitiveSetError as exc:  # "<what>: <source>", with an empty source
                 raise Malformed(f"{primitives.path}: {str(exc).removesuffix(': ')}") from None
             return cls(
                 version=version,

@@ -37,6 +37,7 @@ from ._cli_input import (
     reconstruction_options,
     truth_on_stream_frames,
 )
+from ._cli_paths import check_paths
 from ._fileio import write_atomic
 from ._imitate import cmd_imitate
 from ._results_json import _finite
@@ -44,10 +45,14 @@ from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, Classification
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
+from .io import guess_format
 from .matching import MATCH_MODES, match
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
+
+LABELLED_FORMATS = ("synth", "kinect", "table")
+"""The formats whose files may carry ground truth or time tags; any other needs ``--truth``."""
 
 SEGMENT_COLUMNS = (
     "arm",
@@ -301,11 +306,19 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from .primitives import _read_table
     from .reconstruction import reconstruct_segments
 
+    # everything but the recording first: a video's pose estimation takes seconds
+    rows = list(_read_table(Path(args.truth))) if args.truth else None
+    kind = args.format or guess_format(args.trajectory)
+    if rows is None and kind not in LABELLED_FORMATS:
+        raise ParameterError(
+            f"--truth: expected a segment table, got none (a file of format {kind} carries "
+            f"no ground truth): {args.trajectory}"
+        )
     primitives = load_primitives(args.primitives)
     streams = read_streams(args, primitives)
     truth, note = list(streams.truth), ""
-    if args.truth:
-        truth, note = truth_on_stream_frames(list(_read_table(Path(args.truth))), streams)
+    if rows is not None:
+        truth, note = truth_on_stream_frames(rows, streams)
     if not truth:
         raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
     result = evaluate_motion(
@@ -381,7 +394,7 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0, help="performer seed (default 0)")
     demo.add_argument("--quiet", action="store_true", help="no progress display")
     common(demo)
-    demo.set_defaults(run=cmd_demo)
+    demo.set_defaults(run=cmd_demo, paths={"--out": "folder"})
 
     rep = sub.add_parser("report", help="write the HTML report from a saved results.json")
     rep.add_argument("results", help="results.json written by `primimit demo`")
@@ -389,7 +402,7 @@ def _parser() -> argparse.ArgumentParser:
         "--out", default="primimit-report", help="output folder (default: %(default)s)"
     )
     rep.add_argument("--quiet", action="store_true", help="no progress display")
-    rep.set_defaults(run=cmd_report)
+    rep.set_defaults(run=cmd_report, paths={"results": "input", "--out": "folder"})
 
     im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
@@ -417,7 +430,7 @@ def _parser() -> argparse.ArgumentParser:
         help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
     )
     common(im)
-    im.set_defaults(run=cmd_imitate)
+    im.set_defaults(run=cmd_imitate, paths={"--primitives": "input", "--out": "folder"})
 
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
     ev.add_argument("trajectory", help="tracking or motion file")
@@ -425,7 +438,9 @@ def _parser() -> argparse.ArgumentParser:
     input_options(ev)
     ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
     common(ev)
-    ev.set_defaults(run=cmd_evaluate)
+    ev.set_defaults(
+        run=cmd_evaluate, paths={"--primitives": "input", "--truth": "input", "--json": "file"}
+    )
 
     cls = sub.add_parser("classify", help="classify the hand movement in a tracking file")
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
@@ -438,7 +453,9 @@ def _parser() -> argparse.ArgumentParser:
         "--csv", help="write the segment table as CSV here (segments only, no idle runs)"
     )
     common(cls)
-    cls.set_defaults(run=cmd_classify)
+    cls.set_defaults(
+        run=cmd_classify, paths={"--primitives": "input", "--json": "file", "--csv": "file"}
+    )
 
     mt = sub.add_parser("match", help="label a pre-cut gesture by its closest description")
     mt.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
@@ -458,7 +475,7 @@ def _parser() -> argparse.ArgumentParser:
         help="Eq. 3 after resampling (default), banded DTW over the chance level "
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
-    mt.set_defaults(run=cmd_match)
+    mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
     return parser
 
 
@@ -470,6 +487,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _warning_line(args, warnings.showwarning)
+            check_paths(args)  # before the work: a bad --out must not cost a simulation
             return run(args)
     except PrimimitError as exc:
         if args.debug:

@@ -9,6 +9,7 @@ The tree::
     ├── ShapeError(PrimimitError, ValueError)         wrong ndim, shape or length
     ├── ParameterError(PrimimitError, ValueError)     a value out of its range or non-finite
     ├── TrackingFormatError(PrimimitError, ValueError) an unreadable or malformed input file
+    ├── PrimitiveSetError(PrimimitError, ValueError)  a primitive-set file of wrong content
     ├── NotFittedError(PrimimitError, AttributeError) a learned attribute used before ``fit``
     └── SimulationError(PrimimitError, RuntimeError)  the torso simulation diverged
 
@@ -22,6 +23,7 @@ __all__ = [
     "ParameterError",
     "PrimimitError",
     "PrimimitWarning",
+    "PrimitiveSetError",
     "ShapeError",
     "SimulationError",
     "TrackingFormatError",
@@ -41,7 +43,16 @@ class ParameterError(PrimimitError, ValueError):
 
 
 class TrackingFormatError(PrimimitError, ValueError):
-    """A tracking, motion or primitive-set file cannot be read; the message names file and line."""
+    """A tracking or motion file cannot be read; the message names file and line."""
+
+
+class PrimitiveSetError(PrimimitError, ValueError):
+    """A primitive-set file's content is malformed (a wrong type, shape or field).
+
+    A primitive set is not tracking, so this is not a `TrackingFormatError`; a file that is
+    not JSON at all still raises that, from the JSON reader. The message names the field
+    (``primitives[3].gradients[2][0]``) and the file.
+    """
 
 
 class NotFittedError(PrimimitError, AttributeError):

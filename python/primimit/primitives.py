@@ -472,10 +472,11 @@ class PrimitiveSet:
         Raises
         ------
         TrackingFormatError
-            Unreadable, too large, not JSON, wrong format or version, or a malformed
-            description (the message names the file, and the line, the description or
-            the key path: a gradient that is not a JSON number, ``"0.5"`` or ``true``,
-            is named as ``primitives[3].gradients[2][0]``).
+            Unreadable, too large or not JSON (the message names the file and the line).
+        PrimitiveSetError
+            Wrong format or version, or a malformed description (the message names the
+            file and the description or the key path: a gradient that is not a JSON
+            number, ``"0.5"`` or ``true``, is named as ``primitives[3].gradients[2][0]``).
         """
         from ._primitive_files import load
 
@@ -487,7 +488,7 @@ class PrimitiveSet:
 
         Raises
         ------
-        TrackingFormatError
+        PrimitiveSetError
             As :meth:`load`, naming ``source``.
         """
         from ._primitive_files import from_dict
