@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 from collections.abc import Mapping
 from pathlib import Path
@@ -11,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from primimit.cli import Progress, main
+from primimit.cli import main
 
 ARM_JOINTS = ("left_shoulder", "right_shoulder", "left_wrist", "right_wrist")
 
@@ -355,25 +354,3 @@ def test_demo_table_gives_both_arms_robot_rms(capsys: pytest.CaptureFixture[str]
     header, *rows = capsys.readouterr().out.splitlines()[1:]
     assert header.endswith("robot RMS cm L/R")
     assert rows[-1].split()[0] == "egyptian" and rows[-1].endswith("1.00/2.00")
-
-
-class _Terminal(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
-def test_progress_redraws_a_bar_on_a_terminal_and_writes_lines_elsewhere() -> None:
-    # a log file or a pipe gets one line per step, not a bar redrawn by carriage returns
-    for stream, interactive in ((_Terminal(), True), (io.StringIO(), False)):
-        progress = Progress(quiet=False, stream=stream)
-        for done in (1, 2):
-            progress.update(f"step {done}", done, 2)
-        progress.finish()
-        text = stream.getvalue()
-        assert ("\r" in text) is interactive
-        if not interactive:
-            lines = text.splitlines()
-            assert [line.split(" (")[0] for line in lines] == ["1/2 step 1", "2/2 step 2"]
-    quiet = io.StringIO()
-    Progress(quiet=True, stream=quiet).update("step", 1, 1)
-    assert quiet.getvalue() == ""

@@ -15,6 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ._cli_progress import Progress
 from .classification import MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .io import guess_format
@@ -72,6 +73,9 @@ def input_options(p: argparse.ArgumentParser) -> None:
         "--length-unit",
         help=f"a BVH file's length unit ({', '.join(LENGTH_UNITS)} or metres per unit; "
         "default: guessed from the skeleton)",
+    )
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar (none is drawn off a terminal)"
     )
 
 
@@ -270,10 +274,14 @@ def load_primitives(path: str | None) -> PrimitiveSet:
 
 
 def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
+    """The recording's end-point streams, with a progress bar over a video's frames."""
     # a 3D recording is projected to the front plane unless the set itself is 3D
     projection = args.projection or ("3d" if primitives.n_dims == 3 else "frontal")
     kind = args.format or guess_format(args.trajectory)
     options = reader_options(args, kind)
+    progress = Progress(quiet=args.quiet or kind != "video")
+    if progress.enabled:
+        options["progress"] = progress.update
     joints = None
     if args.joints is not None:
         # the reader's own hand check knows only the names primimit knows; attention then
@@ -281,9 +289,12 @@ def read_streams(args: argparse.Namespace, primitives: PrimitiveSet) -> Streams:
         joints = _joints(args.joints)
         if kind != "synth":  # a synthetic motion file takes no options: its error says so
             options["require_hands"] = False
-    streams = streams_from_file(
-        args.trajectory, format=kind, projection=projection, joints=joints, **options
-    )
+    try:
+        streams = streams_from_file(
+            args.trajectory, format=kind, projection=projection, joints=joints, **options
+        )
+    finally:
+        progress.finish()
     n_dims = next(iter(streams.endpoints.values())).shape[1]
     if n_dims != primitives.n_dims:
         # said in the command's terms: the library's message names its `trajectory`

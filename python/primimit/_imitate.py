@@ -12,8 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from ._cli_input import basic_step, classify_streams, load_primitives, read_streams
+from ._cli_progress import Progress
 from ._fileio import write_atomic
 from .errors import ParameterError
+
+# the steps the progress bar counts: read, classify and reconstruct, simulate, write
+_STEPS = 4
 
 
 def cmd_imitate(args: argparse.Namespace) -> int:
@@ -26,8 +30,10 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     from .reconstruction import reconstruct
     from .retarget import RobotProportions, retarget
 
+    progress = Progress(quiet=args.quiet)
     primitives = load_primitives(args.primitives)
     streams = read_streams(args, primitives)
+    progress.update("classifying, reconstructing", 1, _STEPS)
     results = classify_streams(streams, primitives, args)
     paths = {
         arm: reconstruct(
@@ -62,9 +68,16 @@ def cmd_imitate(args: argparse.Namespace) -> int:
         if streams.elbows
         else None
     )
-    imitation = actuate(
-        via, fps=streams.fps, torso=torso, elbows=elbows if args.follow_elbows else None
+    seconds = next(iter(via.values())).shape[0] / streams.fps
+    imitation = progress.wait(
+        f"simulating {seconds:.1f} s of motion",
+        3,
+        _STEPS,
+        lambda: actuate(
+            via, fps=streams.fps, torso=torso, elbows=elbows if args.follow_elbows else None
+        ),
     )
+    progress.update("writing files and figures", 3, _STEPS)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_joint_csv(imitation, out / "joint_angles.csv")
@@ -102,6 +115,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     }
     write_atomic(out / "imitation.json", _strict_json(summary))
     save_figures(out, streams, results, paths, args.reconstruction, imitation, via)
+    progress.finish()
     print(_table(results))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
     print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")

@@ -16,7 +16,6 @@ import io as _io
 import json
 import os
 import sys
-import time
 import warnings
 from collections.abc import Callable, Sequence
 from functools import partial
@@ -38,6 +37,7 @@ from ._cli_input import (
     truth_on_stream_frames,
 )
 from ._cli_paths import check_paths
+from ._cli_progress import Progress
 from ._fileio import write_atomic
 from ._imitate import cmd_imitate
 from ._results_json import _finite
@@ -67,39 +67,6 @@ SEGMENT_COLUMNS = (
     "weight",
     "valid",
 )
-
-
-class Progress:
-    """Progress on stderr for long steps, silenced by ``--quiet``.
-
-    ``update`` is the ``progress(message, done, total)`` callback the library accepts. On a
-    terminal it redraws one bar; on anything else (a log file, a pipe, CI) it writes one
-    plain line per step, so a log does not fill with carriage returns.
-    """
-
-    def __init__(self, *, quiet: bool, stream: TextIO | None = None) -> None:
-        self.quiet = quiet
-        self.stream = stream or sys.stderr
-        isatty = getattr(self.stream, "isatty", None)
-        self.interactive = bool(isatty()) if callable(isatty) else False
-        self.started = time.perf_counter()
-        self.shown = False
-
-    def update(self, message: str, done: int, total: int) -> None:
-        if self.quiet:
-            return
-        elapsed = time.perf_counter() - self.started
-        if not self.interactive:
-            print(f"{done}/{total} {message} ({elapsed:.1f} s)", file=self.stream, flush=True)
-            return
-        filled = 20 * done // max(total, 1)
-        line = f"[{'#' * filled:<20}] {done}/{total} {message[:40]:<40} {elapsed:6.1f} s"
-        print(f"\r{line}", end="", file=self.stream, flush=True)
-        self.shown = True
-
-    def finish(self) -> None:
-        if self.shown and not self.quiet:
-            print(file=self.stream, flush=True)
 
 
 def _segment_csv(results: dict[str, Classification]) -> str:
@@ -488,7 +455,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = _warning_line(args, warnings.showwarning)
             check_paths(args)  # before the work: a bad --out must not cost a simulation
-            return run(args)
+            try:
+                return run(args)
+            finally:
+                Progress.finish_all()
     except PrimimitError as exc:
         if args.debug:
             raise
@@ -524,7 +494,7 @@ def _warning_line(args: argparse.Namespace, show: Callable[..., None]) -> Callab
     ) -> None:
         if issubclass(category, PrimimitWarning):
             line = in_command_terms(str(message), args, category)
-            print(f"primimit {args.command}: warning: {line}", file=file or sys.stderr)
+            Progress.print_line(f"primimit {args.command}: warning: {line}", file)
         else:
             show(message, category, filename, lineno, file, line)
 

@@ -13,14 +13,24 @@ depth ``z`` dropped, NaN in frames without a detection. Frame ``i`` is at ``i / 
 ``fps`` being the container's nominal rate: containers round their own presentation times
 to the millisecond (the Matroska clip in ``data/video/`` steps 34, 33, 33 ms), and every
 decoded frame is kept, so the nominal grid is the better clock.
+
+MediaPipe's native code logs to file descriptor 2 (``INFO: Created TensorFlow Lite XNNPACK
+delegate``, ``W0000 ... inference_feedback_manager.cc``), below Python and regardless of
+``GLOG_minloglevel`` or ``TF_CPP_MIN_LOG_LEVEL`` in this release; those are set before the
+import all the same, and `_native_log_silenced` points descriptor 2 at the null device while
+the tracker exists, with ``sys.stderr`` on a copy of the old descriptor so that Python's own
+messages and progress bars still reach the user.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import math
 import os
+import sys
 import warnings
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -59,7 +69,36 @@ def _import(name: str) -> ModuleType:
 
 
 def _import_mediapipe() -> ModuleType:
+    # the native loggers read these at load time; a user's own setting wins
+    os.environ.setdefault("GLOG_minloglevel", "2")
+    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
     return _import("mediapipe")
+
+
+@contextlib.contextmanager
+def _native_log_silenced() -> Iterator[None]:
+    """Descriptor 2 to the null device, ``sys.stderr`` to a copy of the old descriptor."""
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no descriptor 2 to redirect
+        yield
+        return
+    python_stderr = sys.stderr
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+        with os.fdopen(os.dup(saved), "w", buffering=1, encoding="utf-8") as copy:
+            sys.stderr = copy
+            try:
+                yield
+            finally:
+                copy.flush()
+                sys.stderr = python_stderr
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _open(cv2: Any, path: Path) -> tuple[Any, float | None, tuple[int, int]]:
@@ -83,8 +122,11 @@ def _track(
     path: Path,
     n_landmarks: int,
     max_frames: int | None,
+    progress: Callable[[str, int, int], None] | None = None,
 ) -> tuple[list[np.ndarray], tuple[int, int] | None]:
     """Decode frames in order and run the pose tracker on each; rows are (n_landmarks, 3)."""
+    total = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))  # the container's count, may be 0
+    total = min(total, max_frames) if max_frames is not None and total > 0 else total
     rows: list[np.ndarray] = []
     size: tuple[int, int] | None = None
     missing = np.full((n_landmarks, 3), np.nan)
@@ -103,6 +145,8 @@ def _track(
             )
         check_values((len(rows) + 1) * n_landmarks * 3, path, f"frame {len(rows)}")
         result = pose.process(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB))
+        if progress is not None:  # between native calls, never inside one
+            progress("pose estimation", len(rows) + 1, max(total, len(rows) + 1))
         if result.pose_landmarks is None:
             rows.append(missing)
             continue
@@ -124,6 +168,7 @@ def read_video(
     smooth_landmarks: bool = True,
     max_frames: int | None = None,
     require_hands: bool = True,
+    progress: Callable[[str, int, int], None] | None = None,
 ) -> Tracking:
     r"""Track the upper body in a video with MediaPipe Pose.
 
@@ -154,6 +199,9 @@ def read_video(
         Stop after this many frames (default: the whole video).
     require_hands : bool
         Refuse a video in which neither wrist is ever detected (default True).
+    progress : callable, optional
+        ``progress(message, done, total)``, called after each frame (``total`` is the
+        container's frame count, or the frames so far where it states none).
 
     Returns
     -------
@@ -208,7 +256,7 @@ def read_video(
     n_landmarks = _LANDMARK_SETS[landmarks]
     capture, container_rate, size = _open(cv2, path)
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _native_log_silenced():
             # protobuf 4 deprecates an API mediapipe 0.10.14 calls on every frame; the
             # warning is about mediapipe's code, not the user's, and would fail -W error runs.
             warnings.filterwarnings("ignore", "SymbolDatabase.GetPrototype", UserWarning)
@@ -219,7 +267,9 @@ def read_video(
                 min_detection_confidence=float(min_detection_confidence),
                 min_tracking_confidence=float(min_tracking_confidence),
             ) as pose:
-                rows, decoded_size = _track(cv2, capture, pose, path, n_landmarks, max_frames)
+                rows, decoded_size = _track(
+                    cv2, capture, pose, path, n_landmarks, max_frames, progress
+                )
     finally:
         capture.release()
     if not rows:
