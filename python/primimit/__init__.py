@@ -9,10 +9,6 @@ Classification for Humanoid Imitation", with a Rust core. The pipeline::
 See the README for a quickstart and DESIGN.md for how each equation is read.
 """
 
-from __future__ import annotations
-
-from importlib.metadata import PackageNotFoundError, version
-
 from . import evaluate, experiment, io, pipeline, plot, report, synth
 from .actuation import Imitation, ImpedanceGains, Torso, actuate
 from .attention import Attention, attend
@@ -47,10 +43,19 @@ from .reconstruction import (
 )
 from .retarget import PerformerProportions, RobotProportions, retarget
 
-try:
-    __version__ = version("primimit")
-except PackageNotFoundError:  # running from a source tree without an install
-    __version__ = "0.0.0"
+
+def _installed_version() -> str:
+    # importlib's names imported here, not at the top: the namespace is exactly the package's
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("primimit")
+    except PackageNotFoundError:  # running from a source tree without an install
+        return "0.0.0"
+
+
+__version__ = _installed_version()
+del _installed_version
 
 __all__ = [
     "DEFAULT_THRESHOLD",

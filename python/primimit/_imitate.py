@@ -109,6 +109,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             zip(imitation.joint_names, imitation.max_abs_torque.tolist(), strict=True)
         ),
         "clipped_steps": imitation.clipped_steps,
+        "started_from": imitation.started_from,
         "upper_arm_error_deg": (
             upper_arm_error(imitation, elbows, torso=torso) if elbows is not None else None
         ),

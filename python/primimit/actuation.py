@@ -132,6 +132,10 @@ class Imitation:
         The via-points' rate.
     dt_s : float
         The physics step.
+    started_from : {"home", "current"}
+        The torso state the rollout started from: ``"home"``, the torso's initial state
+        (:meth:`Torso.reset`; the default, so that the same call gives the same result), or
+        ``"current"``, where the torso was (``actuate(..., from_current=True)``).
     """
 
     times: FloatArray
@@ -150,6 +154,7 @@ class Imitation:
     n_steps: int
     fps: float
     dt_s: float
+    started_from: str
 
 
 class Torso:
@@ -336,6 +341,7 @@ def actuate(
     record: str = "frame",
     rms_after_s: float = 0.0,
     elbows: Mapping[str, ArrayLike] | None = None,
+    from_current: bool = False,
 ) -> Imitation:
     """Make the torso's hands follow via-points under Cartesian impedance control.
 
@@ -354,7 +360,8 @@ def actuate(
     fps : float
         The via-points' rate, frames per second.
     torso : Torso, optional
-        The robot; a default adult torso if omitted. Its state is changed.
+        The robot; a default adult torso if omitted. It is reset to its initial state
+        (:meth:`Torso.reset`) first unless ``from_current``; its state is changed.
     gains : ImpedanceGains, optional
         Controller gains; the measured defaults if omitted.
     dt_s : float, default 0.001
@@ -371,6 +378,10 @@ def actuate(
         (inverse kinematics, each frame starting from the last), instead of the paper's
         constant posture; the hand task is unchanged. NaN rows are gaps: the last elbow
         target's direction holds (before the first one, the paper's posture).
+    from_current : bool, default False
+        Start from the torso's current state (where a previous rollout or
+        :meth:`Torso.set_state` left it) instead of its initial state; either way
+        ``Imitation.started_from`` says which.
 
     Returns
     -------
@@ -417,6 +428,8 @@ def actuate(
                 f" got {targets['left'].shape}"
             )
     robot = torso if torso is not None else Torso()
+    if not from_current:  # a batch call must not depend on what ran before it
+        robot.reset()
     g = gains if gains is not None else ImpedanceGains()
     out = robot._sim.rollout(
         arrays["left"],
@@ -459,4 +472,5 @@ def actuate(
         n_steps=int(out["n_steps"]),
         fps=rate,
         dt_s=step,
+        started_from="current" if from_current else "home",
     )

@@ -24,6 +24,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from . import __version__
 from ._cli_input import (
     arms_option,
     basic_step,
@@ -341,6 +342,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Primitive-based movement classification and humanoid imitation.",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument("--version", action="version", version=f"primimit {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     def common(p: argparse.ArgumentParser) -> None:
@@ -443,6 +445,11 @@ def _parser() -> argparse.ArgumentParser:
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
+    for command in sub.choices.values():
+        # after the command too; SUPPRESS: a command without it keeps the main parser's value
+        command.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks"
+        )
     return parser
 
 
