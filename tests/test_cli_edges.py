@@ -2,35 +2,23 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import primimit
-
-
-def _run(cwd: Path, *argv: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "primimit", *argv],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+from command import run_primimit
 
 
 def test_version_prints_the_package_version(tmp_path: Path) -> None:
-    run = _run(tmp_path, "--version")
+    run = run_primimit(tmp_path, "--version")
     assert run.returncode == 0, run.stderr
     assert run.stdout == f"primimit {primimit.__version__}\n"
 
 
 def test_debug_works_after_the_command_too(tmp_path: Path) -> None:
     for argv in (["--debug", "classify", "missing.csv"], ["classify", "missing.csv", "--debug"]):
-        run = _run(tmp_path, *argv)
+        run = run_primimit(tmp_path, *argv)
         assert run.returncode == 1
         assert "Traceback" in run.stderr and "TrackingFormatError" in run.stderr, argv
-    run = _run(tmp_path, "classify", "missing.csv")
+    run = run_primimit(tmp_path, "classify", "missing.csv")
     assert run.returncode == 1 and "Traceback" not in run.stderr
     assert run.stderr.count("\n") == 1

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from command import run_primimit
 
 # A read-only file system, faked for root (who writes through a chmod): os.access answers
 # for the folder as the kernel does on a read-only mount, then the command runs as usual.
@@ -20,12 +21,9 @@ _READ_ONLY = (
 
 
 def _run(cwd: Path, *argv: str, read_only: Path | None = None) -> subprocess.CompletedProcess[str]:
-    command = [sys.executable, "-m", "primimit", *argv]
     if read_only is not None and os.geteuid() == 0:
-        command = [sys.executable, "-c", _READ_ONLY, str(read_only), *argv]
-    return subprocess.run(
-        command, cwd=cwd, capture_output=True, text=True, timeout=120, check=False
-    )
+        return run_primimit(cwd, str(read_only), *argv, launcher=("-c", _READ_ONLY))
+    return run_primimit(cwd, *argv)
 
 
 def _refused(run: subprocess.CompletedProcess[str], command: str, message: str) -> None:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from command import run_primimit
 from primimit._cli_progress import Progress
 
 NATIVE_LINES = (
@@ -139,15 +140,7 @@ def test_video_input_draws_progress_on_a_terminal_without_mediapipes_log(
 def test_off_a_terminal_nothing_is_drawn_and_mediapipe_says_nothing(
     tmp_path: Path, fakes: dict[str, str]
 ) -> None:
-    run = subprocess.run(
-        [sys.executable, "-m", "primimit", "classify", "clip.mp4"],
-        cwd=tmp_path,
-        env=fakes,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    run = run_primimit(tmp_path, "classify", "clip.mp4", env=fakes)
     assert run.returncode == 0, run.stderr
     assert run.stderr == ""  # no bar, no MediaPipe lines: a log stays clean
     assert "arm" in run.stdout.splitlines()[0]

@@ -288,8 +288,14 @@ def test_classify_json_relates_the_frames_to_the_recording(tmp_path: Path) -> No
     doc = json.loads(out.read_text())
     tags = doc["annotations"]
     assert len(tags) == 10 and tags[0]["label"] == "G5  Wind it up"
-    for tag in tags:  # each action point at its frame's time
-        assert doc["timestamps_s"][tag["frame"]] == pytest.approx(tag["time_s"], abs=0.02)
+    for tag in tags:  # each action point at its stream frame's time
+        assert doc["timestamps_s"][tag["stream_frame"]] == pytest.approx(tag["time_s"], abs=0.02)
+    # and numbered as the file's rows, as read_tracking numbers them (was 86, the stream's)
+    from primimit import read_tracking
+
+    rows = [a.frame for a in read_tracking(take).annotations]
+    assert [tag["frame"] for tag in tags] == rows and rows[0] == 102
+    assert doc["file_rows"][tags[0]["stream_frame"]] in (101, 102, 103)
 
 
 def test_evaluate_scores_a_recordings_basic_reconstruction_at_its_own_speed(

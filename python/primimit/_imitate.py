@@ -14,6 +14,7 @@ import numpy as np
 from ._cli_input import basic_step, classify_streams, load_primitives, read_streams
 from ._cli_progress import Progress
 from ._fileio import write_atomic
+from ._recording_frames import FrameMap
 from .errors import ParameterError
 
 # the steps the progress bar counts: read, classify and reconstruct, simulate, write
@@ -117,7 +118,7 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     write_atomic(out / "imitation.json", _strict_json(summary))
     save_figures(out, streams, results, paths, args.reconstruction, imitation, via)
     progress.finish()
-    print(_table(results))
+    print(_table(results, FrameMap(streams)))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
     print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")
     return 0

@@ -18,16 +18,15 @@ import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from functools import partial
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
 from . import __version__
+from ._cli_evaluate import cmd_evaluate
 from ._cli_input import (
     arms_option,
-    basic_step,
     classifier_option,
     classify_streams,
     in_command_terms,
@@ -35,25 +34,21 @@ from ._cli_input import (
     load_primitives,
     read_streams,
     reconstruction_options,
-    truth_on_stream_frames,
 )
 from ._cli_paths import check_paths
 from ._cli_progress import Progress
 from ._fileio import write_atomic
 from ._imitate import cmd_imitate
+from ._recording_frames import FrameMap
 from ._results_json import _finite
 from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD, Classification
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
-from .io import guess_format
 from .matching import MATCH_MODES, match
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
-
-LABELLED_FORMATS = ("synth", "kinect", "table")
-"""The formats whose files may carry ground truth or time tags; any other needs ``--truth``."""
 
 SEGMENT_COLUMNS = (
     "arm",
@@ -81,16 +76,16 @@ def _segment_csv(results: dict[str, Classification]) -> str:
     return buffer.getvalue()
 
 
-def _table(results: dict[str, Classification]) -> str:
-    """The valid segments and, in calibrated mode, the idle runs (no weight), by frame."""
+def _table(results: dict[str, Classification], frames: FrameMap) -> str:
+    """The valid segments and, in calibrated mode, the idle runs (no weight), by file row."""
     lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
     for arm, c in results.items():
         rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
         rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
         for first, last, name, kind, weight in sorted(rows, key=lambda r: r[:2]):
-            frames = f"{first}-{last}"
-            lines.append(f"{arm:<6}{frames:>12}  {name:<22}{kind:<8}{weight:>12}")
-    return "\n".join(lines)
+            span = f"{frames.row(first)}-{frames.row(last)}"
+            lines.append(f"{arm:<6}{span:>12}  {name:<22}{kind:<8}{weight:>12}")
+    return "\n".join([*lines, frames.note()] if frames.note() else lines)
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
@@ -105,22 +100,32 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "endpoint": streams.endpoint_joints,
             "streams": {arm: c.to_dict(signals=True) for arm, c in results.items()},
         }
+        frames = FrameMap(streams)
         if streams.timestamps_s is not None:  # a recording: its frames' times and tags
             doc["timestamps_s"] = streams.timestamps_s.tolist()
+            # the file's row of each stream frame: the signals and segments are on the
+            # streams' frames, the table and the tags on the file's rows
+            doc["file_rows"] = frames.to_rows(np.arange(frames.n_frames)).tolist()
             doc["annotations"] = [
-                {"frame": a.frame, "time_s": a.time_s, "label": a.label, "kind": a.kind}
+                {
+                    "frame": a.frame if frames.identity else frames.row_of_time(a.time_s),
+                    "stream_frame": a.frame,
+                    "time_s": a.time_s,
+                    "label": a.label,
+                    "kind": a.kind,
+                }
                 for a in streams.annotations
             ]
         write_atomic(args.json, _strict_json(doc))
     if args.csv:
         write_atomic(args.csv, _segment_csv(results))
     # after the files: a reader that stops early (`| head`) must not cost them
-    print(_table(results))
+    print(_table(results, FrameMap(streams)))
     return 0
 
 
 def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
-    """``FIRST-LAST`` (inclusive, as the classify table prints them), or every frame."""
+    """``FIRST-LAST`` file rows (inclusive, as the classify table prints them), or all."""
     if text is None:
         return 0, n_frames - 1
     first, sep, last = text.partition("-")
@@ -137,16 +142,17 @@ def _frame_range(text: str | None, n_frames: int) -> tuple[int, int]:
 def cmd_match(args: argparse.Namespace) -> int:
     primitives = load_primitives(args.primitives)
     streams = read_streams(args, primitives)
-    n_frames = next(iter(streams.endpoints.values())).shape[0]
-    first, last = _frame_range(args.frames, n_frames)
+    frames = FrameMap(streams)
+    rows = _frame_range(args.frames, frames.n_rows)
+    first, last = (int(f) for f in frames.to_frames(rows))
     found = {}
     for arm, stream in streams.endpoints.items():
         piece = stream[first : last + 1]
         untracked = np.flatnonzero(~np.isfinite(piece).all(axis=1))
         if untracked.size:
             raise ParameterError(
-                f"{arm} hand: untracked at frame {first + int(untracked[0])}, a gap the "
-                f"cleaning could not fill; cut around it with --frames: {streams.source}"
+                f"{arm} hand: untracked at frame {frames.row(first + int(untracked[0]))}, a "
+                f"gap the cleaning could not fill; cut around it with --frames: {streams.source}"
             )
         own = arm if args.arms == "same" else None
         found[arm] = match(piece, primitives, length=args.length, arm=own, mode=args.classifier)
@@ -154,7 +160,8 @@ def cmd_match(args: argparse.Namespace) -> int:
         doc = {
             "source": streams.source,
             "endpoint": streams.endpoint_joints,
-            "frames": [first, last],
+            "frames": list(rows),
+            "stream_frames": [first, last],
             "mode": args.classifier,
             "length": args.length,
             "streams": {
@@ -173,7 +180,7 @@ def cmd_match(args: argparse.Namespace) -> int:
         order = [int(i) for i in np.argsort(m.distances, kind="stable")[:3]]
         rest = ", ".join(f"{primitives.names[i]} {m.distances[i]:.3g}" for i in order[1:])
         print(
-            f"{arm:<7}{f'{first}-{last}':>12}  {m.name:<22}{m.kind:<8}"
+            f"{arm:<7}{f'{rows[0]}-{rows[1]}':>12}  {m.name:<22}{m.kind:<8}"
             f"{m.distances[m.index]:>10.3g}  {rest}"
         )
     return 0
@@ -269,73 +276,6 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_evaluate(args: argparse.Namespace) -> int:
-    from .experiment import evaluate_motion
-    from .primitives import _read_table
-    from .reconstruction import reconstruct_segments
-
-    # everything but the recording first: a video's pose estimation takes seconds
-    rows = list(_read_table(Path(args.truth))) if args.truth else None
-    kind = args.format or guess_format(args.trajectory)
-    if rows is None and kind not in LABELLED_FORMATS:
-        raise ParameterError(
-            f"--truth: expected a segment table, got none (a file of format {kind} carries "
-            f"no ground truth): {args.trajectory}"
-        )
-    primitives = load_primitives(args.primitives)
-    streams = read_streams(args, primitives)
-    truth, note = list(streams.truth), ""
-    if rows is not None:
-        truth, note = truth_on_stream_frames(rows, streams)
-    if not truth:
-        raise ParameterError("--truth: expected a segment table (the file has no ground truth)")
-    result = evaluate_motion(
-        streams,
-        primitives,
-        truth=truth,
-        reconstructor=partial(reconstruct_segments, step_length=basic_step(streams)),
-        threshold=args.threshold,
-        arms=args.arms,
-        name=Path(args.trajectory).stem,
-        fps=streams.fps,
-        mode=args.classifier,
-    )
-    print(
-        f"{'arm':<7}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
-        f"{'RMS Eq.7':>10}{'filled':>8}"
-    )
-    for arm, s in result.streams.items():
-        v = s.validity
-        print(
-            f"{arm:<7}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
-            f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}{s.n_filled:>8}"
-        )
-    if note:
-        print(note)
-    filled = sum(s.n_filled for s in result.streams.values())
-    if filled:
-        # Gaps longer than the cleaning's limit stay NaN in classify/imitate; the evaluation
-        # bridges them so that frame indices stay those of the truth, and says so.
-        print(
-            f"note: {filled} frames in tracker gaps were interpolated linearly for this "
-            "evaluation ('filled'); classify and imitate keep such gaps"
-        )
-    if args.json:
-        doc = {
-            arm: {
-                "validity": s.validity.to_dict(),
-                "reconstruction_rms": s.reconstruction_rms,
-                "segment_rms": s.segment_rms,
-                "n_filled": s.n_filled,
-                "endpoint": streams.endpoint_joints.get(arm),
-            }
-            for arm, s in result.streams.items()
-        }
-        write_atomic(args.json, _strict_json(doc))
-    return 0
-
-
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="primimit",
@@ -406,6 +346,12 @@ def _parser() -> argparse.ArgumentParser:
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
     input_options(ev)
     ev.add_argument("--json", help="write the figures as JSON here (not measured: null)")
+    ev.add_argument(
+        "--expect",
+        metavar="KIND",
+        help="a recording with time tags (MSRC-12 action points): the primitive kind each "
+        "tagged instance should show, e.g. circle (docs/evaluation.md)",
+    )
     common(ev)
     ev.set_defaults(
         run=cmd_evaluate, paths={"--primitives": "input", "--truth": "input", "--json": "file"}
