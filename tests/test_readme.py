@@ -27,7 +27,16 @@ def test_python_quickstart_runs(tmp_path: Path) -> None:
         check=False,
     )
     assert result.returncode == 0, result.stderr
-    assert result.stdout.strip(), "the quickstart prints segments and an F1"
+    # it prints what the README shows, each value labelled with its unit (the numbers may
+    # move with the classifier; the labels and units may not), and saves its figure
+    (shown,) = _blocks("text")
+    number = re.compile(r"\d+(\.\d+)?")
+    assert [number.sub("N", line) for line in result.stdout.splitlines()] == [
+        number.sub("N", line) for line in shown.splitlines()
+    ]
+    for line, unit in zip(shown.splitlines(), (" s", "perfect)", " px", " cm"), strict=True):
+        assert line.endswith(unit), line
+    assert (tmp_path / "reconstruction.png").stat().st_size > 1000
 
 
 def test_cli_lines_run(tmp_path: Path) -> None:
