@@ -26,10 +26,10 @@ class OracleSegment:
 
 
 def viterbi(
-    graph: tuple[Any, ...], gradients: FloatArray, kappa: float
+    graph: tuple[Any, ...], gradients: FloatArray, weights: FloatArray, kappa: float
 ) -> tuple[list[OracleSegment], list[bool]]:
     """Segments (description, first, last gradient, cost, phases) and the idle mask."""
-    grads, bias, entry, exits, owner, phase, edges, extra = graph
+    grads, energy, chance, entry, exits, owner, phase, edges, extra = graph
     n_states = grads.shape[0]
     n = gradients.shape[0]
     inf = np.inf
@@ -48,7 +48,7 @@ def viterbi(
     pools = []
     for t in range(n):
         g = gradients[t]
-        cost = g @ g + bias - 2.0 * grads @ g
+        cost = g @ g + energy - 2.0 * grads @ g - weights[t] * chance
         new = np.full(n_states, inf)
         row: list[tuple[Any, ...]] = [("none",)] * n_states
         for s in range(n_states):
@@ -124,6 +124,7 @@ def viterbi(
 def alignment_cost(
     graph: tuple[Any, ...],
     gradients: FloatArray,
+    weights: FloatArray,
     description: int,
     first: int,
     phases: list[int],
@@ -134,7 +135,7 @@ def alignment_cost(
     Ties between alignments are structural (neighbouring states of a resampled polyline can
     share one gradient), so alignments are compared by this cost, not state by state.
     """
-    grads, bias, _entry, _exits, owner, phase, *_ = graph
+    grads, energy, chance, _entry, _exits, owner, phase, *_ = graph
     _kappa, segment_cost, warp = config
     lap = 1 + max(int(p) for o, p in zip(owner, phase, strict=True) if o == description)
     state_of: dict[int, int] = {}
@@ -145,7 +146,7 @@ def alignment_cost(
     for k, p in enumerate(phases):
         g = gradients[first + k]
         s = state_of[p]
-        total += g @ g + bias[s] - 2.0 * grads[s] @ g
+        total += g @ g + energy[s] - 2.0 * grads[s] @ g - weights[first + k] * chance[s]
         if k:
             advanced = (p - phases[k - 1]) % lap
             total += warp if advanced == 0 else (advanced - 1) * warp

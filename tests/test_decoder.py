@@ -79,7 +79,9 @@ def test_decoder_equals_the_slow_oracle(
     ps, x, config = case
     c = classify(x, ps, mode="decoder", config=config)
     model = decoder_model(ps, list(range(len(ps))), config)
-    expected, idle = viterbi(model.graph(), primimit.encode(x), config.kappa)
+    gradients, weights = model.prepared(x)
+    np.testing.assert_allclose(gradients, primimit.encode(x), atol=1e-12)
+    expected, idle = viterbi(model.graph(), gradients, weights, config.kappa)
     assert c.decoding is not None
     t = c.decoding.table
     got = list(zip(t["index"].tolist(), t["start"].tolist(), t["end"].tolist(), strict=True))
@@ -89,13 +91,12 @@ def test_decoder_equals_the_slow_oracle(
     )
     assert c.idle is not None
     assert c.idle.tolist() == idle
-    gradients = primimit.encode(x)
     costs = (config.kappa, config.segment_cost, config.warp_cost)
     for s in expected:
         phases = c.decoding.phases[s.first : s.last + 1].tolist()
-        assert alignment_cost(model.graph(), gradients, s.description, s.first, phases, costs) == (
-            pytest.approx(s.cost, abs=1e-9)
-        )
+        assert alignment_cost(
+            model.graph(), gradients, weights, s.description, s.first, phases, costs
+        ) == (pytest.approx(s.cost, abs=1e-9))
 
 
 @pytest.mark.parametrize("turns", [1.0, 2.0, 3.5])

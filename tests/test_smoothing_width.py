@@ -20,7 +20,8 @@ def _width(x: np.ndarray) -> float:
 def _circle(n: int, noise: float, seed: int = 0, rate: float = 0.05) -> np.ndarray:
     t = np.arange(float(n))
     x = np.column_stack([60 * np.cos(rate * t), 60 * np.sin(rate * t)])
-    return x + np.random.default_rng(seed).normal(0, noise, x.shape)
+    noisy: np.ndarray = x + np.random.default_rng(seed).normal(0, noise, x.shape)
+    return noisy
 
 
 def test_jitter_is_not_read_from_a_fast_curve() -> None:

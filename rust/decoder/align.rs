@@ -33,7 +33,7 @@ const ENTERED: u32 = u32::MAX;
 
 /// The cheapest path of description `index` over `gradients` (the segment's frames,
 /// `n x d` row-major), entered at the first frame and ending on an exit state.
-pub(crate) fn align(model: &Model, index: usize, gradients: &[f64]) -> Alignment {
+pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f64]) -> Alignment {
     let d = model.n_dims;
     let n = gradients.len() / d;
     let desc = &model.descriptions[index];
@@ -80,7 +80,7 @@ pub(crate) fn align(model: &Model, index: usize, gradients: &[f64]) -> Alignment
             }
         }
         for s in 0..width {
-            new[pad + s] += model.cost(g, first + s);
+            new[pad + s] += model.cost(g, weights[t], first + s);
         }
         std::mem::swap(&mut old, &mut new);
     }
@@ -139,7 +139,13 @@ fn index_u32(s: usize) -> u32 {
 
 /// The confidence of a segment of description `index` with cost `cost` over `gradients`
 /// (its frames).
-pub(crate) fn confidence(model: &Model, index: usize, gradients: &[f64], cost: f64) -> f64 {
+pub(crate) fn confidence(
+    model: &Model,
+    index: usize,
+    gradients: &[f64],
+    weights: &[f64],
+    cost: f64,
+) -> f64 {
     if cost >= 0.0 {
         return 0.0;
     }
@@ -149,7 +155,7 @@ pub(crate) fn confidence(model: &Model, index: usize, gradients: &[f64], cost: f
         .iter()
         .map(|other| other.group != group)
         .collect();
-    let pass = forward(model, gradients, &allowed);
+    let pass = forward(model, gradients, weights, &allowed);
     let alt = pass.pool.last().copied().unwrap_or(0.0);
     ((alt - cost) / -cost).clamp(0.0, 1.0)
 }

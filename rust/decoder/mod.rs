@@ -7,9 +7,14 @@
 //! - `viterbi`: the forward pass and the segment-level traceback;
 //! - `align`: each segment's alignment, turns, laid path and confidence.
 //!
-//! A frame `g` on a state with gradient `p` costs `||g - p||^2 - kappa (1 + ||p||^2)`: its
-//! squared distance against `kappa` times the chance level (the expected squared distance
-//! of a random unit gradient), so a frame explained better than that gains. The idle state
+//! A frame `g` on a state with gradient `p` costs `||g - p||^2 - w kappa (1 + ||p||^2)`:
+//! its squared distance against `kappa` times the chance level (the expected squared
+//! distance of a random unit gradient), so a frame explained better than that gains. The
+//! frame's weight `w = min(1, step / typical step)` (its step length against the median
+//! moving step of the stream) makes the credit follow the path covered while disagreement
+//! counts in every frame: a hand that nearly stops to turn back (a cusp) earns a loop
+//! nothing for the turn its direction makes there, and a slow stretch is neither evidence
+//! for nor against. The idle state
 //! is the zero gradient (a still hand gains `kappa`), unexplained frames cost 0, entering a
 //! description costs `segment_cost`. Streams with NaN rows (tracker gaps) are decoded run
 //! by run; runs and segments are processed in parallel, with results identical for any
@@ -169,6 +174,25 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
     Ok(out)
 }
 
+/// The gradients and weights `decode` reads for a finite `(n, d)` trajectory, for tests.
+///
+/// # Errors
+/// As [`decode`], and [`Error::NonFinite`] for any NaN.
+pub fn prepared(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (n, d) = trajectory.dim();
+    if d != model.n_dims || n < 2 {
+        return Err(Error::shape(
+            "trajectory",
+            format!("shape (n_frames >= 2, {})", model.n_dims),
+            &[n, d],
+        ));
+    }
+    crate::encoding::check_finite("trajectory", trajectory)?;
+    let path: Vec<f64> = trajectory.iter().copied().collect();
+    let p = prepare::prepare(&path, d, model.smoothing, model.floor_sigmas);
+    Ok((p.gradients, p.weights))
+}
+
 /// One finite run (`path` row-major, first frame `offset`).
 fn decode_run(
     path: &[f64],
@@ -179,9 +203,9 @@ fn decode_run(
     let d = model.n_dims;
     let frames = path.len() / d;
     let prepared = prepare::prepare(path, d, model.smoothing, model.floor_sigmas);
-    let g = &prepared.gradients;
+    let (g, w) = (&prepared.gradients, &prepared.weights);
     let everything = vec![true; model.descriptions.len()];
-    let pieces = traceback(&forward(model, g, &everything));
+    let pieces = traceback(&forward(model, g, w, &everything));
     let mut idle = vec![false; frames - 1];
     let mut wanted = Vec::new();
     for piece in pieces {
@@ -193,13 +217,14 @@ fn decode_run(
     }
     let segments = parallel::map(threads, wanted, |(i, piece)| {
         let frames = &g[piece.first * d..(piece.last + 1) * d];
-        let alignment = align::align(model, i, frames);
+        let weights = &w[piece.first..=piece.last];
+        let alignment = align::align(model, i, frames, weights);
         DecodedSegment {
             description: i,
             first: offset + piece.first,
             last: offset + piece.last,
             cost: piece.cost,
-            confidence: align::confidence(model, i, frames, piece.cost),
+            confidence: align::confidence(model, i, frames, weights, piece.cost),
             turns: alignment.turns,
             phases: alignment.phases,
             positions: alignment.positions,

@@ -57,8 +57,10 @@ pub struct DescriptionModel {
 pub struct Graph {
     /// State gradients, `(S, d)`.
     pub gradients: ndarray::Array2<f64>,
-    /// Per state `||p||^2 (1 - kappa) - kappa`.
-    pub bias: ndarray::Array1<f64>,
+    /// Per state `||p||^2`.
+    pub energy: ndarray::Array1<f64>,
+    /// Per state the chance credit `kappa (1 + ||p||^2)`.
+    pub chance: ndarray::Array1<f64>,
     /// Per state, the cost of entering it from the pool (infinite: not an entry).
     pub entry: ndarray::Array1<f64>,
     /// States a segment may end in.
@@ -80,8 +82,11 @@ pub struct Model {
     pub(crate) n_states: usize,
     /// Gradients, component-major: `grad[c * n_states + s]`.
     pub(crate) grad: Vec<f64>,
-    /// `||p||^2 (1 - kappa) - kappa`: a frame `g` costs `||g||^2 + bias - 2 g.p`.
-    pub(crate) bias: Vec<f64>,
+    /// `||p||^2` per state.
+    pub(crate) energy: Vec<f64>,
+    /// The chance credit `kappa (1 + ||p||^2)` per state: a frame `g` of weight `w` costs
+    /// `||g - p||^2 - w chance`.
+    pub(crate) chance: Vec<f64>,
     /// Penalty of a self-loop on `s` (blocked: a stay moves to the next sub-state).
     pub(crate) stay: Vec<f64>,
     /// Penalty of `s - 1 - k -> s`: `step[k][s]`.
@@ -376,10 +381,11 @@ impl Model {
         let n_states = b.len();
         let kappa = config.kappa();
         let mut grad = vec![0.0; d * n_states];
-        let mut bias = vec![0.0; n_states];
+        let mut energy = vec![0.0; n_states];
+        let mut chance = vec![0.0; n_states];
         for (s, g) in b.grads.iter().enumerate() {
-            let energy: f64 = g.iter().map(|v| v * v).sum();
-            bias[s] = energy * (1.0 - kappa) - kappa;
+            energy[s] = g.iter().map(|v| v * v).sum();
+            chance[s] = kappa * (1.0 + energy[s]);
             for c in 0..d {
                 grad[c * n_states + s] = g[c];
             }
@@ -388,7 +394,8 @@ impl Model {
             n_dims: d,
             n_states,
             grad,
-            bias,
+            energy,
+            chance,
             stay: b.stay,
             advance: (0..=max_skip)
                 .map(|m| {
@@ -441,7 +448,8 @@ impl Model {
         }
         Graph {
             gradients,
-            bias: ndarray::Array1::from(self.bias.clone()),
+            energy: ndarray::Array1::from(self.energy.clone()),
+            chance: ndarray::Array1::from(self.chance.clone()),
             entry: ndarray::Array1::from(self.entry.clone()),
             exits: self.exits.clone(),
             owner: self.owner.clone(),
@@ -451,16 +459,17 @@ impl Model {
         }
     }
 
-    /// The cost of frame gradient `g` on state `s`.
+    /// The cost of frame gradient `g` of weight `w` on state `s`: its squared distance less
+    /// `w` times the state's chance credit.
     #[inline]
-    pub(crate) fn cost(&self, g: &[f64], s: usize) -> f64 {
+    pub(crate) fn cost(&self, g: &[f64], w: f64, s: usize) -> f64 {
         let mut energy = 0.0;
         let mut cross = 0.0;
         for (c, gc) in g.iter().enumerate() {
             energy += gc * gc;
             cross += gc * self.grad[c * self.n_states + s];
         }
-        energy + self.bias[s] - 2.0 * cross
+        energy + self.energy[s] - 2.0 * cross - w * self.chance[s]
     }
 
     /// The cost of frame gradient `g` on the idle state (a still hand: zero gradient).

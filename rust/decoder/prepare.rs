@@ -19,6 +19,10 @@ use super::shape::smooth;
 pub(crate) struct Prepared {
     /// Gradients, `(n - 1) x d` row-major: unit, or zero below the floor.
     pub(crate) gradients: Vec<f64>,
+    /// Per gradient, its step against the median step above the floor, at most 1 (the
+    /// share of its chance credit a frame can earn; capping at 2 or 4 measured the same or
+    /// worse, `docs/decoder.md`).
+    pub(crate) weights: Vec<f64>,
     /// The white-noise standard deviation estimated, in the trajectory's units.
     pub(crate) jitter: f64,
     /// The floor applied to the smoothed steps, in the trajectory's units.
@@ -93,19 +97,38 @@ pub(crate) fn prepare(path: &[f64], d: usize, smoothing: f64, floor_sigmas: f64)
     let floor = floor_sigmas * jitter * step_gain(smoothing);
     let smoothed = smooth(path, d, smoothing);
     let mut gradients = vec![0.0; (n - 1) * d];
+    let mut lengths = vec![0.0; n - 1];
     for t in 0..n - 1 {
         let step: Vec<f64> = (0..d)
             .map(|c| smoothed[(t + 1) * d + c] - smoothed[t * d + c])
             .collect();
         let len = step.iter().map(|v| v * v).sum::<f64>().sqrt();
+        lengths[t] = len;
         if len > floor && len > 0.0 {
             for c in 0..d {
                 gradients[t * d + c] = step[c] / len;
             }
         }
     }
+    let mut moving: Vec<f64> = lengths
+        .iter()
+        .copied()
+        .filter(|&l| l > floor && l > 0.0)
+        .collect();
+    let typical = median(&mut moving);
+    let weights = lengths
+        .iter()
+        .map(|&l| {
+            if typical > 0.0 {
+                (l / typical).min(1.0)
+            } else {
+                1.0
+            }
+        })
+        .collect();
     Prepared {
         gradients,
+        weights,
         jitter: jitter * scale,
         floor: floor * scale,
     }

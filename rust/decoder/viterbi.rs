@@ -54,7 +54,7 @@ pub(crate) struct Piece {
 
 /// The forward pass over `gradients` (`T x d` row-major). `allowed[i] == false` removes
 /// description `i` (its states are never entered).
-pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pass {
+pub(crate) fn forward(model: &Model, gradients: &[f64], weights: &[f64], allowed: &[bool]) -> Pass {
     let d = model.n_dims;
     let n = gradients.len() / d;
     let states = model.n_states;
@@ -108,7 +108,7 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], allowed: &[bool]) -> Pas
             }
         }
         for p in 0..positions {
-            let c = model.cost(g, p * depth);
+            let c = model.cost(g, weights[t], p * depth);
             for v in &mut new_v[pad + p * depth..pad + (p + 1) * depth] {
                 *v += c;
             }

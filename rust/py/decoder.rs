@@ -89,7 +89,22 @@ impl PyDecoderModel {
         self.model.n_states()
     }
 
-    /// The state graph, for tests: `(gradients (S, d), bias (S,), entry (S,), exits,
+    /// `prepared(trajectory) -> (gradients (T - 1, d), weights (T - 1,))`, for tests.
+    fn prepared<'py>(
+        &self,
+        py: Python<'py>,
+        trajectory: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Matrix<'py>, Vector<'py, f64>)> {
+        let view = trajectory.as_array();
+        let d = view.ncols();
+        let (g, w) = crate::decoder::prepared(view, &self.model).map_err(to_pyerr)?;
+        let rows = w.len();
+        let g = ndarray::Array2::from_shape_vec((rows, d), g)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        Ok((g.into_pyarray(py), w.into_pyarray(py)))
+    }
+
+    /// The state graph, for tests: `(gradients (S, d), energy (S,), chance (S,), entry (S,), exits,
     /// owner (S,), phase (S,), edges, extra)`, edges `(from, to, penalty)` inside chains
     /// (stays included) and across them.
     #[allow(clippy::type_complexity)] // a plain tuple for the oracle test
@@ -98,6 +113,7 @@ impl PyDecoderModel {
         py: Python<'py>,
     ) -> (
         Matrix<'py>,
+        Vector<'py, f64>,
         Vector<'py, f64>,
         Vector<'py, f64>,
         Vec<usize>,
@@ -109,7 +125,8 @@ impl PyDecoderModel {
         let g = self.model.graph();
         (
             g.gradients.into_pyarray(py),
-            g.bias.into_pyarray(py),
+            g.energy.into_pyarray(py),
+            g.chance.into_pyarray(py),
             g.entry.into_pyarray(py),
             g.exits,
             g.owner,
