@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import json
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from primimit import synth
+from primimit import _limits, synth
 from primimit.errors import ParameterError, TrackingFormatError
-from primimit.synth import _file
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +101,7 @@ def test_non_json_and_nan_literals_are_refused(tmp_path: Path) -> None:
 
 
 def test_missing_file_and_suffix(tmp_path: Path, motion: synth.Motion) -> None:
-    with pytest.raises(TrackingFormatError, match="cannot read"):
+    with pytest.raises(TrackingFormatError, match="cannot open"):
         synth.Motion.load(tmp_path / "absent.json")
     with pytest.raises(TrackingFormatError, match=r"json or \.npz"):
         synth.Motion.load(tmp_path / "m.txt")
@@ -127,7 +125,7 @@ def test_npz_with_extra_or_wrong_arrays_is_refused(tmp_path: Path) -> None:
     with pytest.raises(TrackingFormatError, match="float64"):
         synth.Motion.load(path)
     path.write_bytes(b"PK not a zip")
-    with pytest.raises(TrackingFormatError, match="NPZ"):
+    with pytest.raises(TrackingFormatError, match="npz archive"):
         synth.Motion.load(path)
 
 
@@ -136,17 +134,15 @@ def test_oversized_npz_member_is_refused_before_reading(
 ) -> None:
     path = tmp_path / "big.npz"
     np.savez_compressed(path, figure=np.zeros((1000, 10, 2)), meta=np.array("{}"))
-    monkeypatch.setattr(_file, "MAX_BYTES", 1000 + path.stat().st_size)
-    with zipfile.ZipFile(path) as archive:
-        assert max(i.file_size for i in archive.infolist()) > 1000 + path.stat().st_size
-    with pytest.raises(TrackingFormatError, match="bytes"):
+    monkeypatch.setattr(_limits, "VALUES", 1000)
+    with pytest.raises(TrackingFormatError, match="exceed the limit of 8000"):
         synth.Motion.load(path)
 
 
 def test_oversized_file_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     path = tmp_path / "m.json"
     path.write_text("{}")
-    monkeypatch.setattr(_file, "MAX_BYTES", 1)
+    monkeypatch.setattr(_limits, "TEXT_BYTES", 1)
     with pytest.raises(TrackingFormatError, match="bytes"):
         synth.Motion.load(path)
 

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ._fileio import write_atomic
+from . import _limits
+from ._fileio import read_bytes, write_atomic
 from ._json_fields import Field, Malformed
 from ._motion_results import (
     MotionResult,
@@ -59,7 +60,6 @@ __all__ = [
 FORMAT = "primimit-experiment"
 """The ``format`` field of a saved :class:`ExperimentResults`."""
 _FORMAT_VERSION = 1
-_MAX_FILE_BYTES = 512 * 2**20
 
 RECONSTRUCTION_MODES = ("basic", "scaled")
 """Reconstruction procedures: Sec. 5.5 basic, and positioned and scaled (Eq. 7)."""
@@ -186,14 +186,10 @@ class ExperimentResults:
             path, as in :meth:`from_dict`.
         """
         source = Path(path)
+        data = read_bytes(source, max_bytes=_limits.TEXT_BYTES)  # a regular file, bounded
         try:
-            size = source.stat().st_size
-            if size > _MAX_FILE_BYTES:
-                raise TrackingFormatError(
-                    f"results: expected at most {_MAX_FILE_BYTES} bytes, got {size}: {source}"
-                )
-            doc = json.loads(source.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            doc = json.loads(data.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise TrackingFormatError(f"results: cannot read ({exc}): {source}") from None
         except RecursionError:
             raise TrackingFormatError(

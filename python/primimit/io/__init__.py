@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
+from .. import _limits
+from .._fileio import open_regular
 from .._validate import check_choice
 from ..errors import TrackingFormatError
 from ._bvh import read_bvh
@@ -80,11 +82,11 @@ def _sniff_json(head: str) -> str | None:
     return None
 
 
-def _sniff_npz(path: Path) -> str | None:
+def _sniff_npz(stream: BinaryIO) -> str | None:
     import zipfile
 
     try:
-        with zipfile.ZipFile(path) as archive:
+        with zipfile.ZipFile(stream) as archive:
             names = {n.removesuffix(".npy") for n in archive.namelist()}
     except (OSError, zipfile.BadZipFile):
         return None
@@ -123,6 +125,18 @@ def _sniff_text(head: str) -> str | None:
     return None
 
 
+def _sniff_head(raw: bytes, suffix: str) -> str | None:
+    if len(raw) > 1 and raw[1] == 0x50 and suffix == ".c3d":
+        return "c3d"
+    head = raw.decode("utf-8", errors="replace").lstrip("\ufeff")
+    stripped = head.lstrip()
+    if stripped.upper().startswith("HIERARCHY"):
+        return "bvh"
+    if stripped.startswith(("{", "[")):
+        return _sniff_json(head)
+    return _sniff_text(head)
+
+
 def guess_format(path: str | os.PathLike[str]) -> str:
     r"""Guess a tracking file's format from its content, then its name.
 
@@ -157,24 +171,14 @@ def guess_format(path: str | os.PathLike[str]) -> str:
     suffix = path.suffix.lower()
     if suffix in VIDEO_SUFFIXES:
         return "video"
-    try:
-        with path.open("rb") as stream:
+    # Opened once, without blocking, and refused unless it is a regular file: a FIFO or
+    # a device named like a tracking file must not hang or flood the guess.
+    with open_regular(path, max_bytes=_limits.FILE_BYTES) as stream:
+        try:
             raw = stream.read(_SNIFF_BYTES)
-    except OSError as exc:
-        raise fail(f"cannot open the file ({exc.strerror})", path) from None
-    if raw.startswith(b"PK"):
-        found = _sniff_npz(path)
-    elif len(raw) > 1 and raw[1] == 0x50 and suffix == ".c3d":
-        found = "c3d"
-    else:
-        head = raw.decode("utf-8", errors="replace").lstrip("\ufeff")
-        stripped = head.lstrip()
-        if stripped.upper().startswith("HIERARCHY"):
-            found = "bvh"
-        elif stripped.startswith(("{", "[")):
-            found = _sniff_json(head)
-        else:
-            found = _sniff_text(head)
+        except OSError as exc:
+            raise fail(f"cannot read the file ({exc.strerror})", path) from None
+        found = _sniff_npz(stream) if raw.startswith(b"PK") else _sniff_head(raw, suffix)
     if found is not None:
         return found
     by_suffix = {".bvh": "bvh", ".c3d": "c3d", ".npz": "table", ".csv": "table"}

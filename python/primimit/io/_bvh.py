@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
@@ -40,8 +41,6 @@ LENGTH_UNITS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft"
 """Length units a BVH file may be in, in metres per unit."""
 
 _CHANNELS = ("xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation")
-MAX_JOINTS = 10_000
-MAX_DEPTH = 500
 
 
 @dataclass
@@ -100,8 +99,13 @@ def _parse_joint(
 ) -> int:
     """Parse one ``{ ... }`` joint block; return the running channel count."""
     path = tokens.path
-    if depth > MAX_DEPTH or len(joints) >= MAX_JOINTS:
-        raise fail("hierarchy too deep or too large", path, f"line {tokens.line()}")
+    if depth > _limits.DEPTH or len(joints) >= _limits.JOINTS:
+        raise fail(
+            f"hierarchy too deep or too large: expected at most {_limits.JOINTS} joints nested "
+            f"at most {_limits.DEPTH} deep",
+            path,
+            f"line {tokens.line()}",
+        )
     tokens.expect("{")
     tokens.expect("OFFSET")
     offset = np.array([tokens.number("an OFFSET value") for _ in range(3)])

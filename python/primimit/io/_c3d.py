@@ -23,8 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import _limits
+from .._fileio import open_regular
 from ..errors import TrackingFormatError
-from ._common import check_size, check_values, fail, finish
+from ._common import check_values, fail, finish
 from ._model import Tracking
 
 __all__ = ["INSTALL_HINT", "read_c3d"]
@@ -82,9 +84,11 @@ def read_c3d(path: str | os.PathLike[str], *, require_hands: bool = True) -> Tra
     """
     path = Path(path)
     c3d: Any = _import_c3d()
-    check_size(path)
     try:
-        with path.open("rb") as handle, warnings.catch_warnings():
+        with (
+            open_regular(path, max_bytes=_limits.FILE_BYTES) as handle,
+            warnings.catch_warnings(),
+        ):
             # The package warns about absent analog channels, which this reader never uses.
             warnings.simplefilter("ignore", UserWarning)
             reader = c3d.Reader(handle)

@@ -10,21 +10,21 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
-import zlib
+import stat
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from .. import _limits
+from .._fileio import load_npz as load_npz_file
+from .._fileio import read_bytes
 from .._typing import FloatArray
 from ..errors import TrackingFormatError
 from ._joints import resolve_joints
 from ._model import Tracking
 
 __all__ = [
-    "MAX_BYTES",
-    "MAX_VALUES",
     "check_size",
     "estimate_fps",
     "fail",
@@ -32,12 +32,6 @@ __all__ = [
     "load_json",
     "read_text",
 ]
-
-MAX_BYTES = 2 * 1024**3
-"""Largest file a reader accepts (2 GiB); larger files are refused before reading."""
-
-MAX_VALUES = 400_000_000
-"""Most float64 values a reader allocates for one recording (3.2 GB)."""
 
 _COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
 
@@ -50,32 +44,33 @@ def fail(
     return TrackingFormatError(f"{message}{location}: {os.fspath(path)}")
 
 
-def check_size(path: Path, max_bytes: int = MAX_BYTES) -> int:
-    """Return the size of ``path`` in bytes, refusing missing, special or oversized files."""
+def check_size(path: Path, max_bytes: int | None = None) -> int:
+    """Return the size of ``path`` in bytes, refusing missing, special or oversized files.
+
+    ``max_bytes`` defaults to `primimit._limits.FILE_BYTES`. For a reader that hands the
+    path to another library (OpenCV); the others open it with `open_regular`.
+    """
+    limit = _limits.FILE_BYTES if max_bytes is None else max_bytes
     try:
-        stat = path.stat()
+        info = path.stat()  # stat never blocks, even on a FIFO
     except OSError as exc:
         raise fail(f"cannot open the file ({exc.strerror})", path) from None
-    if not path.is_file():
+    if not stat.S_ISREG(info.st_mode):
         raise fail("expected a regular file", path)
-    if stat.st_size > max_bytes:
-        raise fail(f"file too large: expected at most {max_bytes} bytes, got {stat.st_size}", path)
-    return int(stat.st_size)
+    if info.st_size > limit:
+        raise fail(f"file too large: expected at most {limit} bytes, got {info.st_size}", path)
+    return int(info.st_size)
 
 
 def check_values(n_values: int, path: Path, where: str | None = None) -> None:
-    """Refuse to allocate more than `MAX_VALUES` numbers for one recording."""
-    if n_values > MAX_VALUES:
-        raise fail(f"recording too large: {n_values} values exceed {MAX_VALUES}", path, where)
+    """Refuse to allocate more than `primimit._limits.VALUES` numbers for one recording."""
+    if n_values > _limits.VALUES:
+        raise fail(_limits.too_large("recording too large", n_values, _limits.VALUES), path, where)
 
 
 def read_text(path: Path) -> str:
-    """Read a whole text file as UTF-8 (a BOM is dropped), after the size check."""
-    check_size(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise fail(f"cannot read the file ({exc.strerror})", path) from None
+    """Read a whole text file as UTF-8 (a BOM is dropped), refusing it past the text limit."""
+    data = read_bytes(path, max_bytes=_limits.TEXT_BYTES, stop_at=b"\x00")
     if b"\x00" in data:
         offset = data.index(b"\x00")
         line = data.count(b"\n", 0, offset) + 1
@@ -257,38 +252,7 @@ def read_csv(
 def load_npz(path: Path) -> dict[str, np.ndarray]:
     """Load every array of an ``.npz`` archive without pickle, after checking sizes.
 
-    Each member's header is read first, and an array whose declared size exceeds
-    `MAX_VALUES` float64 values (or whose dtype holds Python objects) is refused before
-    anything is allocated.
+    See `primimit._fileio.load_npz`: the limits are `primimit._limits.FILE_BYTES` for the
+    file and `primimit._limits.VALUES` float64 values for its arrays together.
     """
-    check_size(path)
-    try:
-        with zipfile.ZipFile(path) as archive:
-            for info in archive.infolist():
-                if not info.filename.endswith(".npy"):
-                    continue
-                with archive.open(info) as member:
-                    version = np.lib.format.read_magic(member)
-                    if version == (1, 0):
-                        shape, _, dtype = np.lib.format.read_array_header_1_0(member)
-                    else:
-                        shape, _, dtype = np.lib.format.read_array_header_2_0(member)
-                if dtype.hasobject:
-                    raise fail(f"array {info.filename[:-4]!r} holds Python objects", path)
-                if int(np.prod(shape, dtype=object)) * max(dtype.itemsize, 1) > 8 * MAX_VALUES:
-                    raise fail(f"array {info.filename[:-4]!r} too large: shape {shape}", path)
-        with np.load(path, allow_pickle=False) as npz:
-            return {key: np.asarray(npz[key]) for key in npz.files}
-    except TrackingFormatError:
-        raise
-    except (
-        ValueError,
-        OSError,
-        EOFError,
-        KeyError,
-        RuntimeError,
-        NotImplementedError,
-        zipfile.BadZipFile,
-        zlib.error,
-    ) as exc:
-        raise fail(f"expected an .npz archive, got an unreadable file ({exc})", path) from None
+    return load_npz_file(path, max_bytes=_limits.FILE_BYTES, max_values=_limits.VALUES)

@@ -28,10 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import PrimimitWarning
-from ._common import MAX_BYTES, check_timestamps, check_values, fail, finish, load_json
+from ._common import check_timestamps, check_values, fail, finish, load_json
 from ._model import Tracking
 
 __all__ = ["BODY_25", "COCO_18", "read_openpose"]
@@ -51,7 +52,6 @@ COCO_18 = (
 
 _MODELS = {25: BODY_25, 18: COCO_18}
 _FRAME_NUMBER = re.compile(r"(\d+)(?!.*\d)")
-MAX_FRAMES = 10_000_000
 
 
 def _person_keypoints(person: object, path: Path, where: str) -> tuple[FloatArray, int | None]:
@@ -136,11 +136,12 @@ def _load_frames(path: Path) -> tuple[list[tuple[Any, str]], dict[str, Any]]:
             raise fail(f"cannot list the folder ({exc.strerror})", path) from None
         if not files:
             raise fail("expected OpenPose .json files in the folder, got none", path)
-        if len(files) > MAX_FRAMES:
-            raise fail(f"too many frames: {len(files)} files", path)
+        check_values(len(files), path)
         total = sum(p.stat().st_size for p in files)
-        if total > MAX_BYTES:
-            raise fail(f"folder too large: {total} bytes of JSON", path)
+        if total > _limits.TEXT_BYTES:
+            raise fail(
+                _limits.too_large("folder too large", total, _limits.TEXT_BYTES, "bytes"), path
+            )
 
         def key(p: Path) -> tuple[int, str]:
             match = _FRAME_NUMBER.search(p.stem)

@@ -20,10 +20,11 @@ JSON (``.json``), human-editable::
 NPZ (``.npz``): an array ``figure`` (float64, frames x joints x 2, NaN = dropped) and an
 array ``meta`` holding one string: the JSON document above without ``figure``.
 
-Both are read as untrusted input: the file size is checked before reading, NPZ members
-before decompressing, ``allow_pickle=False``, every field's type and range is checked, and
-anything wrong raises :class:`~primimit.errors.TrackingFormatError` naming the field and,
-last, the file. Files are written to a temporary name and renamed.
+Both are read as untrusted input: only a regular file is opened, its size is checked
+before reading and NPZ members' declared sizes before decompressing (`primimit._limits`),
+``allow_pickle=False``, every field's type and range is checked, and anything wrong raises
+:class:`~primimit.errors.TrackingFormatError` naming the field and, last, the file. Files
+are written as `primimit._fileio.write_atomic` promises.
 """
 
 from __future__ import annotations
@@ -32,31 +33,25 @@ import io
 import json
 import math
 import os
-import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._fileio import write_atomic
+from .. import _limits
+from .._fileio import load_npz, read_bytes, write_atomic
 from .._typing import FloatArray
 from ..errors import PrimimitError, TrackingFormatError
 from ._motion import Motion
 from ._truth import TruthSegment
 
-__all__ = ["FORMAT", "MAX_BYTES", "MAX_VALUES", "VERSION", "load_motion", "save_motion"]
+__all__ = ["FORMAT", "VERSION", "load_motion", "save_motion"]
 
 FORMAT = "primimit.motion"
 """The ``format`` field of every motion file."""
 
 VERSION = 1
 """The current format version."""
-
-MAX_BYTES = 1 << 30
-"""Largest file (or NPZ member, uncompressed) accepted: 1 GiB."""
-
-MAX_VALUES = 50_000_000
-"""Largest number of coordinates accepted in ``figure``."""
 
 _SUFFIXES = (".json", ".npz")
 
@@ -131,39 +126,32 @@ def load_motion(path: str | os.PathLike[str]) -> Motion:
     Raises
     ------
     TrackingFormatError
-        Missing, too large, unknown suffix, or malformed content (the message names the
-        field, then the file).
+        Missing, not a regular file, too large (`primimit._limits`), unknown suffix, or
+        malformed content (the message names the field, then the file).
     """
     source = Path(path)
     where = os.fspath(path)
     suffix = source.suffix.lower()
     if suffix not in _SUFFIXES:
         raise TrackingFormatError(f"path: expected a .json or .npz motion file, got {where}")
-    try:
-        size = source.stat().st_size
-    except OSError as exc:
-        raise TrackingFormatError(f"cannot read motion file: {exc.strerror}: {where}") from None
-    if size > MAX_BYTES:
-        raise TrackingFormatError(
-            f"file: expected at most {MAX_BYTES} bytes, got {size} bytes: {where}"
-        )
+    if suffix == ".json":
+        # Read before the try below: its errors already end with the path.
+        data = read_bytes(source, max_bytes=_limits.TEXT_BYTES)
+    else:
+        arrays = load_npz(source, max_bytes=_limits.FILE_BYTES, max_values=_limits.VALUES)
     try:
         if suffix == ".json":
-            doc, figure = _read_json(source)
+            doc, figure = _read_json(data)
         else:
-            doc, figure = _read_npz(source)
+            doc, figure = _read_npz(arrays)
         return _build(doc, figure)
-    except TrackingFormatError as exc:
+    except PrimimitError as exc:  # ours, and Motion's own checks (shapes, names, truth)
         raise TrackingFormatError(f"{exc}: {where}") from None
-    except PrimimitError as exc:  # Motion's own checks (shapes, names, truth range)
-        raise TrackingFormatError(f"{exc}: {where}") from None
-    except OSError as exc:
-        raise TrackingFormatError(f"cannot read motion file: {exc}: {where}") from None
 
 
-def _read_json(source: Path) -> tuple[dict[str, Any], FloatArray]:
+def _read_json(data: bytes) -> tuple[dict[str, Any], FloatArray]:
     try:
-        doc = json.loads(source.read_bytes().decode("utf-8"), parse_constant=_no_constant)
+        doc = json.loads(data.decode("utf-8"), parse_constant=_no_constant)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise TrackingFormatError(f"expected a JSON motion file, got {exc}") from None
     if not isinstance(doc, dict):
@@ -174,9 +162,11 @@ def _read_json(source: Path) -> tuple[dict[str, Any], FloatArray]:
     n_frames = len(raw)
     first = raw[0]
     n_joints = len(first) if isinstance(first, list) else -1
-    if n_joints < 1 or n_frames * n_joints * 2 > MAX_VALUES:
+    if n_joints < 1:
+        raise TrackingFormatError("figure: expected frames of 1 or more [x, y] joints")
+    if n_frames * n_joints * 2 > _limits.VALUES:
         raise TrackingFormatError(
-            f"figure: expected frames of 1 or more [x, y] joints, at most {MAX_VALUES} values"
+            _limits.too_large("figure", n_frames * n_joints * 2, _limits.VALUES)
         )
     figure = np.empty((n_frames, n_joints, 2))
     for k, frame in enumerate(raw):
@@ -208,31 +198,16 @@ def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-def _read_npz(source: Path) -> tuple[dict[str, Any], FloatArray]:
-    try:
-        with zipfile.ZipFile(source) as archive:
-            infos = {i.filename: i for i in archive.infolist()}
-    except zipfile.BadZipFile as exc:
-        raise TrackingFormatError(f"expected an NPZ archive, got {exc}") from None
-    expected = {"figure.npy", "meta.npy"}
-    if set(infos) != expected:
+def _read_npz(arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], FloatArray]:
+    if set(arrays) != {"figure", "meta"}:
         raise TrackingFormatError(
-            f"expected exactly the arrays figure and meta, got {sorted(infos)}"
+            f"expected exactly the arrays figure and meta, got {sorted(arrays)}"
         )
-    for info in infos.values():
-        if info.file_size > MAX_BYTES:
-            raise TrackingFormatError(
-                f"{info.filename}: expected at most {MAX_BYTES} bytes, got {info.file_size}"
-            )
-    try:
-        with np.load(source, allow_pickle=False) as arrays:
-            meta = arrays["meta"]
-            figure = arrays["figure"]
-    except ValueError as exc:
-        raise TrackingFormatError(f"expected plain numeric and string arrays, got {exc}") from None
+    meta = arrays["meta"]
+    figure = arrays["figure"]
     if meta.shape != () or meta.dtype.kind != "U":
         raise TrackingFormatError(f"meta: expected one string, got {meta.dtype} {meta.shape}")
-    if figure.dtype != np.float64 or figure.ndim != 3 or figure.size > MAX_VALUES:
+    if figure.dtype != np.float64 or figure.ndim != 3:
         raise TrackingFormatError(
             f"figure: expected float64 of shape (n_frames, n_joints, 2), "
             f"got {figure.dtype} {figure.shape}"

@@ -1,0 +1,55 @@
+"""The limits every input is held to, in one place (docs/io.md, "Limits", lists them).
+
+Every file primimit reads and every count, length or rate a caller passes is untrusted.
+Before any work that allocates in proportion to such a number, the size it will take is
+computed and compared with a limit here, and a size past it is refused with the size and
+the limit in the message. The limits are far above any real recording (a 10-minute
+MSRC-12 Kinect take is 1.1 million values, 1.4 MB of text) and far below what would
+exhaust a laptop.
+
+Callers read these names through the module (``_limits.VALUES``), not by importing them,
+so that a test may lower one with ``monkeypatch``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "DEPTH",
+    "FILE_BYTES",
+    "JOINTS",
+    "TEXT_BYTES",
+    "THREADS",
+    "VALUES",
+    "too_large",
+]
+
+FILE_BYTES = 2 * 1024**3
+"""Largest binary file read (NPZ, C3D, video): 2 GiB, checked before opening."""
+
+TEXT_BYTES = 512 * 1024**2
+"""Largest text file read whole (CSV, JSON, BVH, Kinect, primitive sets, results): 512 MiB."""
+
+VALUES = 50_000_000
+"""Most float64 values in one array built from one input (400 MB): a recording's positions,
+an NPZ member (its declared shape, before decompressing), a resampled recording, a
+whole-segment match's alignment table."""
+
+JOINTS = 1_000
+"""Most joints (or landmarks, markers, table joint columns) in one recording."""
+
+DEPTH = 500
+"""Deepest nesting of a file's structure (a BVH hierarchy, JSON)."""
+
+THREADS = 1024
+"""Largest ``threads=`` accepted (0 means one per core)."""
+
+
+def too_large(what: str, size: int, limit: int, unit: str = "values") -> str:
+    """The message for a size past its limit: ``<what>: <size> <unit> exceed the limit of ...``.
+
+    Examples
+    --------
+    >>> too_large("resampled recording", 10**10, VALUES)
+    'resampled recording: 10000000000 values exceed the limit of 50000000'
+    """
+    return f"{what}: {size} {unit} exceed the limit of {limit}"
