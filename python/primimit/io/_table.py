@@ -34,13 +34,13 @@ table's path and ``format`` ``"table"``).
 from __future__ import annotations
 
 import os
-import tempfile
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._fileio import atomic_output
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
@@ -327,28 +327,22 @@ def write_table(tracking: Tracking, path: str | os.PathLike[str]) -> Path:
     if suffix not in (".csv", ".npz"):
         raise ParameterError(f"path: expected a .csv or .npz name, got {os.fspath(path)!r}")
     check_writable(tracking, csv=suffix == ".csv")
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            if suffix == ".npz":
-                extra: dict[str, Any] = npz_field_arrays(tracking)
-                if tracking.confidence is not None:
-                    extra["confidence"] = tracking.confidence
-                np.savez_compressed(
-                    stream,
-                    positions=tracking.positions,
-                    timestamps_s=tracking.timestamps_s,
-                    joint_names=np.asarray(tracking.joint_names, dtype=str),
-                    units=np.asarray(tracking.units),
-                    fps=np.asarray(tracking.fps),
-                    **extra,
-                )
-            else:
-                stream.write(_csv_text(tracking).encode("utf-8"))
-        Path(temporary).replace(path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    with atomic_output(path) as stream:
+        if suffix == ".npz":
+            extra: dict[str, Any] = npz_field_arrays(tracking)
+            if tracking.confidence is not None:
+                extra["confidence"] = tracking.confidence
+            np.savez_compressed(
+                stream,
+                positions=tracking.positions,
+                timestamps_s=tracking.timestamps_s,
+                joint_names=np.asarray(tracking.joint_names, dtype=str),
+                units=np.asarray(tracking.units),
+                fps=np.asarray(tracking.fps),
+                **extra,
+            )
+        else:
+            stream.write(_csv_text(tracking).encode("utf-8"))
     return path
 
 

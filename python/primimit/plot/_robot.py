@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._fileio import atomic_output
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float_array, as_trajectory, check_positive
 from ..errors import ParameterError, PrimimitError, ShapeError
@@ -190,20 +191,15 @@ def torso_animation(
             fig.draw_artist(artist)
         images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
     target = Path(path)
-    tmp = target.with_name(f".{target.stem}.{os.getpid()}.tmp{target.suffix or '.gif'}")
-    try:
+    with atomic_output(target) as handle:
         images[0].save(
-            tmp,
+            handle,
             format="GIF",
             save_all=True,
             append_images=images[1:],
             duration=round(1000.0 / max(1, round(rate / every))),
             loop=0,
         )
-        tmp.replace(target)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return target
 
 
