@@ -11,8 +11,10 @@ drawn (in :func:`_figure` and through :mod:`primimit.plot`).
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 import io
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,6 +40,26 @@ def _figure(width: float, height: float, rows: int = 1, cols: int = 1) -> tuple[
     fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
     return fig, fig.subplots(rows, cols, squeeze=False)
+
+
+def slug(name: str) -> str:
+    """A name from a file made safe for an HTML id and a file name.
+
+    Letters, digits, ``-`` and ``_`` are kept (at most 40); any other character becomes
+    ``-``. A name that had to change gets 8 hex digits of its SHA-256, so that two names
+    differing only in the characters replaced keep distinct slugs.
+
+    Examples
+    --------
+    >>> slug("arm_waves")
+    'arm_waves'
+    >>> slug("a/../../ESCAPED")
+    'a-------ESCAPED-d81b828f'
+    """
+    kept = re.sub(r"[^A-Za-z0-9_-]", "-", name)[:40]
+    if kept == name and name:
+        return name
+    return f"{kept}-{hashlib.sha256(name.encode('utf-8', 'surrogatepass')).hexdigest()[:8]}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -242,7 +264,7 @@ def _reconstruction_figures(results: ExperimentResults) -> Iterator[_Shown]:
             )
         figno = "Fig. 8" if m.name == "training" else "Fig. 12"
         yield _Shown(
-            f"recon-{m.name}",
+            "recon-" + slug(m.name),
             f"{figno}: {m.name}",
             "Per arm, above: the input path (black) and the reconstructions (basic, and"
             " positioned and scaled by Eq. 7), each with its whole-motion RMS against the"

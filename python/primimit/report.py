@@ -33,14 +33,14 @@ from __future__ import annotations
 import base64
 import html
 import os
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ._fileio import write_atomic
-from ._report_figures import _animated_motion, _figures, _png, _torso_animation
+from ._report_figures import _animated_motion, _figures, _png, _Shown, _torso_animation
 from ._results import ExperimentResults, MotionResult
 from .errors import ParameterError
 
@@ -326,7 +326,7 @@ def write_report(
     total = len(planned) + (animated is not None)
     parts: list[str] = []
     robot_parts: list[str] = []
-    for k, shown in enumerate(planned):
+    for k, shown in enumerate(_unique_keys(planned)):
         data = _png(shown.figure, dpi)
         if embed:
             src = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
@@ -334,9 +334,11 @@ def write_report(
             (folder / "figures").mkdir(exist_ok=True)
             write_atomic(folder / "figures" / f"{shown.key}.png", data)
             src = f"figures/{shown.key}.png"
+        # Keys are slugs (`slug`), so safe as ids and file names; escaped all the same,
+        # as every attribute is.
         (robot_parts if shown.section == "robot" else parts).append(
-            f'<figure id="{shown.key}"><h3>{html.escape(shown.title)}</h3>'
-            f'<img src="{src}" alt="{html.escape(shown.title)}">'
+            f'<figure id="{html.escape(shown.key)}"><h3>{html.escape(shown.title)}</h3>'
+            f'<img src="{html.escape(src)}" alt="{html.escape(shown.title)}">'
             f"<figcaption>{html.escape(shown.caption)}</figcaption></figure>"
         )
         if progress is not None:
@@ -347,6 +349,18 @@ def write_report(
             progress("figure torso-animation", total, total)
     page = _page(results, title, parts, robot_parts, bool(traced))
     return write_atomic(folder / "report.html", page)
+
+
+def _unique_keys(planned: Sequence[_Shown]) -> Iterator[_Shown]:
+    """The figures, each key made unique: two motions of one name must not share a file."""
+    used: set[str] = set()
+    for shown in planned:
+        key, n = shown.key, 1
+        while key in used:
+            n += 1
+            key = f"{shown.key}-{n}"
+        used.add(key)
+        yield replace(shown, key=key)
 
 
 def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
