@@ -92,5 +92,5 @@ def test_text_reads_stop_at_the_first_nul_chunk(tmp_path: Path) -> None:
     # A sparse file under the text limit is refused after its first chunk, not read whole.
     path = tmp_path / "sparse.csv"
     with path.open("wb") as handle:
-        handle.truncate(400 * 2**20)
+        handle.truncate(200 * 2**20)
     assert_refused(READ, "NUL byte", path=str(path), options={"format": "table"}, memory_mb=100)

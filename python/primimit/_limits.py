@@ -14,20 +14,29 @@ so that a test may lower one with ``monkeypatch``.
 from __future__ import annotations
 
 __all__ = [
+    "COLUMNS",
     "DEPTH",
     "FILE_BYTES",
     "JOINTS",
+    "LINES",
     "TEXT_BYTES",
     "THREADS",
     "VALUES",
+    "WINDOW",
     "too_large",
 ]
 
 FILE_BYTES = 2 * 1024**3
 """Largest binary file read (NPZ, C3D, video): 2 GiB, checked before opening."""
 
-TEXT_BYTES = 512 * 1024**2
-"""Largest text file read whole (CSV, JSON, BVH, Kinect, primitive sets, results): 512 MiB."""
+TEXT_BYTES = 256 * 1024**2
+"""Largest text file read whole (CSV, JSON, BVH, Kinect, primitive sets, results): 256 MiB."""
+
+LINES = 5_000_000
+"""Most lines in a line-based text file (CSV, BVH, Kinect): counted before splitting."""
+
+COLUMNS = 10_000
+"""Most columns in a table's header (a joint takes 2 to 5): counted before splitting."""
 
 VALUES = 50_000_000
 """Most float64 values in one array built from one input (400 MB): a recording's positions,
@@ -42,6 +51,9 @@ DEPTH = 500
 
 THREADS = 1024
 """Largest ``threads=`` accepted (0 means one per core)."""
+
+WINDOW = 1000
+"""Largest filter window in frames (``clean``'s ``glitch_window`` and ``smooth_window``)."""
 
 
 def too_large(what: str, size: int, limit: int, unit: str = "values") -> str:

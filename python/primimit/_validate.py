@@ -17,6 +17,7 @@ __all__ = [
     "as_float_array",
     "as_trajectory",
     "check_choice",
+    "check_count",
     "check_fraction",
     "check_nonnegative",
     "check_positive",
@@ -149,6 +150,34 @@ def check_seed(seed: int | None, name: str = "seed") -> int | None:
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"{name}: expected None or an integer >= 0, got {seed!r}")
     return int(seed)
+
+
+def check_count(value: int, name: str, *, minimum: int = 0, maximum: int | None = None) -> int:
+    """Return ``value`` as int if it is an integer in ``[minimum, maximum]``, else raise.
+
+    Booleans and floats are refused (``2.0`` frames is a mistake, not 2), and so is any
+    integer past ``maximum``, before it reaches NumPy or Rust: ``threads=2**64`` or
+    ``length=2**63`` would otherwise surface as ``OverflowError`` or ``IndexError``.
+
+    Raises
+    ------
+    ParameterError
+        ``name: expected an integer in [minimum, maximum], got value``.
+
+    Examples
+    --------
+    >>> check_count(3, "glitch_window", minimum=1, maximum=1000)
+    3
+    >>> check_count(2**40, "threads", maximum=1024)
+    Traceback (most recent call last):
+    ...
+    primimit.errors.ParameterError: threads: expected an integer in [0, 1024], got 1099511627776
+    """
+    integer = not isinstance(value, bool) and isinstance(value, int | np.integer)
+    if not (integer and minimum <= value and (maximum is None or value <= maximum)):
+        expected = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ParameterError(f"{name}: expected an integer {expected}, got {value!r}")
+    return int(value)
 
 
 def check_choice(value: str, name: str, choices: Iterable[str]) -> str:

@@ -139,8 +139,19 @@ def match(
     """
     if not isinstance(primitives, PrimitiveSet):
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
-    if isinstance(length, bool) or not isinstance(length, int | np.integer) or length < 1:
-        raise ParameterError(f"length: expected an integer >= 1, got {length!r}")
+    from . import _limits
+    from ._validate import check_choice, check_count
+
+    check_choice(mode, "mode", MATCH_MODES)
+    length = check_count(length, "length", minimum=1)
+    # The DTW modes fill a (length + 1)^2 table: bound it before resampling anything.
+    cells = (length + 1) * (primitives.n_dims if mode == "paper" else length + 1)
+    if cells > _limits.VALUES:
+        raise ParameterError(
+            _limits.too_large(
+                f"length: a {mode} match of {length} gradients", cells, _limits.VALUES
+            )
+        )
     checked = as_trajectory(segment_trajectory, "segment_trajectory")
     if checked.shape[1] != primitives.n_dims:
         from .errors import ShapeError
@@ -155,9 +166,6 @@ def match(
         competing = set(primitives.indices_for_arm(arm) if arm in ARMS else [])
         if not competing:
             raise ParameterError(f"arm: expected an arm of the set's descriptions, got {arm!r}")
-    from ._validate import check_choice
-
-    check_choice(mode, "mode", MATCH_MODES)
     distances = np.full(len(primitives), np.inf)
     if mode == "paper":
         target = encode(resample_path(checked, int(length) + 1))

@@ -31,7 +31,7 @@ from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
-from ._common import check_values, estimate_fps, fail, finish, read_text
+from ._common import check_values, estimate_fps, fail, finish, read_lines
 from ._joints import resolve_joints
 from ._model import Tracking
 
@@ -157,6 +157,15 @@ def _parse_joint(
 
 
 def _hierarchy(lines: list[str], path: Path) -> list[_Joint]:
+    # A joint's block takes a line or a few of some tens of characters; bounding the text
+    # bounds the token list built from it (a token per two characters at worst).
+    size = sum(len(line) for line in lines)
+    if size > 1000 * _limits.JOINTS:
+        raise fail(
+            _limits.too_large("HIERARCHY too large", size, 1000 * _limits.JOINTS, "characters"),
+            path,
+            "the HIERARCHY",
+        )
     tokens = _Tokens(lines, path)
     tokens.expect("HIERARCHY")
     joints: list[_Joint] = []
@@ -385,7 +394,7 @@ def read_bvh(
     [0.0, 1.1, 0.0]
     """
     path = Path(path)
-    lines = read_text(path).splitlines()
+    lines = read_lines(path)
     motion_line = next(
         (i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None
     )
@@ -408,6 +417,9 @@ def read_bvh(
         scale = LENGTH_UNITS[length_unit]
     else:
         scale = check_positive(length_unit, "length_unit")
+    # Forward kinematics holds a position and a rotation (12 values) per joint and frame:
+    # joints without channels cost as much as any (the channel count does not bound it).
+    check_values(len(motion) * len(joints) * 12, path, "the MOTION section")
     positions = forward_kinematics(joints, motion) * scale
     times = np.arange(len(motion), dtype=np.float64) * np.float64(frame_time)
     tracking = Tracking(

@@ -36,8 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
-from .._validate import check_choice, check_nonnegative, check_positive
+from .._validate import check_choice, check_count, check_nonnegative, check_positive
 from ..errors import ParameterError
 from ._joints import resolve_joints
 from ._model import Annotation, Tracking
@@ -359,11 +360,8 @@ def clean(
     max_gap_s = check_nonnegative(max_gap_s, "max_gap_s")
     if smooth is not None:
         check_choice(smooth, "smooth", FILTERS)
-        if (
-            isinstance(smooth_window, bool)
-            or not isinstance(smooth_window, int)
-            or (smooth_window < 3 or smooth_window % 2 == 0)
-        ):
+        check_count(smooth_window, "smooth_window", minimum=3, maximum=_limits.WINDOW)
+        if smooth_window % 2 == 0:
             raise ParameterError(
                 f"smooth_window: expected an odd integer >= 3, got {smooth_window!r}"
             )
@@ -371,8 +369,7 @@ def clean(
             raise ParameterError(
                 f"smooth_order: expected an integer in [0, {smooth_window}), got {smooth_order!r}"
             )
-    if isinstance(glitch_window, bool) or not isinstance(glitch_window, int) or glitch_window < 1:
-        raise ParameterError(f"glitch_window: expected an integer >= 1, got {glitch_window!r}")
+    check_count(glitch_window, "glitch_window", minimum=1, maximum=_limits.WINDOW)
 
     positions = tracking.positions.copy()
     times = tracking.timestamps_s
@@ -405,8 +402,20 @@ def clean(
     if regular:
         grid = times.copy()
     else:
-        n_out = int(np.floor((times[-1] - times[0]) * rate + 1e-6)) + 1
-        grid = times[0] + np.arange(n_out) / rate
+        # The grid's size comes from the file's clock and the caller's rate: bound it before
+        # allocating (one 3-year jump in a 60-line file asked for 22 GiB).
+        frames_out = np.floor((times[-1] - times[0]) * rate + 1e-6) + 1.0
+        values_out = frames_out * n_joints * positions.shape[2]
+        if not values_out <= _limits.VALUES:
+            what = (
+                f"rate_hz: resampling {float(times[-1] - times[0])!r} s at {rate!r} Hz gives "
+                f"{frames_out:.0f} frames of {n_joints} joints"
+            )
+            raise ParameterError(
+                _limits.too_large(what, int(min(values_out, 2.0**63)), _limits.VALUES)
+                + " (split the recording at its long pause, or pass a lower rate_hz)"
+            )
+        grid = times[0] + np.arange(int(frames_out)) / rate
 
     out = np.full((len(grid), n_joints, positions.shape[2]), np.nan)
     filled = np.zeros((len(grid), n_joints), dtype=bool)

@@ -30,9 +30,13 @@ __all__ = [
     "fail",
     "finish",
     "load_json",
+    "read_lines",
     "read_text",
 ]
 
+# The characters str.splitlines breaks a line at, as UTF-8: one byte, or several.
+_SINGLE_BYTE_BREAKS = b"\n\r\x0b\x0c\x1c\x1d\x1e"
+_MULTI_BYTE_BREAKS = tuple(mark.encode("utf-8") for mark in "\x85\u2028\u2029")
 _COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
 
 
@@ -70,16 +74,50 @@ def check_values(n_values: int, path: Path, where: str | None = None) -> None:
 
 def read_text(path: Path) -> str:
     """Read a whole text file as UTF-8 (a BOM is dropped), refusing it past the text limit."""
+    return _decode(_read_text_bytes(path), path)
+
+
+def _read_text_bytes(path: Path) -> bytes:
     data = read_bytes(path, max_bytes=_limits.TEXT_BYTES, stop_at=b"\x00")
     if b"\x00" in data:
         offset = data.index(b"\x00")
         line = data.count(b"\n", 0, offset) + 1
         raise fail("expected a text file, got a NUL byte", path, f"line {line}")
+    return data
+
+
+def _decode(data: bytes, path: Path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise fail("expected UTF-8 text, got undecodable bytes", path, f"line {line}") from None
+
+
+def _count_lines(data: bytes) -> int:
+    """How many lines ``str.splitlines`` gives for ``data`` (UTF-8), in a few fast scans."""
+    if len(data) < _limits.LINES:  # every break takes a byte: no need to count
+        return 0
+    single = len(data) - len(data.translate(None, _SINGLE_BYTE_BREAKS))
+    if b"\r" in data:
+        single -= data.count(b"\r\n")
+    if not data.isascii():
+        single += sum(data.count(mark) for mark in _MULTI_BYTE_BREAKS)
+    return single + 1
+
+
+def read_lines(path: Path) -> list[str]:
+    """Read a text file as in `read_text` and split it into lines, counting them first.
+
+    Lines break where ``str.splitlines`` breaks them; more than `primimit._limits.LINES`
+    are refused before the list is built (each line costs a Python string). They are
+    counted in the UTF-8 bytes, where a count is a fast scan.
+    """
+    data = _read_text_bytes(path)
+    n_lines = _count_lines(data)
+    if n_lines > _limits.LINES:
+        raise fail(_limits.too_large("file too long", n_lines, _limits.LINES, "lines"), path)
+    return _decode(data, path).splitlines()
 
 
 def load_json(path: Path) -> object:
@@ -193,13 +231,13 @@ def read_csv(
     meta : dict of str to str
         The metadata comments, keys lower-cased.
     """
-    text = read_text(path)
+    lines = read_lines(path)
     meta: dict[str, str] = {}
     header: list[str] | None = None
     header_line = 0
     rows: list[list[str]] = []
     numbers: list[int] = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    for number, line in enumerate(lines, start=1):
         stripped = line.strip()
         if not stripped:
             continue
@@ -213,6 +251,17 @@ def read_csv(
                         entries.append((number, key.strip().lower(), value.strip()))
                     break
             continue
+        if header is None:
+            # Both sizes are bounded before a cell is split: the header's width, and the
+            # table it implies (every line left a row), so neither allocates past a limit.
+            n_columns = stripped.count(",") + 1
+            if n_columns > _limits.COLUMNS:
+                raise fail(
+                    _limits.too_large("header too wide", n_columns, _limits.COLUMNS, "columns"),
+                    path,
+                    f"line {number}",
+                )
+            check_values((len(lines) - number) * n_columns, path, f"the header (line {number})")
         cells = [c.strip().strip('"') for c in stripped.split(",")]
         if header is None:
             header, header_line = cells, number

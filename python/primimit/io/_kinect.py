@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .._typing import FloatArray
-from ._common import check_timestamps, check_values, fail, finish, read_text
+from ._common import check_timestamps, check_values, fail, finish, read_lines
 from ._model import Annotation, Tracking
 
 __all__ = ["KINECT_JOINTS", "looks_like_kinect", "read_kinect", "read_tagstream"]
@@ -98,12 +98,19 @@ def _bad_line(lines: list[str], numbers: list[int], path: Path) -> Exception:
 
 
 def _parse(path: Path) -> tuple[FloatArray, list[int]]:
-    text = read_text(path)
     lines: list[str] = []
     numbers: list[int] = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    for number, line in enumerate(read_lines(path), start=1):
         stripped = line.strip()
         if stripped and not stripped.startswith("#"):
+            # A row of 81 numbers fits in 64 characters each; a longer line would make
+            # loadtxt parse whatever it holds before the column count is checked.
+            if len(stripped) > 64 * N_COLUMNS:
+                raise fail(
+                    f"expected {N_COLUMNS} numbers, got a line of {len(stripped)} characters",
+                    path,
+                    f"line {number}",
+                )
             lines.append(stripped)
             numbers.append(number)
     if not lines:
@@ -234,7 +241,7 @@ def read_tagstream(
         A missing header or a line that is not ``<tick>;<label>``.
     """
     path = Path(path)
-    lines = read_text(path).splitlines()
+    lines = read_lines(path)
     if not lines or lines[0].strip().replace(" ", "") != "XQPCTick;Tag":
         raise fail("expected the tagstream header 'XQPCTick;Tag'", path, "line 1")
     annotations = []
