@@ -21,6 +21,7 @@ hidden ``.tmp`` name and never the target's.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import stat
 import tempfile
@@ -35,7 +36,7 @@ import numpy as np
 
 from .errors import TrackingFormatError
 
-__all__ = ["atomic_output", "load_npz", "open_regular", "read_bytes", "write_atomic"]
+__all__ = ["atomic_output", "load_npz", "open_regular", "parse_json", "read_bytes", "write_atomic"]
 
 _CHUNK = 1 << 20
 _UMASK_LOCK = threading.Lock()
@@ -123,6 +124,29 @@ def read_bytes(
             if stop_at is not None and stop_at in chunk:
                 break
     return b"".join(chunks)
+
+
+def _json_int(digits: str) -> int | float:
+    # Python refuses to convert more than 4,300 digits (ValueError), and an integer past
+    # 1e308 cannot become a float (OverflowError, wherever a reader converts it): such
+    # integers are read as floats, infinite past the double range, which every reader's
+    # own finiteness and type checks then refuse, naming the field.
+    return int(digits) if len(digits) < 300 else float(digits)
+
+
+def parse_json(text: str | bytes, **options: Any) -> Any:
+    """``json.loads`` for untrusted text: integers of 300 digits or more are read as floats.
+
+    ``options`` go to ``json.loads`` (``parse_constant=``, ...). Raises what ``json.loads``
+    raises: ``json.JSONDecodeError`` (a ``ValueError``), ``RecursionError``,
+    ``UnicodeDecodeError`` for bytes that are not UTF-8.
+
+    Examples
+    --------
+    >>> parse_json("[1, 1" + "0" * 400 + "]")
+    [1, inf]
+    """
+    return json.loads(text, parse_int=_json_int, **options)
 
 
 def _npy_header(member: Any) -> tuple[tuple[int, ...], np.dtype[Any]]:

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from . import _limits
-from ._fileio import read_bytes, write_atomic
+from ._fileio import parse_json, read_bytes, write_atomic
 from ._json_fields import Field, Malformed
 from ._motion_results import (
     MotionResult,
@@ -188,7 +188,7 @@ class ExperimentResults:
         source = Path(path)
         data = read_bytes(source, max_bytes=_limits.TEXT_BYTES)  # a regular file, bounded
         try:
-            doc = json.loads(data.decode("utf-8"))
+            doc = parse_json(data.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise TrackingFormatError(f"results: cannot read ({exc}): {source}") from None
         except RecursionError:

@@ -21,6 +21,7 @@ convention.
 from __future__ import annotations
 
 import os
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -280,7 +281,8 @@ def _motion(
         )
     (frames_line, frames_text), (time_line, time_text) = rest[0], rest[1]
     key, _, value = frames_text.partition(":")
-    if key.strip().lower() != "frames" or not value.strip().isdigit():
+    # ASCII digits only: str.isdigit() also accepts "²", which int() then refuses.
+    if key.strip().lower() != "frames" or not re.fullmatch(r"[0-9]+", value.strip()):
         raise fail(
             f"expected 'Frames: <count>', got {frames_text[:40]!r}", path, f"line {frames_line}"
         )

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import _limits
 from .._fileio import load_npz as load_npz_file
-from .._fileio import read_bytes
+from .._fileio import parse_json, read_bytes
 from .._typing import FloatArray
 from ..errors import TrackingFormatError
 from ._joints import resolve_joints
@@ -124,7 +124,7 @@ def load_json(path: Path) -> object:
     """Parse a JSON file; syntax errors name the line."""
     text = read_text(path)
     try:
-        return json.loads(text)
+        return parse_json(text)
     except json.JSONDecodeError as exc:
         raise fail(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
     except RecursionError:

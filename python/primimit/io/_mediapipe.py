@@ -25,6 +25,7 @@ CSV files may carry ``# fps: 30``, ``# width: 640``, ``# height: 480`` comment l
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -169,8 +170,15 @@ def _json_landmarks(
         else:
             raise fail(f"expected landmark {i} to be an object or a list", path, where)
         for cell in cells:
-            if isinstance(cell, bool) or not isinstance(cell, int | float):
-                raise fail(f"expected numbers in landmark {i}, got {cell!r}"[:80], path, where)
+            # NaN is a landmark the tracker did not place; an infinity is a broken file.
+            if (
+                isinstance(cell, bool)
+                or not isinstance(cell, int | float)
+                or abs(cell) == math.inf
+            ):
+                raise fail(
+                    f"expected finite numbers in landmark {i}, got {cell!r}"[:80], path, where
+                )
         out[i] = cells
     return out, stamp
 

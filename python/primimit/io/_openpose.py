@@ -164,8 +164,12 @@ def _meta_number(meta: dict[str, Any], key: str, path: Path) -> float | None:
     value = meta.get(key)
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-        raise fail(f"expected '{key}' to be a positive number, got {value!r}", path)
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int | float)
+        or not 0 < value < float("inf")
+    ):
+        raise fail(f"expected '{key}' to be a finite number > 0, got {value!r}"[:80], path)
     return float(value)
 
 

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from .._fileio import parse_json
 from ..errors import ParameterError
 from ._common import fail
 from ._model import Annotation, Tracking
@@ -178,7 +179,7 @@ def read_csv_fields(
             frame_size = (int(cells[0]), int(cells[1]))
         elif key == "annotation":
             try:
-                doc = json.loads(value)
+                doc = parse_json(value)
             except (json.JSONDecodeError, RecursionError):
                 raise fail(
                     f"annotation: expected a JSON object, got {value[:40]!r}", path, where

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from .. import _limits
-from .._fileio import load_npz, read_bytes, write_atomic
+from .._fileio import load_npz, parse_json, read_bytes, write_atomic
 from .._typing import FloatArray
 from ..errors import PrimimitError, TrackingFormatError
 from ._motion import Motion
@@ -151,7 +151,7 @@ def load_motion(path: str | os.PathLike[str]) -> Motion:
 
 def _read_json(data: bytes) -> tuple[dict[str, Any], FloatArray]:
     try:
-        doc = json.loads(data.decode("utf-8"), parse_constant=_no_constant)
+        doc = parse_json(data.decode("utf-8"), parse_constant=_no_constant)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise TrackingFormatError(f"expected a JSON motion file, got {exc}") from None
     if not isinstance(doc, dict):
@@ -213,7 +213,7 @@ def _read_npz(arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], FloatArray
             f"got {figure.dtype} {figure.shape}"
         )
     try:
-        doc = json.loads(str(meta), parse_constant=_no_constant)
+        doc = parse_json(str(meta), parse_constant=_no_constant)
     except (json.JSONDecodeError, RecursionError) as exc:
         raise TrackingFormatError(f"meta: expected JSON, got {exc}") from None
     if not isinstance(doc, dict):
