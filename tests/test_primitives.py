@@ -161,3 +161,26 @@ def test_gradients_are_read_only() -> None:
     ps = PrimitiveSet.geometric()
     with pytest.raises(ValueError, match="read-only"):
         ps.gradients[0][0, 0] = 5.0
+
+
+@pytest.mark.parametrize(
+    "rows", [[[5.0, 0.0]], [[1e308, 1e308]], [[0.5, 0.5]], [[1.0, 0.0], [0.0, 1.5]]]
+)
+def test_rows_that_are_neither_unit_nor_zero_are_refused(tmp_path: Path, rows: object) -> None:
+    # Issue 22, item 7: these loaded, and with [[1e308, 1e308]] the scaled reconstruction
+    # returned 76 NaN of 80 values. The cause is refused, in `Primitive`, for every source.
+    doc = PrimitiveSet.geometric().to_dict()
+    doc["primitives"][0]["gradients"] = rows
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(TrackingFormatError, match="expected rows of unit length or zero") as info:
+        PrimitiveSet.load(path)
+    assert str(info.value).endswith(str(path))
+    with pytest.raises(ParameterError, match="at row"):
+        PrimitiveSet.from_arrays([np.array(rows)])
+
+
+def test_still_rows_and_still_descriptions_are_kept() -> None:
+    # Zero rows are "no motion" (encode's still step); a description of them only holds still.
+    ps = PrimitiveSet.from_arrays([np.array([[0.6, -0.8], [0.0, 0.0]]), np.zeros((3, 2))])
+    assert ps.lengths == (2, 3)

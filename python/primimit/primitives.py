@@ -13,7 +13,7 @@ File format (``.json``, version 1)::
       "provenance": {"source": "...", ...},          # free-form, JSON scalars
       "primitives": [
         {"name": "left_up", "kind": "line", "arm": "left",
-         "gradients": [[0.0, -1.0], [0.01, -0.99], ...]},   # l_i rows of n_dims numbers
+         "gradients": [[0.0, -1.0], [0.6, -0.8], ...]},     # l_i unit (or zero) rows
         ...
       ]
     }
@@ -76,7 +76,22 @@ class SegmentRow:
 
 @dataclass(frozen=True, slots=True)
 class Primitive:
-    """One description: a name, a kind, an arm and its ``(l, n_dims)`` unit gradients."""
+    """One description: a name, a kind, an arm and its ``(l, n_dims)`` unit gradients.
+
+    Each row of ``gradients`` has unit length (within 1e-6) or is zero ("no motion", as
+    `primimit.encode` gives for a still step; a description of zero rows only holds still,
+    an idle description). The response (Eq. 5) and the reconstructions rest on it: a
+    description of steps of length 5, or 1e308, used to load and make reconstruction
+    return NaN.
+
+    Raises
+    ------
+    ParameterError
+        An empty name or kind, an unknown arm, non-finite gradients, or a row that is
+        neither unit nor zero.
+    ShapeError
+        Gradients not of shape ``(l, n_dims)`` with ``l >= 1`` and ``n_dims`` 2 or 3.
+    """
 
     name: str
     kind: str
@@ -102,6 +117,7 @@ class Primitive:
                 f"{where}: gradients: expected finite values, got {gradients[bad].tolist()}"
                 f" at row {bad}"
             )
+        _check_unit_rows(gradients, where)
         gradients.setflags(write=False)
         object.__setattr__(self, "gradients", gradients)
 
@@ -113,6 +129,20 @@ class Primitive:
     def path(self) -> FloatArray:
         """The description unravelled to ``l + 1`` positions from the origin (unit steps)."""
         return np.vstack([np.zeros((1, self.gradients.shape[1])), np.cumsum(self.gradients, 0)])
+
+
+def _check_unit_rows(gradients: FloatArray, where: str) -> None:
+    # A component past 2 cannot be in a unit row; checking it first keeps the norms below
+    # from overflowing (1e308 squared).
+    large = np.flatnonzero(np.abs(gradients).max(axis=1) > 2.0)
+    norms = np.linalg.norm(gradients, axis=1) if not large.size else None
+    off = large if norms is None else np.flatnonzero((norms != 0.0) & (abs(norms - 1.0) > 1e-6))
+    if off.size:
+        row = int(off[0])
+        raise ParameterError(
+            f"{where}: gradients: expected rows of unit length or zero, got "
+            f"{gradients[row].tolist()} at row {row}"
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
