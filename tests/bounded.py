@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import multiprocessing
 import resource
+import threading
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
@@ -126,3 +128,23 @@ def assert_refused(
     assert match in outcome.message, outcome.describe()
     assert outcome.elapsed_s < timeout_s, outcome.describe()
     return outcome
+
+
+def in_threads(call: Callable[[], object], count: int) -> list[object]:
+    """Run ``call`` in ``count`` threads released together; return each result or exception."""
+    outcomes: list[object] = []
+    start = threading.Barrier(count)
+
+    def run() -> None:
+        start.wait()
+        try:
+            outcomes.append(call())
+        except BaseException as exc:  # every outcome is kept, for the test to judge
+            outcomes.append(exc)
+
+    threads = [threading.Thread(target=run) for _ in range(count)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    return outcomes

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import os
 import stat
-import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from bounded import in_threads
 from primimit import PrimitiveSet, synth
 from primimit._fileio import atomic_output, write_atomic
 from primimit.io import Tracking, read_tracking, write_table
@@ -112,21 +112,12 @@ def test_the_file_gets_the_mode_open_would_give(
 
 def test_threads_writing_one_path_all_succeed(tmp_path: Path) -> None:
     target = tmp_path / "set.json"
-    errors: list[BaseException] = []
 
     def save() -> None:
         for _ in range(30):
-            try:
-                _SET.save(target)
-            except BaseException as exc:  # every failure is collected and reported
-                errors.append(exc)
+            _SET.save(target)
 
-    threads = [threading.Thread(target=save) for _ in range(4)]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
-    assert errors == []
+    assert in_threads(save, 4) == [None] * 4
     assert len(PrimitiveSet.load(target)) == len(_SET)
     assert _others(tmp_path, target) == []
 

@@ -19,6 +19,7 @@ __all__ = [
     "FILE_BYTES",
     "JOINTS",
     "LINES",
+    "STEPS",
     "TEXT_BYTES",
     "THREADS",
     "VALUES",
@@ -48,6 +49,9 @@ JOINTS = 1_000
 
 DEPTH = 500
 """Deepest nesting of a file's structure (a BVH hierarchy, JSON)."""
+
+STEPS = 10_000_000
+"""Most physics steps in one :func:`primimit.actuate` rollout (2.8 hours at 1 ms)."""
 
 THREADS = 1024
 """Largest ``threads=`` accepted (0 means one per core)."""

@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _limits
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_trajectory, check_choice, check_nonnegative
+from ._validate import as_trajectory, check_choice, check_count, check_nonnegative
 from .errors import ParameterError, ShapeError
 from .primitives import ARMS, PrimitiveSet
 
@@ -99,8 +100,7 @@ def _check_stream_options(
     check_choice(arms, "arms", ("all", "same"))
     if arm is not None:
         check_choice(arm, "arm", ARMS)
-    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
-        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
+    check_count(threads, "threads", maximum=_limits.THREADS)  # 2**64 overflowed in Rust
     if not isinstance(keep_responses, bool):
         raise ParameterError(f"keep_responses: expected a bool, got {keep_responses!r}")
     if arms != "same":

@@ -6,6 +6,7 @@ follow one pattern, ``param: expected X, got Y``, and name the public parameter.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "check_positive",
     "check_seed",
     "first_nonfinite_frame",
+    "shown",
 ]
 
 
@@ -115,11 +117,29 @@ def as_trajectory(
     return array
 
 
+def shown(value: object) -> str:
+    """``repr(value)`` for a message, short even for an integer of thousands of digits.
+
+    ``repr`` of an integer past 4,300 digits raises ``ValueError``; one of hundreds of
+    digits would fill the terminal.
+
+    Examples
+    --------
+    >>> shown(2**64), shown(10**400), shown("x" * 100)[-5:]
+    ('18446744073709551616', 'an integer of about 401 digits', 'xx...')
+    """
+    if isinstance(value, int | np.integer) and abs(int(value)).bit_length() > 100:
+        digits = int(abs(int(value)).bit_length() * math.log10(2)) + 1
+        return f"an integer of about {digits} digits"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def check_positive(value: float, name: str) -> float:
     """Return ``value`` as float if it is finite and > 0, else raise ParameterError."""
     number = _as_real(value, name)
     if not number > 0.0:
-        raise ParameterError(f"{name}: expected a finite number > 0, got {value!r}")
+        raise ParameterError(f"{name}: expected a finite number > 0, got {shown(value)}")
     return number
 
 
@@ -127,7 +147,7 @@ def check_nonnegative(value: float, name: str) -> float:
     """Return ``value`` as float if it is finite and >= 0, else raise ParameterError."""
     number = _as_real(value, name)
     if not number >= 0.0:
-        raise ParameterError(f"{name}: expected a finite number >= 0, got {value!r}")
+        raise ParameterError(f"{name}: expected a finite number >= 0, got {shown(value)}")
     return number
 
 
@@ -135,7 +155,7 @@ def check_fraction(value: float, name: str) -> float:
     """Return ``value`` as float if it lies in (0, 1], else raise ParameterError."""
     number = _as_real(value, name)
     if not 0.0 < number <= 1.0:
-        raise ParameterError(f"{name}: expected a number in (0, 1], got {value!r}")
+        raise ParameterError(f"{name}: expected a number in (0, 1], got {shown(value)}")
     return number
 
 
@@ -148,7 +168,7 @@ def check_seed(seed: int | None, name: str = "seed") -> int | None:
     if seed is None:
         return None
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ParameterError(f"{name}: expected None or an integer >= 0, got {seed!r}")
+        raise ParameterError(f"{name}: expected None or an integer >= 0, got {shown(seed)}")
     return int(seed)
 
 
@@ -176,7 +196,7 @@ def check_count(value: int, name: str, *, minimum: int = 0, maximum: int | None 
     integer = not isinstance(value, bool) and isinstance(value, int | np.integer)
     if not (integer and minimum <= value and (maximum is None or value <= maximum)):
         expected = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
-        raise ParameterError(f"{name}: expected an integer {expected}, got {value!r}")
+        raise ParameterError(f"{name}: expected an integer {expected}, got {shown(value)}")
     return int(value)
 
 
@@ -185,14 +205,17 @@ def check_choice(value: str, name: str, choices: Iterable[str]) -> str:
     options = tuple(choices)
     if not isinstance(value, str) or value not in options:
         listed = ", ".join(repr(c) for c in options)
-        raise ParameterError(f"{name}: expected one of {listed}, got {value!r}")
+        raise ParameterError(f"{name}: expected one of {listed}, got {shown(value)}")
     return value
 
 
 def _as_real(value: float, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ParameterError(f"{name}: expected a real number, got {value!r}")
-    number = float(value)
+        raise ParameterError(f"{name}: expected a real number, got {shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:  # an integer past the double range
+        number = np.inf
     if not np.isfinite(number):
-        raise ParameterError(f"{name}: expected a finite number, got {value!r}")
+        raise ParameterError(f"{name}: expected a finite number, got {shown(value)}")
     return number

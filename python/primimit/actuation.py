@@ -10,16 +10,19 @@ via-points in the robot frame with a Cartesian impedance controller and returns 
 
 from __future__ import annotations
 
+import contextlib
+import math
+import threading
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _core, _limits
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_float_array, check_choice, check_positive
+from ._validate import as_float_array, check_choice, check_nonnegative, check_positive
 from .errors import ParameterError, PrimimitWarning, ShapeError
 
 __all__ = ["Imitation", "ImpedanceGains", "Torso", "actuate"]
@@ -86,11 +89,16 @@ class ImpedanceGains:
     gravity_compensation: bool = True
 
     def __post_init__(self) -> None:
+        # The ranges the Rust controller checks again (STYLE.md 3.2): every gain finite and
+        # >= 0, the torque scale and the speed clip > 0. An integer like 10**400 is refused
+        # here, not left to overflow in float().
         for name, value in asdict(self).items():
             if name in ("damping_mode", "gravity_compensation"):
                 continue
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ParameterError(f"gains.{name}: expected a number, got {value!r}")
+            if name in ("torque_limit_scale", "max_target_speed"):
+                check_positive(value, f"gains.{name}")
+            else:
+                check_nonnegative(value, f"gains.{name}")
         check_choice(self.damping_mode, "gains.damping_mode", ("track_velocity", "absolute"))
 
     def _values(self) -> dict[str, float]:
@@ -195,21 +203,45 @@ class Torso:
         check_choice(engine, "engine", ENGINES)
         self._sim = _core.TorsoSim(stature, mass, bool(gravity), engine)
         self._stature, self._mass, self._gravity = stature, mass, bool(gravity)
+        self._in_use = threading.RLock()
+
+    @contextlib.contextmanager
+    def _claim(self, *, changes: bool = False) -> Iterator[_core.TorsoSim]:
+        """The simulator, for one call at a time.
+
+        A rollout runs with the GIL released, holding the simulator: a call from another
+        thread meanwhile failed with pyo3's ``RuntimeError: Already borrowed``. A call that
+        only reads waits for the other to finish; one that ``changes`` the state (a step,
+        a rollout) is refused, since two threads driving one torso would each see the
+        other's motion, in an order that changes from run to run.
+        """
+        if not self._in_use.acquire(blocking=not changes):
+            raise ParameterError(
+                "torso: expected a Torso no other call is using; a Torso serves one call at a"
+                " time (give each thread its own Torso)"
+            )
+        try:
+            yield self._sim
+        finally:
+            self._in_use.release()
 
     @property
     def engine(self) -> str:
         """The physics engine: ``"rapier"`` or ``"articulated"``."""
-        return self._sim.engine()
+        with self._claim() as sim:
+            return sim.engine()
 
     @property
     def joint_names(self) -> tuple[str, ...]:
         """The 20 joint names, in the column order of every ``(n, 20)`` array."""
-        return tuple(self._sim.joint_names())
+        with self._claim() as sim:
+            return tuple(sim.joint_names())
 
     @property
     def arm_length(self) -> float:
         """Shoulder to hand point (the hand's centre of mass) at full extension, metres."""
-        return float(self._sim.arm_length())
+        with self._claim() as sim:
+            return float(sim.arm_length())
 
     @property
     def reach(self) -> float:
@@ -219,26 +251,31 @@ class Torso:
         via-points beyond it onto it, and :func:`primimit.retarget` maps a performer's arm
         length onto it.
         """
-        return float(self._sim.reach())
+        with self._claim() as sim:
+            return float(sim.reach())
 
     def shoulder_positions(self) -> dict[str, FloatArray]:
         """Shoulder joint centres in the robot frame (x forward, y left, z up), metres."""
-        left, right = self._sim.shoulder_positions()
+        with self._claim() as sim:
+            left, right = sim.shoulder_positions()
         return {"left": np.array(left), "right": np.array(right)}
 
     @property
     def joint_limits(self) -> FloatArray:
         """``(20, 2)`` lower and upper joint limits, radians."""
-        return np.array(self._sim.joint_limits())
+        with self._claim() as sim:
+            return np.array(sim.joint_limits())
 
     @property
     def torque_limits(self) -> FloatArray:
         """``(20,)`` torque limits, N·m."""
-        return np.array(self._sim.torque_limits())
+        with self._claim() as sim:
+            return np.array(sim.torque_limits())
 
     def reset(self) -> None:
         """Back to the home pose, at rest, time 0."""
-        self._sim.reset()
+        with self._claim(changes=True) as sim:
+            sim.reset()
 
     def set_state(
         self, joint_angles: ArrayLike, joint_velocities: ArrayLike | None = None
@@ -250,19 +287,23 @@ class Torso:
             if joint_velocities is None
             else _vector20(joint_velocities, "joint_velocities")
         )
-        self._sim.set_state(q.tolist(), qd.tolist())
+        with self._claim(changes=True) as sim:
+            sim.set_state(q.tolist(), qd.tolist())
 
     def set_gains(self, gains: ImpedanceGains) -> None:
         """Use these gains for :meth:`step`."""
-        self._sim.set_gains(gains._values(), gains.damping_mode, gains.gravity_compensation)
+        with self._claim(changes=True) as sim:
+            sim.set_gains(gains._values(), gains.damping_mode, gains.gravity_compensation)
 
     def set_dt(self, dt_s: float) -> None:
         """The physics step of :meth:`step`, seconds."""
-        self._sim.set_dt(check_positive(dt_s, "dt_s"))
+        with self._claim(changes=True) as sim:
+            sim.set_dt(check_positive(dt_s, "dt_s"))
 
     def state(self) -> dict[str, Any]:
         """A copy of the current state: time, joint angles and velocities, hands, torques."""
-        return dict(self._sim.state())
+        with self._claim() as sim:
+            return dict(sim.state())
 
     def step(
         self,
@@ -278,7 +319,8 @@ class Torso:
             _point(velocities, arm, "velocities") if velocities is not None else [0.0] * 3
             for arm in ARMS
         ]
-        return dict(self._sim.step(pos, vel))
+        with self._claim(changes=True) as sim:
+            return dict(sim.step(pos, vel))
 
     def __repr__(self) -> str:
         return (
@@ -287,20 +329,25 @@ class Torso:
         )
 
 
-def _vector20(value: ArrayLike, name: str) -> FloatArray:
+def _finite_vector(value: ArrayLike, name: str, size: int) -> FloatArray:
+    # A wrong shape is a ShapeError, a NaN a ParameterError: "got shape (3,)" for a NaN
+    # target named the one thing that was right.
     array = as_float_array(value, name)
-    if array.shape != (20,) or not np.isfinite(array).all():
-        raise ShapeError(f"{name}: expected 20 finite values, got shape {array.shape}")
+    if array.shape != (size,):
+        raise ShapeError(f"{name}: expected {size} values, got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ParameterError(f"{name}: expected finite values, got {array.tolist()}")
     return array
+
+
+def _vector20(value: ArrayLike, name: str) -> FloatArray:
+    return _finite_vector(value, name, 20)
 
 
 def _point(values: Mapping[str, ArrayLike], arm: str, name: str) -> list[float]:
     if arm not in values:
         raise ParameterError(f"{name}: expected keys 'left' and 'right', got {sorted(values)}")
-    point = as_float_array(values[arm], f"{name}[{arm!r}]")
-    if point.shape != (3,) or not np.isfinite(point).all():
-        raise ShapeError(f"{name}[{arm!r}]: expected 3 finite values, got shape {point.shape}")
-    return [float(v) for v in point]
+    return [float(v) for v in _finite_vector(values[arm], f"{name}[{arm!r}]", 3)]
 
 
 def _per_arm(values: Mapping[str, ArrayLike], name: str) -> dict[str, FloatArray]:
@@ -324,6 +371,26 @@ def _per_arm(values: Mapping[str, ArrayLike], name: str) -> dict[str, FloatArray
             f" got {arrays['right'].shape}"
         )
     return arrays
+
+
+def _physics_steps(n_frames: int, rate: float, dt_s: float, record: str) -> int:
+    """The rollout's physics steps (as Rust counts them), refused outside [1, STEPS]."""
+    duration = n_frames / rate
+    steps = math.ceil(max(duration / dt_s - 1e-9, 0.0)) if duration / dt_s < 2**62 else 2**62
+    what = f"fps: {n_frames} via-point frames at {rate!r} fps last {duration!r} s"
+    if steps < 1:
+        # Nothing would be simulated, and the tracking RMS of no step read as 0: perfect.
+        raise ParameterError(f"{what}, less than one physics step of dt_s={dt_s!r}")
+    if steps > _limits.STEPS:
+        raise ParameterError(
+            _limits.too_large(f"{what} in steps of dt_s={dt_s!r}", steps, _limits.STEPS, "steps")
+        )
+    # record="step" keeps 73 values a step (time, 3 x 20 joint values, 2 x 2 x 3 points).
+    if record == "step" and steps * 73 > _limits.VALUES:
+        raise ParameterError(
+            _limits.too_large(f"record: 'step' over {steps} steps", steps * 73, _limits.VALUES)
+        )
+    return steps
 
 
 def actuate(
@@ -362,7 +429,8 @@ def actuate(
     record : {"frame", "step", "none"}, default "frame"
         Record one row per via-point frame, per physics step, or only the summary.
     rms_after_s : float, default 0.0
-        Start the tracking RMS this many seconds in (skip the settling).
+        Start the tracking RMS this many seconds in (skip the settling). At or past the
+        rollout's last step the RMS is not defined: NaN.
     elbows : mapping with keys "left" and "right" of array_like of shape (n_frames, 3), optional
         Elbow targets in the robot frame, one row per via-point frame: the performer's
         tracked elbows through :func:`primimit.retarget`. At each frame the arm posture
@@ -379,7 +447,9 @@ def actuate(
     Raises
     ------
     ShapeError, ParameterError
-        Malformed via-points or options.
+        Malformed via-points or options; via-points that last less than one physics step
+        (``n_frames / fps < dt_s``) or more than `primimit._limits.STEPS` steps; a
+        ``torso`` another thread is using.
     SimulationError
         The simulation diverged (with the time and the joint); never returns garbage.
 
@@ -404,10 +474,9 @@ def actuate(
     rate = check_positive(fps, "fps")
     step = check_positive(dt_s, "dt_s")
     check_choice(record, "record", ("frame", "step", "none"))
-    settle = float(rms_after_s)
-    if not np.isfinite(settle) or settle < 0:
-        raise ParameterError(f"rms_after_s: expected a number >= 0, got {rms_after_s!r}")
+    settle = check_nonnegative(rms_after_s, "rms_after_s")
     arrays = _per_arm(via_points, "via_points")
+    n_steps = _physics_steps(len(arrays["left"]), rate, step, record)
     targets = None
     if elbows is not None:
         targets = _per_arm(elbows, "elbows")
@@ -418,20 +487,21 @@ def actuate(
             )
     robot = torso if torso is not None else Torso()
     g = gains if gains is not None else ImpedanceGains()
-    out = robot._sim.rollout(
-        arrays["left"],
-        arrays["right"],
-        rate,
-        g._values(),
-        g.damping_mode,
-        g.gravity_compensation,
-        step,
-        record,
-        1,
-        settle,
-        None if targets is None else targets["left"],
-        None if targets is None else targets["right"],
-    )
+    with robot._claim(changes=True) as sim:
+        out = sim.rollout(
+            arrays["left"],
+            arrays["right"],
+            rate,
+            g._values(),
+            g.damping_mode,
+            g.gravity_compensation,
+            step,
+            record,
+            1,
+            settle,
+            None if targets is None else targets["left"],
+            None if targets is None else targets["right"],
+        )
     unreachable = dict(zip(ARMS, (int(v) for v in out["unreachable_frames"]), strict=True))
     saturation = dict(zip(ARMS, (float(v) for v in out["max_saturation_m"]), strict=True))
     if any(unreachable.values()):
@@ -450,7 +520,11 @@ def actuate(
         torques=out["torques"],
         hand_positions={"left": out["hand_left"], "right": out["hand_right"]},
         targets={"left": out["target_left"], "right": out["target_right"]},
-        tracking_rms=dict(zip(ARMS, (float(v) for v in out["tracking_rms_m"]), strict=True)),
+        # No step at or after rms_after_s: the RMS is not defined (NaN), not perfect (0).
+        tracking_rms={
+            arm: float(v) if (n_steps - 1) * step >= settle else math.nan
+            for arm, v in zip(ARMS, out["tracking_rms_m"], strict=True)
+        },
         unreachable_frames=unreachable,
         max_saturation_m=saturation,
         gap_frames=dict(zip(ARMS, (int(v) for v in out["gap_frames"]), strict=True)),
