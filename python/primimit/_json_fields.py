@@ -161,7 +161,9 @@ class Field:
         """A flat list of integers."""
         values = self.as_list()
         for item in values:
-            item.as_int(minimum=None)
+            # An int64 array holds less than 2**63; past it NumPy raised OverflowError.
+            if not -(2**63) <= item.as_int(minimum=None) < 2**63:
+                raise item.fail("an integer of at most 63 bits")
         return np.array([item.value for item in values], dtype=np.int64)
 
 

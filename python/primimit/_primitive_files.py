@@ -44,8 +44,8 @@ def to_json(primitives: PrimitiveSet) -> str:
     """The file's text: deterministic, one description per line."""
     doc = to_dict(primitives)
     items = doc.pop("primitives")
-    head = json.dumps(doc, sort_keys=True)[:-1]
-    body = ",\n".join(json.dumps(item, sort_keys=True) for item in items)
+    head = json.dumps(doc, sort_keys=True, allow_nan=False)[:-1]
+    body = ",\n".join(json.dumps(item, sort_keys=True, allow_nan=False) for item in items)
     return f'{head}, "primitives": [\n{body}\n]}}\n'
 
 
@@ -75,7 +75,7 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
 
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise fail(f'expected "format": "{FORMAT}"')
-    if doc.get("version") != FORMAT_VERSION:
+    if type(doc.get("version")) is not int or doc.get("version") != FORMAT_VERSION:  # not true
         raise fail(f"expected version {FORMAT_VERSION}, got {doc.get('version')!r}")
     items = doc.get("primitives")
     if not isinstance(items, list) or not items:

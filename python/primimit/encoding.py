@@ -72,5 +72,7 @@ def in_range(x: FloatArray) -> tuple[FloatArray, float]:
     largest = float(np.max(np.abs(x)))
     if largest == 0.0 or 1.0 / RANGE <= largest <= RANGE:
         return x, 1.0
-    factor = float(2.0 ** -np.floor(np.log2(largest)))
+    # At most 2**1023, the largest power of two a double holds: a subnormal largest value
+    # (1e-318) asked for 2**1056, an infinite factor, and NaN wherever it met a zero.
+    factor = float(2.0 ** min(-np.floor(np.log2(largest)), 1023.0))
     return x * factor, factor

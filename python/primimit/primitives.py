@@ -41,7 +41,13 @@ import numpy as np
 
 from ._fileio import write_atomic
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_float_array, as_trajectory, check_choice, first_nonfinite_frame
+from ._validate import (
+    as_float_array,
+    as_trajectory,
+    check_choice,
+    first_nonfinite_frame,
+    shown,
+)
 from .encoding import encode
 from .errors import ParameterError, ShapeError, TrackingFormatError
 from .io._common import read_text
@@ -186,9 +192,14 @@ class PrimitiveSet:
             seen.add(p.name)
         provenance = dict(self.provenance)
         for key, value in provenance.items():
-            if not isinstance(key, str) or not isinstance(value, str | int | float | bool | None):
+            # JSON has no NaN or infinity: `save` wrote a bare NaN, a file no parser reads.
+            scalar = isinstance(value, str | int | bool | None) or (
+                isinstance(value, float) and math.isfinite(value)
+            )
+            if not isinstance(key, str) or not scalar:
                 raise ParameterError(
-                    f"provenance: expected str keys and JSON scalar values, got {key!r}: {value!r}"
+                    "provenance: expected str keys and JSON scalar values (finite numbers), "
+                    f"got {shown(key)}: {shown(value)}"
                 )
         object.__setattr__(self, "primitives", items)
         object.__setattr__(self, "provenance", provenance)

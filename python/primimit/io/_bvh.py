@@ -296,6 +296,15 @@ def _motion(
         raise fail(
             f"expected 'Frame Time: <seconds>', got {time_text[:40]!r}", path, f"line {time_line}"
         )
+    # The clock (frame k at k * Frame Time) and its rate must stay finite: 1e308 s per
+    # frame, or 5e-324, was refused later by `Tracking`, naming no file.
+    if not (np.isfinite(frame_time * min(n_frames, 2**53)) and np.isfinite(1.0 / frame_time)):
+        raise fail(
+            f"expected a Frame Time whose {n_frames} frame times and rate are finite, got "
+            f"{frame_time!r}",
+            path,
+            f"line {time_line}",
+        )
     rows = rest[2:]
     if n_frames == 0:
         raise fail("expected at least one frame, got 'Frames: 0'", path, f"line {frames_line}")

@@ -26,7 +26,7 @@ import numpy as np
 from .. import _limits
 from .._fileio import open_regular
 from ..errors import TrackingFormatError
-from ._common import check_values, fail, finish
+from ._common import check_values, fail, finish, frame_clock
 from ._model import Tracking
 
 __all__ = ["INSTALL_HINT", "read_c3d"]
@@ -120,7 +120,7 @@ def read_c3d(path: str | os.PathLike[str], *, require_hands: bool = True) -> Tra
     positions[data[:, :, 3] < 0] = np.nan
     tracking = Tracking(
         positions=positions,
-        timestamps_s=np.arange(len(data)) / rate,
+        timestamps_s=frame_clock(len(data), rate, path),
         fps=rate,
         joint_names=_labels(reader, n_points),
         units="m",

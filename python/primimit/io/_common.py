@@ -29,6 +29,7 @@ __all__ = [
     "estimate_fps",
     "fail",
     "finish",
+    "frame_clock",
     "load_json",
     "read_lines",
     "read_text",
@@ -129,6 +130,21 @@ def load_json(path: Path) -> object:
         raise fail(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
     except RecursionError:
         raise fail("invalid JSON (nested too deeply)", path) from None
+
+
+def frame_clock(n_frames: int, rate: float, path: Path) -> FloatArray:
+    """The times ``i / rate`` of ``n_frames`` frames, refusing a rate they overflow at.
+
+    A rate of 5e-324 fps made every time after the first infinite, and the refusal came
+    from `Tracking`, naming no file.
+    """
+    with np.errstate(over="ignore", divide="ignore"):
+        times = np.arange(n_frames) / rate
+    if not (np.isfinite(1.0 / rate) and np.isfinite(times).all()):
+        raise fail(
+            f"fps: expected a rate whose {n_frames} frame times are finite, got {rate!r}", path
+        )
+    return times
 
 
 def estimate_fps(timestamps_s: FloatArray) -> float:

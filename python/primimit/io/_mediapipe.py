@@ -41,6 +41,7 @@ from ._common import (
     estimate_fps,
     fail,
     finish,
+    frame_clock,
     load_json,
     load_npz,
     read_csv,
@@ -112,16 +113,27 @@ def _long(
         raise fail(
             "expected integer 'frame' >= 0 and 'landmark' in 0-32", path, f"line {numbers[row]}"
         )
-    frame_ids, frame_of_row = np.unique(frames.astype(np.int64), return_inverse=True)
-    check_values(len(frame_ids) * len(LANDMARKS) * 3, path)
-    xy = np.full((len(frame_ids), len(LANDMARKS), 2), np.nan)
-    visibility = np.ones((len(frame_ids), len(LANDMARKS)))
+    timed = any(name in col for name in _TIME_COLUMNS)
+    if timed:  # the timestamps carry the gaps between the frames present
+        frame_ids, frame_of_row = np.unique(frames.astype(np.int64), return_inverse=True)
+        n_frames = len(frame_ids)
+    else:
+        # Without timestamps the frame numbers are the clock: a number missing is a frame
+        # without a detection, not a frame that never was (0 and 1e15 became neighbours).
+        first = float(frames.min())
+        span = float(frames.max()) - first + 1.0
+        check_values(int(min(span, 2.0**62)) * len(LANDMARKS) * 3, path, "the frame column")
+        frame_of_row = (frames - first).astype(np.int64)
+        n_frames = int(span)
+    check_values(n_frames * len(LANDMARKS) * 3, path)
+    xy = np.full((n_frames, len(LANDMARKS), 2), np.nan)
+    visibility = np.ones((n_frames, len(LANDMARKS)))
     lm = marks.astype(np.int64)
     xy[frame_of_row, lm, 0] = values[:, col["x"]]
     xy[frame_of_row, lm, 1] = values[:, col["y"]]
     if "visibility" in col:
         visibility[frame_of_row, lm] = values[:, col["visibility"]]
-    times = np.full(len(frame_ids), np.nan)
+    times = np.full(n_frames, np.nan)
     for name, scale in _TIME_COLUMNS.items():
         if name in col:
             times[frame_of_row] = values[:, col[name]] * scale
@@ -314,7 +326,7 @@ def read_mediapipe(
         rate = rate or estimate_fps(times)
     else:
         rate = rate or 30.0
-        times = np.arange(len(xy)) / rate
+        times = frame_clock(len(xy), rate, path)
     visibility = np.clip(np.nan_to_num(visibility, nan=0.0), 0.0, 1.0)
     xy[~np.isfinite(xy).all(axis=2)] = np.nan
     tracking = Tracking(

@@ -32,7 +32,7 @@ from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import PrimimitWarning
-from ._common import check_timestamps, check_values, fail, finish, load_json
+from ._common import check_timestamps, check_values, fail, finish, frame_clock, load_json
 from ._model import Tracking
 
 __all__ = ["BODY_25", "COCO_18", "read_openpose"]
@@ -236,7 +236,7 @@ def read_openpose(
     n_points: int | None = None
     positions = np.full((len(frames), 25, 2), np.nan)
     confidence = np.zeros((len(frames), 25))
-    timestamps = np.arange(len(frames)) / float(rate)
+    timestamps = frame_clock(len(frames), float(rate), path)
     explicit_times = []
     previous: FloatArray | None = None
     wanted = person

@@ -44,7 +44,15 @@ from .._fileio import atomic_output
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
-from ._common import check_timestamps, estimate_fps, fail, finish, load_npz, read_csv
+from ._common import (
+    check_timestamps,
+    estimate_fps,
+    fail,
+    finish,
+    frame_clock,
+    load_npz,
+    read_csv,
+)
 from ._model import Tracking
 from ._table_fields import (
     check_writable,
@@ -149,7 +157,7 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
         check_timestamps(times, path, lambda frame: f"line {numbers[frame]}")
     rate = _fps(fps, meta.get("fps"), times, path)
     if times is None:
-        times = np.arange(len(values)) / rate
+        times = frame_clock(len(values), rate, path)
     frame_size, annotations = read_csv_fields(entries, len(values), path)
     return Tracking(
         positions * scale,

@@ -29,7 +29,7 @@ import numpy as np
 
 from .._validate import check_choice, check_positive
 from ..errors import ParameterError
-from ._common import check_size, check_values, fail, finish
+from ._common import check_size, check_values, fail, finish, frame_clock
 from ._mediapipe import LANDMARKS
 from ._model import Tracking
 
@@ -236,7 +236,7 @@ def read_video(
     confidence = np.clip(np.nan_to_num(marks[:, :, 2], nan=0.0), 0.0, 1.0)
     tracking = Tracking(
         positions=xy,
-        timestamps_s=np.arange(len(rows)) / rate,
+        timestamps_s=frame_clock(len(rows), rate, path),
         fps=rate,
         joint_names=LANDMARKS[:n_landmarks],
         units="px",

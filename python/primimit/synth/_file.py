@@ -224,7 +224,7 @@ def _read_npz(arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], FloatArray
 def _build(doc: dict[str, Any], figure: FloatArray) -> Motion:
     if doc.get("format") != FORMAT:
         raise TrackingFormatError(f"format: expected {FORMAT!r}, got {doc.get('format')!r}")
-    if doc.get("version") != VERSION:
+    if type(doc.get("version")) is not int or doc.get("version") != VERSION:  # true == 1
         raise TrackingFormatError(f"version: expected {VERSION}, got {doc.get('version')!r}")
     for key, value in (("units", "px"), ("y_axis", "down")):
         if doc.get(key, value) != value:
