@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import math
 from types import SimpleNamespace as S
 
 import numpy as np
@@ -175,11 +177,22 @@ def test_validity_counts_every_detection_of_one_truth_segment() -> None:
     assert (v.true_positives, v.false_positives, v.false_negatives) == (2, 0, 0)
 
 
-def test_validity_of_nothing_against_nothing_is_perfect() -> None:
+def test_a_rate_with_nothing_to_count_is_not_defined() -> None:
+    # Issue 22: nothing to find and nothing found scored precision = recall = F1 = 1.
     v = segment_validity([], [_truth("rest", 0, 10)])
-    assert (v.precision, v.recall, v.f1, v.n_truth) == (1.0, 1.0, 1.0, 0)
+    assert v.n_truth == 0
+    assert all(math.isnan(x) for x in (v.precision, v.recall, v.f1))
     miss = segment_validity([], [_truth("line", 0, 10)])
-    assert (miss.precision, miss.recall, miss.f1) == (1.0, 0.0, 0.0)
+    assert math.isnan(miss.precision) and (miss.recall, miss.f1) == (0.0, 0.0)
+    wrong = segment_validity([_found("circle", 0, 10)], [_truth("rest", 0, 10)])
+    assert (wrong.precision, wrong.f1) == (0.0, 0.0) and math.isnan(wrong.recall)
+
+
+def test_rates_not_defined_pool_and_round_trip_through_json() -> None:
+    nothing = Validity(0, 0, 0, 0)
+    assert (nothing + Validity(1, 0, 0, 1)).recall == 1.0
+    doc = json.loads(json.dumps(nothing.to_dict()).replace("NaN", "null"))
+    assert Validity.from_dict(doc) == nothing
 
 
 def test_validity_adds_and_round_trips() -> None:

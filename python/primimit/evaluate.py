@@ -98,9 +98,11 @@ class Validity:
 
     ``true_positives`` counts detections that match a truth segment; ``false_positives``
     detections that match none; ``false_negatives`` truth segments no detection matched.
-    Precision is over detections, recall over truth segments; a stream with nothing to find
-    and nothing found has precision = recall = F1 = 1. Validities add, so the counts of
-    several streams or motions pool.
+    Precision is over detections, recall over truth segments. A rate with nothing to count
+    is not defined, NaN, not 1: precision with no detection, recall with no truth segment
+    (a stream with nothing to find and nothing found scored a perfect 1 on both, which read
+    as a classifier that found everything). F1 is 0 where either rate is 0, NaN where the
+    other is not defined. Validities add, so the counts of several streams or motions pool.
 
     Examples
     --------
@@ -109,6 +111,8 @@ class Validity:
     (0.75, 0.75, 0.75)
     >>> (v + Validity(1, 0, 0, 1)).true_positives
     4
+    >>> Validity(0, 0, 0, 0).recall, Validity(0, 0, 1, 1).f1
+    (nan, 0.0)
     """
 
     true_positives: int
@@ -118,20 +122,24 @@ class Validity:
 
     @property
     def precision(self) -> float:
-        """TP / (TP + FP)."""
+        """TP / (TP + FP); NaN with no detection."""
         found = self.true_positives + self.false_positives
-        return self.true_positives / found if found else 1.0
+        return self.true_positives / found if found else math.nan
 
     @property
     def recall(self) -> float:
-        """Matched truth segments / all truth segments."""
-        return (self.n_truth - self.false_negatives) / self.n_truth if self.n_truth else 1.0
+        """Matched truth segments / all truth segments; NaN with no truth segment."""
+        if not self.n_truth:
+            return math.nan
+        return (self.n_truth - self.false_negatives) / self.n_truth
 
     @property
     def f1(self) -> float:
-        """Harmonic mean of precision and recall."""
+        """Harmonic mean of precision and recall: 0 if either is 0, else NaN if either is."""
         p, r = self.precision, self.recall
-        return 2 * p * r / (p + r) if p + r else 0.0
+        if p == 0.0 or r == 0.0:
+            return 0.0
+        return 2 * p * r / (p + r)  # NaN when either is
 
     @property
     def n_detected(self) -> int:
