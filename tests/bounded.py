@@ -70,8 +70,14 @@ def _child(code: str, names: dict[str, Any], memory_mb: int, cpu_s: int, pipe: C
         resource.RLIMIT_AS, (_address_space_bytes() + memory_mb * 2**20, resource.RLIM_INFINITY)
     )
     resource.setrlimit(resource.RLIMIT_CPU, (cpu_s, cpu_s + 1))
-    from primimit.errors import PrimimitError
+    import warnings
 
+    from primimit.errors import PrimimitError, PrimimitWarning
+
+    # As the test suite does (filterwarnings = error), a warning is a failure; primimit's
+    # own warnings are documented results.
+    warnings.simplefilter("error")
+    warnings.simplefilter("ignore", PrimimitWarning)
     scope = dict(names)
     start = time.perf_counter()
     try:

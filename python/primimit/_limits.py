@@ -16,7 +16,9 @@ from __future__ import annotations
 __all__ = [
     "COLUMNS",
     "DEPTH",
+    "DTW_CELLS",
     "FILE_BYTES",
+    "FRAMES",
     "JOINTS",
     "LINES",
     "STEPS",
@@ -26,6 +28,10 @@ __all__ = [
     "WINDOW",
     "too_large",
 ]
+
+DTW_CELLS = 5_000_000
+"""Most cells of one :func:`primimit.match` call's DTW tables, every description together
+(filled one by one in Python: about 10 s on the development machine)."""
 
 FILE_BYTES = 2 * 1024**3
 """Largest binary file read (NPZ, C3D, video): 2 GiB, checked before opening."""
@@ -43,6 +49,9 @@ VALUES = 50_000_000
 """Most float64 values in one array built from one input (400 MB): a recording's positions,
 an NPZ member (its declared shape, before decompressing), a resampled recording, a
 whole-segment match's alignment table."""
+
+FRAMES = 10_000_000
+"""Most frames the synthetic performer renders in one motion (3.9 days at 30 fps)."""
 
 JOINTS = 1_000
 """Most joints (or landmarks, markers, table joint columns) in one recording."""

@@ -69,7 +69,8 @@ def write_bvh(
         The robot that produced it (for its segment lengths); a default torso otherwise.
     """
     robot = torso if torso is not None else Torso()
-    skeleton = robot._sim.skeleton()
+    with robot._claim() as sim:  # a read: waits for a rollout in another thread
+        skeleton = sim.skeleton()
     joints = skeleton["joints"]
     children: dict[int, list[int]] = {i: [] for i in range(-1, len(joints))}
     for i, j in enumerate(joints):
@@ -149,7 +150,8 @@ def joint_positions(imitation: Imitation, *, torso: Torso | None = None) -> Floa
     ``Torso.joint_names`` order); the hands' control points are appended as the last two.
     """
     robot = torso if torso is not None else Torso()
-    skeleton = robot._sim.skeleton()
+    with robot._claim() as sim:  # a read: waits for a rollout in another thread
+        skeleton = sim.skeleton()
     joints = skeleton["joints"]
     n = len(imitation.times)
     rot = np.zeros((len(joints), n, 3, 3))
@@ -224,7 +226,8 @@ def upper_arm_error(
 def torso_bones(torso: Torso | None = None) -> list[tuple[int, int]]:
     """Pairs of point indices of :func:`joint_positions` that are joined by a segment."""
     robot = torso if torso is not None else Torso()
-    joints = robot._sim.skeleton()["joints"]
+    with robot._claim() as sim:
+        joints = sim.skeleton()["joints"]
     names = [j["name"] for j in joints]
     neck = names.index("neck_yaw") + 1
     # the clavicles: draw each shoulder from the neck's base, not from the waist it hangs on

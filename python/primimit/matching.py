@@ -144,12 +144,17 @@ def match(
 
     check_choice(mode, "mode", MATCH_MODES)
     length = check_count(length, "length", minimum=1)
-    # The DTW modes fill a (length + 1)^2 table: bound it before resampling anything.
-    cells = (length + 1) * (primitives.n_dims if mode == "paper" else length + 1)
-    if cells > _limits.VALUES:
+    # The DTW modes fill, per description, a (length + 1)^2 table and a cost array of
+    # n_dims + 1 times that, cell by cell in Python: bound both before resampling anything.
+    tables = 1 if mode == "paper" else len(primitives)
+    cells = (length + 1) * (1 if mode == "paper" else length + 1)
+    if cells * (primitives.n_dims + 2) > _limits.VALUES or cells * tables > _limits.DTW_CELLS:
         raise ParameterError(
             _limits.too_large(
-                f"length: a {mode} match of {length} gradients", cells, _limits.VALUES
+                f"length: a {mode} match of {length} gradients against {tables} descriptions",
+                cells * tables,
+                min(_limits.DTW_CELLS, _limits.VALUES // (primitives.n_dims + 2)),
+                "cells",
             )
         )
     checked = as_trajectory(segment_trajectory, "segment_trajectory")

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _limits
 from ._fileio import write_atomic
 from ._typing import ArrayLike, FloatArray
 from ._validate import (
@@ -135,6 +136,32 @@ class Primitive:
     def path(self) -> FloatArray:
         """The description unravelled to ``l + 1`` positions from the origin (unit steps)."""
         return np.vstack([np.zeros((1, self.gradients.shape[1])), np.cumsum(self.gradients, 0)])
+
+
+def _check_geometric_size(
+    n_dims: int,
+    line_frames: Sequence[int],
+    circle_frames: Sequence[int],
+    arc_frames: Sequence[int],
+    n_degrees: int,
+) -> None:
+    """Refuse durations whose paths together pass `primimit._limits.VALUES` values."""
+    from ._geometric import _DIRECTIONS, _STARTS
+
+    # Per duration: a line per direction, a circle per sense, an arc per start, sense and
+    # sweep; each (frames + 1) points of 2 values, or in 3D drawn in 3 planes of 3 values.
+    points = (
+        len(_DIRECTIONS) * sum(int(f) + 1 for f in line_frames)
+        + 2 * sum(int(f) + 1 for f in circle_frames)
+        + 2 * len(_STARTS) * n_degrees * sum(int(f) + 1 for f in arc_frames)
+    )
+    values = points * (2 if n_dims == 2 else 9)
+    if values > _limits.VALUES:
+        raise ParameterError(
+            _limits.too_large(
+                "line_frames, circle_frames, arc_frames: the shapes' paths", values, _limits.VALUES
+            )
+        )
 
 
 def _check_unit_rows(gradients: FloatArray, where: str) -> None:
@@ -457,10 +484,11 @@ class PrimitiveSet:
         ):
             for v in values:
                 if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 2:
-                    raise ParameterError(f"{name}: expected integers >= 2, got {v!r}")
+                    raise ParameterError(f"{name}: expected integers >= 2, got {shown(v)}")
         for deg in arc_degrees:
             if not (isinstance(deg, int | float) and 0.0 < float(deg) < 360.0):
-                raise ParameterError(f"arc_degrees: expected values in (0, 360), got {deg!r}")
+                raise ParameterError(f"arc_degrees: expected values in (0, 360), got {shown(deg)}")
+        _check_geometric_size(n_dims, line_frames, circle_frames, arc_frames, len(arc_degrees))
         items = []
         for name, kind, path in geometric_shapes(
             n_dims=n_dims,

@@ -431,7 +431,13 @@ def read_bvh(
     # Forward kinematics holds a position and a rotation (12 values) per joint and frame:
     # joints without channels cost as much as any (the channel count does not bound it).
     check_values(len(motion) * len(joints) * 12, path, "the MOTION section")
-    positions = forward_kinematics(joints, motion) * scale
+    with np.errstate(over="ignore"):
+        positions = forward_kinematics(joints, motion) * scale
+    if not np.isfinite(positions).all():  # file units times length_unit past 1.8e308 m
+        raise ParameterError(
+            f"length_unit: expected a unit that keeps positions finite, got {scale!r} "
+            f"metres per unit: {os.fspath(path)}"
+        )
     times = np.arange(len(motion), dtype=np.float64) * np.float64(frame_time)
     tracking = Tracking(
         positions=positions,

@@ -31,6 +31,7 @@ default threshold is half a shoulder width.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -404,11 +405,12 @@ def clean(
     else:
         # The grid's size comes from the file's clock and the caller's rate: bound it before
         # allocating (one 3-year jump in a 60-line file asked for 22 GiB).
-        frames_out = np.floor((times[-1] - times[0]) * rate + 1e-6) + 1.0
+        span_s = float(times[-1] - times[0])  # Python floats: an overflow is inf, not a warning
+        frames_out = math.floor(span_s * rate + 1e-6) + 1.0 if span_s * rate < 2**62 else math.inf
         values_out = frames_out * n_joints * positions.shape[2]
         if not values_out <= _limits.VALUES:
             what = (
-                f"rate_hz: resampling {float(times[-1] - times[0])!r} s at {rate!r} Hz gives "
+                f"rate_hz: resampling {span_s!r} s at {rate!r} Hz gives "
                 f"{frames_out:.0f} frames of {n_joints} joints"
             )
             raise ParameterError(

@@ -11,7 +11,7 @@ import numpy as np
 
 from .._fileio import atomic_output
 from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, as_trajectory, check_positive
+from .._validate import as_float_array, as_trajectory, check_count, check_positive
 from ..errors import ParameterError, PrimimitError, ShapeError
 from ._common import axes
 
@@ -144,7 +144,7 @@ def torso_animation(
     every : int, default 1
         Keep every ``every``-th frame.
     dpi : int, default 72
-        Resolution.
+        Resolution, 10 to 600.
 
     Returns
     -------
@@ -156,6 +156,8 @@ def torso_animation(
         Pillow is not installed.
     ShapeError
         ``frames`` is not ``(n_frames, n_points, 3)``.
+    ParameterError
+        ``fps``, ``every`` or ``dpi`` out of range, or bones out of ``frames``.
     """
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -169,8 +171,10 @@ def torso_animation(
     if data.ndim != 3 or data.shape[2] != 3 or not data.shape[0] or not data.shape[1]:
         raise ShapeError(f"frames: expected shape (n_frames, n_points, 3), got shape {data.shape}")
     rate = check_positive(fps, "fps")
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise ParameterError(f"every: expected an integer >= 1, got {every!r}")
+    check_count(every, "every", minimum=1)
+    # A figure is (4 dpi)^2 pixels a frame: dpi=0 failed inside matplotlib, dpi=10**5 would
+    # ask for gigabytes.
+    check_count(dpi, "dpi", minimum=10, maximum=600)
     pairs = _bones(bones, data.shape[1])
     kept = data[::every]
     fig = Figure(figsize=(4.0, 4.0), dpi=dpi)

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray, IntArray
-from .._validate import check_positive, check_seed
+from .._validate import check_count, check_positive, check_seed
 from ..errors import ParameterError
 from ._actions import REST_POSE_M, Action, Point
 from ._figure import ARMS, BODY, JOINT_NAMES, Body, Camera, arm_elbows, side_sign
@@ -45,7 +46,29 @@ STREAMS = (
 
 Script = Sequence[Action | dict[str, Any]]
 
-_MAX_FRAMES = 10_000_000
+
+def _check_nominal_frames(
+    left: Script, right: Script | None, *, repeat: int, speed: float, fps: float
+) -> None:
+    """Refuse scripts whose nominal length passes the frame limit, before expanding them.
+
+    ``repeat`` copies every action, and the strokes, then the frames, follow: 2**31 repeats
+    asked for more memory than there is before the exact frame count below was reached.
+    """
+    for script in (left, left if right is None else right):
+        actions = list(script)
+        nominal_s = sum(float(getattr(a, "duration_s", 0.0)) for a in actions) * repeat / speed
+        # A NaN or negative duration is left to expand_script, which names the action.
+        if len(actions) * repeat > _limits.FRAMES or nominal_s * fps > _limits.FRAMES:
+            raise ParameterError(
+                _limits.too_large(
+                    f"repeat: {repeat} repetitions of {len(actions)} actions at speed {speed!r}"
+                    f" and {fps!r} fps",
+                    int(min(max(nominal_s * fps, len(actions) * repeat), 2.0**62)),
+                    _limits.FRAMES,
+                    "frames",
+                )
+            )
 
 
 def perform(
@@ -117,8 +140,8 @@ def perform(
     """
     speed = check_positive(speed, "speed")
     fps = check_positive(fps, "fps")
-    if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
-        raise ParameterError(f"repeat: expected an integer >= 1, got {repeat!r}")
+    check_count(repeat, "repeat", minimum=1)
+    _check_nominal_frames(left, right, repeat=repeat, speed=speed, fps=fps)
     width, height = _image_size(image_size)
     if clean:
         variability, tracker = Variability.off(), TrackerNoise.off()
@@ -150,9 +173,12 @@ def perform(
             speed=speed,
         )
     total_s = max(sum(s.duration_s for s in strokes[arm]) for arm in ARMS)
-    n_frames = int(np.floor(total_s * fps + 1e-9)) + 1
-    if n_frames > _MAX_FRAMES:
-        raise ParameterError(f"scripts: expected at most {_MAX_FRAMES} frames, got {n_frames}")
+    frames = np.floor(total_s * fps + 1e-9) + 1.0  # a float: speed=5e-324 made it infinite
+    if not frames <= _limits.FRAMES:
+        raise ParameterError(
+            _limits.too_large("scripts: the motion", frames, _limits.FRAMES, "frames")
+        )
+    n_frames = int(frames)
     times = _frame_times(n_frames, fps, tracker.timing_jitter_s, rng["frame_times"])
     wrists: dict[str, FloatArray] = {}
     truth: list[TruthSegment] = []

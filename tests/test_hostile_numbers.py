@@ -1,0 +1,232 @@
+"""Issue 22: every public numeric parameter, across its whole type, gives a result or a
+primimit error, within a memory and a time limit.
+
+Each case is one public call with one parameter replaced by a drawn value: integers up to
+2**70 of either sign, floats across the double range (subnormals, 1e308, infinities, NaN,
+-0.0), and the values at the edges. The other inputs are tiny, so that no accepted value
+can make legitimate work slow: whatever takes long, or allocates much, did so because of
+the drawn number and should have been refused. Each call runs in its own process, forked
+from a server that has imported primimit, with 300 MB more address space
+(``RLIMIT_AS``) and a time limit (tests/bounded.py); anything but a return or a
+``PrimimitError`` fails, naming the case and the value.
+
+The normal run draws a short, derandomised sample (half of it edge values); ``-m slow``
+tries every edge value on every case and draws many more.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from bounded import run_bounded
+
+# Each case: the call (after _SETUP, in the child), with ``v`` the drawn value, and a value
+# it accepts (test_every_case_runs: the harness judges the drawn number only).
+_SETUP = """
+import numpy as np, primimit as pm
+from primimit import synth
+SET = pm.PrimitiveSet.geometric(line_frames=(5,), circle_frames=(8,), arc_frames=(6,))
+X = np.column_stack([np.cos(np.linspace(0, 6, 40)), np.sin(np.linspace(0, 6, 40))]) * 50
+"""
+_TORSO = """
+torso = pm.Torso(engine="articulated")
+sh = torso.shoulder_positions()
+VIA = {a: np.tile(sh[a] + [0.35, 0.0, -0.1], (3, 1)) for a in sh}
+"""
+_REC = """
+rec = pm.io.Tracking(np.cumsum(np.ones((30, 2, 2)), axis=0), np.arange(30) / 30.0, 30.0,
+                     ("LWrist", "RWrist"), "px", "t", "table")
+"""
+_CLASSIFIED = "c = pm.classify(X, SET, mode='paper')\n"
+
+CASES: dict[str, tuple[str, Any]] = {
+    "encode min_step": ("pm.encode(X, min_step=v)", 0.0),
+    "classify threshold": ("pm.classify(X, SET, threshold=v, mode='paper')", 0.5),
+    "classify min_step": ("pm.classify(X, SET, min_step=v, mode='paper')", 0.0),
+    "classify threads": ("pm.classify(X, SET, threads=v, mode='paper')", 1),
+    "respond min_step": ("pm.respond(X, SET, min_step=v)", 0.0),
+    "respond threads": ("pm.respond(X, SET, threads=v)", 1),
+    "match length paper": ("pm.match(X, SET, length=v)", 8),
+    "match length dtw": ("pm.match(X, SET, length=v, mode='dtw')", 8),
+    "reconstruct blend": (_CLASSIFIED + "pm.reconstruct(X, c, SET, mode='scaled', blend=v)", 2),
+    "geometric line_frames": ("pm.PrimitiveSet.geometric(line_frames=(v,))", 5),
+    "geometric circle_frames": ("pm.PrimitiveSet.geometric(circle_frames=(v,))", 8),
+    "geometric arc_degrees": ("pm.PrimitiveSet.geometric(arc_degrees=(v,))", 90.0),
+    "actuate fps": (_TORSO + "pm.actuate(VIA, fps=v, torso=torso, record='none')", 30.0),
+    "actuate dt_s": (
+        _TORSO + "pm.actuate(VIA, fps=30.0, dt_s=v, torso=torso, record='none')",
+        0.002,
+    ),
+    "actuate rms_after_s": (
+        _TORSO + "pm.actuate(VIA, fps=30.0, rms_after_s=v, torso=torso)",
+        0.01,
+    ),
+    "actuate hand_stiffness": (
+        _TORSO
+        + "pm.actuate(VIA, fps=30.0, torso=torso, gains=pm.ImpedanceGains(hand_stiffness=v))",
+        100.0,
+    ),
+    "gains max_target_speed": ("pm.ImpedanceGains(max_target_speed=v)", 1.0),
+    "torso stature_m": ("pm.Torso(stature_m=v, engine='articulated')", 1.5),
+    "torso mass_kg": ("pm.Torso(mass_kg=v, engine='articulated')", 60.0),
+    "torso set_dt": ("pm.Torso(engine='articulated').set_dt(v)", 0.002),
+    "clean rate_hz": (_REC + "pm.io.clean(rec, rate_hz=v)", 20.0),
+    "clean min_confidence": (_REC + "pm.io.clean(rec, min_confidence=v)", 0.5),
+    "clean max_gap_s": (_REC + "pm.io.clean(rec, max_gap_s=v)", 0.1),
+    "clean glitch_threshold": (_REC + "pm.io.clean(rec, glitch_threshold=v)", 1.0),
+    "clean glitch_window": (_REC + "pm.io.clean(rec, glitch_window=v)", 2),
+    "clean smooth_window": (_REC + "pm.io.clean(rec, smooth='savgol', smooth_window=v)", 5),
+    "clean smooth_order": (_REC + "pm.io.clean(rec, smooth='savgol', smooth_order=v)", 1),
+    "split_gaps min_frames": (_REC + "pm.io.split_gaps(rec, min_frames=v)", 3),
+    "read_table fps": ("pm.io.read_table(TABLE, fps=v)", 10.0),
+    "read_openpose fps": ("pm.io.read_openpose(OPENPOSE, fps=v)", 10.0),
+    "read_openpose person": ("pm.io.read_openpose(OPENPOSE, person=v)", None),
+    "read_mediapipe fps": ("pm.io.read_mediapipe(MEDIAPIPE, fps=v)", 10.0),
+    "read_bvh length_unit": ("pm.io.read_bvh(BVH, length_unit=v)", 0.01),
+    "training_motion seed": ("synth.training_motion(seed=v)", 3),
+    "test_motion speed": ("synth.test_motion('arm_waves', speed=v)", 2.0),
+    "test_motion repeat": ("synth.test_motion('arm_waves', repeat=v)", 1),
+    "test_motion fps": ("synth.test_motion('arm_waves', fps=v)", 20.0),
+    "distort level": ("synth.distort(X, v)", 1.0),
+    "distort seed": ("synth.distort(X, 1.0, seed=v)", 3),
+    "expected_distortion_rms level": ("pm.evaluate.expected_distortion_rms(v)", 1.0),
+    "expected_distortion_rms n_dims": ("pm.evaluate.expected_distortion_rms(1.0, v)", 3),
+    "segment_validity min_overlap": (
+        _CLASSIFIED + "pm.evaluate.segment_validity(c.valid, [], min_overlap=v)",
+        0.5,
+    ),
+    "torso_animation fps": (
+        "pm.plot.torso_animation(np.zeros((2, 2, 3)), [(0, 1)], GIF, fps=v)",
+        10.0,
+    ),
+    "torso_animation every": (
+        "pm.plot.torso_animation(np.zeros((2, 2, 3)), [(0, 1)], GIF, every=v)",
+        2,
+    ),
+    "torso_animation dpi": (
+        "pm.plot.torso_animation(np.zeros((2, 2, 3)), [(0, 1)], GIF, dpi=v)",
+        30,
+    ),
+}
+
+EDGES: list[Any] = [
+    0,
+    -1,
+    1,
+    2**31,
+    2**63,
+    2**64,
+    -(2**70),
+    2**70,
+    0.0,
+    -0.0,
+    5e-324,
+    1e-320,
+    1e-300,
+    0.5,
+    1e12,
+    1e308,
+    -1e308,
+    math.inf,
+    -math.inf,
+    math.nan,
+]
+numbers: st.SearchStrategy[Any] = st.one_of(
+    st.sampled_from(EDGES),
+    st.sampled_from(EDGES),  # twice: half the draws are edge values
+    st.integers(-(2**70), 2**70),
+    st.integers(-3, 100),
+    st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True),
+    st.floats(-1e3, 1e3),
+)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
+    import tracking_fixtures as fx
+
+    from primimit.io import Tracking, write_table
+
+    folder = tmp_path_factory.mktemp("numbers")
+    import numpy as np
+
+    table = write_table(
+        Tracking(
+            np.zeros((4, 2, 2)), np.arange(4.0), 1.0, ("LWrist", "RWrist"), "px", "t", "table"
+        ),
+        folder / "t.csv",
+    )
+    table.write_text(
+        "\n".join(line for line in table.read_text().splitlines() if "fps" not in line)
+    )
+    return {
+        "TABLE": str(table),
+        "OPENPOSE": str(fx.write_openpose_file(folder / "o.json", 5)),
+        "MEDIAPIPE": str(fx.write_mediapipe_json(folder / "m.json", 5)),
+        "BVH": str(fx.write_bvh(folder / "r.bvh", 3)),
+        "GIF": str(folder / "a.gif"),
+    }
+
+
+def _check(case: str, value: Any, files: dict[str, str]) -> None:
+    outcome = run_bounded(_SETUP + CASES[case][0], memory_mb=300, timeout_s=20.0, v=value, **files)
+    ok = outcome.kind == "ok" or (outcome.kind == "raised" and outcome.primimit)
+    assert ok, f"{case} with {value!r}: {outcome.describe()}"
+    assert outcome.elapsed_s < 10.0, f"{case} with {value!r}: {outcome.describe()}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_edge_values(case: str, files: dict[str, str]) -> None:
+    for value in EDGES:
+        _check(case, value, files)
+
+
+_FEW = settings(max_examples=100, deadline=None, derandomize=True)
+_MANY = settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@_FEW
+@given(st.sampled_from(sorted(CASES)), numbers)
+def test_drawn_values(files: dict[str, str], case: str, value: Any) -> None:
+    _check(case, value, files)
+
+
+@pytest.mark.slow
+@_MANY
+@given(st.sampled_from(sorted(CASES)), numbers)
+def test_drawn_values_long(files: dict[str, str], case: str, value: Any) -> None:
+    _check(case, value, files)
+
+
+# Found by this test in modules another engineer is rewriting (the calibrated classifier
+# and reconstruction, issue 22's brief): strict xfails, so that each turns into a failure
+# to remove from here once it is fixed.
+KNOWN = {
+    "reconstruct step_length": (
+        _CLASSIFIED + "pm.reconstruct(X, c, SET, step_length=v)",
+        1e308,
+        "reconstruction.py: step_length=1e308 overflows the path (RuntimeWarning), unchecked",
+    ),
+}
+
+
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=KNOWN[c][2])) for c in KNOWN],
+)
+def test_known_failures(case: str, files: dict[str, str]) -> None:
+    code, value, _ = KNOWN[case]
+    outcome = run_bounded(_SETUP + code, memory_mb=300, timeout_s=20.0, v=value, **files)
+    assert outcome.kind == "ok" or outcome.primimit, outcome.describe()
+
+
+def test_every_case_runs(files: dict[str, str]) -> None:
+    for case, (code, good) in sorted(CASES.items()):
+        outcome = run_bounded(_SETUP + code, memory_mb=300, timeout_s=20.0, v=good, **files)
+        assert outcome.kind == "ok", f"{case} with {good!r}: {outcome.describe()}"
