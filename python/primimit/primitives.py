@@ -13,7 +13,7 @@ File format (``.json``, version 1)::
       "provenance": {"source": "...", ...},          # free-form, JSON scalars
       "primitives": [
         {"name": "left_up", "kind": "line", "arm": "left",
-         "gradients": [[0.0, -1.0], [0.01, -0.99], ...]},   # l_i rows of n_dims numbers
+         "gradients": [[0.0, -1.0], [0.6, -0.8], ...]},     # l_i unit (or zero) rows
         ...
       ]
     }
@@ -39,9 +39,16 @@ from typing import Any
 
 import numpy as np
 
+from . import _limits
 from ._fileio import write_atomic
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_float_array, as_trajectory, check_choice, first_nonfinite_frame
+from ._validate import (
+    as_float_array,
+    as_trajectory,
+    check_choice,
+    first_nonfinite_frame,
+    shown,
+)
 from .encoding import encode
 from .errors import ParameterError, ShapeError, TrackingFormatError
 from .io._common import read_text
@@ -76,7 +83,22 @@ class SegmentRow:
 
 @dataclass(frozen=True, slots=True)
 class Primitive:
-    """One description: a name, a kind, an arm and its ``(l, n_dims)`` unit gradients."""
+    """One description: a name, a kind, an arm and its ``(l, n_dims)`` unit gradients.
+
+    Each row of ``gradients`` has unit length (within 1e-6) or is zero ("no motion", as
+    `primimit.encode` gives for a still step; a description of zero rows only holds still,
+    an idle description). The response (Eq. 5) and the reconstructions rest on it: a
+    description of steps of length 5, or 1e308, used to load and make reconstruction
+    return NaN.
+
+    Raises
+    ------
+    ParameterError
+        An empty name or kind, an unknown arm, non-finite gradients, or a row that is
+        neither unit nor zero.
+    ShapeError
+        Gradients not of shape ``(l, n_dims)`` with ``l >= 1`` and ``n_dims`` 2 or 3.
+    """
 
     name: str
     kind: str
@@ -102,6 +124,7 @@ class Primitive:
                 f"{where}: gradients: expected finite values, got {gradients[bad].tolist()}"
                 f" at row {bad}"
             )
+        _check_unit_rows(gradients, where)
         gradients.setflags(write=False)
         object.__setattr__(self, "gradients", gradients)
 
@@ -113,6 +136,46 @@ class Primitive:
     def path(self) -> FloatArray:
         """The description unravelled to ``l + 1`` positions from the origin (unit steps)."""
         return np.vstack([np.zeros((1, self.gradients.shape[1])), np.cumsum(self.gradients, 0)])
+
+
+def _check_geometric_size(
+    n_dims: int,
+    line_frames: Sequence[int],
+    circle_frames: Sequence[int],
+    arc_frames: Sequence[int],
+    n_degrees: int,
+) -> None:
+    """Refuse durations whose paths together pass `primimit._limits.VALUES` values."""
+    from ._geometric import _DIRECTIONS, _STARTS
+
+    # Per duration: a line per direction, a circle per sense, an arc per start, sense and
+    # sweep; each (frames + 1) points of 2 values, or in 3D drawn in 3 planes of 3 values.
+    points = (
+        len(_DIRECTIONS) * sum(int(f) + 1 for f in line_frames)
+        + 2 * sum(int(f) + 1 for f in circle_frames)
+        + 2 * len(_STARTS) * n_degrees * sum(int(f) + 1 for f in arc_frames)
+    )
+    values = points * (2 if n_dims == 2 else 9)
+    if values > _limits.VALUES:
+        raise ParameterError(
+            _limits.too_large(
+                "line_frames, circle_frames, arc_frames: the shapes' paths", values, _limits.VALUES
+            )
+        )
+
+
+def _check_unit_rows(gradients: FloatArray, where: str) -> None:
+    # A component past 2 cannot be in a unit row; checking it first keeps the norms below
+    # from overflowing (1e308 squared).
+    large = np.flatnonzero(np.abs(gradients).max(axis=1) > 2.0)
+    norms = np.linalg.norm(gradients, axis=1) if not large.size else None
+    off = large if norms is None else np.flatnonzero((norms != 0.0) & (abs(norms - 1.0) > 1e-6))
+    if off.size:
+        row = int(off[0])
+        raise ParameterError(
+            f"{where}: gradients: expected rows of unit length or zero, got "
+            f"{gradients[row].tolist()} at row {row}"
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -156,9 +219,14 @@ class PrimitiveSet:
             seen.add(p.name)
         provenance = dict(self.provenance)
         for key, value in provenance.items():
-            if not isinstance(key, str) or not isinstance(value, str | int | float | bool | None):
+            # JSON has no NaN or infinity: `save` wrote a bare NaN, a file no parser reads.
+            scalar = isinstance(value, str | int | bool | None) or (
+                isinstance(value, float) and math.isfinite(value)
+            )
+            if not isinstance(key, str) or not scalar:
                 raise ParameterError(
-                    f"provenance: expected str keys and JSON scalar values, got {key!r}: {value!r}"
+                    "provenance: expected str keys and JSON scalar values (finite numbers), "
+                    f"got {shown(key)}: {shown(value)}"
                 )
         object.__setattr__(self, "primitives", items)
         object.__setattr__(self, "provenance", provenance)
@@ -416,10 +484,11 @@ class PrimitiveSet:
         ):
             for v in values:
                 if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 2:
-                    raise ParameterError(f"{name}: expected integers >= 2, got {v!r}")
+                    raise ParameterError(f"{name}: expected integers >= 2, got {shown(v)}")
         for deg in arc_degrees:
             if not (isinstance(deg, int | float) and 0.0 < float(deg) < 360.0):
-                raise ParameterError(f"arc_degrees: expected values in (0, 360), got {deg!r}")
+                raise ParameterError(f"arc_degrees: expected values in (0, 360), got {shown(deg)}")
+        _check_geometric_size(n_dims, line_frames, circle_frames, arc_frames, len(arc_degrees))
         items = []
         for name, kind, path in geometric_shapes(
             n_dims=n_dims,

@@ -21,16 +21,18 @@ convention.
 from __future__ import annotations
 
 import os
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
-from ._common import check_values, estimate_fps, fail, finish, read_text
+from ._common import check_values, estimate_fps, fail, finish, read_lines
 from ._joints import resolve_joints
 from ._model import Tracking
 
@@ -40,8 +42,6 @@ LENGTH_UNITS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft"
 """Length units a BVH file may be in, in metres per unit."""
 
 _CHANNELS = ("xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation")
-MAX_JOINTS = 10_000
-MAX_DEPTH = 500
 
 
 @dataclass
@@ -100,8 +100,13 @@ def _parse_joint(
 ) -> int:
     """Parse one ``{ ... }`` joint block; return the running channel count."""
     path = tokens.path
-    if depth > MAX_DEPTH or len(joints) >= MAX_JOINTS:
-        raise fail("hierarchy too deep or too large", path, f"line {tokens.line()}")
+    if depth > _limits.DEPTH or len(joints) >= _limits.JOINTS:
+        raise fail(
+            f"hierarchy too deep or too large: expected at most {_limits.JOINTS} joints nested "
+            f"at most {_limits.DEPTH} deep",
+            path,
+            f"line {tokens.line()}",
+        )
     tokens.expect("{")
     tokens.expect("OFFSET")
     offset = np.array([tokens.number("an OFFSET value") for _ in range(3)])
@@ -153,6 +158,15 @@ def _parse_joint(
 
 
 def _hierarchy(lines: list[str], path: Path) -> list[_Joint]:
+    # A joint's block takes a line or a few of some tens of characters; bounding the text
+    # bounds the token list built from it (a token per two characters at worst).
+    size = sum(len(line) for line in lines)
+    if size > 1000 * _limits.JOINTS:
+        raise fail(
+            _limits.too_large("HIERARCHY too large", size, 1000 * _limits.JOINTS, "characters"),
+            path,
+            "the HIERARCHY",
+        )
     tokens = _Tokens(lines, path)
     tokens.expect("HIERARCHY")
     joints: list[_Joint] = []
@@ -267,7 +281,8 @@ def _motion(
         )
     (frames_line, frames_text), (time_line, time_text) = rest[0], rest[1]
     key, _, value = frames_text.partition(":")
-    if key.strip().lower() != "frames" or not value.strip().isdigit():
+    # ASCII digits only: str.isdigit() also accepts "²", which int() then refuses.
+    if key.strip().lower() != "frames" or not re.fullmatch(r"[0-9]+", value.strip()):
         raise fail(
             f"expected 'Frames: <count>', got {frames_text[:40]!r}", path, f"line {frames_line}"
         )
@@ -280,6 +295,15 @@ def _motion(
     if key.strip().lower() != "frame time" or not (np.isfinite(frame_time) and frame_time > 0):
         raise fail(
             f"expected 'Frame Time: <seconds>', got {time_text[:40]!r}", path, f"line {time_line}"
+        )
+    # The clock (frame k at k * Frame Time) and its rate must stay finite: 1e308 s per
+    # frame, or 5e-324, was refused later by `Tracking`, naming no file.
+    if not (np.isfinite(frame_time * min(n_frames, 2**53)) and np.isfinite(1.0 / frame_time)):
+        raise fail(
+            f"expected a Frame Time whose {n_frames} frame times and rate are finite, got "
+            f"{frame_time!r}",
+            path,
+            f"line {time_line}",
         )
     rows = rest[2:]
     if n_frames == 0:
@@ -381,7 +405,7 @@ def read_bvh(
     [0.0, 1.1, 0.0]
     """
     path = Path(path)
-    lines = read_text(path).splitlines()
+    lines = read_lines(path)
     motion_line = next(
         (i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None
     )
@@ -404,7 +428,16 @@ def read_bvh(
         scale = LENGTH_UNITS[length_unit]
     else:
         scale = check_positive(length_unit, "length_unit")
-    positions = forward_kinematics(joints, motion) * scale
+    # Forward kinematics holds a position and a rotation (12 values) per joint and frame:
+    # joints without channels cost as much as any (the channel count does not bound it).
+    check_values(len(motion) * len(joints) * 12, path, "the MOTION section")
+    with np.errstate(over="ignore"):
+        positions = forward_kinematics(joints, motion) * scale
+    if not np.isfinite(positions).all():  # file units times length_unit past 1.8e308 m
+        raise ParameterError(
+            f"length_unit: expected a unit that keeps positions finite, got {scale!r} "
+            f"metres per unit: {os.fspath(path)}"
+        )
     times = np.arange(len(motion), dtype=np.float64) * np.float64(frame_time)
     tracking = Tracking(
         positions=positions,

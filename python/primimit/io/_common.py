@@ -10,35 +10,34 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
-import zlib
+import stat
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from .. import _limits
+from .._fileio import load_npz as load_npz_file
+from .._fileio import parse_json, read_bytes
 from .._typing import FloatArray
 from ..errors import TrackingFormatError
 from ._joints import resolve_joints
 from ._model import Tracking
 
 __all__ = [
-    "MAX_BYTES",
-    "MAX_VALUES",
     "check_size",
     "estimate_fps",
     "fail",
     "finish",
+    "frame_clock",
     "load_json",
+    "read_lines",
     "read_text",
 ]
 
-MAX_BYTES = 2 * 1024**3
-"""Largest file a reader accepts (2 GiB); larger files are refused before reading."""
-
-MAX_VALUES = 400_000_000
-"""Most float64 values a reader allocates for one recording (3.2 GB)."""
-
+# The characters str.splitlines breaks a line at, as UTF-8: one byte, or several.
+_SINGLE_BYTE_BREAKS = b"\n\r\x0b\x0c\x1c\x1d\x1e"
+_MULTI_BYTE_BREAKS = tuple(mark.encode("utf-8") for mark in "\x85\u2028\u2029")
 _COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
 
 
@@ -50,36 +49,45 @@ def fail(
     return TrackingFormatError(f"{message}{location}: {os.fspath(path)}")
 
 
-def check_size(path: Path, max_bytes: int = MAX_BYTES) -> int:
-    """Return the size of ``path`` in bytes, refusing missing, special or oversized files."""
+def check_size(path: Path, max_bytes: int | None = None) -> int:
+    """Return the size of ``path`` in bytes, refusing missing, special or oversized files.
+
+    ``max_bytes`` defaults to `primimit._limits.FILE_BYTES`. For a reader that hands the
+    path to another library (OpenCV); the others open it with `open_regular`.
+    """
+    limit = _limits.FILE_BYTES if max_bytes is None else max_bytes
     try:
-        stat = path.stat()
+        info = path.stat()  # stat never blocks, even on a FIFO
     except OSError as exc:
         raise fail(f"cannot open the file ({exc.strerror})", path) from None
-    if not path.is_file():
+    if not stat.S_ISREG(info.st_mode):
         raise fail("expected a regular file", path)
-    if stat.st_size > max_bytes:
-        raise fail(f"file too large: expected at most {max_bytes} bytes, got {stat.st_size}", path)
-    return int(stat.st_size)
+    if info.st_size > limit:
+        raise fail(f"file too large: expected at most {limit} bytes, got {info.st_size}", path)
+    return int(info.st_size)
 
 
 def check_values(n_values: int, path: Path, where: str | None = None) -> None:
-    """Refuse to allocate more than `MAX_VALUES` numbers for one recording."""
-    if n_values > MAX_VALUES:
-        raise fail(f"recording too large: {n_values} values exceed {MAX_VALUES}", path, where)
+    """Refuse to allocate more than `primimit._limits.VALUES` numbers for one recording."""
+    if n_values > _limits.VALUES:
+        raise fail(_limits.too_large("recording too large", n_values, _limits.VALUES), path, where)
 
 
 def read_text(path: Path) -> str:
-    """Read a whole text file as UTF-8 (a BOM is dropped), after the size check."""
-    check_size(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise fail(f"cannot read the file ({exc.strerror})", path) from None
+    """Read a whole text file as UTF-8 (a BOM is dropped), refusing it past the text limit."""
+    return _decode(_read_text_bytes(path), path)
+
+
+def _read_text_bytes(path: Path) -> bytes:
+    data = read_bytes(path, max_bytes=_limits.TEXT_BYTES, stop_at=b"\x00")
     if b"\x00" in data:
         offset = data.index(b"\x00")
         line = data.count(b"\n", 0, offset) + 1
         raise fail("expected a text file, got a NUL byte", path, f"line {line}")
+    return data
+
+
+def _decode(data: bytes, path: Path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -87,15 +95,56 @@ def read_text(path: Path) -> str:
         raise fail("expected UTF-8 text, got undecodable bytes", path, f"line {line}") from None
 
 
+def _count_lines(data: bytes) -> int:
+    """How many lines ``str.splitlines`` gives for ``data`` (UTF-8), in a few fast scans."""
+    if len(data) < _limits.LINES:  # every break takes a byte: no need to count
+        return 0
+    single = len(data) - len(data.translate(None, _SINGLE_BYTE_BREAKS))
+    if b"\r" in data:
+        single -= data.count(b"\r\n")
+    if not data.isascii():
+        single += sum(data.count(mark) for mark in _MULTI_BYTE_BREAKS)
+    return single + 1
+
+
+def read_lines(path: Path) -> list[str]:
+    """Read a text file as in `read_text` and split it into lines, counting them first.
+
+    Lines break where ``str.splitlines`` breaks them; more than `primimit._limits.LINES`
+    are refused before the list is built (each line costs a Python string). They are
+    counted in the UTF-8 bytes, where a count is a fast scan.
+    """
+    data = _read_text_bytes(path)
+    n_lines = _count_lines(data)
+    if n_lines > _limits.LINES:
+        raise fail(_limits.too_large("file too long", n_lines, _limits.LINES, "lines"), path)
+    return _decode(data, path).splitlines()
+
+
 def load_json(path: Path) -> object:
     """Parse a JSON file; syntax errors name the line."""
     text = read_text(path)
     try:
-        return json.loads(text)
+        return parse_json(text)
     except json.JSONDecodeError as exc:
         raise fail(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
     except RecursionError:
         raise fail("invalid JSON (nested too deeply)", path) from None
+
+
+def frame_clock(n_frames: int, rate: float, path: Path) -> FloatArray:
+    """The times ``i / rate`` of ``n_frames`` frames, refusing a rate they overflow at.
+
+    A rate of 5e-324 fps made every time after the first infinite, and the refusal came
+    from `Tracking`, naming no file.
+    """
+    with np.errstate(over="ignore", divide="ignore"):
+        times = np.arange(n_frames) / rate
+    if not (np.isfinite(1.0 / rate) and np.isfinite(times).all()):
+        raise fail(
+            f"fps: expected a rate whose {n_frames} frame times are finite, got {rate!r}", path
+        )
+    return times
 
 
 def estimate_fps(timestamps_s: FloatArray) -> float:
@@ -198,13 +247,13 @@ def read_csv(
     meta : dict of str to str
         The metadata comments, keys lower-cased.
     """
-    text = read_text(path)
+    lines = read_lines(path)
     meta: dict[str, str] = {}
     header: list[str] | None = None
     header_line = 0
     rows: list[list[str]] = []
     numbers: list[int] = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    for number, line in enumerate(lines, start=1):
         stripped = line.strip()
         if not stripped:
             continue
@@ -218,6 +267,17 @@ def read_csv(
                         entries.append((number, key.strip().lower(), value.strip()))
                     break
             continue
+        if header is None:
+            # Both sizes are bounded before a cell is split: the header's width, and the
+            # table it implies (every line left a row), so neither allocates past a limit.
+            n_columns = stripped.count(",") + 1
+            if n_columns > _limits.COLUMNS:
+                raise fail(
+                    _limits.too_large("header too wide", n_columns, _limits.COLUMNS, "columns"),
+                    path,
+                    f"line {number}",
+                )
+            check_values((len(lines) - number) * n_columns, path, f"the header (line {number})")
         cells = [c.strip().strip('"') for c in stripped.split(",")]
         if header is None:
             header, header_line = cells, number
@@ -257,38 +317,7 @@ def read_csv(
 def load_npz(path: Path) -> dict[str, np.ndarray]:
     """Load every array of an ``.npz`` archive without pickle, after checking sizes.
 
-    Each member's header is read first, and an array whose declared size exceeds
-    `MAX_VALUES` float64 values (or whose dtype holds Python objects) is refused before
-    anything is allocated.
+    See `primimit._fileio.load_npz`: the limits are `primimit._limits.FILE_BYTES` for the
+    file and `primimit._limits.VALUES` float64 values for its arrays together.
     """
-    check_size(path)
-    try:
-        with zipfile.ZipFile(path) as archive:
-            for info in archive.infolist():
-                if not info.filename.endswith(".npy"):
-                    continue
-                with archive.open(info) as member:
-                    version = np.lib.format.read_magic(member)
-                    if version == (1, 0):
-                        shape, _, dtype = np.lib.format.read_array_header_1_0(member)
-                    else:
-                        shape, _, dtype = np.lib.format.read_array_header_2_0(member)
-                if dtype.hasobject:
-                    raise fail(f"array {info.filename[:-4]!r} holds Python objects", path)
-                if int(np.prod(shape, dtype=object)) * max(dtype.itemsize, 1) > 8 * MAX_VALUES:
-                    raise fail(f"array {info.filename[:-4]!r} too large: shape {shape}", path)
-        with np.load(path, allow_pickle=False) as npz:
-            return {key: np.asarray(npz[key]) for key in npz.files}
-    except TrackingFormatError:
-        raise
-    except (
-        ValueError,
-        OSError,
-        EOFError,
-        KeyError,
-        RuntimeError,
-        NotImplementedError,
-        zipfile.BadZipFile,
-        zlib.error,
-    ) as exc:
-        raise fail(f"expected an .npz archive, got an unreadable file ({exc})", path) from None
+    return load_npz_file(path, max_bytes=_limits.FILE_BYTES, max_values=_limits.VALUES)

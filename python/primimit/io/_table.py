@@ -34,17 +34,25 @@ table's path and ``format`` ``"table"``).
 from __future__ import annotations
 
 import os
-import tempfile
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._fileio import atomic_output
 from .._typing import FloatArray
 from .._validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
-from ._common import check_timestamps, estimate_fps, fail, finish, load_npz, read_csv
+from ._common import (
+    check_timestamps,
+    estimate_fps,
+    fail,
+    finish,
+    frame_clock,
+    load_npz,
+    read_csv,
+)
 from ._model import Tracking
 from ._table_fields import (
     check_writable,
@@ -149,7 +157,7 @@ def _read_csv(path: Path, units: str | None, fps: float | None) -> Tracking:
         check_timestamps(times, path, lambda frame: f"line {numbers[frame]}")
     rate = _fps(fps, meta.get("fps"), times, path)
     if times is None:
-        times = np.arange(len(values)) / rate
+        times = frame_clock(len(values), rate, path)
     frame_size, annotations = read_csv_fields(entries, len(values), path)
     return Tracking(
         positions * scale,
@@ -327,28 +335,22 @@ def write_table(tracking: Tracking, path: str | os.PathLike[str]) -> Path:
     if suffix not in (".csv", ".npz"):
         raise ParameterError(f"path: expected a .csv or .npz name, got {os.fspath(path)!r}")
     check_writable(tracking, csv=suffix == ".csv")
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            if suffix == ".npz":
-                extra: dict[str, Any] = npz_field_arrays(tracking)
-                if tracking.confidence is not None:
-                    extra["confidence"] = tracking.confidence
-                np.savez_compressed(
-                    stream,
-                    positions=tracking.positions,
-                    timestamps_s=tracking.timestamps_s,
-                    joint_names=np.asarray(tracking.joint_names, dtype=str),
-                    units=np.asarray(tracking.units),
-                    fps=np.asarray(tracking.fps),
-                    **extra,
-                )
-            else:
-                stream.write(_csv_text(tracking).encode("utf-8"))
-        Path(temporary).replace(path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    with atomic_output(path) as stream:
+        if suffix == ".npz":
+            extra: dict[str, Any] = npz_field_arrays(tracking)
+            if tracking.confidence is not None:
+                extra["confidence"] = tracking.confidence
+            np.savez_compressed(
+                stream,
+                positions=tracking.positions,
+                timestamps_s=tracking.timestamps_s,
+                joint_names=np.asarray(tracking.joint_names, dtype=str),
+                units=np.asarray(tracking.units),
+                fps=np.asarray(tracking.fps),
+                **extra,
+            )
+        else:
+            stream.write(_csv_text(tracking).encode("utf-8"))
     return path
 
 
