@@ -8,6 +8,7 @@
 
 pub mod encoding;
 pub mod error;
+pub mod matching;
 mod parallel;
 pub mod response;
 pub mod segment;

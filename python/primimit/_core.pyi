@@ -4,12 +4,14 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MATCH_MAX_LENGTH",
     "TorsoSim",
     "__version__",
     "best_response",
     "decode",
     "default_gains",
     "encode",
+    "match_distances",
     "responses",
     "segment",
 ]
@@ -56,6 +58,16 @@ def decode(
     boundaries: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def default_gains() -> dict[str, float]: ...
+
+MATCH_MAX_LENGTH: int
+
+def match_distances(
+    segments: list[npt.NDArray[np.float64]],
+    descriptions: list[npt.NDArray[np.float64]],
+    length: int,
+    band: int | None,
+    threads: int,
+) -> npt.NDArray[np.float64]: ...
 
 @final
 class TorsoSim:

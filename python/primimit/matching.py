@@ -1,23 +1,26 @@
 """Whole-segment matching (the last paragraph of Sec. 5.3): label a pre-cut movement.
 
 Both the segment and every description are resampled to a common length before the Eq. 3
-distance is taken, so a gesture of any duration can be compared with descriptions of any
-length.
+distance (or a DTW cost) is taken, so a gesture of any duration can be compared with
+descriptions of any length. The DTW modes run in Rust (``primimit._core.match_distances``),
+every description at once, in parallel; :func:`match_many` labels many segments in one call.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import _core
 from ._typing import ArrayLike, FloatArray
-from ._validate import as_trajectory
+from ._validate import as_trajectory, check_choice
 from .encoding import encode, in_range
-from .errors import ParameterError
+from .errors import ParameterError, ShapeError
 from .primitives import ARMS, PrimitiveSet
 
-__all__ = ["CALIBRATED_BAND", "MATCH_MODES", "Match", "dtw_distance", "match", "resample_path"]
+__all__ = ["CALIBRATED_BAND", "MATCH_MODES", "Match", "match", "match_many", "resample_path"]
 
 MATCH_MODES = ("paper", "calibrated", "dtw")
 """``"paper"``: Eq. 3 after resampling both to ``length``; ``"calibrated"``: a DTW of the
@@ -35,32 +38,6 @@ measurement. A wider band lets a gesture's unit gradients slide into an unrelate
 smoothing the paths first (tried) lowered the accuracy on both halves."""
 
 
-def dtw_distance(a: FloatArray, b: FloatArray, *, band: int | None = None) -> float:
-    """Squared-Euclidean DTW cost of two gradient sequences (band: max index offset).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> e = np.tile([1.0, 0.0], (4, 1))
-    >>> dtw_distance(e, np.tile([1.0, 0.0], (7, 1)))
-    0.0
-    """
-    n, m = a.shape[0], b.shape[0]
-    cost = ((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=2)
-    if band is not None:
-        rows, cols = np.indices((n, m))
-        cost[np.abs(rows * (m / n) - cols) > band] = np.inf
-    acc = np.full((n + 1, m + 1), np.inf)
-    acc[0, 0] = 0.0
-    for i in range(1, n + 1):
-        row = acc[i]
-        prev = acc[i - 1]
-        diag = np.minimum(prev[:-1], prev[1:])
-        for j in range(1, m + 1):
-            row[j] = cost[i - 1, j - 1] + min(diag[j - 1], row[j - 1])
-    return float(acc[n, m])
-
-
 @dataclass(frozen=True, slots=True)
 class Match:
     """Distances of one segment to every description and the closest one.
@@ -68,8 +45,8 @@ class Match:
     Attributes
     ----------
     distances : ndarray of shape (N,)
-        Eq. 3 distance between the resampled segment and each resampled description (inf
-        for descriptions excluded by ``arm``).
+        Eq. 3 distance (or the mode's DTW cost) between the resampled segment and each
+        resampled description (inf for descriptions excluded by ``arm``).
     index : int
         The closest description.
     name, kind, arm : str
@@ -100,6 +77,7 @@ def match(
     length: int = 32,
     arm: str | None = None,
     mode: str = "paper",
+    threads: int = 0,
 ) -> Match:
     r"""Match a pre-cut movement against every description of a set.
 
@@ -109,6 +87,12 @@ def match(
 
     .. math:: D = \sqrt{\sum_{j=1}^{length} \lVert E(j) - P(j) \rVert^2}
 
+    or, in the DTW modes, by the cost of the best warping path :math:`\pi` (steps (1, 0),
+    (0, 1), (1, 1); ``"calibrated"`` keeps :math:`|i - j| \le` ``max(1, length //
+    16)`` and divides by the chance level ``2 length``)
+
+    .. math:: C = \min_\pi \sum_{(i, j) \in \pi} \lVert E(i) - P(j) \rVert^2
+
     Parameters
     ----------
     segment_trajectory : array_like of shape (n_frames, n_dims)
@@ -116,16 +100,32 @@ def match(
     primitives : PrimitiveSet
         The descriptions.
     length : int, default 32
-        The common length in gradients (>= 1).
+        The common length in gradients, 1 to ``primimit._core.MATCH_MAX_LENGTH`` (4096).
     arm : {"left", "right", "any"}, optional
         Restrict to that arm's descriptions (and those of arm ``"any"``).
     mode : {"paper", "calibrated", "dtw"}, default "paper"
         See :data:`MATCH_MODES`; the distances of the other modes are DTW costs (divided
         by the chance level for ``"calibrated"``), not Eq. 3.
+    threads : int, default 0
+        Threads of the DTW modes, 0 for every core; the distances do not depend on it.
 
     Returns
     -------
     Match
+
+    Raises
+    ------
+    ShapeError
+        ``segment_trajectory`` not ``(n_frames, n_dims)`` of the set's ``n_dims``, or fewer
+        than two frames.
+    ParameterError
+        Non-finite positions, ``length`` outside 1 to 4096, an unknown ``mode``, an ``arm``
+        no description has, or a negative ``threads``.
+
+    References
+    ----------
+    Sakoe, H. and Chiba, S. (1978), "Dynamic programming algorithm optimization for
+    spoken word recognition", IEEE Trans. ASSP 26(1), 43-49 (the band).
 
     Examples
     --------
@@ -136,44 +136,134 @@ def match(
     >>> m = match(np.column_stack([np.zeros(45), -100 * t]), ps)
     >>> m.name, m.kind
     ('line_up_20', 'line')
+    >>> match(np.column_stack([np.zeros(45), -100 * t]), ps, mode="dtw").name
+    'line_up_20'
     """
+    competing = _check_options(primitives, length, arm, mode, threads)
+    checked = _as_segment(segment_trajectory, "segment_trajectory", primitives)
+    distances = _distances([checked], primitives, int(length), competing, mode, int(threads))
+    return _labelled(distances[0], primitives, int(length))
+
+
+def match_many(
+    segments: Sequence[ArrayLike],
+    primitives: PrimitiveSet,
+    *,
+    length: int = 32,
+    arm: str | None = None,
+    mode: str = "paper",
+    threads: int = 0,
+) -> list[Match]:
+    """Match many pre-cut movements at once: ``[match(s, primitives, ...) for s in segments]``.
+
+    One call resamples each description once per tile of segments rather than once per
+    segment, and spreads all segment x description pairs over the threads.
+
+    Parameters
+    ----------
+    segments : sequence of array_like of shape (n_frames_k, n_dims)
+        The movements, each at least two frames, finite; durations may differ.
+    primitives : PrimitiveSet
+        The descriptions.
+    length, arm, mode, threads
+        As :func:`match`.
+
+    Returns
+    -------
+    list of Match
+        One per segment, in order; equal to :func:`match` of each.
+
+    Raises
+    ------
+    ShapeError, ParameterError
+        As :func:`match`, naming ``segments[k]`` for the ``k``-th segment.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from primimit import PrimitiveSet
+    >>> from primimit.matching import match_many
+    >>> ps = PrimitiveSet.geometric()
+    >>> t = np.linspace(0, 1, 45)
+    >>> up, right = np.column_stack([0 * t, -100 * t]), np.column_stack([100 * t, 0 * t])
+    >>> [m.kind for m in match_many([up, right], ps, mode="dtw")]
+    ['line', 'line']
+    """
+    competing = _check_options(primitives, length, arm, mode, threads)
+    if isinstance(segments, np.ndarray | str | bytes) or not isinstance(segments, Sequence):
+        raise ParameterError(
+            f"segments: expected a sequence of trajectories, got {type(segments)}"
+        )
+    checked = [_as_segment(s, f"segments[{k}]", primitives) for k, s in enumerate(segments)]
+    distances = _distances(checked, primitives, int(length), competing, mode, int(threads))
+    return [_labelled(row, primitives, int(length)) for row in distances]
+
+
+def _check_options(
+    primitives: PrimitiveSet, length: int, arm: str | None, mode: str, threads: int
+) -> list[int]:
+    """Check the options shared by :func:`match` and :func:`match_many`; the competitors."""
     if not isinstance(primitives, PrimitiveSet):
         raise ParameterError(f"primitives: expected a PrimitiveSet, got {type(primitives)}")
-    if isinstance(length, bool) or not isinstance(length, int | np.integer) or length < 1:
-        raise ParameterError(f"length: expected an integer >= 1, got {length!r}")
-    checked = as_trajectory(segment_trajectory, "segment_trajectory")
-    if checked.shape[1] != primitives.n_dims:
-        from .errors import ShapeError
-
-        raise ShapeError(
-            f"segment_trajectory: expected n_dims {primitives.n_dims} to match the primitive"
-            f" set, got shape {checked.shape}"
-        )
-    checked, _ = in_range(checked)  # directions only: a power of two changes nothing
-    competing = set(range(len(primitives)))
-    if arm is not None:
-        competing = set(primitives.indices_for_arm(arm) if arm in ARMS else [])
-        if not competing:
-            raise ParameterError(f"arm: expected an arm of the set's descriptions, got {arm!r}")
-    from ._validate import check_choice
-
+    # before anything is resampled: the limit bounds every allocation per sequence
+    limit = _core.MATCH_MAX_LENGTH
+    if (
+        isinstance(length, bool)
+        or not isinstance(length, int | np.integer)
+        or not 1 <= length <= limit
+    ):
+        raise ParameterError(f"length: expected an integer from 1 to {limit}, got {length!r}")
     check_choice(mode, "mode", MATCH_MODES)
-    distances = np.full(len(primitives), np.inf)
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
+        raise ParameterError(f"threads: expected an integer >= 0, got {threads!r}")
+    if arm is None:
+        return list(range(len(primitives)))
+    competing = primitives.indices_for_arm(arm) if arm in ARMS else []
+    if not competing:
+        raise ParameterError(f"arm: expected an arm of the set's descriptions, got {arm!r}")
+    return competing
+
+
+def _as_segment(value: ArrayLike, name: str, primitives: PrimitiveSet) -> FloatArray:
+    """A checked segment of the set's dimension, scaled into range (directions unchanged)."""
+    checked = as_trajectory(value, name)
+    if checked.shape[1] != primitives.n_dims:
+        raise ShapeError(
+            f"{name}: expected n_dims {primitives.n_dims} to match the primitive set, got"
+            f" shape {checked.shape}"
+        )
+    return in_range(checked)[0]  # directions only: a power of two changes nothing
+
+
+def _distances(
+    segments: list[FloatArray],
+    primitives: PrimitiveSet,
+    length: int,
+    competing: list[int],
+    mode: str,
+    threads: int,
+) -> FloatArray:
+    """``(S, N)`` distances of the mode, inf for the descriptions not competing."""
+    distances = np.full((len(segments), len(primitives)), np.inf)
+    if not segments:
+        return distances
+    gradients = primitives.gradients
     if mode == "paper":
-        target = encode(resample_path(checked, int(length) + 1))
-        for i, p in enumerate(primitives):
-            if i in competing:
-                reference = encode(resample_path(p.path(), int(length) + 1))
-                distances[i] = float(np.sqrt(np.sum((target - reference) ** 2)))
-    else:
-        calibrated = mode == "calibrated"
-        band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
-        target = encode(resample_path(checked, int(length) + 1))
-        for i, p in enumerate(primitives):
-            if i in competing:
-                reference = encode(resample_path(p.path(), int(length) + 1))
-                cost = dtw_distance(target, reference, band=band)
-                distances[i] = cost / (2.0 * length) if calibrated else cost
+        references = [encode(resample_path(primitives[i].path(), length + 1)) for i in competing]
+        for row, segment in zip(distances, segments, strict=True):
+            target = encode(resample_path(segment, length + 1))
+            row[competing] = [np.sqrt(np.sum((target - r) ** 2)) for r in references]
+        return distances
+    calibrated = mode == "calibrated"
+    band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
+    costs = _core.match_distances(
+        segments, [gradients[i] for i in competing], length, band, threads
+    )
+    distances[:, competing] = costs / (2.0 * length) if calibrated else costs
+    return distances
+
+
+def _labelled(distances: FloatArray, primitives: PrimitiveSet, length: int) -> Match:
     best = int(np.argmin(distances))
     chosen = primitives[best]
-    return Match(distances, best, chosen.name, chosen.kind, chosen.arm, int(length))
+    return Match(distances, best, chosen.name, chosen.kind, chosen.arm, length)

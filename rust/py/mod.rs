@@ -4,6 +4,7 @@
 
 mod convert;
 mod errors;
+mod matching;
 mod response;
 mod sim;
 
@@ -25,6 +26,7 @@ where
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    matching::register(m)?;
     response::register(m)?;
     sim::register(m)?;
     Ok(())

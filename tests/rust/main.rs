@@ -11,6 +11,7 @@
     clippy::cast_lossless
 )]
 
+mod matching;
 mod response;
 mod sim;
 mod sim_elbows;
