@@ -18,6 +18,13 @@ from primimit.matching import match_many
 MODES = ("calibrated", "dtw")
 
 
+def native(
+    segments: list[np.ndarray], gradients: list[np.ndarray], length: int, band: int | None
+) -> np.ndarray:
+    """``_core.match_distances`` on every core."""
+    return _core.match_distances(segments, gradients, length, band, 0)
+
+
 @st.composite
 def cases(draw: st.DrawFn) -> tuple[np.ndarray, list[np.ndarray], int]:
     """A random segment (with repeated frames: zero steps) and descriptions."""
@@ -103,7 +110,7 @@ def test_a_huge_length_is_refused_before_anything_is_resampled(
     # the native layer refuses it too, with the same class and text, before copying input
     start = time.perf_counter()
     with pytest.raises(ParameterError, match="length: expected an integer from 1 to 4096"):
-        _core.match_distances([line], ps.gradients, 10**6, None, 0)
+        native([line], ps.gradients, 10**6, None)
     assert time.perf_counter() - start < 0.5
     assert match(line, ps, length=4096, mode="calibrated").length == 4096
 
@@ -111,20 +118,15 @@ def test_a_huge_length_is_refused_before_anything_is_resampled(
 @pytest.mark.parametrize(
     ("call", "error", "pattern"),
     [
-        (lambda s, g: _core.match_distances([s], g, 0, None, 0), ParameterError, "length"),
+        (lambda s, g: native([s], g, 0, None), ParameterError, "length"),
         (lambda s, g: _core.match_distances([s], g, 8, None, 5000), ParameterError, "threads"),
-        (lambda s, g: _core.match_distances([s], [], 8, None, 0), ShapeError, "primitives"),
-        (lambda s, g: _core.match_distances([s[:1]], g, 8, None, 0), ShapeError, "segments"),
-        (
-            lambda s, g: _core.match_distances([np.zeros((4, 3))], g, 8, None, 0),
-            ShapeError,
-            "n_dims 2",
-        ),
-        (
-            lambda s, g: _core.match_distances([s * np.nan], g, 8, None, 0),
-            ParameterError,
-            "frame 0",
-        ),
+        (lambda s, g: native([s], [], 8, None), ShapeError, "primitives"),
+        (lambda s, g: native([s[:1]], g, 8, None), ShapeError, "segments"),
+        (lambda s, g: native([np.zeros((4, 3))], g, 8, None), ShapeError, "n_dims 2"),
+        (lambda s, g: native([s * np.nan], g, 8, None), ParameterError, "frame 0"),
+        (lambda s, g: native([s], [g[0], g[1][:, :1]], 8, None), ShapeError, "primitives"),
+        (lambda s, g: native([s], [g[0][:0]], 8, None), ShapeError, "primitives"),
+        (lambda s, g: native([s], [g[0] + np.inf], 8, None), ParameterError, "primitives"),
     ],
 )
 def test_core_errors_map_to_the_python_classes(
@@ -140,10 +142,10 @@ def test_outputs_are_fresh_float64_and_strided_inputs_give_the_same_answer() -> 
     rng = np.random.default_rng(5)
     base = np.cumsum(rng.normal(size=(40, 4)), 0)
     strided = base[::2, ::2]  # neither row- nor column-contiguous
-    out = _core.match_distances([strided], ps.gradients, 16, 1, 0)
+    out = native([strided], ps.gradients, 16, 1)
     assert out.dtype == np.float64 and out.flags.c_contiguous and out.flags.writeable
     assert out.shape == (1, len(ps))
-    dense = _core.match_distances([np.ascontiguousarray(strided)], ps.gradients, 16, 1, 0)
+    dense = native([np.ascontiguousarray(strided)], ps.gradients, 16, 1)
     assert np.array_equal(out, dense)
     fortran = match(np.asfortranarray(strided), ps, mode="dtw").distances
     assert np.array_equal(fortran, match(strided.copy(), ps, mode="dtw").distances)
@@ -154,5 +156,5 @@ def test_band_zero_is_the_squared_eq3_distance() -> None:
     t = np.linspace(0, 2 * np.pi, 45)
     circle = np.column_stack([50 * np.sin(t), -40 * np.cos(t)])
     eq3 = match(circle, ps, length=20).distances
-    banded = _core.match_distances([circle], ps.gradients, 20, 0, 0)[0]
+    banded = native([circle], ps.gradients, 20, 0)[0]
     np.testing.assert_allclose(np.sqrt(banded), eq3, rtol=1e-12, atol=1e-12)

@@ -13,6 +13,7 @@
 //! thread count. Memory is the `S x N` result plus, per running tile, the tile's resampled
 //! gradients: never `S + N` resampled sequences at once.
 
+mod descriptions;
 mod dtw;
 mod resample;
 
@@ -21,7 +22,9 @@ use ndarray::{Array2, ArrayView2};
 use crate::encoding::check_trajectory;
 use crate::error::{Error, Result};
 use crate::parallel;
-use crate::response::{PrimitiveBank, ResponseConfig};
+use crate::response::ResponseConfig;
+
+pub use descriptions::Descriptions;
 
 /// Segments per work tile.
 const TILE_SEGMENTS: usize = 32;
@@ -92,24 +95,23 @@ impl MatchConfig {
 /// # Examples
 /// ```
 /// use ndarray::array;
-/// use primimit::matching::{distances, MatchConfig};
-/// use primimit::response::PrimitiveBank;
+/// use primimit::matching::{distances, Descriptions, MatchConfig};
 /// let right = array![[1.0, 0.0], [1.0, 0.0]];
 /// let up = array![[0.0, -1.0], [0.0, -1.0], [0.0, -1.0]];
-/// let bank = PrimitiveBank::new(&[right.view(), up.view()]).unwrap();
+/// let set = Descriptions::from_views(&[right.view(), up.view()]).unwrap();
 /// let stroke = array![[0.0, 0.0], [5.0, 0.0], [9.0, 0.0]];
 /// let config = MatchConfig::new(8, Some(1), 1).unwrap();
-/// let d = distances(stroke.view(), &bank, &config).unwrap();
+/// let d = distances(stroke.view(), &set, &config).unwrap();
 /// assert_eq!(d[0], 0.0);
 /// assert_eq!(d[1], 16.0); // eight gradients, each sqrt(2) away
 /// ```
 pub fn distances(
     segment_trajectory: ArrayView2<'_, f64>,
-    bank: &PrimitiveBank,
+    descriptions: &Descriptions,
     config: &MatchConfig,
 ) -> Result<Vec<f64>> {
-    check_segment("segment_trajectory", segment_trajectory, bank)?;
-    Ok(matrix(&[segment_trajectory], bank, config)?
+    check_segment("segment_trajectory", segment_trajectory, descriptions)?;
+    Ok(matrix(&[segment_trajectory], descriptions, config)?
         .into_raw_vec_and_offset()
         .0)
 }
@@ -117,38 +119,41 @@ pub fn distances(
 /// DTW costs of every segment to every description: an `(S, N)` array (`S` may be 0).
 ///
 /// # Errors
-/// [`Error::Shape`] naming `segments` for a segment whose `d` is not the bank's or that has
+/// [`Error::Shape`] naming `segments` for a segment whose `d` is not the descriptions' or that has
 /// fewer than two frames, [`Error::NonFinite`] for NaN or infinity in one.
 pub fn distance_matrix(
     segments: &[ArrayView2<'_, f64>],
-    bank: &PrimitiveBank,
+    descriptions: &Descriptions,
     config: &MatchConfig,
 ) -> Result<Array2<f64>> {
     for segment in segments {
-        check_segment("segments", *segment, bank)?;
+        check_segment("segments", *segment, descriptions)?;
     }
-    if segments.len().checked_mul(bank.len()).is_none() {
+    if segments.len().checked_mul(descriptions.len()).is_none() {
         return Err(Error::shape(
             "segments",
             "fewer segments x descriptions than addressable",
-            &[segments.len(), bank.len()],
+            &[segments.len(), descriptions.len()],
         ));
     }
-    matrix(segments, bank, config)
+    matrix(segments, descriptions, config)
 }
 
 fn check_segment(
     name: &'static str,
     segment: ArrayView2<'_, f64>,
-    bank: &PrimitiveBank,
+    descriptions: &Descriptions,
 ) -> Result<()> {
     check_trajectory(name, segment)?;
-    if segment.ncols() == bank.n_dims() {
+    if segment.ncols() == descriptions.n_dims() {
         Ok(())
     } else {
         Err(Error::shape(
             name,
-            format!("n_dims {} to match the primitive set", bank.n_dims()),
+            format!(
+                "n_dims {} to match the primitive set",
+                descriptions.n_dims()
+            ),
             &[segment.nrows(), segment.ncols()],
         ))
     }
@@ -157,10 +162,10 @@ fn check_segment(
 /// The checked computation: tiles of segments x descriptions, in parallel.
 fn matrix(
     segments: &[ArrayView2<'_, f64>],
-    bank: &PrimitiveBank,
+    descriptions: &Descriptions,
     config: &MatchConfig,
 ) -> Result<Array2<f64>> {
-    let (n_segments, n_descriptions) = (segments.len(), bank.len());
+    let (n_segments, n_descriptions) = (segments.len(), descriptions.len());
     let tiles: Vec<(usize, usize)> = (0..n_segments)
         .step_by(TILE_SEGMENTS)
         .flat_map(|s| {
@@ -173,24 +178,25 @@ fn matrix(
     let work = |(s0, p0): (usize, usize)| -> Result<Vec<f64>> {
         let s1 = (s0 + TILE_SEGMENTS).min(n_segments);
         let p1 = (p0 + TILE_DESCRIPTIONS).min(n_descriptions);
-        let rows = segments[s0..s1]
-            .iter()
-            .map(|s| resample::trajectory(*s, length))
-            .collect::<Result<Vec<_>>>()?;
-        let columns = (p0..p1)
-            .map(|i| resample::description(bank, i, length))
-            .collect::<Result<Vec<_>>>()?;
-        let mut scratch = (Vec::new(), Vec::new());
+        let mut resampler =
+            resample::Resampler::new(descriptions.n_dims(), length, s1 - s0 + p1 - p0);
+        for segment in &segments[s0..s1] {
+            resampler.push_trajectory(*segment);
+        }
+        for i in p0..p1 {
+            resampler.push_description(descriptions, i);
+        }
+        let mut rows = resampler.finish()?;
+        let columns = rows.split_off(s1 - s0);
+        let lanes: Vec<dtw::Interleaved> = columns
+            .chunks(dtw::LANES)
+            .map(|group| dtw::interleave(&group.iter().map(Vec::as_slice).collect::<Vec<_>>()))
+            .collect();
+        let costs = dtw::tile(&rows, &lanes, descriptions.n_dims(), config.band);
         let mut out = Vec::with_capacity(rows.len() * columns.len());
-        for a in &rows {
-            for b in &columns {
-                out.push(dtw::distance(
-                    a,
-                    b,
-                    bank.n_dims(),
-                    config.band,
-                    &mut scratch,
-                ));
+        for row in costs.chunks_exact(lanes.len()) {
+            for (group, lane) in columns.chunks(dtw::LANES).zip(row) {
+                out.extend_from_slice(&lane[..group.len()]);
             }
         }
         Ok(out)

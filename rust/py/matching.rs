@@ -1,29 +1,41 @@
 //! Wrapper of `matching`.
 
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 
-use super::convert::bank;
 use super::{detached, errors::to_pyerr};
-use crate::matching::{self, MatchConfig};
+use crate::matching::{self, Descriptions, MatchConfig};
 
-/// `match_distances(segments, descriptions, length, band, threads) -> (S, N)` DTW costs.
-/// The config is checked first, so a huge `length` is refused before anything is copied.
+/// `match_distances(segments, descriptions, length, band, threads) -> (S, N)` DTW costs of
+/// each segment against each description.
+///
+/// Arrays are copied with `to_owned_array`, which takes no numpy borrow: registering and
+/// releasing N borrows cost more than resampling and matching N descriptions at the
+/// default length. Copying under the GIL is what makes that safe. The config is checked
+/// first, so a huge `length` is refused before anything is copied.
 #[pyfunction]
 fn match_distances<'py>(
     py: Python<'py>,
-    segments: Vec<PyReadonlyArray2<'py, f64>>,
-    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    segments: Vec<Bound<'py, PyArray2<f64>>>,
+    descriptions: Vec<Bound<'py, PyArray2<f64>>>,
     length: usize,
     band: Option<usize>,
     threads: usize,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let config = MatchConfig::new(length, band, threads).map_err(to_pyerr)?;
-    let bank = bank(&descriptions, None)?;
-    let segments: Vec<_> = segments.iter().map(|s| s.as_array().to_owned()).collect();
+    let descriptions: Vec<_> = descriptions
+        .iter()
+        .map(PyArrayMethods::to_owned_array)
+        .collect();
+    let views: Vec<_> = descriptions.iter().map(|a| a.view()).collect();
+    let descriptions = Descriptions::from_views(&views).map_err(to_pyerr)?;
+    let segments: Vec<_> = segments
+        .iter()
+        .map(PyArrayMethods::to_owned_array)
+        .collect();
     let out = detached(py, move || {
-        let views: Vec<_> = segments.iter().map(|s| s.view()).collect();
-        matching::distance_matrix(&views, &bank, &config)
+        let views: Vec<_> = segments.iter().map(|a| a.view()).collect();
+        matching::distance_matrix(&views, &descriptions, &config)
     })?;
     Ok(out.into_pyarray(py))
 }

@@ -6,8 +6,7 @@ use ndarray::Array2;
 use proptest::prelude::*;
 
 use primimit::encoding;
-use primimit::matching::{distance_matrix, distances, MatchConfig};
-use primimit::response::PrimitiveBank;
+use primimit::matching::{distance_matrix, distances, Descriptions, MatchConfig};
 use primimit::Error;
 
 /// `np.linspace(0, 1, n)`: `i * (1 / (n - 1))`, the last exactly 1 (the grid decides which
@@ -119,7 +118,7 @@ proptest! {
             .map(|p| encoding::encode(p.view(), 0.0).unwrap())
             .collect();
         let views: Vec<_> = descriptions.iter().map(|a| a.view()).collect();
-        let bank = PrimitiveBank::new(&views).unwrap();
+        let bank = Descriptions::from_views(&views).unwrap();
         let segment_views: Vec<_> = segments.iter().map(|a| a.view()).collect();
         let config = MatchConfig::new(length, band, 1).unwrap();
         let all = distance_matrix(&segment_views, &bank, &config).unwrap();
@@ -154,7 +153,7 @@ fn a_description_matches_its_own_path_exactly_and_tiles_cover_everything() {
         })
         .collect();
     let views: Vec<_> = descriptions.iter().map(|a| a.view()).collect();
-    let bank = PrimitiveBank::new(&views).unwrap();
+    let bank = Descriptions::from_views(&views).unwrap();
     let paths: Vec<Array2<f64>> = descriptions.iter().take(35).map(path_of).collect();
     let segment_views: Vec<_> = paths.iter().map(|a| a.view()).collect();
     let config = MatchConfig::new(16, Some(1), 2).unwrap();
@@ -191,7 +190,7 @@ fn bad_parameters_are_refused_naming_them() {
 #[test]
 fn bad_segments_are_refused_naming_them() {
     let line = Array2::from_shape_fn((4, 2), |(j, k)| if k == 0 { j as f64 } else { 0.0 });
-    let bank = PrimitiveBank::new(&[ndarray::array![[1.0, 0.0]].view()]).unwrap();
+    let bank = Descriptions::from_views(&[ndarray::array![[1.0, 0.0]].view()]).unwrap();
     let config = MatchConfig::new(8, None, 1).unwrap();
     let one_frame = Array2::<f64>::zeros((1, 2));
     let three_d = Array2::<f64>::zeros((4, 3));
@@ -238,7 +237,7 @@ fn a_longer_band_never_costs_more() {
     let reversed = Array2::from_shape_fn(gradients.dim(), |(j, k)| {
         -gradients[[gradients.nrows() - 1 - j, k]]
     });
-    let bank = PrimitiveBank::new(&[reversed.view()]).unwrap();
+    let bank = Descriptions::from_views(&[reversed.view()]).unwrap();
     let mut last = f64::INFINITY;
     for band in [Some(0), Some(1), Some(2), Some(4), Some(8), None] {
         let d = distances(
