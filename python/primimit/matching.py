@@ -225,14 +225,14 @@ def _check_options(
 
 
 def _as_segment(value: ArrayLike, name: str, primitives: PrimitiveSet) -> FloatArray:
-    """A checked segment of the set's dimension, scaled into range (directions unchanged)."""
+    """A checked segment of the set's dimension."""
     checked = as_trajectory(value, name)
     if checked.shape[1] != primitives.n_dims:
         raise ShapeError(
             f"{name}: expected n_dims {primitives.n_dims} to match the primitive set, got"
             f" shape {checked.shape}"
         )
-    return in_range(checked)[0]  # directions only: a power of two changes nothing
+    return checked
 
 
 def _distances(
@@ -244,22 +244,33 @@ def _distances(
     threads: int,
 ) -> FloatArray:
     """``(S, N)`` distances of the mode, inf for the descriptions not competing."""
-    distances = np.full((len(segments), len(primitives)), np.inf)
-    if not segments:
-        return distances
     gradients = primitives.gradients
+    everyone = len(competing) == len(gradients)
+    if not segments:
+        return np.full((0, len(primitives)), np.inf)
     if mode == "paper":
+        distances = np.full((len(segments), len(primitives)), np.inf)
         references = [encode(resample_path(primitives[i].path(), length + 1)) for i in competing]
         for row, segment in zip(distances, segments, strict=True):
-            target = encode(resample_path(segment, length + 1))
+            target = encode(resample_path(in_range(segment)[0], length + 1))
             row[competing] = [np.sqrt(np.sum((target - r) ** 2)) for r in references]
         return distances
     calibrated = mode == "calibrated"
     band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
+    # (the native side scales each sequence into range itself, as in_range does)
     costs = _core.match_distances(
-        segments, [gradients[i] for i in competing], length, band, threads
+        segments,
+        gradients if everyone else [gradients[i] for i in competing],
+        length,
+        band,
+        threads,
     )
-    distances[:, competing] = costs / (2.0 * length) if calibrated else costs
+    if calibrated:
+        costs /= 2.0 * length
+    if everyone:
+        return costs
+    distances = np.full((len(segments), len(primitives)), np.inf)
+    distances[:, competing] = costs
     return distances
 
 

@@ -2,7 +2,7 @@
 //! `l_i >= 1`, all of dimension `d` (2 or 3), finite, stored end to end in one row-major
 //! `(sum l_i, d)` buffer (the form the binding receives them in: one array, not N).
 
-use ndarray::{ArrayView2, Axis};
+use ndarray::ArrayView2;
 
 use crate::error::{Error, Result};
 
@@ -36,6 +36,15 @@ impl Descriptions {
     /// ```
     pub fn new(gradients: ArrayView2<'_, f64>, lengths: &[usize]) -> Result<Self> {
         let (rows, n_dims) = gradients.dim();
+        let values = match gradients.as_slice() {
+            Some(rows) => rows.to_vec(), // the usual case: one copy, no index arithmetic
+            None => gradients.as_standard_layout().iter().copied().collect(),
+        };
+        Self::from_rows(rows, n_dims, values, lengths)
+    }
+
+    /// [`Self::new`] on `rows x n_dims` row-major values already copied.
+    fn from_rows(rows: usize, n_dims: usize, values: Vec<f64>, lengths: &[usize]) -> Result<Self> {
         if lengths.is_empty() {
             return Err(Error::Empty {
                 name: "primitives",
@@ -61,20 +70,16 @@ impl Descriptions {
         if starts[lengths.len()] != rows {
             return Err(Self::wrong_lengths(rows, lengths.len()));
         }
-        let gradients = match gradients.as_slice() {
-            Some(rows) => rows.to_vec(), // the usual case: one copy, no index arithmetic
-            None => gradients.as_standard_layout().iter().copied().collect(),
-        };
-        if let Some(at) = gradients.iter().position(|v| !v.is_finite()) {
+        if let Some(at) = values.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 name: "primitives",
                 frame: at / n_dims,
-                value: gradients[at],
+                value: values[at],
             });
         }
         Ok(Self {
             n_dims,
-            gradients,
+            gradients: values,
             starts,
         })
     }
@@ -100,13 +105,15 @@ impl Descriptions {
             ));
         }
         let lengths: Vec<usize> = descriptions.iter().map(ArrayView2::nrows).collect();
-        let all = if descriptions.is_empty() {
-            ndarray::Array2::zeros((0, n_dims))
-        } else {
-            ndarray::concatenate(Axis(0), descriptions)
-                .map_err(|_| Error::shape("primitives", "descriptions", &[lengths.len()]))?
-        };
-        Self::new(all.view(), &lengths)
+        let rows = lengths.iter().sum::<usize>();
+        let mut all = Vec::with_capacity(rows * n_dims);
+        for view in descriptions {
+            match view.as_slice() {
+                Some(rows) => all.extend_from_slice(rows),
+                None => all.extend(view.iter().copied()), // iterates in logical order
+            }
+        }
+        Self::from_rows(rows, n_dims, all, &lengths)
     }
 
     fn wrong_lengths(rows: usize, n: usize) -> Error {

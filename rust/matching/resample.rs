@@ -61,18 +61,22 @@ fn bring_in_range(values: &mut [f64]) {
 fn interpolate<const D: usize>(positions: &[f64], new: &[f64], out: &mut Vec<f64>) {
     let n_old = positions.len() / D;
     debug_assert!(n_old >= 2 && positions.len() == n_old * D);
+    let last = n_old - 1;
+    // time(j, n_old), with its one division done once
+    let step = 1.0 / last as f64;
+    let old = |j: usize| if j == last { 1.0 } else { j as f64 * step };
     let mut j = 0;
     for &x in new {
         // the interval old[j] <= x < old[j + 1] (x and old both run from 0 to 1)
-        while j + 1 < n_old && time(j + 1, n_old) <= x {
+        while j < last && old(j + 1) <= x {
             j += 1;
         }
         let here = &positions[j * D..(j + 1) * D];
-        let (x0, x1) = (time(j, n_old), time(j + 1, n_old));
-        if j + 1 == n_old || x0 == x {
+        if j == last || old(j) == x {
             out.extend_from_slice(here);
             continue;
         }
+        let (x0, x1) = (old(j), old(j + 1));
         let next = &positions[(j + 1) * D..(j + 2) * D];
         for (&y0, &y1) in here.iter().zip(next) {
             let slope = (y1 - y0) / (x1 - x0);
