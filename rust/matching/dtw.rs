@@ -33,10 +33,14 @@ pub(crate) type Scratch = (Vec<[f64; LANES]>, Vec<[f64; LANES]>);
 /// repeat the last sequence (their results are to be ignored).
 pub(crate) fn interleave(sequences: &[&[f64]]) -> Interleaved {
     debug_assert!(!sequences.is_empty() && sequences.len() <= LANES);
-    let len = sequences[0].len();
-    (0..len)
-        .map(|at| std::array::from_fn(|w| sequences[w.min(sequences.len() - 1)][at]))
-        .collect()
+    let mut out = vec![[0.0; LANES]; sequences[0].len()];
+    for w in 0..LANES {
+        let sequence = sequences[w.min(sequences.len() - 1)];
+        for (lanes, &x) in out.iter_mut().zip(sequence) {
+            lanes[w] = x;
+        }
+    }
+    out
 }
 
 /// Python's `min(a, b)`: `b` only if it is smaller (the same value as any minimum for the

@@ -181,9 +181,14 @@ impl Resampler {
         let stream = GradientStream::encode(view, 0.0)?;
         Ok((0..n_sequences)
             .map(|s| {
-                (s * rows..s * rows + self.length)
-                    .flat_map(|t| stream.comps.iter().map(move |c| c[t]))
-                    .collect()
+                let mut flat = vec![0.0; self.length * d];
+                for (k, comp) in stream.comps.iter().enumerate() {
+                    let own = &comp[s * rows..s * rows + self.length];
+                    for (row, &x) in flat.chunks_exact_mut(d).zip(own) {
+                        row[k] = x;
+                    }
+                }
+                flat
             })
             .collect())
     }
