@@ -3,6 +3,7 @@ match_many against match, thread counts, and the length limit at both layers."""
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -158,3 +159,44 @@ def test_band_zero_is_the_squared_eq3_distance() -> None:
     eq3 = match(circle, ps, length=20).distances
     banded = native([circle], ps.gradients, 20, 0)[0]
     np.testing.assert_allclose(np.sqrt(banded), eq3, rtol=1e-12, atol=1e-12)
+
+
+@given(
+    st.lists(
+        st.one_of(
+            st.none(),
+            st.text(max_size=3),
+            st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=3)),
+        ),
+        max_size=3,
+    )
+    | st.none()
+    | st.integers(),
+    st.integers(-2, 5000) | st.floats() | st.booleans(),
+    st.sampled_from(["paper", "calibrated", "dtw", "x"]),
+    st.integers(-1, 3) | st.booleans() | st.none(),
+)
+def test_match_many_raises_only_our_errors(
+    segments: object, length: object, mode: str, threads: object
+) -> None:
+    ps = PrimitiveSet.geometric(line_frames=(5,), circle_frames=(8,), arc_frames=(6,))
+    with contextlib.suppress(primimit.PrimimitError, TypeError):  # a PanicException is not
+        match_many(segments, ps, length=length, mode=mode, threads=threads)  # type: ignore[arg-type]
+
+
+def test_python_threads_share_the_native_call() -> None:
+    # the GIL is released inside: two Python threads get the answers one thread gets
+    from concurrent.futures import ThreadPoolExecutor
+
+    ps = PrimitiveSet.geometric()
+    rng = np.random.default_rng(9)
+    paths = [np.cumsum(rng.normal(size=(45, 2)), 0) for _ in range(40)]
+    alone = [m.distances for m in match_many(paths, ps, mode="dtw")]
+    with ThreadPoolExecutor(2) as pool:
+        both = list(pool.map(lambda _: match_many(paths, ps, mode="dtw"), range(4)))
+    for run in both:
+        for a, b in zip(run, alone, strict=True):
+            assert np.array_equal(a.distances, b)
+    inputs = [np.asarray(p) for p in paths]
+    out = _core.match_distances(inputs, ps.gradients, 16, None, 0)
+    assert not any(np.shares_memory(out, x) for x in inputs + ps.gradients)
