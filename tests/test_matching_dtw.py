@@ -180,7 +180,8 @@ def test_match_many_raises_only_our_errors(
     segments: object, length: object, mode: str, threads: object
 ) -> None:
     ps = PrimitiveSet.geometric(line_frames=(5,), circle_frames=(8,), arc_frames=(6,))
-    with contextlib.suppress(primimit.PrimimitError, TypeError):  # a PanicException is not
+    # a Rust panic (pyo3's PanicException) is a BaseException: it is not suppressed
+    with contextlib.suppress(primimit.PrimimitError, TypeError):
         match_many(segments, ps, length=length, mode=mode, threads=threads)  # type: ignore[arg-type]
 
 
