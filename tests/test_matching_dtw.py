@@ -201,3 +201,29 @@ def test_python_threads_share_the_native_call() -> None:
     inputs = [np.asarray(p) for p in paths]
     out = _core.match_distances(inputs, ps.gradients, 16, None, 0)
     assert not any(np.shares_memory(out, x) for x in inputs + ps.gradients)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_bit_for_bit_the_former_loop_on_the_training_motion(mode: str) -> None:
+    # with the package's own encode (the oracle's differs by an ulp), the distances are the
+    # former Python loop's exactly
+    from primimit import encode, synth
+
+    ps = PrimitiveSet.default()
+    motion = synth.default_training_motion()
+    band = 2 if mode == "calibrated" else None
+    for truth in motion.truth[:12]:
+        x = motion.endpoints[truth.arm][truth.start_frame : truth.end_frame + 1]
+        if np.isnan(x).any():
+            continue
+        target = encode(oracle_matching.resample_path(x, 33))
+        want = np.array(
+            [
+                oracle_matching.dtw_distance(
+                    target, encode(oracle_matching.resample_path(p.path(), 33)), band=band
+                )
+                for p in ps
+            ]
+        )
+        want = want / 64.0 if mode == "calibrated" else want
+        assert np.array_equal(match(x, ps, mode=mode).distances, want)
