@@ -26,7 +26,7 @@ pub(crate) const LANES: usize = 8;
 /// `w`-th description.
 pub(crate) type Interleaved = Vec<[f64; LANES]>;
 
-/// Scratch rows for [`distances`], reused across calls.
+/// Scratch rows for the kernel, reused across its calls.
 pub(crate) type Scratch = (Vec<[f64; LANES]>, Vec<[f64; LANES]>);
 
 /// Up to [`LANES`] row-major `n x d` sequences (at least one) interleaved; missing lanes

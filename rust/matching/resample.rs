@@ -168,7 +168,7 @@ impl Resampler {
     ///
     /// # Errors
     /// None in practice: the resampled positions of finite sequences scaled into range are
-    /// finite; [`Error::NonFinite`](crate::Error::NonFinite) otherwise.
+    /// finite; [`Error::NonFinite`] otherwise.
     pub(crate) fn finish(self) -> Result<Vec<Vec<f64>>> {
         let (d, rows) = (self.n_dims, self.length + 1);
         let n_sequences = self.positions.len() / (rows * d);
