@@ -9,6 +9,7 @@
 pub mod decoder;
 pub mod encoding;
 pub mod error;
+pub mod matching;
 mod parallel;
 pub mod response;
 pub mod segment;

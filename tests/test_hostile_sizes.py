@@ -144,8 +144,10 @@ def test_a_huge_match_length_is_refused_before_the_table() -> None:
         "x = np.column_stack([np.arange(40.0), np.zeros(40)])\n"
         "pm.match(x, ps, mode=mode, length=length)"
     )
+    # every mode resamples to at most _core.MATCH_MAX_LENGTH gradients, checked first
+    limit = "length: expected an integer from 1 to 4096"
     for mode in ("dtw", "calibrated"):
-        assert_refused(code, "exceed the limit", mode=mode, length=10**6)
-    assert_refused(code, "exceed the limit", mode="paper", length=10**9)
-    assert_refused(code, "exceed the limit", mode="paper", length=2**63)
-    assert_refused(code, "length: expected an integer >= 1", mode="paper", length=2.0)
+        assert_refused(code, limit, mode=mode, length=10**6)
+    assert_refused(code, limit, mode="paper", length=10**9)
+    assert_refused(code, limit, mode="paper", length=2**63)
+    assert_refused(code, limit, mode="paper", length=2.0)

@@ -4,6 +4,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MATCH_MAX_LENGTH",
     "DecoderModel",
     "TorsoSim",
     "__version__",
@@ -12,6 +13,7 @@ __all__ = [
     "decoder_defaults",
     "default_gains",
     "encode",
+    "match_distances",
     "responses",
     "segment",
 ]
@@ -95,6 +97,16 @@ class DecoderModel:
         npt.NDArray[np.bool_],
         tuple[_I, _I, _F, _F],
     ]: ...
+
+MATCH_MAX_LENGTH: int
+
+def match_distances(
+    segments: list[npt.NDArray[np.float64]],
+    descriptions: list[npt.NDArray[np.float64]],
+    length: int,
+    band: int | None,
+    threads: int,
+) -> npt.NDArray[np.float64]: ...
 
 @final
 class TorsoSim:

@@ -5,6 +5,7 @@
 mod convert;
 mod decoder;
 mod errors;
+mod matching;
 mod response;
 mod sim;
 
@@ -27,6 +28,7 @@ where
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     decoder::register(m)?;
+    matching::register(m)?;
     response::register(m)?;
     sim::register(m)?;
     Ok(())
