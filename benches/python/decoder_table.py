@@ -6,12 +6,14 @@ pose-to-pose ``transition`` of the truth by half of the shorter of the two count
 true nor false (the truth marks transitions; the set has no description for them). Then
 the training motion, and the speed of one stream of T frames against the paper mode.
 
-Run: ``python benches/python/decoder_table.py [--frames 100000]``.
+Run: ``python benches/python/decoder_table.py [--frames 100000] [--set FIELD=VALUE ...]``
+(``--set`` changes a field of the decoder's ``DecoderConfig``, e.g. ``--set max_stays=5``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -35,13 +37,17 @@ def _overlaps(d: Any, t: Any) -> bool:
     return overlap >= 0.5 * shorter
 
 
+CONFIG = primimit.DecoderConfig()
+
+
 def validity(m: Any, mode: str, ps: primimit.PrimitiveSet, d: float, seed: int) -> Validity:
     """One motion, both arms; transitions read as lines are left out."""
     total = Validity(0, 0, 0, 0)
     for arm, x in streams(m).items():
         if d:
             x = synth.distort(x, d, seed=seed)
-        c = primimit.classify(x, ps, arm=arm, mode=mode)
+        config = CONFIG if mode == "decoder" else None
+        c = primimit.classify(x, ps, arm=arm, mode=mode, config=config)
         truth = [t for t in m.truth if t.arm == arm]
         found = []
         for s in c.valid:
@@ -90,7 +96,16 @@ def speed(frames: int, repeat: int = 3) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=100_000)
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     args = parser.parse_args()
+    global CONFIG
+    fields = {f.name: f.type for f in dataclasses.fields(primimit.DecoderConfig)}
+    changes: dict[str, Any] = {}
+    for item in args.set:
+        name, _, value = item.partition("=")
+        changes[name] = int(value) if fields.get(name) == "int" else float(value)
+    CONFIG = dataclasses.replace(CONFIG, **changes)
+    print(f"decoder: {CONFIG}")
     ps = primimit.PrimitiveSet.default()
     rows = [("d = 0", {}), ("d = 5", {"d": 5.0})]
     rows += [(f"{s}x speed", {"speed": s}) for s in (0.5, 0.7, 1.4, 2.0)]
