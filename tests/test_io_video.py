@@ -141,7 +141,10 @@ def test_real_clip_wrists_match_the_shipped_landmarks(tracked: tuple[str, Tracki
     assert confidence is not None
     assert ((confidence >= 0) & (confidence <= 1)).all()
     assert reference.confidence is not None
-    np.testing.assert_allclose(confidence, reference.confidence, atol=1e-3)
+    # the shipped landmarks come from an AVX-512 host; on an AVX2 host (AMD EPYC) 110 of
+    # 3960 confidences of tfjs_pose_1.mp4 differ by up to 0.004 (MediaPipe's XNNPACK
+    # kernels differ per instruction set), the wrists by under the bars above
+    np.testing.assert_allclose(confidence, reference.confidence, atol=1e-2)
 
 
 @needs_mediapipe
