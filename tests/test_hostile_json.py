@@ -20,7 +20,7 @@ import tracking_fixtures as fx
 
 import primimit as pm
 from primimit import synth
-from primimit.errors import TrackingFormatError
+from primimit.errors import PrimitiveSetError, TrackingFormatError
 from primimit.experiment import ExperimentResults, paper_experiment
 
 LITERALS = {"1e400 as an integer": "1" + "0" * 400, "5000 digits": "-" + "9" * 5000}
@@ -92,7 +92,8 @@ def _with_literal(doc: Any, keys: list[Any], literal: str) -> str:
 
 
 def _refused(path: Path, read: Reader) -> None:
-    with pytest.raises(TrackingFormatError) as info:
+    # a primitive set's content raises its own class (issue 21), tracking files theirs
+    with pytest.raises((TrackingFormatError, PrimitiveSetError)) as info:
         read(path)
     assert str(info.value).endswith(str(path)), info.value
 

@@ -19,6 +19,7 @@ import tracking_fixtures as fx
 
 import primimit as pm
 from primimit import ParameterError, PrimitiveSet, TrackingFormatError, synth
+from primimit.errors import PrimitiveSetError
 
 CIRCLE = 100 * np.column_stack([np.cos(np.linspace(0, 6.3, 60)), np.sin(np.linspace(0, 6.3, 60))])
 
@@ -63,14 +64,14 @@ def test_provenance_must_be_json(tmp_path: Path) -> None:
     doc = ps.to_dict()
     path = tmp_path / "p.json"
     path.write_text(json.dumps({**doc, "provenance": {"x": math.nan}}))  # a bare NaN
-    with pytest.raises(TrackingFormatError, match="provenance"):
+    with pytest.raises(PrimitiveSetError, match="provenance"):
         PrimitiveSet.load(path)
 
 
 def test_version_true_is_not_version_1(tmp_path: Path) -> None:
     ps = tmp_path / "p.json"
     ps.write_text(json.dumps({**PrimitiveSet.geometric().to_dict(), "version": True}))
-    with pytest.raises(TrackingFormatError, match="version"):
+    with pytest.raises(PrimitiveSetError, match="version"):
         PrimitiveSet.load(ps)
     motion = synth.test_motion("arm_waves", seed=0).save(tmp_path / "m.json")
     motion.write_text(json.dumps({**json.loads(motion.read_text()), "version": True}))

@@ -183,7 +183,7 @@ def test_rows_that_are_neither_unit_nor_zero_are_refused(tmp_path: Path, rows: o
     doc["primitives"][0]["gradients"] = rows
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(TrackingFormatError, match="expected rows of unit length or zero") as info:
+    with pytest.raises(PrimitiveSetError, match="expected rows of unit length or zero") as info:
         PrimitiveSet.load(path)
     assert str(info.value).endswith(str(path))
     with pytest.raises(ParameterError, match="at row"):
