@@ -135,13 +135,8 @@ fn finite_runs(trajectory: ArrayView2<'_, f64>) -> Result<Vec<(usize, usize)>> {
     Ok(runs)
 }
 
-/// Decodes a `(n_frames, d)` trajectory against `model` on `threads` threads (0: every
-/// core). NaN rows split the stream into runs decoded on their own.
-///
-/// # Errors
-/// [`Error::Shape`] for fewer than two frames or `d` not the model's, [`Error::NonFinite`]
-/// for an infinite value.
-pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) -> Result<Decoding> {
+/// Checks a trajectory is `(n_frames >= 2, d)` with the model's `d`; returns `n_frames`.
+fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> {
     let (n, d) = trajectory.dim();
     if d != model.n_dims || n < 2 {
         return Err(Error::shape(
@@ -150,6 +145,17 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
             &[n, d],
         ));
     }
+    Ok(n)
+}
+
+/// Decodes a `(n_frames, d)` trajectory against `model` on `threads` threads (0: every
+/// core). NaN rows split the stream into runs decoded on their own.
+///
+/// # Errors
+/// [`Error::Shape`] for fewer than two frames or `d` not the model's, [`Error::NonFinite`]
+/// for an infinite value.
+pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) -> Result<Decoding> {
+    let n = check_shape(trajectory, model)?;
     let runs = finite_runs(trajectory)?;
     let pieces = parallel::map(threads, runs, |(a, b)| {
         let path: Vec<f64> = trajectory
@@ -179,17 +185,10 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
 /// # Errors
 /// As [`decode`], and [`Error::NonFinite`] for any NaN.
 pub fn prepared(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<(Vec<f64>, Vec<f64>)> {
-    let (n, d) = trajectory.dim();
-    if d != model.n_dims || n < 2 {
-        return Err(Error::shape(
-            "trajectory",
-            format!("shape (n_frames >= 2, {})", model.n_dims),
-            &[n, d],
-        ));
-    }
+    check_shape(trajectory, model)?;
     crate::encoding::check_finite("trajectory", trajectory)?;
     let path: Vec<f64> = trajectory.iter().copied().collect();
-    let p = prepare::prepare(&path, d, model.smoothing, model.floor_sigmas);
+    let p = prepare::prepare(&path, model.n_dims, model.smoothing, model.floor_sigmas);
     Ok((p.gradients, p.weights))
 }
 
