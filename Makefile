@@ -38,8 +38,8 @@ test-rust: ## cargo tests (unit, integration, doc) without Python
 	$(CARGO) test $(CARGO_PROFILE) --all-targets
 	$(CARGO) test $(CARGO_PROFILE) --doc
 
-test-python: ## pytest on the installed package (run `make install` first)
-	$(PYTHON) -m pytest -q
+test-python: ## pytest on the installed package (run `make install` first), on every core
+	$(PYTHON) -m pytest -q -rs -n auto --dist loadfile
 
 test: test-rust test-python ## every test: Rust then Python
 

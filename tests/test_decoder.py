@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import primimit
@@ -56,16 +56,22 @@ def _cases(draw: st.DrawFn) -> tuple[PrimitiveSet, np.ndarray, DecoderConfig]:
             kinds.append("line")
         gradients.append(primimit.encode(path))
     n = draw(st.integers(3, 40))
-    steps = rng.normal(size=(n, 2))
-    steps[rng.random(n) < 0.2] = 0.0  # still frames, for the idle state
+    # unit steps in random directions, and still frames for the idle state: with a
+    # sampling step just under one step, every frame is exactly one sample
+    angle = rng.uniform(0, 2 * np.pi, size=n)
+    steps = np.column_stack([np.cos(angle), np.sin(angle)])
+    steps[rng.random(n) < 0.2] = 0.0
     x = np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
+    extent = float(np.ptp(x, axis=0).max())
+    assume(extent >= 2.5)
     config = dataclasses.replace(
         RAW,
         segment_cost=draw(st.sampled_from([0.5, 2.0])),
         warp_cost=draw(st.sampled_from([0.0, 0.1, 0.4])),
         max_stays=draw(st.integers(0, 3)),
         max_skip=draw(st.integers(0, 2)),
-        state_ratio=draw(st.sampled_from([0.5, 1.0, 1.5])),
+        sample_step=0.999 / extent,
+        tempo_range=draw(st.sampled_from([(1.0, 1.0), (0.7, 1.4), (0.5, 2.0)])),
         lap=draw(st.sampled_from([0.5, 0.75, 0.9])),
     )
     return PrimitiveSet.from_arrays(gradients, kinds=kinds), x, config
@@ -79,13 +85,15 @@ def test_decoder_equals_the_slow_oracle(
     ps, x, config = case
     c = classify(x, ps, mode="decoder", config=config)
     model = decoder_model(ps, list(range(len(ps))), config)
-    gradients, weights = model.prepared(x)
+    gradients, weights, frame = model.prepared(x)
+    assert frame.tolist() == list(range(x.shape[0] - 1))
     np.testing.assert_allclose(gradients, primimit.encode(x), atol=1e-12)
     expected, idle = viterbi(model.graph(), gradients, weights, config.kappa)
+    described = model.descriptions()[0]  # the description of each tempo copy
     assert c.decoding is not None
     t = c.decoding.table
     got = list(zip(t["index"].tolist(), t["start"].tolist(), t["end"].tolist(), strict=True))
-    assert got == [(s.description, s.first, s.last) for s in expected]
+    assert got == [(described[s.description], s.first, s.last) for s in expected]
     np.testing.assert_allclose(
         np.asarray(t["cost"], dtype=float), np.array([s.cost for s in expected]), atol=1e-9, rtol=0
     )
@@ -117,13 +125,10 @@ def test_a_straight_stroke_is_a_line() -> None:
     assert [s.name for s in c.segments] == ["right"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known weakness (docs/decoder.md): a circle bridges the cusp of a quick swing",
-)
 def test_a_quick_swing_back_and_forth_is_no_circle() -> None:
     # a hand up and back down a quarter circle in 9 frames each way, minimum jerk, four
-    # times: the default set's circles take it, though no lap is drawn
+    # times: read in frames, the default set's circles took it (turning through the cusps,
+    # where the hand nearly stops); read along the path, a cusp yields no sample to turn on
     s = np.linspace(0.0, 1.0, 10)
     a = 0.25 * 2 * np.pi * (10 * s**3 - 15 * s**4 + 6 * s**5)
     half = 40 * np.column_stack([np.cos(a), np.sin(a)])
@@ -131,6 +136,54 @@ def test_a_quick_swing_back_and_forth_is_no_circle() -> None:
     swing += np.random.default_rng(0).normal(scale=0.5, size=swing.shape)
     c = classify(swing, PrimitiveSet.default(), mode="decoder")
     assert "circle" not in [s.kind for s in c.segments]
+
+
+def test_the_path_is_sampled_in_equal_steps_whatever_the_speed() -> None:
+    # one stroke of 100 units, once at an even 2 units per frame and once with a pause and
+    # a stretch 4x faster: read at a workspace of 100 units (a sampling step of 2), the
+    # same 50 samples of path, and one still sample per paused frame
+    model = decoder_model(_set(), [0, 1, 2], RAW)
+    even = _line(50, 0.0, step=2.0)
+    uneven = np.vstack(
+        [
+            _line(10, 0.0, step=2.0),
+            np.tile([20.0, 0.0], (5, 1)),
+            _line(5, 0.0, step=8.0)[1:] + np.array([20.0, 0.0]),
+            _line(20, 0.0, step=2.0)[1:] + np.array([60.0, 0.0]),
+        ]
+    )
+    # a step just under 2 units, so that rounding never drops a sample
+    _, w_even, f_even = model.prepared(even, 99.99)
+    g, w, f = model.prepared(uneven, 99.99)
+    assert f_even.tolist() == list(range(50)) and (w_even == 1.0).all()
+    assert np.count_nonzero(w == 0.0) == 5  # the pause
+    assert np.count_nonzero(w == 1.0) == 50
+    np.testing.assert_allclose(g[w == 1.0], np.tile([1.0, 0.0], (50, 1)))
+    per_frame = np.bincount(f, minlength=uneven.shape[0] - 1)
+    assert per_frame[15:20].sum() == 20 and set(per_frame[15:20].tolist()) <= {3, 4, 5}
+
+
+def test_a_resting_arm_is_read_at_the_bodys_scale() -> None:
+    # the left hand drifts a few units (a body's sway), the right draws strokes 60 units
+    # long: together, the left's drift is far below a sample step and is idle; alone, it
+    # would be read at its own small extent
+    rng = np.random.default_rng(5)
+    drift = np.cumsum(rng.normal(scale=0.1, size=(300, 2)), axis=0)
+    from scipy.ndimage import gaussian_filter1d
+
+    left = gaussian_filter1d(drift, 8.0, axis=0)
+    strokes = [_line(30, 0.0), _line(30, np.pi / 2)[1:] + np.array([60.0, 0.0])]
+    strokes.append(_line(30, 0.0)[1:] + np.array([60.0, 60.0]))
+    right = np.vstack(strokes)
+    right = np.vstack([right, np.repeat(right[-1:], 300 - right.shape[0], axis=0)])
+    found = primimit.classify_body({"left": left, "right": right}, _set(), mode="decoder")
+    assert found["left"].segments == ()
+    assert classify(left, _set(), mode="decoder").segments != ()
+    assert [s.name for s in found["right"].segments] == ["right", "down", "right"]
+    with pytest.raises(ParameterError, match=r"^extent:"):
+        classify(left, _set(), mode="decoder", extent=0.0)
+    with pytest.raises(ParameterError, match=r"^extent:"):
+        classify(left, _set(), extent=10.0)
 
 
 @pytest.mark.parametrize("speed", [0.5, 0.7, 1.4, 2.0])

@@ -23,8 +23,8 @@ from primimit.experiment import (
 
 
 @pytest.fixture(scope="module")
-def results() -> ExperimentResults:
-    return paper_experiment()
+def results(paper_results: ExperimentResults) -> ExperimentResults:
+    return paper_results
 
 
 def _dict_without_time(r: ExperimentResults) -> dict[str, Any]:

@@ -19,8 +19,8 @@ from primimit.experiment import ExperimentResults, paper_experiment  # noqa: E40
 
 
 @pytest.fixture(scope="module")
-def results() -> ExperimentResults:
-    return paper_experiment()
+def results(paper_results: ExperimentResults) -> ExperimentResults:
+    return paper_results
 
 
 @pytest.fixture(autouse=True)

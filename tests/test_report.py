@@ -69,10 +69,11 @@ def _check_images(page: Path, parser: _Links) -> None:
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResults, Path]:
+def demo(
+    tmp_path_factory: pytest.TempPathFactory, paper_results: ExperimentResults
+) -> tuple[ExperimentResults, Path]:
     # The demo-equivalent run: the experiment on every motion, then the report.
-    results = paper_experiment()
-    return results, write_report(results, tmp_path_factory.mktemp("report"))
+    return paper_results, write_report(paper_results, tmp_path_factory.mktemp("report"))
 
 
 def test_every_image_resolves_and_nothing_needs_the_network(

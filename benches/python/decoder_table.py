@@ -7,6 +7,9 @@ true nor false (the truth marks transitions; the set has no description for them
 the training motion, and the speed of one stream of T frames against the paper mode.
 
 Run: ``python benches/python/decoder_table.py [--frames 100000] [--set FIELD=VALUE ...]``
+Rows: d = 0, 5; 0.5x-2x speed; circles and arcs tilted 60 degrees from the image plane
+(``Variability.circle_tilt_rad``); circle speed varying 10x within a revolution
+(``Variability.circle_speed_ratio``); d = 15; the training motion.
 (``--set`` changes a field of the decoder's ``DecoderConfig``, e.g. ``--set max_stays=5``).
 """
 
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import time
 from pathlib import Path
@@ -41,13 +45,13 @@ CONFIG = primimit.DecoderConfig()
 
 
 def validity(m: Any, mode: str, ps: primimit.PrimitiveSet, d: float, seed: int) -> Validity:
-    """One motion, both arms; transitions read as lines are left out."""
+    """One motion, both arms (classified together, as ``classify_body`` does); transitions
+    read as lines are left out."""
     total = Validity(0, 0, 0, 0)
-    for arm, x in streams(m).items():
-        if d:
-            x = synth.distort(x, d, seed=seed)
-        config = CONFIG if mode == "decoder" else None
-        c = primimit.classify(x, ps, arm=arm, mode=mode, config=config)
+    xs = {arm: synth.distort(x, d, seed=seed) if d else x for arm, x in streams(m).items()}
+    config = CONFIG if mode == "decoder" else None
+    found_by_arm = primimit.classify_body(xs, ps, mode=mode, config=config)
+    for arm, c in found_by_arm.items():
         truth = [t for t in m.truth if t.arm == arm]
         found = []
         for s in c.valid:
@@ -72,11 +76,19 @@ def add(a: Validity, b: Validity) -> Validity:
     )
 
 
-def pooled(mode: str, ps: primimit.PrimitiveSet, *, d: float = 0.0, speed: float = 1.0) -> float:
+def pooled(
+    mode: str,
+    ps: primimit.PrimitiveSet,
+    *,
+    d: float = 0.0,
+    speed: float = 1.0,
+    variability: synth.Variability | None = None,
+) -> float:
     v = Validity(0, 0, 0, 0)
     for name in synth.TEST_MOTIONS:
         for seed in (0, 1, 2):
-            v = add(v, validity(synth.test_motion(name, seed, speed=speed), mode, ps, d, seed))
+            m = synth.test_motion(name, seed, speed=speed, variability=variability)
+            v = add(v, validity(m, mode, ps, d, seed))
     return v.f1
 
 
@@ -97,22 +109,37 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=100_000)
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    parser.add_argument("--only", default="", help="run only the rows whose label contains this")
+    parser.add_argument("--modes", default="calibrated,decoder", help="comma-separated modes")
     args = parser.parse_args()
-    global CONFIG
+    global CONFIG, MODES
+    MODES = tuple(args.modes.split(","))
     fields = {f.name: f.type for f in dataclasses.fields(primimit.DecoderConfig)}
     changes: dict[str, Any] = {}
     for item in args.set:
         name, _, value = item.partition("=")
-        changes[name] = int(value) if fields.get(name) == "int" else float(value)
+        kind = fields.get(name)
+        if kind == "int":
+            changes[name] = int(value)
+        elif kind == "tuple[float, float]":
+            changes[name] = tuple(float(v) for v in value.split(","))
+        else:
+            changes[name] = float(value)
     CONFIG = dataclasses.replace(CONFIG, **changes)
     print(f"decoder: {CONFIG}")
     ps = primimit.PrimitiveSet.default()
     rows = [("d = 0", {}), ("d = 5", {"d": 5.0})]
     rows += [(f"{s}x speed", {"speed": s}) for s in (0.5, 0.7, 1.4, 2.0)]
+    tilted = dataclasses.replace(synth.Variability(), circle_tilt_rad=math.radians(60.0))
+    uneven = dataclasses.replace(synth.Variability(), circle_speed_ratio=10.0)
+    rows += [("circles tilted 60 degrees", {"variability": tilted})]
+    rows += [("circle speed varying 10x", {"variability": uneven})]
     rows += [("d = 15", {"d": 15.0})]
     print("| six test motions pooled, seeds 0-2 | " + " | ".join(MODES) + " |")
     print("|---|" + "---|" * len(MODES))
     for label, kw in rows:
+        if args.only not in label:
+            continue
         cells = [f"{pooled(mode, ps, **kw):.3f}" for mode in MODES]
         print(f"| {label} | " + " | ".join(cells) + " |")
     training = synth.default_training_motion()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +25,7 @@ from ._validate import (
     as_float_array,
     check_choice,
     check_fraction,
+    check_positive,
 )
 from .decoder import DecoderConfig, DecoderOutput, run_decoder
 from .errors import ParameterError, ShapeError
@@ -377,6 +378,7 @@ def classify(
     scales: ArrayLike | None = None,
     mode: str = DEFAULT_MODE,
     config: DecoderConfig | None = None,
+    extent: float | None = None,
 ) -> Classification:
     r"""Classify one end-point stream into primitives.
 
@@ -439,6 +441,12 @@ def classify(
         split it with ``nan="split"``.
     config : DecoderConfig, optional
         The decoder's parameters (``mode="decoder"`` only); default ``DecoderConfig()``.
+    extent : float, optional
+        ``mode="decoder"`` only: the size of the performer's workspace in the trajectory's
+        units, > 0; the decoder reads the path in steps of ``config.sample_step`` of it.
+        Default: the stream's own extent (its largest 2nd-to-98th percentile coordinate
+        range). :func:`classify_body` passes the largest of its streams', so that an arm
+        that barely moves is read at the scale of the body's movement.
 
     Returns
     -------
@@ -479,8 +487,12 @@ def classify(
     )
     if config is not None and mode != "decoder":
         raise ParameterError(f"config: only mode='decoder' takes it, got mode={mode!r}")
+    if extent is not None and mode != "decoder":
+        raise ParameterError(f"extent: only mode='decoder' takes it, got mode={mode!r}")
     if mode == "decoder":
-        return _classify_decoder(trajectory, primitives, options, a, config or DecoderConfig())
+        return _classify_decoder(
+            trajectory, primitives, options, a, (config or DecoderConfig(), extent)
+        )
     if mode == "calibrated":
         from ._calibrated_decoding import decode_calibrated
 
@@ -523,7 +535,9 @@ def classify_body(
     primitives : PrimitiveSet
         The descriptions.
     **options
-        Keyword options of :func:`classify` except ``arm`` (taken from the keys).
+        Keyword options of :func:`classify` except ``arm`` (taken from the keys). With
+        ``mode="decoder"`` and no ``extent``, every stream is read at the largest of the
+        streams' extents (the body's workspace).
 
     Returns
     -------
@@ -537,10 +551,29 @@ def classify_body(
         )
     if "arm" in options:
         raise ParameterError("arm: taken from the endpoint keys; do not pass it")
+    if options.get("mode") == "decoder" and options.get("extent") is None:
+        options = {**options, "extent": _workspace(streams.values())}
     return {
         str(arm): classify(stream, primitives, arm=str(arm), **options)
         for arm, stream in streams.items()
     }
+
+
+def _workspace(streams: Iterable[ArrayLike]) -> float | None:
+    """The largest 2nd-to-98th percentile coordinate range of the streams' finite rows.
+
+    ``None`` if there is none, or it is 0: each stream then takes its own.
+    """
+    ranges = []
+    for stream in streams:
+        x = np.asarray(stream, dtype=float)
+        if x.ndim == 2 and x.shape[0] > 0:
+            finite = x[np.isfinite(x).all(axis=1)]
+            if finite.shape[0] > 0:
+                hi, lo = np.percentile(finite, [98.0, 2.0], axis=0)
+                ranges.append(float(np.max(hi - lo)))
+    best = max(ranges, default=0.0)
+    return best if best > 0.0 and np.isfinite(best) else None
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -562,9 +595,12 @@ def _classify_decoder(
     primitives: PrimitiveSet,
     options: StreamOptions,
     threshold: float,
-    config: DecoderConfig,
+    reading: tuple[DecoderConfig, float | None],
 ) -> Classification:
     """``mode="decoder"``: segments, idle runs and the alignment from the Rust decoder."""
+    config, extent = reading
+    if extent is not None:
+        extent = check_positive(extent, "extent")
     if not isinstance(config, DecoderConfig):
         raise ParameterError(f"config: expected a DecoderConfig, got {type(config)}")
     if options.keep_responses:
@@ -577,7 +613,7 @@ def _classify_decoder(
         )
     stream = check_stream(trajectory, primitives, options, copy=False)
     competing = list(range(len(primitives))) if stream.competing is None else stream.competing
-    out = run_decoder(stream.trajectory, primitives, competing, config, stream.threads)
+    out = run_decoder(stream.trajectory, primitives, competing, config, stream.threads, extent)
     t = out.table
     n = stream.trajectory.shape[0] - 1
     best = np.full(n, -1, dtype=np.int64)

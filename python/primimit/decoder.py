@@ -1,20 +1,24 @@
 r"""The decoder: one dynamic programme over the descriptions' states (``mode="decoder"``).
 
 Connected-template recognition by one-pass dynamic programming (Ney 1984), in Rust
-(``rust/decoder/``). Every description is a chain of states, its path smoothed and
-resampled evenly along its length; a description whose path winds a full turn is cyclic
-(entered at any phase, run any number of turns, but at least ``lap`` of one before it may
-end). One idle state (a still hand) and one unexplained state. Each frame is aligned to
-one state: inside a description the state stays (up to ``max_stays`` frames), advances,
-or skips up to ``max_skip`` states, so duration, speed changes and an ellipse's uneven
-turning are absorbed by the alignment. A frame costs
+(``rust/decoder/``). The stream is read in equal steps of path length (``sample_step``
+of its extent; a still frame is one still sample), so a stroke drawn fast or slow, or a
+circle whose speed varies within a turn, is read the same. Every description is a chain
+of states per tempo (its path smoothed and resampled evenly along its length to ``l /
+tempo`` positions, for tempos ``sqrt(2)`` apart across ``tempo_range``); a description
+whose path winds a full turn is cyclic (entered at any phase, run any number of turns,
+but at least ``lap`` of one before it may end). One idle state (a still hand) and one
+unexplained state. Each sample is aligned to one state: inside a description the state
+stays (up to ``max_stays`` samples), advances, or skips up to ``max_skip`` states, so
+size, speed changes and an ellipse's uneven turning are absorbed by the tempo and the
+alignment. A sample costs
 
 .. math:: c(g, p) = \lVert g - p \rVert^2 - \kappa \, (1 + \lVert p \rVert^2)
 
 on a state of gradient ``p`` (the idle state is ``p = 0``), nothing when unexplained;
 entering a description costs ``segment_cost``, a stay or a skipped state ``warp_cost``.
 Viterbi with a traceback gives the segments, their turns, confidences and the per-frame
-alignment. ``docs/decoder.md`` says how each default was chosen.
+alignment (mapped back to frames). ``docs/decoder.md`` says how each default was chosen.
 
 References
 ----------
@@ -55,15 +59,21 @@ class DecoderConfig:
     warp_cost : float
         >= 0: the cost of a frame that stays on its state, and of each state skipped.
     max_stays : int
-        In 0 ..= 16: the most frames a state may be held beyond the first (local speed down
-        to ``1 / (1 + max_stays)`` states per frame). Bounded so that a loop cannot explain
-        a straight stretch, or a stroke back and forth, by waiting on one state.
+        In 0 ..= 16: the most samples a state may be held beyond the first (local speed
+        down to ``1 / (1 + max_stays)`` states per sample). Bounded so that a loop cannot
+        explain a straight stretch, or a stroke back and forth, by waiting on one state.
     max_skip : int
-        In 0 ..= 8: the most states one frame may skip (local speed up to ``1 + max_skip``
-        states per frame).
-    state_ratio : float
-        In (0, 4]: states per gradient of a description (a description of ``l`` gradients
-        has ``max(2, round(state_ratio * l))`` states, or of one lap if cyclic).
+        In 0 ..= 8: the most states one sample may skip (local speed up to ``1 + max_skip``
+        states per sample).
+    sample_step : float
+        In [0.001, 0.5]: the path length between two samples, as a fraction of the
+        stream's extent (its largest 2nd-to-98th percentile coordinate range), and never
+        below the noise floor.
+    tempo_range : tuple of float
+        ``(slowest, fastest)``, ``1/16 <= slowest <= fastest <= 16``: the description steps
+        a performance may cover per sample. Each description is modelled at the tempos
+        ``slowest * sqrt(2)**k`` up to ``fastest``, resampled to ``max(2, round(l /
+        tempo))`` states (of one lap if cyclic).
     lap : float
         In [0.5, 1): the fraction of a turn a cyclic description runs before it can end.
     smoothing_frames : float
@@ -80,10 +90,11 @@ class DecoderConfig:
     warp_cost: float = _DEFAULTS[2]
     max_stays: int = _DEFAULTS[3]
     max_skip: int = _DEFAULTS[4]
-    state_ratio: float = _DEFAULTS[5]
-    lap: float = _DEFAULTS[6]
-    smoothing_frames: float = _DEFAULTS[7]
-    floor_sigmas: float = _DEFAULTS[8]
+    sample_step: float = _DEFAULTS[5]
+    tempo_range: tuple[float, float] = _DEFAULTS[6]
+    lap: float = _DEFAULTS[7]
+    smoothing_frames: float = _DEFAULTS[8]
+    floor_sigmas: float = _DEFAULTS[9]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -134,10 +145,14 @@ def run_decoder(
     competing: list[int],
     config: DecoderConfig,
     threads: int,
+    extent: float | None = None,
 ) -> DecoderOutput:
-    """Decode one checked stream (NaN rows split it) against the competing descriptions."""
+    """Decode one checked stream (NaN rows split it) against the competing descriptions.
+
+    ``extent`` (trajectory units) sets the sampling step; default the stream's own.
+    """
     model = decoder_model(primitives, competing, config)
-    table, positions, phases, idle, runs = model.decode(trajectory, threads)
+    table, positions, phases, idle, runs = model.decode(trajectory, threads, extent)
     index, start, end, cost, confidence, turns = table
     to_set = np.asarray(competing, dtype=np.int64)
     return DecoderOutput(

@@ -16,7 +16,8 @@ pub struct DecoderConfig {
     warp_cost: f64,
     max_stays: usize,
     max_skip: usize,
-    state_ratio: f64,
+    sample_step: f64,
+    tempo_range: (f64, f64),
     lap: f64,
     smoothing_frames: f64,
     floor_sigmas: f64,
@@ -28,9 +29,10 @@ impl Default for DecoderConfig {
             kappa: 0.3,
             segment_cost: 3.0,
             warp_cost: 0.1,
-            max_stays: 3,
+            max_stays: 1,
             max_skip: 1,
-            state_ratio: 0.5,
+            sample_step: 0.02,
+            tempo_range: (0.35, 5.6),
             lap: 0.75,
             smoothing_frames: 1.5,
             floor_sigmas: 3.0,
@@ -62,8 +64,13 @@ impl DecoderConfig {
     ///   (local speed down to `1 / (1 + max_stays)` states per frame);
     /// - `max_skip` in 0 ..= 8: the most states one frame may skip (local speed up to
     ///   `1 + max_skip` states per frame);
-    /// - `state_ratio` in (0, 4]: states per gradient of a description, which is resampled
-    ///   to `max(2, round(state_ratio l))` states evenly spaced along its path;
+    /// - `sample_step` in [0.001, 0.5]: the path length between two samples the decoder
+    ///   reads, as a fraction of the stream's extent (its largest 2nd-to-98th percentile
+    ///   coordinate range; never below the noise floor);
+    /// - `tempo_range = (slowest, fastest)`, `1/16 <= slowest <= fastest <= 16`: the
+    ///   description steps a performance may cover per sampling step; every description
+    ///   is modelled at the tempos `slowest * sqrt(2)^k` up to `fastest` (`tempos`),
+    ///   resampled to `max(2, round(l / tempo))` positions each;
     /// - `lap` in [0.5, 1): the fraction of a turn a cyclic description runs before it can
     ///   end (it is entered at `round(1 / (1 - lap))` phases);
     /// - `smoothing_frames` in [0, 20]: the Gaussian width (frames) the stream and the
@@ -80,7 +87,8 @@ impl DecoderConfig {
         warp_cost: f64,
         max_stays: usize,
         max_skip: usize,
-        state_ratio: f64,
+        sample_step: f64,
+        tempo_range: (f64, f64),
         lap: f64,
         smoothing_frames: f64,
         floor_sigmas: f64,
@@ -116,10 +124,23 @@ impl DecoderConfig {
             "an integer in 0 ..= 8",
         )?;
         check(
-            "state_ratio",
-            state_ratio,
-            state_ratio > 0.0 && state_ratio <= 4.0,
-            "a number in (0, 4]",
+            "sample_step",
+            sample_step,
+            (0.001..=0.5).contains(&sample_step),
+            "a number in [0.001, 0.5]",
+        )?;
+        let (slowest, fastest) = tempo_range;
+        check(
+            "tempo_range",
+            slowest,
+            (1.0 / 16.0..=16.0).contains(&slowest),
+            "(slowest, fastest) with 1/16 <= slowest <= fastest <= 16",
+        )?;
+        check(
+            "tempo_range",
+            fastest,
+            (slowest..=16.0).contains(&fastest),
+            "(slowest, fastest) with 1/16 <= slowest <= fastest <= 16",
         )?;
         check(
             "lap",
@@ -145,7 +166,8 @@ impl DecoderConfig {
             warp_cost,
             max_stays,
             max_skip,
-            state_ratio,
+            sample_step,
+            tempo_range,
             lap,
             smoothing_frames,
             floor_sigmas,
@@ -177,10 +199,31 @@ impl DecoderConfig {
     pub fn max_skip(&self) -> usize {
         self.max_skip
     }
-    /// States per gradient of a description.
+    /// The sampling step, a fraction of the stream's extent.
     #[must_use]
-    pub fn state_ratio(&self) -> f64 {
-        self.state_ratio
+    pub fn sample_step(&self) -> f64 {
+        self.sample_step
+    }
+    /// The slowest and fastest tempo modelled.
+    #[must_use]
+    pub fn tempo_range(&self) -> (f64, f64) {
+        self.tempo_range
+    }
+    /// The tempos modelled: `slowest * sqrt(2)^k` for `k = 0, 1, ..` up to `fastest` (at
+    /// most 17 of them): neighbouring copies lie a factor `sqrt(2)` apart, within the
+    /// local warp of `1 / (1 + max_stays) .. 1 + max_skip` of each other at the defaults.
+    #[must_use]
+    pub fn tempos(&self) -> Vec<f64> {
+        let (slowest, fastest) = self.tempo_range;
+        let mut out = vec![slowest];
+        while let Some(&last) = out.last() {
+            let next = last * std::f64::consts::SQRT_2;
+            if next > fastest * (1.0 + 1e-9) {
+                break;
+            }
+            out.push(next);
+        }
+        out
     }
     /// The fraction of a turn a cyclic description runs before it can end.
     #[must_use]
@@ -221,7 +264,8 @@ mod tests {
             d.warp_cost,
             d.max_stays,
             d.max_skip,
-            d.state_ratio,
+            d.sample_step,
+            d.tempo_range,
             d.lap,
             d.smoothing_frames,
             d.floor_sigmas,
@@ -229,11 +273,20 @@ mod tests {
         .unwrap();
         assert_eq!(again, d);
         assert_eq!(d.phases(), 4);
-        let bad = DecoderConfig::new(0.0, 1.0, 0.1, 3, 1, 0.5, 0.75, 1.5, 3.0).unwrap_err();
+        let tempos = d.tempos();
+        assert_eq!(tempos.len(), 9);
+        assert!((tempos[8] - 5.6).abs() < 1e-9, "{tempos:?}");
+        let bad =
+            DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (2.0, 1.0), 0.75, 1.5, 3.0).unwrap_err();
+        assert!(bad.to_string().starts_with("tempo_range:"));
+        let bad =
+            DecoderConfig::new(0.0, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0).unwrap_err();
         assert!(bad.to_string().starts_with("kappa:"));
-        let bad = DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.5, 1.0, 1.5, 3.0).unwrap_err();
+        let bad =
+            DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 1.0, 1.5, 3.0).unwrap_err();
         assert!(bad.to_string().starts_with("lap:"));
-        let bad = DecoderConfig::new(0.3, f64::NAN, 0.1, 3, 1, 0.5, 0.75, 1.5, 3.0).unwrap_err();
+        let bad = DecoderConfig::new(0.3, f64::NAN, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0)
+            .unwrap_err();
         assert!(bad.to_string().starts_with("segment_cost:"));
     }
 }

@@ -34,7 +34,7 @@
 //!     (false, 0) => 29.0,
 //!     (false, _) => -((t - 29) as f64),
 //! });
-//! let decoding = decode(path.view(), &model, 1).unwrap();
+//! let decoding = decode(path.view(), &model, 1, None).unwrap();
 //! let names: Vec<usize> = decoding.segments.iter().map(|s| s.description).collect();
 //! assert_eq!(names, vec![0, 1]);
 //! ```
@@ -53,7 +53,7 @@ pub use model::{DescriptionModel, Model};
 
 use crate::error::{Error, Result};
 use crate::parallel;
-use viterbi::{forward, traceback, Ended};
+use viterbi::{forward, traceback, Ended, Piece};
 
 /// One decoded segment of a description.
 #[derive(Debug, Clone, PartialEq)]
@@ -135,6 +135,18 @@ fn finite_runs(trajectory: ArrayView2<'_, f64>) -> Result<Vec<(usize, usize)>> {
     Ok(runs)
 }
 
+/// Checks a workspace extent is finite and positive.
+fn check_extent(extent: Option<f64>) -> Result<()> {
+    match extent {
+        Some(e) if !(e.is_finite() && e > 0.0) => Err(Error::InvalidParameter {
+            name: "extent",
+            expected: "a finite number > 0",
+            got: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Checks a trajectory is `(n_frames >= 2, d)` with the model's `d`; returns `n_frames`.
 fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> {
     let (n, d) = trajectory.dim();
@@ -149,13 +161,22 @@ fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> 
 }
 
 /// Decodes a `(n_frames, d)` trajectory against `model` on `threads` threads (0: every
-/// core). NaN rows split the stream into runs decoded on their own.
+/// core). NaN rows split the stream into runs decoded on their own. `extent` is the size
+/// of the performer's workspace in the trajectory's units, which sets the sampling step
+/// (`sample_step` of it); `None` takes each run's own robust extent.
 ///
 /// # Errors
 /// [`Error::Shape`] for fewer than two frames or `d` not the model's, [`Error::NonFinite`]
-/// for an infinite value.
-pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) -> Result<Decoding> {
+/// for an infinite value, [`Error::InvalidParameter`] for an `extent` not finite and
+/// positive.
+pub fn decode(
+    trajectory: ArrayView2<'_, f64>,
+    model: &Model,
+    threads: usize,
+    extent: Option<f64>,
+) -> Result<Decoding> {
     let n = check_shape(trajectory, model)?;
+    check_extent(extent)?;
     let runs = finite_runs(trajectory)?;
     let pieces = parallel::map(threads, runs, |(a, b)| {
         let path: Vec<f64> = trajectory
@@ -164,7 +185,7 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
             .take(b - a)
             .flat_map(|row| row.to_vec())
             .collect();
-        decode_run(&path, a, model, threads)
+        decode_run(&path, a, model, (threads, extent))
     });
     let mut out = Decoding {
         idle: vec![false; n - 1],
@@ -180,16 +201,80 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
     Ok(out)
 }
 
-/// The gradients and weights `decode` reads for a finite `(n, d)` trajectory, for tests.
+/// The samples `decode` reads for a finite `(n, d)` trajectory (with `extent` as there),
+/// for tests: per sample its gradient (`m x d` row-major), weight and frame (gradient
+/// index).
 ///
 /// # Errors
 /// As [`decode`], and [`Error::NonFinite`] for any NaN.
-pub fn prepared(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<(Vec<f64>, Vec<f64>)> {
+pub fn prepared(
+    trajectory: ArrayView2<'_, f64>,
+    model: &Model,
+    extent: Option<f64>,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<usize>)> {
     check_shape(trajectory, model)?;
+    check_extent(extent)?;
     crate::encoding::check_finite("trajectory", trajectory)?;
     let path: Vec<f64> = trajectory.iter().copied().collect();
     let p = prepare::prepare(&path, model.n_dims, model.smoothing, model.floor_sigmas);
-    Ok((p.gradients, p.weights))
+    let samples = prepare::sample(&p, model.n_dims, model.sample_step, extent);
+    Ok((samples.gradients, samples.weights, samples.frame))
+}
+
+/// The frames (gradient indices) each piece of a traceback over samples covers: the piece
+/// of samples `a ..= b` runs from the frame after sample `a - 1`'s (frame 0 for `a = 0`) to
+/// sample `b`'s frame (the last frame for the last piece), so frames that yield no sample
+/// (a hand slowing to turn back) join the piece that follows them and a frame shared by
+/// two pieces goes to the first. `None` for a piece whose samples all lie in a frame the
+/// piece before it already took.
+fn piece_frames(pieces: &[Piece], frame: &[usize], n_frames: usize) -> Vec<Option<(usize, usize)>> {
+    pieces
+        .iter()
+        .map(|piece| {
+            let first = if piece.first == 0 {
+                0
+            } else {
+                frame[piece.first - 1] + 1
+            };
+            let last = if piece.last + 1 == frame.len() {
+                n_frames - 1
+            } else {
+                frame[piece.last]
+            };
+            (first <= last).then_some((first, last))
+        })
+        .collect()
+}
+
+/// Per frame of `first ..= last`, the alignment's phase at its last sample (the piece's
+/// first sample for a frame before it), and the laid path at the frame's end (the
+/// alignment's positions read at the frame's progress along the samples).
+fn per_frame(
+    alignment: &align::Alignment,
+    samples: &prepare::Samples,
+    (first_sample, first, last): (usize, usize, usize),
+    d: usize,
+) -> (Vec<usize>, Vec<f64>) {
+    let m = alignment.phases.len();
+    let mut phases = Vec::with_capacity(last + 1 - first);
+    let mut positions = Vec::with_capacity((last + 2 - first) * d);
+    positions.extend_from_slice(&alignment.positions[..d]);
+    let mut k = 0usize; // samples of the piece read so far
+    for t in first..=last {
+        while k < m && samples.frame[first_sample + k] <= t {
+            k += 1;
+        }
+        phases.push(alignment.phases[k.saturating_sub(1).min(m - 1)]);
+        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^52
+        let at = (samples.progress[t] - first_sample as f64).clamp(0.0, m as f64);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // in 0 ..= m
+        let i = (at.floor() as usize).min(m.saturating_sub(1));
+        #[allow(clippy::cast_precision_loss)]
+        let u = at - i as f64;
+        let p = &alignment.positions;
+        positions.extend((0..d).map(|c| p[i * d + c] + u * (p[(i + 1) * d + c] - p[i * d + c])));
+    }
+    (phases, positions)
 }
 
 /// One finite run (`path` row-major, first frame `offset`).
@@ -197,36 +282,41 @@ fn decode_run(
     path: &[f64],
     offset: usize,
     model: &Model,
-    threads: usize,
+    (threads, extent): (usize, Option<f64>),
 ) -> (Run, Vec<DecodedSegment>, Vec<bool>) {
     let d = model.n_dims;
     let frames = path.len() / d;
     let prepared = prepare::prepare(path, d, model.smoothing, model.floor_sigmas);
-    let (g, w) = (&prepared.gradients, &prepared.weights);
+    let samples = prepare::sample(&prepared, d, model.sample_step, extent);
+    let (g, w) = (&samples.gradients, &samples.weights);
     let everything = vec![true; model.descriptions.len()];
     let pieces = traceback(&forward(model, g, w, &everything));
+    let spans = piece_frames(&pieces, &samples.frame, frames - 1);
     let mut idle = vec![false; frames - 1];
     let mut wanted = Vec::new();
-    for piece in pieces {
+    for (piece, span) in pieces.into_iter().zip(spans) {
+        let Some((first, last)) = span else { continue };
         match piece.ended {
-            Ended::Idle => idle[piece.first..=piece.last].fill(true),
-            Ended::Description(i) => wanted.push((i, piece)),
+            Ended::Idle => idle[first..=last].fill(true),
+            Ended::Description(i) => wanted.push((i, piece, first, last)),
             Ended::Unexplained => {}
         }
     }
-    let segments = parallel::map(threads, wanted, |(i, piece)| {
-        let frames = &g[piece.first * d..(piece.last + 1) * d];
+    let samples = &samples;
+    let segments = parallel::map(threads, wanted, |(i, piece, first, last)| {
+        let read = &g[piece.first * d..(piece.last + 1) * d];
         let weights = &w[piece.first..=piece.last];
-        let alignment = align::align(model, i, frames, weights);
+        let alignment = align::align(model, i, read, weights);
+        let (phases, positions) = per_frame(&alignment, samples, (piece.first, first, last), d);
         DecodedSegment {
-            description: i,
-            first: offset + piece.first,
-            last: offset + piece.last,
+            description: model.descriptions[i].description,
+            first: offset + first,
+            last: offset + last,
             cost: piece.cost,
-            confidence: align::confidence(model, i, frames, weights, piece.cost),
+            confidence: align::confidence(model, i, read, weights, piece.cost),
             turns: alignment.turns,
-            phases: alignment.phases,
-            positions: alignment.positions,
+            phases,
+            positions,
         }
     });
     let run = Run {

@@ -1,10 +1,14 @@
-//! The decoder's states: every description a chain of states, a loop a cyclic chain.
+//! The decoder's states: every description a chain of states per tempo, a loop a cyclic
+//! chain.
 //!
-//! A description's path (its unravelled gradients) is smoothed as the stream is, and
-//! resampled to `n = max(2, round(state_ratio l))` states evenly spaced along its arc
-//! length, so that a state is a piece of the shape, not of the training performance's
-//! timing (which the alignment absorbs). State `j` holds the unit gradient from point `j`
-//! to `j + 1` of the resampled path.
+//! The stream is read in equal steps of path length (`prepare::sample`), so a state is a
+//! piece of the shape, not of a performance's timing. A description's path (its unravelled
+//! gradients) is smoothed as the stream is and resampled along its arc length once per
+//! **tempo** `tau` of `config.tempos()`, to `n = max(2, round(l / tau))` positions: copy
+//! `tau` matches a performance that covers `tau` of the description's steps per sampling
+//! step, so the copies span the sizes a performance may have against the description, and
+//! inside one copy the local warp (stays and skips) absorbs the rest. The copies of one
+//! description compete as descriptions of their own and report as it.
 //!
 //! A description whose smoothed path winds a full turn about its centroid is **cyclic**: its
 //! path is cut at the first point where the winding reaches one turn, and that lap is the
@@ -18,8 +22,8 @@
 //!
 //! Transitions inside a chain: stay (cost `warp_cost`), advance one position (free), or
 //! skip `m <= max_skip` positions (cost `m warp_cost`). A position is held for at most
-//! `1 + max_stays` frames (it is that many states, one per frame stayed), so a description
-//! is performed at no less than `1 / (1 + max_stays)` of its states per frame: a loop
+//! `1 + max_stays` samples (it is that many states, one per sample stayed), so a copy is
+//! performed at no less than `1 / (1 + max_stays)` of its positions per sample: a loop
 //! cannot explain a straight stretch by waiting on the state that points along it, nor a
 //! stroke back and forth by waiting while the hand comes back. Entering a description
 //! costs `segment_cost`.
@@ -34,9 +38,13 @@ use crate::error::{Error, Result};
 /// A transition that is not allowed.
 pub(crate) const BLOCKED: f64 = f64::INFINITY;
 
-/// One description as the decoder models it.
+/// One description at one tempo as the decoder models it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescriptionModel {
+    /// The description (its index in the set given).
+    pub description: usize,
+    /// The tempo: description steps per sampling step.
+    pub tempo: f64,
     /// Its first state.
     pub first_state: usize,
     /// Its number of states (all chains).
@@ -65,7 +73,7 @@ pub struct Graph {
     pub entry: ndarray::Array1<f64>,
     /// States a segment may end in.
     pub exits: Vec<usize>,
-    /// Description of each state.
+    /// Description copy (index into [`Model::descriptions`]) of each state.
     pub owner: Vec<usize>,
     /// Phase of each state.
     pub phase: Vec<usize>,
@@ -103,7 +111,7 @@ pub struct Model {
     pub(crate) extra: Vec<(usize, usize, f64)>,
     /// States a segment may end in, ascending.
     pub(crate) exits: Vec<usize>,
-    /// Description of each state.
+    /// Description copy (index into `descriptions`) of each state.
     pub(crate) owner: Vec<usize>,
     /// Phase of each state in its description's lap (or its chain position).
     pub(crate) phase: Vec<usize>,
@@ -115,6 +123,8 @@ pub struct Model {
     pub(crate) smoothing: f64,
     /// The noise floor, in smoothed noise steps.
     pub(crate) floor_sigmas: f64,
+    /// The sampling step, a fraction of the stream's extent.
+    pub(crate) sample_step: f64,
 }
 
 /// A lap and whether the path is cyclic. A path that winds a full turn about its centroid
@@ -292,40 +302,73 @@ fn check_description(description: ArrayView2<'_, f64>, d: usize) -> Result<()> {
 }
 
 impl Builder {
-    /// The states of one (checked) description.
+    /// The states of one (checked) description `i`, one copy per tempo; `copy` is the
+    /// index of the first copy (the owner of its states).
     fn description(
         &mut self,
         description: ArrayView2<'_, f64>,
-        i: usize,
+        (i, copy): (usize, usize),
         group: usize,
         config: &DecoderConfig,
-    ) -> DescriptionModel {
+    ) -> Vec<DescriptionModel> {
         let d = self.d;
         let gradients: Vec<f64> = description.iter().copied().collect();
         let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
         let (lap, cyclic) = lap_of(&path, d);
         let lap_steps = lap.len() / d - 1;
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
-        let n = ((config.state_ratio() * lap_steps as f64).round() as usize).max(2);
+        config
+            .tempos()
+            .into_iter()
+            .enumerate()
+            .map(|(k, tempo)| {
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
+                let n = ((lap_steps as f64 / tempo).round() as usize).max(2);
+                let mut m = self.copy(&lap, n, cyclic, copy + k, config);
+                m.description = i;
+                m.tempo = tempo;
+                m.group = group;
+                m
+            })
+            .collect()
+    }
+
+    /// The states of one lap or chain resampled to `n` positions, owned by `owner`.
+    fn copy(
+        &mut self,
+        lap: &[f64],
+        n: usize,
+        cyclic: bool,
+        owner: usize,
+        config: &DecoderConfig,
+    ) -> DescriptionModel {
+        let d = self.d;
         // a frame may not skip a whole lap: a loop has more states than one frame passes
         let n = if cyclic { n.max(self.max_skip + 2) } else { n };
-        let mut points = resample(&lap, d, n);
+        let mut points = resample(lap, d, n);
         if cyclic {
             close(&mut points, d);
         }
         let steps = unit_steps(&points, d);
         let first_state = self.len();
         if cyclic {
-            self.cyclic(&steps, n, config.phases().min(n), i, config.segment_cost());
+            self.cyclic(
+                &steps,
+                n,
+                config.phases().min(n),
+                owner,
+                config.segment_cost(),
+            );
         } else {
-            self.linear(&steps, n, i, config.segment_cost());
+            self.linear(&steps, n, owner, config.segment_cost());
         }
         DescriptionModel {
+            description: owner,
+            tempo: 1.0,
             first_state,
             n_states: self.len() - first_state,
             lap_states: n,
             cyclic,
-            group,
+            group: 0,
             path: points,
         }
     }
@@ -373,10 +416,11 @@ impl Model {
             owner: Vec::new(),
             phase: Vec::new(),
         };
-        let mut models = Vec::with_capacity(descriptions.len());
+        let mut models = Vec::with_capacity(descriptions.len() * config.tempos().len());
         for (i, description) in descriptions.iter().enumerate() {
             check_description(*description, d)?;
-            models.push(b.description(*description, i, groups[i], config));
+            let copies = b.description(*description, (i, models.len()), groups[i], config);
+            models.extend(copies);
         }
         let n_states = b.len();
         let kappa = config.kappa();
@@ -415,10 +459,12 @@ impl Model {
             kappa,
             smoothing: config.smoothing_frames(),
             floor_sigmas: config.floor_sigmas(),
+            sample_step: config.sample_step(),
         })
     }
 
-    /// The modelled descriptions, in the order given.
+    /// The modelled descriptions, each at every tempo (its copies consecutive), in the
+    /// order given.
     #[must_use]
     pub fn descriptions(&self) -> &[DescriptionModel] {
         &self.descriptions
@@ -497,19 +543,25 @@ mod tests {
 
     #[test]
     fn a_loop_is_cyclic_with_phase_chains_and_a_stroke_is_linear() {
-        let config = DecoderConfig::default();
+        let config =
+            DecoderConfig::new(0.3, 3.0, 0.1, 3, 1, 0.02, (1.0, 2.0), 0.75, 1.5, 3.0).unwrap();
         let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = loop_gradients(60, 1.3);
         let model = Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap();
-        let [l, c] = model.descriptions() else {
-            panic!("two descriptions")
+        // tempos 1, sqrt 2, 2: three copies of each, the copies of one description together
+        let [l1, _, l2, c1, _, c2] = model.descriptions() else {
+            panic!("three copies of two descriptions")
         };
-        assert!(!l.cyclic && c.cyclic);
-        assert_eq!(l.lap_states, 10);
+        assert_eq!((l1.description, l2.description, c1.description), (0, 0, 1));
+        assert!((l2.tempo - 2.0).abs() < 1e-9 && (c1.tempo - 1.0).abs() < 1e-9);
+        assert!(!l1.cyclic && c1.cyclic);
+        assert_eq!((l1.lap_states, l2.lap_states), (20, 10));
         let depth = config.max_stays() + 1;
-        assert_eq!(l.n_states, 10 * depth);
-        // one lap of 60 / 1.3 gradients at half the states
-        assert!((21..=25).contains(&c.lap_states), "{}", c.lap_states);
+        assert_eq!(l2.n_states, 10 * depth);
+        // one lap of 60 / 1.3 gradients, then half as many states at tempo 2
+        assert!((44..=48).contains(&c1.lap_states), "{}", c1.lap_states);
+        assert!((22..=24).contains(&c2.lap_states), "{}", c2.lap_states);
+        let c = c2;
         assert_eq!(c.n_states, (config.phases() + 1) * c.lap_states * depth);
         // every phase of the lap can be entered exactly once
         let entries: Vec<usize> = (c.first_state..c.first_state + c.n_states)
@@ -519,7 +571,12 @@ mod tests {
         let mut sorted = entries.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, (0..c.lap_states).collect::<Vec<_>>());
-        // only the cyclic chain can be left
-        assert_eq!(model.exits.len(), depth * (1 + c.lap_states));
+        // only the cyclic chain can be left (and a linear chain's last position)
+        let exits = model
+            .exits
+            .iter()
+            .filter(|&&e| (c.first_state..c.first_state + c.n_states).contains(&e))
+            .count();
+        assert_eq!(exits, depth * c.lap_states);
     }
 }

@@ -15,14 +15,25 @@
 
 use super::shape::smooth;
 
+/// The most samples one frame yields: a step of more than this many sampling steps (a
+/// third of the stream's extent at the default `sample_step`) is a tracker jump, not a
+/// movement, and is not read as a long stretch of path. It bounds the samples at this many
+/// per frame (memory); no synthetic or recorded movement measured comes near it.
+const MAX_SAMPLES_PER_FRAME: usize = 16;
+
 /// What the preparation found and made.
 pub(crate) struct Prepared {
     /// Gradients, `(n - 1) x d` row-major: unit, or zero below the floor.
     pub(crate) gradients: Vec<f64>,
-    /// Per gradient, its step against the median step above the floor, at most 1 (the
-    /// share of its chance credit a frame can earn; capping at 2 or 4 measured the same or
-    /// worse, `docs/decoder.md`).
-    pub(crate) weights: Vec<f64>,
+    /// Per gradient, its smoothed step length (unit extent).
+    lengths: Vec<f64>,
+    /// The robust extent of the path (unit extent): the largest 2nd-to-98th percentile
+    /// range of a coordinate.
+    extent: f64,
+    /// The floor, unit extent.
+    unit_floor: f64,
+    /// The trajectory units per unit extent.
+    scale: f64,
     /// The white-noise standard deviation estimated, in the trajectory's units.
     pub(crate) jitter: f64,
     /// The floor applied to the smoothed steps, in the trajectory's units.
@@ -52,6 +63,21 @@ pub(crate) fn jitter(path: &[f64], d: usize) -> f64 {
         }
     }
     1.4826 * median(&mut fourth) / 70f64.sqrt()
+}
+
+/// The largest 2nd-to-98th percentile range of a coordinate of a `(n, d)` path: its size,
+/// not moved by a few tracker glitches.
+fn robust_extent(path: &[f64], d: usize) -> f64 {
+    let n = path.len() / d;
+    let (lo, hi) = (n / 50, n - 1 - n / 50);
+    (0..d)
+        .map(|c| {
+            let mut values: Vec<f64> = path.iter().skip(c).step_by(d).copied().collect();
+            let a = *values.select_nth_unstable_by(lo, f64::total_cmp).1;
+            let b = *values.select_nth_unstable_by(hi, f64::total_cmp).1;
+            b - a
+        })
+        .fold(0.0, f64::max)
 }
 
 /// `sqrt(sum_i (k_i - k_{i-1})^2)` of the smoothing kernel (zero-padded): the standard
@@ -110,28 +136,83 @@ pub(crate) fn prepare(path: &[f64], d: usize, smoothing: f64, floor_sigmas: f64)
             }
         }
     }
-    let mut moving: Vec<f64> = lengths
-        .iter()
-        .copied()
-        .filter(|&l| l > floor && l > 0.0)
-        .collect();
-    let typical = median(&mut moving);
-    let weights = lengths
-        .iter()
-        .map(|&l| {
-            if typical > 0.0 {
-                (l / typical).min(1.0)
-            } else {
-                1.0
-            }
-        })
-        .collect();
     Prepared {
         gradients,
-        weights,
+        lengths,
+        extent: robust_extent(path, d),
+        unit_floor: floor,
+        scale,
         jitter: jitter * scale,
         floor: floor * scale,
     }
+}
+
+/// The stream read at equal steps of path length ([`sample`]).
+pub(crate) struct Samples {
+    /// Per sample its gradient, `m x d` row-major: the unit gradient of the frame it lies
+    /// in, or zero for a still frame.
+    pub(crate) gradients: Vec<f64>,
+    /// Per sample its weight: 1 for a step of path, 0 for a still frame (which earns no
+    /// chance credit).
+    pub(crate) weights: Vec<f64>,
+    /// Per sample the frame (gradient index) it lies in, non-decreasing.
+    pub(crate) frame: Vec<usize>,
+    /// Per frame, the samples read by its end plus the fraction of a sampling step covered
+    /// since the last one: where along the samples the frame ends.
+    pub(crate) progress: Vec<f64>,
+}
+
+/// Reads a prepared stream at equal steps of path length, one step being `sample_step`
+/// times `extent` (trajectory units; `None`: the path's own robust extent) and at least
+/// the noise floor: a frame that covers `k`
+/// steps yields `k` samples (at most `MAX_SAMPLES_PER_FRAME`), a slow frame a share of one,
+/// and a still frame (below the floor) one zero sample, so that stillness keeps its
+/// duration. So the decoder's states advance with the path drawn, not with the clock: a
+/// stroke performed fast or slow, or a circle whose speed varies within a turn, yields the
+/// same samples, and a hand that slows to turn back (a cusp) yields none for the turn it
+/// makes there.
+pub(crate) fn sample(
+    prepared: &Prepared,
+    d: usize,
+    sample_step: f64,
+    extent: Option<f64>,
+) -> Samples {
+    let n = prepared.lengths.len();
+    let extent = extent.map_or(prepared.extent, |e| e / prepared.scale);
+    let step = (sample_step * extent).max(prepared.unit_floor);
+    let mut out = Samples {
+        gradients: Vec::with_capacity(n * d),
+        weights: Vec::with_capacity(n),
+        frame: Vec::with_capacity(n),
+        progress: Vec::with_capacity(n),
+    };
+    let mut covered = 0.0; // path since the last sample, in sampling steps
+    for t in 0..n {
+        let g = &prepared.gradients[t * d..(t + 1) * d];
+        let moving = step > 0.0 && g.iter().any(|&v| v != 0.0);
+        if moving {
+            covered += prepared.lengths[t] / step;
+            let mut taken = 0;
+            while covered >= 1.0 && taken < MAX_SAMPLES_PER_FRAME {
+                out.gradients.extend_from_slice(g);
+                out.weights.push(1.0);
+                out.frame.push(t);
+                covered -= 1.0;
+                taken += 1;
+            }
+            if taken == MAX_SAMPLES_PER_FRAME {
+                covered = 0.0; // the rest of a jump is not path
+            }
+        } else {
+            out.gradients.extend(std::iter::repeat_n(0.0, d));
+            out.weights.push(0.0);
+            out.frame.push(t);
+            covered = 0.0;
+        }
+        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^52
+        out.progress.push(out.frame.len() as f64 + covered);
+    }
+    out
 }
 
 #[cfg(test)]

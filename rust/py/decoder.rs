@@ -32,7 +32,7 @@ fn to_i64(v: usize) -> i64 {
 }
 
 /// `DecoderModel(descriptions, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-/// state_ratio, lap, smoothing_frames, floor_sigmas)`: built once per set and config.
+/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config.
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
 struct PyDecoderModel {
     model: Model,
@@ -50,7 +50,8 @@ impl PyDecoderModel {
         warp_cost: f64,
         max_stays: usize,
         max_skip: usize,
-        state_ratio: f64,
+        sample_step: f64,
+        tempo_range: (f64, f64),
         lap: f64,
         smoothing_frames: f64,
         floor_sigmas: f64,
@@ -61,7 +62,8 @@ impl PyDecoderModel {
             warp_cost,
             max_stays,
             max_skip,
-            state_ratio,
+            sample_step,
+            tempo_range,
             lap,
             smoothing_frames,
             floor_sigmas,
@@ -75,10 +77,13 @@ impl PyDecoderModel {
         Ok(Self { model })
     }
 
-    /// Per description: whether it is cyclic, and its states per lap (or chain).
-    fn descriptions(&self) -> (Vec<bool>, Vec<usize>) {
+    /// Per modelled copy (a description at one tempo): its description, tempo, whether it
+    /// is cyclic, and its states per lap (or chain).
+    fn descriptions(&self) -> (Vec<usize>, Vec<f64>, Vec<bool>, Vec<usize>) {
         let d = self.model.descriptions();
         (
+            d.iter().map(|m| m.description).collect(),
+            d.iter().map(|m| m.tempo).collect(),
             d.iter().map(|m| m.cyclic).collect(),
             d.iter().map(|m| m.lap_states).collect(),
         )
@@ -89,19 +94,28 @@ impl PyDecoderModel {
         self.model.n_states()
     }
 
-    /// `prepared(trajectory) -> (gradients (T - 1, d), weights (T - 1,))`, for tests.
+    /// `prepared(trajectory, extent=None) -> (gradients (m, d), weights (m,), frame (m,))`:
+    /// the samples the decoder reads, for tests.
+    #[pyo3(signature = (trajectory, extent=None))]
     fn prepared<'py>(
         &self,
         py: Python<'py>,
         trajectory: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(Matrix<'py>, Vector<'py, f64>)> {
+        extent: Option<f64>,
+    ) -> PyResult<(Matrix<'py>, Vector<'py, f64>, Vector<'py, i64>)> {
         let view = trajectory.as_array();
         let d = view.ncols();
-        let (g, w) = crate::decoder::prepared(view, &self.model).map_err(to_pyerr)?;
+        let (g, w, frame) =
+            crate::decoder::prepared(view, &self.model, extent).map_err(to_pyerr)?;
         let rows = w.len();
         let g = ndarray::Array2::from_shape_vec((rows, d), g)
             .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        Ok((g.into_pyarray(py), w.into_pyarray(py)))
+        let frame: Vec<i64> = frame.into_iter().map(to_i64).collect();
+        Ok((
+            g.into_pyarray(py),
+            w.into_pyarray(py),
+            frame.into_pyarray(py),
+        ))
     }
 
     /// The state graph, for tests: `(gradients (S, d), energy (S,), chance (S,), entry (S,), exits,
@@ -136,13 +150,15 @@ impl PyDecoderModel {
         )
     }
 
-    /// `decode(trajectory, threads) -> (table, positions, phases, idle, runs)`.
+    /// `decode(trajectory, threads, extent=None) -> (table, positions, phases, idle, runs)`.
     #[allow(clippy::type_complexity)] // plain columns for Python, named in the stub
+    #[pyo3(signature = (trajectory, threads, extent=None))]
     fn decode<'py>(
         &self,
         py: Python<'py>,
         trajectory: PyReadonlyArray2<'py, f64>,
         threads: usize,
+        extent: Option<f64>,
     ) -> PyResult<(
         Table<'py>,
         Vec<Matrix<'py>>,
@@ -153,7 +169,7 @@ impl PyDecoderModel {
         let owned = trajectory.as_array().to_owned();
         let d = owned.ncols();
         let model = &self.model;
-        let out = detached(py, move || decode(owned.view(), model, threads))?;
+        let out = detached(py, move || decode(owned.view(), model, threads, extent))?;
         let n_gradients = out.idle.len();
         let mut phases = vec![-1i64; n_gradients];
         let mut positions = Vec::with_capacity(out.segments.len());
@@ -224,7 +240,8 @@ impl PyDecoderModel {
 
 /// The config's defaults, in field order.
 #[pyfunction]
-fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, f64, f64, f64) {
+#[allow(clippy::type_complexity)] // the fields in order, named in the stub
+fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, (f64, f64), f64, f64, f64) {
     let c = DecoderConfig::default();
     (
         c.kappa(),
@@ -232,7 +249,8 @@ fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, f64, f64, f64) {
         c.warp_cost(),
         c.max_stays(),
         c.max_skip(),
-        c.state_ratio(),
+        c.sample_step(),
+        c.tempo_range(),
         c.lap(),
         c.smoothing_frames(),
         c.floor_sigmas(),
