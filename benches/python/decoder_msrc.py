@@ -11,11 +11,13 @@ both hands, classified together (``classify_body``, ``nan="split"``):
    the hand over the frames both cover, in shoulder widths (the streams' units), per
    recording over both hands: median and worst.
 
-Run: ``python benches/python/decoder_msrc.py``.
+Run: ``python benches/python/decoder_msrc.py [--set FIELD=VALUE ...]`` (as
+``decoder_table.py``).
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -26,6 +28,7 @@ import primimit
 from primimit.pipeline import tracking_streams
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from decoder_table import config_from
 from modes_table import DATA, GOAL_GESTURES, gestures
 
 MODES = ("calibrated", "decoder")
@@ -47,18 +50,31 @@ def _squared_errors(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
+    parser.add_argument("--modes", default=",".join(MODES), help="comma-separated modes")
+    args = parser.parse_args()
+    config = config_from(args.set)
+    modes = tuple(args.modes.split(","))
+    print(f"decoder: {config}")
     if not DATA.exists():
         print(f"no MSRC-12 data at {DATA}")
         return
     ps = primimit.PrimitiveSet.default()
     names = gestures()
-    shares: dict[str, dict[str, Counter[str]]] = defaultdict(lambda: {m: Counter() for m in MODES})
-    rms: dict[str, list[float]] = {m: [] for m in MODES}
+    shares: dict[str, dict[str, Counter[str]]] = defaultdict(lambda: {m: Counter() for m in modes})
+    rms: dict[str, list[float]] = {m: [] for m in modes}
     for path in sorted((DATA / "data").glob("*.csv")):
         st = tracking_streams(primimit.read_tracking(path))
         gesture = names[path.stem]
-        for mode in MODES:
-            found = primimit.classify_body(st.endpoints, ps, nan="split", mode=mode)
+        for mode in modes:
+            found = primimit.classify_body(
+                st.endpoints,
+                ps,
+                nan="split",
+                mode=mode,
+                config=config if mode == "decoder" else None,
+            )
             errors = []
             for arm, c in found.items():
                 x = st.endpoints[arm]
@@ -66,11 +82,11 @@ def main() -> None:
                 y = primimit.reconstruct(x, c, ps, mode="scaled")
                 errors.append(_squared_errors(x, y))
             rms[mode].append(float(np.sqrt(np.mean(np.concatenate(errors)))))
-    print("| gesture, share of frames | " + " | ".join(MODES) + " |")
-    print("|---|" + "---|" * len(MODES))
+    print("| gesture, share of frames | " + " | ".join(modes) + " |")
+    print("|---|" + "---|" * len(modes))
     for gesture in GOAL_GESTURES:
         cells = []
-        for mode in MODES:
+        for mode in modes:
             counts = shares[gesture][mode]
             total = sum(counts.values())
             moving = sum(counts[k] for k in ("line", "circle", "arc"))
@@ -85,7 +101,7 @@ def main() -> None:
                     f" circle {100 * counts['circle'] / total:.0f}%"
                 )
         print(f"| {gesture} | " + " | ".join(cells) + " |")
-    for mode in MODES:
+    for mode in modes:
         r = np.array(rms[mode])
         print(
             f"{mode}: reconstruction RMS over {r.size} recordings, shoulder widths:"

@@ -105,6 +105,22 @@ def speed(frames: int, repeat: int = 3) -> dict[str, float]:
     return {mode: float(np.median(r)) for mode, r in rates.items()}
 
 
+def config_from(settings: list[str]) -> primimit.DecoderConfig:
+    """The default ``DecoderConfig`` with ``FIELD=VALUE`` changes (a tuple as ``a,b``)."""
+    fields = {f.name: f.type for f in dataclasses.fields(primimit.DecoderConfig)}
+    changes: dict[str, Any] = {}
+    for item in settings:
+        name, _, value = item.partition("=")
+        kind = fields.get(name)
+        if kind == "int":
+            changes[name] = int(value)
+        elif kind == "tuple[float, float]":
+            changes[name] = tuple(float(v) for v in value.split(","))
+        else:
+            changes[name] = float(value)
+    return dataclasses.replace(primimit.DecoderConfig(), **changes)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=100_000)
@@ -114,18 +130,7 @@ def main() -> None:
     args = parser.parse_args()
     global CONFIG, MODES
     MODES = tuple(args.modes.split(","))
-    fields = {f.name: f.type for f in dataclasses.fields(primimit.DecoderConfig)}
-    changes: dict[str, Any] = {}
-    for item in args.set:
-        name, _, value = item.partition("=")
-        kind = fields.get(name)
-        if kind == "int":
-            changes[name] = int(value)
-        elif kind == "tuple[float, float]":
-            changes[name] = tuple(float(v) for v in value.split(","))
-        else:
-            changes[name] = float(value)
-    CONFIG = dataclasses.replace(CONFIG, **changes)
+    CONFIG = config_from(args.set)
     print(f"decoder: {CONFIG}")
     ps = primimit.PrimitiveSet.default()
     rows = [("d = 0", {}), ("d = 5", {"d": 5.0})]

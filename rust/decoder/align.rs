@@ -1,17 +1,18 @@
-//! Inside one decoded segment: which state each frame took (the alignment), the turns it
-//! ran, the description's path laid along it, and the segment's confidence.
+//! Inside one decoded segment, over its samples (`mod.rs` maps them to frames): which state
+//! each sample took (the alignment), the turns it ran, the description's path laid along
+//! it, and the segment's confidence.
 //!
 //! The forward pass keeps only where each segment began; the alignment is the same
-//! recurrence again over the segment's frames and its description's states alone, entered
-//! at the first frame and left at the last, with back-pointers (`O(frames x states)` for
+//! recurrence again over the segment's samples and its description's states alone, entered
+//! at the first sample and left at the last, with back-pointers (`O(samples x states)` for
 //! that one description). Its cost equals the segment's cost in the forward pass, since
 //! the pass's path is the cheapest with that beginning.
 //!
 //! **Confidence** is `(alt - cost) / (-cost)`, in [0, 1]: `cost` is the segment's cost and
-//! `alt` the cheapest explanation of the same frames that uses no description of the
-//! segment's group (the forward pass again over those frames, from and to the pool). `alt`
+//! `alt` the cheapest explanation of the same samples that uses no description of the
+//! segment's group (the forward pass again over those samples, from and to the pool). `alt`
 //! is at most 0 (nothing explained) and at least `cost` (else the decoder would have chosen
-//! it), so 1 means nothing else explains these frames at all, and 0 that another group
+//! it), so 1 means nothing else explains these samples at all, and 0 that another group
 //! explains them as well.
 
 use super::model::{Model, BLOCKED};
@@ -19,20 +20,20 @@ use super::viterbi::forward;
 
 /// The alignment of one segment.
 pub(crate) struct Alignment {
-    /// The phase (state of the description's lap or chain) of each frame.
+    /// The phase (state of the description's lap or chain) of each sample.
     pub(crate) phases: Vec<usize>,
     /// States advanced over the segment plus the first, over the lap's states.
     pub(crate) turns: f64,
-    /// The description's resampled path at the segment's first frame and after each frame,
-    /// `(frames + 1) x d` row-major.
+    /// The description's resampled path at the segment's first sample and after each sample,
+    /// `(samples + 1) x d` row-major.
     pub(crate) positions: Vec<f64>,
 }
 
 /// No back-pointer: the state was entered from the pool.
 const ENTERED: u32 = u32::MAX;
 
-/// The cheapest path of description `index` over `gradients` (the segment's frames,
-/// `n x d` row-major), entered at the first frame and ending on an exit state.
+/// The cheapest path of description `index` over `gradients` (the segment's samples,
+/// `n x d` row-major), entered at the first sample and ending on an exit state.
 pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f64]) -> Alignment {
     let d = model.n_dims;
     let n = gradients.len() / d;
@@ -111,7 +112,7 @@ pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f
     let point = |k: usize, c: usize| desc.path[k * d + c];
     let mut positions = Vec::with_capacity((n + 1) * d);
     positions.extend((0..d).map(|c| point(phases[0], c)));
-    // the frames that hold one position share its step evenly, so a slow stretch is laid
+    // the samples that hold one position share its step evenly, so a slow stretch is laid
     // as a slow stretch, not as a stop and a jump
     let mut t = 0;
     while t < n {
@@ -138,7 +139,7 @@ fn index_u32(s: usize) -> u32 {
 }
 
 /// The confidence of a segment of description `index` with cost `cost` over `gradients`
-/// (its frames).
+/// (its samples).
 pub(crate) fn confidence(
     model: &Model,
     index: usize,

@@ -1,24 +1,23 @@
 //! The decoder: one dynamic programme that explains an end-point stream as a sequence of
 //! description segments, idle runs and unexplained frames (DESIGN.md section 6b).
 //!
-//! - `prepare`: smoothing and the noise floor turn positions into unit gradients;
-//! - [`model`]: every description a chain of states, a loop a cyclic chain with a lap to
-//!   run before it may end;
-//! - `viterbi`: the forward pass and the segment-level traceback;
+//! - `prepare`: smoothing and the noise floor turn positions into unit gradients, read
+//!   in equal steps of path length (samples);
+//! - [`model`]: every description a chain of states per tempo, a loop a cyclic chain with
+//!   a lap to run before it may end;
+//! - `viterbi`: the forward pass and the segment-level traceback over the samples;
 //! - `align`: each segment's alignment, turns, laid path and confidence.
 //!
-//! A frame `g` on a state with gradient `p` costs `||g - p||^2 - w kappa (1 + ||p||^2)`:
+//! A sample `g` on a state with gradient `p` costs `||g - p||^2 - w kappa (1 + ||p||^2)`:
 //! its squared distance against `kappa` times the chance level (the expected squared
-//! distance of a random unit gradient), so a frame explained better than that gains. The
-//! frame's weight `w = min(1, step / typical step)` (its step length against the median
-//! moving step of the stream) makes the credit follow the path covered while disagreement
-//! counts in every frame: a hand that nearly stops to turn back (a cusp) earns a loop
-//! nothing for the turn its direction makes there, and a slow stretch is neither evidence
-//! for nor against. The idle state
-//! is the zero gradient (a still hand gains `kappa`), unexplained frames cost 0, entering a
-//! description costs `segment_cost`. Streams with NaN rows (tracker gaps) are decoded run
-//! by run; runs and segments are processed in parallel, with results identical for any
-//! number of threads.
+//! distance of a random unit gradient), so a sample explained better than that gains. A
+//! sample of path has weight `w = 1`; a still frame is one zero sample of weight 0 (it
+//! earns no credit, and costs `||p||^2` on a description). The idle state is the zero
+//! gradient (a still sample gains `kappa`), unexplained samples cost 0, entering a
+//! description costs `segment_cost`. Pieces of the traceback are mapped back to frames
+//! (`piece_frames`). Streams with NaN rows (tracker gaps) are decoded run by run; runs
+//! and segments are processed in parallel, with results identical for any number of
+//! threads.
 //!
 //! # Examples
 //! ```

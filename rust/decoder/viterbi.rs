@@ -1,9 +1,9 @@
 //! One-pass dynamic programming over the model's states (Ney 1984's connected-template
-//! recognition): the cheapest explanation of a gradient stream as a sequence of description
-//! segments, idle runs and unexplained frames.
+//! recognition): the cheapest explanation of a stream of samples (gradients) as a
+//! sequence of description segments, idle runs and unexplained samples.
 //!
-//! `D_s(t)` is the cheapest cost of frames `0 ..= t` with frame `t` on state `s`;
-//! `F(t)` (the pool) the cheapest cost of frames `0 ..= t` ending between segments:
+//! `D_s(t)` is the cheapest cost of samples `0 ..= t` with sample `t` on state `s`;
+//! `F(t)` (the pool) the cheapest cost of samples `0 ..= t` ending between segments:
 //!
 //! ```text
 //! F(-1) = 0
@@ -14,8 +14,8 @@
 //! F(t)   = min( F(t-1) + 0 (unexplained), I(t), min_{s exit} D_s(t) )
 //! ```
 //!
-//! Each state carries the first frame of the segment it is in, so the traceback needs only
-//! the pool's choice per frame (`O(T)` memory: which description, idle or nothing ended at
+//! Each state carries the first sample of the segment it is in, so the traceback needs only
+//! the pool's choice per sample (`O(T)` memory: which description, idle or nothing ended at
 //! `t`, and where it began); the alignment inside a segment is recovered afterwards
 //! ([`super::align`]). Ties go to the earlier candidate in the order written above (stay,
 //! then advance, then skips, then entry; unexplained, then idle, then exits by state), so
@@ -23,10 +23,10 @@
 
 use super::model::{Model, BLOCKED};
 
-/// What the pool took at a frame.
+/// What the pool took at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Ended {
-    /// The frame is explained by nothing.
+    /// The sample is explained by nothing.
     Unexplained,
     /// An idle run.
     Idle,
@@ -34,7 +34,7 @@ pub(crate) enum Ended {
     Description(usize),
 }
 
-/// The pool's record of a forward pass: at each frame, what ended there, where it began,
+/// The pool's record of a forward pass: at each sample, what ended there, where it began,
 /// and the pool's cost `F(t)`.
 pub(crate) struct Pass {
     pub(crate) ended: Vec<Ended>,
@@ -42,7 +42,7 @@ pub(crate) struct Pass {
     pub(crate) pool: Vec<f64>,
 }
 
-/// A piece of the explanation: frames `first ..= last`.
+/// A piece of the explanation: samples `first ..= last`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Piece {
     pub(crate) ended: Ended,
@@ -134,14 +134,14 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], weights: &[f64], allowed
     pass
 }
 
-/// The frame being stepped to, as the per-position update needs it.
+/// The sample being stepped to, as the per-position update needs it.
 struct Frame<'a> {
     t: usize,
     pool: f64,
     entry: &'a [f64],
 }
 
-/// Every state's best predecessor at one frame, before the frame's cost and the
+/// Every state's best predecessor at one sample, before the sample's cost and the
 /// cross-chain edges: the cheapest state of each position (ties to the longest held, as the
 /// edges of `Model::graph` are ordered), then each position's first state from those (an
 /// advance, a skip or an entry), and each later state from the one before it (a stay).
@@ -193,7 +193,7 @@ fn step_positions(
     }
 }
 
-/// The explanation the pass found, in frame order; consecutive unexplained frames and
+/// The explanation the pass found, in sample order; consecutive unexplained samples and
 /// consecutive idle runs are merged.
 pub(crate) fn traceback(pass: &Pass) -> Vec<Piece> {
     let mut pieces = Vec::new();
