@@ -67,6 +67,18 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A buffer whose size follows from the input does not fit in memory: its size
+    /// overflows an allocation, or the allocator refused it (`rust/memory.rs`).
+    #[error("{what}: could not allocate {bytes} bytes")]
+    Allocation {
+        /// The buffer, in words (`"response matrix (descriptions x frames)"`).
+        what: &'static str,
+        /// The bytes it needed (saturated at `u128::MAX` when even that overflows).
+        bytes: u128,
+    },
+    /// The caller asked a running call to stop (`interrupt::Stop`).
+    #[error("interrupted")]
+    Interrupted,
     /// The physics simulation produced a non-finite or runaway state.
     #[error("simulation diverged at t = {time_s:.4} s in joint {joint}: {detail}")]
     SimulationDiverged {

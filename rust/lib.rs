@@ -9,7 +9,9 @@
 pub mod decoder;
 pub mod encoding;
 pub mod error;
+pub mod interrupt;
 pub mod matching;
+mod memory;
 mod parallel;
 pub mod response;
 pub mod segment;

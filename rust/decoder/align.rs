@@ -16,6 +16,9 @@
 
 use super::model::{Model, BLOCKED};
 use super::viterbi::forward;
+use crate::error::Result;
+use crate::interrupt::Stop;
+use crate::memory;
 
 /// The alignment of one segment.
 pub(crate) struct Alignment {
@@ -33,7 +36,14 @@ const ENTERED: u32 = u32::MAX;
 
 /// The cheapest path of description `index` over `gradients` (the segment's frames,
 /// `n x d` row-major), entered at the first frame and ending on an exit state.
-pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f64]) -> Alignment {
+///
+/// Fails when the `frames x states` back-pointers do not fit in memory.
+pub(crate) fn align(
+    model: &Model,
+    index: usize,
+    gradients: &[f64],
+    weights: &[f64],
+) -> Result<Alignment> {
     let d = model.n_dims;
     let n = gradients.len() / d;
     let desc = &model.descriptions[index];
@@ -47,7 +57,8 @@ pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f
         .collect();
     let mut old = vec![BLOCKED; pad + width];
     let mut new = old.clone();
-    let mut back = vec![ENTERED; n * width];
+    let what = "decoder alignment back-pointers (frames x states)";
+    let mut back = memory::filled(what, &[n, width], ENTERED)?;
     for t in 0..n {
         let g = &gradients[t * d..(t + 1) * d];
         let row = &mut back[t * width..(t + 1) * width];
@@ -125,11 +136,11 @@ pub(crate) fn align(model: &Model, index: usize, gradients: &[f64], weights: &[f
         }
         t += held;
     }
-    Alignment {
+    Ok(Alignment {
         phases,
         turns: advanced as f64 / lap as f64,
         positions,
-    }
+    })
 }
 
 fn index_u32(s: usize) -> u32 {
@@ -138,16 +149,17 @@ fn index_u32(s: usize) -> u32 {
 }
 
 /// The confidence of a segment of description `index` with cost `cost` over `gradients`
-/// (its frames).
+/// (its frames); fails as [`forward`] does.
 pub(crate) fn confidence(
     model: &Model,
     index: usize,
     gradients: &[f64],
     weights: &[f64],
     cost: f64,
-) -> f64 {
+    stop: &Stop,
+) -> Result<f64> {
     if cost >= 0.0 {
-        return 0.0;
+        return Ok(0.0);
     }
     let group = model.descriptions[index].group;
     let allowed: Vec<bool> = model
@@ -155,7 +167,7 @@ pub(crate) fn confidence(
         .iter()
         .map(|other| other.group != group)
         .collect();
-    let pass = forward(model, gradients, weights, &allowed);
+    let pass = forward(model, gradients, weights, &allowed, stop)?;
     let alt = pass.pool.last().copied().unwrap_or(0.0);
-    ((alt - cost) / -cost).clamp(0.0, 1.0)
+    Ok(((alt - cost) / -cost).clamp(0.0, 1.0))
 }

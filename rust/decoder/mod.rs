@@ -52,6 +52,7 @@ pub use config::DecoderConfig;
 pub use model::{DescriptionModel, Model};
 
 use crate::error::{Error, Result};
+use crate::interrupt::Stop;
 use crate::parallel;
 use viterbi::{forward, traceback, Ended};
 
@@ -153,8 +154,23 @@ fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> 
 ///
 /// # Errors
 /// [`Error::Shape`] for fewer than two frames or `d` not the model's, [`Error::NonFinite`]
-/// for an infinite value.
+/// for an infinite value; [`Error::Allocation`] when a buffer that grows with the stream
+/// (the forward pass's record, a segment's alignment) does not fit in memory.
 pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) -> Result<Decoding> {
+    decode_with_stop(trajectory, model, threads, &Stop::new())
+}
+
+/// As [`decode`], checking `stop` every thousand frames or so, so another thread can end a
+/// long call early.
+///
+/// # Errors
+/// As [`decode`]; [`Error::Interrupted`] once `stop` is requested.
+pub fn decode_with_stop(
+    trajectory: ArrayView2<'_, f64>,
+    model: &Model,
+    threads: usize,
+    stop: &Stop,
+) -> Result<Decoding> {
     let n = check_shape(trajectory, model)?;
     let runs = finite_runs(trajectory)?;
     let pieces = parallel::map(threads, runs, |(a, b)| {
@@ -164,13 +180,14 @@ pub fn decode(trajectory: ArrayView2<'_, f64>, model: &Model, threads: usize) ->
             .take(b - a)
             .flat_map(|row| row.to_vec())
             .collect();
-        decode_run(&path, a, model, threads)
+        decode_run(&path, a, model, threads, stop)
     });
     let mut out = Decoding {
         idle: vec![false; n - 1],
         ..Decoding::default()
     };
-    for (run, segments, idle) in pieces {
+    for piece in pieces {
+        let (run, segments, idle) = piece?;
         for (t, flag) in idle.into_iter().enumerate() {
             out.idle[run.first_frame + t] = flag;
         }
@@ -198,13 +215,14 @@ fn decode_run(
     offset: usize,
     model: &Model,
     threads: usize,
-) -> (Run, Vec<DecodedSegment>, Vec<bool>) {
+    stop: &Stop,
+) -> Result<(Run, Vec<DecodedSegment>, Vec<bool>)> {
     let d = model.n_dims;
     let frames = path.len() / d;
     let prepared = prepare::prepare(path, d, model.smoothing, model.floor_sigmas);
     let (g, w) = (&prepared.gradients, &prepared.weights);
     let everything = vec![true; model.descriptions.len()];
-    let pieces = traceback(&forward(model, g, w, &everything));
+    let pieces = traceback(&forward(model, g, w, &everything, stop)?);
     let mut idle = vec![false; frames - 1];
     let mut wanted = Vec::new();
     for piece in pieces {
@@ -217,23 +235,24 @@ fn decode_run(
     let segments = parallel::map(threads, wanted, |(i, piece)| {
         let frames = &g[piece.first * d..(piece.last + 1) * d];
         let weights = &w[piece.first..=piece.last];
-        let alignment = align::align(model, i, frames, weights);
-        DecodedSegment {
+        let alignment = align::align(model, i, frames, weights)?;
+        Ok(DecodedSegment {
             description: i,
             first: offset + piece.first,
             last: offset + piece.last,
             cost: piece.cost,
-            confidence: align::confidence(model, i, frames, weights, piece.cost),
+            confidence: align::confidence(model, i, frames, weights, piece.cost, stop)?,
             turns: alignment.turns,
             phases: alignment.phases,
             positions: alignment.positions,
-        }
+        })
     });
+    let segments = segments.into_iter().collect::<Result<_>>()?;
     let run = Run {
         first_frame: offset,
         last_frame: offset + frames - 1,
         jitter: prepared.jitter,
         floor: prepared.floor,
     };
-    (run, segments, idle)
+    Ok((run, segments, idle))
 }

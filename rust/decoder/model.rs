@@ -30,6 +30,7 @@ use super::config::DecoderConfig;
 use super::shape::{resample, smooth, unit_steps, unravel, winding};
 use crate::encoding::check_finite;
 use crate::error::{Error, Result};
+use crate::memory;
 
 /// A transition that is not allowed.
 pub(crate) const BLOCKED: f64 = f64::INFINITY;
@@ -380,9 +381,10 @@ impl Model {
         }
         let n_states = b.len();
         let kappa = config.kappa();
-        let mut grad = vec![0.0; d * n_states];
-        let mut energy = vec![0.0; n_states];
-        let mut chance = vec![0.0; n_states];
+        let what = "decoder model states";
+        let mut grad = memory::filled(what, &[d, n_states], 0.0)?;
+        let mut energy = memory::filled(what, &[n_states], 0.0)?;
+        let mut chance = memory::filled(what, &[n_states], 0.0)?;
         for (s, g) in b.grads.iter().enumerate() {
             energy[s] = g.iter().map(|v| v * v).sum();
             chance[s] = kappa * (1.0 + energy[s]);

@@ -22,6 +22,12 @@
 //! the result is deterministic.
 
 use super::model::{Model, BLOCKED};
+use crate::error::Result;
+use crate::interrupt::Stop;
+use crate::memory;
+
+/// Frames between two checks of the caller's [`Stop`] (a few tens of milliseconds).
+const STOP_FRAMES: usize = 1024;
 
 /// What the pool took at a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,8 +59,15 @@ pub(crate) struct Piece {
 }
 
 /// The forward pass over `gradients` (`T x d` row-major). `allowed[i] == false` removes
-/// description `i` (its states are never entered).
-pub(crate) fn forward(model: &Model, gradients: &[f64], weights: &[f64], allowed: &[bool]) -> Pass {
+/// description `i` (its states are never entered). Fails when `stop` is requested or the
+/// per-frame record does not fit in memory.
+pub(crate) fn forward(
+    model: &Model,
+    gradients: &[f64],
+    weights: &[f64],
+    allowed: &[bool],
+    stop: &Stop,
+) -> Result<Pass> {
     let d = model.n_dims;
     let n = gradients.len() / d;
     let states = model.n_states;
@@ -76,13 +89,17 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], weights: &[f64], allowed
     let positions = states / depth;
     let mut held_v = vec![BLOCKED; skips + positions];
     let mut held_b = vec![0usize; skips + positions];
+    let what = "decoder forward pass (one record per frame)";
     let mut pass = Pass {
-        ended: Vec::with_capacity(n),
-        began: Vec::with_capacity(n),
-        pool: Vec::with_capacity(n),
+        ended: memory::with_capacity(what, &[n])?,
+        began: memory::with_capacity(what, &[n])?,
+        pool: memory::with_capacity(what, &[n])?,
     };
     let (mut pool, mut idle, mut idle_began) = (0.0, BLOCKED, 0usize);
     for t in 0..n {
+        if t % STOP_FRAMES == 0 {
+            stop.check()?;
+        }
         let g = &gradients[t * d..(t + 1) * d];
         if pool < idle {
             idle = pool;
@@ -131,7 +148,7 @@ pub(crate) fn forward(model: &Model, gradients: &[f64], weights: &[f64], allowed
         std::mem::swap(&mut old_v, &mut new_v);
         std::mem::swap(&mut old_b, &mut new_b);
     }
-    pass
+    Ok(pass)
 }
 
 /// The frame being stepped to, as the per-position update needs it.

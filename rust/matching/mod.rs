@@ -21,8 +21,8 @@ use ndarray::{Array2, ArrayView2};
 
 use crate::encoding::check_trajectory;
 use crate::error::{Error, Result};
-use crate::parallel;
 use crate::response::ResponseConfig;
+use crate::{memory, parallel};
 
 pub use descriptions::Descriptions;
 
@@ -166,6 +166,11 @@ fn matrix(
     config: &MatchConfig,
 ) -> Result<Array2<f64>> {
     let (n_segments, n_descriptions) = (segments.len(), descriptions.len());
+    // the S x N result first, fallibly: no tile is worked on for a result that cannot fit
+    let mut result = memory::zeros(
+        "match distances (segments x descriptions)",
+        (n_segments, n_descriptions),
+    )?;
     let tiles: Vec<(usize, usize)> = (0..n_segments)
         .step_by(TILE_SEGMENTS)
         .flat_map(|s| {
@@ -193,7 +198,10 @@ fn matrix(
             .map(|group| dtw::interleave(&group.iter().map(Vec::as_slice).collect::<Vec<_>>()))
             .collect();
         let costs = dtw::tile(&rows, &lanes, descriptions.n_dims(), config.band);
-        let mut out = Vec::with_capacity(rows.len() * columns.len());
+        let mut out = memory::with_capacity(
+            "match distances (segments x descriptions)",
+            &[rows.len(), columns.len()],
+        )?;
         for row in costs.chunks_exact(lanes.len()) {
             for (group, lane) in columns.chunks(dtw::LANES).zip(row) {
                 out.extend_from_slice(&lane[..group.len()]);
@@ -203,7 +211,6 @@ fn matrix(
     };
     let done = parallel::map(config.threads, tiles.clone(), work);
     let done = done.into_iter().collect::<Result<Vec<_>>>()?;
-    let mut result = Array2::zeros((n_segments, n_descriptions));
     for ((s0, p0), values) in tiles.into_iter().zip(done) {
         let width = (p0 + TILE_DESCRIPTIONS).min(n_descriptions) - p0;
         for (r, row) in values.chunks_exact(width).enumerate() {

@@ -3,8 +3,8 @@
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use super::{detached, errors::to_pyerr};
-use crate::decoder::{decode, DecoderConfig, Model};
+use super::{errors::to_pyerr, interruptible};
+use crate::decoder::{decode_with_stop, DecoderConfig, Model};
 
 type Vector<'py, T> = Bound<'py, PyArray1<T>>;
 type Matrix<'py> = Bound<'py, PyArray2<f64>>;
@@ -153,7 +153,9 @@ impl PyDecoderModel {
         let owned = trajectory.as_array().to_owned();
         let d = owned.ncols();
         let model = &self.model;
-        let out = detached(py, move || decode(owned.view(), model, threads))?;
+        let out = interruptible(py, move |stop| {
+            decode_with_stop(owned.view(), model, threads, stop)
+        })?;
         let n_gradients = out.idle.len();
         let mut phases = vec![-1i64; n_gradients];
         let mut positions = Vec::with_capacity(out.segments.len());

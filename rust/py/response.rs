@@ -1,11 +1,13 @@
 //! Wrappers of `encoding`, `response` and `segment`.
 
+use ndarray::{Axis, Slice};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::convert::{bank, response_config};
-use super::{detached, errors::to_pyerr};
+use super::{detached, errors::to_pyerr, in_parts, interruptible};
 use crate::encoding::{self, GradientStream};
+use crate::memory;
 use crate::response::{self, PrimitiveBank, ResponseConfig};
 use crate::segment as segmentation;
 
@@ -59,8 +61,15 @@ fn best_response<'py>(
         threads,
         scales,
     )?;
-    let best = detached(py, move || response::best_response(&stream, &bank, &config))?;
-    Ok((best.best.into_pyarray(py), best.response.into_pyarray(py)))
+    let n = stream.len();
+    let mut best = memory::filled("Q (one per frame)", &[n], -1_i64).map_err(to_pyerr)?;
+    let mut response = memory::filled("L (one per frame)", &[n], 0.0).map_err(to_pyerr)?;
+    // in parts, so Ctrl-C is seen within a part (the parts' results are the whole call's)
+    in_parts(py, n, response::part_length(&bank), |start, end| {
+        let (q, l) = (&mut best[start..end], &mut response[start..end]);
+        response::best_response_part(&stream, &bank, &config, start, q, l)
+    })?;
+    Ok((best.into_pyarray(py), response.into_pyarray(py)))
 }
 
 /// `responses(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (R, Q, L)`.
@@ -83,11 +92,20 @@ fn responses<'py>(
         threads,
         scales,
     )?;
-    let all = detached(py, move || response::responses(&stream, &bank, &config))?;
+    let n = stream.len();
+    let what = "responses (descriptions x frames)";
+    let mut matrix = memory::zeros(what, (bank.len(), n)).map_err(to_pyerr)?;
+    let mut best = memory::filled("Q (one per frame)", &[n], -1_i64).map_err(to_pyerr)?;
+    let mut response = memory::filled("L (one per frame)", &[n], 0.0).map_err(to_pyerr)?;
+    in_parts(py, n, response::part_length(&bank), |start, end| {
+        let columns = matrix.slice_axis_mut(Axis(1), Slice::from(start..end));
+        let (q, l) = (&mut best[start..end], &mut response[start..end]);
+        response::responses_part(&stream, &bank, &config, start, columns, q, l)
+    })?;
     Ok((
-        all.responses.into_pyarray(py),
-        all.best.best.into_pyarray(py),
-        all.best.response.into_pyarray(py),
+        matrix.into_pyarray(py),
+        best.into_pyarray(py),
+        response.into_pyarray(py),
     ))
 }
 
@@ -164,14 +182,15 @@ fn decode<'py>(
     let boundaries = boundaries.map(|c| c.as_array().to_vec());
     let decode_config = response::DecodeConfig::new(kappa, penalty).map_err(to_pyerr)?;
     let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
-    let out = detached(py, move || {
-        response::decode_with_boundaries(
+    let out = interruptible(py, move |stop| {
+        response::decode_with_stop(
             &stream,
             &bank,
             &chance,
             &decode_config,
             &config,
             boundaries.as_deref(),
+            stop,
         )
     })?;
     let column = |v: &[usize]| -> Vec<i64> {

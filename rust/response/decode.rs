@@ -37,9 +37,10 @@ use ndarray::{Array2, ArrayView2, Axis, Slice};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
+use crate::interrupt::Stop;
 
 use super::{responses_into, PrimitiveBank, ResponseConfig, BLOCK};
-use crate::parallel;
+use crate::{memory, parallel};
 
 /// Pruning bounds of [`decode_with_boundaries`]: one per share of the penalty, from the
 /// cheapest boundary factor to 1.
@@ -53,6 +54,10 @@ const BOUND_LEVELS: usize = 8;
 /// 175 MiB (main: 158 MiB); all blocks in one round 0.33 to 0.35 s and 252 MiB; rounds
 /// of 16 or 64 without relaxing one round while finding the next 0.39 to 0.44 s.
 const ROUND: usize = 16;
+
+/// What the fallible buffers of the decoding are called in an allocation error.
+const WINDOWS: &str = "decoding windows of positive gain (up to descriptions x block)";
+const BUFFER: &str = "decoding responses (descriptions x block)";
 
 /// A window of positive gain that ends inside the stream.
 #[derive(Clone, Copy)]
@@ -201,7 +206,7 @@ impl<'a> Gains<'a> {
     /// The windows of positive gain among the responses `rows` (`N x m`, starts `s0 ..
     /// s0 + m`) that end inside the stream of `n` gradients, ordered by start, then
     /// description.
-    fn windows(&self, rows: ArrayView2<'_, f64>, s0: usize, n: usize) -> Vec<Candidate> {
+    fn windows(&self, rows: ArrayView2<'_, f64>, s0: usize, n: usize) -> Result<Vec<Candidate>> {
         let m = rows.ncols();
         let levels: Vec<usize> = (s0..s0 + m).map(|s| self.level(s)).collect();
         // found description by description; `per_start[u]` counts those starting at s0 + u
@@ -231,11 +236,13 @@ impl<'a> Gains<'a> {
                 #[allow(clippy::cast_precision_loss)] // lengths are far below 2^52
                 let g = gain(response, l as f64, self.chance[i], self.kappa, cost);
                 if g > 0.0 {
-                    found.push(Candidate {
+                    // up to N x block of them: fallible, as every size from the input
+                    let window = Candidate {
                         start: s,
                         index: i,
                         gain: g,
-                    });
+                    };
+                    memory::push(WINDOWS, &mut found, window)?;
                     per_start[u + 1] += 1;
                 }
             }
@@ -244,13 +251,13 @@ impl<'a> Gains<'a> {
         for u in 0..m {
             per_start[u + 1] += per_start[u];
         }
-        let mut sorted = found.clone();
+        let mut sorted = memory::copied(WINDOWS, &found)?;
         for w in found {
             let at = &mut per_start[w.start - s0];
             sorted[*at] = w;
             *at += 1;
         }
-        sorted
+        Ok(sorted)
     }
 }
 
@@ -361,6 +368,34 @@ pub fn decode_with_boundaries(
     response_config: &ResponseConfig,
     boundaries: Option<&[f64]>,
 ) -> Result<Decoded> {
+    let never = Stop::new();
+    decode_with_stop(
+        stream,
+        bank,
+        chance,
+        config,
+        response_config,
+        boundaries,
+        &never,
+    )
+}
+
+/// As [`decode_with_boundaries`], checking `stop` between rounds of blocks (a few
+/// milliseconds of work each), so another thread can end a long call early.
+///
+/// # Errors
+/// As [`decode_with_boundaries`]; [`Error::Interrupted`] once `stop` is requested;
+/// [`Error::Allocation`] when a buffer that grows with the input (the `N x block`
+/// responses, the windows of positive gain, the programme's `n + 1` values) does not fit.
+pub fn decode_with_stop(
+    stream: &GradientStream,
+    bank: &PrimitiveBank,
+    chance: &[f64],
+    config: &DecodeConfig,
+    response_config: &ResponseConfig,
+    boundaries: Option<&[f64]>,
+    stop: &Stop,
+) -> Result<Decoded> {
     check_inputs(stream.len(), bank.len(), chance, boundaries)?;
     let n = stream.len();
     let gains = Gains::new(bank.lengths(), chance, config, boundaries);
@@ -377,14 +412,21 @@ pub fn decode_with_boundaries(
     let windows_of = |(s0, s1): (usize, usize)| {
         let end = (s1 + bank.max_length()).min(n);
         let piece = GradientStream {
-            comps: stream.comps.iter().map(|c| c[s0..end].to_vec()).collect(),
-            energy: stream.energy[s0..end].to_vec(),
+            comps: stream
+                .comps
+                .iter()
+                .map(|c| memory::copied("decoded stream piece", &c[s0..end]))
+                .collect::<Result<_>>()?,
+            energy: memory::copied("decoded stream piece", &stream.energy[s0..end])?,
         };
         let taken = spare.lock().unwrap_or_else(PoisonError::into_inner).pop();
-        let mut buffer = taken.unwrap_or_else(|| Array2::zeros((bank.len(), BLOCK.min(n))));
+        let mut buffer = match taken {
+            Some(buffer) => buffer,
+            None => memory::zeros(BUFFER, (bank.len(), BLOCK.min(n)))?,
+        };
         let mut rows = buffer.slice_axis_mut(Axis(1), Slice::from(..s1 - s0));
         let found = responses_into(&piece, bank, &serial, rows.view_mut())
-            .map(|()| gains.windows(rows.view(), s0, n));
+            .and_then(|()| gains.windows(rows.view(), s0, n));
         spare
             .lock()
             .unwrap_or_else(PoisonError::into_inner)
@@ -394,8 +436,16 @@ pub fn decode_with_boundaries(
     let lengths = bank.lengths();
     // value[k]: best total gain over gradients 0 .. k; back[k]: the window ending at k
     // (description index + 1), 0 when gradient k - 1 is left unexplained.
-    let mut value = vec![f64::NEG_INFINITY; n + 1];
-    let mut back = vec![0_usize; n + 1];
+    let mut value = memory::filled(
+        "decoding values (one per gradient)",
+        &[n + 1],
+        f64::NEG_INFINITY,
+    )?;
+    let mut back = memory::filled(
+        "decoding back-pointers (one per gradient)",
+        &[n + 1],
+        0_usize,
+    )?;
     value[0] = 0.0;
     let mut s = 0;
     // the programme relaxes one round's windows while the next round's are being found
@@ -426,6 +476,7 @@ pub fn decode_with_boundaries(
     let threads = response_config.threads();
     let mut pending = Vec::new();
     for round in tasks.chunks(ROUND) {
+        stop.check()?;
         let (found, relaxed) = parallel::join(
             threads,
             || parallel::map(threads, round.to_vec(), windows_of),
@@ -435,8 +486,13 @@ pub fn decode_with_boundaries(
         pending = found;
     }
     relax(pending)?;
+    Ok(traceback(&value, &back, lengths))
+}
+
+/// The windows of the programme's optimum, from its values and back-pointers.
+fn traceback(value: &[f64], back: &[usize], lengths: &[usize]) -> Decoded {
     let mut out = Decoded::default();
-    let mut k = n;
+    let mut k = value.len() - 1;
     while k > 0 {
         match back[k] {
             0 => k -= 1,
@@ -453,7 +509,7 @@ pub fn decode_with_boundaries(
     out.starts.reverse();
     out.indices.reverse();
     out.gains.reverse();
-    Ok(out)
+    out
 }
 
 #[cfg(test)]

@@ -29,7 +29,8 @@ use pulp::{Arch, Simd, WithSimd};
 
 use super::{direct_distance2, Block, PrimitiveBank, EPS, TIE};
 use crate::encoding::GradientStream;
-use crate::parallel;
+use crate::error::Result;
+use crate::{memory, parallel};
 
 /// Relative threshold below which `dist^2` from the correlation form is recomputed exactly.
 const GUARD: f64 = 1e-4;
@@ -53,7 +54,10 @@ struct Tile {
 }
 
 impl Tiles {
-    fn new(bank: &PrimitiveBank, rows: usize) -> Self {
+    /// # Errors
+    /// [`Error::Allocation`](crate::error::Error::Allocation) when the padded copy of the
+    /// descriptions does not fit in memory.
+    fn new(bank: &PrimitiveBank, rows: usize) -> Result<Self> {
         let d = bank.n_dims();
         let mut order: Vec<usize> = (0..bank.len()).collect();
         order.sort_by_key(|&i| (bank.lengths()[i], i));
@@ -65,7 +69,7 @@ impl Tiles {
                     .map(|&i| bank.lengths()[i])
                     .max()
                     .unwrap_or(0);
-                let mut coefs = vec![0.0; len * d * rows];
+                let mut coefs = memory::filled("descriptions in tiles", &[len, d, rows], 0.0)?;
                 for (r, &i) in members.iter().enumerate() {
                     for j in 0..bank.lengths()[i] {
                         for k in 0..d {
@@ -73,14 +77,14 @@ impl Tiles {
                         }
                     }
                 }
-                Tile {
+                Ok(Tile {
                     members: members.to_vec(),
                     len,
                     coefs,
-                }
+                })
             })
-            .collect();
-        Self { rows, tiles }
+            .collect::<Result<_>>()?;
+        Ok(Self { rows, tiles })
     }
 }
 
@@ -111,8 +115,8 @@ pub(crate) fn run(
     bank: &PrimitiveBank,
     n_threads: usize,
     blocks: Vec<Block<'_>>,
-) {
-    run_on(Arch::new(), stream, bank, n_threads, blocks);
+) -> Result<()> {
+    run_on(Arch::new(), stream, bank, n_threads, blocks)
 }
 
 /// As [`run`] on a given instruction set (tests pin the AVX2 and scalar paths with it).
@@ -122,9 +126,9 @@ pub(crate) fn run_on(
     bank: &PrimitiveBank,
     n_threads: usize,
     blocks: Vec<Block<'_>>,
-) {
+) -> Result<()> {
     let (rows, _) = arch.dispatch(ShapeOp);
-    let tiles = Tiles::new(bank, rows);
+    let tiles = Tiles::new(bank, rows)?;
     parallel::for_each(n_threads, blocks, |block| {
         arch.dispatch(BlockOp {
             stream,
@@ -133,6 +137,7 @@ pub(crate) fn run_on(
             block,
         });
     });
+    Ok(())
 }
 
 struct BlockOp<'a, 'b> {
@@ -428,7 +433,7 @@ mod tests {
                 matrix: None,
             })
             .collect();
-        run_on(arch, stream, bank, 1, blocks);
+        run_on(arch, stream, bank, 1, blocks).unwrap();
         BestResponse { best, response }
     }
 

@@ -37,15 +37,17 @@ mod bank;
 mod decode;
 mod direct;
 mod fast;
+mod parts;
 
 use ndarray::{Array2, ArrayViewMut2, Axis};
 
 pub use bank::PrimitiveBank;
-pub use decode::{decode, decode_with_boundaries, DecodeConfig, Decoded};
+pub use decode::{decode, decode_with_boundaries, decode_with_stop, DecodeConfig, Decoded};
+pub use parts::{best_response_part, part_length, responses_part};
 
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
-use crate::parallel;
+use crate::{memory, parallel};
 
 /// The floor on the distance in Eq. 5, so an exact match scores `l_i / eps`, not infinity.
 pub const EPS: f64 = 1e-9;
@@ -56,6 +58,11 @@ pub const TIE: f64 = 1e-11;
 /// Window starts per work unit. Fixed, so block boundaries (and results) never depend on the
 /// number of threads.
 pub(crate) const BLOCK: usize = 1024;
+
+/// What the fallible buffers are called in an allocation error.
+const Q: &str = "Q (one per frame)";
+const L: &str = "L (one per frame)";
+const R: &str = "responses (descriptions x frames)";
 
 /// Which kernel evaluates Eq. 5.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -161,9 +168,9 @@ pub fn best_response(
 ) -> Result<BestResponse> {
     check_dims(stream, bank)?;
     let n = stream.len();
-    let mut best = vec![-1_i64; n];
-    let mut response = vec![0.0; n];
-    run(stream, bank, config, &mut best, &mut response, None);
+    let mut best = memory::filled(Q, &[n], -1_i64)?;
+    let mut response = memory::filled(L, &[n], 0.0)?;
+    best_response_part(stream, bank, config, 0, &mut best, &mut response)?;
     Ok(BestResponse { best, response })
 }
 
@@ -178,17 +185,11 @@ pub fn responses(
 ) -> Result<Responses> {
     check_dims(stream, bank)?;
     let n = stream.len();
-    let mut best = vec![-1_i64; n];
-    let mut response = vec![0.0; n];
-    let mut matrix = Array2::zeros((bank.len(), n));
-    run(
-        stream,
-        bank,
-        config,
-        &mut best,
-        &mut response,
-        Some(matrix.view_mut()),
-    );
+    let mut matrix = memory::zeros(R, (bank.len(), n))?;
+    let mut best = memory::filled(Q, &[n], -1_i64)?;
+    let mut response = memory::filled(L, &[n], 0.0)?;
+    let columns = matrix.view_mut();
+    responses_part(stream, bank, config, 0, columns, &mut best, &mut response)?;
     Ok(Responses {
         responses: matrix,
         best: BestResponse { best, response },
@@ -219,10 +220,17 @@ pub(crate) fn responses_into(
             &[matrix.nrows(), m],
         ));
     }
-    let mut best = vec![-1_i64; m];
-    let mut response = vec![0.0; m];
-    run(stream, bank, config, &mut best, &mut response, Some(matrix));
-    Ok(())
+    let mut best = memory::filled(Q, &[m], -1_i64)?;
+    let mut response = memory::filled(L, &[m], 0.0)?;
+    run(
+        stream,
+        bank,
+        config,
+        0,
+        &mut best,
+        &mut response,
+        Some(matrix),
+    )
 }
 
 /// One block of window starts: `t0 .. t0 + best.len()`, its slices of Q and L, and its
@@ -234,14 +242,17 @@ pub(crate) struct Block<'a> {
     pub matrix: Option<ArrayViewMut2<'a, f64>>,
 }
 
+/// The kernel over window starts `start .. start + best.len()` (`start` a multiple of
+/// [`BLOCK`], so the blocks are those of a whole-stream call and so are the values).
 fn run(
     stream: &GradientStream,
     bank: &PrimitiveBank,
     config: &ResponseConfig,
+    start: usize,
     best: &mut [i64],
     response: &mut [f64],
     matrix: Option<ArrayViewMut2<'_, f64>>,
-) {
+) -> Result<()> {
     let mut columns: Vec<Option<ArrayViewMut2<'_, f64>>> = Vec::new();
     if let Some(mut rest) = matrix {
         // split_at keeps the views' lifetime, so each block owns its columns
@@ -259,16 +270,19 @@ fn run(
         .zip(columns)
         .enumerate()
         .map(|(b, ((best, response), matrix))| Block {
-            t0: b * BLOCK,
+            t0: start + b * BLOCK,
             best,
             response,
             matrix,
         })
         .collect();
     match config.kernel() {
-        Kernel::Direct => parallel::for_each(config.threads(), blocks, |block| {
-            direct::block(stream, bank, block);
-        }),
+        Kernel::Direct => {
+            parallel::for_each(config.threads(), blocks, |block| {
+                direct::block(stream, bank, block);
+            });
+            Ok(())
+        }
         Kernel::Fast => fast::run(stream, bank, config.threads(), blocks),
     }
 }

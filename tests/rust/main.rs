@@ -11,6 +11,7 @@
     clippy::cast_lossless
 )]
 
+mod issue_22_parts_and_limits;
 mod matching;
 mod response;
 mod sim;
