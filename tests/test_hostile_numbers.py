@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
@@ -54,6 +55,7 @@ CASES: dict[str, tuple[str, Any]] = {
     "match length paper": ("pm.match(X, SET, length=v)", 8),
     "match length dtw": ("pm.match(X, SET, length=v, mode='dtw')", 8),
     "reconstruct blend": (_CLASSIFIED + "pm.reconstruct(X, c, SET, mode='scaled', blend=v)", 2),
+    "reconstruct step_length": (_CLASSIFIED + "pm.reconstruct(X, c, SET, step_length=v)", 1.0),
     "geometric line_frames": ("pm.PrimitiveSet.geometric(line_frames=(v,))", 5),
     "geometric circle_frames": ("pm.PrimitiveSet.geometric(circle_frames=(v,))", 8),
     "geometric arc_degrees": ("pm.PrimitiveSet.geometric(arc_degrees=(v,))", 90.0),
@@ -228,26 +230,21 @@ def test_drawn_values_long(files: dict[str, str], case: str, value: Any) -> None
     _check(case, value, files)
 
 
-# Found by this test in modules another engineer is rewriting (the calibrated classifier
-# and reconstruction, issue 22's brief): strict xfails, so that each turns into a failure
-# to remove from here once it is fixed.
-KNOWN = {
-    "reconstruct step_length": (
-        _CLASSIFIED + "pm.reconstruct(X, c, SET, step_length=v)",
-        1e308,
-        "reconstruction.py: step_length=1e308 overflows the path (RuntimeWarning), unchecked",
-    ),
-}
-
-
-@pytest.mark.parametrize(
-    "case",
-    [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=KNOWN[c][2])) for c in KNOWN],
-)
-def test_known_failures(case: str, files: dict[str, str]) -> None:
-    code, value, _ = KNOWN[case]
-    outcome = run_bounded(_SETUP + code, memory_mb=300, timeout_s=20.0, v=value, **files)
-    assert outcome.kind == "ok" or outcome.primimit, outcome.describe()
+def test_a_step_length_past_its_limit_is_refused(files: dict[str, str]) -> None:
+    # 1e308 overflowed the reconstructed path to infinity (a RuntimeWarning, unchecked)
+    code = _SETUP + CASES["reconstruct step_length"][0]
+    for value in (1e308, 1e9 * (1 + 1e-15)):
+        outcome = run_bounded(code, memory_mb=300, timeout_s=20.0, v=value, **files)
+        assert outcome.kind == "raised" and outcome.primimit, outcome.describe()
+        assert outcome.message == f"step_length: expected a number in (0, 1e+09], got {value!r}"
+    done = run_bounded(
+        _SETUP + _CLASSIFIED + "result = pm.reconstruct(X, c, SET, step_length=v)",
+        memory_mb=300,
+        timeout_s=20.0,
+        v=1e9,
+        **files,
+    )
+    assert done.kind == "ok" and np.isfinite(done.result).all(), done.describe()
 
 
 def test_every_case_runs(files: dict[str, str]) -> None:

@@ -22,6 +22,7 @@ __all__ = [
     "JOINTS",
     "LINES",
     "STEPS",
+    "STEP_LENGTH",
     "TEXT_BYTES",
     "THREADS",
     "VALUES",
@@ -61,6 +62,12 @@ DEPTH = 500
 
 STEPS = 10_000_000
 """Most physics steps in one :func:`primimit.actuate` rollout (2.8 hours at 1 ms)."""
+
+STEP_LENGTH = 1e9
+"""Largest ``step_length`` of :func:`primimit.reconstruct` (data units per frame): a
+million kilometres a frame in metres, far past any movement, while a path of
+`VALUES` such steps stays below 1e17 (its squares, for an RMS, below 1e34) instead of
+overflowing to infinity as ``step_length=1e308`` did."""
 
 THREADS = 1024
 """Largest ``threads=`` accepted (0 means one per core)."""

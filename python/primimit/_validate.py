@@ -135,9 +135,19 @@ def shown(value: object) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def check_positive(value: float, name: str) -> float:
-    """Return ``value`` as float if it is finite and > 0, else raise ParameterError."""
+def check_positive(value: float, name: str, *, maximum: float | None = None) -> float:
+    """Return ``value`` as float if it is finite, > 0 and at most ``maximum``, else raise.
+
+    Examples
+    --------
+    >>> check_positive(1e308, "step_length", maximum=1e9)
+    Traceback (most recent call last):
+    ...
+    primimit.errors.ParameterError: step_length: expected a number in (0, 1e+09], got 1e+308
+    """
     number = _as_real(value, name)
+    if maximum is not None and not 0.0 < number <= maximum:
+        raise ParameterError(f"{name}: expected a number in (0, {maximum:g}], got {shown(value)}")
     if not number > 0.0:
         raise ParameterError(f"{name}: expected a finite number > 0, got {shown(value)}")
     return number

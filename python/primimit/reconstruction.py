@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _aligned_reconstruction as aligned
+from . import _limits
 from ._matched_copies import matched_copies
 from ._reconstruction_kernels import (
     BoolArray,
@@ -148,7 +149,8 @@ def _check_step_length(step_length: float | str, trajectory: FloatArray) -> floa
     if isinstance(step_length, str):
         check_choice(step_length, "step_length", ("median",))
         return _median_step(trajectory)
-    return check_positive(step_length, "step_length")
+    # bounded, so that the running sum of steps cannot overflow (1e308 did)
+    return check_positive(step_length, "step_length", maximum=_limits.STEP_LENGTH)
 
 
 def _check_blend(blend: int, mode: str) -> int:
@@ -224,9 +226,10 @@ def reconstruct_segments(
         first frames, before any segment, hold the input's first position, where the basic
         running sum starts); ``"nan"`` makes them NaN, e.g. to score covered frames only.
     step_length : float or "median", default 1.0
-        Basic mode only: the length of each reconstructed step, in data units. The paper's
-        reading is unit steps (1.0); ``"median"`` takes the median length of the input's
-        non-zero steps, which restores the typical speed (1.0 if the input never moves).
+        Basic mode only: the length of each reconstructed step, in data units, at most
+        `primimit._limits.STEP_LENGTH` (1e9). The paper's reading is unit steps (1.0);
+        ``"median"`` takes the median length of the input's non-zero steps, which restores
+        the typical speed (1.0 if the input never moves).
     anchor : {"start", "best"}, default "start"
         Where each description is laid. ``"start"`` is DESIGN.md's reading: at the
         segment's ``start``, with the scaled mode's bounding box over all the frames the
@@ -259,8 +262,8 @@ def reconstruct_segments(
         A trajectory that is not ``(n_frames, n_dims)`` with ``n_dims`` the set's, or whose
         length differs from the classification's.
     ParameterError
-        Infinite values or no finite frame, unknown options, a non-positive
-        ``step_length`` or ``fps``, a ``blend`` that is not an integer >= 0 or is
+        Infinite values or no finite frame, unknown options, a ``step_length`` outside
+        (0, 1e9], a non-positive ``fps``, a ``blend`` that is not an integer >= 0 or is
         set in basic mode, another primitive set than the classification's, or a
         segment that does not fit the stream or the set.
 
