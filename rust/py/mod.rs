@@ -1,6 +1,7 @@
-//! The `primimit._core` extension module: registration, and the one helper that releases
-//! the GIL. Conversions live in `convert.rs`, the error map in `errors.rs`, and each core
-//! module has one thin wrapper file. No algorithms here.
+//! The `primimit._core` extension module: registration, and the helpers that release the
+//! GIL (for one call, for a call in parts with a Ctrl-C check between them, for a call on a
+//! worker thread that a Ctrl-C stops). Conversions live in `convert.rs`, the error map in
+//! `errors.rs`, and each core module has one thin wrapper file. No algorithms here.
 
 mod convert;
 mod decoder;
@@ -65,15 +66,18 @@ where
             out
         });
         let mut raised = None;
-        while !worker.is_finished() {
-            py.detach(|| {
+        loop {
+            let done = py.detach(|| {
                 let (flag, wake) = (&finished.0, &finished.1);
                 let done = flag.lock().unwrap_or_else(PoisonError::into_inner);
-                // spurious wake-ups only shorten one wait
-                let _ = wake
+                let (done, _) = wake
                     .wait_timeout_while(done, SIGNAL_POLL, |done| !*done)
                     .unwrap_or_else(PoisonError::into_inner);
+                *done
             });
+            if done || worker.is_finished() {
+                break;
+            }
             if raised.is_none() {
                 if let Err(e) = py.check_signals() {
                     stop.request();
