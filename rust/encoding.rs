@@ -11,7 +11,7 @@
 use ndarray::{Array2, ArrayView2, Axis};
 
 use crate::error::{Error, Result};
-use crate::parallel;
+use crate::{memory, parallel};
 
 /// Checks a `(n_frames, n_dims)` trajectory: `n_dims` 2 or 3, at least two frames, finite.
 ///
@@ -180,20 +180,24 @@ impl GradientStream {
                 value: data[at],
             });
         }
-        Ok(if n_dims == 2 {
+        if n_dims == 2 {
             Self::encode_rows::<2>(data, min_step, threads)
         } else {
             Self::encode_rows::<3>(data, min_step, threads)
-        })
+        }
     }
 
     /// Eq. 1 over row-major positions of `D` coordinates (finite, at least two rows), in
-    /// chunks of frames spread over `threads`.
-    fn encode_rows<const D: usize>(data: &[f64], min_step: f64, threads: usize) -> Self {
+    /// chunks of frames spread over `threads`; the stream's `(D + 1) n` values are
+    /// allocated fallibly.
+    fn encode_rows<const D: usize>(data: &[f64], min_step: f64, threads: usize) -> Result<Self> {
         const CHUNK: usize = 1 << 16;
         let n = data.len() / D - 1;
-        let mut comps: Vec<Vec<f64>> = (0..D).map(|_| vec![0.0; n]).collect();
-        let mut energy = vec![0.0; n];
+        let what = "gradient stream (one gradient per frame)";
+        let mut comps: Vec<Vec<f64>> = (0..D)
+            .map(|_| memory::filled(what, &[n], 0.0))
+            .collect::<Result<_>>()?;
+        let mut energy = memory::filled(what, &[n], 0.0)?;
         {
             let mut columns: Vec<_> = comps.iter_mut().map(|c| c.chunks_mut(CHUNK)).collect();
             let tasks: Vec<Chunk<'_>> = energy
@@ -223,7 +227,7 @@ impl GradientStream {
                 }
             });
         }
-        Self { comps, energy }
+        Ok(Self { comps, energy })
     }
 
     /// Wraps already computed gradients of shape `(n, d)`, `n >= 1`, `d` 2 or 3, finite.

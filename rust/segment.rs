@@ -7,6 +7,7 @@
 //! stream, it is valid (in `W`) when `weight > a * m`, `0 < a <= 1`.
 
 use crate::error::{Error, Result};
+use crate::memory;
 
 /// One segment of `U`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +51,8 @@ pub fn check_threshold(threshold: f64) -> Result<()> {
 ///
 /// # Errors
 /// [`Error::Shape`] when `best` and `response` differ in length, [`Error::NonFinite`] for a
-/// non-finite `L`, [`Error::InvalidParameter`] for `Q < -1`.
+/// non-finite `L`, [`Error::InvalidParameter`] for `Q < -1`, [`Error::Allocation`] when
+/// the segments do not fit in memory.
 pub fn segments(best: &[i64], response: &[f64]) -> Result<Vec<Segment>> {
     if best.len() != response.len() {
         return Err(Error::shape(
@@ -85,12 +87,14 @@ pub fn segments(best: &[i64], response: &[f64]) -> Result<Vec<Segment>> {
         }
         if let Ok(index) = usize::try_from(q) {
             let end = t - 1;
-            out.push(Segment {
+            let segment = Segment {
                 start,
                 end,
                 index,
                 weight: (1 + end - start) as f64 * sum,
-            });
+            };
+            // up to one per frame: grown fallibly, as every buffer sized by the input
+            memory::push("segments (up to one per frame)", &mut out, segment)?;
         }
     }
     Ok(out)
@@ -114,10 +118,8 @@ pub fn segment(best: &[i64], response: &[f64], threshold: f64) -> Result<Segment
     check_threshold(threshold)?;
     let segments = segments(best, response)?;
     let max_weight = segments.iter().map(|s| s.weight).fold(0.0, f64::max);
-    let valid = segments
-        .iter()
-        .map(|s| s.weight > threshold * max_weight)
-        .collect();
+    let mut valid = memory::with_capacity("segment validity", &[segments.len()])?;
+    valid.extend(segments.iter().map(|s| s.weight > threshold * max_weight));
     Ok(Segmentation { segments, valid })
 }
 

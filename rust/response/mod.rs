@@ -56,8 +56,8 @@ pub const EPS: f64 = 1e-9;
 pub const TIE: f64 = 1e-11;
 
 /// Window starts per work unit. Fixed, so block boundaries (and results) never depend on the
-/// number of threads.
-pub(crate) const BLOCK: usize = 1024;
+/// number of threads; a part of a long call ([`best_response_part`]) starts on one.
+pub const BLOCK: usize = 1024;
 
 /// What the fallible buffers are called in an allocation error.
 const Q: &str = "Q (one per frame)";

@@ -13,13 +13,15 @@ use super::{check_dims, run, PrimitiveBank, ResponseConfig, BLOCK};
 use crate::encoding::GradientStream;
 use crate::error::{Error, Result};
 
-/// Products of a stream component by a description coefficient in one part (about 0.1 s
-/// of the fast kernel on one core): what [`part_length`] divides by a window start's cost.
+/// Products of a stream component by a description coefficient in one part: what
+/// [`part_length`] divides by a window start's cost. About 25 ms of the fast kernel on one
+/// core (1.2e7 frames/s against the benches' 24 descriptions, 1776 products a start), some
+/// ten times that for the direct kernel: short for Ctrl-C, long beside a part's overhead.
 const PART_PRODUCTS: usize = 1 << 29;
 
 /// A part length for `bank`: the window starts of about 2^29 coefficient products (each
 /// start costs `d sum_i l_i`), in whole blocks, at least one. Any multiple of [`BLOCK`]
-/// gives the same result; this one keeps a part near 0.1 s of work on one core.
+/// gives the same result; this one keeps a part to tens of milliseconds of work.
 #[must_use]
 pub fn part_length(bank: &PrimitiveBank) -> usize {
     let per_start: usize = bank.lengths().iter().sum::<usize>() * bank.n_dims();
