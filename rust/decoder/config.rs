@@ -28,7 +28,7 @@ impl Default for DecoderConfig {
         Self {
             kappa: 0.3,
             segment_cost: 3.0,
-            warp_cost: 0.1,
+            warp_cost: 0.3,
             max_stays: 1,
             max_skip: 1,
             sample_step: 0.02,

@@ -51,6 +51,7 @@ pub use config::DecoderConfig;
 pub use model::{DescriptionModel, Model};
 
 use crate::error::{Error, Result};
+use crate::interrupt::Stop;
 use crate::parallel;
 use viterbi::{forward, traceback, Ended, Piece};
 
@@ -167,12 +168,28 @@ fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> 
 /// # Errors
 /// [`Error::Shape`] for fewer than two frames or `d` not the model's, [`Error::NonFinite`]
 /// for an infinite value, [`Error::InvalidParameter`] for an `extent` not finite and
-/// positive.
+/// positive; [`Error::Allocation`] when a buffer that grows with the stream (the forward
+/// pass's record, a segment's alignment) does not fit in memory.
 pub fn decode(
     trajectory: ArrayView2<'_, f64>,
     model: &Model,
     threads: usize,
     extent: Option<f64>,
+) -> Result<Decoding> {
+    decode_with_stop(trajectory, model, threads, extent, &Stop::new())
+}
+
+/// As [`decode`], checking `stop` every thousand samples or so, so another thread can end
+/// a long call early.
+///
+/// # Errors
+/// As [`decode`]; [`Error::Interrupted`] once `stop` is requested.
+pub fn decode_with_stop(
+    trajectory: ArrayView2<'_, f64>,
+    model: &Model,
+    threads: usize,
+    extent: Option<f64>,
+    stop: &Stop,
 ) -> Result<Decoding> {
     let n = check_shape(trajectory, model)?;
     check_extent(extent)?;
@@ -184,13 +201,14 @@ pub fn decode(
             .take(b - a)
             .flat_map(|row| row.to_vec())
             .collect();
-        decode_run(&path, a, model, (threads, extent))
+        decode_run(&path, a, model, (threads, extent), stop)
     });
     let mut out = Decoding {
         idle: vec![false; n - 1],
         ..Decoding::default()
     };
-    for (run, segments, idle) in pieces {
+    for piece in pieces {
+        let (run, segments, idle) = piece?;
         for (t, flag) in idle.into_iter().enumerate() {
             out.idle[run.first_frame + t] = flag;
         }
@@ -282,14 +300,15 @@ fn decode_run(
     offset: usize,
     model: &Model,
     (threads, extent): (usize, Option<f64>),
-) -> (Run, Vec<DecodedSegment>, Vec<bool>) {
+    stop: &Stop,
+) -> Result<(Run, Vec<DecodedSegment>, Vec<bool>)> {
     let d = model.n_dims;
     let frames = path.len() / d;
     let prepared = prepare::prepare(path, d, model.smoothing, model.floor_sigmas);
     let samples = prepare::sample(&prepared, d, model.sample_step, extent);
     let (g, w) = (&samples.gradients, &samples.weights);
     let everything = vec![true; model.descriptions.len()];
-    let pieces = traceback(&forward(model, g, w, &everything));
+    let pieces = traceback(&forward(model, g, w, &everything, stop)?);
     let spans = piece_frames(&pieces, &samples.frame, frames - 1);
     let mut idle = vec![false; frames - 1];
     let mut wanted = Vec::new();
@@ -305,24 +324,25 @@ fn decode_run(
     let segments = parallel::map(threads, wanted, |(i, piece, first, last)| {
         let read = &g[piece.first * d..(piece.last + 1) * d];
         let weights = &w[piece.first..=piece.last];
-        let alignment = align::align(model, i, read, weights);
+        let alignment = align::align(model, i, read, weights)?;
         let (phases, positions) = per_frame(&alignment, samples, (piece.first, first, last), d);
-        DecodedSegment {
+        Ok(DecodedSegment {
             description: model.descriptions[i].description,
             first: offset + first,
             last: offset + last,
             cost: piece.cost,
-            confidence: align::confidence(model, i, read, weights, piece.cost),
+            confidence: align::confidence(model, i, read, weights, piece.cost, stop)?,
             turns: alignment.turns,
             phases,
             positions,
-        }
+        })
     });
+    let segments = segments.into_iter().collect::<Result<_>>()?;
     let run = Run {
         first_frame: offset,
         last_frame: offset + frames - 1,
         jitter: prepared.jitter,
         floor: prepared.floor,
     };
-    (run, segments, idle)
+    Ok((run, segments, idle))
 }
