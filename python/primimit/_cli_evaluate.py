@@ -19,8 +19,10 @@ from ._cli_input import (
     read_streams,
     truth_on_stream_frames,
 )
+from ._cli_output import strict_json
 from ._fileio import write_atomic
 from ._recording_frames import FrameMap
+from ._segment_table import read_segment_rows
 from .errors import ParameterError
 from .io import guess_format
 from .pipeline import Streams
@@ -34,10 +36,8 @@ LABELLED_FORMATS = ("synth", "kinect", "table")
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     """Score against ``--truth``, the motion's own truth, or the recording's time tags."""
-    from .primitives import _read_table
-
     # everything but the recording first: a video's pose estimation takes seconds
-    rows = list(_read_table(Path(args.truth))) if args.truth else None
+    rows = list(read_segment_rows(Path(args.truth))) if args.truth else None
     kind = args.format or guess_format(args.trajectory)
     if rows is None and kind not in LABELLED_FORMATS:
         raise ParameterError(
@@ -80,7 +80,6 @@ def _against_truth(
     truth: list[object],
     note: str,
 ) -> int:
-    from .cli import _strict_json
     from .experiment import evaluate_motion
     from .reconstruction import reconstruct_segments
 
@@ -127,12 +126,11 @@ def _against_truth(
             }
             for arm, s in result.streams.items()
         }
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     return 0
 
 
 def _against_events(args: argparse.Namespace, streams: Streams, primitives: PrimitiveSet) -> int:
-    from .cli import _strict_json
     from .event_evaluation import evaluate_events
 
     found = classify_streams(streams, primitives, args)
@@ -180,5 +178,5 @@ def _against_events(args: argparse.Namespace, streams: Streams, primitives: Prim
             entry["stream_frame"] = entry.pop("frame")
             entry["frame"], entry["time_s"] = row, tag.time_s
         doc["source"], doc["classifier"] = streams.source, args.classifier
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     return 0

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ._cli_input import basic_step, classify_streams, load_primitives, read_streams
+from ._cli_output import segment_table, strict_json
 from ._cli_progress import Progress
 from ._fileio import write_atomic
 from ._recording_frames import FrameMap
@@ -25,7 +26,6 @@ def cmd_imitate(args: argparse.Namespace) -> int:
     """``primimit imitate``: classify, reconstruct, retarget, drive the torso, write files."""
     from ._imitation_figure import save_figures
     from .actuation import Torso, actuate
-    from .cli import _strict_json, _table
     from .evaluate import rms
     from .export import upper_arm_error, write_bvh, write_joint_csv
     from .reconstruction import reconstruct
@@ -115,10 +115,10 @@ def cmd_imitate(args: argparse.Namespace) -> int:
             upper_arm_error(imitation, elbows, torso=torso) if elbows is not None else None
         ),
     }
-    write_atomic(out / "imitation.json", _strict_json(summary))
+    write_atomic(out / "imitation.json", strict_json(summary))
     save_figures(out, streams, results, paths, args.reconstruction, imitation, via)
     progress.finish()
-    print(_table(results, FrameMap(streams)))
+    print(segment_table(results, FrameMap(streams)))
     rms_cm = ", ".join(f"{arm} {100 * v:.2f} cm" for arm, v in imitation.tracking_rms.items())
     print(f"robot hand tracking RMS: {rms_cm}; wrote {out}/")
     return 0

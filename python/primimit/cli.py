@@ -11,7 +11,6 @@ quietly with status 141, as SIGPIPE would; output files are written before the t
 from __future__ import annotations
 
 import argparse
-import csv
 import io as _io
 import json
 import os
@@ -35,6 +34,7 @@ from ._cli_input import (
     read_streams,
     reconstruction_options,
 )
+from ._cli_output import segment_csv, segment_table, strict_json
 from ._cli_paths import check_paths
 from ._cli_progress import Progress
 from ._fileio import write_atomic
@@ -42,50 +42,13 @@ from ._imitate import cmd_imitate
 from ._recording_frames import FrameMap
 from ._results_json import _finite
 from .actuation import ENGINES
-from .classification import DEFAULT_THRESHOLD, Classification
+from .classification import DEFAULT_THRESHOLD
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .matching import MATCH_MODES, match
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
-
-SEGMENT_COLUMNS = (
-    "arm",
-    "start",
-    "end",
-    "first_frame",
-    "last_frame",
-    "index",
-    "name",
-    "kind",
-    "length",
-    "weight",
-    "valid",
-)
-
-
-def _segment_csv(results: dict[str, Classification]) -> str:
-    buffer = _io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(SEGMENT_COLUMNS)
-    for arm, c in results.items():
-        for s in c.segments:
-            d = s.to_dict()
-            writer.writerow([arm] + [d[k] for k in SEGMENT_COLUMNS[1:]])
-    return buffer.getvalue()
-
-
-def _table(results: dict[str, Classification], frames: FrameMap) -> str:
-    """The valid segments and, in calibrated mode, the idle runs (no weight), by file row."""
-    lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
-    for arm, c in results.items():
-        rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
-        rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
-        for first, last, name, kind, weight in sorted(rows, key=lambda r: r[:2]):
-            span = f"{frames.row(first)}-{frames.row(last)}"
-            lines.append(f"{arm:<6}{span:>12}  {name:<22}{kind:<8}{weight:>12}")
-    return "\n".join([*lines, frames.note()] if frames.note() else lines)
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
@@ -116,11 +79,11 @@ def cmd_classify(args: argparse.Namespace) -> int:
                 }
                 for a in streams.annotations
             ]
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     if args.csv:
-        write_atomic(args.csv, _segment_csv(results))
+        write_atomic(args.csv, segment_csv({arm: c.segments for arm, c in results.items()}))
     # after the files: a reader that stops early (`| head`) must not cost them
-    print(_table(results, FrameMap(streams)))
+    print(segment_table(results, FrameMap(streams)))
     return 0
 
 
@@ -174,7 +137,7 @@ def cmd_match(args: argparse.Namespace) -> int:
                 for arm, m in found.items()
             },
         }
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     print(f"{'arm':<7}{'frames':>12}  {'closest':<22}{'kind':<8}{'distance':>10}  next")
     for arm, m in found.items():
         order = [int(i) for i in np.argsort(m.distances, kind="stable")[:3]]
@@ -186,17 +149,6 @@ def cmd_match(args: argparse.Namespace) -> int:
     return 0
 
 
-def _stream_segments_csv(motion: Any) -> str:
-    buffer = _io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(SEGMENT_COLUMNS)
-    for arm, stream in motion.streams.items():
-        for s in stream.valid:
-            d = s.to_dict()
-            writer.writerow([arm] + [d[k] for k in SEGMENT_COLUMNS[1:]])
-    return buffer.getvalue()
-
-
 def _signals_json(motion: Any) -> str:
     doc = {}
     for arm, stream in motion.streams.items():
@@ -206,11 +158,6 @@ def _signals_json(motion: Any) -> str:
                 "best_response": stream.trace.best_response.tolist(),
             }
     return json.dumps(_finite(doc), allow_nan=False)
-
-
-def _strict_json(doc: Any) -> str:
-    """JSON that strict readers (jq, browsers) accept: a NaN, "not measured", is null."""
-    return json.dumps(_finite(doc), indent=1, allow_nan=False)
 
 
 def _print_results(results: Any) -> None:
@@ -251,7 +198,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for motion in results.motions:
         folder = out / motion.name
         folder.mkdir(exist_ok=True)
-        write_atomic(folder / "segments.csv", _stream_segments_csv(motion))
+        valid = {arm: stream.valid for arm, stream in motion.streams.items()}
+        write_atomic(folder / "segments.csv", segment_csv(valid))
         write_atomic(folder / "signals.json", _signals_json(motion))
         # the input itself, so a user can edit it and feed it back to `primimit classify`
         performed = paper_motion(motion.name, args.seed)

@@ -27,7 +27,6 @@ writing live in :mod:`primimit._primitive_files`.
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -41,6 +40,8 @@ import numpy as np
 
 from . import _limits
 from ._fileio import write_atomic
+from ._segment_table import SegmentRow
+from ._segment_table import read_segment_rows as _read_table
 from ._typing import ArrayLike, FloatArray
 from ._validate import (
     as_float_array,
@@ -50,8 +51,7 @@ from ._validate import (
     shown,
 )
 from .encoding import encode
-from .errors import ParameterError, ShapeError, TrackingFormatError
-from .io._common import read_text
+from .errors import ParameterError, ShapeError
 
 __all__ = ["ARMS", "FORMAT", "FORMAT_VERSION", "Primitive", "PrimitiveSet", "SegmentRow"]
 
@@ -60,25 +60,9 @@ FORMAT_VERSION = 1
 ARMS = ("left", "right", "any")
 """Arms a description can belong to; ``"any"`` competes for both end-points."""
 
-_TABLE_COLUMNS = ("arm", "start_frame", "end_frame", "name", "kind")
 _DEFAULT_RESOURCE = "default_primitives.json"
 
 Scalar = str | int | float | bool | None
-
-
-@dataclass(frozen=True, slots=True)
-class SegmentRow:
-    """One labelled interval of a training recording (a row of a segment table).
-
-    ``start_frame`` and ``end_frame`` are inclusive position frames; the description has
-    ``end_frame - start_frame`` gradients.
-    """
-
-    arm: str
-    start_frame: int
-    end_frame: int
-    name: str
-    kind: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -572,64 +556,3 @@ def _streams_by_arm(trajectory: ArrayLike | Mapping[str, ArrayLike]) -> dict[str
             for arm, values in trajectory.items()
         }
     return {"any": as_trajectory(trajectory, allow_nan=True)}
-
-
-def _read_table(table: str | os.PathLike[str] | Iterable[Any]) -> Iterator[SegmentRow]:
-    if isinstance(table, str | os.PathLike):
-        yield from _read_table_csv(Path(table))
-        return
-    for number, row in enumerate(table, start=1):
-        if isinstance(row, SegmentRow):
-            yield row
-            continue
-        if isinstance(row, tuple | list) and len(row) == len(_TABLE_COLUMNS):
-            row = dict(zip(_TABLE_COLUMNS, row, strict=True))
-        get = row.get if isinstance(row, Mapping) else lambda key, r=row: getattr(r, key, None)
-        values = {key: get(key) for key in _TABLE_COLUMNS}
-        missing = [k for k, v in values.items() if v is None]
-        if missing:
-            raise ParameterError(f"table row {number}: missing {', '.join(missing)}")
-        yield _row(values, f"table row {number}")
-
-
-def _read_table_csv(path: Path) -> Iterator[SegmentRow]:
-    text = read_text(path)
-    reader = csv.DictReader(text.splitlines())
-    header = tuple(reader.fieldnames or ())
-    if not set(_TABLE_COLUMNS) <= set(header):
-        raise TrackingFormatError(
-            f"expected header with columns {','.join(_TABLE_COLUMNS)},"
-            f" got {','.join(header) or 'nothing'} at line 1: {path}"
-        )
-    for row in reader:
-        try:
-            yield _row(row, "segment row")
-        except ParameterError as exc:
-            raise TrackingFormatError(f"{exc} at line {reader.line_num}: {path}") from None
-
-
-def _row(values: Mapping[str, Any], where: str) -> SegmentRow:
-    try:
-        start = _as_int(values["start_frame"])
-        end = _as_int(values["end_frame"])
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"{where}: start_frame, end_frame: expected integers, got"
-            f" {values['start_frame']!r}, {values['end_frame']!r}"
-        ) from None
-    # a short CSV row has None (not "") in its missing cells: not the label "None"
-    arm, name, kind = (str(values[k] or "").strip() for k in ("arm", "name", "kind"))
-    if not name or not kind or not arm:
-        raise ParameterError(f"{where}: arm, name, kind: expected non-empty strings")
-    return SegmentRow(arm, start, end, name, kind)
-
-
-def _as_int(value: Any) -> int:
-    if isinstance(value, bool):
-        raise TypeError("bool")
-    number = float(value) if isinstance(value, str) else value
-    if isinstance(number, float):
-        if not math.isfinite(number) or number != int(number):
-            raise ValueError(value)
-        return int(number)
-    return int(number)
