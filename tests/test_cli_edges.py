@@ -1,11 +1,13 @@
-"""The command's smaller edges: ``--version``, ``--debug`` on either side of the command."""
+"""The command's smaller edges: ``--version``, ``--debug`` on either side, rates not defined."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import primimit
 from command import run_primimit
+from primimit.experiment import paper_motion
 
 
 def test_version_prints_the_package_version(tmp_path: Path) -> None:
@@ -22,3 +24,21 @@ def test_debug_works_after_the_command_too(tmp_path: Path) -> None:
     run = run_primimit(tmp_path, "classify", "missing.csv")
     assert run.returncode == 1 and "Traceback" not in run.stderr
     assert run.stderr.count("\n") == 1
+
+
+def test_a_rate_with_nothing_to_count_prints_n_a_and_json_null(tmp_path: Path) -> None:
+    # The demo's throwing motion has no truth segment on the left arm: TP = FN = 0, so its
+    # recall is not defined. The table printed it as "nan"; the JSON keeps null.
+    motion = paper_motion("throwing", 0)
+    motion.save(tmp_path / "motion.npz")
+    motion.write_segment_table(tmp_path / "truth.csv")
+    run = run_primimit(
+        tmp_path, "evaluate", "motion.npz", "--truth", "truth.csv", "--json", "scores.json"
+    )
+    assert run.returncode == 0, run.stderr
+    header, left = run.stdout.splitlines()[:2]
+    assert "RMS Eq.7 px" in header and "filled frames" in header
+    arm, tp, _, fn, _, recall = left.split()[:6]
+    assert (arm, tp, fn, recall) == ("left", "0", "0", "n/a")
+    assert "nan" not in run.stdout
+    assert json.loads((tmp_path / "scores.json").read_text())["left"]["validity"]["recall"] is None

@@ -19,7 +19,7 @@ from ._cli_input import (
     read_streams,
     truth_on_stream_frames,
 )
-from ._cli_output import strict_json
+from ._cli_output import cell, strict_json
 from ._fileio import write_atomic
 from ._recording_frames import FrameMap
 from ._segment_table import read_segment_rows
@@ -94,16 +94,19 @@ def _against_truth(
         fps=streams.fps,
         mode=args.classifier,
     )
+    rms_head = f"RMS Eq.7 {streams.units}"
+    width = len(rms_head) + 2
     print(
         f"{'arm':<7}{'TP':>5}{'FP':>5}{'FN':>5}{'precision':>11}{'recall':>8}{'F1':>7}"
-        f"{'RMS Eq.7':>10}{'filled':>8}"
+        f"{rms_head:>{width}}{'filled frames':>15}"
     )
     for arm, s in result.streams.items():
         v = s.validity
+        rms = s.reconstruction_rms.get("scaled", float("nan"))
         print(
             f"{arm:<7}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
-            f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{s.reconstruction_rms.get('scaled', float('nan')):>10.2f}{s.n_filled:>8}"
+            f"{cell(v.precision, '.2f'):>11}{cell(v.recall, '.2f'):>8}"
+            f"{cell(v.f1, '.2f'):>7}{cell(rms, '.2f'):>{width}}{s.n_filled:>15}"
         )
     if note:
         print(note)
@@ -156,12 +159,13 @@ def _against_events(args: argparse.Namespace, streams: Streams, primitives: Prim
         zip(result.instances, rows, tags, strict=True), 1
     ):
         cells = "".join(
-            f"{instance.kinds[arm]:>12}{instance.boundary_frames[arm] / streams.fps:>16.2f}"
+            f"{instance.kinds[arm]:>12}"
+            f"{cell(instance.boundary_frames[arm] / streams.fps, '.2f'):>16}"
             for arm in arms
         )
         print(f"{number:>8}{row:>8}{tag.time_s:>11.3f}{cells}")
     if args.expect is not None:
-        shares = ", ".join(f"{arm} {v:.2f}" for arm, v in result.share_covered.items())
+        shares = ", ".join(f"{arm} {cell(v, '.2f')}" for arm, v in result.share_covered.items())
         runs = ", ".join(f"{arm} {result.repetitions[arm]}" for arm in arms)
         print(f"share of instances inside a valid {args.expect} segment: {shares}")
         print(

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,7 +18,14 @@ from ._recording_frames import FrameMap
 from ._results_json import _finite
 from .classification import Classification, Segment
 
-__all__ = ["SEGMENT_COLUMNS", "segment_csv", "segment_table", "strict_json"]
+__all__ = [
+    "NOT_DEFINED",
+    "SEGMENT_COLUMNS",
+    "cell",
+    "segment_csv",
+    "segment_table",
+    "strict_json",
+]
 
 SEGMENT_COLUMNS = (
     "arm",
@@ -33,6 +41,22 @@ SEGMENT_COLUMNS = (
     "valid",
 )
 """The columns of ``classify --csv`` and the demo's ``segments.csv``."""
+
+
+NOT_DEFINED = "n/a"
+"""How a table shows a value that is not defined: a rate with nothing to count (recall with
+no truth segment), a measure of nothing (no robot). The JSON says null."""
+
+
+def cell(value: float, spec: str) -> str:
+    """``value`` formatted by ``spec`` (``".2f"``), or `NOT_DEFINED` if it is NaN or infinite.
+
+    Examples
+    --------
+    >>> cell(0.5, ".2f"), cell(float("nan"), ".2f")
+    ('0.50', 'n/a')
+    """
+    return format(value, spec) if math.isfinite(value) else NOT_DEFINED
 
 
 def strict_json(doc: Any) -> str:

@@ -34,7 +34,7 @@ from ._cli_input import (
     read_streams,
     reconstruction_options,
 )
-from ._cli_output import segment_csv, segment_table, strict_json
+from ._cli_output import cell, segment_csv, segment_table, strict_json
 from ._cli_paths import check_paths
 from ._cli_progress import Progress
 from ._fileio import write_atomic
@@ -173,11 +173,13 @@ def _print_results(results: Any) -> None:
         scaled = [s.reconstruction_rms.get("scaled", float("nan")) for s in m.streams.values()]
         # Both arms, as the report's table: the worse arm alone read as the motion's RMS.
         rms = {} if m.robot is None else m.robot.tracking_rms
-        robot = "/".join(f"{100 * rms.get(arm, float('nan')):.2f}" for arm in ("left", "right"))
+        robot = "/".join(
+            cell(100 * rms.get(arm, float("nan")), ".2f") for arm in ("left", "right")
+        )
         print(
             f"{m.name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
-            f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{sum(scaled) / len(scaled):>13.1f}{robot:>18}"
+            f"{cell(v.precision, '.2f'):>11}{cell(v.recall, '.2f'):>8}"
+            f"{cell(v.f1, '.2f'):>7}{cell(sum(scaled) / len(scaled), '.1f'):>13}{robot:>18}"
         )
 
 
