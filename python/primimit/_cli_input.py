@@ -16,6 +16,7 @@ from dataclasses import replace
 import numpy as np
 
 from ._cli_progress import Progress
+from ._recording_frames import FrameMap
 from .classification import MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .io import guess_format
@@ -30,6 +31,7 @@ __all__ = [
     "basic_step",
     "classifier_option",
     "classify_streams",
+    "gap_note",
     "in_command_terms",
     "input_options",
     "load_primitives",
@@ -256,9 +258,47 @@ def basic_step(streams: Streams) -> float | str:
     return 1.0 if streams.units == "px" else "median"
 
 
+def _untracked_runs(stream: np.ndarray) -> list[tuple[int, int]]:
+    """The runs of frames ``(first, last)`` (inclusive) where ``stream`` is not finite."""
+    bad = np.concatenate([[False], ~np.isfinite(stream).all(axis=1), [False]])
+    edges = np.flatnonzero(np.diff(bad.astype(np.int8)))
+    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def gap_note(streams: Streams, *, shown: int = 3) -> str:
+    """One line naming the tracker gaps left in the streams (file rows), or "" if none.
+
+    The cleaning bridges short gaps only (`primimit.clean`'s ``max_gap_s``); a longer one
+    stays NaN and the classification runs on each side of it on its own (``nan="split"``),
+    which the user should hear of rather than find in the table. At most ``shown`` gaps per
+    arm are named, the rest counted.
+    """
+    frames = FrameMap(streams)
+    parts = []
+    for arm, stream in streams.endpoints.items():
+        runs = _untracked_runs(stream)
+        if not runs:
+            continue
+        named = [
+            f"rows {frames.row(a)}..{frames.row(b)} ({b - a + 1} frames)" for a, b in runs[:shown]
+        ]
+        more = f" and {len(runs) - shown} more" if len(runs) > shown else ""
+        parts.append(f"{arm} hand {', '.join(named)}{more}")
+    if not parts:
+        return ""
+    return (
+        "note: tracker gaps longer than the cleaning bridges, left unclassified (each side "
+        f"classified on its own): {'; '.join(parts)}: {streams.source}"
+    )
+
+
 def classify_streams(
     streams: Streams, primitives: PrimitiveSet, args: argparse.Namespace
 ) -> dict[str, Classification]:
+    """Classify both hands; a stream with long tracker gaps is split there, and said so."""
+    note = gap_note(streams)
+    if note:
+        Progress.print_line(f"primimit {args.command}: {note}")
     return classify_body(
         streams.endpoints,
         primitives,
