@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ._json_fields import Field, Malformed, read
+from ._repr import kind_counts, summary
 from ._results_json import (
     _key,
     _row_dict,
@@ -115,6 +116,16 @@ class StreamTrace:
     reconstructions: dict[str, FloatArray] = field(default_factory=dict)
     segment_paths: dict[str, tuple[SegmentPath, ...]] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        """A summary: the arrays' shapes, the reconstructions and paths kept."""
+        return summary(
+            "StreamTrace",
+            trajectory=self.trajectory,
+            responses=self.responses,
+            reconstructions=self.reconstructions,
+            segment_paths={mode: len(paths) for mode, paths in self.segment_paths.items()},
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """Plain lists, for JSON."""
         return {
@@ -189,6 +200,20 @@ class StreamResult:
     segment_rms: dict[str, float]
     distortion_rms: dict[float, float]
     trace: StreamTrace | None = None
+
+    def __repr__(self) -> str:
+        """A summary: arm, frames, segments, valid ones per kind, validity; no arrays."""
+        v = self.validity
+        return summary(
+            "StreamResult",
+            arm=self.arm,
+            n_frames=self.n_frames,
+            n_segments=self.n_segments,
+            valid_kinds=kind_counts(s.kind for s in self.valid),
+            tp_fp_fn=(v.true_positives, v.false_positives, v.false_negatives),
+            reconstruction_rms=self.reconstruction_rms,
+            trace="kept" if self.trace is not None else None,
+        )
 
     def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
         """Plain data for JSON (distortion levels become string keys)."""
@@ -266,6 +291,16 @@ class RobotResult:
     unreachable_frames: dict[str, int] = field(default_factory=dict)
     joint_positions: FloatArray | None = None
     max_saturation_m: dict[str, float] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        """A summary: the source, the tracking error, the frames out of reach; no arrays."""
+        return summary(
+            "RobotResult",
+            source=self.source,
+            n_frames=next((len(v) for v in self.hand_positions.values()), 0),
+            tracking_rms_m=self.tracking_rms,
+            unreachable_frames=self.unreachable_frames or None,
+        )
 
     def to_dict(self, *, traces: bool = True) -> dict[str, Any]:
         """Plain data for JSON (the paths only with ``traces``)."""
@@ -345,6 +380,19 @@ class MotionResult:
     truth: tuple[SegmentRow, ...]
     streams: dict[str, StreamResult]
     robot: RobotResult | None = None
+
+    def __repr__(self) -> str:
+        """A summary: name, frames, rate, truth per kind, validity, robot; no arrays."""
+        v = self.validity
+        return summary(
+            "MotionResult",
+            name=self.name,
+            n_frames=self.n_frames,
+            fps=self.fps,
+            truth_kinds=kind_counts(t.kind for t in self.truth),
+            tp_fp_fn=(v.true_positives, v.false_positives, v.false_negatives),
+            robot_rms_m=None if self.robot is None else self.robot.tracking_rms,
+        )
 
     @property
     def validity(self) -> Validity:

@@ -37,6 +37,7 @@ from ._motion_results import (
     pool,
 )
 from ._primitive_files import check_gradients
+from ._repr import summary
 from ._results_json import _finite
 from ._sweep_results import SWEEP_METRICS, NoiseSweep, SweepLevel
 from .errors import PrimitiveSetError, TrackingFormatError
@@ -97,6 +98,18 @@ class ExperimentResults:
     sweep: NoiseSweep
     notes: dict[str, str]
     elapsed_s: float
+
+    def __repr__(self) -> str:
+        """A summary: mode, seed, the motions and their pooled validity; no arrays."""
+        return summary(
+            "ExperimentResults",
+            mode=self.parameters.get("mode", "paper"),
+            seed=self.parameters.get("seed"),
+            motions=", ".join(m.name for m in self.motions),
+            primitives=self.primitives,
+            sweep_levels=len(self.sweep.levels),
+            elapsed_s=self.elapsed_s,
+        )
 
     @property
     def motions(self) -> tuple[MotionResult, ...]:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ._json_fields import Field, Malformed, read
+from ._repr import summary
 from ._results_json import _row_dict, segment, segment_row
 from ._typing import FloatArray
 from .classification import Segment
@@ -59,6 +60,17 @@ class SweepLevel:
     seeds: tuple[int, ...]
     metrics: dict[str, tuple[float, ...]]
     valid: dict[str, tuple[Segment, ...]]
+
+    def __repr__(self) -> str:
+        """A summary: the level, the seeds, the metrics and F1's mean; no segments."""
+        f1 = self.metrics.get("f1")
+        return summary(
+            "SweepLevel",
+            level=self.level,
+            n_seeds=len(self.seeds),
+            n_metrics=len(self.metrics),
+            mean_f1=float(np.mean(f1)) if f1 else None,
+        )
 
     def values(self, metric: str) -> FloatArray:
         """The metric's values, one per seed."""
@@ -150,6 +162,18 @@ class NoiseSweep:
     n_frames: int
     truth: tuple[SegmentRow, ...]
     levels: tuple[SweepLevel, ...]
+
+    def __repr__(self) -> str:
+        """A summary: motion, levels, seeds and metrics; no segments."""
+        return summary(
+            "NoiseSweep",
+            motion=self.motion,
+            kind=self.kind,
+            n_frames=self.n_frames,
+            levels=tuple(level.level for level in self.levels),
+            n_seeds=len(self.levels[0].seeds) if self.levels else 0,
+            metrics=", ".join(self.metric_names),
+        )
 
     @property
     def metric_names(self) -> tuple[str, ...]:

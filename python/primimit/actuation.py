@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _limits
+from ._repr import summary
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_float_array, check_choice, check_nonnegative, check_positive
 from .errors import ParameterError, PrimimitWarning, ShapeError
@@ -163,6 +164,20 @@ class Imitation:
     fps: float
     dt_s: float
     started_from: str
+
+    def __repr__(self) -> str:
+        """A summary: frames, rate, start state, tracking error; no arrays."""
+        return summary(
+            "Imitation",
+            n_frames=int(self.times.shape[0]),
+            fps=self.fps,
+            duration_s=float(self.times[-1]) if self.times.size else 0.0,
+            started_from=self.started_from,
+            tracking_rms_m=self.tracking_rms,
+            unreachable_frames=self.unreachable_frames,
+            clipped_steps=self.clipped_steps,
+            n_steps=self.n_steps,
+        )
 
 
 class Torso:

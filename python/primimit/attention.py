@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._repr import summary
 from ._typing import FloatArray
 from ._validate import check_choice
 from .errors import ParameterError
@@ -157,6 +158,19 @@ class Attention:
     annotations: tuple[Annotation, ...] = field(default=())
     endpoint_joints: dict[str, str] = field(default_factory=dict)
     elbows: dict[str, FloatArray] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        """A summary: source, frames, rate, units, frame, end-point joints; no arrays."""
+        return summary(
+            "Attention",
+            source=self.source,
+            n_frames=self.n_frames,
+            fps=self.fps,
+            units=self.units,
+            frame=self.frame,
+            endpoints=self.endpoints,
+            endpoint_joints=self.endpoint_joints,
+        )
 
     @property
     def n_frames(self) -> int:

@@ -128,6 +128,12 @@ class Responses:
     best_response: FloatArray
     responses: FloatArray | None
 
+    def __repr__(self) -> str:
+        """A summary: the arrays' shapes only."""
+        from ._repr import summary
+
+        return summary("Responses", best=self.best, responses=self.responses)
+
 
 @dataclass(frozen=True, eq=False)
 class Classification:
@@ -209,6 +215,35 @@ class Classification:
                 turns,
                 strict=True,
             )
+        )
+
+    def __repr__(self) -> str:
+        """A summary: mode, arm, frames, segments and the valid ones per kind; no arrays."""
+        from ._repr import kind_counts, summary
+
+        mode = (
+            "decoder"
+            if self.decoding is not None
+            else "paper"
+            if self.idle is None
+            else "calibrated"
+        )
+        idle = (
+            None
+            if self.idle is None
+            else f"{float(np.mean(self.idle)) if self.idle.size else 0.0:.0%}"
+        )
+        return summary(
+            "Classification",
+            mode=mode,
+            arm=self.arm,
+            n_frames=self.n_frames,
+            n_segments=len(self.table["start"]),
+            n_valid=len(self.valid),
+            valid_kinds=kind_counts(s.kind for s in self.valid),
+            idle_share=idle,
+            threshold=self.threshold,
+            responses=self.responses,
         )
 
     @functools.cached_property

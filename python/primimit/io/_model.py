@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._repr import summary
 from .._typing import FloatArray
 from ..errors import ParameterError, ShapeError
 
@@ -160,6 +161,21 @@ class Tracking:
                 )
             object.__setattr__(self, "confidence", confidence)
         object.__setattr__(self, "annotations", tuple(self.annotations))
+
+    def __repr__(self) -> str:
+        """A summary: source, format, frames, joints, rate, untracked frames; no arrays."""
+        return summary(
+            "Tracking",
+            source=self.source,
+            format=self.format,
+            n_frames=self.n_frames,
+            n_joints=self.n_joints,
+            n_dims=self.n_dims,
+            fps=self.fps,
+            units=self.units,
+            untracked_frames=int(np.count_nonzero(~self.tracked)),
+            n_annotations=len(self.annotations),
+        )
 
     @property
     def n_frames(self) -> int:

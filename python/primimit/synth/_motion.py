@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._fileio import write_atomic
+from .._repr import kind_counts, summary
 from .._typing import FloatArray, IntArray
 from ..errors import ParameterError, ShapeError
 from ._figure import ARMS
@@ -103,6 +104,18 @@ class Motion:
         object.__setattr__(self, "truth", truth)
         object.__setattr__(self, "image_size", (int(self.image_size[0]), int(self.image_size[1])))
         object.__setattr__(self, "meta", dict(self.meta))
+
+    def __repr__(self) -> str:
+        """A summary: name, frames, rate, joints, truth segments per kind; no arrays."""
+        return summary(
+            "Motion",
+            name=self.name,
+            n_frames=self.n_frames,
+            fps=self.fps,
+            n_joints=len(self.joint_names),
+            image_size=self.image_size,
+            truth_kinds=kind_counts(t.kind for t in self.truth),
+        )
 
     @property
     def n_frames(self) -> int:
