@@ -61,8 +61,25 @@ def test_responses_heat_map_from_a_classification_and_from_results(
     assert labels[1] == f"left_down ({ps.names.index('left_down')})"
     with pytest.raises(ParameterError, match="keep_responses"):
         plot.responses(primimit.classify(motion.endpoints["left"], ps))
+    with pytest.raises(ParameterError, match="scale"):
+        plot.responses(c, scale="linear")
     with pytest.raises(ParameterError, match="primitives"):
         plot.responses(results.training.streams["left"])
+
+
+def test_responses_heat_map_shows_structure_per_row() -> None:
+    # One log scale for every row was nearly one colour: the training motion's exact
+    # matches (about 1e10) took the top of it, everything else sat at the bottom.
+    motion = synth.default_training_motion()
+    c = primimit.classify(
+        motion.endpoints["left"], PrimitiveSet.default(), arm="left", keep_responses=True
+    )
+    spread = {}
+    for scale in ("row", "log"):
+        image = plot.responses(c, scale=scale).images[0]
+        colours = np.ma.compressed(image.norm(image.get_array()))
+        spread[scale] = float(np.percentile(colours, 90) - np.percentile(colours, 10))
+    assert spread["log"] < 0.1 < 0.3 < spread["row"]
 
 
 def test_best_response_line_and_one_span_per_valid_segment(results: ExperimentResults) -> None:

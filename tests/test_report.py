@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import base64
 import io
+import re
 import shutil
 import subprocess
 from collections.abc import Mapping
@@ -90,7 +91,19 @@ def test_every_image_resolves_and_nothing_needs_the_network(
     assert (page.parent / "results.json").is_file()
 
 
-def test_reconstruction_legends_carry_the_tables_rms(
+def test_the_torso_animation_is_wide_enough_to_read(
+    demo: tuple[ExperimentResults, Path],
+) -> None:
+    # It was 288 px wide: the arms' joints could not be seen to move.
+    image = pytest.importorskip("PIL.Image")
+    gifs = [src for src in _parse(demo[1]).images if src.startswith("data:image/gif")]
+    assert len(gifs) == 1
+    data = base64.b64decode(gifs[0].partition(",")[2])
+    with image.open(io.BytesIO(data)) as picture:
+        assert picture.size[0] >= 600
+
+
+def test_reconstruction_titles_carry_the_tables_rms(
     demo: tuple[ExperimentResults, Path],
 ) -> None:
     # Fig. 8 and 12 showed paths without the numbers the tables give for them.
@@ -99,11 +112,11 @@ def test_reconstruction_legends_carry_the_tables_rms(
     results, _ = demo
     shown = {s.key: s for s in _figures(results)}
     fig = shown["recon-training"].figure
-    legend = fig.axes[0].get_legend()
-    assert legend is not None
     rms = results.training.streams["left"].reconstruction_rms
-    texts = [t.get_text() for t in legend.get_texts()]
-    assert texts == ["input"] + [f"{mode} (RMS {rms[mode]:.1f} px)" for mode in results.modes]
+    titles = [ax.get_title() for ax in fig.axes[: 1 + len(results.modes)]]
+    assert titles == ["left: input"] + [
+        f"left: {mode} (RMS {rms[mode]:.1f} px)" for mode in results.modes
+    ]
 
 
 def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Path]) -> None:
@@ -114,8 +127,9 @@ def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Pa
     results, _ = demo
     (throwing,) = [m for m in results.tests if m.name == "throwing"]
     fig = {s.key: s for s in _figures(results)}["recon-throwing"].figure
-    assert len(fig.axes) == 4  # per arm: the paths above, the segments below
-    for ax, arm in zip(fig.axes[2:], ("left", "right"), strict=True):
+    per_arm = 2 + len(results.modes)  # the input, each reconstruction, the segments
+    assert len(fig.axes) == 2 * per_arm
+    for ax, arm in zip(fig.axes[per_arm - 1 :: per_arm], ("left", "right"), strict=True):
         stream = throwing.streams[arm]
         truth = [t for t in throwing.truth if t.arm == arm and t.kind in ("line", "circle", "arc")]
         assert len(ax.lines) == len(stream.valid)
@@ -127,27 +141,47 @@ def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Pa
         )
 
 
-def test_both_arms_paths_share_one_scale(demo: tuple[ExperimentResults, Path]) -> None:
+def test_reconstructions_beside_the_input_at_one_scale(
+    demo: tuple[ExperimentResults, Path],
+) -> None:
     # Autoscaled, throwing's still left hand (3 px RMS) filled its panel as the throwing
-    # right hand did, and its tracker jitter read as motion.
+    # right hand did. And the scaled reconstruction of its right hand, drawn over the input
+    # in one panel, was a tangle in which neither could be read: each path is now in a
+    # panel of its own beside the input, every panel at one span, an arm's in one place.
     from primimit._report_figures import _figures
 
     results, _ = demo
-    fig = {s.key: s for s in _figures(results)}["recon-throwing"].figure
+    shown = {s.key: s for s in _figures(results)}["recon-throwing"]
+    fig = shown.figure
     fig.canvas.draw()
-    left, right = fig.axes[:2]
-    spans = [(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim())) for ax in (left, right)]
-    assert spans[0] == pytest.approx(spans[1])
-    assert left.yaxis_inverted() and right.yaxis_inverted()
+    per_arm = 2 + len(results.modes)
+    rows = [fig.axes[k * per_arm : (k + 1) * per_arm - 1] for k in range(2)]
+    spans = {(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim())) for row in rows for ax in row}
+    assert len({(round(x, 6), round(y, 6)) for x, y in spans}) == 1
+    for row in rows:
+        assert len({ax.get_xlim() for ax in row}) == 1 and len({ax.get_ylim() for ax in row}) == 1
+        assert all(ax.yaxis_inverted() for ax in row)
+        assert [len(ax.lines) for ax in row] == [1] + [2] * len(results.modes)
     (throwing,) = [m for m in results.tests if m.name == "throwing"]
     trace = throwing.streams["right"].trace
     assert trace is not None
-    assert spans[1][0] >= np.nanmax(np.ptp(trace.trajectory, axis=0))  # the wider arm fits
-    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
-    for ax in (left, right):
-        legend = ax.get_legend()
-        assert legend is not None
-        assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
+    assert next(iter(spans))[0] >= np.nanmax(np.ptp(trace.trajectory, axis=0))  # it fits
+    assert "What to see" in shown.caption and "tangles where they are false" in shown.caption
+    v = throwing.streams["right"].validity
+    assert f"right TP {v.true_positives}, FP {v.false_positives}" in shown.caption
+
+
+def test_figures_run_in_the_papers_order(demo: tuple[ExperimentResults, Path]) -> None:
+    # They ran 6, 6, 7, 11, 11, 8, 10, 12, 9.
+    from primimit._report_figures import _figures
+
+    numbers = [
+        int(found.group(1))
+        for s in _figures(demo[0])
+        if (found := re.match(r"Fig\. (\d+)", s.title)) is not None
+    ]
+    assert numbers == sorted(numbers)
+    assert sorted(set(numbers)) == list(range(6, 13))
 
 
 def test_captions_say_what_to_read(demo: tuple[ExperimentResults, Path]) -> None:
@@ -218,6 +252,29 @@ def test_report_without_traces_or_reconstruction(tmp_path: Path) -> None:
         write_report({"not": "results"}, tmp_path)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="dpi"):
         write_report(results, tmp_path, dpi=5)
+
+
+def test_a_check_says_what_the_paper_says_of_it(demo: tuple[ExperimentResults, Path]) -> None:
+    # The page opened on a red "not met" with no word on whether the paper expects it.
+    results, page = demo
+    checks = expectations(results)
+    assert all(c.paper for c in checks)
+    (rms,) = [c for c in checks if c.claim.startswith("reconstruction RMS")]
+    assert rms.stated is False and "states no result" in rms.paper
+    assert all(c.stated for c in checks if c is not rms)
+    text = page.read_text(encoding="utf-8")
+    if rms.met is False:
+        assert "not met (the paper states no result here)" in text
+    assert "As expected, the training motion returns all true positives" in text
+    assert "with what the paper itself says under it" in text
+
+
+def test_table_headers_carry_units(demo: tuple[ExperimentResults, Path]) -> None:
+    text = demo[1].read_text(encoding="utf-8")
+    headers = re.findall(r"<th>([^<]*)</th>", text)
+    rms = [h for h in headers if "RMS" in h]
+    assert rms and all(h.endswith(("(px)", "(cm)")) for h in rms), rms
+    assert "<th>filled (frames)</th>" in text
 
 
 def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path]) -> None:

@@ -40,7 +40,9 @@ from pathlib import Path
 import numpy as np
 
 from ._fileio import write_atomic
-from ._report_figures import _animated_motion, _figures, _png, _Shown, _torso_animation
+from ._report_canvas import Shown, png
+from ._report_figures import _animated_motion, _figures, _torso_animation
+from ._report_tables import fmt, markdown, motion_rows, stream_rows, sweep_rows
 from ._results import ExperimentResults, MotionResult
 from .errors import ParameterError
 
@@ -56,16 +58,24 @@ class Check:
     Attributes
     ----------
     claim : str
-        What the paper expects.
+        What is checked: a result of the paper's Section 6, as this project reads it.
     met : bool or None
         Whether the numbers meet it; None when it could not be measured.
     detail : str
         The numbers behind the verdict.
+    paper : str
+        What the paper itself says of it, quoted where it can be: whether a "not met" is
+        a departure from a result the paper reports or a reading it does not state.
+    stated : bool
+        Whether the paper states the claim as its result (False: the comparison is the
+        paper's, the expectation is this project's reading of it).
     """
 
     claim: str
     met: bool | None
     detail: str
+    paper: str = ""
+    stated: bool = True
 
 
 def expectations(results: ExperimentResults) -> list[Check]:
@@ -100,6 +110,8 @@ def expectations(results: ExperimentResults) -> list[Check]:
                 f"reconstruction RMS below the d={largest:g} distortion's",
                 n_met == len(below),
                 f"{n_met} of {len(below)} motions (best mode vs distortion): {detail}",
+                _PAPER_ON_RMS,
+                stated=False,
             )
         )
     else:
@@ -108,6 +120,8 @@ def expectations(results: ExperimentResults) -> list[Check]:
                 f"reconstruction RMS below the d={largest:g} distortion's",
                 None,
                 results.notes.get("reconstruction", "reconstruction did not run"),
+                _PAPER_ON_RMS,
+                stated=False,
             )
         )
     sweep = results.sweep
@@ -124,7 +138,7 @@ def expectations(results: ExperimentResults) -> list[Check]:
         )
         if rises:
             detail += "; rises at " + ", ".join(f"{a:g}->{b:g}" for a, b in rises)
-        checks.append(Check(f"{metric} falls as noise rises", not rises, detail))
+        checks.append(Check(f"{metric} falls as noise rises", not rises, detail, _PAPER_ON_NOISE))
     v = results.training.validity
     checks.append(
         Check(
@@ -132,86 +146,28 @@ def expectations(results: ExperimentResults) -> list[Check]:
             v.false_positives == 0 and v.false_negatives == 0,
             f"TP {v.true_positives}, FP {v.false_positives}, FN {v.false_negatives}"
             f" of {v.n_truth} truth segments",
+            _PAPER_ON_TRAINING,
         )
     )
     return checks
 
 
-# -- tables ---------------------------------------------------------------------------------
-
-
-def _fmt(value: float, digits: int = 2) -> str:
-    return "n/a" if not np.isfinite(value) else f"{value:.{digits}f}"
-
-
-def _motion_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
-    levels = [float(d) for d in results.parameters.get("distortion_levels", [])]
-    header = ["motion", "frames", "valid L/R", "TP", "FP", "FN", "precision", "recall", "F1"]
-    header += [f"RMS {m}" for m in results.modes] + [f"RMS d={d:g}" for d in levels]
-    header += [f"seg. RMS {m}" for m in results.modes]
-    rows = []
-    for m in results.motions:
-        v = m.validity
-        valid = "/".join(str(len(m.streams[a].valid)) for a in sorted(m.streams))
-        row = [m.name, str(m.n_frames), valid, str(v.true_positives), str(v.false_positives)]
-        row += [str(v.false_negatives), _fmt(v.precision), _fmt(v.recall), _fmt(v.f1)]
-        row += [_fmt(m.mean("reconstruction_rms", mode), 1) for mode in results.modes]
-        row += [_fmt(m.mean("distortion_rms", d), 1) for d in levels]
-        row += [_fmt(m.mean("segment_rms", mode), 1) for mode in results.modes]
-        rows.append(row)
-    return header, rows
-
-
-def _stream_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
-    levels = [float(d) for d in results.parameters.get("distortion_levels", [])]
-    header = ["motion", "arm", "filled", "U", "W", "TP", "FP", "FN"]
-    header += [f"RMS {m}" for m in results.modes] + [f"RMS d={d:g}" for d in levels]
-    header += [f"seg. RMS {m}" for m in results.modes]
-    rows = []
-    for m in results.motions:
-        for arm in sorted(m.streams):
-            s = m.streams[arm]
-            v = s.validity
-            row = [m.name, arm, str(s.n_filled), str(s.n_segments), str(len(s.valid))]
-            row += [str(v.true_positives), str(v.false_positives), str(v.false_negatives)]
-            row += [_fmt(s.reconstruction_rms.get(k, np.nan), 1) for k in results.modes]
-            row += [_fmt(s.distortion_rms.get(d, np.nan), 1) for d in levels]
-            row += [_fmt(s.segment_rms.get(k, np.nan), 1) for k in results.modes]
-            rows.append(row)
-    return header, rows
-
-
-def _sweep_rows(results: ExperimentResults) -> tuple[list[str], list[list[str]]]:
-    sweep = results.sweep
-    metrics = list(sweep.metric_names)
-    rows = []
-    for lv in sweep.levels:
-        cells = [f"{lv.level:g}"]
-        for metric in metrics:
-            digits = 3 if metric in ("precision", "recall", "f1") else 1
-            cells.append(f"{_fmt(lv.mean(metric), digits)} ± {_fmt(lv.std(metric), digits)}")
-        rows.append(cells)
-    labels = {
-        "true_positives": "TP",
-        "false_positives": "FP",
-        "false_negatives": "FN",
-        "n_valid": "valid",
-        "f1": "F1",
-    }
-
-    def label(metric: str) -> str:
-        if ":" in metric:
-            what, mode = metric.split(":", 1)
-            return f"{'RMS' if what == 'reconstruction_rms' else 'seg. RMS'} {mode}"
-        return labels.get(metric, metric)
-
-    return ["d (px)", *[label(m) for m in metrics]], rows
-
-
-def _markdown(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
+# What the paper's Section 6 says of each check (its Fig. 9 and 11 are missing here).
+_PAPER_ON_RMS = (
+    "the paper compares each reconstruction with the d = 5 and d = 15 distortions (Fig. 9)"
+    " but states no result; it calls the throwing motion's reconstruction its worst by both"
+    ' RMS measures and says reconstructions "are evaluated poorly by distance-based metrics'
+    ' due to the difference in scaling". A "not met" here is no departure from a reported'
+    " result"
+)
+_PAPER_ON_NOISE = (
+    'the paper: "adding noise gradually removes the ability to return true positives and'
+    ' increases the number of false positive" (Fig. 11)'
+)
+_PAPER_ON_TRAINING = (
+    'the paper: "As expected, the training motion returns all true positives because it'
+    ' was used for extracting the primitives"'
+)
 
 
 def summary_markdown(results: ExperimentResults) -> str:
@@ -227,17 +183,19 @@ def summary_markdown(results: ExperimentResults) -> str:
     str
     """
     mark = {True: "met", False: "**not met**", None: "not measured"}
-    checks = "\n".join(f"- {c.claim}: {mark[c.met]} ({c.detail})" for c in expectations(results))
+    checks = "\n".join(
+        f"- {c.claim}: {mark[c.met]} ({c.detail}); {c.paper}" for c in expectations(results)
+    )
     seeds = results.parameters.get("sweep_seeds", [])
     return "\n\n".join(
         [
             "Per motion (RMS in pixels, mean of the two arms):",
-            _markdown(*_motion_rows(results)),
+            markdown(*motion_rows(results)),
             "Per stream:",
-            _markdown(*_stream_rows(results)),
+            markdown(*stream_rows(results)),
             f"Noise sweep on the training motion (mean ± sample std over {len(seeds)} seeds;"
             " counts pooled over both arms):",
-            _markdown(*_sweep_rows(results)),
+            markdown(*sweep_rows(results)),
             "The paper's expectations:",
             checks,
         ]
@@ -257,6 +215,7 @@ figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee
 figcaption { font-size: 0.9em; color: #444; margin-top: 0.3em; }
 .note { background: #fff6e0; border-left: 4px solid #e0a000; padding: 0.5em 1em; }
 .met { color: #1a7f37; } .unmet { color: #b42318; font-weight: bold; } .na { color: #777; }
+.open { color: #9a6700; font-weight: bold; } .paper { color: #555; font-style: italic; }
 """
 
 
@@ -327,7 +286,7 @@ def write_report(
     parts: list[str] = []
     robot_parts: list[str] = []
     for k, shown in enumerate(_unique_keys(planned)):
-        data = _png(shown.figure, dpi)
+        data = png(shown.figure, dpi)
         if embed:
             src = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
         else:
@@ -351,7 +310,7 @@ def write_report(
     return write_atomic(folder / "report.html", page)
 
 
-def _unique_keys(planned: Sequence[_Shown]) -> Iterator[_Shown]:
+def _unique_keys(planned: Sequence[Shown]) -> Iterator[Shown]:
     """The figures, each key made unique: two motions of one name must not share a file."""
     used: set[str] = set()
     for shown in planned:
@@ -371,7 +330,7 @@ def _robot_section(results: ExperimentResults, figures: Sequence[str]) -> str:
     arms = sorted({arm for m in driven if m.robot for arm in m.robot.tracking_rms})
     rows = [
         [m.name, m.robot.source]
-        + [_fmt(100 * m.robot.tracking_rms.get(arm, np.nan), 2) for arm in arms]
+        + [fmt(100 * m.robot.tracking_rms.get(arm, np.nan), 2) for arm in arms]
         + [_out_of_reach(m, arm) for arm in arms]
         for m in driven
         if m.robot is not None
@@ -417,9 +376,13 @@ def _page(
             False: ("unmet", "not met"),
             None: ("na", "not measured"),
         }[c.met]
+        if c.met is False and not c.stated:
+            cls, word = "open", "not met (the paper states no result here)"
         checks.append(
             f'<li><span class="{cls}">{word}</span>: {html.escape(c.claim)}'
-            f"<br><small>{html.escape(c.detail)}</small></li>"
+            f"<br><small>{html.escape(c.detail)}</small>"
+            f'<br><small class="paper">{html.escape(c.paper[:1].upper() + c.paper[1:])}.'
+            "</small></li>"
         )
     params = [[str(k), str(v)] for k, v in results.parameters.items()]
     params += [["version", results.version], ["elapsed", f"{results.elapsed_s:.2f} s"]]
@@ -445,15 +408,19 @@ and six test motions. primimit {html.escape(results.version)}, seed
 {html.escape(str(results.parameters.get("mode", "paper")))}; every number is in
 <a href="results.json">results.json</a>.</p>
 {notes}
-<h2>The paper's expectations</h2><ul>{"".join(checks)}</ul>
+<h2>The paper's expectations</h2><p>Each line checks one result of the paper's
+Section 6 against these numbers, with what the paper itself says under it: "not met" is
+where the numbers differ from it; where the paper compares but states no result, the line
+says so, and a "not met" there departs from this project's reading, not from the paper.</p>
+<ul>{"".join(checks)}</ul>
 <h2>Per motion</h2><p>RMS in pixels, mean of the two arms; validity counts over both arms.</p>
-{_html_table(*_motion_rows(results))}
+{_html_table(*motion_rows(results))}
 <h2>Per stream</h2><p>filled: dropped frames filled before classifying; U: segments;
-W: valid segments.</p>
-{_html_table(*_stream_rows(results))}
+W: valid segments; RMS in pixels.</p>
+{_html_table(*stream_rows(results))}
 <h2>Noise sweep</h2><p>The training motion distorted at each level d, mean ± sample standard
 deviation over {len(seeds)} seeds; counts pooled over both arms.</p>
-{_html_table(*_sweep_rows(results))}
+{_html_table(*sweep_rows(results))}
 <h2>Figures</h2>
 {"".join(figures)}
 <h2>Robot imitation</h2>

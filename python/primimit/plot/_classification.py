@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._validate import check_choice
 from ..errors import ParameterError
 from ._common import KIND_MARKERS, axes, colour, rank, signals
 
@@ -73,13 +74,22 @@ def responses(
     ax: Axes | None = None,
     *,
     primitives: PrimitiveSet | None = None,
+    scale: str = "row",
 ) -> Axes:
     """Draw ``R_i(t)`` of one stream as a heat map (the paper's Fig. 6, right).
 
     Rows are descriptions grouped by arm (the paper's two columns), then lines, circles
     and arcs, each labelled with its name and its index in the set (the ``Q(t)`` of
-    :func:`active_description`); a white line separates the arms. Colours are logarithmic; where a
-    description does not fit (``R = 0``) the cell is blank. One image and a colour bar.
+    :func:`active_description`); a white line separates the arms. Where a description
+    does not fit (``R = 0``) the cell is blank. One image and a colour bar.
+
+    The colour scale: ``R_i`` grows with the description's length ``l_i``, and an exact
+    match scores ``l_i / eps`` (about 1e10), so one scale for every row, even a
+    logarithmic one, is nearly one colour. By default (``scale="row"``) each row runs from
+    its own 1st to its own 99th percentile (its baseline to its best matches; higher values
+    take the top colour): when each description responds, against itself, which is what
+    the paper's figure shows. ``scale="log"`` is one logarithmic scale for all rows, from
+    the 1st percentile to the maximum, for comparing rows.
 
     Parameters
     ----------
@@ -90,6 +100,8 @@ def responses(
         Where to draw; a new figure if None.
     primitives : PrimitiveSet, optional
         The set, needed with a StreamResult (a Classification carries its own).
+    scale : {"row", "log"}, default "row"
+        Each row from its own 1st to 99th percentile, or one log scale for all rows.
 
     Returns
     -------
@@ -98,8 +110,9 @@ def responses(
     Raises
     ------
     ParameterError
-        No responses were kept (classify with ``keep_responses=True``).
+        No responses were kept (classify with ``keep_responses=True``), or a bad ``scale``.
     """
+    check_choice(scale, "scale", ("row", "log"))
     sig = signals(classification, primitives)
     if sig.responses is None:
         raise ParameterError(
@@ -110,23 +123,23 @@ def responses(
     ax = axes(ax, (10.0, 5.0))
     order = sorted(range(len(ps)), key=lambda i: rank(ps, i))
     shown = np.ma.masked_less_equal(matrix[order], 0.0)  # 0: the description does not fit
-    positive = shown.compressed()
-    # Log colours: an exact match (the training motion against its own descriptions)
-    # scores l / eps, about 1e10, and would wash out every other response.
-    norm = None
-    if positive.size:
-        from matplotlib.colors import LogNorm
-
-        norm = LogNorm(vmin=float(np.percentile(positive, 1)), vmax=float(positive.max()))
+    if scale == "row":
+        shown, norm, label = _per_row(shown), None, "$R_i(t)$, per row: 1st to 99th percentile"
+    else:
+        shown, norm, label = shown, _log_norm(shown.compressed()), "$R_i(t)$ (log scale)"
     image = ax.imshow(
         shown,
         aspect="auto",
         interpolation="nearest",
         cmap="viridis",
         norm=norm,
+        vmin=0.0 if norm is None else None,
+        vmax=1.0 if norm is None else None,
         extent=(-0.5, matrix.shape[1] - 0.5, len(order) - 0.5, -0.5),
     )
-    ax.figure.colorbar(image, ax=ax, label="$R_i(t)$ (log scale)")
+    bar = ax.figure.colorbar(image, ax=ax, label=label)
+    if scale == "row":
+        bar.set_ticks([0.0, 1.0], labels=["row's 1st", "99th"])
     # Each row's index too: Q(t) and the stair plots number descriptions in the set's
     # order, these rows are grouped by arm and kind.
     ax.set_yticks(range(len(order)), [f"{ps.names[i]} ({i})" for i in order], fontsize=6)
@@ -138,6 +151,25 @@ def responses(
     stream = f"{sig.arm} end-point" if sig.arm else "stream"
     ax.set_title(f"Responses of the {stream} to every description", fontsize=9)
     return ax
+
+
+def _per_row(shown: np.ma.MaskedArray) -> np.ma.MaskedArray:
+    """Each row mapped from its 1st to its 99th percentile onto 0 to 1, clipped."""
+    rows = []
+    for row in shown:
+        values = row.compressed()
+        low, high = np.percentile(values, [1, 99]) if values.size else (0.0, 1.0)
+        rows.append(np.ma.clip((row - low) / (high - low if high > low else 1.0), 0.0, 1.0))
+    return np.ma.array(rows, mask=np.ma.getmaskarray(shown))
+
+
+def _log_norm(positive: np.ndarray) -> Any:
+    """A log scale from the 1st percentile to the maximum, or None without values."""
+    if not positive.size:
+        return None
+    from matplotlib.colors import LogNorm
+
+    return LogNorm(vmin=float(np.percentile(positive, 1)), vmax=float(positive.max()))
 
 
 def best_response(

@@ -37,6 +37,7 @@ def reconstruction(
     title: str | None = None,
     units: str = "px",
     view: tuple[int, int] | None = None,
+    backdrop: bool = False,
 ) -> Axes:
     """Draw reconstructions against the input path in the image plane (Fig. 8, 12).
 
@@ -62,6 +63,10 @@ def reconstruction(
         most (labelled by their indices, up drawn up): for ``attend(...,
         projection="3d")`` end-points (forward, left, up) of a hand moving in front of the
         body, left and up.
+    backdrop : bool, default False
+        Draw the input thin and light grey behind the reconstructions, a reference to read
+        them against (one reconstruction per panel beside the input's own panel), rather
+        than as a black line of its own.
 
     Returns
     -------
@@ -80,7 +85,10 @@ def reconstruction(
             )
         drawn.append((k, label, r))
     ax = axes(ax, (5.0, 4.5))
-    ax.plot(x[:, i], x[:, j], color="black", linewidth=1.2, label="input")
+    if backdrop:
+        ax.plot(x[:, i], x[:, j], color="0.8", linewidth=0.8, label="input", zorder=0)
+    else:
+        ax.plot(x[:, i], x[:, j], color="black", linewidth=1.2, label="input")
     styles = ["--", ":", "-."]
     for k, label, r in drawn:
         # A mode's style follows its name ("scaled ..." is blue wherever it is drawn,
