@@ -164,7 +164,8 @@ def test_calibrated_idle_shows_in_the_table_and_the_json(
 
     path = synth.test_motion("throwing", seed=0).save(tmp_path / "m.npz")
     out = tmp_path / "o.json"
-    assert main(["classify", str(path), "--classifier", "calibrated", "--json", str(out)]) == 0
+    argv = ["classify", str(path), "--classifier", "calibrated", "--json", str(out), "--table"]
+    assert main(argv) == 0
     assert "(idle)" in capsys.readouterr().out
     streams = json.loads(out.read_text())["streams"]
     for stream in streams.values():
@@ -173,12 +174,14 @@ def test_calibrated_idle_shows_in_the_table_and_the_json(
             idle[first:last] = True  # gradients first ..= last - 1
         best = np.asarray(stream["best"])
         assert idle.any() and (best[idle] == -1).all()
-    assert main(["classify", str(path), "--json", str(out)]) == 0
+    assert main(["classify", str(path), "--json", str(out), "--table"]) == 0
     assert "(idle)" not in capsys.readouterr().out
     assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())
     # `--mode`, the API's name for the option, is the same option
     calibrated = json.loads(out.read_text())
-    assert main(["classify", str(path), "--mode", "calibrated", "--json", str(out)]) == 0
+    assert (
+        main(["classify", str(path), "--mode", "calibrated", "--json", str(out), "--table"]) == 0
+    )
     assert "(idle)" in capsys.readouterr().out
     assert json.loads(out.read_text())["streams"] == streams
     assert calibrated["streams"] != streams

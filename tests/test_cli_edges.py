@@ -1,4 +1,4 @@
-"""The command's smaller edges: ``--version``, ``--debug``, rates not defined, long gaps."""
+"""The command's smaller edges: ``--version``, ``--debug``, n/a, long gaps, classify's summary."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 import primimit
 from command import run_primimit
 from primimit.experiment import paper_motion
+from primimit.pipeline import motion_streams
 
 
 def test_version_prints_the_package_version(tmp_path: Path) -> None:
@@ -69,3 +70,34 @@ def test_a_long_tracker_gap_is_said_in_one_line(tmp_path: Path, command: str) ->
     if command == "classify":
         run = run_primimit(tmp_path, command, "whole.npz")
         assert run.returncode == 0 and "tracker gap" not in run.stderr, run.stderr
+
+
+def test_classify_prints_a_header_and_a_summary_per_arm_the_rows_with_table(
+    tmp_path: Path,
+) -> None:
+    # It printed 175 overlapping rows on a real recording and never said which classifier,
+    # format, frame rate or frame count it used.
+    motion = paper_motion("throwing", 0)
+    motion.save(tmp_path / "motion.npz")
+    run = run_primimit(tmp_path, "classify", "motion.npz", "--classifier", "calibrated")
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert lines[0] == "input synth:throwing: synth, 467 frames at 30 fps"
+    assert lines[1] == "long gaps: none; classifier calibrated, threshold 0.02"
+    head, left, right = lines[2].split(), lines[3].split(), lines[4].split()
+    assert head[:3] == ["arm", "n", "valid"] and "%" in head and "idle" in head
+    found = primimit.classify_body(
+        motion_streams(motion).endpoints, primimit.PrimitiveSet.default(), mode="calibrated"
+    )
+    for row, arm in ((left, "left"), (right, "right")):
+        c = found[arm]
+        n_line = sum(s.kind == "line" for s in c.valid)
+        idle = round(100 * sum(b - a + 1 for a, b in c.idle_runs) / c.n_frames)
+        assert row[:3] == [arm, str(len(c.valid)), str(n_line)]
+        assert row[-2] == str(idle)
+    assert "--table lists them" in run.stdout and "(idle)" not in run.stdout
+    table = run_primimit(
+        tmp_path, "classify", "motion.npz", "--classifier", "calibrated", "--table"
+    )
+    assert table.returncode == 0, table.stderr
+    assert "(idle)" in table.stdout and table.stdout.startswith(lines[0])

@@ -143,7 +143,7 @@ def test_off_a_terminal_nothing_is_drawn_and_mediapipe_says_nothing(
     run = run_primimit(tmp_path, "classify", "clip.mp4", env=fakes)
     assert run.returncode == 0, run.stderr
     assert run.stderr == ""  # no bar, no MediaPipe lines: a log stays clean
-    assert "arm" in run.stdout.splitlines()[0]
+    assert run.stdout.startswith("input clip.mp4: video, ")
 
 
 @pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")

@@ -39,6 +39,7 @@ __all__ = [
     "reader_options",
     "reconstruction_options",
     "truth_on_stream_frames",
+    "untracked_runs",
 ]
 
 
@@ -258,7 +259,7 @@ def basic_step(streams: Streams) -> float | str:
     return 1.0 if streams.units == "px" else "median"
 
 
-def _untracked_runs(stream: np.ndarray) -> list[tuple[int, int]]:
+def untracked_runs(stream: np.ndarray) -> list[tuple[int, int]]:
     """The runs of frames ``(first, last)`` (inclusive) where ``stream`` is not finite."""
     bad = np.concatenate([[False], ~np.isfinite(stream).all(axis=1), [False]])
     edges = np.flatnonzero(np.diff(bad.astype(np.int8)))
@@ -276,7 +277,7 @@ def gap_note(streams: Streams, *, shown: int = 3) -> str:
     frames = FrameMap(streams)
     parts = []
     for arm, stream in streams.endpoints.items():
-        runs = _untracked_runs(stream)
+        runs = untracked_runs(stream)
         if not runs:
             continue
         named = [

@@ -14,6 +14,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from ._recording_frames import FrameMap
 from ._results_json import _finite
 from .classification import Classification, Segment
@@ -22,6 +24,8 @@ __all__ = [
     "NOT_DEFINED",
     "SEGMENT_COLUMNS",
     "cell",
+    "classify_header",
+    "classify_summary",
     "segment_csv",
     "segment_table",
     "strict_json",
@@ -86,3 +90,67 @@ def segment_table(results: dict[str, Classification], frames: FrameMap) -> str:
             span = f"{frames.row(first)}-{frames.row(last)}"
             lines.append(f"{arm:<6}{span:>12}  {name:<22}{kind:<8}{weight:>12}")
     return "\n".join([*lines, frames.note()] if frames.note() else lines)
+
+
+def classify_header(
+    *,
+    source: str,
+    kind: str,
+    n_rows: int,
+    n_frames: int,
+    fps: float,
+    n_gaps: Mapping[str, int],
+    classifier: str,
+    threshold: float,
+) -> str:
+    """``classify``'s first two lines: what was read, and how it was classified.
+
+    Examples
+    --------
+    >>> print(classify_header(source="a.csv", kind="kinect", n_rows=961, n_frames=979,
+    ...     fps=30.0, n_gaps={"left": 0, "right": 1}, classifier="paper", threshold=0.02))
+    input a.csv: kinect, 961 rows, 979 frames at 30 fps after cleaning
+    long gaps: left 0, right 1; classifier paper, threshold 0.02
+    """
+    frames = f"{n_frames} frames at {fps:g} fps"
+    if n_rows != n_frames:
+        frames = f"{n_rows} rows, {frames} after cleaning"
+    gaps = ", ".join(f"{arm} {n}" for arm, n in n_gaps.items()) if any(n_gaps.values()) else "none"
+    return (
+        f"input {source}: {kind}, {frames}\n"
+        f"long gaps: {gaps}; classifier {classifier}, threshold {threshold:g}"
+    )
+
+
+def classify_summary(results: Mapping[str, Classification], kinds: Sequence[str]) -> str:
+    """Per arm: valid segments by kind, and the share of frames each kind covers.
+
+    A frame counts for every kind a valid segment of which covers it (segments overlap), so
+    the shares of one arm may add up to more than 100 %; ``idle`` is the calibrated and
+    decoder modes' resting hand (n/a in paper mode), ``none`` the frames neither covers.
+    """
+    kinds = list(dict.fromkeys(kinds))
+    head = f"{'arm':<6}{'n valid':>8}" + "".join(f"{'n ' + k:>10}" for k in kinds)
+    head += "".join(f"{'% ' + k:>10}" for k in [*kinds, "idle", "none"])
+    lines = [head]
+    for arm, c in results.items():
+        n = c.n_frames
+        covered = {k: np.zeros(n, dtype=bool) for k in kinds}
+        for s in c.valid:
+            if s.kind in covered:
+                covered[s.kind][s.first_frame : s.last_frame + 1] = True
+        idle = np.zeros(n, dtype=bool)
+        for first, last in c.idle_runs:
+            idle[first : last + 1] = True
+        explained = np.logical_or.reduce([idle, *covered.values()])
+        counts = "".join(f"{sum(s.kind == k for s in c.valid):>10}" for k in kinds)
+        shares = [100 * float(covered[k].mean()) for k in kinds]
+        shares.append(100 * float(idle.mean()) if c.idle is not None else float("nan"))
+        shares.append(100 * float(1 - explained.mean()))
+        lines.append(
+            f"{arm:<6}{len(c.valid):>8}{counts}" + "".join(f"{cell(v, '.0f'):>10}" for v in shares)
+        )
+    lines.append(
+        "(n: valid segments; %: of the stream's frames, overlapping segments count for each kind)"
+    )
+    return "\n".join(lines)

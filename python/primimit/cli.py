@@ -33,8 +33,16 @@ from ._cli_input import (
     load_primitives,
     read_streams,
     reconstruction_options,
+    untracked_runs,
 )
-from ._cli_output import cell, segment_csv, segment_table, strict_json
+from ._cli_output import (
+    cell,
+    classify_header,
+    classify_summary,
+    segment_csv,
+    segment_table,
+    strict_json,
+)
 from ._cli_paths import check_paths
 from ._cli_progress import Progress
 from ._fileio import write_atomic
@@ -45,6 +53,7 @@ from .actuation import ENGINES
 from .classification import DEFAULT_THRESHOLD
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
+from .io import guess_format
 from .matching import MATCH_MODES, match
 from .validation import VALIDATION_WINDOW
 
@@ -83,7 +92,27 @@ def cmd_classify(args: argparse.Namespace) -> int:
     if args.csv:
         write_atomic(args.csv, segment_csv({arm: c.segments for arm, c in results.items()}))
     # after the files: a reader that stops early (`| head`) must not cost them
-    print(segment_table(results, FrameMap(streams)))
+    frames = FrameMap(streams)
+    print(
+        classify_header(
+            source=streams.source,
+            kind=args.format or guess_format(args.trajectory),
+            n_rows=frames.n_rows,
+            n_frames=frames.n_frames,
+            fps=streams.fps,
+            n_gaps={arm: len(untracked_runs(s)) for arm, s in streams.endpoints.items()},
+            classifier=args.classifier,
+            threshold=args.threshold,
+        )
+    )
+    print(classify_summary(results, primitives.kinds))
+    if args.table:
+        print(segment_table(results, frames))
+    else:
+        n_rows = sum(len(c.valid) + len(c.idle_runs) for c in results.values())
+        print(f"{n_rows} rows of valid segments and idle runs: --table lists them")
+        if frames.note():
+            print(frames.note())
     return 0
 
 
@@ -316,6 +345,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     cls.add_argument(
         "--csv", help="write the segment table as CSV here (segments only, no idle runs)"
+    )
+    cls.add_argument(
+        "--table",
+        action="store_true",
+        help="print every valid segment and idle run (file rows), not only the summary",
     )
     common(cls)
     cls.set_defaults(
