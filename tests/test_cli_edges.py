@@ -101,3 +101,4 @@ def test_classify_prints_a_header_and_a_summary_per_arm_the_rows_with_table(
     )
     assert table.returncode == 0, table.stderr
     assert "(idle)" in table.stdout and table.stdout.startswith(lines[0])
+    assert table.stdout.splitlines()[len(lines) - 1].split()[:3] == ["arm", "file", "rows"]

@@ -82,7 +82,7 @@ def segment_csv(segments: Mapping[str, Sequence[Segment]]) -> str:
 
 def segment_table(results: dict[str, Classification], frames: FrameMap) -> str:
     """The valid segments and, in calibrated mode, the idle runs (no weight), by file row."""
-    lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
+    lines = [f"{'arm':<6}{'file rows':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
     for arm, c in results.items():
         rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
         rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
