@@ -221,18 +221,11 @@ class Classification:
         """A summary: mode, arm, frames, segments and the valid ones per kind; no arrays."""
         from ._repr import kind_counts, summary
 
-        mode = (
-            "decoder"
-            if self.decoding is not None
-            else "paper"
-            if self.idle is None
-            else "calibrated"
-        )
-        idle = (
-            None
-            if self.idle is None
-            else f"{float(np.mean(self.idle)) if self.idle.size else 0.0:.0%}"
-        )
+        mode = "paper" if self.idle is None else "calibrated"
+        mode = "decoder" if self.decoding is not None else mode
+        idle = None
+        if self.idle is not None and self.idle.size:
+            idle = f"{float(np.mean(self.idle)):.0%}"
         return summary(
             "Classification",
             mode=mode,
