@@ -34,13 +34,17 @@ def throwing() -> Any:
     return primimit.synth.test_motion("throwing", seed=0)
 
 
-@pytest.mark.parametrize("mode", ["paper", "calibrated"])
+@pytest.mark.parametrize("mode", ["paper", "calibrated", "decoder"])
 def test_classification_repr_names_mode_arm_frames_and_valid_kinds(
     throwing: Any, mode: str
 ) -> None:
     stream = motion_streams(throwing).endpoints["right"]
     found = primimit.classify(
-        stream, primimit.PrimitiveSet.default(), arm="right", mode=mode, keep_responses=True
+        stream,
+        primimit.PrimitiveSet.default(),
+        arm="right",
+        mode=mode,
+        keep_responses=mode != "decoder",
     )
     text = _short(repr(found))
     assert text.startswith(f"Classification(mode='{mode}', arm='right', n_frames=467,")
