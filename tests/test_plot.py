@@ -77,7 +77,9 @@ def test_responses_heat_map_shows_structure_per_row() -> None:
     spread = {}
     for scale in ("row", "log"):
         image = plot.responses(c, scale=scale).images[0]
-        colours = np.ma.compressed(image.norm(image.get_array()))
+        shown = image.get_array()
+        assert shown is not None
+        colours = np.ma.compressed(image.norm(shown))
         spread[scale] = float(np.percentile(colours, 90) - np.percentile(colours, 10))
     assert spread["log"] < 0.1 < 0.3 < spread["row"]
 
