@@ -129,6 +129,12 @@ class Responses:
     best_response: FloatArray
     responses: FloatArray | None
 
+    def __repr__(self) -> str:
+        """A summary: the arrays' shapes only."""
+        from ._repr import summary
+
+        return summary("Responses", best=self.best, responses=self.responses)
+
 
 @dataclass(frozen=True, eq=False)
 class Classification:
@@ -210,6 +216,28 @@ class Classification:
                 turns,
                 strict=True,
             )
+        )
+
+    def __repr__(self) -> str:
+        """A summary: mode, arm, frames, segments and the valid ones per kind; no arrays."""
+        from ._repr import kind_counts, summary
+
+        mode = "paper" if self.idle is None else "calibrated"
+        mode = "decoder" if self.decoding is not None else mode
+        idle = None
+        if self.idle is not None and self.idle.size:
+            idle = f"{float(np.mean(self.idle)):.0%}"
+        return summary(
+            "Classification",
+            mode=mode,
+            arm=self.arm,
+            n_frames=self.n_frames,
+            n_segments=len(self.table["start"]),
+            n_valid=len(self.valid),
+            valid_kinds=kind_counts(s.kind for s in self.valid),
+            idle_share=idle,
+            threshold=self.threshold,
+            responses=self.responses,
         )
 
     @functools.cached_property

@@ -11,7 +11,6 @@ quietly with status 141, as SIGPIPE would; output files are written before the t
 from __future__ import annotations
 
 import argparse
-import csv
 import io as _io
 import json
 import os
@@ -34,6 +33,15 @@ from ._cli_input import (
     load_primitives,
     read_streams,
     reconstruction_options,
+    untracked_runs,
+)
+from ._cli_output import (
+    cell,
+    classify_header,
+    classify_summary,
+    segment_csv,
+    segment_table,
+    strict_json,
 )
 from ._cli_paths import check_paths
 from ._cli_progress import Progress
@@ -42,50 +50,14 @@ from ._imitate import cmd_imitate
 from ._recording_frames import FrameMap
 from ._results_json import _finite
 from .actuation import ENGINES
-from .classification import DEFAULT_THRESHOLD, Classification
+from .classification import DEFAULT_THRESHOLD
 from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
+from .io import guess_format
 from .matching import MATCH_MODES, match
 from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
-
-SEGMENT_COLUMNS = (
-    "arm",
-    "start",
-    "end",
-    "first_frame",
-    "last_frame",
-    "index",
-    "name",
-    "kind",
-    "length",
-    "weight",
-    "valid",
-)
-
-
-def _segment_csv(results: dict[str, Classification]) -> str:
-    buffer = _io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(SEGMENT_COLUMNS)
-    for arm, c in results.items():
-        for s in c.segments:
-            d = s.to_dict()
-            writer.writerow([arm] + [d[k] for k in SEGMENT_COLUMNS[1:]])
-    return buffer.getvalue()
-
-
-def _table(results: dict[str, Classification], frames: FrameMap) -> str:
-    """The valid segments and, in calibrated mode, the idle runs (no weight), by file row."""
-    lines = [f"{'arm':<6}{'frames':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
-    for arm, c in results.items():
-        rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
-        rows += [(a, b, "(idle)", "idle", "") for a, b in c.idle_runs]
-        for first, last, name, kind, weight in sorted(rows, key=lambda r: r[:2]):
-            span = f"{frames.row(first)}-{frames.row(last)}"
-            lines.append(f"{arm:<6}{span:>12}  {name:<22}{kind:<8}{weight:>12}")
-    return "\n".join([*lines, frames.note()] if frames.note() else lines)
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
@@ -116,11 +88,31 @@ def cmd_classify(args: argparse.Namespace) -> int:
                 }
                 for a in streams.annotations
             ]
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     if args.csv:
-        write_atomic(args.csv, _segment_csv(results))
+        write_atomic(args.csv, segment_csv({arm: c.segments for arm, c in results.items()}))
     # after the files: a reader that stops early (`| head`) must not cost them
-    print(_table(results, FrameMap(streams)))
+    frames = FrameMap(streams)
+    print(
+        classify_header(
+            source=streams.source,
+            kind=args.format or guess_format(args.trajectory),
+            n_rows=frames.n_rows,
+            n_frames=frames.n_frames,
+            fps=streams.fps,
+            n_gaps={arm: len(untracked_runs(s)) for arm, s in streams.endpoints.items()},
+            classifier=args.classifier,
+            threshold=args.threshold,
+        )
+    )
+    print(classify_summary(results, primitives.kinds))
+    if args.table:
+        print(segment_table(results, frames))
+    else:
+        n_rows = sum(len(c.valid) + len(c.idle_runs) for c in results.values())
+        print(f"{n_rows} rows of valid segments and idle runs: --table lists them")
+        if frames.note():
+            print(frames.note())
     return 0
 
 
@@ -174,7 +166,7 @@ def cmd_match(args: argparse.Namespace) -> int:
                 for arm, m in found.items()
             },
         }
-        write_atomic(args.json, _strict_json(doc))
+        write_atomic(args.json, strict_json(doc))
     print(f"{'arm':<7}{'frames':>12}  {'closest':<22}{'kind':<8}{'distance':>10}  next")
     for arm, m in found.items():
         order = [int(i) for i in np.argsort(m.distances, kind="stable")[:3]]
@@ -186,17 +178,6 @@ def cmd_match(args: argparse.Namespace) -> int:
     return 0
 
 
-def _stream_segments_csv(motion: Any) -> str:
-    buffer = _io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(SEGMENT_COLUMNS)
-    for arm, stream in motion.streams.items():
-        for s in stream.valid:
-            d = s.to_dict()
-            writer.writerow([arm] + [d[k] for k in SEGMENT_COLUMNS[1:]])
-    return buffer.getvalue()
-
-
 def _signals_json(motion: Any) -> str:
     doc = {}
     for arm, stream in motion.streams.items():
@@ -206,11 +187,6 @@ def _signals_json(motion: Any) -> str:
                 "best_response": stream.trace.best_response.tolist(),
             }
     return json.dumps(_finite(doc), allow_nan=False)
-
-
-def _strict_json(doc: Any) -> str:
-    """JSON that strict readers (jq, browsers) accept: a NaN, "not measured", is null."""
-    return json.dumps(_finite(doc), indent=1, allow_nan=False)
 
 
 def _print_results(results: Any) -> None:
@@ -226,11 +202,13 @@ def _print_results(results: Any) -> None:
         scaled = [s.reconstruction_rms.get("scaled", float("nan")) for s in m.streams.values()]
         # Both arms, as the report's table: the worse arm alone read as the motion's RMS.
         rms = {} if m.robot is None else m.robot.tracking_rms
-        robot = "/".join(f"{100 * rms.get(arm, float('nan')):.2f}" for arm in ("left", "right"))
+        robot = "/".join(
+            cell(100 * rms.get(arm, float("nan")), ".2f") for arm in ("left", "right")
+        )
         print(
             f"{m.name:<18}{v.true_positives:>5}{v.false_positives:>5}{v.false_negatives:>5}"
-            f"{v.precision:>11.2f}{v.recall:>8.2f}{v.f1:>7.2f}"
-            f"{sum(scaled) / len(scaled):>13.1f}{robot:>18}"
+            f"{cell(v.precision, '.2f'):>11}{cell(v.recall, '.2f'):>8}"
+            f"{cell(v.f1, '.2f'):>7}{cell(sum(scaled) / len(scaled), '.1f'):>13}{robot:>18}"
         )
 
 
@@ -251,7 +229,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for motion in results.motions:
         folder = out / motion.name
         folder.mkdir(exist_ok=True)
-        write_atomic(folder / "segments.csv", _stream_segments_csv(motion))
+        valid = {arm: stream.valid for arm, stream in motion.streams.items()}
+        write_atomic(folder / "segments.csv", segment_csv(valid))
         write_atomic(folder / "signals.json", _signals_json(motion))
         # the input itself, so a user can edit it and feed it back to `primimit classify`
         performed = paper_motion(motion.name, args.seed)
@@ -366,6 +345,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     cls.add_argument(
         "--csv", help="write the segment table as CSV here (segments only, no idle runs)"
+    )
+    cls.add_argument(
+        "--table",
+        action="store_true",
+        help="print every valid segment and idle run (file rows), not only the summary",
     )
     common(cls)
     cls.set_defaults(
