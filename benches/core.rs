@@ -14,6 +14,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ndarray::Array2;
 
+use primimit::decoder::{self, DecoderConfig, Model};
 use primimit::encoding::GradientStream;
 use primimit::response::{self, Kernel, PrimitiveBank, ResponseConfig};
 use primimit::segment;
@@ -33,6 +34,13 @@ impl SplitMix {
 /// A smooth random hand path of `frames` positions (pixels) and 24 descriptions of lengths
 /// 15..60 cut from another such path.
 fn inputs(frames: usize, seed: u64) -> (Array2<f64>, PrimitiveBank) {
+    let (trajectory, descriptions) = path_and_descriptions(frames, seed);
+    let views: Vec<_> = descriptions.iter().map(|d| d.view()).collect();
+    (trajectory, PrimitiveBank::new(&views).unwrap())
+}
+
+/// What [`inputs`] builds its bank from: the path and the descriptions' unit gradients.
+fn path_and_descriptions(frames: usize, seed: u64) -> (Array2<f64>, Vec<Array2<f64>>) {
     let mut rng = SplitMix(seed);
     let path = |rng: &mut SplitMix, n: usize| {
         let mut out = Array2::zeros((n, 2));
@@ -57,8 +65,7 @@ fn inputs(frames: usize, seed: u64) -> (Array2<f64>, PrimitiveBank) {
             primimit::encoding::encode(cut, 0.0).unwrap()
         })
         .collect();
-    let views: Vec<_> = descriptions.iter().map(|d| d.view()).collect();
-    (trajectory, PrimitiveBank::new(&views).unwrap())
+    (trajectory, descriptions)
 }
 
 fn bench_response(c: &mut Criterion) {
@@ -93,26 +100,23 @@ fn bench_response(c: &mut Criterion) {
     group.finish();
 }
 
-/// The calibrated mode's decoding (`response::decode`) on the large case: the stream's
-/// gradients against the 24 descriptions at chance `2 l` (unit gradients), `kappa = 0.3`
-/// and `penalty = 3` (`calibration.KAPPA`, `PENALTY / STRIDE`).
-fn bench_decode(c: &mut Criterion) {
-    let (trajectory, bank) = inputs(1_000_001, 13);
-    let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
-    let chance: Vec<f64> = bank.lengths().iter().map(|&l| 2.0 * l as f64).collect();
-    let config = response::DecodeConfig::new(0.3, 3.0).unwrap();
-    let mut group = c.benchmark_group("decode");
+/// The decoder (`decoder::decode`, `mode="decoder"`) at its default configuration on a
+/// 20,000-frame path against the 24 descriptions; throughput in frames. (It reads about
+/// two orders of magnitude fewer frames per second than the response kernel: about 22,000
+/// states per sample; `benches/README.md`.)
+fn bench_decoder(c: &mut Criterion) {
+    let (trajectory, descriptions) = path_and_descriptions(20_001, 13);
+    let views: Vec<_> = descriptions.iter().map(|d| d.view()).collect();
+    let competing: Vec<usize> = (0..views.len()).collect();
+    let model = Model::new(&views, &competing, &DecoderConfig::default()).unwrap();
+    let mut group = c.benchmark_group("decoder");
     group
         .sample_size(10)
-        .throughput(Throughput::Elements(1_000_000));
+        .throughput(Throughput::Elements(20_000));
     for threads in [2, 1] {
-        let rc = ResponseConfig::new(Kernel::Fast, threads).unwrap();
-        group.bench_function(
-            BenchmarkId::new(format!("{threads}threads"), 1_000_000),
-            |b| {
-                b.iter(|| response::decode(&stream, &bank, &chance, &config, &rc).unwrap());
-            },
-        );
+        group.bench_function(BenchmarkId::new(format!("{threads}threads"), 20_000), |b| {
+            b.iter(|| decoder::decode(trajectory.view(), &model, threads, None).unwrap());
+        });
     }
     group.finish();
 }
@@ -142,7 +146,7 @@ fn bench_encoding_and_segments(c: &mut Criterion) {
 criterion_group!(
     benches,
     bench_response,
-    bench_decode,
+    bench_decoder,
     bench_encoding_and_segments
 );
 criterion_main!(benches);

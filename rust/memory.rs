@@ -92,16 +92,6 @@ pub(crate) fn push<T>(what: &'static str, out: &mut Vec<T>, value: T) -> Result<
     Ok(())
 }
 
-/// A copy of `values`.
-///
-/// # Errors
-/// As [`with_capacity`].
-pub(crate) fn copied<T: Clone>(what: &'static str, values: &[T]) -> Result<Vec<T>> {
-    let mut out = with_capacity(what, &[values.len()])?;
-    out.extend_from_slice(values);
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,7 +136,6 @@ mod tests {
     fn small_buffers_are_what_the_infallible_calls_give() {
         assert_eq!(filled("x", &[2, 3], 7_i64).unwrap(), vec![7; 6]);
         assert_eq!(zeros("x", (2, 3)).unwrap(), Array2::<f64>::zeros((2, 3)));
-        assert_eq!(copied("x", &[1, 2, 3]).unwrap(), vec![1, 2, 3]);
         let mut v = Vec::new();
         for k in 0..100 {
             push("x", &mut v, k).unwrap();

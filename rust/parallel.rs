@@ -44,24 +44,6 @@ where
     }
 }
 
-/// `a` and `b`, side by side on `threads` threads (one after the other on one).
-pub(crate) fn join<A, B, RA, RB>(threads: usize, a: A, b: B) -> (RA, RB)
-where
-    A: FnOnce() -> RA + Send,
-    B: FnOnce() -> RB + Send,
-    RA: Send,
-    RB: Send,
-{
-    if threads == 1 {
-        return (a(), b());
-    }
-    let both = || rayon::join(a, b);
-    match pool(threads) {
-        Some(pool) => pool.install(both),
-        None => both(),
-    }
-}
-
 /// The cached pool of `threads` threads; `None` means "use the global pool" (for 0, or if a
 /// pool cannot be built, which only costs parallelism, never correctness).
 type Pools = Mutex<Vec<(usize, Arc<ThreadPool>)>>;

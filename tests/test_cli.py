@@ -134,7 +134,7 @@ def test_evaluate_scores_the_classifier_asked_for(tmp_path: Path) -> None:
 
     motion = synth.test_motion("arm_waves", seed=0)
     path = str(motion.save(tmp_path / "m.npz"))
-    for classifier in ("paper", "calibrated"):
+    for classifier in ("paper", "decoder"):
         scores = tmp_path / f"{classifier}.json"
         assert main(["evaluate", path, "--classifier", classifier, "--json", str(scores)]) == 0
         doc = json.loads(scores.read_text())
@@ -144,27 +144,25 @@ def test_evaluate_scores_the_classifier_asked_for(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("command", ["classify", "imitate"])
-def test_threshold_help_says_what_the_calibrated_mode_validates_against(
+def test_threshold_help_says_what_the_decoder_validates_against(
     command: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # Eq. 6 compares with the stream's heaviest segment; the calibrated mode compares with
-    # the heaviest one starting within VALIDATION_WINDOW frames, and the help must say so.
-    from primimit.validation import VALIDATION_WINDOW
-
+    # Eq. 6 compares with the stream's heaviest segment; the decoder compares a segment's
+    # confidence with the threshold itself, and the help must say so.
     with pytest.raises(SystemExit):
         main([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    assert f"within {VALIDATION_WINDOW} frames (calibrated)" in text
+    assert "heaviest segment (paper, Eq. 6), or when its confidence reaches a (decoder)" in text
 
 
-def test_calibrated_idle_shows_in_the_table_and_the_json(
+def test_decoder_idle_shows_in_the_table_and_the_json(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from primimit import synth
 
     path = synth.test_motion("throwing", seed=0).save(tmp_path / "m.npz")
     out = tmp_path / "o.json"
-    argv = ["classify", str(path), "--classifier", "calibrated", "--json", str(out), "--table"]
+    argv = ["classify", str(path), "--classifier", "decoder", "--json", str(out), "--table"]
     assert main(argv) == 0
     assert "(idle)" in capsys.readouterr().out
     streams = json.loads(out.read_text())["streams"]
@@ -177,14 +175,15 @@ def test_calibrated_idle_shows_in_the_table_and_the_json(
     assert main(["classify", str(path), "--json", str(out), "--table"]) == 0
     assert "(idle)" not in capsys.readouterr().out
     assert all("idle" not in s for s in json.loads(out.read_text())["streams"].values())
-    # `--mode`, the API's name for the option, is the same option
-    calibrated = json.loads(out.read_text())
+    # `--mode`, the API's name for the option, is the same option, and calibrated the
+    # decoder's other name
+    paper = json.loads(out.read_text())
     assert (
         main(["classify", str(path), "--mode", "calibrated", "--json", str(out), "--table"]) == 0
     )
     assert "(idle)" in capsys.readouterr().out
     assert json.loads(out.read_text())["streams"] == streams
-    assert calibrated["streams"] != streams
+    assert paper["streams"] != streams
 
 
 class _ClosedPipe:

@@ -79,15 +79,15 @@ def test_classify_prints_a_header_and_a_summary_per_arm_the_rows_with_table(
     # format, frame rate or frame count it used.
     motion = paper_motion("throwing", 0)
     motion.save(tmp_path / "motion.npz")
-    run = run_primimit(tmp_path, "classify", "motion.npz", "--classifier", "calibrated")
+    run = run_primimit(tmp_path, "classify", "motion.npz", "--classifier", "decoder")
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
     assert lines[0] == "input synth:throwing: synth, 467 frames at 30 fps"
-    assert lines[1] == "long gaps: none; classifier calibrated, threshold 0.02"
+    assert lines[1] == "long gaps: none; classifier decoder, threshold 0.02"
     head, left, right = lines[2].split(), lines[3].split(), lines[4].split()
     assert head[:3] == ["arm", "n", "valid"] and "%" in head and "idle" in head
     found = primimit.classify_body(
-        motion_streams(motion).endpoints, primimit.PrimitiveSet.default(), mode="calibrated"
+        motion_streams(motion).endpoints, primimit.PrimitiveSet.default(), mode="decoder"
     )
     for row, arm in ((left, "left"), (right, "right")):
         c = found[arm]
@@ -96,9 +96,7 @@ def test_classify_prints_a_header_and_a_summary_per_arm_the_rows_with_table(
         assert row[:3] == [arm, str(len(c.valid)), str(n_line)]
         assert row[-2] == str(idle)
     assert "--table lists them" in run.stdout and "(idle)" not in run.stdout
-    table = run_primimit(
-        tmp_path, "classify", "motion.npz", "--classifier", "calibrated", "--table"
-    )
+    table = run_primimit(tmp_path, "classify", "motion.npz", "--classifier", "decoder", "--table")
     assert table.returncode == 0, table.stderr
     assert "(idle)" in table.stdout and table.stdout.startswith(lines[0])
     assert table.stdout.splitlines()[len(lines) - 1].split()[:3] == ["arm", "file", "rows"]

@@ -236,10 +236,9 @@ def test_expected_distortion_rms_by_hand() -> None:
         expected_distortion_rms(1.0, 0)
 
 
-def test_pipeline_names_load_lazily() -> None:
-    from primimit import experiment
-
-    assert evaluate.noise_sweep is experiment.noise_sweep
-    assert evaluate.paper_experiment is experiment.paper_experiment
+def test_the_metrics_do_not_import_the_pipeline() -> None:
+    # the experiment is built on the metrics; the metrics module names none of it (the
+    # pipeline functions are primimit.experiment's, and primimit's)
+    assert not hasattr(evaluate, "paper_experiment") and not hasattr(evaluate, "noise_sweep")
     with pytest.raises(AttributeError, match="no_such_name"):
-        _ = evaluate.no_such_name
+        _ = evaluate.no_such_name  # type: ignore[attr-defined]

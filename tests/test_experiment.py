@@ -203,16 +203,16 @@ def test_evaluate_motion_refuses_bad_input() -> None:
         noise_sweep(motion, levels=(0.0,), seeds=1, mode="dtw")
 
 
-def test_the_calibrated_mode_is_evaluated_as_classify_gives_it() -> None:
+def test_the_decoder_is_evaluated_as_classify_gives_it() -> None:
     from primimit.evaluate import segment_validity
 
     motion = synth.test_motion("arm_waves", seed=0)
-    result = evaluate_motion(motion, mode="calibrated", reconstructor=None)
+    result = evaluate_motion(motion, mode="decoder", reconstructor=None)
     paper = evaluate_motion(motion, reconstructor=None)
-    sweep = noise_sweep(motion, levels=(0.0,), seeds=1, mode="calibrated", reconstructor=None)
+    sweep = noise_sweep(motion, levels=(0.0,), seeds=1, mode="decoder", reconstructor=None)
     for arm, stream in result.streams.items():
         x = primimit.pipeline.motion_streams(motion).endpoints[arm]
-        c = primimit.classify(x, PrimitiveSet.default(), arm=arm, mode="calibrated")
+        c = primimit.classify(x, PrimitiveSet.default(), arm=arm, mode="decoder")
         truth = [t for t in motion.truth if t.arm == arm]
         assert stream.validity == segment_validity(c.valid, truth)
         assert stream.valid == c.valid
@@ -220,18 +220,18 @@ def test_the_calibrated_mode_is_evaluated_as_classify_gives_it() -> None:
     pooled = sum(s.validity.true_positives for s in result.streams.values())
     assert sweep.levels[0].mean("true_positives") == pooled
 
-    calibrated = paper_experiment(
+    decoded = paper_experiment(
         motions=("arm_waves",),
         sweep_levels=(0.0,),
         sweep_seeds=1,
         reconstructor=None,
         imitator=None,
-        mode="calibrated",
+        mode="decoder",
     )
-    assert calibrated.parameters["mode"] == "calibrated"
-    assert calibrated.tests[0].validity == result.validity
-    # the training motion's transitions are lines to the calibrated mode (docs/modes.md)
-    assert calibrated.training.validity.false_positives == 8
+    assert decoded.parameters["mode"] == "decoder"
+    assert decoded.tests[0].validity == result.validity
+    training = evaluate_motion(synth.default_training_motion(), mode="decoder")
+    assert decoded.training.validity == training.validity
 
 
 def test_noise_sweep_seeds_levels_and_progress() -> None:

@@ -27,7 +27,7 @@ CIRCLE = 100 * np.column_stack([np.cos(np.linspace(0, 6.3, 60)), np.sin(np.linsp
 @pytest.mark.parametrize("scale", [1e-320, 5e-324 * 50, 1e-300])
 def test_a_subnormal_input_reads_as_any_other_scale(scale: float) -> None:
     ps = PrimitiveSet.default()
-    pm.classify(CIRCLE * scale, ps, mode="calibrated")
+    pm.classify(CIRCLE * scale, ps, mode="decoder")
     for mode in ("paper", "dtw", "calibrated"):
         assert pm.match(CIRCLE * scale, ps, mode=mode).name == pm.match(CIRCLE, ps, mode=mode).name
 

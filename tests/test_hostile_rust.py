@@ -2,14 +2,15 @@
 
 Item 5: calibrated ``classify`` with 20,000 descriptions on 3,000 frames under a 1.2 GiB
 address-space limit died by SIGABRT (``memory allocation of 1319493632 bytes failed`` in
-``decode_with_boundaries``). Every buffer whose size follows from the input is now
+``decode_with_boundaries``, since removed with the calibrated mode; the decoder that
+replaced it is held to the same case). Every buffer whose size follows from the input is now
 allocated fallibly (``rust/memory.rs``) and a refusal is a ``MemoryError`` naming the
 buffer and its size. Each case runs in a child process under ``RLIMIT_AS``
 (tests/bounded.py); before the fix each one died.
 
 Item 8: SIGINT 6 s into a 17 s paper-mode kernel was honoured 14.9 s later. The response
-now runs in parts with a signal check between them, and the dynamic programmes (the
-calibrated mode's decoding, the decoder) check for a stop while the caller's thread
+now runs in parts with a signal check between them, and the decoder's dynamic programme
+checks for a stop while the caller's thread
 watches for signals. Each case sends SIGINT about a second into a call that takes about
 10 s and must end with ``KeyboardInterrupt`` within a few seconds (a generous bound: this
 is not a timing benchmark).
@@ -42,20 +43,40 @@ def _out_of_memory(code: str, memory_mb: int, **names: object) -> str:
     return outcome.message.rstrip().rsplit("\n", 1)[-1]
 
 
-def test_the_calibrated_decoding_refuses_a_buffer_it_cannot_allocate() -> None:
-    # the issue's 20,000 descriptions on 3,000 frames, through the binding the calibrated
-    # mode calls (its own preparation of 20,000 descriptions takes a minute of Python);
-    # the N x block response buffer is 164 MB, past the 100 MB allowed
-    message = _out_of_memory(
-        """
+_MODEL = """
 from primimit import _core
+from primimit.decoder import DecoderConfig
+c = DecoderConfig()
 one = np.tile([1.0, 0.0], (20, 1))
-_core.decode(X, [one] * 20000, np.full(20000, 40.0), 0.5, 1.0, 0.0, "fast", 1, None)
-""",
+fields = (c.kappa, c.segment_cost, c.warp_cost, c.max_stays, c.max_skip, c.sample_step,
+          c.tempo_range, c.lap, c.smoothing_frames, c.floor_sigmas)
+"""
+
+
+def test_the_decoder_refuses_a_model_past_its_state_limit_before_building_it() -> None:
+    # the issue's case (20,000 descriptions on 3,000 frames) through the binding of the
+    # decoder that replaced the calibrated mode (a PrimitiveSet of 20,000 takes a minute
+    # of Python to build): about 2.6 million states, counted and refused before any is built
+    outcome = run_bounded(
+        _LINES + _MODEL + "_core.DecoderModel([one] * 20000, list(range(20000)), *fields)",
         memory_mb=100,
+        timeout_s=20.0,
         N=3000,
     )
-    assert "decoding responses (descriptions x block): could not allocate" in message
+    assert outcome.kind == "raised" and outcome.primimit, outcome.describe()
+    assert outcome.message.startswith(
+        "primitives: expected descriptions that make at most 1000000 decoder states"
+    ), outcome.message
+
+
+def test_the_decoder_model_is_a_memory_error_when_its_tables_do_not_fit() -> None:
+    # 1,000 descriptions, under the state limit, but their tables are past 20 MB
+    message = _out_of_memory(
+        _MODEL + "_core.DecoderModel([one] * 1000, list(range(1000)), *fields)",
+        memory_mb=20,
+        N=3,
+    )
+    assert message.startswith("MemoryError: decoder model states: could not allocate"), message
 
 
 def test_a_response_matrix_past_memory_is_a_memory_error() -> None:
@@ -125,13 +146,6 @@ CALLS = {
     "respond": ("pm.respond(X, SET)", 10**6, 20),
     "classify paper": ("pm.classify(X, SET, mode='paper')", 10**6, 20),
     "classify decoder": ("pm.classify(X, SET, mode='decoder')", 300_000, 1),
-    "calibrated decoding": (
-        "from primimit import _core\n"
-        "one = np.tile([1.0, 0.0], (30, 1))\n"
-        "_core.decode(X, [one] * 300, np.full(300, 60.0), 0.5, 1.0, 0.0, 'fast', 0, None)",
-        10**6,
-        1,
-    ),
 }
 
 

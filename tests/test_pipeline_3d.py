@@ -223,7 +223,7 @@ def test_paper_classifier_with_the_geometric_set_names_only_true_kinds(
 
 @pytest.mark.parametrize("noise_m", [0.0, 0.001])
 @pytest.mark.parametrize("which", sorted(SETS))
-def test_calibrated_classifier_recovers_kinds_and_shapes(
+def test_the_decoder_recovers_kinds_and_shapes(
     motion: tuple[dict[str, FloatArray], dict[str, list[SegmentRow]]],
     derived: PrimitiveSet,
     which: str,
@@ -234,7 +234,7 @@ def test_calibrated_classifier_recovers_kinds_and_shapes(
     rng = np.random.default_rng(3)
     for arm in ARMS:
         stream = paths[arm] + rng.normal(0.0, noise_m, paths[arm].shape)
-        result = classify(stream, primitives, arm=arm, arms="same", mode="calibrated")
+        result = classify(stream, primitives, arm=arm, arms="same", mode="decoder")
         validity = segment_validity(result.valid, truth[arm])
         assert (validity.precision, validity.recall) == (1.0, 1.0), (which, arm)
         # each segment's description points the way the motion went: compare the two net
@@ -268,12 +268,19 @@ def test_scaled_reconstruction_is_exact_at_constant_speed() -> None:
     paths, truth = hand_motion(timing="constant")
     constant = PrimitiveSet.from_segments(paths, [row for arm in ARMS for row in truth[arm]])
     for arm in ARMS:
-        result = classify(paths[arm], constant, arm=arm, mode="calibrated")
-        out = reconstruct_segments(paths[arm], result, constant, mode="scaled", fps=FPS)
+        result = classify(paths[arm], constant, arm=arm)
+        out = reconstruct_segments(
+            paths[arm], result, constant, mode="scaled", fps=FPS, anchor="best"
+        )
         assert out.trajectory.shape == (241, 3)
         assert np.isfinite(out.trajectory).all()
         assert out.covered.all()
         assert rms(paths[arm], out.trajectory) < 1e-9, arm  # measured 3e-17 m
+        # the decoder lays each description along its alignment, a position per path
+        # sample: measured 7.1 and 5.6 mm, and a frame between two segments left uncovered
+        decoded = classify(paths[arm], constant, arm=arm, mode="decoder")
+        out = reconstruct_segments(paths[arm], decoded, constant, mode="scaled", fps=FPS)
+        assert out.covered.mean() > 0.98 and rms(paths[arm], out.trajectory) < 0.01, arm
 
 
 def test_scaled_reconstruction_of_the_minimum_jerk_motion(
@@ -323,7 +330,7 @@ def test_robot_follows_the_3d_reconstruction(
     motion: tuple[dict[str, FloatArray], dict[str, list[SegmentRow]]], derived: PrimitiveSet
 ) -> None:
     paths, _ = motion
-    results = classify_body(paths, derived, arms="same", mode="calibrated")
+    results = classify_body(paths, derived, arms="same", mode="decoder")
     rebuilt = {arm: reconstruct(paths[arm], results[arm], derived, mode="scaled") for arm in ARMS}
     torso = Torso()
     via = retarget(rebuilt, _performer(), RobotProportions.from_torso(torso))

@@ -331,8 +331,8 @@ def test_bad_input(kwargs: dict[str, Any], error: type[Exception], name: str) ->
 
 
 def test_bad_segments() -> None:
-    # (a segment shorter or longer than its description is a time-warped match of the
-    # calibrated classifier: laid resampled, see the test below, not an error)
+    # (a segment shorter or longer than its description is a time-warped match: laid
+    # resampled, see test_time_warped_segments_lay_their_description_resampled)
     cases = [
         _segment(7, 7, 0, PS),  # 7 + 4 > 9
         _segment(3, 2, 0, PS),  # end < start
@@ -438,19 +438,33 @@ if __name__ == "__main__":
 
 
 def test_time_warped_segments_lay_their_description_resampled() -> None:
-    # the calibrated classifier matches descriptions at other durations; its segments say so
+    # a segment of another length than its description's (a match at another duration,
+    # built by hand or read from another tool) lays the description resampled to it
+    import dataclasses
+
     import primimit
     from primimit import synth
 
     streams = primimit.pipeline.motion_streams(synth.test_motion("roof_linear", seed=0))
     ps = primimit.PrimitiveSet.default()
-    c = primimit.classify(streams.endpoints["left"], ps, mode="calibrated")
-    assert any(s.length != ps.lengths[s.index] for s in c.valid)
-    out = primimit.reconstruct_segments(streams.endpoints["left"], c, ps, mode="scaled")
+    x = streams.endpoints["left"]
+    valid = primimit.classify(x, ps).valid
+    warped = [
+        dataclasses.replace(s, length=max(1, round(s.length * f)))
+        for s, f in zip(valid, itertools.cycle([0.5, 1.5]), strict=False)
+        if s.end + round(s.length * f) <= x.shape[0] - 1
+    ]
+    assert any(s.length != ps.lengths[s.index] for s in warped)
+    out = primimit.reconstruct_segments(x, warped, ps, mode="scaled")
     assert np.isfinite(out.trajectory).all()
-    for piece in out.segments:
-        assert len(piece.path) == piece.segment.length + 1
-    assert primimit.evaluate.rms(streams.endpoints["left"], out.trajectory) < 20.0
+    for piece, segment in zip(out.segments, warped, strict=True):
+        assert len(piece.path) == segment.length + 1 == len(piece.frames)
+        # the resampled path's unit gradients, unravelled (scaled as Eq. 7 scales any path)
+        steps = primimit.encode(
+            primimit.matching.resample_path(ps[segment.index].path(), segment.length + 1)
+        )
+        laid = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+        np.testing.assert_allclose(piece.path, piece.offset + piece.scale * laid, atol=1e-9)
 
 
 def _circle_set() -> PrimitiveSet:
@@ -471,44 +485,40 @@ def _laps(phase: float, laps: int, radius: float = 30.0) -> Array:
 
 
 @pytest.mark.parametrize(("phase", "laps"), [(np.pi, 1), (np.pi, 3), (np.pi / 2, 2), (0.0, 2)])
-def test_calibrated_windows_are_laid_as_matched(phase: float, laps: int) -> None:
-    # The calibrated classifier matches a circle from any starting point and chains it lap
-    # after lap. Laying the stored circle once from the segment's start, scaled to the whole
-    # chain's box, put the reconstruction 54 to 84 px from a 30 px circle drawn from
-    # half-way round or twice; each window laid as matched, 5 to 9 px.
+def test_a_decoder_circle_is_laid_along_its_alignment(phase: float, laps: int) -> None:
+    # The decoder matches a circle from any starting point, round after round, in one
+    # segment. Laying the stored circle once from the segment's start, scaled to the whole
+    # segment's box, put the reconstruction 54 to 84 px from a 30 px circle drawn from
+    # half-way round or twice (the calibrated mode, before its windows were laid as matched).
     ps = _circle_set()
     x = _laps(phase, laps)
-    c = classify(x, ps, mode="calibrated")
+    c = classify(x, ps, mode="decoder")
     assert [s.name for s in c.valid] == ["circle"]
+    assert c.valid[0].turns == pytest.approx(laps, abs=0.3)
     r = reconstruct_segments(x, c, ps, mode="scaled")
-    assert len(r.segments) == laps  # one laid copy per window of the chain
-    for piece in r.segments:  # Eq. 7 per window: the path spans the input's box there
-        box = x[piece.frames[0] : piece.frames[-1] + 1]
-        np.testing.assert_allclose(np.ptp(piece.path, axis=0), np.ptp(box, axis=0), rtol=1e-9)
-    moving = slice(15, x.shape[0] - 15)
-    assert primimit.evaluate.rms(x[moving], r.trajectory[moving]) < 0.35 * 30.0
-    # The same segments given bare keep the stored reading: laid once, from the start.
-    assert len(reconstruct_segments(x, c.valid, ps, mode="scaled").segments) == 1
+    assert len(r.segments) == 1
+    piece = r.segments[0]  # Eq. 7 on the laid path: it spans the input's box there
+    box = x[piece.frames[0] : piece.frames[-1] + 1]
+    np.testing.assert_allclose(np.ptp(piece.path, axis=0), np.ptp(box, axis=0), rtol=1e-9)
+    moving = slice(15, x.shape[0] - 15)  # 6.1 to 7.6 px measured (the calibrated: 5 to 9)
+    assert primimit.evaluate.rms(x[moving], r.trajectory[moving]) < 0.3 * 30.0
 
 
 @given(problems(), st.sampled_from([0, 10]))
-def test_calibrated_windows_property(
+def test_decoder_reconstruction_property(
     problem: tuple[Array, PrimitiveSet, list[Segment]], blend: int
 ) -> None:
-    # Any stream and set: a calibrated classification's reconstruction lays one copy per
-    # window of each valid segment's chain, each of the window's length, within the stream,
-    # and stays finite with fill="hold".
-    from primimit._reconstruction_kernels import chain_starts
-
+    # Any stream and set: a decoder classification's reconstruction lays one path per valid
+    # segment, one point per frame it explains, within the stream, finite with fill="hold".
     trajectory, primitives, _ = problem
     if np.isnan(trajectory).all(axis=1).sum() > trajectory.shape[0] - 2:
         return
-    c = classify(trajectory, primitives, mode="calibrated", nan="split")
+    c = classify(trajectory, primitives, mode="decoder", nan="split")
     r = reconstruct_segments(trajectory, c, primitives, mode="scaled", blend=blend)
     assert np.isfinite(r.trajectory).all()
-    laid = [start for s in c.valid for start in chain_starts(s).tolist()]
-    assert [int(p.frames[0]) for p in r.segments] == laid
+    assert [p.segment for p in r.segments] == list(c.valid)
     for piece in r.segments:
-        assert len(piece.frames) == piece.segment.length + 1 == len(piece.path)
-        assert piece.frames[0] >= 0 and piece.frames[-1] <= trajectory.shape[0] - 1
+        assert len(piece.frames) == len(piece.path)
+        assert piece.frames[0] == piece.segment.first_frame
+        assert piece.frames[-1] == piece.segment.last_frame <= trajectory.shape[0] - 1
         assert np.isfinite(piece.path).all()

@@ -34,7 +34,7 @@ def throwing() -> Any:
     return primimit.synth.test_motion("throwing", seed=0)
 
 
-@pytest.mark.parametrize("mode", ["paper", "calibrated", "decoder"])
+@pytest.mark.parametrize("mode", ["paper", "decoder"])
 def test_classification_repr_names_mode_arm_frames_and_valid_kinds(
     throwing: Any, mode: str
 ) -> None:

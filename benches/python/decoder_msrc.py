@@ -1,4 +1,4 @@
-"""Issue 20's MSRC-12 rows for ``mode="decoder"``, with ``mode="calibrated"`` beside it.
+"""Issue 20's MSRC-12 rows for ``mode="decoder"``, with ``mode="paper"`` beside it.
 
 Over the 48 shared recordings (``../shared/data/msrc12``, research use only, never copied),
 both hands, classified together (``classify_body``, ``nan="split"``):
@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from decoder_table import config_from
 from modes_table import DATA, GOAL_GESTURES, gestures
 
-MODES = ("calibrated", "decoder")
+MODES = ("paper", "decoder")
 
 
 def _labels(c: primimit.Classification, n: int) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Issue 20's goal rows for ``mode="decoder"``, with ``mode="calibrated"`` beside it.
+"""Issue 20's goal rows for ``mode="decoder"``, with ``mode="paper"`` beside it.
 
 Pooled segment validity (DESIGN.md section 7 rule) over the six test motions, seeds 0-2,
 both arms, the default set; a detected line that is not a true positive but overlaps a
@@ -32,7 +32,7 @@ from primimit.evaluate import Validity, segment_validity
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from modes_table import streams
 
-MODES = ("calibrated", "decoder")
+MODES = ("paper", "decoder")
 
 
 def _overlaps(d: Any, t: Any) -> bool:
@@ -126,7 +126,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=100_000)
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     parser.add_argument("--only", default="", help="run only the rows whose label contains this")
-    parser.add_argument("--modes", default="calibrated,decoder", help="comma-separated modes")
+    parser.add_argument("--modes", default="paper,decoder", help="comma-separated modes")
     args = parser.parse_args()
     global CONFIG, MODES
     MODES = tuple(args.modes.split(","))

@@ -106,7 +106,7 @@ def main() -> None:
     )
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for path in options.files:
-        for classifier in ("paper", "calibrated"):
+        for classifier in ("paper", "decoder"):
             for blend in (None, *options.blend):
                 print(measure(path, classifier, blend, options.engine), flush=True)
 

@@ -1,4 +1,4 @@
-"""Issue #7's table: ``mode="paper"`` against ``mode="calibrated"``, side by side, one run.
+"""The modes' table: ``mode="paper"`` against ``mode="decoder"``, side by side, one run.
 
 1. Segment precision / recall / F1 (DESIGN.md section 7 rule) on the synthetic training
    motion and the six test motions at d = 0 and d = 5, the noise sweep on the training
@@ -7,17 +7,18 @@
    are left out before scoring (the default set has none).
 2. MSRC-12 (read from ``../shared/data/msrc12``, research use only, never copied): per
    gesture the share of frames of each kind (in a valid segment of that kind; "idle":
-   explained by the calibrated mode's implicit idle description; "none": neither), both
+   explained by the decoder's idle state; "none": neither), both
    hands of all 48 recordings, both modes; then line / circle / arc as shares of the
    frames in valid primitive segments ("of moving"); then the goal gestures for persons
-   p01 and p03 (on which the calibrated noise floor was chosen) and p11 and p28 apart.
+   p01 and p03 (on which the chance-calibrated mode's noise floor, before the decoder, was
+   chosen) and p11 and p28 apart.
 3. Pre-cut MSRC-12 repetitions (right hand, 0.8 s either side of each action point, up to
    12 per gesture, every 4th file): leave-one-out 1-NN accuracy with ``match`` in each
    mode and a plain DTW baseline.
-4. Speed: T = 10^6 frames, 24 descriptions of lengths 15..60 (response_table.py's case),
-   median of 5 runs per mode, the modes taking turns.
+4. Speed: T = 10^5 frames (``--frames``), 24 descriptions of lengths 15..60
+   (response_table.py's case), median of 5 runs per mode, the modes taking turns.
 
-Run: ``python benches/python/modes_table.py [--skip-msrc] [--json out.json]``.
+Run: ``python benches/python/modes_table.py [--skip-msrc] [--frames T] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from primimit.pipeline import motion_streams, tracking_streams
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from response_table import inputs
 
-MODES = ("paper", "calibrated")
+MODES = ("paper", "decoder")
 DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
 KINDS = ("line", "circle", "arc", "idle", "none")
 SWEEP = (0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0)
@@ -126,7 +127,7 @@ def gestures() -> dict[str, str]:
 
 
 TUNING = ("p01", "p03")
-"""Persons whose recordings the calibrated noise floor was chosen on."""
+"""Persons whose recordings the chance-calibrated mode's noise floor was chosen on."""
 
 GOAL_GESTURES = ("Wind it up", "Push right", "Duck", "Bow", "Kick")
 
@@ -191,10 +192,10 @@ def precut(cuts: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
-def speed(repeat: int = 5) -> dict[str, float]:
+def speed(frames: int, repeat: int = 5) -> dict[str, float]:
     """Frames/s of each mode: the median of ``repeat`` runs, the modes taking turns so the
     shared host's drift falls on both alike."""
-    trajectory, ps = inputs(1_000_000)
+    trajectory, ps = inputs(frames)
     times: dict[str, list[float]] = {mode: [] for mode in MODES}
     for mode in MODES:
         primimit.classify(trajectory[:20_000], ps, mode=mode)
@@ -203,7 +204,7 @@ def speed(repeat: int = 5) -> dict[str, float]:
             start = time.perf_counter()
             primimit.classify(trajectory, ps, mode=mode)
             times[mode].append(time.perf_counter() - start)
-    return {mode: 1e6 / float(np.median(t)) for mode, t in times.items()}
+    return {mode: frames / float(np.median(t)) for mode, t in times.items()}
 
 
 def kind_cells(counts: Counter[str]) -> str:
@@ -222,14 +223,15 @@ def fmt(v: Validity) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--skip-msrc", action="store_true")
+    parser.add_argument("--frames", type=int, default=100_000, help="speed row's T")
     parser.add_argument("--json")
     args = parser.parse_args()
     ps = primimit.PrimitiveSet.default()
     doc: dict[str, Any] = {}
-    print("| condition | paper P | R | F1 | calibrated P | R | F1 |")
+    print("| condition | paper P | R | F1 | decoder P | R | F1 |")
     print("|---|---|---|---|---|---|---|")
     for label, cell in synthetic(ps):
-        print(f"| {label} | {fmt(cell['paper'])} | {fmt(cell['calibrated'])} |", flush=True)
+        print(f"| {label} | {fmt(cell['paper'])} | {fmt(cell['decoder'])} |", flush=True)
         doc[label] = {m: v.to_dict() for m, v in cell.items()}
     if not args.skip_msrc and DATA.exists():
         shares, cuts = msrc(ps)
@@ -247,10 +249,10 @@ def main() -> None:
             {k: round(v, 3) for k, v in acc.items() if k != "n"},
         )
         doc["precut"] = acc
-    rates = speed()
+    rates = speed(args.frames)
     print(
-        f"\nspeed (T = 1e6, N = 24): paper {rates['paper']:.3g} frames/s, calibrated"
-        f" {rates['calibrated']:.3g} frames/s, ratio {rates['calibrated'] / rates['paper']:.3f}"
+        f"\nspeed (T = {args.frames:.0e}, N = 24): paper {rates['paper']:.3g} frames/s, decoder"
+        f" {rates['decoder']:.3g} frames/s, ratio {rates['decoder'] / rates['paper']:.3f}"
     )
     doc["speed"] = rates
     if args.json:

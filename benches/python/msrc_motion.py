@@ -20,12 +20,12 @@ the path from its chord over the chord's length (0 for a straight stroke; about 
 quarter circle, 0.08 for a 36 degree arc).
 
 With ``--classified`` it also prints, as a reference for the thresholds, the same
-displacement's percentiles over the frames ``mode="calibrated"`` labels idle, none, and a
+displacement's percentiles over the frames ``mode="decoder"`` labels idle, none, and a
 primitive (all recordings, both hands).
 
 With ``--resting`` it prints, per gesture, the share of the frames at which the hand moves
 at most ``RESTING`` shoulder widths over the span (about 0.3 m/s: "barely moving") that
-``mode="calibrated"`` labels idle or none, and circle: the goal for "duck", "bow" and "kick"
+``mode="decoder"`` labels idle or none, and circle: the goal for "duck", "bow" and "kick"
 read over the frames at which the hands do barely move.
 
 Run: ``python benches/python/msrc_motion.py [--strokes] [--classified] [--resting]
@@ -125,7 +125,7 @@ def stroke_bows(data: Path) -> dict[str, list[float]]:
 
 
 def labelled(data: Path) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
-    """Per recording and hand: its gesture, each frame's calibrated label ("idle", "none",
+    """Per recording and hand: its gesture, each frame's decoder label ("idle", "none",
     or a primitive's kind) and its displacement over the span."""
     with (data / "sequences.csv").open() as handle:
         gesture = {row["seq_name"]: row["gesture"] for row in csv.DictReader(handle)}
@@ -134,7 +134,7 @@ def labelled(data: Path) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
         streams = tracking_streams(primimit.read_tracking(path))
         half = max(1, round(SPAN_S * streams.fps / 2))
         for arm, hand in streams.endpoints.items():
-            c = primimit.classify(hand, primitives, arm=arm, nan="split", mode="calibrated")
+            c = primimit.classify(hand, primitives, arm=arm, nan="split", mode="decoder")
             labels = np.full(len(hand), "none", dtype=object)
             if c.idle is not None:
                 labels[1:][c.idle] = "idle"
@@ -144,7 +144,7 @@ def labelled(data: Path) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
 
 
 def by_label(data: Path) -> dict[str, list[float]]:
-    """Percentiles 50, 90, 95 of the displacement over the frames the calibrated mode labels
+    """Percentiles 50, 90, 95 of the displacement over the frames the decoder labels
     idle, none and a primitive (line, circle or arc)."""
     pooled: dict[str, list[np.ndarray]] = defaultdict(list)
     for _gesture, labels, moved in labelled(data):
@@ -200,14 +200,14 @@ def main() -> None:
             n, median, p90 = table[key]
             print(f"| {key} | {n:.0f} | {median:.2f} | {p90:.2f} |")
     if args.classified:
-        doc["calibrated_percentiles"] = percentiles = by_label(args.data)
-        print(f"\ndisplacement in {SPAN_S:g} s (shoulder widths) over the calibrated labels:")
+        doc["decoder_percentiles"] = percentiles = by_label(args.data)
+        print(f"\ndisplacement in {SPAN_S:g} s (shoulder widths) over the decoder labels:")
         print("| label | p50 | p90 | p95 |\n|---|---|---|---|")
         for label, values in percentiles.items():
             print(f"| {label} | " + " | ".join(f"{v:.2f}" for v in values) + " |")
     if args.resting:
         doc["resting"] = rest = resting(args.data)
-        print(f"\nframes moving at most {RESTING:g} shoulder widths in {SPAN_S:g} s, calibrated:")
+        print(f"\nframes moving at most {RESTING:g} shoulder widths in {SPAN_S:g} s, decoder:")
         print("| gesture | frames | idle or none | circle |\n|---|---|---|---|")
         for key in sorted(rest, key=str.lower):
             n, quiet, circle = rest[key]

@@ -61,7 +61,7 @@ def main() -> None:
         for cond, (speed, level) in CONDITIONS.items():
             cells[cond][seed] = pooled_tests(seed, speed, level, ps)
         cells["training d=0"][seed] = training(seed, ps)
-    print("F1, paper / calibrated; the test columns pool the six test motions")
+    print("F1, paper / decoder; the test columns pool the six test motions")
     print("| performer seed | " + " | ".join(columns) + " |")
     print("|---|" + "---|" * len(columns))
     for seed in args.seeds:

@@ -233,8 +233,8 @@ def reconstruction_options(p: argparse.ArgumentParser) -> None:
         default="start",
         help="where a paper-mode segment's description is laid: at its start (default, "
         "DESIGN.md's reading of Eq. 7) or at its best-matching window, boxed over the laid "
-        "frames (closer to the input on 89 of 96 MSRC-12 hands; calibrated windows are laid "
-        "where they were matched either way)",
+        "frames (closer to the input on 89 of 96 MSRC-12 hands; decoder segments are laid "
+        "along their alignment either way)",
     )
 
 
@@ -245,8 +245,8 @@ def classifier_option(p: argparse.ArgumentParser) -> None:
         dest="classifier",
         choices=MODES,
         default="paper",
-        help="the paper's Eq. 5/6 (default) or the calibrated mode (docs/modes.md); "
-        "--mode is the same option under the API's name",
+        help="the paper's Eq. 5/6 (default) or the decoder (docs/decoder.md; calibrated "
+        "is another name of it); --mode is the same option under the API's name",
     )
 
 

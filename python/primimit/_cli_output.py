@@ -81,7 +81,7 @@ def segment_csv(segments: Mapping[str, Sequence[Segment]]) -> str:
 
 
 def segment_table(results: dict[str, Classification], frames: FrameMap) -> str:
-    """The valid segments and, in calibrated mode, the idle runs (no weight), by file row."""
+    """The valid segments and, in decoder mode, the idle runs (no weight), by file row."""
     lines = [f"{'arm':<6}{'file rows':>12}  {'description':<22}{'kind':<8}{'weight':>12}"]
     for arm, c in results.items():
         rows = [(s.first_frame, s.last_frame, s.name, s.kind, f"{s.weight:.4g}") for s in c.valid]
@@ -126,8 +126,8 @@ def classify_summary(results: Mapping[str, Classification], kinds: Sequence[str]
     """Per arm: valid segments by kind, and the share of frames each kind covers.
 
     A frame counts for every kind a valid segment of which covers it (segments overlap), so
-    the shares of one arm may add up to more than 100 %; ``idle`` is the calibrated and
-    decoder modes' resting hand (n/a in paper mode), ``none`` the frames neither covers.
+    the shares of one arm may add up to more than 100 %; ``idle`` is the
+    decoder's resting hand (n/a in paper mode), ``none`` the frames neither covers.
     """
     kinds = list(dict.fromkeys(kinds))
     head = f"{'arm':<6}{'n valid':>8}" + "".join(f"{'n ' + k:>10}" for k in kinds)

@@ -9,7 +9,6 @@ __all__ = [
     "TorsoSim",
     "__version__",
     "best_response",
-    "decode",
     "decoder_defaults",
     "default_gains",
     "encode",
@@ -48,17 +47,6 @@ def segment(
     npt.NDArray[np.float64],
     npt.NDArray[np.bool_],
 ]: ...
-def decode(
-    trajectory: npt.NDArray[np.float64],
-    descriptions: list[npt.NDArray[np.float64]],
-    chance: npt.NDArray[np.float64],
-    kappa: float,
-    penalty: float,
-    min_step: float,
-    kernel: str,
-    threads: int,
-    boundaries: npt.NDArray[np.float64] | None = None,
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def default_gains() -> dict[str, float]: ...
 def decoder_defaults() -> tuple[
     float, float, float, int, int, float, tuple[float, float], float, float, float

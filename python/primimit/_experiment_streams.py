@@ -105,7 +105,8 @@ def _evaluate_stream(
         threshold=opts.threshold,
         arm=arm,
         arms=opts.arms,
-        keep_responses=keep_responses,
+        # the decoder computes no Eq. 5 responses: its traces hold Q and L only
+        keep_responses=keep_responses and opts.mode == "paper",
         mode=opts.mode,
     )
     reconstructions: dict[str, FloatArray] = {}

@@ -14,16 +14,31 @@ import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ._json_fields import Field, Malformed
 from .errors import ParameterError, PrimitiveSetError, ShapeError
 from .io._common import load_json
-from .primitives import FORMAT, FORMAT_VERSION, Primitive, PrimitiveSet
 
-__all__ = ["check_gradients", "from_dict", "load", "to_dict", "to_json"]
+if TYPE_CHECKING:  # the set builds itself through this module: its classes are passed in
+    from .primitives import Primitive, PrimitiveSet
+
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "check_gradients",
+    "from_dict",
+    "load",
+    "to_dict",
+    "to_json",
+]
+
+FORMAT = "primimit-primitive-set"
+"""The ``format`` field of a primitive-set file."""
+FORMAT_VERSION = 1
+"""The ``version`` field of the files this version writes and reads."""
 
 
 def to_dict(primitives: PrimitiveSet) -> dict[str, Any]:
@@ -67,8 +82,14 @@ def check_gradients(doc: Field) -> None:
             gradients.as_array(2)
 
 
-def from_dict(doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
-    """Validate and build a set from the JSON document of the file format."""
+def from_dict(
+    doc: Any, kinds: tuple[type[Primitive], type[PrimitiveSet]], *, source: str = "<dict>"
+) -> PrimitiveSet:
+    """Validate and build a set from the JSON document of the file format.
+
+    ``kinds`` are the description and set classes to build with.
+    """
+    primitive, primitive_set = kinds
 
     def fail(what: str) -> PrimitiveSetError:
         return PrimitiveSetError(f"{what}: {source}")
@@ -97,7 +118,7 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
             raise fail(f"{where}: expected an object")
         try:
             gradients = np.array(item["gradients"], dtype=np.float64)
-            p = Primitive(item["name"], item["kind"], item["arm"], gradients)
+            p = primitive(item["name"], item["kind"], item["arm"], gradients)
         except KeyError as exc:
             raise fail(f"{where}: missing field {exc}") from None
         except (ParameterError, ShapeError) as exc:
@@ -108,11 +129,13 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
             raise fail(f"{where}: expected n_dims {n_dims!r}, got {p.gradients.shape[1]}")
         primitives.append(p)
     try:
-        return PrimitiveSet(tuple(primitives), provenance)
+        return primitive_set(tuple(primitives), provenance)
     except (ParameterError, ShapeError) as exc:
         raise fail(str(exc)) from None
 
 
-def load(path: str | os.PathLike[str]) -> PrimitiveSet:
+def load(
+    path: str | os.PathLike[str], kinds: tuple[type[Primitive], type[PrimitiveSet]]
+) -> PrimitiveSet:
     """Read a set file written by ``PrimitiveSet.save``, validating every field."""
-    return from_dict(load_json(Path(path)), source=os.fspath(path))
+    return from_dict(load_json(Path(path)), kinds, source=os.fspath(path))

@@ -73,11 +73,6 @@ def _segments_of(classification: Classification | Iterable[Segment]) -> tuple[Se
     return items
 
 
-def calibrated(classification: Classification | Iterable[Segment]) -> bool:
-    """Whether the segments are the calibrated mode's: chains of windows of matched copies."""
-    return isinstance(classification, Classification) and classification.idle is not None
-
-
 def _plan(
     classification: Classification | Iterable[Segment],
     primitives: PrimitiveSet,
@@ -106,8 +101,6 @@ def _plan(
                 f"{where}: expected 0 <= start <= end and end + length <= {n_frames - 1}, "
                 f"got start {s.start}, end {s.end}, length {s.length}"
             )
-    if calibrated(classification):
-        return _chained_plan(segments)
     lengths = np.array([s.length for s in segments], dtype=np.int64)
     if anchor == "start":
         # DESIGN.md 3.8/3.9: laid at the start; the box spans every frame the segment explains.
@@ -150,46 +143,13 @@ def _laid(
     )
 
 
-def chain_starts(segment: Segment) -> IntArray:
-    """Where a calibrated segment's windows start: one copy of its description each.
-
-    The calibrated mode's segment is a chain of disjoint windows of one description, at most
-    ``validation.MERGE_GAP`` frames apart (a circle drawn round after round, a stroke the
-    decoding split), from ``start`` to ``end`` (the last window's start); it keeps the last
-    window's ``length`` only. So the chain holds ``round((end - start) / length) + 1``
-    windows, spread evenly from ``start`` to ``end``.
-
-    Examples
-    --------
-    >>> from primimit.classification import Segment
-    >>> chain_starts(Segment(32, 68, 0, "circle", "circle", "left", 14, 1.0, True)).tolist()
-    [32, 44, 56, 68]
-    """
-    copies = round((segment.end - segment.start) / max(segment.length, 1)) + 1
-    return np.round(np.linspace(segment.start, segment.end, max(copies, 1))).astype(np.int64)
-
-
-def _chained_plan(segments: tuple[Segment, ...]) -> _Plan:
-    """The calibrated mode's plan: every window of a chain laid at its own start.
-
-    Each window's box is its own frames (Eq. 7 per window); laying a chain once at its
-    start, scaled to the whole chain's box, drew one copy as large as all of them.
-    """
-    starts = [chain_starts(s) for s in segments]
-    owner = np.repeat(np.arange(len(segments), dtype=np.int64), [a.size for a in starts])
-    start = np.concatenate(starts) if starts else np.zeros(0, dtype=np.int64)
-    laid = tuple(segments[j] for j in owner.tolist())
-    lengths = np.array([s.length for s in laid], dtype=np.int64)
-    return _laid(laid, start, start, start + lengths)
-
-
 def _time_warped(primitives: PrimitiveSet, plan: _Plan) -> tuple[PrimitiveSet, _Plan]:
-    """Descriptions a time-warping classifier matched at another duration are laid resampled.
+    """Segments matched at another duration than their description's are laid resampled.
 
-    The paper's classifier always matches description ``i`` at its own length ``l_i``; the
-    calibrated mode matches copies resampled in time, and its segments carry that length.
-    Such a segment lays its description resampled (evenly in time, as ``match`` does) to
-    the segment's length; the set is extended by those copies and ``source`` points at them.
+    The paper's classifier always matches description ``i`` at its own length ``l_i``; a
+    segment given with another ``length`` (built by hand, or read from another tool) lays
+    its description resampled (evenly in time, as ``match`` does) to the segment's length;
+    the set is extended by those copies and ``source`` points at them.
     """
     from .encoding import encode
     from .matching import resample_path

@@ -30,7 +30,6 @@ from ._validate import (
 from .decoder import DecoderConfig, DecoderOutput, run_decoder
 from .errors import ParameterError, ShapeError
 from .primitives import PrimitiveSet
-from .validation import VALIDATION_WINDOW, local_valid
 
 __all__ = [
     "DEFAULT_THRESHOLD",
@@ -51,11 +50,11 @@ DEFAULT_THRESHOLD = 0.02
 synthetic training motion the default set was derived from (``docs/classify.md`` has the
 measurement and the command that prints it)."""
 
-MODES = ("paper", "calibrated", "decoder")
-"""Classification modes: ``"paper"`` is Eq. 5 and 6 exactly; ``"calibrated"`` decodes
-chance-calibrated gains over a bank of durations with an idle description and local
-validation (:mod:`primimit.calibration`, ``docs/modes.md``); ``"decoder"`` is one dynamic
-programme over the descriptions' states (:mod:`primimit.decoder`, ``docs/decoder.md``)."""
+MODES = ("paper", "decoder", "calibrated")
+"""Classification modes: ``"paper"`` is Eq. 5 and 6 exactly; ``"decoder"`` is one dynamic
+programme over the descriptions' states (:mod:`primimit.decoder`, ``docs/decoder.md``);
+``"calibrated"`` is another name of ``"decoder"`` (the chance-calibrated mode it replaced,
+kept so that earlier scripts and command lines still run)."""
 
 DEFAULT_MODE = "paper"
 """The default mode (``docs/modes.md`` says why)."""
@@ -160,9 +159,8 @@ class Classification:
     primitives : PrimitiveSet
         The set classified against.
     idle : ndarray of bool, shape (n_frames - 1,), or None
-        Calibrated and decoder modes: the gradients the idle state explains (a resting
-        hand; ``Q = -1`` there, and no segment, since the set has no such description).
-        None in paper mode.
+        Decoder mode: the gradients the idle state explains (a resting hand; ``Q = -1``
+        there, and no segment, since the set has no such description). None in paper mode.
     decoding : DecoderOutput or None
         Decoder mode: the decoder's own output (costs, confidences, turns, the per-frame
         alignment and each segment's laid path). None in the other modes.
@@ -222,8 +220,7 @@ class Classification:
         """A summary: mode, arm, frames, segments and the valid ones per kind; no arrays."""
         from ._repr import kind_counts, summary
 
-        mode = "paper" if self.idle is None else "calibrated"
-        mode = "decoder" if self.decoding is not None else mode
+        mode = "paper" if self.decoding is None else "decoder"
         idle = None
         if self.idle is not None and self.idle.size:
             idle = f"{float(np.mean(self.idle)):.0%}"
@@ -252,7 +249,7 @@ class Classification:
 
     @functools.cached_property
     def idle_runs(self) -> tuple[tuple[int, int], ...]:
-        """Calibrated mode: the idle runs as ``(first_frame, last_frame)``, inclusive.
+        """Decoder mode: the idle runs as ``(first_frame, last_frame)``, inclusive.
 
         The position frames a resting hand covers; empty in paper mode.
         """
@@ -266,7 +263,7 @@ class Classification:
     def to_dict(self, *, signals: bool = False) -> dict[str, Any]:
         """Plain data for JSON: parameters, the segment lists, and ``Q``/``L`` if asked.
 
-        In calibrated mode also ``idle``: :attr:`idle_runs` as ``[first_frame, last_frame]``.
+        In decoder mode also ``idle``: :attr:`idle_runs` as ``[first_frame, last_frame]``.
         """
         out: dict[str, Any] = {
             "arm": self.arm,
@@ -307,8 +304,9 @@ def respond(
     The options are those of :func:`classify`. With ``keep_responses=False`` memory grows
     with ``n_frames`` only: the ``N x n_frames`` matrix is never held. ``scales`` (one
     factor > 0 per description of the set) multiplies each description's response before
-    the winner is taken: ``R_i -> scales[i] * R_i``; calibrated modes use it, the paper's
-    Eq. 5 is all ones.
+    the winner is taken: ``R_i -> scales[i] * R_i``; the paper's Eq. 5 is all ones.
+    ``mode="decoder"`` returns the decoder's ``Q`` and ``L`` (see :func:`classify`) with no
+    response matrix.
 
     Examples
     --------
@@ -318,7 +316,7 @@ def respond(
     >>> respond(np.column_stack([np.arange(6.0), np.zeros(6)]), ps).best
     array([ 0,  0,  0, -1, -1])
     """
-    check_choice(mode, "mode", MODES)
+    mode = _mode(mode)
     options = StreamOptions(
         arm=arm,
         arms=arms,
@@ -329,11 +327,16 @@ def respond(
         nan=nan,
         scales=scales,
     )
-    if mode == "calibrated":
-        from ._calibrated_decoding import decode_calibrated
-
-        return decode_calibrated(trajectory, primitives, options).responses
+    if mode == "decoder":
+        c = _classify_decoder(trajectory, primitives, options, 1.0, (DecoderConfig(), None))
+        return Responses(c.best, c.best_response, None)
     return _respond_paper(trajectory, primitives, options)
+
+
+def _mode(mode: str) -> str:
+    """The mode checked, ``"calibrated"`` read as ``"decoder"``."""
+    check_choice(mode, "mode", MODES)
+    return "decoder" if mode == "calibrated" else mode
 
 
 def _respond_paper(
@@ -452,21 +455,15 @@ def classify(
     scales : array_like of shape (N,), optional
         Per-description response factors (see :func:`respond`); default all ones, the
         paper's Eq. 5. Paper mode only.
-    mode : {"paper", "calibrated"}, default DEFAULT_MODE
-        ``"paper"``: Eq. 5 and 6 as above. ``"calibrated"``: the stream is explained by the
-        non-overlapping windows of a bank of resampled descriptions (and an idle one) of
-        largest total chance-calibrated gain (:mod:`primimit.calibration`); ``Q(t)`` is the
-        description explaining gradient ``t`` (-1: idle or nothing), ``L(t)`` its
-        window's gain per gradient, segment weights are the summed gains, a segment is
-        valid when its weight exceeds ``threshold`` times the largest weight within
-        ``VALIDATION_WINDOW`` frames, and ``min_step`` 0 means "estimate the noise floor
-        from the stream" (:func:`primimit.floor.local_floor`). ``"decoder"``: one dynamic
-        programme over the descriptions' states (:mod:`primimit.decoder`); ``Q(t)`` is the
-        description whose segment explains gradient ``t`` (-1: idle or nothing), ``L(t)``
-        that segment's confidence, segment weights are their gains (minus their costs),
-        and a segment is valid when its confidence reaches ``threshold``; the stream's
-        noise floor is estimated from the stream (``min_step`` must stay 0) and NaN rows
-        split it with ``nan="split"``.
+    mode : {"paper", "decoder", "calibrated"}, default DEFAULT_MODE
+        ``"paper"``: Eq. 5 and 6 as above. ``"decoder"``: one dynamic programme over the
+        descriptions' states (:mod:`primimit.decoder`, ``docs/decoder.md``); ``Q(t)`` is
+        the description whose segment explains gradient ``t`` (-1: idle or nothing),
+        ``L(t)`` that segment's confidence, segment weights are their gains (minus their
+        costs), and a segment is valid when its confidence reaches ``threshold``; the
+        stream's noise floor is estimated from the stream (``min_step`` must stay 0) and
+        NaN rows split it with ``nan="split"``. ``"calibrated"``: the same as
+        ``"decoder"`` (the name of the mode it replaced).
     config : DecoderConfig, optional
         The decoder's parameters (``mode="decoder"`` only); default ``DecoderConfig()``.
     extent : float, optional
@@ -502,7 +499,7 @@ def classify(
     [('right', 0, 34), ('up', 25, 59)]
     """
     a = check_fraction(threshold, "threshold")
-    check_choice(mode, "mode", MODES)
+    mode = _mode(mode)
     options = StreamOptions(
         arm=arm,
         arms=arms,
@@ -520,20 +517,6 @@ def classify(
     if mode == "decoder":
         return _classify_decoder(
             trajectory, primitives, options, a, (config or DecoderConfig(), extent)
-        )
-    if mode == "calibrated":
-        from ._calibrated_decoding import decode_calibrated
-
-        out = decode_calibrated(trajectory, primitives, options)
-        return Classification(
-            best=out.responses.best,
-            best_response=out.responses.best_response,
-            responses=out.responses.responses,
-            table=_validate_locally(out.table, a),
-            threshold=a,
-            arm=arm,
-            primitives=primitives,
-            idle=out.idle,
         )
     winner = _respond_paper(trajectory, primitives, options)
     start, end, index, weight, valid = _core.segment(winner.best, winner.best_response, a)
@@ -579,7 +562,7 @@ def classify_body(
         )
     if "arm" in options:
         raise ParameterError("arm: taken from the endpoint keys; do not pass it")
-    if options.get("mode") == "decoder" and options.get("extent") is None:
+    if options.get("mode") in ("decoder", "calibrated") and options.get("extent") is None:
         options = {**options, "extent": _workspace(streams.values())}
     return {
         str(arm): classify(stream, primitives, arm=str(arm), **options)
@@ -602,20 +585,6 @@ def _workspace(streams: Iterable[ArrayLike]) -> float | None:
                 ranges.append(float(np.max(hi - lo)))
     best = max(ranges, default=0.0)
     return best if best > 0.0 and np.isfinite(best) else None
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class _Decoded:
-    responses: Responses
-    table: dict[str, npt.NDArray[Any]]
-    idle: npt.NDArray[np.bool_]
-
-
-def _validate_locally(table: dict[str, npt.NDArray[Any]], a: float) -> dict[str, npt.NDArray[Any]]:
-    """Valid: weight > a times the largest weight starting within VALIDATION_WINDOW frames."""
-    out = dict(table)
-    out["valid"] = local_valid(table["start"], table["weight"], a, VALIDATION_WINDOW)
-    return out
 
 
 def _classify_decoder(

@@ -55,7 +55,6 @@ from .errors import ParameterError, PrimimitError, PrimimitWarning
 from .evaluate import Validity
 from .io import guess_format
 from .matching import MATCH_MODES, match
-from .validation import VALIDATION_WINDOW
 
 __all__ = ["main"]
 
@@ -265,11 +264,10 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def common(p: argparse.ArgumentParser) -> None:
-        # The calibrated mode validates locally (classification._validate_locally).
         rule = (
             f"validation fraction a (default {DEFAULT_THRESHOLD}): a segment is valid "
-            "above a times the stream's heaviest segment (paper, Eq. 6) or the heaviest "
-            f"starting within {VALIDATION_WINDOW} frames (calibrated)"
+            "above a times the stream's heaviest segment (paper, Eq. 6), or when its "
+            "confidence reaches a (decoder)"
         )
         p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
         arms_option(p)
@@ -341,7 +339,7 @@ def _parser() -> argparse.ArgumentParser:
     input_options(cls)
     cls.add_argument(
         "--json",
-        help="write segments, the calibrated mode's idle runs and the Q/L signals as JSON here",
+        help="write segments, the decoder's idle runs and the Q/L signals as JSON here",
     )
     cls.add_argument(
         "--csv", help="write the segment table as CSV here (segments only, no idle runs)"

@@ -12,7 +12,7 @@ __all__ = ["encode"]
 
 RANGE = 1e100
 """Largest coordinate magnitude (and inverse of the smallest) used as given by the
-calibrated decoding and by matching; beyond it a trajectory is rescaled (:func:`in_range`),
+decoder and by matching; beyond it a trajectory is rescaled (:func:`in_range`),
 since its squared steps would over- or underflow."""
 
 
@@ -65,7 +65,7 @@ def in_range(x: FloatArray) -> tuple[FloatArray, float]:
 
     Returns the trajectory and the factor. Coordinates up to ``RANGE`` in magnitude (and
     down to its inverse) are left as they are (factor 1); beyond, squared steps would over-
-    or underflow. Whatever depends only on ratios of lengths (the calibrated decoding,
+    or underflow. Whatever depends only on ratios of lengths (the decoder,
     matching) gives the same result on the scaled trajectory: a power of two scales every
     float operation exactly.
     """

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -37,15 +37,10 @@ from ._typing import ArrayLike
 from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
 from .errors import ParameterError, ShapeError
 
-if TYPE_CHECKING:
-    from .experiment import noise_sweep, paper_experiment
-
 __all__ = [
     "PRIMITIVE_KINDS",
     "Validity",
     "expected_distortion_rms",
-    "noise_sweep",
-    "paper_experiment",
     "rms",
     "segment_path_rms",
     "segment_rms",
@@ -54,17 +49,6 @@ __all__ = [
 
 PRIMITIVE_KINDS = ("line", "circle", "arc")
 """Ground-truth kinds that count as segments to find; ``rest`` and ``transition`` do not."""
-
-_LAZY = ("noise_sweep", "paper_experiment")
-
-
-def __getattr__(name: str) -> Any:
-    # The pipeline functions import the classifier (native code); the metrics must not.
-    if name in _LAZY:
-        from . import experiment
-
-        return getattr(experiment, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class _Detected(Protocol):

@@ -8,7 +8,7 @@ Per instance (one event at frame :math:`f`), for each arm:
 
 - **kind**: the kind of the valid segment covering :math:`f` (its position frames
   ``first_frame ..= last_frame`` contain :math:`f`); where several overlap (the paper's
-  mode), the heaviest; ``"idle"`` inside a calibrated idle run; ``"none"`` otherwise;
+  mode), the heaviest; ``"idle"`` inside a decoder idle run; ``"none"`` otherwise;
 - **boundary distance**: :math:`\min |f - b|` over the first and last frames :math:`b` of
   every valid segment of the arm, in frames (and seconds); NaN when the arm has none.
 

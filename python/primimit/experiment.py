@@ -9,7 +9,7 @@ several seeds. :func:`evaluate_motion` does the per-motion part for any labelled
 
 Each arm's stream is classified on its own with ``arms="all"`` (every description
 competes, as in the paper's Fig. 6) at ``primimit.DEFAULT_THRESHOLD``, by the paper's
-classifier unless ``mode="calibrated"`` is asked for (``docs/modes.md``). Tracker dropouts
+classifier unless ``mode="decoder"`` is asked for (``docs/decoder.md``). Tracker dropouts
 are filled first without trimming, so frame indices stay those of the ground truth: a
 synthetic ``Motion`` goes through ``primimit.pipeline.motion_streams`` (the CLI's
 cleaning), plain arrays through linear interpolation with the edges held. The number of
@@ -166,7 +166,7 @@ def evaluate_motion(
         Keep the per-frame signals (for figures).
     keep_responses : bool, default False
         Also keep ``R_i(t)`` in the traces.
-    mode : {"paper", "calibrated"}, default DEFAULT_MODE
+    mode : {"paper", "decoder", "calibrated"}, default DEFAULT_MODE
         The classifier (``primimit.classify``; ``docs/modes.md``).
 
     Returns
@@ -356,7 +356,7 @@ def paper_experiment(
         Keep per-frame signals for the figures of ``primimit.report``.
     progress : callable, optional
         ``progress(message, done, total)`` after each motion and sweep level.
-    mode : {"paper", "calibrated"}, default DEFAULT_MODE
+    mode : {"paper", "decoder", "calibrated"}, default DEFAULT_MODE
         The classifier; the paper's reproduction is ``"paper"``.
 
     Returns

@@ -25,9 +25,10 @@ __all__ = ["CALIBRATED_BAND", "MATCH_MODES", "Match", "match", "match_many", "re
 MATCH_MODES = ("paper", "calibrated", "dtw")
 """``"paper"``: Eq. 3 after resampling both to ``length``; ``"calibrated"``: a DTW of the
 resampled unit gradients within a band of :data:`CALIBRATED_BAND` of ``length`` (local time
-warps only), divided by the chance level ``2 length``
-(``primimit.calibration.chance_levels``); ``"dtw"``: unbanded DTW of the unit gradients, the
+warps only), divided by the chance level ``2 length`` (two random unit gradients are 2
+apart in squared distance on average); ``"dtw"``: unbanded DTW of the unit gradients, the
 baseline."""
+
 
 CALIBRATED_BAND = 1 / 16
 """Band half-width of the calibrated match, as a fraction of ``length`` (at least one

@@ -38,8 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _limits
+from . import _limits, _primitive_files
 from ._fileio import write_atomic
+from ._primitive_files import FORMAT, FORMAT_VERSION
 from ._segment_table import SegmentRow
 from ._segment_table import read_segment_rows as _read_table
 from ._typing import ArrayLike, FloatArray
@@ -55,8 +56,6 @@ from .errors import ParameterError, ShapeError
 
 __all__ = ["ARMS", "FORMAT", "FORMAT_VERSION", "Primitive", "PrimitiveSet", "SegmentRow"]
 
-FORMAT = "primimit-primitive-set"
-FORMAT_VERSION = 1
 ARMS = ("left", "right", "any")
 """Arms a description can belong to; ``"any"`` competes for both end-points."""
 
@@ -504,15 +503,11 @@ class PrimitiveSet:
     # -- files (read and written by primimit._primitive_files) ---------------------------
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of the file format (plain lists and scalars)."""
-        from ._primitive_files import to_dict
-
-        return to_dict(self)
+        return _primitive_files.to_dict(self)
 
     def to_json(self) -> str:
         """The file's text: deterministic, one description per line."""
-        from ._primitive_files import to_json
-
-        return to_json(self)
+        return _primitive_files.to_json(self)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the set to ``path`` (JSON, see the module docs), atomically."""
@@ -531,9 +526,7 @@ class PrimitiveSet:
             file and the description or the key path: a gradient that is not a JSON
             number, ``"0.5"`` or ``true``, is named as ``primitives[3].gradients[2][0]``).
         """
-        from ._primitive_files import load
-
-        return load(path)
+        return _primitive_files.load(path, (Primitive, cls))
 
     @classmethod
     def from_dict(cls, doc: Any, *, source: str = "<dict>") -> PrimitiveSet:
@@ -544,9 +537,7 @@ class PrimitiveSet:
         PrimitiveSetError
             As :meth:`load`, naming ``source``.
         """
-        from ._primitive_files import from_dict
-
-        return from_dict(doc, source=source)
+        return _primitive_files.from_dict(doc, (Primitive, cls), source=source)
 
 
 def _streams_by_arm(trajectory: ArrayLike | Mapping[str, ArrayLike]) -> dict[str, FloatArray]:

@@ -34,7 +34,6 @@ import numpy as np
 
 from . import _aligned_reconstruction as aligned
 from . import _limits
-from ._matched_copies import matched_copies
 from ._reconstruction_kernels import (
     BoolArray,
     _basic,
@@ -46,7 +45,6 @@ from ._reconstruction_kernels import (
     _plan,
     _scaled,
     _time_warped,
-    calibrated,
 )
 from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import as_trajectory, check_choice, check_positive
@@ -87,8 +85,8 @@ class SegmentReconstruction:
         Position frames the laid description spans: ``a ..= a + length`` from its anchor
         frame ``a`` (``segment.start`` by default).
     path : ndarray of float64, shape (length + 1, n_dims)
-        ``offset + scale * unravel(P)``: the description (for a calibrated window, the copy
-        it matched) drawn from the input's position at its first frame.
+        ``offset + scale * unravel(P)``: the description (for a decoder segment, its path
+        at the state each frame took) drawn from the input's position at its first frame.
     offset : ndarray of float64, shape (n_dims,)
         The input's position at the anchor frame ``frames[0]`` (bridged if that frame was
         dropped).
@@ -114,8 +112,7 @@ class Reconstruction:
         The reconstructed end-point trajectory, the input's length and units.
     segments : tuple of SegmentReconstruction
         Every laid description's own reconstruction, ordered as the classification's
-        segments: one per valid segment, or, for a calibrated classification, one per
-        window of its chain (a circle drawn three times round gives three).
+        segments: one per valid segment.
     covered : ndarray of bool, shape (n_frames,)
         Frames some valid segment's laid description spans (``frames`` of a segment).
     mode : str
@@ -212,11 +209,12 @@ def reconstruct_segments(
         from the nearest finite frames, and bounding boxes ignore dropped frames.
     classification : Classification or iterable of Segment
         The stream's classification (its ``valid`` segments are used), or the segments
-        to reconstruct from directly. A ``mode="calibrated"`` classification lays every
-        window of a segment's chain, each the copy of its description the classifier
-        matched (the moving part; a full circle in the phase and number of revolutions
-        that fit the input); bare segments are laid once from their start, the stored
-        description resampled to their length (``docs/reconstruction.md``).
+        to reconstruct from directly. A ``mode="decoder"`` classification lays each
+        segment's description along the decoder's alignment (the description's path at
+        the state each frame took: a slow circle drawn three times round is laid as three
+        turns at the frames they were drawn); bare segments are laid once from their
+        start, the stored description resampled to their length
+        (``docs/reconstruction.md``).
     primitives : PrimitiveSet
         The set the segments index into (the classification's own).
     mode : {"basic", "scaled"}, default "basic"
@@ -236,8 +234,8 @@ def reconstruct_segments(
         segment explains (``first_frame ..= last_frame``). ``"best"`` (an extension; needs
         a Classification) lays it at the segment's window of largest ``L(t)`` (the first
         such) and takes the box over the laid frames only: the description's phase then
-        matches the input's. A calibrated classification's windows are laid where they
-        were matched, whatever the anchor.
+        matches the input's. A decoder classification is laid along its alignment,
+        whatever the anchor.
     fps : float, optional
         The input's frame rate, carried into the result.
     blend : int, default 0
@@ -300,10 +298,7 @@ def reconstruct_segments(
         return _along_alignment(checked, classification, mode, fill, step, rate, window)
     plan = _plan(classification, primitives, checked.shape[0], anchor)
     bridged = _bridge(checked)
-    if calibrated(classification):
-        primitives, plan = matched_copies(primitives, plan, bridged)
-    else:
-        primitives, plan = _time_warped(primitives, plan)
+    primitives, plan = _time_warped(primitives, plan)
     if mode == "basic":
         out, offsets, scales = _basic(bridged, plan, primitives, step)
     else:
@@ -352,7 +347,7 @@ def reconstruct(
         The classified end-point stream; NaN rows (dropped frames) allowed.
     classification : Classification or iterable of Segment
         Its classification (the ``valid`` segments are used) or the segments themselves;
-        a calibrated classification's windows are laid as matched (see
+        a decoder classification is laid along its alignment (see
         :func:`reconstruct_segments`).
     primitives : PrimitiveSet
         The set the segments index into.
@@ -364,7 +359,7 @@ def reconstruct(
         Basic mode's step length in data units (the paper's: 1).
     anchor : {"start", "best"}, default "start"
         Lay each description at its segment's start (DESIGN.md) or best window (paper-mode
-        segments; calibrated windows are laid where they were matched).
+        segments; decoder segments are laid along their alignment).
     blend : int, default 0
         Scaled mode: fade laid paths in and out over this many frames, the input filling
         the rest (an extension; 0 is Eq. 7).

@@ -163,13 +163,67 @@ fn close(points: &mut [f64], d: usize) {
     }
 }
 
+/// The states a model may hold. Each costs about 150 bytes at the default configuration, so
+/// a model stays under about 150 MB; the default set at the default configuration has
+/// 21,802. [`Model::new`] counts the states first and refuses a set past it.
+pub const MAX_STATES: usize = 1_000_000;
+
+/// One description's smoothed lap (its whole path when it is not cyclic).
+struct Lap {
+    points: Vec<f64>,
+    cyclic: bool,
+}
+
+impl Lap {
+    fn of(description: ArrayView2<'_, f64>, config: &DecoderConfig) -> Self {
+        let d = description.ncols();
+        let gradients: Vec<f64> = description.iter().copied().collect();
+        let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
+        let (points, cyclic) = lap_of(&path, d);
+        Self { points, cyclic }
+    }
+
+    /// The positions of its copy at `tempo` (a loop has more than one frame may skip).
+    fn positions(&self, d: usize, tempo: f64, max_skip: usize) -> usize {
+        let steps = self.points.len() / d - 1;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
+        let n = ((steps as f64 / tempo).round() as usize).max(2);
+        if self.cyclic {
+            n.max(max_skip + 2)
+        } else {
+            n
+        }
+    }
+
+    /// The states and the chain-to-cycle links its copies at every tempo add (saturating).
+    fn size(&self, d: usize, config: &DecoderConfig) -> (usize, usize) {
+        let depth = config.max_stays() + 1;
+        let links_per_chain = depth * (1..=config.max_skip() + 1).sum::<usize>();
+        let (mut states, mut links) = (0_usize, 0_usize);
+        for tempo in config.tempos() {
+            let n = self.positions(d, tempo, config.max_skip());
+            let chains = if self.cyclic {
+                config.phases().min(n) + 1
+            } else {
+                1
+            };
+            states = states.saturating_add(depth.saturating_mul(n).saturating_mul(chains));
+            if self.cyclic {
+                links = links.saturating_add(links_per_chain.saturating_mul(chains));
+            }
+        }
+        (states, links)
+    }
+}
+
 struct Builder {
     d: usize,
     max_skip: usize,
     /// States per chain position: a position is held for at most this many frames.
     depth: usize,
     warp: f64,
-    grads: Vec<Vec<f64>>,
+    /// Row-major `(states, d)`.
+    grads: Vec<f64>,
     stay: Vec<f64>,
     step: Vec<Vec<f64>>,
     entry: Vec<f64>,
@@ -192,7 +246,7 @@ impl Builder {
         for (j, &phase) in phases.iter().enumerate() {
             for r in 0..depth {
                 self.grads
-                    .push(gradients[phase * self.d..(phase + 1) * self.d].to_vec());
+                    .extend_from_slice(&gradients[phase * self.d..(phase + 1) * self.d]);
                 // the state `k + 1` before this one, for k in 0 .. step.len()
                 for (k, step) in self.step.iter_mut().enumerate() {
                     let back = k + 1;
@@ -307,24 +361,18 @@ impl Builder {
     /// index of the first copy (the owner of its states).
     fn description(
         &mut self,
-        description: ArrayView2<'_, f64>,
+        lap: &Lap,
         (i, copy): (usize, usize),
         group: usize,
         config: &DecoderConfig,
     ) -> Vec<DescriptionModel> {
-        let d = self.d;
-        let gradients: Vec<f64> = description.iter().copied().collect();
-        let path = smooth(&unravel(&gradients, d), d, config.smoothing_frames());
-        let (lap, cyclic) = lap_of(&path, d);
-        let lap_steps = lap.len() / d - 1;
         config
             .tempos()
             .into_iter()
             .enumerate()
             .map(|(k, tempo)| {
-                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // <= 4 l
-                let n = ((lap_steps as f64 / tempo).round() as usize).max(2);
-                let mut m = self.copy(&lap, n, cyclic, copy + k, config);
+                let n = lap.positions(self.d, tempo, self.max_skip);
+                let mut m = self.copy(&lap.points, n, lap.cyclic, copy + k, config);
                 m.description = i;
                 m.tempo = tempo;
                 m.group = group;
@@ -343,8 +391,6 @@ impl Builder {
         config: &DecoderConfig,
     ) -> DescriptionModel {
         let d = self.d;
-        // a frame may not skip a whole lap: a loop has more states than one frame passes
-        let n = if cyclic { n.max(self.max_skip + 2) } else { n };
         let mut points = resample(lap, d, n);
         if cyclic {
             close(&mut points, d);
@@ -403,33 +449,60 @@ impl Model {
         }
         let max_skip = config.max_skip();
         let depth = config.max_stays() + 1;
+        // the size first: a set past MAX_STATES is refused before anything is built, and
+        // every table is reserved (fallibly) at its final size
+        let what = "decoder model states";
+        let mut laps = memory::with_capacity(what, &[descriptions.len()])?;
+        let (mut planned, mut links) = (0_usize, 0_usize);
+        for description in descriptions {
+            check_description(*description, d)?;
+            let lap = Lap::of(*description, config);
+            let (states, more) = lap.size(d, config);
+            planned = planned.saturating_add(states);
+            links = links.saturating_add(more);
+            if planned > MAX_STATES {
+                return Err(Error::InvalidParameter {
+                    name: "primitives",
+                    expected: "descriptions that make at most 1000000 decoder states \
+                               (MAX_STATES; fewer descriptions, shorter ones or a narrower \
+                               tempo_range)",
+                    #[allow(clippy::cast_precision_loss)] // a count, shown
+                    got: planned as f64,
+                });
+            }
+            laps.push(lap);
+        }
+        let mut step = memory::with_capacity(what, &[depth * (max_skip + 1)])?;
+        for _ in 0..depth * (max_skip + 1) {
+            step.push(memory::with_capacity(what, &[planned])?);
+        }
         let mut b = Builder {
             d,
             max_skip,
             depth,
             warp: config.warp_cost(),
-            grads: Vec::new(),
-            stay: Vec::new(),
-            step: vec![Vec::new(); depth * (max_skip + 1)],
-            entry: Vec::new(),
-            extra: Vec::new(),
-            exits: Vec::new(),
-            owner: Vec::new(),
-            phase: Vec::new(),
+            grads: memory::with_capacity(what, &[planned, d])?,
+            stay: memory::with_capacity(what, &[planned])?,
+            step,
+            entry: memory::with_capacity(what, &[planned])?,
+            extra: memory::with_capacity(what, &[links])?,
+            exits: memory::with_capacity(what, &[planned])?,
+            owner: memory::with_capacity(what, &[planned])?,
+            phase: memory::with_capacity(what, &[planned])?,
         };
-        let mut models = Vec::with_capacity(descriptions.len() * config.tempos().len());
-        for (i, description) in descriptions.iter().enumerate() {
-            check_description(*description, d)?;
-            let copies = b.description(*description, (i, models.len()), groups[i], config);
+        let mut models = memory::with_capacity(what, &[descriptions.len(), config.tempos().len()])?;
+        for (i, lap) in laps.iter().enumerate() {
+            let copies = b.description(lap, (i, models.len()), groups[i], config);
             models.extend(copies);
         }
         let n_states = b.len();
+        debug_assert!(n_states == planned && b.extra.len() <= links);
         let kappa = config.kappa();
         let what = "decoder model states";
         let mut grad = memory::filled(what, &[d, n_states], 0.0)?;
         let mut energy = memory::filled(what, &[n_states], 0.0)?;
         let mut chance = memory::filled(what, &[n_states], 0.0)?;
-        for (s, g) in b.grads.iter().enumerate() {
+        for (s, g) in b.grads.chunks_exact(d).enumerate() {
             energy[s] = g.iter().map(|v| v * v).sum();
             chance[s] = kappa * (1.0 + energy[s]);
             for c in 0..d {
@@ -580,5 +653,33 @@ mod tests {
             .filter(|&&e| (c.first_state..c.first_state + c.n_states).contains(&e))
             .count();
         assert_eq!(exits, depth * c.lap_states);
+    }
+
+    #[test]
+    fn the_size_is_counted_before_the_model_is_built() {
+        let config = DecoderConfig::default();
+        let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
+        let circle = loop_gradients(60, 1.3);
+        let small = loop_gradients(9, 1.0);
+        let views = [line.view(), circle.view(), small.view()];
+        let model = Model::new(&views, &[0, 1, 2], &config).unwrap();
+        let (mut states, mut links) = (0, 0);
+        for v in &views {
+            let (s, l) = Lap::of(*v, &config).size(2, &config);
+            states += s;
+            links += l;
+        }
+        assert_eq!(model.n_states, states);
+        assert_eq!(model.grad.len(), 2 * states);
+        assert!(model.extra.len() <= links && !model.extra.is_empty());
+        // past the limit: refused by its count, before a state is built
+        let many = vec![line.view(); MAX_STATES / 100];
+        let groups: Vec<usize> = (0..many.len()).collect();
+        let e = Model::new(&many, &groups, &config).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("primitives: expected descriptions that make at most"),
+            "{e}"
+        );
     }
 }

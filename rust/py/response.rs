@@ -5,7 +5,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 
 use super::convert::{bank, response_config};
-use super::{detached, errors::to_pyerr, in_parts, interruptible};
+use super::{detached, errors::to_pyerr, in_parts};
 use crate::encoding::{self, GradientStream};
 use crate::memory;
 use crate::response::{self, PrimitiveBank, ResponseConfig};
@@ -153,54 +153,5 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(best_response, m)?)?;
     m.add_function(wrap_pyfunction!(responses, m)?)?;
     m.add_function(wrap_pyfunction!(segment, m)?)?;
-    m.add_function(wrap_pyfunction!(decode, m)?)?;
     Ok(())
-}
-
-/// `decode(trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads,
-/// boundaries=None) -> (starts, indices, gains)`: the calibrated mode's segmental decoding
-/// (`boundaries`: the cost factor per gradient position, `response::decode_with_boundaries`).
-#[pyfunction]
-#[pyo3(signature = (trajectory, descriptions, chance, kappa, penalty, min_step, kernel, threads, boundaries=None))]
-#[allow(clippy::too_many_arguments)] // mirrors the Python-side options one to one
-#[allow(clippy::type_complexity)] // three parallel columns, named in the stub
-fn decode<'py>(
-    py: Python<'py>,
-    trajectory: PyReadonlyArray2<'py, f64>,
-    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
-    chance: PyReadonlyArray1<'py, f64>,
-    kappa: f64,
-    penalty: f64,
-    min_step: f64,
-    kernel: &str,
-    threads: usize,
-    boundaries: Option<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<(Vector<'py, i64>, Vector<'py, i64>, Vector<'py, f64>)> {
-    let config = response_config(kernel, threads)?;
-    let bank = bank(&descriptions, None)?;
-    let chance = chance.as_array().to_vec();
-    let boundaries = boundaries.map(|c| c.as_array().to_vec());
-    let decode_config = response::DecodeConfig::new(kappa, penalty).map_err(to_pyerr)?;
-    let stream = GradientStream::encode(trajectory.as_array(), min_step).map_err(to_pyerr)?;
-    let out = interruptible(py, move |stop| {
-        response::decode_with_stop(
-            &stream,
-            &bank,
-            &chance,
-            &decode_config,
-            &config,
-            boundaries.as_deref(),
-            stop,
-        )
-    })?;
-    let column = |v: &[usize]| -> Vec<i64> {
-        v.iter()
-            .map(|&x| i64::try_from(x).unwrap_or(i64::MAX))
-            .collect()
-    };
-    Ok((
-        column(&out.starts).into_pyarray(py),
-        column(&out.indices).into_pyarray(py),
-        out.gains.into_pyarray(py),
-    ))
 }

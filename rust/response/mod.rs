@@ -34,7 +34,6 @@
 //! [`best_response`] never holds the `N x n` matrix: its memory is `O(n)`.
 
 mod bank;
-mod decode;
 mod direct;
 mod fast;
 mod parts;
@@ -42,7 +41,6 @@ mod parts;
 use ndarray::{Array2, ArrayViewMut2, Axis};
 
 pub use bank::PrimitiveBank;
-pub use decode::{decode, decode_with_boundaries, decode_with_stop, DecodeConfig, Decoded};
 pub use parts::{best_response_part, part_length, responses_part};
 
 use crate::encoding::GradientStream;
@@ -194,43 +192,6 @@ pub fn responses(
         responses: matrix,
         best: BestResponse { best, response },
     })
-}
-
-/// The responses of the first `m = matrix.ncols()` window starts (`m <= n`), written into
-/// the `(N, m)` `matrix`; windows may run on into the rest of the stream. Entries where a
-/// description does not fit are left as they are. The decoder calls it on one kernel block
-/// at a time ([`BLOCK`] starts, aligned as in [`responses`]), so the values are those of
-/// the whole-stream kernel.
-///
-/// # Errors
-/// [`Error::Shape`] when the stream's `d` differs from the bank's or `matrix` is not
-/// `(N, m)` with `m <= n`.
-pub(crate) fn responses_into(
-    stream: &GradientStream,
-    bank: &PrimitiveBank,
-    config: &ResponseConfig,
-    matrix: ArrayViewMut2<'_, f64>,
-) -> Result<()> {
-    check_dims(stream, bank)?;
-    let (n, m) = (stream.len(), matrix.ncols());
-    if matrix.nrows() != bank.len() || m > n {
-        return Err(Error::shape(
-            "matrix",
-            format!("({}, m <= {n})", bank.len()),
-            &[matrix.nrows(), m],
-        ));
-    }
-    let mut best = memory::filled(Q, &[m], -1_i64)?;
-    let mut response = memory::filled(L, &[m], 0.0)?;
-    run(
-        stream,
-        bank,
-        config,
-        0,
-        &mut best,
-        &mut response,
-        Some(matrix),
-    )
 }
 
 /// One block of window starts: `t0 .. t0 + best.len()`, its slices of Q and L, and its

@@ -134,22 +134,10 @@ fn a_part_must_start_on_a_block_and_stay_in_the_stream() {
 }
 
 #[test]
-fn a_requested_stop_ends_the_dynamic_programmes() {
+fn a_requested_stop_ends_the_decoder() {
     let trajectory = path(20_000, 2, 11);
-    let stream = GradientStream::encode(trajectory.view(), 0.0).unwrap();
-    let bank = bank(&trajectory, &[(0, 20), (500, 35)]);
-    let chance: Vec<f64> = bank.lengths().iter().map(|&l| 2.0 * l as f64).collect();
-    let config = response::DecodeConfig::new(0.5, 1.0).unwrap();
-    let rc = ResponseConfig::default();
     let stop = Stop::new();
-    let go = response::decode_with_stop(&stream, &bank, &chance, &config, &rc, None, &stop);
-    assert_eq!(
-        go.unwrap(),
-        response::decode(&stream, &bank, &chance, &config, &rc).unwrap()
-    );
     stop.request();
-    let e = response::decode_with_stop(&stream, &bank, &chance, &config, &rc, None, &stop);
-    assert_eq!(e, Err(Error::Interrupted));
     let gradients = primimit::encoding::encode(trajectory.view(), 0.0).unwrap();
     let pieces: Vec<_> = [(0, 20), (500, 35)]
         .iter()

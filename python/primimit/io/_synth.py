@@ -65,8 +65,8 @@ def read_synth(path: str | os.PathLike[str], *, require_hands: bool = True) -> T
     TrackingFormatError
         The file is missing or malformed (raised by the synth loader).
     """
-    from ..synth._file import load_motion  # lazy: the performer is a separate module
+    from ..synth import Motion  # lazy: the performer is a separate module
 
     path = Path(path)
-    motion = load_motion(path)
+    motion = Motion.load(path)
     return finish(motion_to_tracking(motion, os.fspath(path)), path, require_hands=require_hands)

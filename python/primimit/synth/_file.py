@@ -34,7 +34,7 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -42,8 +42,10 @@ from .. import _limits
 from .._fileio import load_npz, parse_json, read_bytes, write_atomic
 from .._typing import FloatArray
 from ..errors import PrimimitError, TrackingFormatError
-from ._motion import Motion
 from ._truth import TruthSegment
+
+if TYPE_CHECKING:  # a Motion loads itself through this module: its class is passed in
+    from ._motion import Motion
 
 __all__ = ["FORMAT", "VERSION", "load_motion", "save_motion"]
 
@@ -120,8 +122,10 @@ def save_motion(motion: Motion, path: str | os.PathLike[str]) -> Path:
     return write_atomic(target, data)
 
 
-def load_motion(path: str | os.PathLike[str]) -> Motion:
+def load_motion(path: str | os.PathLike[str], kind: type[Motion]) -> Motion:
     """Read a motion file written by :func:`save_motion`, validating everything.
+
+    ``kind`` is the class to build (:class:`~primimit.synth.Motion`).
 
     Raises
     ------
@@ -144,7 +148,7 @@ def load_motion(path: str | os.PathLike[str]) -> Motion:
             doc, figure = _read_json(data)
         else:
             doc, figure = _read_npz(arrays)
-        return _build(doc, figure)
+        return _build(doc, figure, kind)
     except PrimimitError as exc:  # ours, and Motion's own checks (shapes, names, truth)
         raise TrackingFormatError(f"{exc}: {where}") from None
 
@@ -221,7 +225,7 @@ def _read_npz(arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], FloatArray
     return doc, np.asarray(figure, dtype=np.float64)
 
 
-def _build(doc: dict[str, Any], figure: FloatArray) -> Motion:
+def _build(doc: dict[str, Any], figure: FloatArray, kind: type[Motion]) -> Motion:
     if doc.get("format") != FORMAT:
         raise TrackingFormatError(f"format: expected {FORMAT!r}, got {doc.get('format')!r}")
     if type(doc.get("version")) is not int or doc.get("version") != VERSION:  # true == 1
@@ -245,7 +249,7 @@ def _build(doc: dict[str, Any], figure: FloatArray) -> Motion:
     if not isinstance(meta, dict):
         raise TrackingFormatError(f"meta: expected an object, got {type(meta).__name__}")
     truth = _truth(doc.get("truth", []))
-    return Motion(
+    return kind(
         figure=figure,
         joint_names=tuple(names),
         fps=float(fps),

@@ -15,6 +15,7 @@ from .._fileio import write_atomic
 from .._repr import kind_counts, summary
 from .._typing import FloatArray, IntArray
 from ..errors import ParameterError, ShapeError
+from . import _file
 from ._figure import ARMS
 from ._truth import (
     KINDS,
@@ -194,9 +195,7 @@ class Motion:
 
         See :mod:`primimit.synth._file` and docs/synth.md for the format.
         """
-        from ._file import save_motion
-
-        return save_motion(self, path)
+        return _file.save_motion(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Motion:
@@ -207,9 +206,7 @@ class Motion:
         primimit.errors.TrackingFormatError
             The file is missing, too large or malformed.
         """
-        from ._file import load_motion
-
-        return load_motion(path)
+        return _file.load_motion(path, cls)
 
 
 def _check_arm(arm: str) -> None:
