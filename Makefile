@@ -35,7 +35,8 @@ stubs: ## check python/primimit/_core.pyi against the installed native module
 	cd "$$(mktemp -d)" && $(PYTHON) -m mypy.stubtest primimit._core --allowlist $(CURDIR)/.stubtest-allowlist
 
 test-rust: ## cargo tests (unit, integration, doc) without Python
-	$(CARGO) test $(CARGO_PROFILE) --all-targets
+	# --lib --tests: the benches are built by `make lint`'s clippy and run by `make bench`
+	$(CARGO) test $(CARGO_PROFILE) --lib --tests
 	$(CARGO) test $(CARGO_PROFILE) --doc
 
 test-python: ## pytest on the installed package (run `make install` first), on every core
