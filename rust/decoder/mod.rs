@@ -43,12 +43,18 @@ mod config;
 pub mod model;
 mod prepare;
 mod shape;
+mod stream;
+mod stream_config;
+mod stream_window;
 mod viterbi;
 
 use ndarray::{ArrayView2, Axis};
 
 pub use config::DecoderConfig;
 pub use model::{DescriptionModel, Model};
+pub use prepare::Levels;
+pub use stream::{Stream, StreamOutput};
+pub use stream_config::StreamConfig;
 
 use crate::error::{Error, Result};
 use crate::interrupt::Stop;
@@ -89,6 +95,8 @@ pub struct Run {
     pub jitter: f64,
     /// Step length below which a step is no motion, trajectory units.
     pub floor: f64,
+    /// The extent the sampling step is a fraction of, trajectory units.
+    pub extent: f64,
 }
 
 /// The decoder's explanation of a stream of `n` positions (`n - 1` gradients).
@@ -147,6 +155,19 @@ fn check_extent(extent: Option<f64>) -> Result<()> {
     }
 }
 
+/// Checks given levels: an extent finite and positive, a floor finite and `>= 0`.
+fn check_levels(levels: Levels) -> Result<()> {
+    check_extent(levels.extent)?;
+    match levels.floor {
+        Some(f) if !(f.is_finite() && f >= 0.0) => Err(Error::InvalidParameter {
+            name: "floor",
+            expected: "a finite number >= 0",
+            got: f,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Checks a trajectory is `(n_frames >= 2, d)` with the model's `d`; returns `n_frames`.
 fn check_shape(trajectory: ArrayView2<'_, f64>, model: &Model) -> Result<usize> {
     let (n, d) = trajectory.dim();
@@ -191,8 +212,27 @@ pub fn decode_with_stop(
     extent: Option<f64>,
     stop: &Stop,
 ) -> Result<Decoding> {
+    let levels = Levels {
+        floor: None,
+        extent,
+    };
+    decode_given(trajectory, model, threads, levels, stop)
+}
+
+/// As [`decode_with_stop`], with the noise floor (smoothed step length, trajectory units)
+/// and the extent given or measured per run ([`Levels`]): what a [`Stream`] reproduces.
+///
+/// # Errors
+/// As [`decode_with_stop`]; [`Error::InvalidParameter`] for a floor not finite and `>= 0`.
+pub fn decode_given(
+    trajectory: ArrayView2<'_, f64>,
+    model: &Model,
+    threads: usize,
+    levels: Levels,
+    stop: &Stop,
+) -> Result<Decoding> {
     let n = check_shape(trajectory, model)?;
-    check_extent(extent)?;
+    check_levels(levels)?;
     let runs = finite_runs(trajectory)?;
     let pieces = parallel::map(threads, runs, |(a, b)| {
         let path: Vec<f64> = trajectory
@@ -201,7 +241,7 @@ pub fn decode_with_stop(
             .take(b - a)
             .flat_map(|row| row.to_vec())
             .collect();
-        decode_run(&path, a, model, (threads, extent), stop)
+        decode_run(&path, a, model, (threads, levels), stop)
     });
     let mut out = Decoding {
         idle: vec![false; n - 1],
@@ -233,7 +273,12 @@ pub fn prepared(
     check_extent(extent)?;
     crate::encoding::check_finite("trajectory", trajectory)?;
     let path: Vec<f64> = trajectory.iter().copied().collect();
-    let p = prepare::prepare(&path, model.n_dims, model.smoothing, model.floor_sigmas);
+    let p = prepare::prepare(
+        &path,
+        model.n_dims,
+        (model.smoothing, model.floor_sigmas),
+        None,
+    );
     let samples = prepare::sample(&p, model.n_dims, model.sample_step, extent);
     Ok((samples.gradients, samples.weights, samples.frame))
 }
@@ -299,13 +344,14 @@ fn decode_run(
     path: &[f64],
     offset: usize,
     model: &Model,
-    (threads, extent): (usize, Option<f64>),
+    (threads, levels): (usize, Levels),
     stop: &Stop,
 ) -> Result<(Run, Vec<DecodedSegment>, Vec<bool>)> {
     let d = model.n_dims;
     let frames = path.len() / d;
-    let prepared = prepare::prepare(path, d, model.smoothing, model.floor_sigmas);
-    let samples = prepare::sample(&prepared, d, model.sample_step, extent);
+    let smoothing = (model.smoothing, model.floor_sigmas);
+    let prepared = prepare::prepare(path, d, smoothing, levels.floor);
+    let samples = prepare::sample(&prepared, d, model.sample_step, levels.extent);
     let (g, w) = (&samples.gradients, &samples.weights);
     let everything = vec![true; model.descriptions.len()];
     let pieces = traceback(&forward(model, g, w, &everything, stop)?);
@@ -343,6 +389,7 @@ fn decode_run(
         last_frame: offset + frames - 1,
         jitter: prepared.jitter,
         floor: prepared.floor,
+        extent: levels.extent.unwrap_or(prepared.extent_units()),
     };
     Ok((run, segments, idle))
 }

@@ -32,7 +32,7 @@ pub(crate) struct Prepared {
     extent: f64,
     /// The floor, unit extent.
     unit_floor: f64,
-    /// The trajectory units per unit extent.
+    /// The trajectory units per unit extent (a power of two, [`unit_scale`]).
     scale: f64,
     /// The white-noise standard deviation estimated, in the trajectory's units.
     pub(crate) jitter: f64,
@@ -67,7 +67,7 @@ pub(crate) fn jitter(path: &[f64], d: usize) -> f64 {
 
 /// The largest 2nd-to-98th percentile range of a coordinate of a `(n, d)` path: its size,
 /// not moved by a few tracker glitches.
-fn robust_extent(path: &[f64], d: usize) -> f64 {
+pub(crate) fn robust_extent(path: &[f64], d: usize) -> f64 {
     let n = path.len() / d;
     let (lo, hi) = (n / 50, n - 1 - n / 50);
     (0..d)
@@ -82,7 +82,7 @@ fn robust_extent(path: &[f64], d: usize) -> f64 {
 
 /// `sqrt(sum_i (k_i - k_{i-1})^2)` of the smoothing kernel (zero-padded): the standard
 /// deviation of a smoothed step of unit white noise (`sqrt 2` unsmoothed).
-fn step_gain(sigma: f64) -> f64 {
+pub(crate) fn step_gain(sigma: f64) -> f64 {
     if sigma <= 0.0 {
         return std::f64::consts::SQRT_2;
     }
@@ -99,8 +99,57 @@ fn step_gain(sigma: f64) -> f64 {
         .sqrt()
 }
 
-/// Smooths a finite `(n, d)` path (`n >= 2`) and turns its steps into gradients.
-pub(crate) fn prepare(path: &[f64], d: usize, smoothing: f64, floor_sigmas: f64) -> Prepared {
+/// What the preparation may take as given instead of measuring it on each run: a live
+/// stream has no whole run to measure (`stream`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Levels {
+    /// The noise floor on the smoothed steps, trajectory units (`None`: `floor_sigmas`
+    /// noise steps of the run's white-noise estimate).
+    pub floor: Option<f64>,
+    /// The workspace extent the sampling step is a fraction of, trajectory units (`None`:
+    /// the run's robust extent).
+    pub extent: Option<f64>,
+}
+
+/// A power of two near `extent` (1 for none): the preparation divides by it, so that its
+/// arithmetic is exactly the same for any power-of-two rescaling of the stream, and two
+/// preparations of one stream at different scales (a batch run's range, a live stream's
+/// given extent) give the same bits.
+pub(crate) fn unit_scale(extent: f64) -> f64 {
+    if extent > 0.0 && extent.is_finite() {
+        // |exponent| <= 1000 keeps 2^e normal; a stream that small or large is scaled
+        // into range by a factor the arithmetic still carries exactly
+        #[allow(clippy::cast_possible_truncation)] // clamped to +-1000
+        let e = extent.log2().floor().clamp(-1000.0, 1000.0) as i32;
+        2f64.powi(e)
+    } else {
+        1.0
+    }
+}
+
+/// The unit gradient of the smoothed step `prev -> next` into `gradient` (zero where the
+/// step is no longer than `floor` or zero); returns the step's length.
+pub(crate) fn unit_step(prev: &[f64], next: &[f64], floor: f64, gradient: &mut [f64]) -> f64 {
+    let step: Vec<f64> = next.iter().zip(prev).map(|(b, a)| b - a).collect();
+    let len = step.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if len > floor && len > 0.0 {
+        for (g, v) in gradient.iter_mut().zip(&step) {
+            *g = v / len;
+        }
+    } else {
+        gradient.fill(0.0);
+    }
+    len
+}
+
+/// Smooths a finite `(n, d)` path (`n >= 2`) and turns its steps into gradients; `floor`
+/// as [`Levels::floor`].
+pub(crate) fn prepare(
+    path: &[f64],
+    d: usize,
+    (smoothing, floor_sigmas): (f64, f64),
+    floor: Option<f64>,
+) -> Prepared {
     let n = path.len() / d;
     // read at unit extent, so that the result does not depend on the units (a stream in
     // metres scaled by 1e-300 would otherwise lose its noise to subnormal arithmetic)
@@ -112,29 +161,21 @@ pub(crate) fn prepare(path: &[f64], d: usize, smoothing: f64, floor_sigmas: f64)
             hi - lo
         })
         .fold(0.0, f64::max);
-    let scale = if extent > 0.0 && extent.is_finite() {
-        extent
-    } else {
-        1.0
-    };
+    let scale = unit_scale(extent);
     let unit: Vec<f64> = path.iter().map(|v| v / scale).collect();
     let path = &unit[..];
     let jitter = jitter(path, d);
-    let floor = floor_sigmas * jitter * step_gain(smoothing);
+    let floor = floor.map_or(floor_sigmas * jitter * step_gain(smoothing), |f| f / scale);
     let smoothed = smooth(path, d, smoothing);
     let mut gradients = vec![0.0; (n - 1) * d];
     let mut lengths = vec![0.0; n - 1];
     for t in 0..n - 1 {
-        let step: Vec<f64> = (0..d)
-            .map(|c| smoothed[(t + 1) * d + c] - smoothed[t * d + c])
-            .collect();
-        let len = step.iter().map(|v| v * v).sum::<f64>().sqrt();
-        lengths[t] = len;
-        if len > floor && len > 0.0 {
-            for c in 0..d {
-                gradients[t * d + c] = step[c] / len;
-            }
-        }
+        lengths[t] = unit_step(
+            &smoothed[t * d..(t + 1) * d],
+            &smoothed[(t + 1) * d..(t + 2) * d],
+            floor,
+            &mut gradients[t * d..(t + 1) * d],
+        );
     }
     Prepared {
         gradients,
@@ -144,6 +185,13 @@ pub(crate) fn prepare(path: &[f64], d: usize, smoothing: f64, floor_sigmas: f64)
         scale,
         jitter: jitter * scale,
         floor: floor * scale,
+    }
+}
+
+impl Prepared {
+    /// The robust extent, trajectory units.
+    pub(crate) fn extent_units(&self) -> f64 {
+        self.extent * self.scale
     }
 }
 
@@ -179,40 +227,89 @@ pub(crate) fn sample(
 ) -> Samples {
     let n = prepared.lengths.len();
     let extent = extent.map_or(prepared.extent, |e| e / prepared.scale);
-    let step = (sample_step * extent).max(prepared.unit_floor);
+    let mut sampler = Sampler::new(sample_step * extent, prepared.unit_floor);
     let mut out = Samples {
         gradients: Vec::with_capacity(n * d),
         weights: Vec::with_capacity(n),
         frame: Vec::with_capacity(n),
         progress: Vec::with_capacity(n),
     };
-    let mut covered = 0.0; // path since the last sample, in sampling steps
     for t in 0..n {
         let g = &prepared.gradients[t * d..(t + 1) * d];
-        let moving = step > 0.0 && g.iter().any(|&v| v != 0.0);
-        if moving {
-            covered += prepared.lengths[t] / step;
-            let mut taken = 0;
-            while covered >= 1.0 && taken < MAX_SAMPLES_PER_FRAME {
-                out.gradients.extend_from_slice(g);
-                out.weights.push(1.0);
-                out.frame.push(t);
-                covered -= 1.0;
+        let taken = sampler.frame(g, prepared.lengths[t]);
+        for _ in 0..taken {
+            out.gradients
+                .extend(g.iter().map(|&v| if sampler.moving { v } else { 0.0 }));
+            out.weights.push(sampler.weight());
+            out.frame.push(t);
+        }
+        out.progress.push(sampler.progress());
+    }
+    out
+}
+
+/// The sampling of [`sample`] one frame at a time (a live stream's, and the batch's).
+pub(crate) struct Sampler {
+    /// The sampling step, unit extent.
+    step: f64,
+    /// Path since the last sample, in sampling steps.
+    covered: f64,
+    /// Samples read so far.
+    taken: usize,
+    /// Whether the last frame moved (its samples are its gradient, of weight 1) or was
+    /// still (one zero sample of weight 0).
+    pub(crate) moving: bool,
+}
+
+impl Sampler {
+    /// A sampler of step `step` (unit extent), never below `unit_floor`.
+    pub(crate) fn new(step: f64, unit_floor: f64) -> Self {
+        Self {
+            step: step.max(unit_floor),
+            covered: 0.0,
+            taken: 0,
+            moving: false,
+        }
+    }
+
+    /// Reads one frame of gradient `g` and smoothed step length `length`: the number of
+    /// samples it yields (each `g`, or one zero sample for a still frame).
+    pub(crate) fn frame(&mut self, g: &[f64], length: f64) -> usize {
+        self.moving = self.step > 0.0 && g.iter().any(|&v| v != 0.0);
+        let mut taken = 0;
+        if self.moving {
+            self.covered += length / self.step;
+            while self.covered >= 1.0 && taken < MAX_SAMPLES_PER_FRAME {
+                self.covered -= 1.0;
                 taken += 1;
             }
             if taken == MAX_SAMPLES_PER_FRAME {
-                covered = 0.0; // the rest of a jump is not path
+                self.covered = 0.0; // the rest of a jump is not path
             }
         } else {
-            out.gradients.extend(std::iter::repeat_n(0.0, d));
-            out.weights.push(0.0);
-            out.frame.push(t);
-            covered = 0.0;
+            taken = 1;
+            self.covered = 0.0;
         }
-        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^52
-        out.progress.push(out.frame.len() as f64 + covered);
+        self.taken += taken;
+        taken
     }
-    out
+
+    /// The weight of the last frame's samples.
+    pub(crate) fn weight(&self) -> f64 {
+        if self.moving {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// Where along the samples the last frame ends: samples read plus the fraction of a
+    /// step covered since.
+    pub(crate) fn progress(&self) -> f64 {
+        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^52
+        let read = self.taken as f64;
+        read + self.covered
+    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! Paths are `(n_points, d)` row-major `Vec<f64>` with `d` 2 or 3.
 
 /// The normalised Gaussian kernel of width `sigma` frames, truncated at 3 sigma.
-fn kernel(sigma: f64) -> Vec<f64> {
+pub(crate) fn kernel(sigma: f64) -> Vec<f64> {
     // sigma <= 20 is validated by the config, so the radius is small
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let radius = (3.0 * sigma).ceil() as usize;
@@ -28,6 +28,34 @@ pub(crate) fn smooth(path: &[f64], d: usize, sigma: f64) -> Vec<f64> {
         return path.to_vec();
     }
     let k = kernel(sigma);
+    let mut out = vec![0.0; path.len()];
+    for (t, row) in out.chunks_exact_mut(d).enumerate() {
+        smooth_row(&k, n, |i, c| path[i * d + c], t, row);
+    }
+    out
+}
+
+/// Radius (frames) of the kernel [`smooth`] uses for `sigma`: a smoothed point depends on
+/// the points this many frames either side of it (0 for `sigma <= 0`).
+pub(crate) fn smoothing_radius(sigma: f64) -> usize {
+    if sigma <= 0.0 {
+        0
+    } else {
+        (kernel(sigma).len() - 1) / 2
+    }
+}
+
+/// Point `t` of [`smooth`] over a path of `n >= 2` points, `at(i, c)` its coordinate `c`
+/// at point `i`, written into `out` (`d` values): the same arithmetic in the same order,
+/// so a stream that has `at` only for the points near `t` (and point 0 while `t` is
+/// within the kernel's radius of it) gets the batch's values bit for bit.
+pub(crate) fn smooth_row(
+    k: &[f64],
+    n: usize,
+    at: impl Fn(usize, usize) -> f64,
+    t: usize,
+    out: &mut [f64],
+) {
     let r = (k.len() - 1) / 2;
     let last = n - 1;
     let end = isize::try_from(last).unwrap_or(isize::MAX);
@@ -38,29 +66,25 @@ pub(crate) fn smooth(path: &[f64], d: usize, sigma: f64) -> Vec<f64> {
         let mut base = 0.0;
         while i < 0 || i > end {
             if i < 0 {
-                base += sign * 2.0 * path[c];
+                base += sign * 2.0 * at(0, c);
                 i = -i;
             } else {
-                base += sign * 2.0 * path[last * d + c];
+                base += sign * 2.0 * at(last, c);
                 i = 2 * end - i;
             }
             sign = -sign;
         }
         #[allow(clippy::cast_sign_loss)] // 0 <= i <= last here
-        let at = i as usize;
-        base + sign * path[at * d + c]
+        let i = i as usize;
+        base + sign * at(i, c)
     };
-    let mut out = vec![0.0; path.len()];
-    for t in 0..n {
-        for (i, w) in k.iter().enumerate() {
-            let src =
-                isize::try_from(t + i).unwrap_or(isize::MAX) - isize::try_from(r).unwrap_or(0);
-            for c in 0..d {
-                out[t * d + c] += w * value(src, c);
-            }
+    out.fill(0.0);
+    for (i, w) in k.iter().enumerate() {
+        let src = isize::try_from(t + i).unwrap_or(isize::MAX) - isize::try_from(r).unwrap_or(0);
+        for (c, o) in out.iter_mut().enumerate() {
+            *o += w * value(src, c);
         }
     }
-    out
 }
 
 /// The path of a gradient sequence: positions `0, g_0, g_0 + g_1, ...` (`l + 1` points).

@@ -70,52 +70,115 @@ pub(crate) fn forward(
 ) -> Result<Pass> {
     let d = model.n_dims;
     let n = gradients.len() / d;
-    let states = model.n_states;
-    let pad = model.step.len(); // 1 + max_skip leading slots that stay blocked
-    let entry: Vec<f64> = (0..states)
-        .map(|s| {
-            if allowed[model.owner[s]] {
-                model.entry[s]
-            } else {
-                BLOCKED
-            }
-        })
-        .collect();
-    let mut old_v = vec![BLOCKED; pad + states];
-    let mut old_b = vec![0usize; pad + states];
-    let mut new_v = old_v.clone();
-    let mut new_b = old_b.clone();
-    let (depth, skips) = (model.depth, model.advance.len());
-    let positions = states / depth;
-    let mut held_v = vec![BLOCKED; skips + positions];
-    let mut held_b = vec![0usize; skips + positions];
+    let mut lattice = Lattice::new(model, allowed);
     let what = "decoder forward pass (one record per frame)";
     let mut pass = Pass {
         ended: memory::with_capacity(what, &[n])?,
         began: memory::with_capacity(what, &[n])?,
         pool: memory::with_capacity(what, &[n])?,
     };
-    let (mut pool, mut idle, mut idle_began) = (0.0, BLOCKED, 0usize);
     for t in 0..n {
         if t % STOP_FRAMES == 0 {
             stop.check()?;
         }
-        let g = &gradients[t * d..(t + 1) * d];
-        if pool < idle {
-            idle = pool;
-            idle_began = t;
+        let (best, ended, began) = lattice.step(model, &gradients[t * d..(t + 1) * d], weights[t]);
+        pass.ended.push(ended);
+        pass.began.push(began);
+        pass.pool.push(best);
+    }
+    Ok(pass)
+}
+
+/// The forward pass's state between two samples: every state's cost and segment start,
+/// the idle run's, and the pool. [`forward`] steps it over a whole stream; a live stream
+/// (`super::stream`) steps it one sample at a time.
+pub(crate) struct Lattice {
+    /// Per state the cost of entering it from the pool (blocked where not allowed).
+    entry: Vec<f64>,
+    /// Costs and segment starts after the last sample (`pad` leading blocked slots).
+    pub(super) old_v: Vec<f64>,
+    pub(super) old_b: Vec<usize>,
+    new_v: Vec<f64>,
+    new_b: Vec<usize>,
+    held_v: Vec<f64>,
+    held_b: Vec<usize>,
+    /// `F(t - 1)`.
+    pub(super) pool: f64,
+    /// The idle run's cost and first sample.
+    pub(super) idle: f64,
+    pub(super) idle_began: usize,
+    /// Samples stepped.
+    pub(super) t: usize,
+}
+
+impl Lattice {
+    /// Before the first sample, with `allowed` as in [`forward`].
+    pub(crate) fn new(model: &Model, allowed: &[bool]) -> Self {
+        let states = model.n_states;
+        let pad = model.step.len(); // 1 + max_skip leading slots that stay blocked
+        let entry: Vec<f64> = (0..states)
+            .map(|s| {
+                if allowed[model.owner[s]] {
+                    model.entry[s]
+                } else {
+                    BLOCKED
+                }
+            })
+            .collect();
+        let old_v = vec![BLOCKED; pad + states];
+        let old_b = vec![0usize; pad + states];
+        let positions = states / model.depth;
+        let skips = model.advance.len();
+        Self {
+            entry,
+            new_v: old_v.clone(),
+            new_b: old_b.clone(),
+            old_v,
+            old_b,
+            held_v: vec![BLOCKED; skips + positions],
+            held_b: vec![0usize; skips + positions],
+            pool: 0.0,
+            idle: BLOCKED,
+            idle_began: 0,
+            t: 0,
         }
-        idle += model.idle_cost(g);
+    }
+
+    /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
+    /// it began)`.
+    pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
+        let t = self.t;
+        let pad = model.step.len();
+        let depth = model.depth;
+        let positions = model.n_states / depth;
+        let Self {
+            entry,
+            old_v,
+            old_b,
+            new_v,
+            new_b,
+            held_v,
+            held_b,
+            pool,
+            idle,
+            idle_began,
+            ..
+        } = self;
+        if *pool < *idle {
+            *idle = *pool;
+            *idle_began = t;
+        }
+        *idle += model.idle_cost(g);
         step_positions(
             model,
             Frame {
                 t,
-                pool,
-                entry: &entry,
+                pool: *pool,
+                entry,
             },
-            (&old_v, &old_b),
-            (&mut new_v, &mut new_b),
-            (&mut held_v, &mut held_b),
+            (old_v, old_b),
+            (new_v, new_b),
+            (held_v, held_b),
         );
         for &(from, to, penalty) in &model.extra {
             let c = old_v[pad + from] + penalty;
@@ -125,14 +188,14 @@ pub(crate) fn forward(
             }
         }
         for p in 0..positions {
-            let c = model.cost(g, weights[t], p * depth);
+            let c = model.cost(g, w, p * depth);
             for v in &mut new_v[pad + p * depth..pad + (p + 1) * depth] {
                 *v += c;
             }
         }
-        let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
-        if idle < best {
-            (best, ended, began) = (idle, Ended::Idle, idle_began);
+        let (mut best, mut ended, mut began) = (*pool, Ended::Unexplained, t);
+        if *idle < best {
+            (best, ended, began) = (*idle, Ended::Idle, *idle_began);
         }
         for &e in &model.exits {
             if new_v[pad + e] < best {
@@ -141,14 +204,12 @@ pub(crate) fn forward(
                 began = new_b[pad + e];
             }
         }
-        pass.ended.push(ended);
-        pass.began.push(began);
-        pass.pool.push(best);
-        pool = best;
-        std::mem::swap(&mut old_v, &mut new_v);
-        std::mem::swap(&mut old_b, &mut new_b);
+        *pool = best;
+        std::mem::swap(old_v, new_v);
+        std::mem::swap(old_b, new_b);
+        self.t += 1;
+        (best, ended, began)
     }
-    Ok(pass)
 }
 
 /// The sample being stepped to, as the per-position update needs it.

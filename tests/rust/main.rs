@@ -16,3 +16,4 @@ mod matching;
 mod response;
 mod sim;
 mod sim_elbows;
+mod stream;
