@@ -43,6 +43,7 @@ from .reconstruction import (
     reconstruct_segments,
 )
 from .retarget import PerformerProportions, RobotProportions, retarget
+from .stream import Decision, Stream, StreamConfig
 
 
 def _installed_version() -> str:
@@ -63,6 +64,7 @@ __all__ = [
     "Attention",
     "Classification",
     "CleaningReport",
+    "Decision",
     "DecoderConfig",
     "Imitation",
     "ImpedanceGains",
@@ -83,6 +85,8 @@ __all__ = [
     "SegmentRow",
     "ShapeError",
     "SimulationError",
+    "Stream",
+    "StreamConfig",
     "Torso",
     "Tracking",
     "TrackingFormatError",

@@ -6,6 +6,7 @@ import numpy.typing as npt
 __all__ = [
     "MATCH_MAX_LENGTH",
     "DecoderModel",
+    "DecoderStream",
     "TorsoSim",
     "__version__",
     "best_response",
@@ -16,6 +17,7 @@ __all__ = [
     "match_distances",
     "responses",
     "segment",
+    "stream_defaults",
 ]
 
 __version__: str
@@ -149,3 +151,30 @@ class TorsoSim:
         elbow_left: npt.NDArray[np.float64] | None = None,
         elbow_right: npt.NDArray[np.float64] | None = None,
     ) -> dict[str, Any]: ...
+
+_StreamOutput = tuple[
+    tuple[_I, _I, _I, _F, _F, _F],
+    list[_F],
+    list[_I],
+    _I,
+    list[tuple[int, int]],
+]
+
+@final
+class DecoderStream:
+    def __new__(
+        cls,
+        model: DecoderModel,
+        max_lag_s: float,
+        warmup_s: float,
+        fps: float,
+        floor: float | None = None,
+        extent: float | None = None,
+    ) -> DecoderStream: ...
+    def push(self, frames: _F) -> _StreamOutput: ...
+    def flush(self) -> _StreamOutput: ...
+    def partial(self) -> list[tuple[int, int, int, float]]: ...
+    def received(self) -> int: ...
+    def levels(self) -> tuple[float, float] | None: ...
+
+def stream_defaults() -> tuple[float, float]: ...

@@ -6,11 +6,11 @@ use pyo3::prelude::*;
 use super::{errors::to_pyerr, interruptible};
 use crate::decoder::{decode_with_stop, DecoderConfig, Model};
 
-type Vector<'py, T> = Bound<'py, PyArray1<T>>;
-type Matrix<'py> = Bound<'py, PyArray2<f64>>;
+pub(super) type Vector<'py, T> = Bound<'py, PyArray1<T>>;
+pub(super) type Matrix<'py> = Bound<'py, PyArray2<f64>>;
 
 /// The segments as columns: description, first and last gradient, cost, confidence, turns.
-type Table<'py> = (
+pub(super) type Table<'py> = (
     Vector<'py, i64>,
     Vector<'py, i64>,
     Vector<'py, i64>,
@@ -27,15 +27,15 @@ type Runs<'py> = (
     Vector<'py, f64>,
 );
 
-fn to_i64(v: usize) -> i64 {
+pub(super) fn to_i64(v: usize) -> i64 {
     i64::try_from(v).unwrap_or(i64::MAX)
 }
 
 /// `DecoderModel(descriptions, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
 /// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config.
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
-struct PyDecoderModel {
-    model: Model,
+pub(super) struct PyDecoderModel {
+    pub(super) model: Model,
 }
 
 #[pymethods]

@@ -9,6 +9,7 @@ mod errors;
 mod matching;
 mod response;
 mod sim;
+mod stream;
 
 use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::Duration;
@@ -103,5 +104,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     matching::register(m)?;
     response::register(m)?;
     sim::register(m)?;
+    stream::register(m)?;
     Ok(())
 }
