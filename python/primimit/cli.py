@@ -35,6 +35,7 @@ from ._cli_input import (
     reconstruction_options,
     untracked_runs,
 )
+from ._cli_live import add_live_parser
 from ._cli_output import (
     cell,
     classify_header,
@@ -375,6 +376,7 @@ def _parser() -> argparse.ArgumentParser:
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
+    add_live_parser(sub)
     for command in sub.choices.values():
         # after the command too; SUPPRESS: a command without it keeps the main parser's value
         command.add_argument(

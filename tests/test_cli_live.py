@@ -1,0 +1,106 @@
+"""``primimit live`` end to end: a subprocess fed JSON lines, malformed lines, Ctrl-C."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from primimit import PrimitiveSet, Stream, synth
+from primimit._cli_live import replay
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "python"), env.get("PYTHONPATH", "")])
+    return env
+
+
+def _frames(n: int = 300) -> list[str]:
+    motion = synth.test_motion("arm_waves", seed=0)
+    lines = []
+    for t in range(min(n, len(motion.figure))):
+        joints = {
+            name: None if np.isnan(motion.figure[t, j, 0]) else motion.figure[t, j].tolist()
+            for j, name in enumerate(motion.joint_names)
+        }
+        lines.append(json.dumps({"time_s": t / motion.fps, "joints": joints}))
+    return lines
+
+
+def _live(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "primimit", "live", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        env=_env(),
+        timeout=300,
+        check=False,
+    )
+
+
+def test_json_lines_in_segments_out(tmp_path: Path) -> None:
+    lines = _frames()
+    lines.insert(100, "{not json")
+    done = _live("--json", "--extent", "150", stdin="\n".join(lines) + "\n")
+    assert done.returncode == 0, done.stderr
+    assert "line 101" in done.stderr and "warning" in done.stderr
+    docs = [json.loads(line) for line in done.stdout.splitlines()]
+    assert {d["arm"] for d in docs} == {"left", "right"}
+    assert all(d["decided_frame"] >= d["last_frame"] for d in docs)
+    path = tmp_path / "frames.jsonl"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    again = _live("--json", "--extent", "150", "--input", str(path), stdin="")
+    assert again.stdout == done.stdout
+
+
+def test_a_malformed_line_stops_the_command_when_asked() -> None:
+    lines = _frames(60)
+    lines.insert(10, '{"time_s": 1, "joints": {"right_wrist": [1, "a"]}}')
+    done = _live("--on-error", "stop", stdin="\n".join(lines) + "\n")
+    assert done.returncode == 1
+    assert "line 11" in done.stderr and "right_wrist" in done.stderr
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child needs POSIX")
+def test_ctrl_c_flushes_what_the_streams_held() -> None:
+    child = subprocess.Popen(
+        [sys.executable, "-m", "primimit", "live", "--json", "--extent", "150"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=_env(),
+    )
+    assert child.stdin is not None
+    child.stdin.write("\n".join(_frames(200)) + "\n")
+    child.stdin.flush()
+    time.sleep(8.0)  # the child reads its lines and waits for more
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=120)
+    assert child.returncode == 0, err
+    docs = [json.loads(line) for line in out.splitlines()]
+    # the flush decided the segments still open when the input stopped
+    assert docs and any(d["decided_frame"] == 199 for d in docs)
+
+
+def test_replay_plays_a_recording_as_fast_as_possible_or_at_its_rate() -> None:
+    motion = synth.test_motion("arm_waves", seed=0)
+    x = motion.endpoints["right"][:120]
+    fast = Stream(PrimitiveSet.default(), fps=motion.fps, extent=150.0)
+    got = [d.segment for _, ds in replay(fast, x, chunk_frames=40) for d in ds]
+    timed = Stream(PrimitiveSet.default(), fps=motion.fps, extent=150.0)
+    start = time.perf_counter()
+    again = [d.segment for _, ds in replay(timed, x, chunk_frames=40, fps=600.0) for d in ds]
+    assert time.perf_counter() - start >= 80 / 600.0
+    assert again == got
