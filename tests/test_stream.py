@@ -14,7 +14,7 @@ from primimit import PrimitiveSet, Segment, Stream, StreamConfig, classify, synt
 from primimit.errors import ParameterError, PrimimitError, ShapeError
 from primimit.synth import TrackerNoise
 
-LONG = StreamConfig(max_lag_s=86_400.0)
+LONG = StreamConfig(max_lag_s=86_400.0, beam=float("inf"))
 
 
 def _right_hand(seed: int = 0, name: str = "arm_waves") -> tuple[np.ndarray, float]:

@@ -167,6 +167,7 @@ class DecoderStream:
         model: DecoderModel,
         max_lag_s: float,
         warmup_s: float,
+        beam: float,
         fps: float,
         floor: float | None = None,
         extent: float | None = None,
@@ -177,4 +178,4 @@ class DecoderStream:
     def received(self) -> int: ...
     def levels(self) -> tuple[float, float] | None: ...
 
-def stream_defaults() -> tuple[float, float]: ...
+def stream_defaults() -> tuple[float, float, float]: ...

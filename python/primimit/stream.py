@@ -43,12 +43,18 @@ class StreamConfig:
     warmup_s : float
         In [0, 600], seconds: when the floor or the extent is not given, the stream holds
         its first ``warmup_s`` of finite frames, measures them there, then decodes.
+    beam : float
+        > 0, frame-cost units (``inf``: none): a hypothesis costlier than the best by more
+        than this is dropped. Exact Viterbi keeps every state alive (a loop entered long
+        ago runs on at a finite cost), so without a beam the survivors seldom agree before
+        the lag; ``inf`` keeps the batch decoder's result exactly.
     decoder : DecoderConfig
         The decoder's own parameters.
     """
 
     max_lag_s: float = _DEFAULTS[0]
     warmup_s: float = _DEFAULTS[1]
+    beam: float = _DEFAULTS[2]
     decoder: DecoderConfig = field(default_factory=DecoderConfig)
 
 
@@ -146,7 +152,7 @@ class Stream:
         self._n_dims = int(primitives.gradients[0].shape[1])
         model = decoder_model(primitives, competing, config.decoder)
         self._core = _core.DecoderStream(
-            model, config.max_lag_s, config.warmup_s, float(fps), floor, extent
+            model, config.max_lag_s, config.warmup_s, config.beam, float(fps), floor, extent
         )
 
     @property

@@ -38,7 +38,7 @@
 //! });
 //! let batch = decode(path.view(), &model, 1, Some(40.0)).unwrap();
 //! let levels = Levels { floor: Some(batch.runs[0].floor), extent: Some(40.0) };
-//! let config = StreamConfig::new(10.0, 0.0).unwrap();
+//! let config = StreamConfig::new(10.0, 0.0, f64::INFINITY).unwrap();
 //! let mut stream = Stream::new(model, config, 30.0, levels).unwrap();
 //! let mut segments = Vec::new();
 //! for row in path.outer_iter() {
@@ -112,6 +112,7 @@ pub struct Stream {
     model: Model,
     lag_frames: usize,
     warmup_frames: usize,
+    beam: f64,
     given: Levels,
     resolved: Option<Resolved>,
     /// Frames held for the warm-up, flat (NaN rows included).
@@ -150,6 +151,7 @@ impl Stream {
             // a frame's gradient exists only once the smoothing has read its look-ahead
             lag_frames: frames_of(config.max_lag_s(), fps, radius + 2),
             warmup_frames: frames_of(config.warmup_s(), fps, 0),
+            beam: config.beam(),
             given: levels,
             resolved: None,
             held: Vec::new(),
@@ -358,7 +360,7 @@ impl Stream {
             smooth_next(live, &self.kernel, &self.model, levels.unit_floor);
         }
         let clock = index - live.first_frame;
-        let (pieces, from) = live.window.settle(clock, self.lag_frames);
+        let (pieces, from) = live.window.settle(clock, (self.lag_frames, self.beam));
         self.emit(&pieces, from, now, out)?;
         if let Some(live) = &mut self.live {
             live.window.release(&pieces);

@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 pub struct StreamConfig {
     max_lag_s: f64,
     warmup_s: f64,
+    beam: f64,
 }
 
 impl Default for StreamConfig {
@@ -19,6 +20,7 @@ impl Default for StreamConfig {
         Self {
             max_lag_s: 1.0,
             warmup_s: 3.0,
+            beam: 6.0,
         }
     }
 }
@@ -37,10 +39,14 @@ impl StreamConfig {
     ///   stream holds its first `warmup_s` of finite frames, measures them there (the
     ///   batch's estimators on those frames alone), and then decodes; its first decisions
     ///   wait that long.
+    /// - `beam > 0` (infinite allowed): a hypothesis costlier than the pool by more than
+    ///   this (frame-cost units) is dropped. Exact Viterbi keeps every state alive (a loop
+    ///   entered long ago runs on at a finite cost), so without a beam the survivors
+    ///   seldom agree before the lag; infinite keeps the batch's result exactly.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first field out of range.
-    pub fn new(max_lag_s: f64, warmup_s: f64) -> Result<Self> {
+    pub fn new(max_lag_s: f64, warmup_s: f64, beam: f64) -> Result<Self> {
         if !(max_lag_s.is_finite() && max_lag_s > 0.0 && max_lag_s <= 86_400.0) {
             return Err(Error::InvalidParameter {
                 name: "max_lag_s",
@@ -55,9 +61,17 @@ impl StreamConfig {
                 got: warmup_s,
             });
         }
+        if beam.is_nan() || beam <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "beam",
+                expected: "a number > 0 (infinite: no beam)",
+                got: beam,
+            });
+        }
         Ok(Self {
             max_lag_s,
             warmup_s,
+            beam,
         })
     }
 
@@ -71,6 +85,12 @@ impl StreamConfig {
     #[must_use]
     pub fn warmup_s(&self) -> f64 {
         self.warmup_s
+    }
+
+    /// The beam, frame-cost units.
+    #[must_use]
+    pub fn beam(&self) -> f64 {
+        self.beam
     }
 }
 
@@ -89,11 +109,16 @@ mod tests {
     #[test]
     fn default_is_valid_and_new_names_the_bad_field() {
         let d = StreamConfig::default();
-        assert_eq!(StreamConfig::new(d.max_lag_s(), d.warmup_s()).unwrap(), d);
-        let bad = StreamConfig::new(0.0, 1.0).unwrap_err();
+        assert_eq!(
+            StreamConfig::new(d.max_lag_s(), d.warmup_s(), d.beam()).unwrap(),
+            d
+        );
+        let bad = StreamConfig::new(0.0, 1.0, 1.0).unwrap_err();
         assert!(bad.to_string().starts_with("max_lag_s:"));
-        let bad = StreamConfig::new(1.0, f64::NAN).unwrap_err();
+        let bad = StreamConfig::new(1.0, f64::NAN, 1.0).unwrap_err();
         assert!(bad.to_string().starts_with("warmup_s:"));
+        let bad = StreamConfig::new(1.0, 1.0, 0.0).unwrap_err();
+        assert!(bad.to_string().starts_with("beam:"));
         assert_eq!(frames_of(1.0, 30.0, 1), 30);
         assert_eq!(frames_of(0.01, 30.0, 1), 1);
         assert_eq!(frames_of(0.0, 30.0, 1), 1);

@@ -114,11 +114,23 @@ impl Window {
         }
     }
 
-    /// The deepest node every surviving hypothesis passes (the frontier if none newer).
-    fn converged(&mut self) -> usize {
+    /// The deepest node every surviving hypothesis passes (the frontier if none newer),
+    /// after dropping the hypotheses costlier than the pool by more than `beam`.
+    fn converged(&mut self, beam: f64) -> usize {
         let (base, t) = (self.base, self.lattice.t);
         if t == base {
             return base;
+        }
+        let worst = self.lattice.pool + beam;
+        if worst < BLOCKED {
+            for v in &mut self.lattice.old_v {
+                if *v > worst {
+                    *v = BLOCKED;
+                }
+            }
+            if self.lattice.idle > worst {
+                self.lattice.idle = BLOCKED;
+            }
         }
         self.marks.clear();
         self.marks.resize(t - base + 1, false);
@@ -223,9 +235,13 @@ impl Window {
     /// that does not pass the committed node or that has a boundary after it that old:
     /// so no piece ending by then can become final later. The caller must read the
     /// pieces' samples before [`Window::release`].
-    pub(super) fn settle(&mut self, clock: usize, lag: usize) -> (Vec<Framed>, usize) {
+    pub(super) fn settle(
+        &mut self,
+        clock: usize,
+        (lag, beam): (usize, f64),
+    ) -> (Vec<Framed>, usize) {
         let t = self.lattice.t;
-        let mut k = self.converged();
+        let mut k = self.converged(beam);
         if k == t && k > self.base {
             k = self.parent(k); // never the piece on the newest sample
         }

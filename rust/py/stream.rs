@@ -50,7 +50,7 @@ fn to_python(py: Python<'_>, out: StreamOutput, d: usize) -> PyResult<Output<'_>
     Ok((table, positions, phases, decided.into_pyarray(py), out.idle))
 }
 
-/// `DecoderStream(model, max_lag_s, warmup_s, fps, floor=None, extent=None)`.
+/// `DecoderStream(model, max_lag_s, warmup_s, beam, fps, floor=None, extent=None)`.
 #[pyclass(name = "DecoderStream", module = "primimit._core")]
 struct PyDecoderStream {
     stream: Stream,
@@ -60,16 +60,19 @@ struct PyDecoderStream {
 #[pymethods]
 impl PyDecoderStream {
     #[new]
-    #[pyo3(signature = (model, max_lag_s, warmup_s, fps, floor=None, extent=None))]
+    #[pyo3(signature = (model, max_lag_s, warmup_s, beam, fps, floor=None, extent=None))]
+    #[allow(clippy::too_many_arguments)] // the config's fields and the stream's levels
     fn new(
         model: &PyDecoderModel,
         max_lag_s: f64,
         warmup_s: f64,
+        beam: f64,
         fps: f64,
         floor: Option<f64>,
         extent: Option<f64>,
     ) -> PyResult<Self> {
-        let config = StreamConfig::new(max_lag_s, warmup_s).map_err(super::errors::to_pyerr)?;
+        let config =
+            StreamConfig::new(max_lag_s, warmup_s, beam).map_err(super::errors::to_pyerr)?;
         let d = model.model.n_dims;
         let levels = Levels { floor, extent };
         let stream = Stream::new(model.model.clone(), config, fps, levels)
@@ -112,11 +115,11 @@ impl PyDecoderStream {
     }
 }
 
-/// The stream config's defaults: `(max_lag_s, warmup_s)`.
+/// The stream config's defaults: `(max_lag_s, warmup_s, beam)`.
 #[pyfunction]
-fn stream_defaults() -> (f64, f64) {
+fn stream_defaults() -> (f64, f64, f64) {
     let c = StreamConfig::default();
-    (c.max_lag_s(), c.warmup_s())
+    (c.max_lag_s(), c.warmup_s(), c.beam())
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -122,7 +122,7 @@ fn streamed(
 }
 
 fn long_lag() -> StreamConfig {
-    StreamConfig::new(86_400.0, 0.0).unwrap()
+    StreamConfig::new(86_400.0, 0.0, f64::INFINITY).unwrap()
 }
 
 fn idle_frames(idle: &[bool]) -> Vec<(usize, usize)> {
@@ -203,7 +203,7 @@ proptest! {
         let model = model();
         let trajectory = performance(seed, 500, false);
         let levels = Levels { floor: Some(0.05), extent: Some(150.0) };
-        let config = StreamConfig::new(0.5, 0.0).unwrap();
+        let config = StreamConfig::new(0.5, 0.0, 6.0).unwrap();
         let mut stream = Stream::new(model.clone(), config, 30.0, levels).unwrap();
         let out = streamed(&mut stream, trajectory.view(), &[1]);
         let last = trajectory.nrows() - 1;
@@ -222,7 +222,7 @@ proptest! {
 fn warm_up_measures_the_levels_and_decides_after_it() {
     let model = model();
     let trajectory = performance(7, 300, false);
-    let config = StreamConfig::new(1.0, 2.0).unwrap();
+    let config = StreamConfig::new(1.0, 2.0, 6.0).unwrap();
     let mut stream = Stream::new(model, config, 30.0, Levels::default()).unwrap();
     let first = stream.push(rows(trajectory.view(), 0, 59)).unwrap();
     assert!(first.segments.is_empty() && stream.levels().is_none());
