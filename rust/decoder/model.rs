@@ -216,6 +216,35 @@ impl Lap {
     }
 }
 
+/// Each description's lap, checked, and the states and links the model will hold.
+fn plan(
+    descriptions: &[ArrayView2<'_, f64>],
+    d: usize,
+    config: &DecoderConfig,
+) -> Result<(Vec<Lap>, usize, usize)> {
+    let mut laps = memory::with_capacity("decoder model states", &[descriptions.len()])?;
+    let (mut planned, mut links) = (0_usize, 0_usize);
+    for description in descriptions {
+        check_description(*description, d)?;
+        let lap = Lap::of(*description, config);
+        let (states, more) = lap.size(d, config);
+        planned = planned.saturating_add(states);
+        links = links.saturating_add(more);
+        if planned > MAX_STATES {
+            return Err(Error::InvalidParameter {
+                name: "primitives",
+                expected: "descriptions that make at most 1000000 decoder states \
+                           (MAX_STATES; fewer descriptions, shorter ones or a narrower \
+                           tempo_range)",
+                #[allow(clippy::cast_precision_loss)] // a count, shown
+                got: planned as f64,
+            });
+        }
+        laps.push(lap);
+    }
+    Ok((laps, planned, links))
+}
+
 struct Builder {
     d: usize,
     max_skip: usize,
@@ -452,26 +481,7 @@ impl Model {
         // the size first: a set past MAX_STATES is refused before anything is built, and
         // every table is reserved (fallibly) at its final size
         let what = "decoder model states";
-        let mut laps = memory::with_capacity(what, &[descriptions.len()])?;
-        let (mut planned, mut links) = (0_usize, 0_usize);
-        for description in descriptions {
-            check_description(*description, d)?;
-            let lap = Lap::of(*description, config);
-            let (states, more) = lap.size(d, config);
-            planned = planned.saturating_add(states);
-            links = links.saturating_add(more);
-            if planned > MAX_STATES {
-                return Err(Error::InvalidParameter {
-                    name: "primitives",
-                    expected: "descriptions that make at most 1000000 decoder states \
-                               (MAX_STATES; fewer descriptions, shorter ones or a narrower \
-                               tempo_range)",
-                    #[allow(clippy::cast_precision_loss)] // a count, shown
-                    got: planned as f64,
-                });
-            }
-            laps.push(lap);
-        }
+        let (laps, planned, links) = plan(descriptions, d, config)?;
         let mut step = memory::with_capacity(what, &[depth * (max_skip + 1)])?;
         for _ in 0..depth * (max_skip + 1) {
             step.push(memory::with_capacity(what, &[planned])?);
