@@ -9,7 +9,7 @@ Classification for Humanoid Imitation", with a Rust core. The pipeline::
 See the README for a quickstart and DESIGN.md for how each equation is read.
 """
 
-from . import evaluate, experiment, io, pipeline, plot, report, synth
+from . import evaluate, experiment, io, learning, pipeline, plot, report, synth
 from .actuation import Imitation, ImpedanceGains, Torso, actuate
 from .attention import Attention, attend
 from .classification import (
@@ -24,6 +24,7 @@ from .classification import (
 from .decoder import DecoderConfig
 from .encoding import encode
 from .errors import (
+    LearningError,
     NotFittedError,
     ParameterError,
     PrimimitError,
@@ -34,6 +35,7 @@ from .errors import (
     TrackingFormatError,
 )
 from .io import CleaningReport, Tracking, clean, read_tracking, read_video
+from .learning import LearnConfig, learn
 from .matching import Match, match
 from .primitives import Primitive, PrimitiveSet, SegmentRow
 from .reconstruction import (
@@ -66,6 +68,8 @@ __all__ = [
     "DecoderConfig",
     "Imitation",
     "ImpedanceGains",
+    "LearnConfig",
+    "LearningError",
     "Match",
     "NotFittedError",
     "ParameterError",
@@ -96,6 +100,8 @@ __all__ = [
     "evaluate",
     "experiment",
     "io",
+    "learn",
+    "learning",
     "match",
     "pipeline",
     "plot",

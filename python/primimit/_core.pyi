@@ -15,6 +15,7 @@ __all__ = [
     "match_distances",
     "responses",
     "segment",
+    "stream_steps",
 ]
 
 __version__: str
@@ -88,6 +89,10 @@ class DecoderModel:
         npt.NDArray[np.bool_],
         tuple[_I, _I, _F, _F],
     ]: ...
+
+def stream_steps(
+    trajectory: _F, smoothing_frames: float, floor_sigmas: float
+) -> tuple[_F, float, float]: ...
 
 MATCH_MAX_LENGTH: int
 

@@ -10,6 +10,7 @@ The tree::
     ├── ParameterError(PrimimitError, ValueError)     a value out of its range or non-finite
     ├── TrackingFormatError(PrimimitError, ValueError) an unreadable or malformed input file
     ├── PrimitiveSetError(PrimimitError, ValueError)  a primitive-set file of wrong content
+    ├── LearningError(PrimimitError, ValueError)      recordings nothing can be learned from
     ├── NotFittedError(PrimimitError, AttributeError) a learned attribute used before ``fit``
     └── SimulationError(PrimimitError, RuntimeError)  the torso simulation diverged
 
@@ -19,6 +20,7 @@ The tree::
 from __future__ import annotations
 
 __all__ = [
+    "LearningError",
     "NotFittedError",
     "ParameterError",
     "PrimimitError",
@@ -53,6 +55,10 @@ class PrimitiveSetError(PrimimitError, ValueError):
     not JSON at all still raises that, from the JSON reader. The message names the field
     (``primitives[3].gradients[2][0]``) and the file.
     """
+
+
+class LearningError(PrimimitError, ValueError):
+    """Recordings a primitive set cannot be learned from: no movement, too few segments."""
 
 
 class NotFittedError(PrimimitError, AttributeError):

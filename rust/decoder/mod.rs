@@ -238,6 +238,44 @@ pub fn prepared(
     Ok((samples.gradients, samples.weights, samples.frame))
 }
 
+/// What the decoder's preparation measures of one finite stream: the speed a boundary
+/// search reads and the floor it reads it against.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Steps {
+    /// Per gradient, the length of its smoothed step, trajectory units (`n - 1` values).
+    pub lengths: Vec<f64>,
+    /// White-noise standard deviation, trajectory units.
+    pub jitter: f64,
+    /// Step length below which a step is no motion, trajectory units.
+    pub floor: f64,
+}
+
+/// The smoothed step lengths, noise and floor of a finite `(n_frames >= 2, d)` trajectory,
+/// smoothed and floored as `config` has the decoder do (`smoothing_frames`,
+/// `floor_sigmas`): the same estimator the decoder reads the stream with.
+///
+/// # Errors
+/// [`Error::Shape`] for fewer than two frames or no coordinate, [`Error::NonFinite`] for a
+/// value that is not finite.
+pub fn steps(trajectory: ArrayView2<'_, f64>, config: &DecoderConfig) -> Result<Steps> {
+    let (n, d) = trajectory.dim();
+    if n < 2 || d == 0 {
+        return Err(Error::shape(
+            "trajectory",
+            "shape (n_frames >= 2, n_dims >= 1)",
+            &[n, d],
+        ));
+    }
+    crate::encoding::check_finite("trajectory", trajectory)?;
+    let path: Vec<f64> = trajectory.iter().copied().collect();
+    let p = prepare::prepare(&path, d, config.smoothing_frames(), config.floor_sigmas());
+    Ok(Steps {
+        lengths: p.lengths.iter().map(|v| v * p.scale).collect(),
+        jitter: p.jitter,
+        floor: p.floor,
+    })
+}
+
 /// The frames (gradient indices) each piece of a traceback over samples covers: the piece
 /// of samples `a ..= b` runs from the frame after sample `a - 1`'s (frame 0 for `a = 0`) to
 /// sample `b`'s frame (the last frame for the last piece), so frames that yield no sample

@@ -26,14 +26,14 @@ pub(crate) struct Prepared {
     /// Gradients, `(n - 1) x d` row-major: unit, or zero below the floor.
     pub(crate) gradients: Vec<f64>,
     /// Per gradient, its smoothed step length (unit extent).
-    lengths: Vec<f64>,
+    pub(crate) lengths: Vec<f64>,
     /// The robust extent of the path (unit extent): the largest 2nd-to-98th percentile
     /// range of a coordinate.
     extent: f64,
     /// The floor, unit extent.
     unit_floor: f64,
     /// The trajectory units per unit extent.
-    scale: f64,
+    pub(crate) scale: f64,
     /// The white-noise standard deviation estimated, in the trajectory's units.
     pub(crate) jitter: f64,
     /// The floor applied to the smoothed steps, in the trajectory's units.

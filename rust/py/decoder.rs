@@ -4,7 +4,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::{errors::to_pyerr, interruptible};
-use crate::decoder::{decode_with_stop, DecoderConfig, Model};
+use crate::decoder::{decode_with_stop, steps, DecoderConfig, Model};
 
 type Vector<'py, T> = Bound<'py, PyArray1<T>>;
 type Matrix<'py> = Bound<'py, PyArray2<f64>>;
@@ -259,8 +259,38 @@ fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, (f64, f64), f64, f64
     )
 }
 
+/// `stream_steps(trajectory, smoothing_frames, floor_sigmas) -> (lengths (n - 1,), jitter,
+/// floor)`: the decoder's smoothed step lengths and noise floor of one finite stream
+/// (trajectory units), for the boundary search of learning.
+#[pyfunction]
+fn stream_steps<'py>(
+    py: Python<'py>,
+    trajectory: PyReadonlyArray2<'py, f64>,
+    smoothing_frames: f64,
+    floor_sigmas: f64,
+) -> PyResult<(Vector<'py, f64>, f64, f64)> {
+    let d = DecoderConfig::default();
+    let config = DecoderConfig::new(
+        d.kappa(),
+        d.segment_cost(),
+        d.warp_cost(),
+        d.max_stays(),
+        d.max_skip(),
+        d.sample_step(),
+        d.tempo_range(),
+        d.lap(),
+        smoothing_frames,
+        floor_sigmas,
+    )
+    .map_err(to_pyerr)?;
+    let view = trajectory.as_array().to_owned();
+    let out = super::detached(py, || steps(view.view(), &config))?;
+    Ok((out.lengths.into_pyarray(py), out.jitter, out.floor))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDecoderModel>()?;
     m.add_function(wrap_pyfunction!(decoder_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(stream_steps, m)?)?;
     Ok(())
 }
