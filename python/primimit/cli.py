@@ -1,6 +1,7 @@
 """The ``primimit`` command line.
 
-Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
+Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify``, ``match`` and
+``learn``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
 errors exit 2; ``--debug`` re-raises with the traceback. primimit's warnings print one line
 too, ``primimit <command>: warning: ...``; both name the command's flags (``--fps``) where
@@ -35,6 +36,7 @@ from ._cli_input import (
     reconstruction_options,
     untracked_runs,
 )
+from ._cli_learn import add_learn
 from ._cli_output import (
     cell,
     classify_header,
@@ -373,6 +375,7 @@ def _parser() -> argparse.ArgumentParser:
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
+    add_learn(sub)
     for command in sub.choices.values():
         # after the command too; SUPPRESS: a command without it keeps the main parser's value
         command.add_argument(
