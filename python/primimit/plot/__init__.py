@@ -11,6 +11,7 @@ Function                  Shows
 ========================  ==============================================================
 primitive_paths           every description's unravelled gradients (Fig. 6 left)
 responses                 ``R_i(t)`` of one stream as a heat map (Fig. 6 right)
+learned_primitives        a learned set drawn as Fig. 6 left, its clusters' members overlaid
 best_response             ``L(t)`` with the valid segments shaded (Fig. 7, top)
 active_description        ``Q(t)``, kinds by marker (Fig. 7, bottom; valid only: right)
 segmentation              valid segments as a stair step against ground truth (Fig. 11)
@@ -48,6 +49,7 @@ from ._classification import (
 )
 from ._common import KIND_COLOURS, KIND_MARKERS
 from ._evaluation import evaluation_bars, noise_sweep, reconstruction, segment_reconstructions
+from ._learning import learned_primitives
 from ._robot import robot_hand_paths, torso_animation, torso_frame
 
 __all__ = [
@@ -56,6 +58,7 @@ __all__ = [
     "active_description",
     "best_response",
     "evaluation_bars",
+    "learned_primitives",
     "noise_segmentation",
     "noise_sweep",
     "primitive_paths",
