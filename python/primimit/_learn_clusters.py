@@ -7,7 +7,7 @@ path), and each pair is compared by the banded DTW of their unit gradients in Ru
 length``: the per-gradient mean of the decoder's frame cost term ``||g - p||^2 / 2``.
 k-medoids (Voronoi iteration, Park and Jun 2009, from k-medoids++ seeds) partitions them;
 the number of clusters is the fewest whose medoids explain ``explained_share`` of the
-segments at a cost below ``match_level``.
+segments at a cost below ``match_level``, found by bisection.
 """
 
 from __future__ import annotations
@@ -137,23 +137,35 @@ def choose_k(
 ) -> tuple[IntArray, IntArray, list[tuple[int, float]]]:
     """The fewest clusters whose medoids explain ``explained_share`` of the segments.
 
-    Returns the medoids, labels and, per k tried, the share explained. Stops at
-    ``max_primitives`` (or the number of segments) if no k reaches the share.
+    The share explained grows with k (more medoids, each segment nearer one), so k is
+    found by bisection over ``1 ..= min(max_primitives, n_segments)``: about log2 of that
+    many k-medoids fits rather than one per k (on the 48 MSRC-12 recordings, 3,862
+    segments, one fit takes about 1.6 s). Returns the medoids, labels and, per k tried in
+    order, the share explained; the largest k when none reaches the share.
     """
     n = costs.shape[0]
     top = min(config.max_primitives, n)
     tried: list[tuple[int, float]] = []
-    result: tuple[IntArray, IntArray] | None = None
-    for k in range(1, top + 1):
+    fits: dict[int, tuple[IntArray, IntArray]] = {}
+
+    def reaches(k: int) -> bool:
         medoids, labels = k_medoids(
             costs, k, seed=seed, n_init=config.n_init, max_iter=config.max_iter
         )
+        fits[k] = (medoids, labels)
         share = explained(costs, medoids, labels, config.match_level)
         tried.append((k, share))
-        result = (medoids, labels)
         if progress is not None:
-            progress("choosing the number of primitives", k, top)
-        if share >= config.explained_share:
-            break
-    assert result is not None  # top >= 1
-    return result[0], result[1], tried
+            progress("choosing the number of primitives", len(tried), len(tried) + 1)
+        return share >= config.explained_share
+
+    low, high = 1, top  # the answer lies in low ..= high (high if none reaches)
+    while low < high:
+        middle = (low + high) // 2
+        if reaches(middle):
+            high = middle
+        else:
+            low = middle + 1
+    if low not in fits:
+        reaches(low)
+    return fits[low][0], fits[low][1], tried
