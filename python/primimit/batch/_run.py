@@ -1,0 +1,287 @@
+"""A corpus on Dask: which files to do, one task each, their results stored as they come.
+
+The driver (this process) lists the inputs, skips those whose committed results have the
+same content and settings (`ResultStore.committed`), submits one `process_file` task per
+remaining file to a ``dask.distributed`` cluster (a `LocalCluster` by default) and stores
+each result the moment it arrives. A worker killed mid-task costs only its task, which
+the scheduler gives to another worker; a task that kills ``allowed_failures`` workers
+(the file crashes the process) is recorded as failed with ``KilledWorker``. Ctrl-C
+(``KeyboardInterrupt``) stops the cluster and leaves only whole per-file results.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import glob
+import logging
+import os
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .._cli_paths import output_folder
+from ..errors import ParameterError, PrimimitError
+from ..io._video import VIDEO_SUFFIXES
+from ._config import BatchConfig, file_sha256
+from ._store import ResultStore
+from ._tables import table
+from ._work import FileResult, file_id, process_file, result_key
+
+__all__ = ["RECORDING_SUFFIXES", "BatchSummary", "find_inputs", "run"]
+
+RECORDING_SUFFIXES = (".csv", ".npz", ".bvh", ".c3d", *VIDEO_SUFFIXES)
+"""The files a folder given to `find_inputs` contributes (a pattern takes what it matches)."""
+
+Progress = Callable[[str, int, int], None]
+
+
+@dataclass(frozen=True, slots=True)
+class BatchSummary:
+    """What a batch run did.
+
+    Attributes
+    ----------
+    out : Path
+        The results folder.
+    n_files : int
+        Input files given.
+    n_done, n_failed, n_skipped : int
+        Files processed in this run (failures included), failed, and skipped because
+        their results were complete for these settings.
+    n_frames : int
+        Frames classified in this run.
+    wall_s : float
+        Wall time of the run, seconds (the cluster's start included).
+    failures : tuple of (str, str, str)
+        ``(path, error type, message)`` of each file that failed in this run.
+    dashboard : str or None
+        The Dask dashboard's address, when one was served.
+    """
+
+    out: Path
+    n_files: int
+    n_done: int
+    n_failed: int
+    n_skipped: int
+    n_frames: int
+    wall_s: float
+    failures: tuple[tuple[str, str, str], ...]
+    dashboard: str | None
+
+
+def find_inputs(pattern_or_dir: str | os.PathLike[str]) -> list[Path]:
+    """The input files of a folder (recursively, by `RECORDING_SUFFIXES`) or a glob pattern.
+
+    Hidden files are left out; the list is sorted.
+
+    Raises
+    ------
+    ParameterError
+        Nothing matches.
+    """
+    where = os.fspath(pattern_or_dir)
+    root = Path(where)
+    if root.is_dir():
+        found = [
+            p
+            for p in root.rglob("*")
+            if p.suffix.lower() in RECORDING_SUFFIXES
+            and not p.name.startswith(".")
+            and p.is_file()
+        ]
+    else:
+        # glob.glob, not Path.glob: the pattern may be absolute (/data/**/*.csv)
+        matches = glob.glob(where, recursive=True)  # noqa: PTH207
+        found = [Path(p) for p in matches if Path(p).is_file()]
+    if not found:
+        raise ParameterError(
+            f"inputs: expected a folder of recordings or a pattern matching files, got none: "
+            f"{where}"
+        )
+    return sorted(found)
+
+
+def _todo(paths: list[Path], store: ResultStore, config: BatchConfig, settings: str) -> list[Path]:
+    """The paths whose results are not yet complete for these settings."""
+    committed = {} if config.force else store.committed()
+    todo = []
+    for path in paths:
+        done = committed.get(file_id(path))
+        if done is not None and not done.retry:
+            try:
+                if result_key(file_sha256(path), settings) == done.result_key:
+                    continue
+            except PrimimitError:  # unreadable now: the task records why
+                pass
+        todo.append(path)
+    return todo
+
+
+@contextlib.contextmanager
+def _client(config: BatchConfig) -> Iterator[Any]:
+    """A ``distributed.Client`` of the configured scheduler, or of a new local cluster."""
+    try:
+        import dask
+        from distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise ImportError(
+            f"primimit batch needs the batch extra: pip install 'primimit[batch]' ({exc})"
+        ) from None
+    if config.scheduler is not None:
+        # distributed's constructors are not annotated (here and below)
+        with Client(config.scheduler) as client:  # type: ignore[no-untyped-call]
+            yield client
+        return
+    if config.dashboard:
+        try:
+            import bokeh  # type: ignore[import-not-found, unused-ignore]  # noqa: F401
+        except ImportError:
+            raise ImportError(
+                "--dashboard needs bokeh, which the batch extra does not bring: "
+                "pip install 'bokeh>=3.1'"
+            ) from None
+    settings = {"distributed.scheduler.allowed-failures": config.allowed_failures}
+    with (
+        dask.config.set(settings),
+        LocalCluster(  # type: ignore[no-untyped-call]
+            n_workers=config.n_workers,
+            threads_per_worker=config.threads_per_worker,
+            processes=True,
+            memory_limit=config.memory_limit,
+            dashboard_address=":8787" if config.dashboard else None,
+            silence_logs=logging.ERROR,
+            env={"RAYON_NUM_THREADS": str(config.rust_threads)},
+        ) as cluster,
+        Client(cluster) as client,  # type: ignore[no-untyped-call]
+    ):
+        yield client
+
+
+def _lost(path: Path, exc: BaseException, settings: str) -> FileResult:
+    """The result of a task that never returned (its workers died): a failure to retry."""
+    ident = file_id(path)
+    key = result_key("", settings)
+    row = {
+        "path": os.fspath(path),
+        "status": "failed",
+        "error_type": type(exc).__name__,
+        "error": str(exc),
+        "settings_sha256": settings,
+    }
+    files = table("files", [row], file_id=ident, result_key=key)
+    return FileResult(
+        ident, os.fspath(path), key, "failed", type(exc).__name__, 0, {"files": files}
+    )
+
+
+def run(
+    paths: Iterable[str | os.PathLike[str]] | str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    config: BatchConfig | None = None,
+    progress: Progress | None = None,
+    on_client: Callable[[Any], None] | None = None,
+) -> BatchSummary:
+    """Classify and reconstruct every file of a corpus on Dask; results as Parquet in ``out``.
+
+    Parameters
+    ----------
+    paths : iterable of path-like, or one str / path-like
+        The input files, or a folder or glob pattern (`find_inputs`).
+    out : path-like
+        The results folder (made if missing): one Parquet dataset per table, docs/batch.md.
+    config : BatchConfig, optional
+        The settings (default: ``BatchConfig()``).
+    progress : callable, optional
+        ``progress(message, done, total)``, called in this process as files finish.
+    on_client : callable, optional
+        Called with the ``distributed.Client`` once connected, before any task is
+        submitted (to show its ``dashboard_link``, or to watch the cluster).
+
+    Returns
+    -------
+    BatchSummary
+
+    Raises
+    ------
+    ParameterError
+        No input files, or ``out`` is a file or cannot be written in.
+    ImportError
+        ``dask.distributed`` or ``pyarrow`` is missing (the ``batch`` extra).
+    KeyboardInterrupt
+        Ctrl-C: the cluster was stopped; every stored file's results are whole.
+    """
+    config = config if config is not None else BatchConfig()
+    started = time.perf_counter()
+    if isinstance(paths, (str, os.PathLike)):
+        inputs = find_inputs(paths)
+    else:
+        inputs = [Path(p) for p in paths]
+        if not inputs:
+            raise ParameterError("paths: expected at least one input file, got none")
+    output_folder(os.fspath(out), "out")
+    store = ResultStore(out)
+    store.sweep()
+    settings = config.settings_hash()
+    todo = _todo(inputs, store, config, settings)
+    counts = {"done": 0, "failed": 0, "frames": 0}
+    failures: list[tuple[str, str, str]] = []
+    dashboard = None
+    if todo:
+        with _client(config) as client:
+            dashboard = client.dashboard_link if config.dashboard else None
+            if on_client is not None:
+                on_client(client)
+            for result in _results(client, todo, config, settings):
+                store.write(result)
+                counts["done"] += 1
+                counts["frames"] += result.n_frames
+                if result.status != "ok":
+                    counts["failed"] += 1
+                    error = result.tables["files"].column("error")[0].as_py()
+                    failures.append((result.path, result.error_type, str(error)))
+                if progress is not None:
+                    rate = counts["frames"] / max(time.perf_counter() - started, 1e-9)
+                    progress(
+                        f"{counts['failed']} failed, {rate:,.0f} frames/s",
+                        counts["done"],
+                        len(todo),
+                    )
+    return BatchSummary(
+        Path(out),
+        len(inputs),
+        counts["done"],
+        counts["failed"],
+        len(inputs) - len(todo),
+        counts["frames"],
+        time.perf_counter() - started,
+        tuple(failures),
+        dashboard,
+    )
+
+
+def _results(
+    client: Any, todo: list[Path], config: BatchConfig, settings: str
+) -> Iterator[FileResult]:
+    """Each file's result as its task finishes (a task whose workers died: a failure)."""
+    from distributed import as_completed
+
+    futures = client.map(
+        process_file,
+        [os.fspath(p) for p in todo],
+        config=config,
+        settings_sha256=settings,
+        pure=False,
+    )
+    where = {f.key: path for f, path in zip(futures, todo, strict=True)}
+    pending = as_completed(futures)  # type: ignore[no-untyped-call]
+    del futures  # as_completed holds each future until it is yielded, then it is released
+    for future in pending:
+        if future.status == "error":
+            yield _lost(where.pop(future.key), future.exception(), settings)
+        else:
+            where.pop(future.key)
+            yield future.result()
+        future.release()
