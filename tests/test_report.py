@@ -8,8 +8,6 @@ from __future__ import annotations
 import base64
 import io
 import re
-import shutil
-import subprocess
 from collections.abc import Mapping
 from html.parser import HTMLParser
 from pathlib import Path
@@ -20,6 +18,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
+from browser import needs_chromium, screenshot
 from primimit import ParameterError
 from primimit.experiment import ExperimentResults, paper_experiment
 from primimit.report import expectations, summary_markdown, write_report
@@ -291,26 +290,11 @@ def test_expectations_and_markdown(demo: tuple[ExperimentResults, Path]) -> None
         assert f"| {lv.level:g} |" in text
 
 
-@pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
+@needs_chromium
 def test_headless_browser_renders_the_report(
     demo: tuple[ExperimentResults, Path], tmp_path: Path
 ) -> None:
-    shot = tmp_path / "report.png"
-    subprocess.run(
-        [
-            "chromium",
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            f"--screenshot={shot}",
-            "--window-size=1400,4000",
-            demo[1].resolve().as_uri(),
-        ],
-        check=True,
-        capture_output=True,
-        timeout=120,
-    )
-    assert shot.read_bytes().startswith(PNG)
+    assert screenshot(demo[1], tmp_path / "report.png").startswith(PNG)
 
 
 def test_report_shows_the_robot_when_it_ran(tmp_path: Path) -> None:

@@ -1,6 +1,7 @@
 """The ``primimit`` command line.
 
-Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify`` and ``match``.
+Commands: ``demo``, ``report``, ``imitate``, ``evaluate``, ``classify``, ``match`` and
+``batch``.
 Errors of primimit (bad files, bad parameters) print one line to stderr and exit 1; usage
 errors exit 2; ``--debug`` re-raises with the traceback. primimit's warnings print one line
 too, ``primimit <command>: warning: ...``; both name the command's flags (``--fps``) where
@@ -23,6 +24,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from . import __version__
+from ._cli_batch import add_batch_command, report_or_corpus
 from ._cli_evaluate import cmd_evaluate
 from ._cli_input import (
     arms_option,
@@ -285,12 +287,14 @@ def _parser() -> argparse.ArgumentParser:
     demo.set_defaults(run=cmd_demo, paths={"--out": "folder"})
 
     rep = sub.add_parser("report", help="write the HTML report from a saved results.json")
-    rep.add_argument("results", help="results.json written by `primimit demo`")
+    rep.add_argument(
+        "results", help="results.json written by `primimit demo`, or a `primimit batch` folder"
+    )
     rep.add_argument(
         "--out", default="primimit-report", help="output folder (default: %(default)s)"
     )
     rep.add_argument("--quiet", action="store_true", help="no progress display")
-    rep.set_defaults(run=cmd_report, paths={"results": "input", "--out": "folder"})
+    rep.set_defaults(run=report_or_corpus(cmd_report), paths={"--out": "folder"})
 
     im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
@@ -375,6 +379,7 @@ def _parser() -> argparse.ArgumentParser:
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
+    add_batch_command(sub)
     for command in sub.choices.values():
         # after the command too; SUPPRESS: a command without it keeps the main parser's value
         command.add_argument(

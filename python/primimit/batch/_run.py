@@ -153,6 +153,7 @@ def _client(config: BatchConfig) -> Iterator[Any]:
             dashboard_address=":8787" if config.dashboard else None,
             silence_logs=logging.ERROR,
             env={"RAYON_NUM_THREADS": str(config.rust_threads)},
+            preload=["primimit.batch._worker_setup"],
         ) as cluster,
         Client(cluster) as client,  # type: ignore[no-untyped-call]
     ):
