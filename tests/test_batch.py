@@ -165,7 +165,8 @@ def test_a_failing_write_stops_the_run_and_leaves_whole_results(
         write(self, result)
 
     monkeypatch.setattr(ResultStore, "write", full_disk)
-    config = BatchConfig(scheduler=scheduler)
+    # the driver writes (the patch is in this process, not in the workers)
+    config = BatchConfig(scheduler=scheduler, store_on_workers=False)
     with pytest.raises(OSError, match="No space"):
         run(paths, out, config=config)
     stored = _rows(out, "files")

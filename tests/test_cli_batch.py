@@ -130,11 +130,14 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_does_the_rest(tmp_path: Path) -> Non
     assert process.returncode == 130, stderr
     assert "interrupted" in stderr and "Traceback" not in stderr
     out = tmp_path / "out"
-    assert not list(out.rglob("*.tmp"))
-    stored = pq.read_table(out / "files").to_pylist()  # every part whole
+    # every visible part is whole (a worker stopped mid-write leaves at most a hidden
+    # .tmp file, which the next run sweeps away)
+    assert all(p.name.startswith(".") for p in out.rglob("*.tmp"))
+    stored = pq.read_table(out / "files").to_pylist()
     pq.read_table(out / "segments")
     assert 3 <= len(stored) < 41
     rest = run_primimit(tmp_path, "batch", "in", "--out", "out", "--workers", "1", "--quiet")
     assert rest.returncode == 0, rest.stderr
     assert f"{41 - len(stored)} done" in rest.stdout
     assert f"{len(stored)} already done" in rest.stdout
+    assert not list(out.rglob("*.tmp"))

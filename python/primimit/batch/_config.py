@@ -85,6 +85,10 @@ class BatchConfig:
         local cluster. Its workers must import primimit and read the input paths.
     dashboard : bool, default False
         Serve the local cluster's Dask dashboard (needs ``bokeh``) and report its address.
+    store_on_workers : bool, default True
+        Each worker writes its files' tables into the results folder itself, in parallel
+        (the folder must be one the workers can write: the local cluster's is); False:
+        the workers send the tables to this process, which writes them all.
     force : bool, default False
         Redo every file, even those whose results are complete for these settings.
     allowed_failures : int, default 3
@@ -112,6 +116,7 @@ class BatchConfig:
     memory_limit: str = "auto"
     scheduler: str | None = None
     dashboard: bool = False
+    store_on_workers: bool = True
     force: bool = False
     allowed_failures: int = 3
 

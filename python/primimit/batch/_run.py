@@ -27,7 +27,7 @@ from ..io._video import VIDEO_SUFFIXES
 from ._config import BatchConfig, file_sha256
 from ._store import ResultStore
 from ._tables import table
-from ._work import FileResult, file_id, process_file, result_key
+from ._work import FileResult, file_id, process_and_store, process_file, result_key
 
 __all__ = ["RECORDING_SUFFIXES", "BatchSummary", "find_inputs", "run"]
 
@@ -235,8 +235,9 @@ def run(
             dashboard = client.dashboard_link if config.dashboard else None
             if on_client is not None:
                 on_client(client)
-            for result in _results(client, todo, config, settings):
-                store.write(result)
+            for result in _results(client, todo, config, settings, store.root):
+                if not result.stored:
+                    store.write(result)
                 counts["done"] += 1
                 counts["frames"] += result.n_frames
                 if result.status != "ok":
@@ -264,18 +265,17 @@ def run(
 
 
 def _results(
-    client: Any, todo: list[Path], config: BatchConfig, settings: str
+    client: Any, todo: list[Path], config: BatchConfig, settings: str, out: Path
 ) -> Iterator[FileResult]:
     """Each file's result as its task finishes (a task whose workers died: a failure)."""
     from distributed import as_completed
 
-    futures = client.map(
-        process_file,
-        [os.fspath(p) for p in todo],
-        config=config,
-        settings_sha256=settings,
-        pure=False,
-    )
+    inputs = [os.fspath(p) for p in todo]
+    options: dict[str, Any] = {"config": config, "settings_sha256": settings, "pure": False}
+    if config.store_on_workers:
+        futures = client.map(process_and_store, inputs, out=os.fspath(out.absolute()), **options)
+    else:
+        futures = client.map(process_file, inputs, **options)
     where = {f.key: path for f, path in zip(futures, todo, strict=True)}
     pending = as_completed(futures)  # type: ignore[no-untyped-call]
     del futures  # as_completed holds each future until it is yielded, then it is released

@@ -7,7 +7,9 @@ temporary name renamed into place (`primimit._fileio.atomic_output`), so the ``f
 row is the file's commit: a run stopped at any instant leaves every table whole, and a
 file whose ``files`` row is missing or carries another ``result_key`` is done again.
 Tables a new result does not have (``imitations`` after a run without ``imitate``) are
-removed after the commit. Only the driver writes, so no two writers meet.
+removed after the commit. Each input file is one task, so one writer writes its parts
+(the worker that ran it, or the driver); a task run again after its worker was thought
+lost writes the same bytes, and the last rename wins.
 """
 
 from __future__ import annotations
