@@ -6,8 +6,11 @@ of the batch's; the library's faults are tested in test_batch.py on a shared clu
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -40,11 +43,12 @@ def _corpus(folder: Path, n: int) -> list[Path]:
 def batch(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, list[Path]]:
     root = tmp_path_factory.mktemp("batch")
     paths = _corpus(root / "in", 2)
-    done = run_primimit(root, "batch", "in", "--out", "out", "--workers", "1", "--evaluate")
+    # the default results folder, primimit-batch, which docs/batch.md's examples read
+    done = run_primimit(root, "batch", "in", "--workers", "1", "--evaluate")
     assert done.returncode == 0, done.stderr
     assert "3 files: 3 done (1 failed), 0 already done" in done.stdout
     assert "failed: TrackingFormatError" in done.stdout and "corrupt.npz" in done.stdout
-    return root, root / "out", paths
+    return root, root / "primimit-batch", paths
 
 
 def test_batch_segments_are_bit_identical_to_primimit_classify(
@@ -70,7 +74,7 @@ def test_batch_segments_are_bit_identical_to_primimit_classify(
 
 def test_a_second_batch_run_resumes(batch: tuple[Path, Path, list[Path]]) -> None:
     root, _, _ = batch
-    again = run_primimit(root, "batch", "in", "--out", "out", "--quiet", "--evaluate")
+    again = run_primimit(root, "batch", "in", "--quiet", "--evaluate")
     assert again.returncode == 0, again.stderr
     assert "3 files: 0 done (0 failed), 3 already done" in again.stdout
 
@@ -79,7 +83,7 @@ def test_the_corpus_report_is_one_self_contained_page(
     batch: tuple[Path, Path, list[Path]],
 ) -> None:
     root, _, _ = batch
-    done = run_primimit(root, "report", "out", "--out", "rep")
+    done = run_primimit(root, "report", "primimit-batch", "--out", "rep")
     assert done.returncode == 0, done.stderr
     page = root / "rep" / "report.html"
     assert done.stdout.strip() == f"report: {Path('rep') / 'report.html'}"
@@ -89,6 +93,24 @@ def test_the_corpus_report_is_one_self_contained_page(
         assert f"<h2>{heading}</h2>" in text
     assert "TrackingFormatError" in text and "corrupt.npz" in text
     assert list((root / "rep").iterdir()) == [page]
+
+
+def test_the_docs_read_the_results_with_pandas_polars_and_duckdb(
+    batch: tuple[Path, Path, list[Path]], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for module in ("pandas", "polars", "duckdb"):
+        pytest.importorskip(module)
+    root, _, _ = batch
+    text = (Path(__file__).resolve().parents[1] / "docs" / "batch.md").read_text()
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "primimit-batch" in b]
+    assert len(blocks) == 3
+    monkeypatch.chdir(root)
+    for block in blocks:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(block, "docs/batch.md", "exec"), {})
+        assert out.getvalue().strip()
+    assert "TrackingFormatError" in out.getvalue()
 
 
 def test_report_of_a_folder_that_is_no_batch_says_so(tmp_path: Path) -> None:
@@ -103,7 +125,7 @@ def test_headless_browser_renders_the_corpus_report(
     batch: tuple[Path, Path, list[Path]], tmp_path: Path
 ) -> None:
     root, _, _ = batch
-    assert run_primimit(root, "report", "out", "--out", "rep2").returncode == 0
+    assert run_primimit(root, "report", "primimit-batch", "--out", "rep2").returncode == 0
     page = root / "rep2" / "report.html"
     assert screenshot(page, tmp_path / "report.png", height=3000).startswith(PNG)
 

@@ -6,12 +6,15 @@ beside it. Then, each from an empty results folder:
 
 1. a plain loop in this process: `process_file` and the same `ResultStore.write` per file;
 2. `primimit.batch.run` on a local cluster of 1 worker, then of 2 workers (the cluster's
-   start included in the wall time; ``--repeat`` alternates them again);
+   start included in the wall time; ``--repeat`` alternates them again), and of 1 worker
+   of 2 threads (how workers' threads compare with processes);
 
-and reports the speed-up of 2 workers over 1 (goal >= 1.8), the overhead of 1 worker over
-the loop (goal <= 10 %), each worker's peak resident memory (``ru_maxrss``, goal < 1 GiB),
-whether every replica's segments are bit-identical to ``primimit classify TAKE --json``
-(run in this process through `primimit.cli.main`), and the load average around each run.
+and reports the speed-up of 2 workers over 1 (goal >= 1.8), the overhead of 1 worker
+over the loop (goal <= 10 %; also in CPU seconds, driver and workers together, which the
+machine's other load moves less than wall time), each worker's peak resident memory
+(``ru_maxrss``, goal < 1 GiB), whether every replica's segments are bit-identical to
+``primimit classify TAKE --json`` (run in this process through `primimit.cli.main`), and
+the load average around each run.
 Run: ``python benches/python/batch_scale.py [--files 1000] [--repeat 1] [--json out.json]``.
 """
 
@@ -50,11 +53,17 @@ def replicate(data: Path, folder: Path, n_files: int) -> list[Path]:
     return paths
 
 
+def _cpu_s(who: int) -> float:
+    usage = resource.getrusage(who)
+    return usage.ru_utime + usage.ru_stime
+
+
 def plain_loop(paths: list[Path], out: Path) -> dict[str, Any]:
     config = BatchConfig()
     settings = config.settings_hash()
     store = ResultStore(out)
     load = os.getloadavg()[0]
+    cpu = _cpu_s(resource.RUSAGE_SELF)
     started = time.perf_counter()
     frames = 0
     for path in paths:
@@ -63,14 +72,21 @@ def plain_loop(paths: list[Path], out: Path) -> dict[str, Any]:
         frames += result.n_frames
     wall = time.perf_counter() - started
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return {"wall_s": wall, "frames": frames, "load_before": load, "peak_mib": peak}
+    return {
+        "wall_s": wall,
+        "cpu_s": _cpu_s(resource.RUSAGE_SELF) - cpu,
+        "frames": frames,
+        "load_before": load,
+        "load_after": os.getloadavg()[0],
+        "peak_mib": peak,
+    }
 
 
 def _peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def on_dask(paths: list[Path], out: Path, workers: int) -> dict[str, Any]:
+def on_dask(paths: list[Path], out: Path, workers: int, threads: int = 1) -> dict[str, Any]:
     clients: list[Any] = []
     peaks: dict[str, float] = {}
     up: list[float] = []
@@ -84,20 +100,27 @@ def on_dask(paths: list[Path], out: Path, workers: int) -> dict[str, Any]:
             peaks.update(clients[0].run(_peak_rss_mib))
 
     load = os.getloadavg()[0]
+    cpu = _cpu_s(resource.RUSAGE_SELF), _cpu_s(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     summary = run(
         paths,
         out,
-        config=BatchConfig(workers=workers, force=True),
+        config=BatchConfig(workers=workers, threads_per_worker=threads, force=True),
         progress=progress,
         on_client=connected,
     )
     wall = time.perf_counter() - started
+    # the workers are this process's children, counted once the cluster has reaped them
+    driver_cpu = _cpu_s(resource.RUSAGE_SELF) - cpu[0]
+    workers_cpu = _cpu_s(resource.RUSAGE_CHILDREN) - cpu[1]
     assert summary.n_failed == 0, summary.failures
     return {
         "workers": workers,
+        "threads_per_worker": threads,
         "wall_s": wall,
         "cluster_start_s": up[0] - started,
+        "driver_cpu_s": driver_cpu,
+        "workers_cpu_s": workers_cpu,
         "frames": summary.n_frames,
         "load_before": load,
         "load_after": os.getloadavg()[0],
@@ -152,26 +175,37 @@ def main() -> None:
                 runs.append(on_dask(paths, root / f"dask{workers}", workers))
                 print("dask", runs[-1], flush=True)
         report["dask"] = runs
+        # the threads a worker could use instead of a second process (the GIL decides)
+        report["threads"] = on_dask(paths, root / "threads", 1, threads=2)
+        print("dask", report["threads"], flush=True)
         report["identical"] = identical(paths, root / "dask2", root)
     one = min(r["wall_s"] for r in runs if r["workers"] == 1)
     two = min(r["wall_s"] for r in runs if r["workers"] == 2)
     frames = report["loop"]["frames"]
-    peak = max(p for r in runs for p in r["worker_peak_mib"])
+    peak = max(p for r in [*runs, report["threads"]] for p in r["worker_peak_mib"])
     report["figures"] = {
         "frames": frames,
         "loop_s": report["loop"]["wall_s"],
         "one_worker_s": one,
         "two_workers_s": two,
+        "one_worker_two_threads_s": report["threads"]["wall_s"],
         "speedup": one / two,
         "overhead": one / report["loop"]["wall_s"] - 1.0,
+        "cpu_overhead": min(
+            (r["driver_cpu_s"] + r["workers_cpu_s"]) / report["loop"]["cpu_s"] - 1.0
+            for r in runs
+            if r["workers"] == 1
+        ),
         "worker_peak_mib": peak,
         "bit_identical": not report["identical"]["mismatched"],
     }
     f = report["figures"]
     print(
         f"{args.files} files, {frames:,} frames: loop {f['loop_s']:.1f} s, 1 worker "
-        f"{one:.1f} s, 2 workers {two:.1f} s; speed-up {f['speedup']:.2f}x (goal >= 1.8), "
-        f"overhead {100 * f['overhead']:+.1f} % (goal <= 10 %), worker peak {peak:.0f} MiB "
+        f"{one:.1f} s, 2 workers {two:.1f} s, 1 worker of 2 threads "
+        f"{report['threads']['wall_s']:.1f} s; speed-up {f['speedup']:.2f}x (goal >= 1.8), "
+        f"overhead {100 * f['overhead']:+.1f} % (goal <= 10 %; in CPU time "
+        f"{100 * f['cpu_overhead']:+.1f} %), worker peak {peak:.0f} MiB "
         f"(goal < 1024), segments of {report['identical']['files']} files "
         f"({report['identical']['segments']:,}) bit-identical to `primimit classify`: "
         f"{f['bit_identical']}"

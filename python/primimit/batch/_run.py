@@ -142,7 +142,12 @@ def _client(config: BatchConfig) -> Iterator[Any]:
                 "--dashboard needs bokeh, which the batch extra does not bring: "
                 "pip install 'bokeh>=3.1'"
             ) from None
-    settings = {"distributed.scheduler.allowed-failures": config.allowed_failures}
+    settings = {
+        "distributed.scheduler.allowed-failures": config.allowed_failures,
+        # Dask samples each worker's stacks every 10 ms for the dashboard's profile, which
+        # costs the work several per cent (benches/README.md): only when it is shown
+        "distributed.worker.profile.enabled": config.dashboard,
+    }
     with (
         dask.config.set(settings),
         LocalCluster(  # type: ignore[no-untyped-call]
