@@ -193,3 +193,35 @@ def test_the_config_refuses_bad_values() -> None:
         BatchConfig(workers=0)
     assert BatchConfig().settings_hash() != BatchConfig(threshold=0.5).settings_hash()
     assert BatchConfig().settings_hash() == BatchConfig(workers=1, force=True).settings_hash()
+
+
+def test_a_file_that_killed_its_workers_is_recorded_and_retried(tmp_path: Path) -> None:
+    from primimit.batch._run import _lost, _todo
+
+    class KilledWorker(Exception):  # what Dask raises, by name (its signature varies)
+        pass
+
+    path = _corpus(tmp_path / "in", n=1)[0]
+    config = BatchConfig()
+    settings = config.settings_hash()
+    store = ResultStore(tmp_path / "out")
+    store.write(_lost(path, KilledWorker("attempted to run task 'x' on 4 workers"), settings))
+    (row,) = _rows(tmp_path / "out", "files")
+    assert (row["status"], row["error_type"]) == ("failed", "KilledWorker")
+    assert store.committed()[row["file_id"]].retry
+    assert _todo([path], store, config, settings) == [path]
+    # a primimit error is the file's: the same file and settings are not tried again
+    store.write(process_file(tmp_path / "in" / "corrupt.csv", config, settings_sha256=settings))
+    assert _todo([tmp_path / "in" / "corrupt.csv"], store, config, settings) == []
+
+
+def test_a_folder_gives_its_recordings_and_a_pattern_what_it_matches(tmp_path: Path) -> None:
+    from primimit.batch import find_inputs
+
+    (tmp_path / "sub").mkdir()
+    for name in ("a.csv", "a.tagstream", ".hidden.csv", "sub/b.bvh", "sub/c.npz", "notes.txt"):
+        (tmp_path / name).write_text("")
+    assert [p.name for p in find_inputs(tmp_path)] == ["a.csv", "b.bvh", "c.npz"]
+    assert [p.name for p in find_inputs(str(tmp_path / "**" / "*.npz"))] == ["c.npz"]
+    with pytest.raises(ParameterError, match="got none"):
+        find_inputs(str(tmp_path / "*.c3d"))

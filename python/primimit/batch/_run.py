@@ -119,6 +119,22 @@ def _todo(paths: list[Path], store: ResultStore, config: BatchConfig, settings: 
     return todo
 
 
+_UNWATCHED = {
+    # Dask samples each worker's stacks every 10 ms for the dashboard's profile
+    "distributed.worker.profile.enabled": False,
+    # and checks its event loops every 20 ms, its memory every 100 ms and the machine's
+    # every 500 ms: with these intervals an idle local cluster of one worker costs 0.3 % of
+    # a core in the worker and 0.6 % in the driver, not 1.8 % and 3.3 %, measured here
+    # under load, and all of it grows with the wall time a loaded machine stretches
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    # one task per file, handed to workers as they free up (Dask's queuing): nothing to steal
+    "distributed.scheduler.work-stealing": False,
+}
+"""The local cluster's Dask settings when no one watches its dashboard (benches/README.md)."""
+
+
 @contextlib.contextmanager
 def _client(config: BatchConfig) -> Iterator[Any]:
     """A ``distributed.Client`` of the configured scheduler, or of a new local cluster."""
@@ -142,12 +158,11 @@ def _client(config: BatchConfig) -> Iterator[Any]:
                 "--dashboard needs bokeh, which the batch extra does not bring: "
                 "pip install 'bokeh>=3.1'"
             ) from None
-    settings = {
+    settings: dict[str, object] = {
         "distributed.scheduler.allowed-failures": config.allowed_failures,
-        # Dask samples each worker's stacks every 10 ms for the dashboard's profile, which
-        # costs the work several per cent (benches/README.md): only when it is shown
-        "distributed.worker.profile.enabled": config.dashboard,
     }
+    if not config.dashboard:
+        settings.update(_UNWATCHED)
     with (
         dask.config.set(settings),
         LocalCluster(  # type: ignore[no-untyped-call]

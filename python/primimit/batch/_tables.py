@@ -58,6 +58,7 @@ _FILES = [
     ("imitate_s", _F64),
     ("evaluate_s", _F64),
     ("total_s", _F64),
+    ("cpu_s", _F64),
     ("worker_pid", _I64),
 ]
 _SEGMENTS = [

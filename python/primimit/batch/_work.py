@@ -144,7 +144,7 @@ def process_file(
     where = os.fspath(path)
     settings = settings_sha256 if settings_sha256 is not None else config.settings_hash()
     ident = file_id(where)
-    started = time.perf_counter()
+    started, thread = time.perf_counter(), time.thread_time()
     timings: dict[str, float] = {}
     content = ""
     try:
@@ -156,6 +156,8 @@ def process_file(
         status, error_type, error = "failed", type(exc).__name__, str(exc)
     key = result_key(content, settings)
     timings["total_s"] = time.perf_counter() - started
+    # this thread's CPU time: what the file cost, whatever else the machine ran meanwhile
+    timings["cpu_s"] = time.thread_time() - thread
     files = {
         "path": where,
         "status": status,
