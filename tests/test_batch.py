@@ -225,3 +225,13 @@ def test_a_folder_gives_its_recordings_and_a_pattern_what_it_matches(tmp_path: P
     assert [p.name for p in find_inputs(str(tmp_path / "**" / "*.npz"))] == ["c.npz"]
     with pytest.raises(ParameterError, match="got none"):
         find_inputs(str(tmp_path / "*.c3d"))
+
+
+@pytest.mark.filterwarnings("ignore:.*out of reach:primimit.errors.PrimimitWarning")
+def test_imitation_gives_one_row_per_hand(tmp_path: Path) -> None:
+    path = _corpus(tmp_path, n=1)[0]
+    result = process_file(path, BatchConfig(imitate=True, engine="articulated"))
+    assert result.status == "ok", result.tables["files"].column("error")[0]
+    rows = result.tables["imitations"].to_pylist()
+    assert [r["arm"] for r in rows] == ["left", "right"]
+    assert all(r["engine"] == "articulated" and 0 <= r["tracking_rms_m"] < 0.05 for r in rows)
