@@ -17,7 +17,7 @@ import numpy as np
 
 from ._cli_progress import Progress
 from ._recording_frames import FrameMap
-from .classification import MODES, Classification, classify_body
+from .classification import DEFAULT_MODE, MODES, Classification, classify_body
 from .errors import ParameterError, PrimimitError
 from .io import guess_format
 from .io._bvh import LENGTH_UNITS
@@ -244,7 +244,7 @@ def classifier_option(p: argparse.ArgumentParser) -> None:
         "--mode",
         dest="classifier",
         choices=MODES,
-        default="paper",
+        default=DEFAULT_MODE,
         help="the paper's Eq. 5/6 (default) or the decoder (docs/decoder.md; calibrated "
         "is another name of it); --mode is the same option under the API's name",
     )
