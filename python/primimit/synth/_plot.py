@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._fileio import write_atomic
 from ..errors import PrimimitError
 from ._figure import ARMS
 from ._motion import Motion
@@ -127,8 +129,9 @@ def save_hand_path_plots(out_dir: str | os.PathLike[str], *, seed: int = 0) -> l
     for motion in motions:
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         plot_hand_paths(motion, ax)
-        path = out / f"{motion.name}.png"
-        fig.savefig(path, dpi=100)
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=100)
         plt.close(fig)
-        written.append(path)
+        # as every writer (docs/io.md, "What the writers promise"): a link is not followed
+        written.append(write_atomic(out / f"{motion.name}.png", buffer.getvalue()))
     return written
