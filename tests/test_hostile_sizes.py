@@ -14,6 +14,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 import tracking_fixtures as fx
 
 from bounded import assert_refused, run_bounded
@@ -111,10 +112,45 @@ def test_arrays_are_counted_together(tmp_path: Path) -> None:
     _read_refused(path, "exceed the limit", format="table")
 
 
-def test_a_ten_million_column_header_is_refused_at_the_header(tmp_path: Path) -> None:
+def test_a_ten_million_column_header_is_refused_before_decoding(tmp_path: Path) -> None:
+    # The 128 MB header: refused in 65 s at first, then at the header's column
+    # count, but only after three copies of the line (370 MB); now at its length in bytes.
     path = tmp_path / "wide.csv"
-    path.write_text("# units: px\n" + ",".join(["a_x"] * 10_000_000) + "\n")
-    _read_refused(path, "header too wide", format="table")
+    path.write_text("# units: px\n" + ",".join(["abcdefghij_x"] * 10_000_000) + "\n")
+    # 0.25 s on an idle machine, most of it reading and scanning the 130 MB; the margin is
+    # for a CI machine running the suite on every core
+    assert_refused(
+        READ,
+        "line too long: 129999999 bytes exceed the limit of 1048576 at line 2",
+        path=str(path),
+        options={},
+        timeout_s=2.0,
+    )
+
+
+def test_a_header_of_too_many_short_columns_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "wide.csv"
+    path.write_text("# units: px\n" + ",".join(["a_x"] * 20_000) + "\n")
+    _read_refused(path, "header too wide: 20000 columns", format="table")
+
+
+def _one_long_line(path: Path, name: str) -> Path:
+    if name == "bvh":
+        lines = fx.bvh_text(3).rstrip("\n").split("\n")
+        lines[-1] = " ".join(["0"] * 30_000_000)  # 60 MB of channel values in one frame
+        path.write_text("\n".join(lines) + "\n")
+    elif name == "kinect":
+        path.write_text(fx.kinect_text(3) + " ".join(["0"] * 30_000_000) + "\n")
+    else:
+        path.write_text("# units: px\nLWrist_x,LWrist_y\n" + ",".join(["0"] * 30_000_000) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("name", ["bvh", "kinect", "table"])
+def test_a_line_past_the_limit_is_refused_before_splitting(tmp_path: Path, name: str) -> None:
+    # A BVH frame of 30 million values took 2.5 s and 740 MB to be refused for its count.
+    path = _one_long_line(tmp_path / f"long.{'bvh' if name == 'bvh' else 'csv'}", name)
+    _read_refused(path, "line too long: 59999999 bytes", format=name)
 
 
 def test_a_table_implying_too_many_values_is_refused_at_the_header(tmp_path: Path) -> None:
@@ -151,3 +187,27 @@ def test_a_huge_match_length_is_refused_before_the_table() -> None:
     assert_refused(code, limit, mode="paper", length=10**9)
     assert_refused(code, limit, mode="paper", length=2**63)
     assert_refused(code, limit, mode="paper", length=2.0)
+
+
+JSON_READERS = {
+    "openpose": "pm.read_tracking(path, format='openpose')",
+    "mediapipe": "pm.read_tracking(path, format='mediapipe')",
+    "motion": "pm.synth.Motion.load(path)",
+    "primitive set": "pm.PrimitiveSet.load(path)",
+    "results": "from primimit.experiment import ExperimentResults; ExperimentResults.load(path)",
+}
+
+
+@pytest.mark.parametrize("reader", sorted(JSON_READERS))
+def test_a_json_file_of_too_many_values_is_refused_before_parsing(
+    tmp_path: Path, reader: str
+) -> None:
+    # 22 MB of text, 11 million values: parsed, each was a Python object (a 60 MB motion
+    # file of 20 million numbers took 40 s and 1.5 GB before its shape was refused)
+    path = tmp_path / "many.json"
+    path.write_text("[" + "0," * 11_000_000 + "0]")
+    assert_refused(
+        "import primimit as pm\n" + JSON_READERS[reader],
+        "11000001 values exceed the limit of 10000000",
+        path=str(path),
+    )

@@ -34,6 +34,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
+from . import _limits
 from .errors import TrackingFormatError
 
 __all__ = ["atomic_output", "load_npz", "open_regular", "parse_json", "read_bytes", "write_atomic"]
@@ -93,37 +94,44 @@ def read_bytes(
 ) -> bytes:
     """Read a regular file whole, refusing it past ``max_bytes``.
 
-    With ``stop_at``, reading stops after the first chunk holding that byte string (the
-    caller is about to refuse the file, so the rest need not be read: a sparse file of
-    NUL bytes is refused after its first megabyte, not after its last).
+    With ``stop_at``, a first chunk holding that byte string is returned alone (the caller
+    is about to refuse the file, so the rest need not be read: a sparse file of NUL bytes
+    is refused after its first megabyte, not after its last). Otherwise the file is read
+    in one piece of its own size, so that reading costs the file's size once (chunks
+    joined at the end cost it twice: a 128 MB file took 260 MB to read).
 
     Raises
     ------
     TrackingFormatError
         As `open_regular`, and when the file grows past ``max_bytes`` while it is read.
     """
-    chunks: list[bytes] = []
-    total = 0
     with open_regular(path, max_bytes=max_bytes) as handle:
-        while True:
-            try:
+        try:
+            if stop_at is not None:
+                first = handle.read(_CHUNK)
+                if stop_at in first:
+                    return first
+                handle.seek(0)
+            size = os.fstat(handle.fileno()).st_size
+            data = handle.read(min(size, max_bytes) + 1)
+            if len(data) <= size:
+                return data
+            chunks = [data]  # the file grew since it was opened: read on, in chunks
+            total = len(data)
+            while total <= max_bytes:
                 chunk = handle.read(min(_CHUNK, max_bytes + 1 - total))
-            except OSError as exc:
-                raise TrackingFormatError(
-                    f"cannot read the file ({exc.strerror}): {os.fspath(path)}"
-                ) from None
-            if not chunk:
-                break
-            chunks.append(chunk)
-            total += len(chunk)
-            if total > max_bytes:
-                raise TrackingFormatError(
-                    f"file too large: expected at most {max_bytes} bytes, got more as it was "
-                    f"read: {os.fspath(path)}"
-                )
-            if stop_at is not None and stop_at in chunk:
-                break
-    return b"".join(chunks)
+                if not chunk:
+                    return b"".join(chunks)
+                chunks.append(chunk)
+                total += len(chunk)
+        except OSError as exc:
+            raise TrackingFormatError(
+                f"cannot read the file ({exc.strerror}): {os.fspath(path)}"
+            ) from None
+    raise TrackingFormatError(
+        f"file too large: expected at most {max_bytes} bytes, got more as it was read: "
+        f"{os.fspath(path)}"
+    )
 
 
 def _json_int(digits: str) -> int | float:
@@ -137,15 +145,24 @@ def _json_int(digits: str) -> int | float:
 def parse_json(text: str | bytes, **options: Any) -> Any:
     """``json.loads`` for untrusted text: integers of 300 digits or more are read as floats.
 
-    ``options`` go to ``json.loads`` (``parse_constant=``, ...). Raises what ``json.loads``
-    raises: ``json.JSONDecodeError`` (a ``ValueError``), ``RecursionError``,
-    ``UnicodeDecodeError`` for bytes that are not UTF-8.
+    A text of more than `primimit._limits.JSON_VALUES` values (counted by its commas,
+    before parsing: each becomes a Python object of some 32 bytes) is refused as a
+    ``json.JSONDecodeError`` saying so, which each reader turns into its own error naming
+    the file. ``options`` go to ``json.loads`` (``parse_constant=``, ...). Raises what
+    ``json.loads`` raises: ``json.JSONDecodeError`` (a ``ValueError``),
+    ``RecursionError``, ``UnicodeDecodeError`` for bytes that are not UTF-8.
 
     Examples
     --------
     >>> parse_json("[1, 1" + "0" * 400 + "]")
     [1, inf]
     """
+    n_values = (text.count(b",") if isinstance(text, bytes) else text.count(",")) + 1
+    if n_values > _limits.JSON_VALUES:
+        # (a 60 MB motion file of 20 million numbers took 40 s and 1.5 GB to be refused)
+        raise json.JSONDecodeError(
+            _limits.too_large("values", n_values, _limits.JSON_VALUES), "", 0
+        )
     return json.loads(text, parse_int=_json_int, **options)
 
 

@@ -20,7 +20,9 @@ __all__ = [
     "FILE_BYTES",
     "FRAMES",
     "JOINTS",
+    "JSON_VALUES",
     "LINES",
+    "LINE_BYTES",
     "STEPS",
     "STEP_LENGTH",
     "TEXT_BYTES",
@@ -43,6 +45,10 @@ TEXT_BYTES = 256 * 1024**2
 LINES = 5_000_000
 """Most lines in a line-based text file (CSV, BVH, Kinect): counted before splitting."""
 
+LINE_BYTES = 2**20
+"""Longest line of a line-based text file (CSV, BVH, Kinect): 1 MiB, measured before the
+file is decoded and split (a header of `COLUMNS` names of 100 characters fits)."""
+
 COLUMNS = 10_000
 """Most columns in a table's header (a joint takes 2 to 5): counted before splitting."""
 
@@ -53,6 +59,13 @@ whole-segment match's alignment table."""
 
 FRAMES = 10_000_000
 """Most frames the synthetic performer renders in one motion (3.9 days at 30 fps)."""
+
+JSON_VALUES = 10_000_000
+"""Most values in one JSON file (tracking, motion, primitive set, results), counted by its
+commas before parsing: each value becomes a Python object (some 32 bytes), so a JSON file
+costs far more than its text (a 60 MB motion file of 20 million numbers took 40 s and
+1.5 GB before its shape was refused). An hour of one-file OpenPose at 30 fps is 8.1
+million."""
 
 JOINTS = 1_000
 """Most joints (or landmarks, markers, table joint columns) in one recording."""

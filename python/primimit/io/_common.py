@@ -38,6 +38,7 @@ __all__ = [
 # The characters str.splitlines breaks a line at, as UTF-8: one byte, or several.
 _SINGLE_BYTE_BREAKS = b"\n\r\x0b\x0c\x1c\x1d\x1e"
 _MULTI_BYTE_BREAKS = tuple(mark.encode("utf-8") for mark in "\x85\u2028\u2029")
+_SCAN_BYTES = 4 * 2**20  # bytes scanned for line breaks at a time
 _COMMON_RATES = (24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 59.94, 60.0, 100.0, 120.0, 240.0)
 
 
@@ -99,7 +100,10 @@ def _count_lines(data: bytes) -> int:
     """How many lines ``str.splitlines`` gives for ``data`` (UTF-8), in a few fast scans."""
     if len(data) < _limits.LINES:  # every break takes a byte: no need to count
         return 0
-    single = len(data) - len(data.translate(None, _SINGLE_BYTE_BREAKS))
+    # counted one break at a time: `translate` would copy the whole text
+    single = sum(
+        data.count(_SINGLE_BYTE_BREAKS[k : k + 1]) for k in range(len(_SINGLE_BYTE_BREAKS))
+    )
     if b"\r" in data:
         single -= data.count(b"\r\n")
     if not data.isascii():
@@ -107,14 +111,50 @@ def _count_lines(data: bytes) -> int:
     return single + 1
 
 
+def _check_line_bytes(data: bytes, path: Path) -> None:
+    """Refuse a line of more than `primimit._limits.LINE_BYTES` bytes, before decoding.
+
+    A reader splits each line into cells: one line of 128 MB (a 10-million-column header)
+    cost three copies of itself and its cells before any check on them. The breaks are
+    found with NumPy in slices of the bytes (newlines and carriage returns), so no copy of
+    the text is made and the breaks found at a time are bounded by the slice.
+    """
+    limit = _limits.LINE_BYTES
+    if len(data) <= limit:
+        return
+    view = np.frombuffer(data, dtype=np.uint8)
+    previous = -1  # the last break seen
+    for start in range(0, len(view) + 1, _SCAN_BYTES):
+        piece = view[start : start + _SCAN_BYTES]
+        breaks = np.flatnonzero((piece == 0x0A) | (piece == 0x0D)) + start
+        if start + len(piece) >= len(view):
+            breaks = np.append(breaks, len(view))  # the end closes the last line
+        lengths = np.diff(breaks, prepend=previous) - 1
+        if lengths.size and lengths.max() > limit:
+            at = int(np.argmax(lengths > limit))
+            first = int(breaks[at] - lengths[at])  # the long line's first byte
+            # its number as `str.splitlines` counts (CR LF is one break)
+            line = 1 + sum(data.count(mark, 0, first) for mark in (b"\n", b"\r"))
+            line -= data.count(b"\r\n", 0, first)
+            raise fail(
+                _limits.too_large("line too long", int(lengths[at]), limit, "bytes"),
+                path,
+                f"line {line}",
+            )
+        if breaks.size:
+            previous = int(breaks[-1])
+
+
 def read_lines(path: Path) -> list[str]:
     """Read a text file as in `read_text` and split it into lines, counting them first.
 
     Lines break where ``str.splitlines`` breaks them; more than `primimit._limits.LINES`
-    are refused before the list is built (each line costs a Python string). They are
-    counted in the UTF-8 bytes, where a count is a fast scan.
+    are refused before the list is built (each line costs a Python string), and so is a
+    line longer than `primimit._limits.LINE_BYTES`. Both are measured in the UTF-8 bytes,
+    where a count is a fast scan.
     """
     data = _read_text_bytes(path)
+    _check_line_bytes(data, path)
     n_lines = _count_lines(data)
     if n_lines > _limits.LINES:
         raise fail(_limits.too_large("file too long", n_lines, _limits.LINES, "lines"), path)
