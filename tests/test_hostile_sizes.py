@@ -211,3 +211,26 @@ def test_a_json_file_of_too_many_values_is_refused_before_parsing(
         "11000001 values exceed the limit of 10000000",
         path=str(path),
     )
+
+
+def _archive_of(path: Path, n_members: int, *, declared: int | None = None) -> Path:
+    with zipfile.ZipFile(path, "w") as archive:
+        for k in range(n_members):
+            archive.writestr(f"{k}.npy", b"")
+    if declared is not None:  # the end record lies about the count; zipfile never counts
+        data = bytearray(path.read_bytes())
+        end = data.rfind(b"PK\x05\x06")
+        data[end + 8 : end + 12] = declared.to_bytes(2, "little") * 2
+        path.write_bytes(bytes(data))
+    return path
+
+
+def test_an_archive_of_many_members_is_refused_before_its_directory_is_parsed(
+    tmp_path: Path,
+) -> None:
+    # 300,000 empty members (25 MB) took 15 s and 320 MB in zipfile's directory
+    many = _archive_of(tmp_path / "many.npz", 100_000)
+    lie = _archive_of(tmp_path / "lie.npz", 30_000, declared=3)
+    for path, match in ((many, "100000 members exceed"), (lie, "its directory: ")):
+        _read_refused(path, match)
+        assert_refused("import primimit as pm; pm.synth.Motion.load(path)", match, path=str(path))

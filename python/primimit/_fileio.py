@@ -37,9 +37,19 @@ import numpy as np
 from . import _limits
 from .errors import TrackingFormatError
 
-__all__ = ["atomic_output", "load_npz", "open_regular", "parse_json", "read_bytes", "write_atomic"]
+__all__ = [
+    "atomic_output",
+    "load_npz",
+    "open_regular",
+    "parse_json",
+    "read_bytes",
+    "write_atomic",
+    "zip_directory",
+    "zip_too_large",
+]
 
 _CHUNK = 1 << 20
+_ZIP_TAIL = 22 + 0xFFFF + 20  # the end record, its longest comment, a ZIP64 locator
 _UMASK_LOCK = threading.Lock()
 
 
@@ -166,6 +176,50 @@ def parse_json(text: str | bytes, **options: Any) -> Any:
     return json.loads(text, parse_int=_json_int, **options)
 
 
+def zip_directory(handle: BinaryIO) -> tuple[int, int]:
+    """The members and the directory bytes a zip archive's end record declares.
+
+    Read from the archive's last 64 KiB, as ``zipfile`` reads them, before it parses the
+    directory: that builds an object per member, and 300,000 empty members (a 25 MB file)
+    took 15 s and 320 MB. ``(0, 0)`` when there is no end record (``zipfile`` then says
+    the file is not an archive). The stream is left at its start.
+    """
+    handle.seek(0, os.SEEK_END)
+    size = handle.tell()
+    handle.seek(max(0, size - _ZIP_TAIL))
+    tail = handle.read(_ZIP_TAIL)
+    end = tail.rfind(b"PK\x05\x06")
+    members, directory = 0, 0
+    if end >= 0 and end + 16 <= len(tail):
+        members = int.from_bytes(tail[end + 10 : end + 12], "little")
+        directory = int.from_bytes(tail[end + 12 : end + 16], "little")
+        if end >= 20 and tail[end - 20 : end - 16] == b"PK\x06\x07":  # a ZIP64 locator
+            handle.seek(int.from_bytes(tail[end - 12 : end - 4], "little"))
+            record = handle.read(56)
+            if len(record) == 56 and record[:4] == b"PK\x06\x06":
+                members = int.from_bytes(record[32:40], "little")
+                directory = int.from_bytes(record[40:48], "little")
+    handle.seek(0)
+    return members, directory
+
+
+def zip_too_large(handle: BinaryIO) -> str | None:
+    """Why the archive's directory is past `primimit._limits.MEMBERS`, or None.
+
+    The directory's bytes are bounded too (a member takes at least 46 of them, and a
+    name of 1,000 characters fits), since ``zipfile`` parses the bytes the end record
+    gives and never counts its members.
+    """
+    members, directory = zip_directory(handle)
+    if members > _limits.MEMBERS:
+        return _limits.too_large("archive too large", members, _limits.MEMBERS, "members")
+    if directory > 1024 * _limits.MEMBERS:
+        return _limits.too_large(
+            "archive too large: its directory", directory, 1024 * _limits.MEMBERS, "bytes"
+        )
+    return None
+
+
 def _npy_header(member: Any) -> tuple[tuple[int, ...], np.dtype[Any]]:
     version = np.lib.format.read_magic(member)
     if version == (1, 0):
@@ -180,9 +234,11 @@ def load_npz(
 ) -> dict[str, np.ndarray]:
     """Load the arrays of an ``.npz`` archive without pickle, after checking every size.
 
-    Each ``.npy`` member's header is read first; an array holding Python objects, or
-    arrays declaring more than ``8 * max_values`` bytes together (the decompressed size,
-    whatever the archive's compressed size), are refused before anything is decompressed.
+    An archive declaring more than `primimit._limits.MEMBERS` members is refused before
+    its directory is parsed. Each ``.npy`` member's header is read first; an array
+    holding Python objects, or arrays declaring more than ``8 * max_values`` bytes
+    together (the decompressed size, whatever the archive's compressed size), are refused
+    before anything is decompressed.
     Members that are not ``.npy`` arrays are ignored, never read.
 
     Raises
@@ -193,6 +249,9 @@ def load_npz(
     """
     where = os.fspath(path)
     with open_regular(path, max_bytes=max_bytes) as handle:
+        reason = zip_too_large(handle)
+        if reason is not None:
+            raise TrackingFormatError(f"{reason}: {where}")
         try:
             with zipfile.ZipFile(handle) as archive:
                 names = []

@@ -23,6 +23,7 @@ __all__ = [
     "JSON_VALUES",
     "LINES",
     "LINE_BYTES",
+    "MEMBERS",
     "STEPS",
     "STEP_LENGTH",
     "TEXT_BYTES",
@@ -72,6 +73,10 @@ JOINTS = 1_000
 
 DEPTH = 500
 """Deepest nesting of a file's structure (a BVH hierarchy, JSON)."""
+
+MEMBERS = 1_000
+"""Most members of an NPZ archive (primimit's have at most a dozen), read from its end
+record before its directory is parsed."""
 
 STEPS = 10_000_000
 """Most physics steps in one :func:`primimit.actuate` rollout (2.8 hours at 1 ms)."""

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 from .. import _limits
-from .._fileio import open_regular
+from .._fileio import open_regular, zip_too_large
 from .._validate import check_choice
 from ..errors import TrackingFormatError
 from ._bvh import read_bvh
@@ -85,6 +85,8 @@ def _sniff_json(head: str) -> str | None:
 def _sniff_npz(stream: BinaryIO) -> str | None:
     import zipfile
 
+    if zip_too_large(stream) is not None:
+        return None  # its reader refuses it, before parsing its directory
     try:
         with zipfile.ZipFile(stream) as archive:
             names = {n.removesuffix(".npy") for n in archive.namelist()}
