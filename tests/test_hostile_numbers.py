@@ -29,7 +29,7 @@ from bounded import run_bounded
 # Each case: the call (after _SETUP, in the child), with ``v`` the drawn value, and a value
 # it accepts (test_every_case_runs: the harness judges the drawn number only).
 _SETUP = """
-import numpy as np, primimit as pm
+import numpy as np, primimit as pm, primimit.event_evaluation, primimit.matching
 from primimit import synth
 SET = pm.PrimitiveSet.geometric(line_frames=(5,), circle_frames=(8,), arc_frames=(6,))
 X = np.column_stack([np.cos(np.linspace(0, 6, 40)), np.sin(np.linspace(0, 6, 40))]) * 50
@@ -115,6 +115,158 @@ CASES: dict[str, tuple[str, Any]] = {
         30,
     ),
 }
+
+# The rest of the public numeric parameters (issue 22's "every public function"): the
+# decoder mode, the remaining arguments of the pipeline and the performer, the evaluation,
+# the plots and the containers a caller builds.
+_MOTION = "M = synth.perform([synth.Circle((0.3, -0.2), 0.1, duration_s=0.5)])\n"
+_ATTENDED = "A = pm.attend(synth.test_motion('arm_waves'))\n"
+CASES |= {
+    "classify decoder threshold": ("pm.classify(X, SET, threshold=v, mode='decoder')", 0.5),
+    "classify decoder threads": ("pm.classify(X, SET, threads=v, mode='decoder')", 1),
+    "classify decoder extent": ("pm.classify(X, SET, extent=v, mode='decoder')", 100.0),
+    "classify decoder min_step": ("pm.classify(X, SET, min_step=v, mode='decoder')", 0.0),
+    "match threads": ("pm.match(X, SET, threads=v)", 1),
+    "match_many length": ("pm.matching.match_many([X, X], SET, length=v)", 8),
+    "match_many threads": ("pm.matching.match_many([X, X], SET, threads=v)", 1),
+    "resample_path n_positions": ("pm.matching.resample_path(X, v)", 10),
+    "reconstruct_segments step_length": (
+        _CLASSIFIED + "pm.reconstruct_segments(X, c, SET, step_length=v)",
+        1.0,
+    ),
+    "reconstruct_segments fps": (_CLASSIFIED + "pm.reconstruct_segments(X, c, SET, fps=v)", 30.0),
+    "reconstruct_segments blend": (
+        _CLASSIFIED + "pm.reconstruct_segments(X, c, SET, mode='scaled', blend=v)",
+        1,
+    ),
+    "from_segments min_step": (
+        "pm.PrimitiveSet.from_segments(X, [('left', 0, 10, 'a', 'line')], min_step=v)",
+        0.0,
+    ),
+    "geometric n_dims": ("pm.PrimitiveSet.geometric(n_dims=v)", 3),
+    "retarget depth_m": (
+        _ATTENDED
+        + "pm.retarget(A.endpoints, pm.PerformerProportions.from_attention(A), depth_m=v)",
+        0.1,
+    ),
+    "robot arm_length_m": (
+        _ATTENDED + "pm.retarget(A.endpoints, pm.PerformerProportions.from_attention(A), "
+        "pm.RobotProportions(arm_length_m=v))",
+        0.5,
+    ),
+    "robot reach_fraction": (
+        _ATTENDED + "pm.retarget(A.endpoints, pm.PerformerProportions.from_attention(A), "
+        "pm.RobotProportions(reach_fraction=v))",
+        0.9,
+    ),
+    "measurements scaled": (_ATTENDED + "A.measurements.scaled(v, 'm')", 2.0),
+    "evaluate_events fps": (
+        _CLASSIFIED + "pm.event_evaluation.evaluate_events({'left': c}, [3], fps=v)",
+        30.0,
+    ),
+    "evaluate_events frames": (
+        _CLASSIFIED + "pm.event_evaluation.evaluate_events({'left': c}, [v], fps=30.0)",
+        3,
+    ),
+    "noise_sweep levels": (_MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(v,), seeds=1)", 1.0),
+    "noise_sweep seeds": (_MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=v)", 1),
+    "noise_sweep threshold": (
+        _MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=1, threshold=v)",
+        0.5,
+    ),
+    "noise_sweep min_overlap": (
+        _MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=1, min_overlap=v)",
+        0.5,
+    ),
+    "perform seed": (_MOTION.replace("])", "], seed=v)"), 3),
+    "perform speed": (_MOTION.replace("])", "], speed=v)"), 2.0),
+    "perform repeat": (_MOTION.replace("])", "], repeat=v)"), 2),
+    "perform fps": (_MOTION.replace("])", "], fps=v)"), 20.0),
+    "perform start_m": (_MOTION.replace("])", "], start_m=(v, -0.5))"), 0.1),
+    "test_motion image_size": ("synth.test_motion('arm_waves', image_size=(v, 240))", 640),
+    "training_motion speed": ("synth.training_motion(speed=v)", 2.0),
+    "training_motion fps": ("synth.training_motion(fps=v)", 20.0),
+    "Tracking fps": (_REC.replace("30.0,\n", "v,\n"), 30.0),
+    "Tracking frame_size": (_REC.replace('"table")', '"table", frame_size=(v, 240))'), 320),
+    "Annotation frame": ("pm.io.Annotation(v, 0.5, 'a')", 3),
+    "Annotation time_s": ("pm.io.Annotation(3, v, 'a')", 0.5),
+    "Motion fps": (_MOTION + "synth.Motion(M.figure, M.joint_names, v)", 30.0),
+    "Motion image_size": (
+        _MOTION + "synth.Motion(M.figure, M.joint_names, 30.0, image_size=(v, 240))",
+        320,
+    ),
+    "read_mediapipe frame_size": ("pm.io.read_mediapipe(MEDIAPIPE, frame_size=(v, 480))", 640),
+    "read_openpose frame_size": ("pm.io.read_openpose(OPENPOSE, frame_size=(v, 480))", 640),
+    "segment_reconstructions columns": (
+        "from types import SimpleNamespace\nfrom matplotlib.figure import Figure\n"
+        "pm.plot.segment_reconstructions(X, [SimpleNamespace(frames=[0, 1], path=X[:2])], "
+        "Figure().add_subplot(), columns=v)",
+        3,
+    ),
+}
+
+
+def _field_cases(prefix: str, build: str, use: str, cls: Any) -> dict[str, tuple[str, Any]]:
+    """A case per numeric field of the dataclass ``cls``: ``build`` (with the field's name
+    for ``{name}``) makes one, ``use`` hands it to the call that reads it."""
+    from dataclasses import MISSING, fields
+
+    out: dict[str, tuple[str, Any]] = {}
+    for item in fields(cls):
+        good = item.default
+        if good is MISSING or isinstance(good, bool) or not isinstance(good, int | float):
+            continue
+        out[f"{prefix} {item.name}"] = (f"made = {build.format(name=item.name)}\n{use}", good)
+    return out
+
+
+def _all_field_cases() -> dict[str, tuple[str, Any]]:
+    import primimit as pm
+    from primimit import synth as performer
+
+    circle = "synth.Circle((0.3, -0.2), 0.1, {name}=v)"
+    arc = "synth.Arc((0.3, -0.2), 0.1, 0.0, 1.5, {name}=v)"
+    return {
+        **_field_cases(
+            "DecoderConfig",
+            "pm.DecoderConfig({name}=v)",
+            "pm.classify(X, SET, mode='decoder', config=made)",
+            pm.DecoderConfig,
+        ),
+        **_field_cases("ImpedanceGains", "pm.ImpedanceGains({name}=v)", "", pm.ImpedanceGains),
+        **_field_cases(
+            "TrackerNoise",
+            "synth.TrackerNoise({name}=v)",
+            "synth.test_motion('arm_waves', tracker=made)",
+            performer.TrackerNoise,
+        ),
+        **_field_cases(
+            "Variability",
+            "synth.Variability({name}=v)",
+            "synth.test_motion('arm_waves', variability=made)",
+            performer.Variability,
+        ),
+        **_field_cases("Camera", "synth.Camera({name}=v)", "", performer.Camera),
+        **_field_cases("Body", "synth.Body({name}=v)", "", performer.Body),
+        **_field_cases("Circle", circle, "synth.perform([made])", performer.Circle),
+        **_field_cases("Arc", arc, "synth.perform([made])", performer.Arc),
+        **_field_cases("Hold", "synth.Hold({name}=v)", "synth.perform([made])", performer.Hold),
+        **_field_cases(
+            "Move", "synth.Move((0.3, -0.2), {name}=v)", "synth.perform([made])", performer.Move
+        ),
+        **_field_cases(
+            "Reach", "synth.Reach((0.3, -0.2), {name}=v)", "synth.perform([made])", performer.Reach
+        ),
+        **_field_cases(
+            "FigureEight",
+            "synth.FigureEight((0.3, -0.2), 0.1, {name}=v)",
+            "synth.perform([made])",
+            performer.FigureEight,
+        ),
+    }
+
+
+CASES |= _all_field_cases()
 
 EDGES: list[Any] = [
     0,
@@ -227,6 +379,46 @@ def test_drawn_values(files: dict[str, str], case: str, value: Any) -> None:
 @given(st.sampled_from(sorted(CASES)), numbers)
 def test_drawn_values_long(files: dict[str, str], case: str, value: Any) -> None:
     assume(not _legitimately_slow(case, value))
+    _check(case, value, files)
+
+
+# Values the edge run (-m slow) found escaping as a raw error or a warning when the cases
+# above were added: pyo3's OverflowError and TypeError for the decoder's counts, a 2**31-
+# turn circle's MemoryError, an overflow to infinity (RuntimeWarning) in the performer for a
+# subnormal duration, a noise, a distortion level or a unit factor of 1e308, int(inf) in
+# Motion and in evaluate_events, np.isfinite(2**64) in Tracking, range(2**31) seeds. Each
+# is now checked at the door; the default run holds them.
+FOUND: list[tuple[str, Any]] = [
+    ("Circle turns", 2**31),
+    ("Circle turns", 2**64),
+    ("DecoderConfig max_skip", -1),
+    ("DecoderConfig max_skip", 2**64),
+    ("DecoderConfig max_stays", 0.5),
+    ("Hold duration_s", 5e-324),
+    ("Move duration_s", 1e-320),
+    ("Reach duration_s", 5e-324),
+    ("Motion image_size", math.inf),
+    ("Motion image_size", math.nan),
+    ("Tracking fps", 2**64),
+    *[
+        (f"TrackerNoise {name}", 1e308)
+        for name in ("drift_px", "drift_time_s", "jitter_px", "timing_jitter_s")
+    ],
+    *[
+        (f"Variability {name}", 1e308)
+        for name in ("curvature_sd", "position_sd_m", "sway_sd_m", "sway_time_s", "tremor_rms_m")
+    ],
+    ("Variability sway_time_s", math.inf),
+    ("measurements scaled", 1e308),
+    ("measurements scaled", -1e308),
+    ("noise_sweep levels", 1e308),
+    ("noise_sweep seeds", 2**31),
+    ("evaluate_events frames", math.inf),
+]
+
+
+@pytest.mark.parametrize(("case", "value"), FOUND)
+def test_values_the_edge_run_found(files: dict[str, str], case: str, value: Any) -> None:
     _check(case, value, files)
 
 

@@ -17,10 +17,17 @@ from typing import Any
 
 import numpy as np
 
+from . import _limits
 from ._plugins import Reconstructor, as_reconstruction, segment_paths
 from ._results import RECONSTRUCTION_MODES, SegmentPath, StreamResult, StreamTrace, pool
 from ._typing import FloatArray
-from ._validate import as_trajectory, check_choice, check_fraction, check_nonnegative
+from ._validate import (
+    as_trajectory,
+    check_choice,
+    check_count,
+    check_fraction,
+    check_nonnegative,
+)
 from .classification import MODES, classify
 from .errors import ParameterError
 from .evaluate import rms, segment_path_rms, segment_rms, segment_validity
@@ -52,7 +59,9 @@ def _options(
         threshold=check_fraction(threshold, "threshold"),
         arms=arms,
         min_overlap=check_fraction(min_overlap, "min_overlap"),
-        levels=tuple(check_nonnegative(d, "distortion_levels") for d in levels),
+        levels=tuple(
+            check_nonnegative(d, "distortion_levels", maximum=_limits.NOISE) for d in levels
+        ),
         kind=kind,
         mode=mode,
     )
@@ -223,13 +232,15 @@ def _truth_rows(truth: Any, streams: Mapping[str, FloatArray]) -> list[SegmentRo
 
 
 def _seeds(seeds: int | Sequence[int], *, start: int = 0) -> list[int]:
-    if isinstance(seeds, bool):
+    # (a float failed as TypeError, "not iterable"; range(2**31) ran out of memory)
+    if isinstance(seeds, bool) or not isinstance(seeds, int | np.integer | Sequence | np.ndarray):
         raise ParameterError(f"seeds: expected a count or a sequence of int, got {seeds!r}")
     if isinstance(seeds, int | np.integer):
-        if seeds < 1:
-            raise ParameterError(f"seeds: expected a count >= 1, got {seeds!r}")
-        return [start + k for k in range(int(seeds))]
-    out = [int(s) for s in seeds]
+        count = check_count(seeds, "seeds", minimum=1, maximum=_limits.SEEDS)
+        return [start + k for k in range(count)]
+    out = [check_count(s, "seeds") for s in seeds]
+    if len(out) > _limits.SEEDS:
+        raise ParameterError(_limits.too_large("seeds", len(out), _limits.SEEDS, "seeds"))
     if not out:
         raise ParameterError("seeds: expected at least one seed, got none")
     return out

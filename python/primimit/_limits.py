@@ -24,10 +24,14 @@ __all__ = [
     "LINES",
     "LINE_BYTES",
     "MEMBERS",
+    "NOISE",
+    "SEEDS",
+    "SHORTEST_S",
     "STEPS",
     "STEP_LENGTH",
     "TEXT_BYTES",
     "THREADS",
+    "TURNS",
     "VALUES",
     "WINDOW",
     "too_large",
@@ -78,6 +82,19 @@ MEMBERS = 1_000
 """Most members of an NPZ archive (primimit's have at most a dozen), read from its end
 record before its directory is parsed."""
 
+NOISE = 1e6
+"""Largest size of a synthetic performer's variability or tracker-noise field, in the
+field's own unit (pixels, metres, seconds), and of a distortion level (pixels): far past
+any performer or tracker (the default image is 320 px wide), while 1e308 overflowed the
+noise, or a sweep's RMS, to infinity."""
+
+SEEDS = 10_000
+"""Most seeds of one noise sweep (each a distortion and a classification at every level)."""
+
+SHORTEST_S = 1e-6
+"""Shortest ``duration_s`` of a synthetic action (a microsecond; a frame at 30 fps is
+33,000 of them): 5e-324 s overflowed the stroke's time scale to infinity."""
+
 STEPS = 10_000_000
 """Most physics steps in one :func:`primimit.actuate` rollout (2.8 hours at 1 ms)."""
 
@@ -89,6 +106,10 @@ overflowing to infinity as ``step_length=1e308`` did."""
 
 THREADS = 1024
 """Largest ``threads=`` accepted (0 means one per core)."""
+
+TURNS = 10_000
+"""Most turns of one synthetic ``Circle`` (each turn is a ground-truth segment; 2**31 turns
+asked for their labels before any frame was drawn)."""
 
 WINDOW = 1000
 """Largest filter window in frames (``clean``'s ``glitch_window`` and ``smooth_window``)."""

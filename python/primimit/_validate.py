@@ -153,9 +153,11 @@ def check_positive(value: float, name: str, *, maximum: float | None = None) -> 
     return number
 
 
-def check_nonnegative(value: float, name: str) -> float:
-    """Return ``value`` as float if it is finite and >= 0, else raise ParameterError."""
+def check_nonnegative(value: float, name: str, *, maximum: float | None = None) -> float:
+    """Return ``value`` as float if it is finite, >= 0 and at most ``maximum``, else raise."""
     number = _as_real(value, name)
+    if maximum is not None and not 0.0 <= number <= maximum:
+        raise ParameterError(f"{name}: expected a number in [0, {maximum:g}], got {shown(value)}")
     if not number >= 0.0:
         raise ParameterError(f"{name}: expected a finite number >= 0, got {shown(value)}")
     return number

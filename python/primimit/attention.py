@@ -35,7 +35,7 @@ import numpy as np
 
 from ._repr import summary
 from ._typing import FloatArray
-from ._validate import check_choice
+from ._validate import check_choice, check_positive
 from .errors import ParameterError
 from .io._joints import resolve_joints
 from .io._model import Annotation, Tracking
@@ -77,16 +77,30 @@ class BodyMeasurements:
     units: str
 
     def scaled(self, factor: float, units: str) -> BodyMeasurements:
-        """Return the same measurements multiplied by ``factor``, labelled ``units``."""
-        return BodyMeasurements(
-            shoulders={k: v * factor for k, v in self.shoulders.items()},
-            shoulder_width=self.shoulder_width * factor,
-            upper_arm={k: v * factor for k, v in self.upper_arm.items()},
-            forearm={k: v * factor for k, v in self.forearm.items()},
-            hand={k: v * factor for k, v in self.hand.items()},
-            arm_length={k: v * factor for k, v in self.arm_length.items()},
-            units=units,
-        )
+        """Return the same measurements multiplied by ``factor``, labelled ``units``.
+
+        ``factor`` is a unit conversion: a finite number > 0 (a negative one mirrored the
+        body) whose products stay finite (1e308 overflowed them to infinity).
+        """
+        factor = check_positive(factor, "factor")
+        with np.errstate(over="ignore"):  # an overflow is refused below, not warned of
+            out = BodyMeasurements(
+                shoulders={k: v * factor for k, v in self.shoulders.items()},
+                shoulder_width=self.shoulder_width * factor,
+                upper_arm={k: v * factor for k, v in self.upper_arm.items()},
+                forearm={k: v * factor for k, v in self.forearm.items()},
+                hand={k: v * factor for k, v in self.hand.items()},
+                arm_length={k: v * factor for k, v in self.arm_length.items()},
+                units=units,
+            )
+        lengths = [out.shoulder_width, *out.arm_length.values(), *out.upper_arm.values()]
+        lengths += [*out.forearm.values(), *out.hand.values()]
+        shoulders = list(out.shoulders.values())
+        if not (np.isfinite(lengths).all() and all(np.isfinite(v).all() for v in shoulders)):
+            raise ParameterError(
+                f"factor: expected a number keeping the measurements finite, got {factor!r}"
+            )
+        return out
 
 
 @dataclass(frozen=True, slots=True)

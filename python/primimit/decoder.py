@@ -36,6 +36,7 @@ import numpy.typing as npt
 
 from . import _core
 from ._typing import FloatArray, IntArray
+from ._validate import check_count
 from .primitives import PrimitiveSet
 
 __all__ = ["DecoderConfig", "DecoderOutput", "decoder_model", "run_decoder"]
@@ -95,6 +96,12 @@ class DecoderConfig:
     lap: float = _DEFAULTS[7]
     smoothing_frames: float = _DEFAULTS[8]
     floor_sigmas: float = _DEFAULTS[9]
+
+    def __post_init__(self) -> None:
+        # The Rust validates every field; a count that is not an integer it can take (-1,
+        # 2**64, 1.0) would fail in pyo3's conversion first, as OverflowError or TypeError.
+        check_count(self.max_stays, "max_stays", maximum=16)
+        check_count(self.max_skip, "max_skip", maximum=8)
 
 
 @dataclass(frozen=True, slots=True, eq=False)

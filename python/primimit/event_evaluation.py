@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import check_positive
+from ._validate import check_count, check_positive
 from .classification import Classification
 from .errors import ParameterError
 
@@ -189,12 +189,12 @@ def evaluate_events(
     covers = {arm: _expected_cover(c, expect) for arm, c in classifications.items()}
     instances = []
     for frame, label in zip(frames, names, strict=True):
+        f = check_count(frame, "frames")  # (int(inf) raised OverflowError)
         for arm, c in classifications.items():
-            if not 0 <= int(frame) < c.n_frames:
+            if not f < c.n_frames:
                 raise ParameterError(
                     f"frames: expected frames in 0..{c.n_frames - 1} ({arm} stream), got {frame}"
                 )
-        f = int(frame)
         instances.append(
             InstanceResult(
                 frame=f,

@@ -45,6 +45,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from . import _limits
 from ._experiment_streams import (
     _evaluate_streams,
     _options,
@@ -261,7 +262,7 @@ def noise_sweep(
     primitives = PrimitiveSet.default() if primitives is None else primitives
     rows = _truth_rows(getattr(motion, "truth", None) if truth is None else truth, streams)
     seed_list = _seeds(seeds)
-    grid = sorted(check_nonnegative(d, "levels") for d in levels)
+    grid = sorted(check_nonnegative(d, "levels", maximum=_limits.NOISE) for d in levels)
     if not grid:
         raise ParameterError("levels: expected at least one level, got none")
     opts = _options(threshold, arms, min_overlap, (), kind, mode)

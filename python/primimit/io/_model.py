@@ -18,6 +18,7 @@ import numpy as np
 
 from .._repr import summary
 from .._typing import FloatArray
+from .._validate import check_positive
 from ..errors import ParameterError, ShapeError
 
 __all__ = ["UNITS", "Annotation", "Tracking"]
@@ -137,9 +138,8 @@ class Tracking:
             raise ParameterError(f"joint_names: expected unique names, got {self.joint_names}")
         if self.units not in UNITS:
             raise ParameterError(f"units: expected 'px' or 'm', got {self.units!r}")
-        if not (np.isfinite(self.fps) and self.fps > 0):
-            raise ParameterError(f"fps: expected a finite number > 0, got {self.fps!r}")
-        object.__setattr__(self, "fps", float(self.fps))
+        # (an integer past the double range failed in np.isfinite, as TypeError)
+        object.__setattr__(self, "fps", check_positive(self.fps, "fps"))
         if np.isinf(positions).any():
             raise ParameterError("positions: expected finite values or NaN, got infinity")
         if not np.isfinite(timestamps).all():

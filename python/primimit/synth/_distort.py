@@ -8,6 +8,7 @@ from typing import overload
 
 import numpy as np
 
+from .. import _limits
 from .._typing import ArrayLike, FloatArray
 from .._validate import as_float_array, check_choice, check_nonnegative, check_seed
 from ..errors import ShapeError
@@ -90,7 +91,7 @@ def distort(
     >>> np.array_equal(distort(path, 5.0, seed=0), noisy)
     True
     """
-    d = check_nonnegative(level, "level")
+    d = check_nonnegative(level, "level", maximum=_limits.NOISE)
     check_choice(kind, "kind", DISTORTION_KINDS)
     rng = np.random.default_rng(check_seed(seed))
     if isinstance(trajectory, Motion):

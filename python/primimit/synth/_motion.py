@@ -14,6 +14,7 @@ import numpy.typing as npt
 from .._fileio import write_atomic
 from .._repr import kind_counts, summary
 from .._typing import FloatArray, IntArray
+from .._validate import check_count
 from ..errors import ParameterError, ShapeError
 from ._figure import ARMS
 from ._truth import (
@@ -102,7 +103,12 @@ class Motion:
         object.__setattr__(self, "joint_names", names)
         object.__setattr__(self, "fps", fps)
         object.__setattr__(self, "truth", truth)
-        object.__setattr__(self, "image_size", (int(self.image_size[0]), int(self.image_size[1])))
+        size = tuple(self.image_size)
+        if len(size) != 2:
+            raise ParameterError(f"image_size: expected (width_px, height_px), got {size!r}")
+        # (int(inf) raised OverflowError, int(nan) ValueError)
+        width, height = (check_count(v, "image_size", minimum=1) for v in size)
+        object.__setattr__(self, "image_size", (width, height))
         object.__setattr__(self, "meta", dict(self.meta))
 
     def __repr__(self) -> str:

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
 from ..errors import ParameterError
 from ._actions import (
@@ -181,6 +182,13 @@ class _Checker:
             raise self.fail(field, "a finite number > 0", repr(value))
         return float(value)
 
+    def duration(self, value: float) -> float:
+        # a subnormal duration overflowed the stroke's time scale (time / duration) to inf
+        shortest = _limits.SHORTEST_S
+        if not (isinstance(value, int | float) and math.isfinite(value) and value >= shortest):
+            raise self.fail("duration_s", f"a finite number >= {shortest:g}", repr(value))
+        return float(value)
+
     def finite(self, field: str, value: float) -> float:
         if not (isinstance(value, int | float) and math.isfinite(value)):
             raise self.fail(field, "a finite number", repr(value))
@@ -235,7 +243,7 @@ def expand_script(
         action = parse_action(raw, index)
         check = _Checker(arm, index, action, body)
         check.name(action.name)
-        duration = check.positive("duration_s", action.duration_s)
+        duration = check.duration(action.duration_s)
         draws = _Draws(rngs, variability, float(directions[index]))
         time_s = duration * draws.duration / speed
         if isinstance(action, Hold):
@@ -333,10 +341,13 @@ def _round_action(
     scaled = radius * draws.amplitude
     ecc = draws.shape
     if isinstance(action, Circle):
-        if isinstance(action.turns, bool) or not isinstance(action.turns, int):
-            raise check.fail("turns", "an integer >= 1", repr(action.turns))
-        if action.turns < 1:
-            raise check.fail("turns", "an integer >= 1", repr(action.turns))
+        turns = action.turns
+        if (
+            isinstance(turns, bool)
+            or not isinstance(turns, int)
+            or not 1 <= turns <= _limits.TURNS
+        ):
+            raise check.fail("turns", f"an integer in [1, {_limits.TURNS}]", repr(action.turns))
         angle = check.finite("start_angle", action.start_angle)
         sweep = (-2.0 if action.clockwise else 2.0) * math.pi * action.turns
         labels = [[(action.name, "circle")] * action.turns]

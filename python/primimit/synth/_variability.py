@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _limits
 from .._typing import FloatArray
 from .._validate import check_nonnegative, check_positive
 from ..errors import ParameterError
@@ -92,8 +93,9 @@ class Variability:
             value = check_nonnegative(getattr(self, name), name)
             if value > 0.3:
                 raise ParameterError(f"{name}: expected a value <= 0.3, got {value!r}")
-        for name in ("position_sd_m", "curvature_sd", "tremor_rms_m", "sway_sd_m"):
-            check_nonnegative(getattr(self, name), name)
+        for name in ("position_sd_m", "curvature_sd", "tremor_rms_m", "sway_sd_m", "sway_time_s"):
+            # past _limits.NOISE, 1e308 overflowed the paths to infinity
+            check_nonnegative(getattr(self, name), name, maximum=_limits.NOISE)
         low, high = self.tremor_band_hz
         if not 0.0 < low < high:
             raise ParameterError(
@@ -166,8 +168,8 @@ class TrackerNoise:
     glitch_px: float = 12.0
 
     def __post_init__(self) -> None:
-        for name in ("jitter_px", "drift_px", "timing_jitter_s", "glitch_px"):
-            check_nonnegative(getattr(self, name), name)
+        for name in ("jitter_px", "drift_px", "timing_jitter_s", "glitch_px", "drift_time_s"):
+            check_nonnegative(getattr(self, name), name, maximum=_limits.NOISE)
         for name in ("dropout_rate", "glitch_rate"):
             value = check_nonnegative(getattr(self, name), name)
             if value > 0.5:
