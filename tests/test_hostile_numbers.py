@@ -386,8 +386,9 @@ def test_drawn_values_long(files: dict[str, str], case: str, value: Any) -> None
 # above were added: pyo3's OverflowError and TypeError for the decoder's counts, a 2**31-
 # turn circle's MemoryError, an overflow to infinity (RuntimeWarning) in the performer for a
 # subnormal duration, a noise, a distortion level or a unit factor of 1e308, int(inf) in
-# Motion and in evaluate_events, np.isfinite(2**64) in Tracking, range(2**31) seeds. Each
-# is now checked at the door; the default run holds them.
+# Motion and in evaluate_events, np.isfinite(2**64) in Tracking, range(2**31) seeds, a
+# robot arm of 1e308 m squared, zero plot columns. Each is now checked at the door; the
+# default run holds them.
 FOUND: list[tuple[str, Any]] = [
     ("Circle turns", 2**31),
     ("Circle turns", 2**64),
@@ -414,6 +415,8 @@ FOUND: list[tuple[str, Any]] = [
     ("noise_sweep levels", 1e308),
     ("noise_sweep seeds", 2**31),
     ("evaluate_events frames", math.inf),
+    ("robot arm_length_m", 1e308),
+    ("segment_reconstructions columns", 0),
 ]
 
 

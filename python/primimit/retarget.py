@@ -112,7 +112,7 @@ class RobotProportions:
         Shoulder joint centres in metres (x forward, y left, z up, origin at the waist
         joint). Default: ``(0, +-0.19, 0.45)``.
     arm_length_m : float
-        Shoulder to the hand point, metres. Default 0.581 m.
+        Shoulder to the hand point, metres, at most 1,000. Default 0.581 m.
     reach_fraction : float, default 1.0
         How far the hands may go, as a share of ``arm_length_m`` (0 < f <= 1): the robot's
         workspace radius about each shoulder. :func:`retarget` maps the performer's arm
@@ -151,7 +151,9 @@ class RobotProportions:
                 )
             checked[arm] = position
         object.__setattr__(self, "shoulders", checked)
-        object.__setattr__(self, "arm_length_m", check_positive(self.arm_length_m, "arm_length_m"))
+        # (1e308 overflowed reach_m**2 in retarget, an OverflowError)
+        length = check_positive(self.arm_length_m, "arm_length_m", maximum=1e3)
+        object.__setattr__(self, "arm_length_m", length)
         fraction = check_positive(self.reach_fraction, "reach_fraction")
         if fraction > 1.0:
             raise ParameterError(

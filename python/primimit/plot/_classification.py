@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._validate import check_choice
+from .._validate import check_choice, check_count
 from ..errors import ParameterError
 from ._common import KIND_MARKERS, axes, colour, rank, signals
 
@@ -375,7 +375,7 @@ def noise_segmentation(
     axes : sequence of matplotlib Axes, optional
         At least ``1 + len(sweep.levels)`` axes; a new figure if None.
     columns : int, default 3
-        Grid columns of the new figure.
+        Grid columns of the new figure, 1 to 100.
 
     Returns
     -------
@@ -386,6 +386,8 @@ def noise_segmentation(
     if axes is None:
         import matplotlib.pyplot as plt
 
+        # bounded: each column is a row of subplots of 4 inches
+        columns = check_count(columns, "columns", minimum=1, maximum=100)
         rows = -(-n // columns)
         _, grid = plt.subplots(rows, columns, figsize=(4.0 * columns, 2.8 * rows), squeeze=False)
         axes = list(grid.ravel())

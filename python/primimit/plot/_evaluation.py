@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._typing import ArrayLike
-from .._validate import as_float_array, as_trajectory, check_choice
+from .._validate import as_float_array, as_trajectory, check_choice, check_count
 from ..errors import ShapeError
 from ..evaluate import rms
 from ._common import axes, image_axes, view_axes
@@ -147,7 +147,7 @@ def segment_reconstructions(
     ax : matplotlib Axes, optional
         Where to draw; a new figure if None.
     columns : int, default 6
-        Cells per row.
+        Cells per row, at least 1.
     title : str, optional
         Axes title.
     units : str, default "px"
@@ -177,6 +177,7 @@ def segment_reconstructions(
             )
         keep = (frames >= 0) & (frames < len(x))
         cells.append((k, item, x[frames[keep]], path[keep]))
+    columns = check_count(columns, "columns", minimum=1)  # (0 was a ZeroDivisionError)
     ax = axes(ax, (10.0, 4.0))
     for k, item, original, path in cells:
         if not len(original):
