@@ -27,7 +27,7 @@
 use ndarray::ArrayViewMut2;
 use pulp::{Arch, Simd, WithSimd};
 
-use super::{direct_distance2, Block, PrimitiveBank, EPS, TIE};
+use super::{direct_distance2, Block, InstructionSet, PrimitiveBank, ResponseConfig, EPS, TIE};
 use crate::encoding::GradientStream;
 use crate::error::Result;
 use crate::{memory, parallel};
@@ -88,52 +88,116 @@ impl Tiles {
     }
 }
 
-/// Tile shape for an instruction set: `(rows, vectors)`, chosen so the `rows x vectors`
-/// accumulators plus operands fit the register file.
-const fn tile_shape(lanes: usize, registers: usize) -> (usize, usize) {
-    if lanes >= 8 && registers >= 32 {
-        (8, 2) // AVX-512: 16 accumulators of 8 lanes; 8 rows measured 27% faster than 4 x 4
-    } else if lanes >= 2 {
-        (3, 4) // AVX2 / NEON: 12 accumulators
-    } else {
-        (2, 4) // scalar
+/// A register tile: `rows` descriptions by `vectors` SIMD vectors of window starts, so
+/// `rows x vectors` accumulators live in registers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Shape {
+    rows: usize,
+    vectors: usize,
+}
+
+impl Shape {
+    const fn new(rows: usize, vectors: usize) -> Self {
+        Self { rows, vectors }
     }
+}
+
+/// Tile shape for an instruction set, chosen so the accumulators plus operands fit the
+/// register file.
+const fn tile_shape(lanes: usize, registers: usize) -> Shape {
+    if lanes >= 8 && registers >= 32 {
+        // AVX-512: 16 accumulators of 8 lanes; 8 rows measured 27% faster than 4 x 4
+        Shape::new(8, 2)
+    } else if lanes == 4 && registers == 16 {
+        // AVX2: 12 accumulators + 2 stream vectors + 1 broadcast coefficient fill the 16
+        // ymm registers; the fastest of the candidates measured on an AMD EPYC
+        // (`fast/candidates.rs`, benches/README.md). Shapes needing more registers
+        // spill accumulators to the stack (3 x 4 was 1.4x slower).
+        Shape::new(6, 2)
+    } else if lanes >= 2 {
+        // NEON (32 registers of 2 lanes): 12 accumulators; not measured on a NEON host
+        Shape::new(3, 4)
+    } else {
+        Shape::new(2, 4) // scalar
+    }
+}
+
+/// Calls `$m!` on the tile shapes measured for the AVX2 choice (`fast/candidates.rs`); the
+/// test build instantiates them all.
+#[cfg(test)]
+macro_rules! candidate_shapes {
+    ($m:ident) => {
+        $m!(
+            (8, 2),
+            (6, 2),
+            (3, 4),
+            (2, 4),
+            (4, 3),
+            (2, 6),
+            (4, 2),
+            (5, 2),
+            (2, 5),
+            (3, 3),
+            (7, 2),
+            (3, 5),
+            (2, 3),
+            (1, 8)
+        )
+    };
 }
 
 struct ShapeOp;
 impl WithSimd for ShapeOp {
-    type Output = (usize, usize);
+    type Output = Shape;
     #[inline(always)]
-    fn with_simd<S: Simd>(self, _simd: S) -> (usize, usize) {
+    fn with_simd<S: Simd>(self, _simd: S) -> Shape {
         tile_shape(S::F64_LANES, S::REGISTER_COUNT)
     }
 }
 
-/// Runs the fast kernel over all blocks on the best instruction set of this CPU.
+/// The instruction set's `pulp` dispatcher, `None` when this CPU does not run it.
+pub(crate) fn arch(instruction_set: InstructionSet) -> Option<Arch> {
+    match instruction_set {
+        InstructionSet::Best => Some(Arch::new()),
+        InstructionSet::Scalar => Some(Arch::Scalar),
+        #[cfg(target_arch = "x86_64")]
+        InstructionSet::Avx2 => pulp::x86::V3::try_new().map(Arch::V3),
+        #[cfg(target_arch = "x86_64")]
+        InstructionSet::Avx512 => pulp::x86::V4::try_new().map(Arch::V4),
+        #[cfg(not(target_arch = "x86_64"))]
+        InstructionSet::Avx2 | InstructionSet::Avx512 => None,
+    }
+}
+
+/// Runs the fast kernel over all blocks on the configuration's instruction set.
 pub(crate) fn run(
     stream: &GradientStream,
     bank: &PrimitiveBank,
-    n_threads: usize,
+    config: &ResponseConfig,
     blocks: Vec<Block<'_>>,
 ) -> Result<()> {
-    run_on(Arch::new(), stream, bank, n_threads, blocks)
+    // a configuration holds only instruction sets this CPU runs; Best is the fallback
+    let arch = arch(config.instruction_set()).unwrap_or_default();
+    let shape = arch.dispatch(ShapeOp);
+    run_shaped(arch, shape, stream, bank, config.threads(), blocks)
 }
 
-/// As [`run`] on a given instruction set (tests pin the AVX2 and scalar paths with it).
-pub(crate) fn run_on(
+/// As [`run`] on `arch` with a given tile shape (one of those [`BlockOp`] instantiates).
+fn run_shaped(
     arch: Arch,
+    shape: Shape,
     stream: &GradientStream,
     bank: &PrimitiveBank,
     n_threads: usize,
     blocks: Vec<Block<'_>>,
 ) -> Result<()> {
-    let (rows, _) = arch.dispatch(ShapeOp);
-    let tiles = Tiles::new(bank, rows)?;
+    let tiles = Tiles::new(bank, shape.rows)?;
     parallel::for_each(n_threads, blocks, |block| {
         arch.dispatch(BlockOp {
             stream,
             bank,
             tiles: &tiles,
+            vectors: shape.vectors,
             block,
         });
     });
@@ -144,6 +208,7 @@ struct BlockOp<'a, 'b> {
     stream: &'a GradientStream,
     bank: &'a PrimitiveBank,
     tiles: &'a Tiles,
+    vectors: usize,
     block: Block<'b>,
 }
 
@@ -152,14 +217,24 @@ impl WithSimd for BlockOp<'_, '_> {
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
         let d = self.stream.n_dims();
-        match (self.tiles.rows, d) {
-            (8, 2) => block::<S, 8, 2, 2>(simd, self),
-            (8, _) => block::<S, 8, 2, 3>(simd, self),
-            (3, 2) => block::<S, 3, 4, 2>(simd, self),
-            (3, _) => block::<S, 3, 4, 3>(simd, self),
-            (_, 2) => block::<S, 2, 4, 2>(simd, self),
-            (_, _) => block::<S, 2, 4, 3>(simd, self),
+        // Each arm instantiates the kernel for one shape and d; tests add the candidates
+        // measured for the AVX2 choice (`tile_candidates`).
+        macro_rules! shapes {
+            ($(($rows:literal, $vectors:literal)),*) => {
+                match (self.tiles.rows, self.vectors, d) {
+                    $(
+                        ($rows, $vectors, 2) => block::<S, $rows, $vectors, 2>(simd, self),
+                        ($rows, $vectors, _) => block::<S, $rows, $vectors, 3>(simd, self),
+                    )*
+                    (_, _, 2) => block::<S, 2, 4, 2>(simd, self),
+                    (_, _, _) => block::<S, 2, 4, 3>(simd, self),
+                }
+            };
         }
+        #[cfg(not(test))]
+        shapes!((8, 2), (6, 2), (3, 4));
+        #[cfg(test)]
+        candidate_shapes!(shapes);
     }
 }
 
@@ -187,6 +262,7 @@ fn block<S: Simd, const D: usize, const V: usize, const DIMS: usize>(simd: S, op
         bank,
         tiles,
         mut block,
+        ..
     } = op;
     let n = stream.len();
     let lanes = S::F64_LANES;
@@ -266,16 +342,20 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
 ) {
     let lanes = S::F64_LANES;
     let zero = simd.splat_f64s(0.0);
-    let mut acc = [[zero; V]; D];
-    let comps: [&[f64]; DIMS] = core::array::from_fn(|k| stream.comps[k].as_slice());
-    for j in 0..tile.len {
-        let coefs = &tile.coefs[j * DIMS * D..(j + 1) * DIMS * D];
+    let mut acc = [[zero; D]; V];
+    // The stream under the chunk's windows, sliced once so the loop's loads need no
+    // bounds checks of their own (the caller checked `t + chunk - 1 + tile.len <= n`).
+    let chunk = V * lanes;
+    let comps: [&[f64]; DIMS] =
+        core::array::from_fn(|k| &stream.comps[k][t..t + tile.len + chunk - 1]);
+    for (j, coefs) in (0..tile.len).zip(tile.coefs.chunks_exact(DIMS * D)) {
         for k in 0..DIMS {
-            let e: [S::f64s; V] = core::array::from_fn(|v| load::<S>(comps[k], t + j + v * lanes));
+            let under = &comps[k][j..j + chunk];
+            let e: [S::f64s; V] = core::array::from_fn(|v| load::<S>(under, v * lanes));
             for r in 0..D {
                 let p = simd.splat_f64s(coefs[k * D + r]);
                 for v in 0..V {
-                    acc[r][v] = simd.mul_add_e_f64s(e[v], p, acc[r][v]);
+                    acc[v][r] = simd.mul_add_e_f64s(e[v], p, acc[v][r]);
                 }
             }
         }
@@ -287,27 +367,29 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
         simd.splat_f64s(1.0 - 2.0 * TIE),
         simd.splat_f64s(1.0 + 2.0 * TIE),
     );
-    for (r, &i) in tile.members.iter().enumerate() {
-        let l = bank.lengths()[i];
-        let energy = simd.splat_f64s(bank.energy(i));
-        // score = 1 / R^2 with R = scale * l / dist
-        let scaled_l = bank.scale(i) * l as f64;
-        let inv_l2 = simd.splat_f64s(1.0 / (scaled_l * scaled_l));
-        let index = simd.splat_f64s(i as f64);
-        for (v, &sum) in acc[r].iter().enumerate() {
-            let rel = v * lanes;
-            let window = simd.sub_f64s(load::<S>(prefix, c + rel + l), load::<S>(prefix, c + rel));
-            let total = simd.add_f64s(window, energy);
+    // The winner of each vector of starts stays in registers across the tile's rows (the
+    // same updates in the same order as one row at a time, so the same result).
+    for (v, sums) in acc.iter().enumerate() {
+        let rel = v * lanes;
+        let at = c + rel;
+        let mut best = load::<S>(&winner.score, at);
+        let mut best_index = load::<S>(&winner.index, at);
+        let start_energy = load::<S>(prefix, at);
+        for (r, &i) in tile.members.iter().enumerate() {
+            let l = bank.lengths()[i];
+            let sum = sums[r];
+            // score = 1 / R^2 with R = scale * l / dist
+            let scaled_l = bank.scale(i) * l as f64;
+            let window = simd.sub_f64s(load::<S>(prefix, at + l), start_energy);
+            let total = simd.add_f64s(window, simd.splat_f64s(bank.energy(i)));
             let mut dist2 = simd.mul_add_e_f64s(sum, minus_two, total);
             let unsure = simd.less_than_f64s(dist2, simd.mul_f64s(guard, total));
             if simd.first_true_m64s(unsure) < lanes {
                 dist2 = exact_lanes(simd, stream, bank, i, t + rel);
             }
             let clipped = simd.max_f64s(dist2, eps2);
-            let at = c + rel;
-            let score = simd.mul_f64s(clipped, inv_l2);
-            let best = load::<S>(&winner.score, at);
-            let best_index = load::<S>(&winner.index, at);
+            let score = simd.mul_f64s(clipped, simd.splat_f64s(1.0 / (scaled_l * scaled_l)));
+            let index = simd.splat_f64s(i as f64);
             // scores are 1 / R^2, so a relative TIE in R is 2 TIE in the score
             let better = simd.less_than_f64s(score, simd.mul_f64s(best, below));
             let tie = simd.and_m64s(
@@ -315,13 +397,8 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
                 simd.less_than_f64s(index, best_index),
             );
             let take = simd.or_m64s(better, tie);
-            store(simd, &mut winner.score, at, simd.min_f64s(score, best));
-            store(
-                simd,
-                &mut winner.index,
-                at,
-                simd.select_f64s(take, index, best_index),
-            );
+            best = simd.min_f64s(score, best);
+            best_index = simd.select_f64s(take, index, best_index);
             if let Some(m) = matrix.as_mut() {
                 let value = simd.div_f64s(simd.splat_f64s(scaled_l), simd.sqrt_f64s(clipped));
                 let mut row = m.row_mut(i);
@@ -337,6 +414,8 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
                 }
             }
         }
+        store(simd, &mut winner.score, at, best);
+        store(simd, &mut winner.index, at, best_index);
     }
 }
 
@@ -393,6 +472,9 @@ fn scalar_chunk(
 }
 
 #[cfg(test)]
+mod candidates;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::response::{BestResponse, BLOCK};
@@ -419,7 +501,12 @@ mod tests {
         (stream, PrimitiveBank::new(&views).unwrap())
     }
 
-    fn best_on(arch: Arch, stream: &GradientStream, bank: &PrimitiveBank) -> BestResponse {
+    pub(super) fn best_shaped(
+        arch: Arch,
+        shape: Shape,
+        stream: &GradientStream,
+        bank: &PrimitiveBank,
+    ) -> BestResponse {
         let n = stream.len();
         let (mut best, mut response) = (vec![-1; n], vec![0.0; n]);
         let blocks = best
@@ -433,7 +520,7 @@ mod tests {
                 matrix: None,
             })
             .collect();
-        run_on(arch, stream, bank, 1, blocks).unwrap();
+        run_shaped(arch, shape, stream, bank, 1, blocks).unwrap();
         BestResponse { best, response }
     }
 
@@ -442,18 +529,44 @@ mod tests {
     #[test]
     fn instruction_sets_agree() {
         let (stream, bank) = problem();
-        let scalar = best_on(Arch::Scalar, &stream, &bank);
-        let mut arches = vec![Arch::new()];
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v3) = pulp::x86::V3::try_new() {
-            arches.push(Arch::V3(v3));
+        let config = |isa| {
+            ResponseConfig::default()
+                .with_instruction_set(isa)
+                .map(|c| crate::response::best_response(&stream, &bank, &c).unwrap())
+        };
+        let scalar = config(InstructionSet::Scalar).unwrap();
+        let others = [
+            InstructionSet::Best,
+            InstructionSet::Avx2,
+            InstructionSet::Avx512,
+        ];
+        for other in others.into_iter().filter_map(config) {
+            assert_same(&other, &scalar);
         }
+    }
+
+    /// Every tile shape the release build instantiates (AVX-512's 8 x 2 too) agrees with
+    /// the scalar path on every instruction set this CPU runs, so a host without AVX-512
+    /// still runs that shape's code.
+    #[test]
+    fn tile_shapes_agree() {
+        let (stream, bank) = problem();
+        let scalar = best_shaped(Arch::Scalar, Shape::new(2, 4), &stream, &bank);
+        let arches = InstructionSet::FORCED.into_iter().filter_map(arch);
         for arch in arches {
-            let other = best_on(arch, &stream, &bank);
-            assert_eq!(other.best, scalar.best);
-            for (a, b) in other.response.iter().zip(&scalar.response) {
-                assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+            for shape in [(8, 2), (6, 2), (3, 4), (2, 4)] {
+                let shape = Shape::new(shape.0, shape.1);
+                assert_same(&best_shaped(arch, shape, &stream, &bank), &scalar);
             }
+        }
+    }
+
+    /// The same Q, and L within 1e-12 relative (FMA and plain multiply-add round
+    /// differently).
+    fn assert_same(other: &BestResponse, scalar: &BestResponse) {
+        assert_eq!(other.best, scalar.best);
+        for (a, b) in other.response.iter().zip(&scalar.response) {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
         }
     }
 }

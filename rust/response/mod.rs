@@ -74,11 +74,49 @@ pub enum Kernel {
     Fast,
 }
 
+/// The instruction set the fast kernel runs on. Every one gives the same `Q`, and `L`
+/// within `1e-12` relative of the scalar code's (the vector paths fuse multiply-adds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InstructionSet {
+    /// The widest this CPU runs, detected at run time: AVX-512, AVX2 + FMA, NEON or scalar.
+    #[default]
+    Best,
+    /// Portable scalar code: every CPU.
+    Scalar,
+    /// x86-64 AVX2 + FMA (x86-64-v3).
+    Avx2,
+    /// x86-64 AVX-512 (x86-64-v4).
+    Avx512,
+}
+
+impl InstructionSet {
+    /// The ones that can be forced, narrowest first.
+    pub const FORCED: [Self; 3] = [Self::Scalar, Self::Avx2, Self::Avx512];
+
+    /// Its name: `"best"`, `"scalar"`, `"avx2"` or `"avx512"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Best => "best",
+            Self::Scalar => "scalar",
+            Self::Avx2 => "avx2",
+            Self::Avx512 => "avx512",
+        }
+    }
+
+    /// Whether this CPU runs it.
+    #[must_use]
+    pub fn is_available(self) -> bool {
+        fast::arch(self).is_some()
+    }
+}
+
 /// How to evaluate the response.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ResponseConfig {
     kernel: Kernel,
     threads: usize,
+    instruction_set: InstructionSet,
 }
 
 impl ResponseConfig {
@@ -97,7 +135,27 @@ impl ResponseConfig {
                 got: threads as f64,
             });
         }
-        Ok(Self { kernel, threads })
+        Ok(Self {
+            kernel,
+            threads,
+            instruction_set: InstructionSet::Best,
+        })
+    }
+
+    /// The same configuration with the fast kernel forced onto one instruction set (for
+    /// benchmarks and tests); `None` when this CPU does not run it.
+    #[must_use]
+    pub fn with_instruction_set(self, instruction_set: InstructionSet) -> Option<Self> {
+        instruction_set.is_available().then_some(Self {
+            instruction_set,
+            ..self
+        })
+    }
+
+    /// The instruction set the fast kernel runs on.
+    #[must_use]
+    pub fn instruction_set(&self) -> InstructionSet {
+        self.instruction_set
     }
 
     /// The kernel.
@@ -283,7 +341,7 @@ fn run(
             });
             Ok(())
         }
-        Kernel::Fast => fast::run(stream, bank, config.threads(), blocks),
+        Kernel::Fast => fast::run(stream, bank, config, blocks),
     }
 }
 
