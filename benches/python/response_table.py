@@ -9,7 +9,12 @@ output. Prints frames per second (median of several runs) for
 - the best numpy formulation a user would write: one im2col matrix product per block;
 - ``stumpy.mass(..., normalize=False)`` summed over the dimensions (if stumpy imports);
 - the compute limit: this bench's FLOP count 2 d sum_i l_i (T - l_i) divided by numpy's
-  measured float64 matrix-product rate on 2 threads.
+  measured float64 matrix-product rate on 2 threads;
+- the fast kernel forced onto each instruction set this CPU runs (``kernel="fast-<set>"``),
+  each against the compute limit.
+
+The fast Q/L row on 2 threads and numpy's GEMM are timed in turns, so a busy host slows
+both alike; the CPU model and its SIMD flags head the output.
 
 Run: ``python benches/python/response_table.py [--frames 1000000] [--repeat 5]``.
 """
@@ -30,6 +35,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 import primimit
+from primimit import _core
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
 import oracle
@@ -106,11 +112,44 @@ def stumpy_mass(gradients: np.ndarray, descriptions: list[np.ndarray]) -> np.nda
     return r.argmax(axis=0)
 
 
-def gemm_rate(repeat: int) -> float:
+def in_turns(calls: list[Callable[[], Any]], repeat: int) -> list[float]:
+    """Median seconds of each call, the calls taking turns (after one warm-up each)."""
+    times: list[list[float]] = [[] for _ in calls]
+    for call in calls:
+        call()
+    for _ in range(repeat):
+        for call, spent in zip(calls, times, strict=True):
+            start = time.perf_counter()
+            call()
+            spent.append(time.perf_counter() - start)
+    return [statistics.median(spent) for spent in times]
+
+
+def gemm() -> Callable[[], Any]:
+    """numpy's float64 2048 x 2048 matrix product (2 * 2048^3 FLOPs)."""
     a = np.random.default_rng(0).random((2048, 2048))
     b = np.random.default_rng(1).random((2048, 2048))
-    a @ b
-    return 2 * 2048**3 / median_time(lambda: a @ b, repeat)
+    return lambda: a @ b
+
+
+def cpu() -> str:
+    """The CPU model and its SIMD flags, from /proc/cpuinfo (Linux) or `platform`."""
+    import platform
+
+    model, flags = platform.processor() or platform.machine(), set()
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        text = ""
+    for line in text.splitlines():
+        key, _, value = line.partition(":")
+        if key.strip() == "model name":
+            model = value.strip()
+        elif key.strip() in ("flags", "Features"):
+            flags = set(value.split())
+    simd = ("avx", "avx2", "fma", "avx512f", "avx512dq", "avx512bw", "avx512vl", "neon", "asimd")
+    shown = " ".join(f for f in simd if f in flags) or "none listed"
+    return f"{model} ({os.cpu_count()} cores; SIMD flags: {shown})"
 
 
 def main() -> None:
@@ -132,12 +171,26 @@ def main() -> None:
         rows[name] = frames / median_time(call, repeat)
         print(f"{name:<44}{rows[name]:>14.4g} frames/s", flush=True)
 
+    print(cpu())
     print(
         f"T = {n} frames, N = {len(ps)}, lengths {min(ps.lengths)}..{max(ps.lengths)}, d = 2;"
-        f" {os.cpu_count()} cores"
+        f" instruction sets this CPU runs: {', '.join(_core.instruction_sets())}"
     )
-    rate("primimit fast, Q/L, 2 threads", lambda: primimit.respond(trajectory, ps, threads=2))
+    flops = 2 * 2 * sum(length * (n - length) for length in ps.lengths)
+    fast_s, gemm_s = in_turns(
+        [lambda: primimit.respond(trajectory, ps, threads=2), gemm()], args.repeat
+    )
+    limit = n / (flops / (2 * 2048**3 / gemm_s))
+    rows["primimit fast, Q/L, 2 threads"] = n / fast_s
+    print(f"{'primimit fast, Q/L, 2 threads':<44}{n / fast_s:>14.4g} frames/s", flush=True)
     rate("primimit fast, Q/L, 1 thread", lambda: primimit.respond(trajectory, ps, threads=1))
+    for isa in _core.instruction_sets():
+        rate(
+            f"primimit fast-{isa}, Q/L, 2 threads",
+            lambda isa=isa: primimit.respond(trajectory, ps, threads=2, kernel=f"fast-{isa}"),
+            n if isa != "scalar" else n // 10,
+            args.repeat if isa != "scalar" else 1,
+        )
     rate(
         "primimit fast, R + Q/L, 2 threads",
         lambda: primimit.respond(trajectory, ps, threads=2, keep_responses=True),
@@ -176,10 +229,15 @@ def main() -> None:
         )
     except ImportError:
         print("stumpy not installed: skipped")
-    flops = 2 * 2 * sum(length * (n - length) for length in ps.lengths)
-    limit = n / (flops / gemm_rate(args.repeat))
     rows["compute limit (FLOPs / numpy GEMM rate)"] = limit
     print(f"{'compute limit (FLOPs / numpy GEMM rate)':<44}{limit:>14.4g} frames/s")
+    print(
+        f"  (numpy GEMM, 2 threads, in turns with the first row:"
+        f" {2 * 2048**3 / gemm_s:.4g} FLOP/s)"
+    )
+    for isa in _core.instruction_sets():
+        path = rows[f"primimit fast-{isa}, Q/L, 2 threads"]
+        print(f"fast-{isa} Q/L, 2 threads, vs compute limit: {path / limit:.2f}x")
     fast = rows["primimit fast, Q/L, 2 threads"]
     print(
         f"\nfast Q/L vs compute limit: {fast / limit:.2f}x; vs im2col:"

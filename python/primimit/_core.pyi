@@ -13,6 +13,7 @@ __all__ = [
     "decoder_defaults",
     "default_gains",
     "encode",
+    "instruction_sets",
     "match_distances",
     "responses",
     "segment",
@@ -21,6 +22,7 @@ __all__ = [
 __version__: str
 
 def encode(trajectory: npt.NDArray[np.float64], min_step: float) -> npt.NDArray[np.float64]: ...
+def instruction_sets() -> list[str]: ...
 def best_response(
     trajectory: npt.NDArray[np.float64],
     descriptions: list[npt.NDArray[np.float64]],

@@ -14,9 +14,11 @@ from .primitives import ARMS, PrimitiveSet
 
 __all__ = ["KERNELS", "CheckedStream", "StreamOptions", "check_stream", "finite_runs"]
 
-KERNELS = ("fast", "direct")
+KERNELS = ("fast", "direct", "fast-scalar", "fast-avx2", "fast-avx512")
 """Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
-formula as written; the reference)."""
+formula as written; the reference). ``"fast-<set>"`` forces the fast kernel onto one
+instruction set, for benchmarks and tests (:func:`primimit._core.instruction_sets` lists
+those this CPU runs; the others raise :class:`~primimit.ParameterError`)."""
 
 
 @dataclass(frozen=True, slots=True)

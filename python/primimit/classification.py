@@ -441,8 +441,10 @@ def classify(
         with ``n_frames`` only.
     min_step : float, default 0.0
         Steps shorter than this count as still (see :func:`primimit.encode`).
-    kernel : {"fast", "direct"}, default "fast"
-        Response kernel; both give the same ``Q`` and segments.
+    kernel : {"fast", "direct", "fast-scalar", "fast-avx2", "fast-avx512"}, default "fast"
+        Response kernel; all give the same ``Q`` and segments. ``"fast-<set>"`` forces the
+        fast kernel onto one instruction set (benchmarks; ``ParameterError`` where this CPU
+        lacks it); ``"fast"`` takes the widest this CPU runs.
     threads : int, default 0
         Threads for the kernel; 0 uses every core. Results never depend on it.
     nan : {"raise", "split"}, default "raise"

@@ -148,7 +148,19 @@ fn segment<'py>(
     ))
 }
 
+/// `instruction_sets() -> list[str]`: the sets this CPU runs, as `kernel="fast-<set>"`
+/// names them, narrowest first.
+#[pyfunction]
+fn instruction_sets() -> Vec<&'static str> {
+    response::InstructionSet::FORCED
+        .into_iter()
+        .filter(|s| s.is_available())
+        .map(response::InstructionSet::name)
+        .collect()
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(instruction_sets, m)?)?;
     m.add_function(wrap_pyfunction!(encode, m)?)?;
     m.add_function(wrap_pyfunction!(best_response, m)?)?;
     m.add_function(wrap_pyfunction!(responses, m)?)?;

@@ -51,6 +51,19 @@ struct Tile {
     len: usize,
     /// `coefs[(j * d + k) * rows + r]` = component `k` of gradient `j` of member `r`.
     coefs: Vec<f64>,
+    /// Each member's constants for scoring, computed once (the same expressions as before
+    /// they were hoisted, so the same bits).
+    scoring: Vec<Scoring>,
+}
+
+/// One member's constants for scoring: `score = max(dist^2, eps^2) * inv_l2`.
+struct Scoring {
+    index: f64,
+    len: usize,
+    energy: f64,
+    /// `scale * l`, so `R = scaled_l / dist`.
+    scaled_l: f64,
+    inv_l2: f64,
 }
 
 impl Tiles {
@@ -77,10 +90,24 @@ impl Tiles {
                         }
                     }
                 }
+                let scoring = members
+                    .iter()
+                    .map(|&i| {
+                        let scaled_l = bank.scale(i) * bank.lengths()[i] as f64;
+                        Scoring {
+                            index: i as f64,
+                            len: bank.lengths()[i],
+                            energy: bank.energy(i),
+                            scaled_l,
+                            inv_l2: 1.0 / (scaled_l * scaled_l),
+                        }
+                    })
+                    .collect();
                 Ok(Tile {
                     members: members.to_vec(),
                     len,
                     coefs,
+                    scoring,
                 })
             })
             .collect::<Result<_>>()?;
@@ -360,6 +387,51 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
             }
         }
     }
+    let chunk = Chunk {
+        stream,
+        bank,
+        tile,
+        t,
+        c,
+        prefix,
+    };
+    // The guard is checked once per chunk: if any lane was unsure, the chunk is scored
+    // again from the same winners, each unsure vector recomputed directly (rare).
+    if !settle::<S, D, V>(simd, &chunk, &acc, false, winner, matrix.as_deref_mut()) {
+        settle::<S, D, V>(simd, &chunk, &acc, true, winner, matrix);
+    }
+}
+
+/// What scoring a tile chunk reads.
+struct Chunk<'a> {
+    stream: &'a GradientStream,
+    bank: &'a PrimitiveBank,
+    tile: &'a Tile,
+    t: usize,
+    c: usize,
+    prefix: &'a [f64],
+}
+
+/// Scores a tile chunk's correlations into the winners (and `R`). Unguarded, it returns
+/// `false`, leaving the winners as they were, if any lane needs the direct formula.
+#[inline(always)]
+fn settle<S: Simd, const D: usize, const V: usize>(
+    simd: S,
+    chunk: &Chunk<'_>,
+    acc: &[[S::f64s; D]; V],
+    guarded: bool,
+    winner: &mut Winner,
+    mut matrix: Option<&mut ArrayViewMut2<'_, f64>>,
+) -> bool {
+    let Chunk {
+        stream,
+        bank,
+        tile,
+        t,
+        c,
+        prefix,
+    } = *chunk;
+    let lanes = S::F64_LANES;
     let eps2 = simd.splat_f64s(EPS * EPS);
     let minus_two = simd.splat_f64s(-2.0);
     let guard = simd.splat_f64s(GUARD);
@@ -367,29 +439,30 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
         simd.splat_f64s(1.0 - 2.0 * TIE),
         simd.splat_f64s(1.0 + 2.0 * TIE),
     );
+    let mut unsure_any = simd.less_than_f64s(eps2, simd.splat_f64s(0.0)); // all false
+    let mut settled = [(eps2, eps2); V];
     // The winner of each vector of starts stays in registers across the tile's rows (the
     // same updates in the same order as one row at a time, so the same result).
-    for (v, sums) in acc.iter().enumerate() {
+    for ((v, sums), out) in acc.iter().enumerate().zip(&mut settled) {
         let rel = v * lanes;
         let at = c + rel;
         let mut best = load::<S>(&winner.score, at);
         let mut best_index = load::<S>(&winner.index, at);
         let start_energy = load::<S>(prefix, at);
-        for (r, &i) in tile.members.iter().enumerate() {
-            let l = bank.lengths()[i];
-            let sum = sums[r];
-            // score = 1 / R^2 with R = scale * l / dist
-            let scaled_l = bank.scale(i) * l as f64;
-            let window = simd.sub_f64s(load::<S>(prefix, at + l), start_energy);
-            let total = simd.add_f64s(window, simd.splat_f64s(bank.energy(i)));
-            let mut dist2 = simd.mul_add_e_f64s(sum, minus_two, total);
+        for ((r, row), &i) in tile.scoring.iter().enumerate().zip(&tile.members) {
+            let window = simd.sub_f64s(load::<S>(prefix, at + row.len), start_energy);
+            let total = simd.add_f64s(window, simd.splat_f64s(row.energy));
+            let mut dist2 = simd.mul_add_e_f64s(sums[r], minus_two, total);
             let unsure = simd.less_than_f64s(dist2, simd.mul_f64s(guard, total));
-            if simd.first_true_m64s(unsure) < lanes {
+            if !guarded {
+                unsure_any = simd.or_m64s(unsure_any, unsure);
+            } else if simd.first_true_m64s(unsure) < lanes {
                 dist2 = exact_lanes(simd, stream, bank, i, t + rel);
             }
             let clipped = simd.max_f64s(dist2, eps2);
-            let score = simd.mul_f64s(clipped, simd.splat_f64s(1.0 / (scaled_l * scaled_l)));
-            let index = simd.splat_f64s(i as f64);
+            // score = 1 / R^2 with R = scale * l / dist
+            let score = simd.mul_f64s(clipped, simd.splat_f64s(row.inv_l2));
+            let index = simd.splat_f64s(row.index);
             // scores are 1 / R^2, so a relative TIE in R is 2 TIE in the score
             let better = simd.less_than_f64s(score, simd.mul_f64s(best, below));
             let tie = simd.and_m64s(
@@ -400,7 +473,8 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
             best = simd.min_f64s(score, best);
             best_index = simd.select_f64s(take, index, best_index);
             if let Some(m) = matrix.as_mut() {
-                let value = simd.div_f64s(simd.splat_f64s(scaled_l), simd.sqrt_f64s(clipped));
+                let scaled_l = simd.splat_f64s(row.scaled_l);
+                let value = simd.div_f64s(scaled_l, simd.sqrt_f64s(clipped));
                 let mut row = m.row_mut(i);
                 if let Some(row) = row.as_slice_mut() {
                     store(simd, row, at, value);
@@ -414,9 +488,16 @@ fn tile_chunk<S: Simd, const D: usize, const V: usize, const DIMS: usize>(
                 }
             }
         }
-        store(simd, &mut winner.score, at, best);
-        store(simd, &mut winner.index, at, best_index);
+        *out = (best, best_index);
     }
+    if !guarded && simd.first_true_m64s(unsure_any) < lanes {
+        return false;
+    }
+    for (v, &(best, best_index)) in settled.iter().enumerate() {
+        store(simd, &mut winner.score, c + v * lanes, best);
+        store(simd, &mut winner.index, c + v * lanes, best_index);
+    }
+    true
 }
 
 /// `dist^2` of the `lanes` windows starting at `t` against description `i`, directly.
