@@ -15,7 +15,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use ndarray::Array2;
 
 use primimit::encoding::GradientStream;
-use primimit::response::{self, Kernel, PrimitiveBank, ResponseConfig};
+use primimit::response::{self, InstructionSet, Kernel, PrimitiveBank, ResponseConfig};
 use primimit::segment;
 
 /// A small deterministic generator (`SplitMix64`), so the bench needs no RNG crate.
@@ -61,7 +61,30 @@ fn inputs(frames: usize, seed: u64) -> (Array2<f64>, PrimitiveBank) {
     (trajectory, PrimitiveBank::new(&views).unwrap())
 }
 
+/// The CPU model and its SIMD flags (Linux's /proc/cpuinfo), for the bench's log.
+fn cpu() -> String {
+    let text = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |name: &str| {
+        text.lines()
+            .find(|l| l.split(':').next().is_some_and(|k| k.trim() == name))
+            .and_then(|l| l.split_once(':'))
+            .map_or(String::new(), |(_, v)| v.trim().to_string())
+    };
+    let flags = field("flags");
+    let simd: Vec<&str> = flags
+        .split_whitespace()
+        .filter(|f| ["avx", "avx2", "fma", "avx512f", "avx512vl"].contains(f))
+        .collect();
+    format!("{} (SIMD flags: {})", field("model name"), simd.join(" "))
+}
+
 fn bench_response(c: &mut Criterion) {
+    let runs: Vec<&str> = InstructionSet::FORCED
+        .into_iter()
+        .filter(|s| s.is_available())
+        .map(InstructionSet::name)
+        .collect();
+    eprintln!("{}; instruction sets run: {}", cpu(), runs.join(", "));
     let mut group = c.benchmark_group("response");
     group.sample_size(10);
     for frames in [1_800_usize, 10_000, 1_000_000] {
@@ -82,6 +105,19 @@ fn bench_response(c: &mut Criterion) {
             });
         }
         let config = ResponseConfig::new(Kernel::Fast, 2).unwrap();
+        // each instruction set this CPU runs, forced (scalar on the small cases only)
+        for set in InstructionSet::FORCED {
+            let Some(forced) = config.with_instruction_set(set) else {
+                continue;
+            };
+            if set == InstructionSet::Scalar && frames > 10_000 {
+                continue;
+            }
+            let name = format!("fast_{}_ql_2threads", set.name());
+            group.bench_with_input(BenchmarkId::new(name, frames), &stream, |b, s| {
+                b.iter(|| response::best_response(s, &bank, &forced).unwrap());
+            });
+        }
         group.bench_with_input(
             BenchmarkId::new("fast_full_2threads", frames),
             &stream,

@@ -113,12 +113,17 @@ def stumpy_mass(gradients: np.ndarray, descriptions: list[np.ndarray]) -> np.nda
 
 
 def in_turns(calls: list[Callable[[], Any]], repeat: int) -> list[float]:
-    """Median seconds of each call, the calls taking turns (after one warm-up each)."""
+    """Median seconds of each call, the calls taking turns (after one warm-up each).
+
+    Each call is followed by a pause: OpenBLAS's threads spin for a while after a product
+    returns, and would otherwise take the second core from the call after it.
+    """
     times: list[list[float]] = [[] for _ in calls]
     for call in calls:
         call()
     for _ in range(repeat):
         for call, spent in zip(calls, times, strict=True):
+            time.sleep(0.3)
             start = time.perf_counter()
             call()
             spent.append(time.perf_counter() - start)
