@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -15,14 +14,6 @@ import pytest
 
 from primimit import PrimitiveSet, Stream, synth
 from primimit._cli_live import replay
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "python"), env.get("PYTHONPATH", "")])
-    return env
 
 
 def _frames(n: int = 300) -> list[str]:
@@ -43,7 +34,6 @@ def _live(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
         input=stdin,
         capture_output=True,
         text=True,
-        env=_env(),
         timeout=300,
         check=False,
     )
@@ -80,7 +70,6 @@ def test_ctrl_c_flushes_what_the_streams_held() -> None:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        env=_env(),
     )
     assert child.stdin is not None
     child.stdin.write("\n".join(_frames(200)) + "\n")
