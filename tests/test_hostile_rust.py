@@ -157,3 +157,17 @@ def test_ctrl_c_ends_a_long_call(case: str) -> None:
     assert "KeyboardInterrupt" in err, err[-2000:]
     assert returncode != 0
     assert after_s < 4.0, f"{case}: ended {after_s:.1f} s after SIGINT"
+
+
+def test_classify_refuses_a_set_past_the_decoder_s_state_limit_before_any_work() -> None:
+    # through the public API (it took 32 s to refuse: the model's groups read the set's
+    # kinds once per description, a tuple of all 20,000 each time; now 0.02 s)
+    import numpy as np
+
+    import primimit as pm
+
+    one = np.tile([1.0, 0.0], (20, 1))
+    many = pm.PrimitiveSet.from_arrays([one] * 20000)
+    x = np.cumsum(np.random.default_rng(0).normal(size=(3000, 2)), axis=0)
+    with pytest.raises(pm.ParameterError, match=r"^primitives: expected descriptions that"):
+        pm.classify(x, many, mode="decoder")

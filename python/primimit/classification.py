@@ -350,7 +350,8 @@ def _respond_paper(
         return _respond_pieces(checked, primitives, options)
     scales, keep_responses, kernel = options.scales, options.keep_responses, options.kernel
     competing = list(range(len(primitives))) if chosen is None else chosen
-    descriptions = [primitives.gradients[i] for i in competing]
+    gradients = primitives.gradients  # a list of the whole set: built once, not per index
+    descriptions = [gradients[i] for i in competing]
     factors = None
     if scales is not None:
         factors = as_float_array(scales, "scales")

@@ -137,10 +137,12 @@ def decoder_model(
     primitives: PrimitiveSet, competing: list[int], config: DecoderConfig
 ) -> _core.DecoderModel:
     """The Rust model of the ``competing`` descriptions; groups are their kinds."""
-    kinds = [primitives.kinds[i] for i in competing]
+    # each property builds a tuple of the whole set: read once, not once per description
+    every_kind, every_gradient = primitives.kinds, primitives.gradients
+    kinds = [every_kind[i] for i in competing]
     group_of = {kind: g for g, kind in enumerate(dict.fromkeys(kinds))}
     return _core.DecoderModel(
-        [np.ascontiguousarray(primitives.gradients[i]) for i in competing],
+        [np.ascontiguousarray(every_gradient[i]) for i in competing],
         [group_of[k] for k in kinds],
         *astuple(config),
     )

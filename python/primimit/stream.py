@@ -140,9 +140,8 @@ class Stream:
             raise ParameterError(f"arms: expected 'all' or 'same', got {arms!r}")
         if arms == "same" and arm is None:
             raise ParameterError("arm: expected 'left' or 'right' with arms='same', got None")
-        competing = [
-            i for i in range(len(primitives)) if arms == "all" or primitives.arms[i] == arm
-        ]
+        every_arm = primitives.arms  # a tuple of the whole set: built once
+        competing = [i for i in range(len(primitives)) if arms == "all" or every_arm[i] == arm]
         if not competing:
             raise ParameterError(f"arm: expected an arm of the set, got {arm!r}")
         self._primitives = primitives
