@@ -168,14 +168,20 @@ CASES |= {
         _CLASSIFIED + "pm.event_evaluation.evaluate_events({'left': c}, [v], fps=30.0)",
         3,
     ),
-    "noise_sweep levels": (_MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(v,), seeds=1)", 1.0),
-    "noise_sweep seeds": (_MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=v)", 1),
+    "noise_sweep levels": (
+        _MOTION + "pm.experiment.noise_sweep(M, SET, levels=(v,), seeds=1)",
+        1.0,
+    ),
+    "noise_sweep seeds": (
+        _MOTION + "pm.experiment.noise_sweep(M, SET, levels=(1.0,), seeds=v)",
+        1,
+    ),
     "noise_sweep threshold": (
-        _MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=1, threshold=v)",
+        _MOTION + "pm.experiment.noise_sweep(M, SET, levels=(1.0,), seeds=1, threshold=v)",
         0.5,
     ),
     "noise_sweep min_overlap": (
-        _MOTION + "pm.evaluate.noise_sweep(M, SET, levels=(1.0,), seeds=1, min_overlap=v)",
+        _MOTION + "pm.experiment.noise_sweep(M, SET, levels=(1.0,), seeds=1, min_overlap=v)",
         0.5,
     ),
     "perform seed": (_MOTION.replace("])", "], seed=v)"), 3),

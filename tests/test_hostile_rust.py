@@ -141,10 +141,12 @@ SET = pm.PrimitiveSet.from_arrays([g for g in base.gradients for _ in range({cop
 print("ready", flush=True)
 """
 
-# Each call takes about 10 s on the development machine (2 cores, shared).
+# Each call takes several seconds on the development machine (2 cores), longer than the
+# second before SIGINT; the call repeats so that a faster kernel (issue 26 made the paper
+# mode's about 3x faster, and its calls then ended before the signal) still gets it mid-call.
 CALLS = {
-    "respond": ("pm.respond(X, SET)", 10**6, 20),
-    "classify paper": ("pm.classify(X, SET, mode='paper')", 10**6, 20),
+    "respond": ("pm.respond(X, SET)", 10**6, 60),
+    "classify paper": ("pm.classify(X, SET, mode='paper')", 10**6, 60),
     "classify decoder": ("pm.classify(X, SET, mode='decoder')", 300_000, 1),
 }
 
@@ -152,7 +154,7 @@ CALLS = {
 @pytest.mark.parametrize("case", sorted(CALLS))
 def test_ctrl_c_ends_a_long_call(case: str) -> None:
     call, n, copies = CALLS[case]
-    code = _SET.format(n=n, copies=copies) + call
+    code = _SET.format(n=n, copies=copies) + f"while True:\n    {call}\n"
     returncode, err, after_s = _interrupted(code)
     assert "KeyboardInterrupt" in err, err[-2000:]
     assert returncode != 0

@@ -96,7 +96,8 @@ class BodyMeasurements:
         lengths = [out.shoulder_width, *out.arm_length.values(), *out.upper_arm.values()]
         lengths += [*out.forearm.values(), *out.hand.values()]
         shoulders = list(out.shoulders.values())
-        if not (np.isfinite(lengths).all() and all(np.isfinite(v).all() for v in shoulders)):
+        # NaN is a joint the tracker never saw (documented above); infinity is an overflow
+        if np.isinf(lengths).any() or any(np.isinf(v).any() for v in shoulders):
             raise ParameterError(
                 f"factor: expected a number keeping the measurements finite, got {factor!r}"
             )

@@ -25,9 +25,9 @@ from .._cli_paths import output_folder
 from ..errors import ParameterError, PrimimitError
 from ..io._video import VIDEO_SUFFIXES
 from ._config import BatchConfig, file_sha256
-from ._store import ResultStore
+from ._store import ResultStore, process_and_store
 from ._tables import table
-from ._work import FileResult, file_id, process_and_store, process_file, result_key
+from ._work import FileResult, file_id, process_file, result_key
 
 __all__ = ["RECORDING_SUFFIXES", "BatchSummary", "find_inputs", "run"]
 

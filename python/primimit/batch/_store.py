@@ -15,16 +15,17 @@ lost writes the same bytes, and the last rename wins.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pyarrow.parquet as pq
 
 from .._fileio import atomic_output
+from ._config import BatchConfig
 from ._tables import TABLES
-from ._work import FileResult, needs_retry
+from ._work import FileResult, needs_retry, process_file
 
-__all__ = ["Committed", "ResultStore"]
+__all__ = ["Committed", "ResultStore", "process_and_store"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,3 +98,25 @@ class ResultStore:
         target.parent.mkdir(exist_ok=True)
         with atomic_output(target) as handle:
             pq.write_table(rows, handle)
+
+
+def process_and_store(
+    path: str | os.PathLike[str],
+    config: BatchConfig,
+    *,
+    settings_sha256: str,
+    out: str,
+) -> FileResult:
+    """`process_file`, then its tables stored in the results folder ``out`` by the worker.
+
+    The task when ``config.store_on_workers``: the driver then receives the ``files`` row
+    only, and the workers' writes run in parallel as their work does.
+
+    Raises
+    ------
+    OSError
+        The results could not be written (the driver records the file as failed).
+    """
+    result = process_file(path, config, settings_sha256=settings_sha256)
+    ResultStore(out).write(result)
+    return replace(result, tables={"files": result.tables["files"]}, stored=True)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import functools
 import os
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +32,6 @@ __all__ = [
     "FileResult",
     "file_id",
     "needs_retry",
-    "process_and_store",
     "process_file",
     "result_key",
 ]
@@ -60,7 +59,7 @@ class FileResult:
         The file's rows of each table (``files`` always; ``segments``; ``imitations``,
         ``evaluations`` and ``events`` when asked); only ``files`` once ``stored``.
     stored : bool
-        The task has stored the tables itself (`process_and_store`).
+        The task has stored the tables itself (`_store.process_and_store`).
     """
 
     file_id: str
@@ -174,30 +173,6 @@ def process_file(
     out = {name: table(name, rows, file_id=ident, result_key=key) for name, rows in tables.items()}
     n_frames = int(info.get("n_frames", 0))
     return FileResult(ident, where, key, status, error_type, n_frames, out)
-
-
-def process_and_store(
-    path: str | os.PathLike[str],
-    config: BatchConfig,
-    *,
-    settings_sha256: str,
-    out: str,
-) -> FileResult:
-    """`process_file`, then its tables stored in the results folder ``out`` by the worker.
-
-    The task when ``config.store_on_workers``: the driver then receives the ``files`` row
-    only, and the workers' writes run in parallel as their work does.
-
-    Raises
-    ------
-    OSError
-        The results could not be written (the driver records the file as failed).
-    """
-    from ._store import ResultStore
-
-    result = process_file(path, config, settings_sha256=settings_sha256)
-    ResultStore(out).write(result)
-    return replace(result, tables={"files": result.tables["files"]}, stored=True)
 
 
 def _pipeline(
