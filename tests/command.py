@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from collections.abc import Mapping, Sequence
@@ -24,3 +25,12 @@ def run_primimit(
         timeout=120,
         check=False,
     )
+
+
+def interruptible() -> None:
+    """A child's ``preexec_fn``: SIGINT back to its default, as from a terminal.
+
+    pytest-xdist's workers ignore SIGINT, and a child inherits an ignored signal (Python then
+    installs no KeyboardInterrupt handler), so a test that sends one would see it ignored.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

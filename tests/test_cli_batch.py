@@ -23,7 +23,7 @@ pytest.importorskip("distributed")
 pq = pytest.importorskip("pyarrow.parquet")
 
 from browser import needs_chromium, screenshot  # noqa: E402
-from command import run_primimit  # noqa: E402
+from command import interruptible, run_primimit  # noqa: E402
 from primimit import synth  # noqa: E402
 from test_report import PNG, _check_images, _parse  # noqa: E402
 
@@ -142,6 +142,7 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_does_the_rest(tmp_path: Path) -> Non
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=interruptible,
     )
     deadline = time.monotonic() + 60
     while len(list((tmp_path / "out" / "files").glob("*.parquet"))) < 3:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from command import interruptible
 from primimit import PrimitiveSet, Stream, synth
 from primimit._cli_live import replay
 
@@ -70,6 +71,7 @@ def test_ctrl_c_flushes_what_the_streams_held() -> None:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=interruptible,
     )
     assert child.stdin is not None
     child.stdin.write("\n".join(_frames(200)) + "\n")

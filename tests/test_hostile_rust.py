@@ -27,6 +27,7 @@ import time
 import pytest
 
 from bounded import run_bounded
+from command import interruptible
 
 _LINES = """
 import numpy as np
@@ -121,6 +122,7 @@ def _interrupted(code: str, delay_s: float = 1.0) -> tuple[int, str, float]:
         stderr=subprocess.PIPE,
         text=True,
         env=dict(os.environ),
+        preexec_fn=interruptible,
     )
     assert child.stdout is not None
     ready = child.stdout.readline()
