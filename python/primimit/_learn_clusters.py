@@ -13,16 +13,13 @@ segments at a cost below ``match_level``, found by bisection.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import _core
+from ._learn_config import LearnConfig
 from ._typing import FloatArray, IntArray
 from .encoding import encode
-
-if TYPE_CHECKING:
-    from .learning import LearnConfig
 
 __all__ = ["along_path", "choose_k", "k_medoids", "pairwise_costs"]
 

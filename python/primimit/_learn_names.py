@@ -11,14 +11,10 @@ sense (``cw``, ``ccw``) in 2-D instead.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
+from ._learn_config import LearnConfig
 from ._typing import FloatArray
-
-if TYPE_CHECKING:
-    from .learning import LearnConfig
 
 __all__ = ["describe", "turning", "unique"]
 

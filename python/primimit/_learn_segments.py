@@ -13,15 +13,12 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import _core
+from ._learn_config import LearnConfig
 from ._typing import FloatArray
-
-if TYPE_CHECKING:
-    from .learning import LearnConfig
 
 __all__ = ["Cut", "cut_stream", "robust_extent", "smooth"]
 
