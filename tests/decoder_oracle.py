@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from primimit._typing import FloatArray
+from primimit._common.arrays import FloatArray
 
 
 @dataclass(frozen=True)

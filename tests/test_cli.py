@@ -339,7 +339,7 @@ def test_demo_table_gives_both_arms_robot_rms(capsys: pytest.CaptureFixture[str]
     # The column was the worse arm's RMS beside a mean-of-arms reconstruction RMS, unsaid.
     from types import SimpleNamespace
 
-    from primimit.cli import _print_results
+    from primimit.cli._main import _print_results
     from primimit.experiment import paper_experiment
 
     def fake_actuate(via_points: Mapping[str, np.ndarray], *, fps: float) -> Any:

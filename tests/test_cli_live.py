@@ -14,7 +14,7 @@ import pytest
 
 from command import interruptible
 from primimit import PrimitiveSet, Stream, synth
-from primimit._cli_live import replay
+from primimit.cli._live import replay
 
 
 def _frames(n: int = 300) -> list[str]:

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from command import run_primimit
-from primimit._cli_progress import Progress
+from primimit.cli._progress import Progress
 
 NATIVE_LINES = (
     "INFO: Created TensorFlow Lite XNNPACK delegate for CPU.",

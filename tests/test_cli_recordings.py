@@ -71,7 +71,7 @@ def test_imitate_draws_the_reconstruction_in_the_recordings_units(tmp_path: Path
     # (about one shoulder width on a Kinect take) is from the recording, nor the segments.
     pytest.importorskip("matplotlib")
     from primimit import PrimitiveSet, classify_body
-    from primimit._imitation_figure import reconstruction_figure
+    from primimit.cli._imitation_figure import reconstruction_figure
     from primimit.evaluate import rms
     from primimit.pipeline import streams_from_file
     from primimit.reconstruction import reconstruct
@@ -113,7 +113,7 @@ def test_imitate_draws_3d_streams_from_the_front() -> None:
     from types import SimpleNamespace
 
     from primimit import PrimitiveSet
-    from primimit._imitation_figure import reconstruction_figure
+    from primimit.cli._imitation_figure import reconstruction_figure
 
     t = np.linspace(0, 2 * np.pi, 50)
     path = np.column_stack([np.full(50, 0.3), np.cos(t), 1 + np.sin(t)])

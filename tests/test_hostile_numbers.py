@@ -340,7 +340,7 @@ def _legitimately_slow(case: str, value: Any) -> bool:
     steps; up to `primimit._limits.STEPS` (10**7) are accepted, and past some 10**5 the
     articulated engine takes more than the time limit. Such values are not drawn.
     """
-    from primimit import _limits
+    from primimit._common import limits as _limits
 
     fps, dt_s = {"actuate fps": (value, 0.001), "actuate dt_s": (30.0, value)}.get(
         case, (None, None)

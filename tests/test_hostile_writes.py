@@ -22,7 +22,7 @@ import pytest
 
 from bounded import in_threads
 from primimit import PrimitiveSet, synth
-from primimit._fileio import atomic_output, write_atomic
+from primimit._common.fileio import atomic_output, write_atomic
 from primimit.actuation import Imitation
 from primimit.experiment import ExperimentResults
 from primimit.io import Tracking, read_tracking, write_table

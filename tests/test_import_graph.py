@@ -1,9 +1,15 @@
-"""The package's import graph has no cycle (issue 20's last row), read with the ast module.
+"""The package's import graph, read with the ast module: no cycle, and privates stay home.
 
-Every import of a primimit module counts, at module level or inside a function (a lazy
-import is a cycle deferred, not removed); imports under ``if TYPE_CHECKING:`` do not (they
-never run). A submodule's parent packages are imported before it whatever it imports, so
-an edge to one of them is no edge.
+Every import of a primimit module counts, at module level, inside a function (a lazy import
+is a cycle deferred, not removed) or under ``if TYPE_CHECKING:`` (a cycle of types is still
+two modules that cannot be read apart). A submodule's parent packages are imported before it
+whatever it imports, so an edge to one of them is no edge.
+
+Private means a leading underscore. A private module (``primimit.report._figures``) belongs
+to the package that holds it and is imported only from inside that package; a private name
+(``_finite``) belongs to its module and is imported only from the same subpackage. Two
+private packages are shared by design: ``primimit._core`` (the Rust binding) and
+``primimit._common`` (what every subsystem uses: file access, limits, validation).
 """
 
 from __future__ import annotations
@@ -25,13 +31,13 @@ def _modules() -> dict[str, Path]:
     return out
 
 
-def _runtime_imports(node: ast.AST) -> Iterator[ast.Import | ast.ImportFrom]:
-    for child in ast.iter_child_nodes(node):
-        if isinstance(child, ast.If) and ast.unparse(child.test).endswith("TYPE_CHECKING"):
-            continue
+SHARED = ("primimit._core", "primimit._common")
+
+
+def _imports(node: ast.AST) -> Iterator[ast.Import | ast.ImportFrom]:
+    for child in ast.walk(node):
         if isinstance(child, ast.Import | ast.ImportFrom):
             yield child
-        yield from _runtime_imports(child)
 
 
 def _targets(module: str, is_package: bool, node: ast.Import | ast.ImportFrom) -> list[str]:
@@ -44,13 +50,13 @@ def _targets(module: str, is_package: bool, node: ast.Import | ast.ImportFrom) -
 
 
 def import_graph() -> dict[str, set[str]]:
-    """Module -> the package modules it imports at run time."""
+    """Module -> the package modules it imports."""
     modules = _modules()
     graph = {}
     for name, path in modules.items():
         tree = ast.parse(path.read_text(encoding="utf-8"))
         edges = set()
-        for node in _runtime_imports(tree):
+        for node in _imports(tree):
             for target in _targets(name, path.name == "__init__.py", node):
                 if target in modules and target != name and not name.startswith(target + "."):
                     edges.add(target)
@@ -100,10 +106,66 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return out
 
 
+def _owner(module: str) -> str | None:
+    """The package a private module belongs to, or None for a public path."""
+    parts = module.split(".")
+    for i, part in enumerate(parts[1:], start=1):
+        if part.startswith("_") and not part.startswith("__"):
+            return ".".join(parts[:i])
+    return None
+
+
+def _parent(module: str, modules: dict[str, Path]) -> str:
+    return module if modules[module].name == "__init__.py" else module.rsplit(".", 1)[0]
+
+
+def private_imports() -> list[str]:
+    """Every import of a private module or name from outside where it belongs."""
+    modules = _modules()
+    out = []
+    for name, path in modules.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in _imports(tree):
+            for target in _targets(name, path.name == "__init__.py", node):
+                owner = _owner(target)
+                outside = owner is not None and not (name + ".").startswith(owner + ".")
+                if target in modules and outside and not target.startswith(SHARED):
+                    out.append(f"{name} imports the module {target}")
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            base = _targets(name, path.name == "__init__.py", node)[-1]
+            for alias in node.names:
+                private = alias.name.startswith("_") and not alias.name.startswith("__")
+                if not private or f"{base}.{alias.name}" in modules or base not in modules:
+                    continue
+                same_package = _parent(name, modules) == _parent(base, modules) != "primimit"
+                related = name.startswith(base + ".") or base.startswith(name + ".")
+                if not (same_package or related or base.startswith(SHARED)):
+                    out.append(f"{name} imports {base}.{alias.name}")
+    return sorted(out)
+
+
 def test_the_package_has_no_import_cycle() -> None:
     graph = import_graph()
     assert len(graph) > 50 and "primimit.classification" in graph
     assert cycles(graph) == []
+
+
+def test_no_module_imports_another_subsystems_privates() -> None:
+    assert private_imports() == []
+
+
+def test_the_top_level_holds_the_public_paths_and_the_subsystems() -> None:
+    modules = [p for p in PACKAGE.iterdir() if p.suffix == ".py"]
+    packages = [p for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()]
+    assert len(modules) <= 14, sorted(p.name for p in modules)
+    assert len(packages) <= 16, sorted(p.name for p in packages)
+
+
+def test_the_owner_of_a_private_path_is_its_package() -> None:
+    assert _owner("primimit.report._figures") == "primimit.report"
+    assert _owner("primimit._common.limits") == "primimit"
+    assert _owner("primimit.classification") is None
 
 
 def test_the_cycle_finder_finds_a_cycle() -> None:
@@ -111,5 +173,5 @@ def test_the_cycle_finder_finds_a_cycle() -> None:
     graph = {"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"e"}, "e": {"c"}, "f": {"a"}}
     assert sorted(cycles(graph)) == [["a", "b"], ["c", "d", "e"]]
     tree = ast.parse("def f():\n    from . import b\nif TYPE_CHECKING:\n    from . import c\n")
-    found = [t for n in _runtime_imports(tree) for t in _targets("pkg.a", False, n)]
-    assert "pkg.b" in found and "pkg.c" not in found
+    found = [t for n in _imports(tree) for t in _targets("pkg.a", False, n)]
+    assert "pkg.b" in found and "pkg.c" in found

@@ -34,7 +34,7 @@ from primimit import (
     reconstruct_segments,
     retarget,
 )
-from primimit._typing import FloatArray
+from primimit._common.arrays import FloatArray
 from primimit.evaluate import rms, segment_validity
 from primimit.io import write_table
 from primimit.primitives import SegmentRow

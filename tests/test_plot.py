@@ -399,7 +399,7 @@ def test_robot_hand_paths_show_the_via_points_beyond_reach() -> None:
 def test_imitate_figure_states_rms_and_frames_out_of_reach() -> None:
     from types import SimpleNamespace
 
-    from primimit._imitation_figure import hand_paths_figure
+    from primimit.cli._imitation_figure import hand_paths_figure
 
     via = {arm: _circle(40, 0.1, (0.3, y, 0.3)) for arm, y in (("left", 0.2), ("right", -0.2))}
     imitation = SimpleNamespace(

@@ -107,7 +107,7 @@ def test_reconstruction_titles_carry_the_tables_rms(
     demo: tuple[ExperimentResults, Path],
 ) -> None:
     # Fig. 8 and 12 showed paths without the numbers the tables give for them.
-    from primimit._report_figures import _figures
+    from primimit.report._figures import _figures
 
     results, _ = demo
     shown = {s.key: s for s in _figures(results)}
@@ -122,7 +122,7 @@ def test_reconstruction_titles_carry_the_tables_rms(
 def test_each_arms_segments_face_its_own_truth(demo: tuple[ExperimentResults, Path]) -> None:
     # Fig. 12 mixed both arms' segments and truth in one panel: the still left hand's 28
     # false positives of the throwing motion looked like the right hand's.
-    from primimit._report_figures import _figures
+    from primimit.report._figures import _figures
 
     results, _ = demo
     (throwing,) = [m for m in results.tests if m.name == "throwing"]
@@ -148,7 +148,7 @@ def test_reconstructions_beside_the_input_at_one_scale(
     # right hand did. And the scaled reconstruction of its right hand, drawn over the input
     # in one panel, was a tangle in which neither could be read: each path is now in a
     # panel of its own beside the input, every panel at one span, an arm's in one place.
-    from primimit._report_figures import _figures
+    from primimit.report._figures import _figures
 
     results, _ = demo
     shown = {s.key: s for s in _figures(results)}["recon-throwing"]
@@ -173,7 +173,7 @@ def test_reconstructions_beside_the_input_at_one_scale(
 
 def test_figures_run_in_the_papers_order(demo: tuple[ExperimentResults, Path]) -> None:
     # They ran 6, 6, 7, 11, 11, 8, 10, 12, 9.
-    from primimit._report_figures import _figures
+    from primimit.report._figures import _figures
 
     numbers = [
         int(found.group(1))
@@ -187,7 +187,7 @@ def test_figures_run_in_the_papers_order(demo: tuple[ExperimentResults, Path]) -
 def test_captions_say_what_to_read(demo: tuple[ExperimentResults, Path]) -> None:
     # Fig. 6 and 7 were captioned "brighter is a closer match" and "crosses are lines":
     # nothing said what a reader should see in them.
-    from primimit._report_figures import _figures
+    from primimit.report._figures import _figures
 
     results, _ = demo
     captions = {s.key: s.caption for s in _figures(results)}

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from primimit import _limits, synth
+from primimit import synth
+from primimit._common import limits as _limits
 from primimit.errors import ParameterError, TrackingFormatError
 
 

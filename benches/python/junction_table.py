@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from primimit._cli_input import classify_streams, load_primitives, read_streams
 from primimit.actuation import Torso, actuate
-from primimit.cli import _parser
+from primimit.cli._input import classify_streams, load_primitives, read_streams
+from primimit.cli._main import _parser
 from primimit.reconstruction import Reconstruction, reconstruct_segments
 from primimit.retarget import RobotProportions, retarget
 

@@ -15,8 +15,11 @@ from .attention import Attention, attend
 from .classification import (
     DEFAULT_THRESHOLD,
     Classification,
+    Decision,
     Responses,
     Segment,
+    Stream,
+    StreamConfig,
     classify,
     classify_body,
     respond,
@@ -45,7 +48,6 @@ from .reconstruction import (
     reconstruct_segments,
 )
 from .retarget import PerformerProportions, RobotProportions, retarget
-from .stream import Decision, Stream, StreamConfig
 
 
 def _installed_version() -> str:

@@ -8,13 +8,13 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from .._cli_input import IMITATE_BLEND
-from .._fileio import open_regular
-from .._limits import FILE_BYTES
-from ..actuation import ENGINES
+from .._common.fileio import open_regular
+from .._common.limits import FILE_BYTES
 from ..classification import DEFAULT_MODE, DEFAULT_THRESHOLD, MODES
 from ..errors import ParameterError
+from ..pipeline import IMITATE_BLEND
 from ..reconstruction import ANCHORS
+from ..robot.actuation import ENGINES
 
 __all__ = ["BatchConfig"]
 

@@ -19,7 +19,7 @@ __all__ = ["evaluation_rows", "event_rows"]
 
 def evaluation_rows(streams: Streams, found: dict[str, Classification]) -> list[dict[str, Any]]:
     """Per arm, the valid segments against the file's truth segments (none without truth)."""
-    from ..evaluate import segment_validity
+    from ..evaluation.metrics import segment_validity
 
     if not streams.truth:
         return []
@@ -42,7 +42,7 @@ def evaluation_rows(streams: Streams, found: dict[str, Classification]) -> list[
 
 def event_rows(streams: Streams, found: dict[str, Classification]) -> list[dict[str, Any]]:
     """Per time tag and arm, the covering kind and the distance to a boundary (seconds)."""
-    from ..event_evaluation import evaluate_events
+    from ..evaluation.events import evaluate_events
 
     tags = streams.annotations
     if not tags:

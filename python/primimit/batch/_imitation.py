@@ -25,8 +25,8 @@ def imitation_rows(
     ParameterError
         The performer's body could not be measured (nothing to retarget from).
     """
-    from ..actuation import Torso, actuate
-    from ..retarget import RobotProportions, retarget
+    from ..robot.actuation import Torso, actuate
+    from ..robot.retarget import RobotProportions, retarget
 
     if streams.performer is None:
         why = f" ({streams.performer_error})" if streams.performer_error else ""

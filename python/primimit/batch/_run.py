@@ -21,9 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._cli_paths import output_folder
+from .._common.paths import output_folder
 from ..errors import ParameterError, PrimimitError
-from ..io._video import VIDEO_SUFFIXES
+from ..io import VIDEO_SUFFIXES
 from ._config import BatchConfig, file_sha256
 from ._store import ResultStore, process_and_store
 from ._tables import table

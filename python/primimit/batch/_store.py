@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
-from .._fileio import atomic_output
+from .._common.fileio import atomic_output
 from ._config import BatchConfig
 from ._tables import TABLES
 from ._work import FileResult, needs_retry, process_file

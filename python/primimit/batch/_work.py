@@ -18,12 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from .._cli_input import basic_step, untracked_runs
-from .._recording_frames import FrameMap
 from ..classification import Classification, classify_body
 from ..errors import PrimimitError
 from ..io import guess_format
-from ..pipeline import Streams, streams_from_file
+from ..pipeline import FrameMap, Streams, basic_step, streams_from_file, untracked_runs
 from ..primitives import PrimitiveSet
 from ._config import BatchConfig, file_sha256
 from ._tables import table
@@ -178,7 +176,7 @@ def process_file(
 def _pipeline(
     path: str, config: BatchConfig, timings: dict[str, float]
 ) -> tuple[dict[str, list[dict[str, Any]]], dict[str, Any]]:
-    from ..evaluate import rms
+    from ..evaluation.metrics import rms
     from ..reconstruction import reconstruct
 
     clock = time.perf_counter()
@@ -279,7 +277,7 @@ def _seconds(streams: Streams, frames: np.ndarray) -> np.ndarray:
 def _segment_rows(
     streams: Streams, found: dict[str, Classification], paths: dict[str, np.ndarray]
 ) -> list[dict[str, Any]]:
-    from ..evaluate import rms
+    from ..evaluation.metrics import rms
 
     frames = FrameMap(streams)
     rows = []

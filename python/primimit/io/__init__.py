@@ -26,32 +26,37 @@ import os
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from .. import _limits
-from .._fileio import open_regular, zip_too_large
-from .._validate import check_choice
+from .._common import limits as _limits
+from .._common.fileio import open_regular, zip_too_large
+from .._common.validate import check_choice
 from ..errors import TrackingFormatError
-from ._bvh import read_bvh
+from ._bvh import LENGTH_UNITS, read_bvh
 from ._c3d import read_c3d
-from ._clean import CleaningReport, Gap, clean, split_gaps
+from ._clean import ARM_ROLES, CleaningReport, Gap, clean, split_gaps
 from ._common import fail
 from ._joints import DEFAULT_JOINTS, ROLES, resolve_joints
 from ._kinect import read_kinect, read_tagstream
 from ._mediapipe import read_mediapipe
 from ._model import Annotation, Tracking
 from ._openpose import read_openpose
+from ._synth import motion_to_tracking
 from ._table import read_table, write_table
 from ._video import VIDEO_SUFFIXES, read_video
 
 __all__ = [
+    "ARM_ROLES",
     "DEFAULT_JOINTS",
     "FORMATS",
+    "LENGTH_UNITS",
     "ROLES",
+    "VIDEO_SUFFIXES",
     "Annotation",
     "CleaningReport",
     "Gap",
     "Tracking",
     "clean",
     "guess_format",
+    "motion_to_tracking",
     "read_bvh",
     "read_c3d",
     "read_kinect",

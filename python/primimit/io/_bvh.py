@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray
-from .._validate import check_positive
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
+from .._common.validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
 from ._common import check_values, estimate_fps, fail, finish, read_lines
 from ._joints import resolve_joints

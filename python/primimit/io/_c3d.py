@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import _limits
-from .._fileio import open_regular
+from .._common import limits as _limits
+from .._common.fileio import open_regular
 from ..errors import TrackingFormatError
 from ._common import check_values, fail, finish, frame_clock
 from ._model import Tracking

@@ -37,9 +37,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray
-from .._validate import check_choice, check_count, check_nonnegative, check_positive
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
+from .._common.validate import check_choice, check_count, check_nonnegative, check_positive
 from ..errors import ParameterError
 from ._joints import resolve_joints
 from ._model import Annotation, Tracking
@@ -47,7 +47,7 @@ from ._smooth import FILTERS, filter_lag_frames, smooth_runs
 
 __all__ = ["CleaningReport", "Gap", "clean", "split_gaps"]
 
-_ARM_ROLES = tuple(
+ARM_ROLES = tuple(
     f"{side}_{part}"
     for side in ("left", "right")
     for part in ("shoulder", "elbow", "wrist", "hand")
@@ -272,7 +272,7 @@ def _checked(tracking: Tracking, joints: Sequence[str] | None, empty: set[str]) 
             tracking.index(name)
         return names
     roles = resolve_joints(tracking.joint_names, tracking.format)
-    arm = [roles[r] for r in _ARM_ROLES if r in roles and roles[r] not in empty]
+    arm = [roles[r] for r in ARM_ROLES if r in roles and roles[r] not in empty]
     return list(dict.fromkeys(arm)) or [n for n in tracking.joint_names if n not in empty]
 
 

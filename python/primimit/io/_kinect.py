@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._common.arrays import FloatArray
 from ._common import check_timestamps, check_values, fail, finish, read_lines
 from ._model import Annotation, Tracking
 

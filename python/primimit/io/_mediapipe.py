@@ -32,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from .._typing import FloatArray
-from .._validate import check_positive
+from .._common.arrays import FloatArray
+from .._common.validate import check_positive
 from ..errors import ParameterError
 from ._common import (
     check_timestamps,

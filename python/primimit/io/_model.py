@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._repr import summary
-from .._typing import FloatArray
-from .._validate import check_positive
+from .._common.arrays import FloatArray
+from .._common.reprs import summary
+from .._common.validate import check_positive
 from ..errors import ParameterError, ShapeError
 
 __all__ = ["UNITS", "Annotation", "Tracking"]

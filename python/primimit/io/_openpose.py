@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray
-from .._validate import check_positive
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
+from .._common.validate import check_positive
 from ..errors import PrimimitWarning
 from ._common import check_timestamps, check_values, fail, finish, frame_clock, load_json
 from ._model import Tracking

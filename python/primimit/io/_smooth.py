@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._common.arrays import FloatArray
 
 __all__ = ["FILTERS", "filter_lag_frames", "smooth_runs"]
 

@@ -13,7 +13,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .._typing import ArrayLike
+from .._common.arrays import ArrayLike
 from ._common import finish
 from ._model import Tracking
 

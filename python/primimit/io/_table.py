@@ -40,9 +40,9 @@ from typing import Any
 
 import numpy as np
 
-from .._fileio import atomic_output
-from .._typing import FloatArray
-from .._validate import check_positive
+from .._common.arrays import FloatArray
+from .._common.fileio import atomic_output
+from .._common.validate import check_positive
 from ..errors import ParameterError, PrimimitWarning
 from ._common import (
     check_timestamps,

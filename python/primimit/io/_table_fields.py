@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .._fileio import parse_json
+from .._common.fileio import parse_json
 from ..errors import ParameterError
 from ._common import fail
 from ._model import Annotation, Tracking

@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import check_choice, check_positive
+from .._common.validate import check_choice, check_positive
 from ..errors import ParameterError
 from ._common import check_size, check_values, fail, finish, frame_clock
 from ._mediapipe import LANDMARKS

@@ -7,14 +7,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._validate import check_choice, check_count
+from .._common.validate import check_choice, check_count
 from ..errors import ParameterError
 from ._common import KIND_MARKERS, axes, colour, rank, signals
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from .._results import NoiseSweep
+    from ..evaluation.experiment import NoiseSweep
     from ..primitives import PrimitiveSet
 
 _KIND_ORDER = ("line", "circle", "arc")

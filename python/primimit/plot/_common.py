@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._typing import FloatArray, IntArray
+from .._common.arrays import FloatArray, IntArray
 from ..errors import ParameterError, PrimimitError
 
 if TYPE_CHECKING:

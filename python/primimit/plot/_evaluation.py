@@ -7,16 +7,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._typing import ArrayLike
-from .._validate import as_float_array, as_trajectory, check_choice, check_count
+from .._common.arrays import ArrayLike
+from .._common.validate import as_float_array, as_trajectory, check_choice, check_count
 from ..errors import ShapeError
-from ..evaluate import rms
+from ..evaluation.metrics import rms
 from ._common import axes, image_axes, view_axes
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from .._results import ExperimentResults, NoiseSweep
+    from ..evaluation.experiment import ExperimentResults, NoiseSweep
 
 
 _MODE_COLOURS = ("tab:orange", "tab:blue", "tab:green")

@@ -12,7 +12,7 @@ from ._common import axes, colour, rank
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from .._typing import FloatArray
+    from .._common.arrays import FloatArray
     from ..learning import Learning
 
 

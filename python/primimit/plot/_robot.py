@@ -9,9 +9,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._fileio import atomic_output
-from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, as_trajectory, check_count, check_positive
+from .._common.arrays import ArrayLike, FloatArray
+from .._common.fileio import atomic_output
+from .._common.validate import as_float_array, as_trajectory, check_count, check_positive
 from ..errors import ParameterError, PrimimitError, ShapeError
 from ._common import axes
 

@@ -25,7 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._common.arrays import FloatArray
 
 __all__ = ["PathFn", "speed_amplitude", "tilted", "uneven"]
 

@@ -8,9 +8,9 @@ from typing import overload
 
 import numpy as np
 
-from .. import _limits
-from .._typing import ArrayLike, FloatArray
-from .._validate import as_float_array, check_choice, check_nonnegative, check_seed
+from .._common import limits as _limits
+from .._common.arrays import ArrayLike, FloatArray
+from .._common.validate import as_float_array, check_choice, check_nonnegative, check_seed
 from ..errors import ShapeError
 from ._motion import Motion
 

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._common.arrays import FloatArray
 
 __all__ = ["ARMS", "BODY", "JOINT_NAMES", "Body", "Camera", "arm_elbows", "side_sign"]
 

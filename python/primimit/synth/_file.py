@@ -33,19 +33,40 @@ import io
 import json
 import math
 import os
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
-from .. import _limits
-from .._fileio import load_npz, parse_json, read_bytes, write_atomic
-from .._typing import FloatArray
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
+from .._common.fileio import load_npz, parse_json, read_bytes, write_atomic
 from ..errors import PrimimitError, TrackingFormatError
 from ._truth import TruthSegment
 
-if TYPE_CHECKING:  # a Motion loads itself through this module: its class is passed in
-    from ._motion import Motion
+
+# What the file format reads of a motion. The class is `primimit.synth.Motion`, which saves
+# and loads itself through this module (its constructor is passed in to `load_motion`), so
+# it is named here only by this shape.
+class _Motion(Protocol):
+    @property
+    def name(self) -> str: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def image_size(self) -> tuple[int, int]: ...
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...
+    @property
+    def figure(self) -> FloatArray: ...
+    @property
+    def truth(self) -> tuple[TruthSegment, ...]: ...
+    @property
+    def meta(self) -> Mapping[str, Any]: ...
+
+
+_M = TypeVar("_M")
 
 __all__ = ["FORMAT", "VERSION", "load_motion", "save_motion"]
 
@@ -58,7 +79,7 @@ VERSION = 1
 _SUFFIXES = (".json", ".npz")
 
 
-def _header(motion: Motion) -> dict[str, Any]:
+def _header(motion: _Motion) -> dict[str, Any]:
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -71,7 +92,7 @@ def _header(motion: Motion) -> dict[str, Any]:
     }
 
 
-def _truth_json(motion: Motion) -> list[dict[str, Any]]:
+def _truth_json(motion: _Motion) -> list[dict[str, Any]]:
     return [
         {
             "arm": s.arm,
@@ -84,7 +105,7 @@ def _truth_json(motion: Motion) -> list[dict[str, Any]]:
     ]
 
 
-def save_motion(motion: Motion, path: str | os.PathLike[str]) -> Path:
+def save_motion(motion: _Motion, path: str | os.PathLike[str]) -> Path:
     """Write ``motion`` to ``path`` (``.json`` or ``.npz``, chosen by the suffix).
 
     Raises
@@ -122,7 +143,7 @@ def save_motion(motion: Motion, path: str | os.PathLike[str]) -> Path:
     return write_atomic(target, data)
 
 
-def load_motion(path: str | os.PathLike[str], kind: type[Motion]) -> Motion:
+def load_motion(path: str | os.PathLike[str], kind: Callable[..., _M]) -> _M:
     """Read a motion file written by :func:`save_motion`, validating everything.
 
     ``kind`` is the class to build (:class:`~primimit.synth.Motion`).
@@ -225,7 +246,7 @@ def _read_npz(arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], FloatArray
     return doc, np.asarray(figure, dtype=np.float64)
 
 
-def _build(doc: dict[str, Any], figure: FloatArray, kind: type[Motion]) -> Motion:
+def _build(doc: dict[str, Any], figure: FloatArray, kind: Callable[..., _M]) -> _M:
     if doc.get("format") != FORMAT:
         raise TrackingFormatError(f"format: expected {FORMAT!r}, got {doc.get('format')!r}")
     if type(doc.get("version")) is not int or doc.get("version") != VERSION:  # true == 1

@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._fileio import write_atomic
-from .._repr import kind_counts, summary
-from .._typing import FloatArray, IntArray
-from .._validate import check_count
+from .._common.arrays import FloatArray, IntArray
+from .._common.fileio import write_atomic
+from .._common.reprs import kind_counts, summary
+from .._common.validate import check_count
 from ..errors import ParameterError, ShapeError
 from . import _file
 from ._figure import ARMS

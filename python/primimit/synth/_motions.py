@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .._validate import check_choice
+from .._common.validate import check_choice
 from ._actions import Action, Arc, Circle, FigureEight, Hold, Move, Reach
 from ._motion import Motion
 from ._perform import perform

@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray, IntArray
-from .._validate import check_count, check_positive, check_seed
+from .._common import limits as _limits
+from .._common.arrays import FloatArray, IntArray
+from .._common.validate import check_count, check_positive, check_seed
 from ..errors import ParameterError
 from ._actions import REST_POSE_M, Action, Point
 from ._figure import ARMS, BODY, JOINT_NAMES, Body, Camera, arm_elbows, side_sign

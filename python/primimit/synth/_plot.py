@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._fileio import write_atomic
+from .._common.fileio import write_atomic
 from ..errors import PrimimitError
 from ._figure import ARMS
 from ._motion import Motion

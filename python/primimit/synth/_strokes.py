@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
 from ..errors import ParameterError
 from ._actions import (
     SNAP_M,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._common.arrays import FloatArray
 
 __all__ = ["PROFILES", "minimum_jerk", "profile", "ramped"]
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._typing import IntArray
+from .._common.arrays import IntArray
 from ..errors import ParameterError
 from ._figure import ARMS
 

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _limits
-from .._typing import FloatArray
-from .._validate import check_nonnegative, check_positive
+from .._common import limits as _limits
+from .._common.arrays import FloatArray
+from .._common.validate import check_nonnegative, check_positive
 from ..errors import ParameterError
 
 __all__ = ["TrackerNoise", "Variability", "band_noise", "burst_mask"]

@@ -1,0 +1,195 @@
+"""``primimit live``: frames as JSON lines in, each final segment out as it happens.
+
+The input format is in ``docs/live.md``: one JSON object per line, ``{"time_s": t,
+"joints": {"left_wrist": [x, y], "right_wrist": [x, y], ...}}``; a hand that is missing
+or ``null`` is a tracker gap. A malformed line is a :class:`TrackingFormatError` naming
+the line: by default a warning and the line is a gap (``--on-error skip``), or the end of
+the command (``--on-error stop``). Ctrl-C (or the end of the input) flushes both hands'
+streams and prints what they still held.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import warnings
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
+from ..errors import PrimimitWarning, TrackingFormatError
+from ..primitives import PrimitiveSet
+
+__all__ = ["add_live_parser", "cmd_live", "parse_frame", "replay"]
+
+_ARMS = ("left", "right")
+
+
+def add_live_parser(sub: Any) -> None:
+    """Register ``primimit live`` on the CLI's subparsers."""
+    live = sub.add_parser(
+        "live", help="classify frames from standard input (JSON lines) as they arrive"
+    )
+    live.add_argument("--input", help="read the JSON lines from this file (default: stdin)")
+    live.add_argument("--json", action="store_true", help="print each segment as a JSON line")
+    live.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30)")
+    live.add_argument(
+        "--max-lag-s",
+        type=float,
+        default=StreamConfig().max_lag_s,
+        help="longest a decision waits after a segment's last frame (default %(default)s s)",
+    )
+    live.add_argument(
+        "--extent",
+        type=float,
+        help="the workspace's size in the input's units (default: measured on the warm-up)",
+    )
+    live.add_argument("--left-joint", default="left_wrist", help="the left hand's joint name")
+    live.add_argument("--right-joint", default="right_wrist", help="the right hand's joint name")
+    live.add_argument(
+        "--on-error",
+        choices=("skip", "stop"),
+        default="skip",
+        help="a malformed line: warn and read it as a gap (default), or stop",
+    )
+    live.add_argument(
+        "--threshold",
+        type=float,
+        default=DEFAULT_THRESHOLD,
+        help=f"confidence a segment needs to be valid (default {DEFAULT_THRESHOLD})",
+    )
+    live.set_defaults(run=cmd_live, paths={"--input": "input"})
+
+
+def parse_frame(line: str, number: int, joints: tuple[str, str], n_dims: int) -> np.ndarray:
+    """The ``(2, n_dims)`` hands of one JSON line (NaN rows for missing hands).
+
+    Raises
+    ------
+    TrackingFormatError
+        For a line that is not such an object, naming the line.
+    """
+    try:
+        doc = json.loads(line)
+    except ValueError as exc:
+        raise TrackingFormatError(f"line {number}: expected a JSON object, got {exc}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("joints"), dict):
+        raise TrackingFormatError(
+            f'line {number}: expected an object with "joints", got {line.strip()[:60]!r}'
+        )
+    out = np.full((2, n_dims), np.nan)
+    for k, name in enumerate(joints):
+        value = doc["joints"].get(name)
+        if value is None:
+            continue
+        if (
+            not isinstance(value, list)
+            or len(value) != n_dims
+            or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+        ):
+            raise TrackingFormatError(
+                f"line {number}: expected {name} as {n_dims} numbers, got {value!r}"[:120]
+            )
+        row = np.asarray(value, dtype=np.float64)
+        if not np.all(np.isfinite(row)):
+            raise TrackingFormatError(f"line {number}: expected finite {name}, got {value!r}")
+        out[k] = row
+    return out
+
+
+def replay(
+    stream: Stream,
+    trajectory: np.ndarray,
+    *,
+    chunk_frames: int = 1,
+    fps: float | None = None,
+) -> Iterator[tuple[int, list[Decision]]]:
+    """Play a recorded ``(n_frames, n_dims)`` trajectory into ``stream``.
+
+    As fast as possible, or at ``fps`` frames per second (its own rate: wall-clock
+    sleeps between chunks); then flushes. Yields ``(frames pushed so far, decisions)``
+    after each chunk.
+    """
+    start = time.perf_counter()
+    n = len(trajectory)
+    for a in range(0, n, max(1, chunk_frames)):
+        b = min(n, a + max(1, chunk_frames))
+        if fps is not None:
+            wait = start + a / fps - time.perf_counter()
+            if wait > 0:
+                time.sleep(wait)
+        yield b, stream.push_decisions(trajectory[a:b])
+    yield n, stream.flush_decisions()
+
+
+def _lines(source: TextIO) -> Iterable[str]:
+    yield from source
+
+
+def _show(decision: Decision, fps: float, *, as_json: bool, out: TextIO) -> None:
+    s = decision.segment
+    if as_json:
+        doc = {**s.to_dict(), "decided_frame": decision.decided_frame}
+        doc["latency_s"] = (decision.decided_frame - s.last_frame) / fps
+        out.write(json.dumps(doc) + "\n")
+    else:
+        out.write(
+            f"{s.arm:5}  {s.first_frame / fps:8.2f}-{s.last_frame / fps:8.2f} s  "
+            f"{s.name} ({s.kind})  confidence {s.confidence or 0.0:.2f}  "
+            f"decided +{(decision.decided_frame - s.last_frame) / fps:.2f} s"
+            f"{'' if s.valid else '  (not valid)'}\n"
+        )
+    out.flush()
+
+
+def cmd_live(args: argparse.Namespace) -> int:
+    """Run ``primimit live``."""
+    primitives = PrimitiveSet.default()
+    n_dims = int(primitives.gradients[0].shape[1])
+    config = StreamConfig(max_lag_s=args.max_lag_s)
+    streams = [
+        Stream(
+            primitives,
+            config=config,
+            fps=args.fps,
+            arm=arm,
+            threshold=args.threshold,
+            extent=args.extent,
+        )
+        for arm in _ARMS
+    ]
+    joints = (args.left_joint, args.right_joint)
+    source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
+    out = sys.stdout
+
+    def show(decisions: Iterable[Decision]) -> None:
+        for d in decisions:
+            _show(d, args.fps, as_json=args.json, out=out)
+
+    try:
+        for number, line in enumerate(_lines(source), start=1):
+            if not line.strip():
+                continue
+            try:
+                hands = parse_frame(line, number, joints, n_dims)
+            except TrackingFormatError as exc:
+                if args.on_error == "stop":
+                    raise
+                warnings.warn(f"{exc}; read as a gap", PrimimitWarning, stacklevel=1)
+                hands = np.full((2, n_dims), math.nan)
+            for stream, row in zip(streams, hands, strict=True):
+                show(stream.push_decisions(row))
+    except KeyboardInterrupt:
+        pass  # flush below: Ctrl-C ends the stream, not the segments it held
+    finally:
+        if source is not sys.stdin:
+            source.close()
+        for stream in streams:
+            show(stream.flush_decisions())
+    return 0
