@@ -19,15 +19,15 @@ build: ## build the Rust core and the extension module without installing
 
 fmt: ## format Rust and Python sources
 	$(CARGO) fmt
-	$(PYTHON) -m ruff format python tests benches
-	$(PYTHON) -m ruff check --fix python tests benches
+	$(PYTHON) -m ruff format python tests benches tools
+	$(PYTHON) -m ruff check --fix python tests benches tools
 
 lint: ## formatting, clippy, rustdoc, ruff, mypy --strict and the stub check
 	$(CARGO) fmt --check
 	$(CARGO) clippy $(CARGO_PROFILE) --all-targets --all-features -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc $(CARGO_PROFILE) --no-deps --quiet
-	$(PYTHON) -m ruff format --check python tests benches
-	$(PYTHON) -m ruff check python tests benches
+	$(PYTHON) -m ruff format --check python tests benches tools
+	$(PYTHON) -m ruff check python tests benches tools
 	$(PYTHON) -m mypy
 	$(MAKE) --no-print-directory stubs
 

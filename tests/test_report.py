@@ -1,6 +1,6 @@
 """The HTML report: every image resolves, offline; results.json beside it.
 
-The demo's speed is a benchmark (``benches/python/demo_time.py``), never a timed test.
+The demo's speed is a benchmark (``tools/demo_time.py``), never a timed test.
 """
 
 from __future__ import annotations

@@ -18,6 +18,8 @@ format         files                                                       units
 
 Then `clean` makes gaps explicit, repairs glitches, resamples to a constant rate and
 reports every change; docs/io.md has the details and the MSRC-12 measurements.
+``attention`` (`primimit.attend`; its documented path is `primimit.attention`) takes the
+cleaned arms into a body frame, the end-points every classifier reads.
 """
 
 from __future__ import annotations

@@ -353,72 +353,15 @@ def clean(
     0.4
     """
     rate = check_positive(rate_hz if rate_hz is not None else tracking.fps, "rate_hz")
-    min_confidence = check_nonnegative(min_confidence, "min_confidence")
-    if min_confidence > 1.0:
-        raise ParameterError(
-            f"min_confidence: expected a number in [0, 1], got {min_confidence!r}"
-        )
-    max_gap_s = check_nonnegative(max_gap_s, "max_gap_s")
-    if smooth is not None:
-        check_choice(smooth, "smooth", FILTERS)
-        check_count(smooth_window, "smooth_window", minimum=3, maximum=_limits.WINDOW)
-        if smooth_window % 2 == 0:
-            raise ParameterError(
-                f"smooth_window: expected an odd integer >= 3, got {smooth_window!r}"
-            )
-        if not isinstance(smooth_order, int) or not 0 <= smooth_order < smooth_window:
-            raise ParameterError(
-                f"smooth_order: expected an integer in [0, {smooth_window}), got {smooth_order!r}"
-            )
-    check_count(glitch_window, "glitch_window", minimum=1, maximum=_limits.WINDOW)
-
-    positions = tracking.positions.copy()
+    min_confidence, max_gap_s = _checked_options(
+        min_confidence, max_gap_s, smooth, smooth_window, smooth_order, glitch_window
+    )
+    positions, masked = _masked(
+        tracking, min_confidence, repair_glitches, glitch_threshold, glitch_window
+    )
     times = tracking.timestamps_s
     n_in, n_joints, _ = positions.shape
-    present = np.isfinite(positions).all(axis=2)
-    positions[~present] = np.nan
-    untracked = int((~present.any(axis=1)).sum())
-    missing = int((~present).sum())
-
-    low = 0
-    if tracking.confidence is not None:
-        weak = present & ~(tracking.confidence >= min_confidence)
-        low = int(weak.sum())
-        positions[weak] = np.nan
-
-    glitches = 0
-    if repair_glitches:
-        threshold = (
-            check_positive(glitch_threshold, "glitch_threshold")
-            if glitch_threshold is not None
-            else 0.5 * _body_scale(tracking)
-        )
-        flagged = _glitches(positions, glitch_window, threshold)
-        glitches = int(flagged.sum())
-        positions[flagged] = np.nan
-
-    steps = np.diff(times)
-    nominal = 1.0 / rate
-    regular = bool(steps.size == 0 or np.all(np.abs(steps * rate - 1.0) <= 0.01))
-    if regular:
-        grid = times.copy()
-    else:
-        # The grid's size comes from the file's clock and the caller's rate: bound it before
-        # allocating (one 3-year jump in a 60-line file asked for 22 GiB).
-        span_s = float(times[-1] - times[0])  # Python floats: an overflow is inf, not a warning
-        frames_out = math.floor(span_s * rate + 1e-6) + 1.0 if span_s * rate < 2**62 else math.inf
-        values_out = frames_out * n_joints * positions.shape[2]
-        if not values_out <= _limits.VALUES:
-            what = (
-                f"rate_hz: resampling {span_s!r} s at {rate!r} Hz gives "
-                f"{frames_out:.0f} frames of {n_joints} joints"
-            )
-            raise ParameterError(
-                _limits.too_large(what, int(min(values_out, 2.0**63)), _limits.VALUES)
-                + " (split the recording at its long pause, or pass a lower rate_hz)"
-            )
-        grid = times[0] + np.arange(int(frames_out)) / rate
-
+    grid, regular = _output_grid(times, rate, n_joints, positions.shape[2])
     out = np.full((len(grid), n_joints, positions.shape[2]), np.nan)
     filled = np.zeros((len(grid), n_joints), dtype=bool)
     raw_gaps: list[tuple[int, int, int, float]] = []
@@ -452,24 +395,9 @@ def clean(
         confidence = np.zeros(out.shape[:2])
         for j in range(n_joints):
             confidence[:, j] = np.interp(grid, times, tracking.confidence[:, j])
+    smoothing, lag_s = _smoothed(out, smooth, smooth_window, smooth_order, rate)
 
-    lag_s = 0.0
-    smoothing = "none"
-    if smooth is not None:
-        for j in range(n_joints):
-            out[:, j], _ = smooth_runs(out[:, j], smooth, smooth_window, smooth_order)
-        lag_s = filter_lag_frames(smooth, smooth_window) / rate
-        smoothing = f"{smooth}(window={smooth_window}" + (
-            f", order={smooth_order})" if smooth == "savgol" else ")"
-        )
-
-    long_gaps = []
-    for j, a, b, span in raw_gaps:
-        a, b = max(a - first, 0), min(b - first, len(grid))
-        if a < b:
-            long_gaps.append(Gap(tracking.joint_names[j], a, b - 1, span))
-    long_gaps.sort(key=lambda g: (g.start_frame, g.joint))
-
+    nominal = 1.0 / rate
     annotations, dropped = _remap(tracking.annotations, grid, nominal)
     cleaned = Tracking(
         positions=out,
@@ -483,6 +411,7 @@ def clean(
         annotations=annotations,
         frame_size=tracking.frame_size,
     )
+    steps = np.diff(times)
     report = CleaningReport(
         source=tracking.source,
         n_frames_in=n_in,
@@ -491,13 +420,13 @@ def clean(
         resampled=not regular,
         irregular_steps=int(((steps < 0.5 * nominal) | (steps > 1.5 * nominal)).sum()),
         max_step_s=float(steps.max()) if steps.size else 0.0,
-        untracked_frames=untracked,
-        missing_samples=missing,
-        low_confidence_samples=low,
-        glitches=glitches,
+        untracked_frames=masked.untracked,
+        missing_samples=masked.missing,
+        low_confidence_samples=masked.low_confidence,
+        glitches=masked.glitches,
         short_gaps=short,
         interpolated_samples=int(filled.sum()),
-        long_gaps=tuple(long_gaps),
+        long_gaps=_long_gaps(raw_gaps, first, len(grid), tracking.joint_names),
         trimmed_leading_frames=first,
         trimmed_trailing_frames=n_grid - last,
         pieces=tuple((a, b - 1) for a, b in _runs(complete)),
@@ -508,6 +437,133 @@ def clean(
         dropped_annotations=dropped,
     )
     return cleaned, report
+
+
+def _checked_options(
+    min_confidence: float,
+    max_gap_s: float,
+    smooth: str | None,
+    smooth_window: int,
+    smooth_order: int,
+    glitch_window: int,
+) -> tuple[float, float]:
+    """`clean`'s options checked; the confidence level and the longest bridged gap."""
+    min_confidence = check_nonnegative(min_confidence, "min_confidence")
+    if min_confidence > 1.0:
+        raise ParameterError(
+            f"min_confidence: expected a number in [0, 1], got {min_confidence!r}"
+        )
+    max_gap_s = check_nonnegative(max_gap_s, "max_gap_s")
+    if smooth is not None:
+        check_choice(smooth, "smooth", FILTERS)
+        check_count(smooth_window, "smooth_window", minimum=3, maximum=_limits.WINDOW)
+        if smooth_window % 2 == 0:
+            raise ParameterError(
+                f"smooth_window: expected an odd integer >= 3, got {smooth_window!r}"
+            )
+        if not isinstance(smooth_order, int) or not 0 <= smooth_order < smooth_window:
+            raise ParameterError(
+                f"smooth_order: expected an integer in [0, {smooth_window}), got {smooth_order!r}"
+            )
+    check_count(glitch_window, "glitch_window", minimum=1, maximum=_limits.WINDOW)
+    return min_confidence, max_gap_s
+
+
+@dataclass(frozen=True, slots=True)
+class _Masked:
+    """What `_masked` took out of a recording, counted for the report."""
+
+    untracked: int
+    missing: int
+    low_confidence: int
+    glitches: int
+
+
+def _masked(
+    tracking: Tracking,
+    min_confidence: float,
+    repair_glitches: bool,
+    glitch_threshold: float | None,
+    glitch_window: int,
+) -> tuple[FloatArray, _Masked]:
+    """The positions with every sample not to be trusted as NaN: missing, weak, glitches."""
+    positions = tracking.positions.copy()
+    present = np.isfinite(positions).all(axis=2)
+    positions[~present] = np.nan
+    untracked = int((~present.any(axis=1)).sum())
+    missing = int((~present).sum())
+    low = 0
+    if tracking.confidence is not None:
+        weak = present & ~(tracking.confidence >= min_confidence)
+        low = int(weak.sum())
+        positions[weak] = np.nan
+    glitches = 0
+    if repair_glitches:
+        threshold = (
+            check_positive(glitch_threshold, "glitch_threshold")
+            if glitch_threshold is not None
+            else 0.5 * _body_scale(tracking)
+        )
+        flagged = _glitches(positions, glitch_window, threshold)
+        glitches = int(flagged.sum())
+        positions[flagged] = np.nan
+    return positions, _Masked(untracked, missing, low, glitches)
+
+
+def _output_grid(
+    times: FloatArray, rate: float, n_joints: int, n_dims: int
+) -> tuple[FloatArray, bool]:
+    """The cleaned recording's clock, and whether it is the input's own (no resampling).
+
+    The grid's size comes from the file's clock and the caller's rate: it is bounded before
+    it is allocated (one 3-year jump in a 60-line file asked for 22 GiB).
+    """
+    steps = np.diff(times)
+    regular = bool(steps.size == 0 or np.all(np.abs(steps * rate - 1.0) <= 0.01))
+    if regular:
+        return times.copy(), True
+    span_s = float(times[-1] - times[0])  # Python floats: an overflow is inf, not a warning
+    frames_out = math.floor(span_s * rate + 1e-6) + 1.0 if span_s * rate < 2**62 else math.inf
+    values_out = frames_out * n_joints * n_dims
+    if not values_out <= _limits.VALUES:
+        what = (
+            f"rate_hz: resampling {span_s!r} s at {rate!r} Hz gives "
+            f"{frames_out:.0f} frames of {n_joints} joints"
+        )
+        raise ParameterError(
+            _limits.too_large(what, int(min(values_out, 2.0**63)), _limits.VALUES)
+            + " (split the recording at its long pause, or pass a lower rate_hz)"
+        )
+    return times[0] + np.arange(int(frames_out)) / rate, False
+
+
+def _smoothed(
+    out: FloatArray, smooth: str | None, window: int, order: int, rate: float
+) -> tuple[str, float]:
+    """Smooth ``out`` in place, joint by joint; the filter's description and its lag in s."""
+    if smooth is None:
+        return "none", 0.0
+    for j in range(out.shape[1]):
+        out[:, j], _ = smooth_runs(out[:, j], smooth, window, order)
+    lag_s = filter_lag_frames(smooth, window) / rate
+    described = f"{smooth}(window={window}" + (f", order={order})" if smooth == "savgol" else ")")
+    return described, lag_s
+
+
+def _long_gaps(
+    raw_gaps: list[tuple[int, int, int, float]],
+    first: int,
+    n_frames: int,
+    joint_names: tuple[str, ...],
+) -> tuple[Gap, ...]:
+    """The gaps left open, on the trimmed grid's frames, in frame order."""
+    gaps = []
+    for j, a, b, span in raw_gaps:
+        a, b = max(a - first, 0), min(b - first, n_frames)
+        if a < b:
+            gaps.append(Gap(joint_names[j], a, b - 1, span))
+    gaps.sort(key=lambda g: (g.start_frame, g.joint))
+    return tuple(gaps)
 
 
 def _remap(

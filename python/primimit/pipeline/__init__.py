@@ -1,6 +1,8 @@
 """Glue from inputs to end-point streams: the steps every command and the demo share.
 
-TODO folder contents.
+``_streams`` reads a file or a synthetic motion, cleans it, attends to the arms and gives the
+`Streams` each classifier reads; ``_frames`` maps stream frames back to the file's own rows
+(`FrameMap`), the one frame numbering of every command's output.
 """
 
 from ._frames import FrameMap

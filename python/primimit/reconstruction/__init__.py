@@ -1,6 +1,8 @@
 """Reconstruction of an end-point trajectory from its valid segments (Sec. 5.5, Eq. 7).
 
-TODO folder contents.
+``_reconstruct`` checks the options and assembles the public results, ``_kernels`` holds the
+array kernels (basic overlay, positioned and scaled Eq. 7, time-warped descriptions) and
+``_aligned`` lays each decoder segment's description along its alignment.
 """
 
 from ._reconstruct import (

@@ -1,6 +1,8 @@
-"""A self-contained HTML report of the paper's experiment (figures, tables, numbers).
+"""Reports: the paper's experiment as a self-contained HTML page, and a batch's corpus.
 
-TODO folder contents.
+``_html`` writes the experiment's report (`write_report`), from its figures (``_figures``,
+``_paths``, drawn on ``_canvas``) and tables (``_tables``); ``_corpus`` writes the corpus
+report of `primimit.batch`'s results (`write_corpus_report`, ``primimit report RESULTS``).
 """
 
 from ._corpus import write_corpus_report

@@ -8,7 +8,7 @@ on the next performance. This scores both modes on the performances of ``--seeds
 beyond the issue's speeds at 1.7x and 2x, the six test motions pooled, and the training
 motion at d = 0; then the lowest and the pooled F1 over the seeds for each condition.
 
-Run: ``python benches/python/seeds_table.py [--seeds 0 1 2 3 4]``.
+Run: ``python tools/seeds_table.py [--seeds 0 1 2 3 4]``.
 """
 
 from __future__ import annotations

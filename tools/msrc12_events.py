@@ -8,7 +8,7 @@ points tagged. Printed per gesture as the markdown table of docs/evaluation.md.
 
 The data is research-use only and never copied into the project: the script reads it from
 ``../shared/data/msrc12`` beside the repository (or ``--data``). Run:
-``python benches/python/msrc12_events.py [--classifier paper] [--json out.json]``.
+``python tools/msrc12_events.py [--classifier paper] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import primimit
 from primimit.event_evaluation import evaluate_events
 from primimit.pipeline import streams_from_file
 
-DEFAULT_DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 # What the hands trace, from the data's README (its author plotted subject p01); gestures
 # it does not map onto a primitive have no expected kind.
 EXPECTED = {

@@ -5,7 +5,7 @@ Runs the installed command ``--repeat`` times in fresh processes (what a user ru
 wall time and the largest peak RSS of a run. The demo's time is absolute by its goal, so no
 reference run is needed; the host is shared, so read the median, not one run.
 
-Run: ``python benches/python/demo_time.py [--repeat 3]``.
+Run: ``python tools/demo_time.py [--repeat 3]``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Issue 24's goals table for ``primimit.Stream``, in one command.
 
-``python benches/python/live_stream.py`` (``--msrc N`` recordings of the shared MSRC-12
+``python tools/live_stream.py`` (``--msrc N`` recordings of the shared MSRC-12
 set, 8 by default, 0 for none; ``--rss-frames`` for the memory run). On the six synthetic
 test motions (seed 0) and the MSRC-12 recordings, both hands, each stream is decoded by
 the batch decoder (``classify(..., mode="decoder")``) and live at the default config:
@@ -32,7 +32,7 @@ import primimit
 from primimit import PrimitiveSet, Stream, StreamConfig, synth
 from primimit.pipeline import tracking_streams
 
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 
 
 def _extent(hands: dict[str, np.ndarray]) -> float:

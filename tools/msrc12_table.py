@@ -4,7 +4,7 @@ frames of each primitive kind.
 
 The data is research-use only and never copied into the project: the script reads it from
 ``../shared/data/msrc12`` beside the repository (or ``--data``). Run:
-``python benches/python/msrc12_table.py [--mode paper] [--json out.json]``.
+``python tools/msrc12_table.py [--mode paper] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 import primimit
 from primimit.pipeline import tracking_streams
 
-DEFAULT_DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 KINDS = ("line", "circle", "arc", "idle", "none")
 
 

@@ -11,7 +11,7 @@ the largest distance beyond it, for two ways of scaling the performer's arm:
 Rows: the synthetic performer's motions (seed 0, the input paths), any recordings given
 (anything ``primimit imitate`` reads; frontal projection, input paths) and, where the data
 is beside the repository, every MSRC-12 recording pooled. Run:
-``python benches/python/reach_table.py [FILE ...] [--msrc DIR]``.
+``python tools/reach_table.py [FILE ...] [--msrc DIR]``.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from primimit.retarget import PerformerProportions, RobotProportions, retarget
 Array = npt.NDArray[np.float64]
 Count = tuple[int, int, float]
 """Finite frames, frames beyond the reach, the largest distance beyond it (m)."""
-DEFAULT_MSRC = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12" / "data"
+DEFAULT_MSRC = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12" / "data"
 DEPTH_M = 0.1
 
 

@@ -17,7 +17,7 @@ both ways, and per arm this prints:
 
 Inputs: the synthetic motions (seed 0, saved with ``Motion.save``) and any recordings given
 (anything ``primimit imitate`` reads). Run:
-``python benches/python/elbow_table.py FILE...``.
+``python tools/elbow_table.py FILE...``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ pose-to-pose ``transition`` of the truth by half of the shorter of the two count
 true nor false (the truth marks transitions; the set has no description for them). Then
 the training motion, and the speed of one stream of T frames against the paper mode.
 
-Run: ``python benches/python/decoder_table.py [--frames 100000] [--set FIELD=VALUE ...]``
+Run: ``python tools/decoder_table.py [--frames 100000] [--set FIELD=VALUE ...]``
 Rows: d = 0, 5; 0.5x-2x speed; circles and arcs tilted 60 degrees from the image plane
 (``Variability.circle_tilt_rad``); circle speed varying 10x within a revolution
 (``Variability.circle_speed_ratio``); d = 15; the training motion.

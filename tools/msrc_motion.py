@@ -28,7 +28,7 @@ at most ``RESTING`` shoulder widths over the span (about 0.3 m/s: "barely moving
 ``mode="decoder"`` labels idle or none, and circle: the goal for "duck", "bow" and "kick"
 read over the frames at which the hands do barely move.
 
-Run: ``python benches/python/msrc_motion.py [--strokes] [--classified] [--resting]
+Run: ``python tools/msrc_motion.py [--strokes] [--classified] [--resting]
 [--json out.json]``.
 """
 
@@ -46,7 +46,7 @@ import numpy as np
 import primimit
 from primimit.pipeline import tracking_streams
 
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 SPAN_S = 0.5
 """Span over which a hand's displacement is measured: about one primitive's duration."""
 THRESHOLDS = (0.1, 0.25, 0.5)

@@ -15,7 +15,7 @@ machine's other load moves less than wall time), each worker's peak resident mem
 (``ru_maxrss``, goal < 1 GiB), whether every replica's segments are bit-identical to
 ``primimit classify TAKE --json`` (run in this process through `primimit.cli.main`), and
 the load average around each run.
-Run: ``python benches/python/batch_scale.py [--files 1000] [--repeat 1] [--json out.json]``.
+Run: ``python tools/batch_scale.py [--files 1000] [--repeat 1] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from primimit.batch import BatchConfig, process_file, run
 from primimit.batch._store import ResultStore
 from primimit.cli import main as cli_main
 
-DEFAULT_DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 SEGMENT_FIELDS = ("start", "end", "first_frame", "last_frame", "index", "name", "kind", "weight")
 
 

@@ -1,7 +1,7 @@
 """Peak resident memory of the Q/L mode on a long stream (issue #2: T = 10^7 frames must stay
 below 1 GiB; the N x T float64 response matrix alone would be 1.9 GB).
 
-Run: ``python benches/python/memory_ql.py [--frames 10000000]``. Prints the peak RSS of a
+Run: ``python tools/memory_ql.py [--frames 10000000]``. Prints the peak RSS of a
 fresh process before and after the call, and what the inputs themselves take.
 """
 

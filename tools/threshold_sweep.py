@@ -3,7 +3,7 @@ section 7 rule) of the paper's classifier with the default primitive set, per va
 fraction ``a`` of Eq. 6, on the training motion the set was derived from, a second
 performance of it, and the six test motions (seed 0).
 
-Run: ``python benches/python/threshold_sweep.py``.
+Run: ``python tools/threshold_sweep.py``.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ description of the default set: the angle between the segment's chord (first to 
 frame) and the description's (the sum of its unit gradients). A transition is told from a
 line only if it points further off than the lines the truth counts.
 
-Run: ``python benches/python/transition_angles.py``.
+Run: ``python tools/transition_angles.py``.
 """
 
 from __future__ import annotations

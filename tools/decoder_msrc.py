@@ -11,7 +11,7 @@ both hands, classified together (``classify_body``, ``nan="split"``):
    the hand over the frames both cover, in shoulder widths (the streams' units), per
    recording over both hands: median and worst.
 
-Run: ``python benches/python/decoder_msrc.py [--set FIELD=VALUE ...]`` (as
+Run: ``python tools/decoder_msrc.py [--set FIELD=VALUE ...]`` (as
 ``decoder_table.py``).
 """
 

@@ -15,7 +15,7 @@ median of ``--repeat`` runs each:
 
 Prints the CPU (``lscpu``), the commit and the table; ``--json`` writes the figures.
 
-Run: ``python benches/python/match_speed.py [--n 180] [--repeat 5] [--json out.json]``.
+Run: ``python tools/match_speed.py [--n 180] [--repeat 5] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ def timed(run: Callable[[], object]) -> float:
 def machine() -> dict[str, str]:
     lscpu = subprocess.run(["lscpu"], capture_output=True, text=True, check=False).stdout
     fields = dict(line.split(":", 1) for line in lscpu.splitlines() if ":" in line)
-    repo = Path(__file__).resolve().parents[2]
+    repo = Path(__file__).resolve().parents[1]
     commit = subprocess.run(
         ["git", "-C", str(repo), "rev-parse", "--short", "HEAD"],
         capture_output=True,

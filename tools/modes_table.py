@@ -18,7 +18,7 @@
 4. Speed: T = 10^5 frames (``--frames``), 24 descriptions of lengths 15..60
    (response_table.py's case), median of 5 runs per mode, the modes taking turns.
 
-Run: ``python benches/python/modes_table.py [--skip-msrc] [--frames T] [--json out.json]``.
+Run: ``python tools/modes_table.py [--skip-msrc] [--frames T] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from response_table import inputs
 
 MODES = ("paper", "decoder")
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12"
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12"
 KINDS = ("line", "circle", "arc", "idle", "none")
 SWEEP = (0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 15.0, 25.0)
 

@@ -11,7 +11,7 @@
    median and worst, against the default set's (``decoder_msrc.py``'s measure).
 3. Learning time for all 48 shared recordings, 2 threads.
 
-Run: ``python benches/python/learn_table.py [--set FIELD=VALUE ...] [--skip-msrc]``
+Run: ``python tools/learn_table.py [--set FIELD=VALUE ...] [--skip-msrc]``
 (``--set`` changes a field of ``LearnConfig``).
 """
 

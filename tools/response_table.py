@@ -16,7 +16,7 @@ output. Prints frames per second (median of several runs) for
 The fast Q/L row on 2 threads and numpy's GEMM are timed in turns, so a busy host slows
 both alike; the CPU model and its SIMD flags head the output.
 
-Run: ``python benches/python/response_table.py [--frames 1000000] [--repeat 5]``.
+Run: ``python tools/response_table.py [--frames 1000000] [--repeat 5]``.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 import primimit
 from primimit import _core
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import oracle
 
 

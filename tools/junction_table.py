@@ -7,7 +7,7 @@ interpolated) targets, and unreachable frames (with the largest distance a via-p
 moved onto the workspace).
 
 The MSRC-12 data is research-use only and never copied into the project. Run, e.g.:
-``python benches/python/junction_table.py ../shared/data/msrc12/data/P3_1_5_p01.csv
+``python tools/junction_table.py ../shared/data/msrc12/data/P3_1_5_p01.csv
 --blend 0 10`` (any file ``primimit imitate`` reads; a synthetic motion saved with
 ``Motion.save`` too). Prints one Markdown row per take, classifier and
 via-points.

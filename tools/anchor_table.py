@@ -4,7 +4,7 @@
 For every MSRC-12 recording beside the repository (or ``--msrc DIR``), both hands, the
 whole-stream RMS (shoulder widths, over finite frames) of the scaled reconstruction laid at
 each segment's start (DESIGN.md's reading) and at its best-matching window. Run:
-``python benches/python/anchor_table.py [--msrc DIR]``.
+``python tools/anchor_table.py [--msrc DIR]``.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import primimit
 from primimit.evaluate import rms
 from primimit.pipeline import streams_from_file
 
-DEFAULT_MSRC = Path(__file__).resolve().parents[3] / "shared" / "data" / "msrc12" / "data"
+DEFAULT_MSRC = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12" / "data"
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ torque; then the same task through ``primimit.actuate`` with each engine and the
 Gravity compensation uses MuJoCo's ``qfrc_bias`` (gravity and Coriolis), a slight
 advantage over the Rust law's gravity-only term.
 
-Usage: ``python benches/python/mujoco_torso.py [PATH_TO_MJCF]`` (needs ``pip install mujoco``;
+Usage: ``python tools/mujoco_torso.py [PATH_TO_MJCF]`` (needs ``pip install mujoco``;
 default path: the system temp directory's ``primimit_torso.xml``).
 """
 
