@@ -1,8 +1,7 @@
 """How straight the synthetic performer's transitions are, against its true lines.
 
-Issue #7's one synthetic row below the paper mode is the training motion at d = 0, whose
-false positives in ``mode="calibrated"`` are the truth's "transition" segments: pose-to-pose
-moves that the calibrated mode reads as lines. This measures, with no classifier, how far
+The truth's "transition" segments are pose-to-pose moves between strokes, which a classifier
+may read as lines. This measures, with no classifier, how far
 each true line and each transition (d = 0, seed 0, both arms) points from the nearest line
 description of the default set: the angle between the segment's chord (first to last
 frame) and the description's (the sum of its unit gradients). A transition is told from a

@@ -257,34 +257,32 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="primimit",
-        description="Primitive-based movement classification and humanoid imitation.",
+def _common_options(p: argparse.ArgumentParser) -> None:
+    """The classifier's options every classifying command takes."""
+    rule = (
+        f"validation fraction a (default {DEFAULT_THRESHOLD}): a segment is valid "
+        "above a times the stream's heaviest segment (paper, Eq. 6), or when its "
+        "confidence reaches a (decoder)"
     )
-    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
-    parser.add_argument("--version", action="version", version=f"primimit {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
+    arms_option(p)
+    classifier_option(p)
 
-    def common(p: argparse.ArgumentParser) -> None:
-        rule = (
-            f"validation fraction a (default {DEFAULT_THRESHOLD}): a segment is valid "
-            "above a times the stream's heaviest segment (paper, Eq. 6), or when its "
-            "confidence reaches a (decoder)"
-        )
-        p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD, help=rule)
-        arms_option(p)
-        classifier_option(p)
 
+def _add_demo(sub: Any) -> None:
+    """``primimit demo``: the pipeline on the built-in synthetic motions."""
     demo = sub.add_parser("demo", help="run the pipeline on the built-in synthetic motions")
     demo.add_argument(
         "--out", default="primimit-demo", help="output folder (default: %(default)s)"
     )
     demo.add_argument("--seed", type=int, default=0, help="performer seed (default 0)")
     demo.add_argument("--quiet", action="store_true", help="no progress display")
-    common(demo)
+    _common_options(demo)
     demo.set_defaults(run=cmd_demo, paths={"--out": "folder"})
 
+
+def _add_report(sub: Any) -> None:
+    """``primimit report``: the HTML report of a saved results.json or a batch."""
     rep = sub.add_parser("report", help="write the HTML report from a saved results.json")
     rep.add_argument(
         "results", help="results.json written by `primimit demo`, or a `primimit batch` folder"
@@ -295,6 +293,9 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quiet", action="store_true", help="no progress display")
     rep.set_defaults(run=report_or_corpus(cmd_report), paths={"--out": "folder"})
 
+
+def _add_imitate(sub: Any) -> None:
+    """``primimit imitate``: classify, reconstruct and make the torso imitate a file."""
     im = sub.add_parser("imitate", help="classify, reconstruct and make the torso imitate a file")
     im.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     input_options(im)
@@ -320,9 +321,12 @@ def _parser() -> argparse.ArgumentParser:
         default="rapier",
         help="torso physics: Rapier's multibody (default) or the 20x faster articulated engine",
     )
-    common(im)
+    _common_options(im)
     im.set_defaults(run=cmd_imitate, paths={"--primitives": "input", "--out": "folder"})
 
+
+def _add_evaluate(sub: Any) -> None:
+    """``primimit evaluate``: score classification and reconstruction against truth."""
     ev = sub.add_parser("evaluate", help="score classification and reconstruction against truth")
     ev.add_argument("trajectory", help="tracking or motion file")
     ev.add_argument("--truth", help="segment table CSV (arm,start_frame,end_frame,name,kind)")
@@ -334,11 +338,14 @@ def _parser() -> argparse.ArgumentParser:
         help="a recording with time tags (MSRC-12 action points): the primitive kind each "
         "tagged instance should show, e.g. circle (docs/evaluation.md)",
     )
-    common(ev)
+    _common_options(ev)
     ev.set_defaults(
         run=cmd_evaluate, paths={"--primitives": "input", "--truth": "input", "--json": "file"}
     )
 
+
+def _add_classify(sub: Any) -> None:
+    """``primimit classify``: classify the hand movement in a tracking file."""
     cls = sub.add_parser("classify", help="classify the hand movement in a tracking file")
     cls.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     input_options(cls)
@@ -354,11 +361,14 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="print every valid segment and idle run (file rows), not only the summary",
     )
-    common(cls)
+    _common_options(cls)
     cls.set_defaults(
         run=cmd_classify, paths={"--primitives": "input", "--json": "file", "--csv": "file"}
     )
 
+
+def _add_match(sub: Any) -> None:
+    """``primimit match``: label a pre-cut gesture by its closest description."""
     mt = sub.add_parser("match", help="label a pre-cut gesture by its closest description")
     mt.add_argument("trajectory", help="tracking or motion file (any format read_tracking reads)")
     mt.add_argument("--frames", help="the gesture's frames FIRST-LAST (default: all)")
@@ -378,6 +388,18 @@ def _parser() -> argparse.ArgumentParser:
         "(calibrated) or unbanded DTW (dtw); docs/modes.md; --mode is the same option",
     )
     mt.set_defaults(run=cmd_match, paths={"--primitives": "input", "--json": "file"})
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="primimit",
+        description="Primitive-based movement classification and humanoid imitation.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument("--version", action="version", version=f"primimit {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in (_add_demo, _add_report, _add_imitate, _add_evaluate, _add_classify, _add_match):
+        add(sub)
     add_live_parser(sub)
     add_learn(sub)
     add_batch_command(sub)

@@ -362,27 +362,14 @@ def clean(
     times = tracking.timestamps_s
     n_in, n_joints, _ = positions.shape
     grid, regular = _output_grid(times, rate, n_joints, positions.shape[2])
-    out = np.full((len(grid), n_joints, positions.shape[2]), np.nan)
-    filled = np.zeros((len(grid), n_joints), dtype=bool)
-    raw_gaps: list[tuple[int, int, int, float]] = []
-    short = 0
-    for j in range(n_joints):
-        column, was_filled, long_runs, n_short = _fill(
-            times, positions[:, j], grid, max_gap_s, regular
-        )
-        out[:, j], filled[:, j] = column, was_filled
-        short += n_short
-        raw_gaps.extend((j, a, b, span) for a, b, span in long_runs)
+    out, filled, raw_gaps, short = _on_grid(times, positions, grid, max_gap_s, regular)
 
     empty = {tracking.joint_names[j] for j in range(n_joints) if not np.isfinite(out[:, j]).any()}
     checked = _checked(tracking, joints, empty)
     checked_index = [tracking.index(n) for n in checked]
     complete = np.asarray(np.asarray(np.isfinite(out[:, checked_index]).all(axis=2)).all(axis=1))
     n_grid = len(grid)
-    first, last = 0, n_grid
-    if trim:
-        hits = np.flatnonzero(complete)
-        first, last = (int(hits[0]), int(hits[-1]) + 1) if hits.size else (0, 0)
+    first, last = _kept_span(complete) if trim else (0, n_grid)
     out, grid, filled, complete = (
         out[first:last],
         grid[first:last],
@@ -437,6 +424,35 @@ def clean(
         dropped_annotations=dropped,
     )
     return cleaned, report
+
+
+def _on_grid(
+    times: FloatArray, positions: FloatArray, grid: FloatArray, max_gap_s: float, regular: bool
+) -> tuple[FloatArray, np.ndarray, list[tuple[int, int, int, float]], int]:
+    """Every joint on the output grid, gaps up to ``max_gap_s`` bridged.
+
+    Returns the positions, which samples were filled, the gaps left open as ``(joint, first,
+    end, span_s)`` on the grid, and how many short gaps were bridged.
+    """
+    n_joints = positions.shape[1]
+    out = np.full((len(grid), n_joints, positions.shape[2]), np.nan)
+    filled = np.zeros((len(grid), n_joints), dtype=bool)
+    raw_gaps: list[tuple[int, int, int, float]] = []
+    short = 0
+    for j in range(n_joints):
+        column, was_filled, long_runs, n_short = _fill(
+            times, positions[:, j], grid, max_gap_s, regular
+        )
+        out[:, j], filled[:, j] = column, was_filled
+        short += n_short
+        raw_gaps.extend((j, a, b, span) for a, b, span in long_runs)
+    return out, filled, raw_gaps, short
+
+
+def _kept_span(complete: np.ndarray) -> tuple[int, int]:
+    """The frames ``[first, last)`` from the first complete frame to the last one."""
+    hits = np.flatnonzero(complete)
+    return (int(hits[0]), int(hits[-1]) + 1) if hits.size else (0, 0)
 
 
 def _checked_options(

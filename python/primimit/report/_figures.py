@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..evaluation.experiment import ExperimentResults, MotionResult
+from ..evaluation.experiment import ExperimentResults, MotionResult, StreamResult
 from ._canvas import Shown, figure
 from ._paths import motion_figure
 
@@ -46,6 +46,26 @@ def _figures(results: ExperimentResults) -> Iterator[Shown]:
         " (blue), circles (red), arcs (green) left to right, one row per arm.",
         fig,
     )
+    if traced:
+        yield from _response_figures(results, left)
+    # The paper's order: Fig. 8 (the training motion's reconstruction), 9, 10, 11, then
+    # Fig. 12 (the test motions); the noise sweep and the robot are beyond the paper.
+    yield motion_figure(results, training, "Fig. 8")
+    yield _fig9(results)
+    if traced and results.modes and all(s.trace is not None for s in training.streams.values()):
+        yield _segment_figure(training, results.modes[-1])
+    yield from _fig11(results)
+    for m in results.tests:
+        yield motion_figure(results, m, "Fig. 12")
+    yield _sweep_figure(results)
+    yield from _robot_figures(results)
+
+
+def _response_figures(results: ExperimentResults, left: StreamResult) -> Iterator[Shown]:
+    """Fig. 6 (right) and Fig. 7: the training motion's responses, and its L(t) and Q(t)."""
+    from .. import plot
+
+    ps, training = results.primitives, results.training
     # Seed 0's training motion is the performance the default set was cut from: each
     # description then matches its own segment exactly (R = l / eps), which the captions
     # say only when the responses show it.
@@ -57,7 +77,7 @@ def _figures(results: ExperimentResults) -> Iterator[Shown]:
         if exact
         else ""
     )
-    if traced and left.trace is not None and left.trace.responses is not None:
+    if left.trace is not None and left.trace.responses is not None:
         fig, ax = figure(12, 5)
         plot.responses(left, ax=ax[0, 0], primitives=ps)
         yield Shown(
@@ -72,38 +92,34 @@ def _figures(results: ExperimentResults) -> Iterator[Shown]:
             " closer match than that description's usual." + exact_note,
             fig,
         )
-    if traced:
-        arms = sorted(training.streams)
-        fig, ax = figure(12, 2.2 * (2 + len(arms)), 2 + len(arms), 1)
-        plot.best_response(left, ax=ax[0, 0], primitives=ps)
-        ax[0, 0].set_title(f"L(t), {left.arm} end-point (valid segments shaded)", fontsize=9)
-        plot.active_description(left, ax=ax[1, 0], primitives=ps)
-        ax[1, 0].set_title(f"Q(t), {left.arm} end-point", fontsize=9)
-        for k, arm in enumerate(arms):
-            plot.active_description(
-                training.streams[arm], ax=ax[2 + k, 0], primitives=ps, valid_only=True
-            )
-            ax[2 + k, 0].set_title(f"Q(t) after validation, {arm} end-point", fontsize=9)
-        yield Shown(
-            "fig7",
-            "Fig. 7: L(t) and Q(t) of the training motion",
-            f"Top: L(t), the {left.arm} end-point's winning response (log axis"
-            + ("; the spikes are exact matches" if exact else "")
-            + "), its valid segments shaded by kind. Then Q(t), the"
-            " index of the winning description (crosses lines, circles circles, triangles"
-            " arcs), cluttered between primitives as the paper says, and for each arm Q(t)"
-            " inside valid segments only: the stairs of the training order.",
-            fig,
+    arms = sorted(training.streams)
+    fig, ax = figure(12, 2.2 * (2 + len(arms)), 2 + len(arms), 1)
+    plot.best_response(left, ax=ax[0, 0], primitives=ps)
+    ax[0, 0].set_title(f"L(t), {left.arm} end-point (valid segments shaded)", fontsize=9)
+    plot.active_description(left, ax=ax[1, 0], primitives=ps)
+    ax[1, 0].set_title(f"Q(t), {left.arm} end-point", fontsize=9)
+    for k, arm in enumerate(arms):
+        plot.active_description(
+            training.streams[arm], ax=ax[2 + k, 0], primitives=ps, valid_only=True
         )
-    # The paper's order: Fig. 8 (the training motion's reconstruction), 9, 10, 11, then
-    # Fig. 12 (the test motions); the noise sweep and the robot are beyond the paper.
-    yield motion_figure(results, training, "Fig. 8")
-    yield _fig9(results)
-    if traced and results.modes and all(s.trace is not None for s in training.streams.values()):
-        yield _segment_figure(training, results.modes[-1])
-    yield from _fig11(results)
-    for m in results.tests:
-        yield motion_figure(results, m, "Fig. 12")
+        ax[2 + k, 0].set_title(f"Q(t) after validation, {arm} end-point", fontsize=9)
+    yield Shown(
+        "fig7",
+        "Fig. 7: L(t) and Q(t) of the training motion",
+        f"Top: L(t), the {left.arm} end-point's winning response (log axis"
+        + ("; the spikes are exact matches" if exact else "")
+        + "), its valid segments shaded by kind. Then Q(t), the"
+        " index of the winning description (crosses lines, circles circles, triangles"
+        " arcs), cluttered between primitives as the paper says, and for each arm Q(t)"
+        " inside valid segments only: the stairs of the training order.",
+        fig,
+    )
+
+
+def _sweep_figure(results: ExperimentResults) -> Shown:
+    """The noise sweep: precision, recall and F1, the segment counts, and the RMS if measured."""
+    from .. import plot
+
     sweep = results.sweep
     rms_metrics = [m for m in sweep.metric_names if ":" in m]
     cols = 3 if rms_metrics else 2
@@ -117,10 +133,9 @@ def _figures(results: ExperimentResults) -> Iterator[Shown]:
     )
     if rms_metrics:
         plot.noise_sweep(sweep, ax=ax[0, 2], metrics=rms_metrics, ylabel="RMS (px)")
-    yield Shown(
+    return Shown(
         "sweep", "Noise sweep", "Means over seeds; bars are one sample standard deviation.", fig
     )
-    yield from _robot_figures(results)
 
 
 def _fig11(results: ExperimentResults) -> Iterator[Shown]:

@@ -167,21 +167,7 @@ def perform(
         "left": list(left) * repeat,
         "right": list(left if right is None else right) * repeat,
     }
-    strokes = {}
-    for arm in ARMS:
-        strokes[arm] = expand_script(
-            scripts[arm],
-            arm,
-            start_m=start_m,
-            body=body,
-            variability=variability,
-            geometry_rng=rng[f"geometry_{arm}"],
-            # Both arms read the same timing stream: simultaneous scripts stay in step.
-            timing_rng=np.random.default_rng(streams["timing"]),
-            tilt_rng=rng[f"tilt_{arm}"],
-            circle_speed_rng=rng[f"circle_speed_{arm}"],
-            speed=speed,
-        )
+    strokes = _strokes(scripts, start_m, body, variability, rng, streams["timing"], speed)
     total_s = max(sum(s.duration_s for s in strokes[arm]) for arm in ARMS)
     frames = np.floor(total_s * fps + 1e-9) + 1.0  # a float: speed=5e-324 made it infinite
     if not frames <= _limits.FRAMES:
@@ -190,25 +176,9 @@ def perform(
         )
     n_frames = int(frames)
     times = _frame_times(n_frames, fps, tracker.timing_jitter_s, rng["frame_times"])
-    wrists: dict[str, FloatArray] = {}
-    truth: list[TruthSegment] = []
-    for arm in ARMS:
-        wrist, segments = _render_arm(strokes[arm], arm, times)
-        wrists[arm] = wrist
-        truth.extend(segments)
-    if variability.tremor_rms_m > 0.0:
-        tremor = band_noise(
-            rng["tremor"], n_frames, 4, fps, band_hz=variability.tremor_band_hz
-        ) * (variability.tremor_rms_m / np.sqrt(2.0))  # RMS of the 2-D displacement
-        wrists["left"] = wrists["left"] + tremor[:, :2]
-        wrists["right"] = wrists["right"] + tremor[:, 2:]
-    body_m = _assemble(wrists, body)
-    if variability.sway_sd_m > 0.0:
-        sway = band_noise(rng["sway"], n_frames, 2, fps, time_s=variability.sway_time_s)
-        body_m += sway[:, None, :] * variability.sway_sd_m
+    body_m, truth = _body_motion(strokes, times, variability, body, rng, fps)
     figure = camera.project(body_m)
     figure = _track(figure, tracker, fps, height / 240.0, rng)
-    truth.sort(key=lambda s: (s.start_frame, ARMS.index(s.arm)))
     info: dict[str, Any] = {
         "generator": "primimit.synth",
         "motion": name,
@@ -229,6 +199,64 @@ def perform(
         image_size=(width, height),
         meta=info,
     )
+
+
+def _strokes(
+    scripts: dict[str, list[Action | dict[str, Any]]],
+    start_m: Point,
+    body: Body,
+    variability: Variability,
+    rng: dict[str, np.random.Generator],
+    timing: np.random.SeedSequence,
+    speed: float,
+) -> dict[str, list[Stroke]]:
+    """Each arm's script expanded into timed strokes, drawn from the arm's own streams."""
+    strokes = {}
+    for arm in ARMS:
+        strokes[arm] = expand_script(
+            scripts[arm],
+            arm,
+            start_m=start_m,
+            body=body,
+            variability=variability,
+            geometry_rng=rng[f"geometry_{arm}"],
+            # Both arms read the same timing stream: simultaneous scripts stay in step.
+            timing_rng=np.random.default_rng(timing),
+            tilt_rng=rng[f"tilt_{arm}"],
+            circle_speed_rng=rng[f"circle_speed_{arm}"],
+            speed=speed,
+        )
+    return strokes
+
+
+def _body_motion(
+    strokes: dict[str, list[Stroke]],
+    times: FloatArray,
+    variability: Variability,
+    body: Body,
+    rng: dict[str, np.random.Generator],
+    fps: float,
+) -> tuple[FloatArray, list[TruthSegment]]:
+    """The body's joints in metres at ``times`` (hands, tremor, sway), and the true segments."""
+    n_frames = len(times)
+    wrists: dict[str, FloatArray] = {}
+    truth: list[TruthSegment] = []
+    for arm in ARMS:
+        wrist, segments = _render_arm(strokes[arm], arm, times)
+        wrists[arm] = wrist
+        truth.extend(segments)
+    if variability.tremor_rms_m > 0.0:
+        tremor = band_noise(
+            rng["tremor"], n_frames, 4, fps, band_hz=variability.tremor_band_hz
+        ) * (variability.tremor_rms_m / np.sqrt(2.0))  # RMS of the 2-D displacement
+        wrists["left"] = wrists["left"] + tremor[:, :2]
+        wrists["right"] = wrists["right"] + tremor[:, 2:]
+    body_m = _assemble(wrists, body)
+    if variability.sway_sd_m > 0.0:
+        sway = band_noise(rng["sway"], n_frames, 2, fps, time_s=variability.sway_time_s)
+        body_m += sway[:, None, :] * variability.sway_sd_m
+    truth.sort(key=lambda s: (s.start_frame, ARMS.index(s.arm)))
+    return body_m, truth
 
 
 def _image_size(image_size: tuple[int, int]) -> tuple[int, int]:
