@@ -3,7 +3,7 @@
 //! A 20-DOF torso (waist 3, neck 3, per arm shoulder 3, elbow 1, wrist 3) simulated by
 //! Rapier as one reduced-coordinate multibody with a fixed waist, gravity on, no
 //! self-collision and no sleeping ([`Engine::Rapier`], the default), or by the tree
-//! algorithms of `articulated.rs` on the same model ([`Engine::Articulated`], about 20 times
+//! algorithms of `engine/articulated.rs` on the same model ([`Engine::Articulated`], about 20 times
 //! faster, validated against Rapier). Segment sizes and masses follow de Leva (1996), ranges of
 //! motion the AAOS tables ([`anthropometry`]). Every physics step the Cartesian impedance law
 //! of [`impedance`] drives each hand towards a target interpolated from via-points
@@ -37,7 +37,6 @@
 //! ```
 
 pub mod anthropometry;
-mod articulated;
 mod config;
 mod elbows;
 mod engine;
@@ -48,7 +47,6 @@ pub mod mjcf;
 pub mod model;
 mod rollout;
 pub mod targets;
-mod torso;
 
 use nalgebra::Vector3;
 use ndarray::ArrayView2;

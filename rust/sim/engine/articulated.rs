@@ -1,5 +1,6 @@
-//! The torso's own reduced-coordinate dynamics: the `Articulated` engine, an alternative to
-//! Rapier's multibody ([`super::torso`]) for long or many rollouts.
+//! The torso's own reduced-coordinate dynamics: the articulated engine
+//! ([`super::Engine::Articulated`]), an alternative to Rapier's multibody ([`super::rapier`])
+//! for long or many rollouts.
 //!
 //! Same model, same generalized coordinates, same joint damping, different algorithms:
 //! Rapier assembles the joint-space mass matrix from every link's full 6 x 20 body Jacobian
@@ -27,8 +28,8 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
-use super::kinematics::Frames;
-use super::model::{Model, N_DOF};
+use crate::sim::kinematics::Frames;
+use crate::sim::model::{Model, N_DOF};
 
 /// Fraction of a limit violation corrected per step (a joint set beyond its limit).
 const LIMIT_RECOVERY: f64 = 0.2;

@@ -1,13 +1,26 @@
-//! Which physics engine steps the torso: Rapier's multibody (the reference) or the tree
-//! algorithms of [`super::articulated`]. Both take the same model, torques and damping and
-//! report the same generalized coordinates.
+//! The two physics engines that step the torso, and the one type that dispatches to either.
+//!
+//! - [`Engine::Rapier`] (`rapier.rs`, the default and the reference): Rapier's
+//!   reduced-coordinate multibody (`rapier3d-f64`); the only module that touches Rapier.
+//! - [`Engine::Articulated`] (`articulated.rs`): primimit's own tree algorithms on the same
+//!   model (recursive Newton-Euler bias forces, composite-rigid-body mass matrix, exact
+//!   joint-limit impulses), many times faster than Rapier here (`docs/torso.md` has the
+//!   measurement), for long or many rollouts.
+//!
+//! A [`super::TorsoConfig`]'s `engine` chooses one when the torso is built (Python:
+//! `Torso(engine="rapier" | "articulated")`). Both take the same model, torques and damping
+//! and report the same generalized coordinates; `docs/torso.md` compares them, and the
+//! tests below hold their accelerations together.
+
+mod articulated;
+mod rapier;
 
 use nalgebra::Vector3;
 
-use super::articulated::Articulated;
-use super::model::{Model, N_DOF};
-use super::torso::Physics;
+use crate::sim::model::{Model, N_DOF};
 use crate::Result;
+use articulated::Articulated;
+use rapier::Physics;
 
 /// The physics engine of a [`super::TorsoSim`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,4 +1,5 @@
-//! The Rapier side of the torso: the only file that touches Rapier.
+//! The Rapier engine ([`super::Engine::Rapier`], the default and the reference): Rapier's
+//! reduced-coordinate multibody stepping the torso. The only file that touches Rapier.
 //!
 //! One multibody (reduced coordinates) with a fixed pelvis and the 20 revolute joints of
 //! [`Model`]. There are no colliders (so no self-collision and no broad phase work); masses
@@ -15,7 +16,7 @@ use rapier3d_f64::prelude::{
     RigidBodyHandle, Vector,
 };
 
-use super::model::{Model, N_DOF};
+use crate::sim::model::{Model, N_DOF};
 use crate::{Error, Result};
 
 fn to_glam(v: &Vector3<f64>) -> Vector {
