@@ -63,3 +63,36 @@ def test_both_layers_raise_the_same_class() -> None:
 def test_wrong_dtype_is_a_type_error_not_a_panic() -> None:
     with pytest.raises(TypeError):
         _core.encode(np.zeros((3, 2), dtype=np.int64), 0.0)
+
+
+@pytest.mark.parametrize(
+    ("call", "pattern"),
+    [
+        (lambda: _core.Gains(hand_stiffness=-1.0), "hand_stiffness"),
+        (lambda: _core.Gains(neck_damping=float("nan")), "neck_damping"),
+        (lambda: _core.Gains(torque_limit_scale=0.0), "torque_limit_scale"),
+        (lambda: _core.Gains(damping_mode="critical"), "damping_mode"),
+        (lambda: _core.RolloutOptions(fps=0.0, dt_s=0.001), "fps"),
+        (lambda: _core.RolloutOptions(fps=30.0, dt_s=0.02), "dt_s"),
+        (lambda: _core.RolloutOptions(fps=30.0, dt_s=0.001, record="all"), "record"),
+        (lambda: _core.RolloutOptions(fps=30.0, dt_s=0.001, record="every", every=0), "every"),
+        (
+            lambda: _core.RolloutOptions(fps=30.0, dt_s=0.001, rms_after_s=float("inf")),
+            "rms_after_s",
+        ),
+    ],
+)
+def test_rollout_options_are_checked_when_built(call: object, pattern: str) -> None:
+    with pytest.raises(ParameterError, match=pattern):
+        call()  # type: ignore[operator]
+
+
+def test_gains_default_to_the_measured_values_and_read_back() -> None:
+    default, changed = _core.Gains(), _core.Gains(hand_stiffness=500.0, damping_mode="absolute")
+    assert default.damping_mode == "track_velocity" and default.gravity_compensation
+    assert changed.hand_stiffness == 500.0 and changed.damping_mode == "absolute"
+    assert changed.hand_damping == default.hand_damping > 0.0
+    options = _core.RolloutOptions(fps=30.0, dt_s=0.002, record="none")
+    assert (options.fps, options.dt_s, options.record) == (30.0, 0.002, "none")
+    with pytest.raises(TypeError):
+        _core.RolloutOptions(30.0, 0.002)  # type: ignore[call-arg]

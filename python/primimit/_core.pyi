@@ -7,11 +7,12 @@ __all__ = [
     "MATCH_MAX_LENGTH",
     "DecoderModel",
     "DecoderStream",
+    "Gains",
+    "RolloutOptions",
     "TorsoSim",
     "__version__",
     "best_response",
     "decoder_defaults",
-    "default_gains",
     "encode",
     "instruction_sets",
     "match_distances",
@@ -52,7 +53,6 @@ def segment(
     npt.NDArray[np.float64],
     npt.NDArray[np.bool_],
 ]: ...
-def default_gains() -> dict[str, float]: ...
 def decoder_defaults() -> tuple[
     float, float, float, int, int, float, tuple[float, float], float, float, float
 ]: ...
@@ -109,6 +109,76 @@ def match_distances(
 ) -> npt.NDArray[np.float64]: ...
 
 @final
+class Gains:
+    def __new__(
+        cls,
+        *,
+        hand_stiffness: float = ...,
+        hand_damping: float = ...,
+        shoulder_stiffness: float = ...,
+        shoulder_damping: float = ...,
+        wrist_stiffness: float = ...,
+        wrist_damping: float = ...,
+        waist_stiffness: float = ...,
+        waist_damping: float = ...,
+        neck_stiffness: float = ...,
+        neck_damping: float = ...,
+        joint_damping: float = ...,
+        torque_limit_scale: float = ...,
+        max_target_speed: float = ...,
+        damping_mode: str = "track_velocity",
+        gravity_compensation: bool = ...,
+    ) -> Gains: ...
+    @property
+    def hand_stiffness(self) -> float: ...
+    @property
+    def hand_damping(self) -> float: ...
+    @property
+    def shoulder_stiffness(self) -> float: ...
+    @property
+    def shoulder_damping(self) -> float: ...
+    @property
+    def wrist_stiffness(self) -> float: ...
+    @property
+    def wrist_damping(self) -> float: ...
+    @property
+    def waist_stiffness(self) -> float: ...
+    @property
+    def waist_damping(self) -> float: ...
+    @property
+    def neck_stiffness(self) -> float: ...
+    @property
+    def neck_damping(self) -> float: ...
+    @property
+    def joint_damping(self) -> float: ...
+    @property
+    def torque_limit_scale(self) -> float: ...
+    @property
+    def max_target_speed(self) -> float: ...
+    @property
+    def damping_mode(self) -> str: ...
+    @property
+    def gravity_compensation(self) -> bool: ...
+
+@final
+class RolloutOptions:
+    def __new__(
+        cls,
+        *,
+        fps: float,
+        dt_s: float,
+        record: str = "frame",
+        every: int = 1,
+        rms_after_s: float = 0.0,
+    ) -> RolloutOptions: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def dt_s(self) -> float: ...
+    @property
+    def record(self) -> str: ...
+
+@final
 class TorsoSim:
     def __new__(cls, stature_m: float, mass_kg: float, gravity: bool, engine: str) -> TorsoSim: ...
     def engine(self) -> str: ...
@@ -123,9 +193,7 @@ class TorsoSim:
     def home_pose() -> list[float]: ...
     def reset(self) -> None: ...
     def set_state(self, joint_angles: list[float], joint_velocities: list[float]) -> None: ...
-    def set_gains(
-        self, gains: dict[str, float], damping_mode: str, gravity_compensation: bool
-    ) -> None: ...
+    def set_gains(self, gains: Gains) -> None: ...
     def set_dt(self, dt_s: float) -> None: ...
     def state(self) -> dict[str, Any]: ...
     def step(
@@ -135,14 +203,8 @@ class TorsoSim:
         self,
         via_left: npt.NDArray[np.float64],
         via_right: npt.NDArray[np.float64],
-        fps: float,
-        gains: dict[str, float],
-        damping_mode: str,
-        gravity_compensation: bool,
-        dt_s: float,
-        record: str,
-        every: int,
-        rms_after_s: float,
+        gains: Gains,
+        options: RolloutOptions,
         elbow_left: npt.NDArray[np.float64] | None = None,
         elbow_right: npt.NDArray[np.float64] | None = None,
     ) -> dict[str, Any]: ...

@@ -31,7 +31,7 @@ __all__ = ["Imitation", "ImpedanceGains", "Torso", "actuate"]
 ARMS = ("left", "right")
 ENGINES = ("rapier", "articulated")
 """The torso's physics engines (:class:`Torso`'s ``engine``)."""
-_DEFAULTS = _core.default_gains()  # the Rust controller's measured defaults, one source
+_DEFAULTS = _core.Gains()  # the Rust controller's measured defaults, one source
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,19 +73,19 @@ class ImpedanceGains:
         Add the model's gravity torques.
     """
 
-    hand_stiffness: float = _DEFAULTS["hand_stiffness"]
-    hand_damping: float = _DEFAULTS["hand_damping"]
-    shoulder_stiffness: float = _DEFAULTS["shoulder_stiffness"]
-    shoulder_damping: float = _DEFAULTS["shoulder_damping"]
-    wrist_stiffness: float = _DEFAULTS["wrist_stiffness"]
-    wrist_damping: float = _DEFAULTS["wrist_damping"]
-    waist_stiffness: float = _DEFAULTS["waist_stiffness"]
-    waist_damping: float = _DEFAULTS["waist_damping"]
-    neck_stiffness: float = _DEFAULTS["neck_stiffness"]
-    neck_damping: float = _DEFAULTS["neck_damping"]
-    joint_damping: float = _DEFAULTS["joint_damping"]
-    torque_limit_scale: float = _DEFAULTS["torque_limit_scale"]
-    max_target_speed: float = _DEFAULTS["max_target_speed"]
+    hand_stiffness: float = _DEFAULTS.hand_stiffness
+    hand_damping: float = _DEFAULTS.hand_damping
+    shoulder_stiffness: float = _DEFAULTS.shoulder_stiffness
+    shoulder_damping: float = _DEFAULTS.shoulder_damping
+    wrist_stiffness: float = _DEFAULTS.wrist_stiffness
+    wrist_damping: float = _DEFAULTS.wrist_damping
+    waist_stiffness: float = _DEFAULTS.waist_stiffness
+    waist_damping: float = _DEFAULTS.waist_damping
+    neck_stiffness: float = _DEFAULTS.neck_stiffness
+    neck_damping: float = _DEFAULTS.neck_damping
+    joint_damping: float = _DEFAULTS.joint_damping
+    torque_limit_scale: float = _DEFAULTS.torque_limit_scale
+    max_target_speed: float = _DEFAULTS.max_target_speed
     damping_mode: str = "track_velocity"
     gravity_compensation: bool = True
 
@@ -102,11 +102,25 @@ class ImpedanceGains:
                 check_nonnegative(value, f"gains.{name}")
         check_choice(self.damping_mode, "gains.damping_mode", ("track_velocity", "absolute"))
 
-    def _values(self) -> dict[str, float]:
-        values = asdict(self)
-        values.pop("damping_mode")
-        values.pop("gravity_compensation")
-        return {k: float(v) for k, v in values.items()}
+    def _native(self) -> _core.Gains:
+        """The gains as the Rust controller takes them (validated there again)."""
+        return _core.Gains(
+            hand_stiffness=float(self.hand_stiffness),
+            hand_damping=float(self.hand_damping),
+            shoulder_stiffness=float(self.shoulder_stiffness),
+            shoulder_damping=float(self.shoulder_damping),
+            wrist_stiffness=float(self.wrist_stiffness),
+            wrist_damping=float(self.wrist_damping),
+            waist_stiffness=float(self.waist_stiffness),
+            waist_damping=float(self.waist_damping),
+            neck_stiffness=float(self.neck_stiffness),
+            neck_damping=float(self.neck_damping),
+            joint_damping=float(self.joint_damping),
+            torque_limit_scale=float(self.torque_limit_scale),
+            max_target_speed=float(self.max_target_speed),
+            damping_mode=self.damping_mode,
+            gravity_compensation=self.gravity_compensation,
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -313,7 +327,7 @@ class Torso:
     def set_gains(self, gains: ImpedanceGains) -> None:
         """Use these gains for :meth:`step`."""
         with self._claim(changes=True) as sim:
-            sim.set_gains(gains._values(), gains.damping_mode, gains.gravity_compensation)
+            sim.set_gains(gains._native())
 
     def set_dt(self, dt_s: float) -> None:
         """The physics step of :meth:`step`, seconds."""
@@ -514,19 +528,14 @@ def actuate(
     robot = torso if torso is not None else Torso()
     if not from_current:  # a batch call must not depend on what ran before it
         robot.reset()
-    g = gains if gains is not None else ImpedanceGains()
+    native = (gains if gains is not None else ImpedanceGains())._native()
+    options = _core.RolloutOptions(fps=rate, dt_s=step, record=record, rms_after_s=settle)
     with robot._claim(changes=True) as sim:
         out = sim.rollout(
             arrays["left"],
             arrays["right"],
-            rate,
-            g._values(),
-            g.damping_mode,
-            g.gravity_compensation,
-            step,
-            record,
-            1,
-            settle,
+            native,
+            options,
             None if targets is None else targets["left"],
             None if targets is None else targets["right"],
         )

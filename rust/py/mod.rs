@@ -9,6 +9,7 @@ mod errors;
 mod matching;
 mod response;
 mod sim;
+mod sim_options;
 mod stream;
 
 use std::sync::{Condvar, Mutex, PoisonError};

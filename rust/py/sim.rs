@@ -1,18 +1,15 @@
 //! `TorsoSim`: the binding of `sim::TorsoSim`. State is copied out (never a view of memory
 //! the simulator mutates); rollouts run with the GIL released, in chunks, checking for
-//! Ctrl-C between chunks.
-
-use std::collections::HashMap;
+//! Ctrl-C between chunks. Gains and rollout options arrive as the validated values of
+//! `sim_options.rs`.
 
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use super::errors::{to_pyerr, ParameterError};
-use crate::sim::{
-    Body, DampingMode, Engine, Gains, Record, RolloutOptions, State, Targets, TorsoConfig,
-    TorsoSim, N_DOF,
-};
+use super::sim_options::{PyGains, PyRolloutOptions};
+use crate::sim::{Body, Engine, Rollout, State, Targets, TorsoConfig, TorsoSim, N_DOF};
 
 /// Physics steps per chunk of a rollout between Ctrl-C checks (~0.1 s of work).
 const CHUNK_STEPS: usize = 1000;
@@ -20,58 +17,6 @@ const CHUNK_STEPS: usize = 1000;
 #[pyclass(name = "TorsoSim", module = "primimit._core")]
 pub(crate) struct PyTorsoSim {
     sim: TorsoSim,
-}
-
-fn gains_from(values: &HashMap<String, f64>, damping_mode: &str, gravity: bool) -> PyResult<Gains> {
-    let mut builder = Gains::builder();
-    for (name, &value) in values {
-        builder = match name.as_str() {
-            "hand_stiffness" => builder.hand_stiffness(value),
-            "hand_damping" => builder.hand_damping(value),
-            "shoulder_stiffness" => builder.shoulder_stiffness(value),
-            "shoulder_damping" => builder.shoulder_damping(value),
-            "wrist_stiffness" => builder.wrist_stiffness(value),
-            "wrist_damping" => builder.wrist_damping(value),
-            "waist_stiffness" => builder.waist_stiffness(value),
-            "waist_damping" => builder.waist_damping(value),
-            "neck_stiffness" => builder.neck_stiffness(value),
-            "neck_damping" => builder.neck_damping(value),
-            "joint_damping" => builder.joint_damping(value),
-            "torque_limit_scale" => builder.torque_limit_scale(value),
-            "max_target_speed" => builder.max_target_speed(value),
-            other => {
-                return Err(ParameterError::new_err(format!(
-                    "gains: unknown gain {other:?}"
-                )))
-            }
-        };
-    }
-    let mode = match damping_mode {
-        "track_velocity" => DampingMode::TrackVelocity,
-        "absolute" => DampingMode::Absolute,
-        other => {
-            return Err(ParameterError::new_err(format!(
-                "damping_mode: expected 'track_velocity' or 'absolute', got {other:?}"
-            )))
-        }
-    };
-    builder
-        .damping_mode(mode)
-        .gravity_compensation(gravity)
-        .build()
-        .map_err(to_pyerr)
-}
-
-fn record_from(record: &str, every: usize) -> PyResult<Record> {
-    match (record, every) {
-        ("step", _) => Ok(Record::EveryStep),
-        ("frame", _) => Ok(Record::EveryFrame),
-        ("none", _) => Ok(Record::Nothing),
-        ("every", n) if n >= 1 => Ok(Record::EveryNSteps(n)),
-        _ => Err(ParameterError::new_err(format!(
-            "record: expected 'step', 'frame', 'none' or 'every' with every >= 1, got {record:?}"
-        ))),
-    }
 }
 
 fn state_dict<'py>(py: Python<'py>, s: &State) -> PyResult<Bound<'py, PyDict>> {
@@ -192,16 +137,8 @@ impl PyTorsoSim {
             .map_err(to_pyerr)
     }
 
-    #[pyo3(signature = (gains, damping_mode, gravity_compensation))]
-    fn set_gains(
-        &mut self,
-        gains: HashMap<String, f64>,
-        damping_mode: &str,
-        gravity_compensation: bool,
-    ) -> PyResult<()> {
-        self.sim
-            .set_gains(gains_from(&gains, damping_mode, gravity_compensation)?);
-        Ok(())
+    fn set_gains(&mut self, gains: &Bound<'_, PyGains>) {
+        self.sim.set_gains(gains.get().gains.clone());
     }
 
     fn set_dt(&mut self, dt_s: f64) -> PyResult<()> {
@@ -229,26 +166,21 @@ impl PyTorsoSim {
         state_dict(py, &state)
     }
 
-    #[pyo3(signature = (via_left, via_right, fps, gains, damping_mode, gravity_compensation,
-                        dt_s, record, every, rms_after_s, elbow_left=None, elbow_right=None))]
-    #[allow(clippy::too_many_arguments)] // mirrors the keyword options of primimit.actuate
+    /// Runs the via-points (left, right; `(n_frames, 3)`, metres) for one frame period
+    /// each, with the GIL released, in chunks with a Ctrl-C check between them.
+    #[pyo3(signature = (via_left, via_right, gains, options, elbow_left=None, elbow_right=None))]
+    #[allow(clippy::too_many_arguments)] // each arm's via-points and elbow targets: four arrays
     fn rollout<'py>(
         &mut self,
         py: Python<'py>,
         via_left: PyReadonlyArray2<'py, f64>,
         via_right: PyReadonlyArray2<'py, f64>,
-        fps: f64,
-        gains: HashMap<String, f64>,
-        damping_mode: &str,
-        gravity_compensation: bool,
-        dt_s: f64,
-        record: &str,
-        every: usize,
-        rms_after_s: f64,
+        gains: &Bound<'py, PyGains>,
+        options: &Bound<'py, PyRolloutOptions>,
         elbow_left: Option<PyReadonlyArray2<'py, f64>>,
         elbow_right: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let gains = gains_from(&gains, damping_mode, gravity_compensation)?;
+        let (gains, options) = (&gains.get().gains, options.get());
         let (left, right) = (
             via_left.as_array().to_owned(),
             via_right.as_array().to_owned(),
@@ -263,9 +195,10 @@ impl PyTorsoSim {
             }
         };
         // Run one frame period past the last via-point so every frame gets its row.
-        let options = RolloutOptions::default()
-            .record(record_from(record, every)?)
-            .rms_after_s(rms_after_s)
+        let (fps, dt_s) = (options.fps, options.dt_s);
+        let run_options = options
+            .options
+            .clone()
             .duration_s(left.nrows() as f64 / fps);
         let mut run = self
             .sim
@@ -274,9 +207,9 @@ impl PyTorsoSim {
                 right.view(),
                 elbows,
                 fps,
-                &gains,
+                gains,
                 dt_s,
-                &options,
+                &run_options,
             )
             .map_err(to_pyerr)?;
         loop {
@@ -287,52 +220,36 @@ impl PyTorsoSim {
             }
             py.check_signals()?;
         }
-        let out = run.finish();
-        let d = PyDict::new(py);
-        let [hand_left, hand_right] = out.hand_positions;
-        let [target_left, target_right] = out.targets;
-        d.set_item("times_s", out.times_s.into_pyarray(py))?;
-        d.set_item("joint_angles", out.joint_angles.into_pyarray(py))?;
-        d.set_item("joint_velocities", out.joint_velocities.into_pyarray(py))?;
-        d.set_item("hand_left", hand_left.into_pyarray(py))?;
-        d.set_item("hand_right", hand_right.into_pyarray(py))?;
-        d.set_item("target_left", target_left.into_pyarray(py))?;
-        d.set_item("target_right", target_right.into_pyarray(py))?;
-        d.set_item("torques", out.torques.into_pyarray(py))?;
-        d.set_item("tracking_rms_m", out.tracking_rms_m.to_vec())?;
-        d.set_item("unreachable_frames", out.unreachable_frames.to_vec())?;
-        d.set_item("max_saturation_m", out.max_saturation_m.to_vec())?;
-        d.set_item("gap_frames", out.gap_frames.to_vec())?;
-        let max_torque: Bound<'py, PyArray1<f64>> = out.max_abs_torque_nm.to_vec().into_pyarray(py);
-        d.set_item("max_abs_torque_nm", max_torque)?;
-        d.set_item("clipped_steps", out.clipped_steps)?;
-        d.set_item("n_steps", out.n_steps)?;
-        Ok(d)
+        rollout_dict(py, run.finish())
     }
 }
 
-/// The measured default gains, by name (the single source of the Python defaults).
-#[pyfunction]
-fn default_gains() -> HashMap<&'static str, f64> {
-    let g = Gains::default();
-    HashMap::from([
-        ("hand_stiffness", g.hand_stiffness()),
-        ("hand_damping", g.hand_damping()),
-        ("shoulder_stiffness", g.shoulder_stiffness()),
-        ("shoulder_damping", g.shoulder_damping()),
-        ("wrist_stiffness", g.wrist_stiffness()),
-        ("wrist_damping", g.wrist_damping()),
-        ("waist_stiffness", g.waist_stiffness()),
-        ("waist_damping", g.waist_damping()),
-        ("neck_stiffness", g.neck_stiffness()),
-        ("neck_damping", g.neck_damping()),
-        ("joint_damping", g.joint_damping()),
-        ("torque_limit_scale", g.torque_limit_scale()),
-        ("max_target_speed", g.max_target_speed()),
-    ])
+/// A rollout's outputs by name; arrays move into numpy without a copy.
+fn rollout_dict(py: Python<'_>, out: Rollout) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let [hand_left, hand_right] = out.hand_positions;
+    let [target_left, target_right] = out.targets;
+    d.set_item("times_s", out.times_s.into_pyarray(py))?;
+    d.set_item("joint_angles", out.joint_angles.into_pyarray(py))?;
+    d.set_item("joint_velocities", out.joint_velocities.into_pyarray(py))?;
+    d.set_item("hand_left", hand_left.into_pyarray(py))?;
+    d.set_item("hand_right", hand_right.into_pyarray(py))?;
+    d.set_item("target_left", target_left.into_pyarray(py))?;
+    d.set_item("target_right", target_right.into_pyarray(py))?;
+    d.set_item("torques", out.torques.into_pyarray(py))?;
+    d.set_item("tracking_rms_m", out.tracking_rms_m.to_vec())?;
+    d.set_item("unreachable_frames", out.unreachable_frames.to_vec())?;
+    d.set_item("max_saturation_m", out.max_saturation_m.to_vec())?;
+    d.set_item("gap_frames", out.gap_frames.to_vec())?;
+    let max_torque: Bound<'_, PyArray1<f64>> = out.max_abs_torque_nm.to_vec().into_pyarray(py);
+    d.set_item("max_abs_torque_nm", max_torque)?;
+    d.set_item("clipped_steps", out.clipped_steps)?;
+    d.set_item("n_steps", out.n_steps)?;
+    Ok(d)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTorsoSim>()?;
-    m.add_function(wrap_pyfunction!(default_gains, m)?)
+    m.add_class::<PyGains>()?;
+    m.add_class::<PyRolloutOptions>()
 }

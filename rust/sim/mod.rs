@@ -94,7 +94,8 @@ pub struct TorsoSim {
     torques: [f64; N_DOF],
 }
 
-fn check_dt(dt_s: f64) -> Result<()> {
+/// `Ok` for a physics step the torso can take: `0 < dt_s <= 0.01` seconds.
+pub(crate) fn check_dt(dt_s: f64) -> Result<()> {
     if dt_s.is_finite() && dt_s > 0.0 && dt_s <= 0.01 {
         Ok(())
     } else {

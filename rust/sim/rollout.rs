@@ -75,6 +75,26 @@ impl RolloutOptions {
         self
     }
 
+    /// `Ok` if a rollout can take these options (the duration is checked against the
+    /// via-points when the rollout begins).
+    pub(crate) fn check(&self) -> Result<()> {
+        if !self.rms_after_s.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "rms_after_s",
+                expected: "a finite time in seconds",
+                got: self.rms_after_s,
+            });
+        }
+        if self.record == Record::EveryNSteps(0) {
+            return Err(Error::InvalidParameter {
+                name: "record",
+                expected: "every n >= 1 steps",
+                got: 0.0,
+            });
+        }
+        Ok(())
+    }
+
     pub(crate) fn start_at_first_target_enabled(&self) -> bool {
         self.start_at_first_target
     }
@@ -143,20 +163,7 @@ impl RolloutRun {
                 got: duration,
             });
         }
-        if !options.rms_after_s.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "rms_after_s",
-                expected: "a finite time in seconds",
-                got: options.rms_after_s,
-            });
-        }
-        if options.record == Record::EveryNSteps(0) {
-            return Err(Error::InvalidParameter {
-                name: "record",
-                expected: "every n >= 1 steps",
-                got: 0.0,
-            });
-        }
+        options.check()?;
         // Bounded: duration is finite and dt >= 1e-9 would still fit; cap at 2^40 steps.
         let steps = (duration / dt_s - 1e-9).ceil().max(0.0);
         if steps > 2_f64.powi(40) {

@@ -138,6 +138,19 @@ fn clean_arm(
     })
 }
 
+/// `Ok` for a via-point rate a rollout can take: finite and `> 0` frames per second.
+pub(crate) fn check_fps(fps: f64) -> Result<()> {
+    if fps.is_finite() && fps > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "fps",
+            expected: "a finite frame rate > 0",
+            got: fps,
+        })
+    }
+}
+
 impl ViaPlan {
     /// Cleans the via-points of both arms (see the module docs for the policy).
     ///
@@ -154,13 +167,7 @@ impl ViaPlan {
         fallback: [Vector3<f64>; 2],
         max_speed: f64,
     ) -> Result<Self> {
-        if !(fps.is_finite() && fps > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "fps",
-                expected: "a finite frame rate > 0",
-                got: fps,
-            });
-        }
+        check_fps(fps)?;
         if !(max_speed.is_finite() && max_speed > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "max_target_speed",
