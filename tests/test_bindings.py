@@ -10,6 +10,7 @@ from primimit import ParameterError, PrimitiveSet, ShapeError, _core, classify
 
 LINE = np.tile([1.0, 0.0], (4, 1))
 PATH = np.column_stack([np.arange(20.0), np.zeros(20)])
+BANK = _core.PrimitiveBank([LINE])
 
 
 @pytest.mark.parametrize(
@@ -22,19 +23,20 @@ PATH = np.column_stack([np.arange(20.0), np.zeros(20)])
             "frame 1",
         ),
         (lambda: _core.encode(PATH, -1.0), ParameterError, "min_step"),
-        (lambda: _core.best_response(PATH, [], 0.0, "fast", 0), ShapeError, "primitives"),
+        (lambda: _core.PrimitiveBank([]), ShapeError, "primitives"),
+        (lambda: _core.PrimitiveBank([np.zeros((0, 2))]), ShapeError, "primitives"),
         (
-            lambda: _core.best_response(PATH, [np.zeros((0, 2))], 0.0, "fast", 0),
-            ShapeError,
-            "primitives",
-        ),
-        (
-            lambda: _core.best_response(PATH, [np.zeros((3, 3))], 0.0, "fast", 0),
+            lambda: _core.best_response(
+                PATH, _core.PrimitiveBank([np.zeros((3, 3))]), 0.0, "fast", 0
+            ),
             ShapeError,
             "n_dims 3",
         ),
-        (lambda: _core.best_response(PATH, [LINE], 0.0, "gpu", 0), ParameterError, "kernel"),
-        (lambda: _core.best_response(PATH, [LINE], 0.0, "fast", 5000), ParameterError, "threads"),
+        (lambda: _core.PrimitiveBank([np.full((3, 2), np.nan)]), ParameterError, "primitives"),
+        (lambda: _core.PrimitiveBank([LINE]).with_scales(np.ones(2)), ShapeError, "scales"),
+        (lambda: _core.PrimitiveBank([LINE]).with_scales(-np.ones(1)), ParameterError, "scales"),
+        (lambda: _core.best_response(PATH, BANK, 0.0, "gpu", 0), ParameterError, "kernel"),
+        (lambda: _core.best_response(PATH, BANK, 0.0, "fast", 5000), ParameterError, "threads"),
         (lambda: _core.segment(np.zeros(3, np.int64), np.zeros(2), 0.5), ShapeError, "response"),
         (
             lambda: _core.segment(np.zeros(2, np.int64), np.zeros(2), 0.0),
@@ -56,7 +58,7 @@ def test_both_layers_raise_the_same_class() -> None:
     with pytest.raises(ParameterError) as python_side:
         classify(bad, ps)
     with pytest.raises(ParameterError) as rust_side:
-        _core.best_response(bad, [LINE], 0.0, "fast", 0)
+        _core.best_response(bad, BANK, 0.0, "fast", 0)
     assert "frame 1" in str(python_side.value) and "frame 1" in str(rust_side.value)
 
 

@@ -59,7 +59,9 @@ def test_the_decoder_refuses_a_model_past_its_state_limit_before_building_it() -
     # decoder that replaced the calibrated mode (a PrimitiveSet of 20,000 takes a minute
     # of Python to build): about 2.6 million states, counted and refused before any is built
     outcome = run_bounded(
-        _LINES + _MODEL + "_core.DecoderModel([one] * 20000, list(range(20000)), *fields)",
+        _LINES
+        + _MODEL
+        + "_core.DecoderModel(_core.PrimitiveBank([one] * 20000), list(range(20000)), *fields)",
         memory_mb=100,
         timeout_s=20.0,
         N=3000,
@@ -73,7 +75,8 @@ def test_the_decoder_refuses_a_model_past_its_state_limit_before_building_it() -
 def test_the_decoder_model_is_a_memory_error_when_its_tables_do_not_fit() -> None:
     # 1,000 descriptions, under the state limit, but their tables are past 20 MB
     message = _out_of_memory(
-        _MODEL + "_core.DecoderModel([one] * 1000, list(range(1000)), *fields)",
+        _MODEL
+        + "_core.DecoderModel(_core.PrimitiveBank([one] * 1000), list(range(1000)), *fields)",
         memory_mb=20,
         N=3,
     )

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import pickle
+from copy import deepcopy
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import primimit
 from primimit import (
     ParameterError,
     PrimitiveSet,
@@ -194,3 +197,22 @@ def test_still_rows_and_still_descriptions_are_kept() -> None:
     # Zero rows are "no motion" (encode's still step); a description of them only holds still.
     ps = PrimitiveSet.from_arrays([np.array([[0.6, -0.8], [0.0, 0.0]]), np.zeros((3, 2))])
     assert ps.lengths == (2, 3)
+
+
+def test_a_set_converts_its_descriptions_once_and_pickles_without_them() -> None:
+    ps = PrimitiveSet.default()
+    x = np.column_stack([np.linspace(0.0, 50.0, 80), np.sin(np.linspace(0.0, 6.0, 80))])
+    first = primimit.respond(x, ps)
+    kept = dict(ps._native)
+    assert list(kept) == [("bank", None)]
+    again = primimit.respond(x, ps)
+    assert all(ps._native[key] is value for key, value in kept.items())
+    np.testing.assert_array_equal(first.best, again.best)
+    np.testing.assert_array_equal(first.best_response, again.best_response)
+    # a subset has its own bank; the whole set asked for by its indices shares the first
+    primimit.respond(x, ps, arm="left", arms="same")
+    primimit.match(x[:30], ps, mode="dtw")
+    assert len(ps._native) == 2
+    for copy in (pickle.loads(pickle.dumps(ps)), deepcopy(ps)):
+        assert copy == ps and len(copy._native) == 0
+        np.testing.assert_array_equal(primimit.respond(x, copy).best, first.best)

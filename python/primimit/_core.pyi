@@ -8,6 +8,7 @@ __all__ = [
     "DecoderModel",
     "DecoderStream",
     "Gains",
+    "PrimitiveBank",
     "RolloutOptions",
     "TorsoSim",
     "__version__",
@@ -26,21 +27,26 @@ __version__: str
 
 def encode(trajectory: npt.NDArray[np.float64], min_step: float) -> npt.NDArray[np.float64]: ...
 def instruction_sets() -> list[str]: ...
+
+@final
+class PrimitiveBank:
+    def __new__(cls, descriptions: list[npt.NDArray[np.float64]]) -> PrimitiveBank: ...
+    def with_scales(self, scales: npt.NDArray[np.float64]) -> PrimitiveBank: ...
+    def __len__(self) -> int: ...
+
 def best_response(
     trajectory: npt.NDArray[np.float64],
-    descriptions: list[npt.NDArray[np.float64]],
+    bank: PrimitiveBank,
     min_step: float,
     kernel: str,
     threads: int,
-    scales: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def responses(
     trajectory: npt.NDArray[np.float64],
-    descriptions: list[npt.NDArray[np.float64]],
+    bank: PrimitiveBank,
     min_step: float,
     kernel: str,
     threads: int,
-    scales: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 def segment(
     best: npt.NDArray[np.int64],
@@ -65,7 +71,7 @@ _Edge = tuple[int, int, float]
 class DecoderModel:
     def __new__(
         cls,
-        descriptions: list[_F],
+        bank: PrimitiveBank,
         groups: list[int],
         kappa: float,
         segment_cost: float,
@@ -102,7 +108,7 @@ MATCH_MAX_LENGTH: int
 
 def match_distances(
     segments: list[npt.NDArray[np.float64]],
-    descriptions: list[npt.NDArray[np.float64]],
+    descriptions: PrimitiveBank | list[npt.NDArray[np.float64]],
     length: int,
     band: int | None,
     threads: int,

@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._bank import bank as native_bank
 from ._options import KERNELS, StreamOptions, check_stream, finite_runs
 from ._typing import ArrayLike, FloatArray, IntArray
 from ._validate import (
@@ -350,18 +351,16 @@ def _respond_paper(
         return _respond_pieces(checked, primitives, options)
     scales, keep_responses, kernel = options.scales, options.keep_responses, options.kernel
     competing = list(range(len(primitives))) if chosen is None else chosen
-    gradients = primitives.gradients  # a list of the whole set: built once, not per index
-    descriptions = [gradients[i] for i in competing]
-    factors = None
+    descriptions = native_bank(primitives, competing)
     if scales is not None:
         factors = as_float_array(scales, "scales")
         if factors.shape != (len(primitives),):
             raise ShapeError(f"scales: expected shape ({len(primitives)},), got {factors.shape}")
-        factors = np.ascontiguousarray(factors[competing])
+        descriptions = descriptions.with_scales(np.ascontiguousarray(factors[competing]))
     responses: FloatArray | None = None
     if keep_responses:
         local, best, response = _core.responses(
-            checked, descriptions, step, kernel, stream.threads, factors
+            checked, descriptions, step, kernel, stream.threads
         )
         if len(competing) == len(primitives):
             responses = local
@@ -369,9 +368,7 @@ def _respond_paper(
             responses = np.zeros((len(primitives), local.shape[1]))
             responses[competing] = local
     else:
-        best, response = _core.best_response(
-            checked, descriptions, step, kernel, stream.threads, factors
-        )
+        best, response = _core.best_response(checked, descriptions, step, kernel, stream.threads)
     if len(competing) != len(primitives):
         to_global = np.asarray(competing, dtype=np.int64)
         best = np.where(best >= 0, to_global[np.maximum(best, 0)], -1).astype(np.int64)

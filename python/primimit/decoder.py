@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._bank import bank as native_bank
 from ._typing import FloatArray, IntArray
 from ._validate import check_count
 from .primitives import PrimitiveSet
@@ -136,16 +137,27 @@ class DecoderOutput:
 def decoder_model(
     primitives: PrimitiveSet, competing: list[int], config: DecoderConfig
 ) -> _core.DecoderModel:
-    """The Rust model of the ``competing`` descriptions; groups are their kinds."""
-    # each property builds a tuple of the whole set: read once, not once per description
-    every_kind, every_gradient = primitives.kinds, primitives.gradients
-    kinds = [every_kind[i] for i in competing]
-    group_of = {kind: g for g, kind in enumerate(dict.fromkeys(kinds))}
-    return _core.DecoderModel(
-        [np.ascontiguousarray(every_gradient[i]) for i in competing],
-        [group_of[k] for k in kinds],
-        *astuple(config),
-    )
+    """The Rust model of the ``competing`` descriptions; groups are their kinds.
+
+    Built once per set, competing descriptions and config, and kept on the set.
+    """
+
+    def build() -> _core.DecoderModel:
+        every_kind = primitives.kinds  # a tuple of the whole set: read once, not per index
+        kinds = [every_kind[i] for i in competing]
+        group_of = {kind: g for g, kind in enumerate(dict.fromkeys(kinds))}
+        return _core.DecoderModel(
+            native_bank(primitives, competing),
+            [group_of[k] for k in kinds],
+            *astuple(config),
+        )
+
+    key = ("decoder", tuple(competing), config)
+    try:
+        hash(key)
+    except TypeError:  # a field given as a list or an array: built, not kept
+        return build()
+    return primitives._cached(key, build)
 
 
 def run_decoder(

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
+from ._bank import bank as native_bank
 from ._typing import ArrayLike, FloatArray
 from ._validate import as_trajectory, check_choice
 from .encoding import encode, in_range
@@ -245,8 +246,7 @@ def _distances(
     threads: int,
 ) -> FloatArray:
     """``(S, N)`` distances of the mode, inf for the descriptions not competing."""
-    gradients = primitives.gradients
-    everyone = len(competing) == len(gradients)
+    everyone = len(competing) == len(primitives)
     if not segments:
         return np.full((0, len(primitives)), np.inf)
     if mode == "paper":
@@ -260,11 +260,7 @@ def _distances(
     band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
     # (the native side scales each sequence into range itself, as in_range does)
     costs = _core.match_distances(
-        segments,
-        gradients if everyone else [gradients[i] for i in competing],
-        length,
-        band,
-        threads,
+        segments, native_bank(primitives, competing), length, band, threads
     )
     if calibrated:
         costs /= 2.0 * length

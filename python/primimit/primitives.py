@@ -30,11 +30,11 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -62,6 +62,16 @@ ARMS = ("left", "right", "any")
 _DEFAULT_RESOURCE = "default_primitives.json"
 
 Scalar = str | int | float | bool | None
+_T = TypeVar("_T")
+_CACHE_SIZE = 16
+"""The most native forms (banks, decoder models) a set keeps; past it the cache starts again."""
+
+
+class _Cache(dict[Hashable, Any]):
+    """A set's native forms by key; it pickles and copies empty (the forms are rebuilt)."""
+
+    def __reduce__(self) -> tuple[type[_Cache], tuple[()]]:
+        return (_Cache, ())
 
 
 @dataclass(frozen=True, slots=True)
@@ -184,6 +194,7 @@ class PrimitiveSet:
 
     primitives: tuple[Primitive, ...]
     provenance: Mapping[str, Scalar] = field(default_factory=dict)
+    _native: _Cache = field(default_factory=_Cache, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         items = tuple(self.primitives)
@@ -281,6 +292,20 @@ class PrimitiveSet:
     def n_dims(self) -> int:
         """The dimension shared by all descriptions (2 or 3)."""
         return int(self.primitives[0].gradients.shape[1])
+
+    def _cached(self, key: Hashable, build: Callable[[], _T]) -> _T:
+        """The value kept under ``key``, built by ``build()`` on first use.
+
+        For the set's native forms (``primimit._bank``): a set never changes, so a form
+        built from it never goes stale. Two threads may both build one; either is kept.
+        """
+        cache = self._native
+        if key not in cache:
+            if len(cache) >= _CACHE_SIZE:
+                cache.clear()
+            cache[key] = build()
+        value: _T = cache[key]
+        return value
 
     def indices_for_arm(self, arm: str) -> list[int]:
         """Indices of the descriptions that compete for ``arm``'s stream (its own and "any")."""

@@ -1,10 +1,9 @@
 //! numpy <-> Rust conversions and the small parsers of string options.
 
-use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::errors::ParameterError;
-use crate::response::{InstructionSet, Kernel, PrimitiveBank, ResponseConfig};
+use crate::response::{InstructionSet, Kernel, ResponseConfig};
 
 /// Parses `kernel` ("fast", "direct", or "fast-<set>" forcing an instruction set) and
 /// `threads` into a config.
@@ -42,23 +41,4 @@ pub(crate) fn response_config(kernel: &str, threads: usize) -> PyResult<Response
                 runs.join(", ")
             ))
         })
-}
-
-/// Copies the descriptions (and optional per-description response factors) into an owned,
-/// validated bank, so the GIL can be released.
-pub(crate) fn bank(
-    descriptions: &[PyReadonlyArray2<'_, f64>],
-    scales: Option<PyReadonlyArray1<'_, f64>>,
-) -> PyResult<PrimitiveBank> {
-    let views: Vec<_> = descriptions
-        .iter()
-        .map(PyReadonlyArray2::as_array)
-        .collect();
-    let bank = PrimitiveBank::new(&views).map_err(super::errors::to_pyerr)?;
-    match scales {
-        Some(scales) => bank
-            .with_scales(&scales.as_array().to_vec())
-            .map_err(super::errors::to_pyerr),
-        None => Ok(bank),
-    }
 }

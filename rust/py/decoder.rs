@@ -3,6 +3,7 @@
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
+use super::bank::PyPrimitiveBank;
 use super::{errors::to_pyerr, interruptible};
 use crate::decoder::{decode_with_stop, steps, DecoderConfig, Model};
 
@@ -31,8 +32,9 @@ pub(super) fn to_i64(v: usize) -> i64 {
     i64::try_from(v).unwrap_or(i64::MAX)
 }
 
-/// `DecoderModel(descriptions, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config.
+/// `DecoderModel(bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
+/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config
+/// from the set's `PrimitiveBank`.
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
 pub(super) struct PyDecoderModel {
     pub(super) model: Model,
@@ -43,7 +45,7 @@ impl PyDecoderModel {
     #[new]
     #[allow(clippy::too_many_arguments)] // the config's fields, one each
     fn new(
-        descriptions: Vec<PyReadonlyArray2<'_, f64>>,
+        bank: &Bound<'_, PyPrimitiveBank>,
         groups: Vec<usize>,
         kappa: f64,
         segment_cost: f64,
@@ -69,11 +71,7 @@ impl PyDecoderModel {
             floor_sigmas,
         )
         .map_err(to_pyerr)?;
-        let views: Vec<_> = descriptions
-            .iter()
-            .map(PyReadonlyArray2::as_array)
-            .collect();
-        let model = Model::new(&views, &groups, &config).map_err(to_pyerr)?;
+        let model = Model::new(&bank.get().views(), &groups, &config).map_err(to_pyerr)?;
         Ok(Self { model })
     }
 

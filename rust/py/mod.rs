@@ -1,8 +1,10 @@
 //! The `primimit._core` extension module: registration, and the helpers that release the
 //! GIL (for one call, for a call in parts with a Ctrl-C check between them, for a call on a
-//! worker thread that a Ctrl-C stops). Conversions live in `convert.rs`, the error map in
-//! `errors.rs`, and each core module has one thin wrapper file. No algorithms here.
+//! worker thread that a Ctrl-C stops). Conversions live in `convert.rs`, a set's descriptions
+//! converted once in `bank.rs`, the error map in `errors.rs`, and each core module has one
+//! thin wrapper file. No algorithms here.
 
+mod bank;
 mod convert;
 mod decoder;
 mod errors;
@@ -101,6 +103,7 @@ where
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    bank::register(m)?;
     decoder::register(m)?;
     matching::register(m)?;
     response::register(m)?;

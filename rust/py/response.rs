@@ -4,11 +4,12 @@ use ndarray::{Axis, Slice};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use super::convert::{bank, response_config};
+use super::bank::PyPrimitiveBank;
+use super::convert::response_config;
 use super::{detached, errors::to_pyerr, in_parts};
 use crate::encoding::{self, GradientStream};
 use crate::memory;
-use crate::response::{self, PrimitiveBank, ResponseConfig};
+use crate::response::{self, ResponseConfig};
 use crate::segment as segmentation;
 
 type Vector<'py, T> = Bound<'py, PyArray1<T>>;
@@ -25,82 +26,63 @@ fn encode<'py>(
     Ok(gradients.into_pyarray(py))
 }
 
-/// The kernels' inputs copied into owned Rust data (so the GIL can be released).
+/// The trajectory encoded into owned Rust data (so the GIL can be released) and the config.
 fn owned_inputs(
     trajectory: &PyReadonlyArray2<'_, f64>,
-    descriptions: &[PyReadonlyArray2<'_, f64>],
     min_step: f64,
     kernel: &str,
     threads: usize,
-    scales: Option<PyReadonlyArray1<'_, f64>>,
-) -> PyResult<(GradientStream, PrimitiveBank, ResponseConfig)> {
+) -> PyResult<(GradientStream, ResponseConfig)> {
     let config = response_config(kernel, threads)?;
-    let bank = bank(descriptions, scales)?;
     let stream = GradientStream::encode_on(trajectory.as_array(), min_step, config.threads())
         .map_err(to_pyerr)?;
-    Ok((stream, bank, config))
+    Ok((stream, config))
 }
 
-/// `best_response(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (Q, L)`.
+/// `best_response(trajectory, bank, min_step, kernel, threads) -> (Q, L)`.
 #[pyfunction]
-#[pyo3(signature = (trajectory, descriptions, min_step, kernel, threads, scales=None))]
 fn best_response<'py>(
     py: Python<'py>,
     trajectory: PyReadonlyArray2<'py, f64>,
-    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    bank: &Bound<'py, PyPrimitiveBank>,
     min_step: f64,
     kernel: &str,
     threads: usize,
-    scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Vector<'py, i64>, Vector<'py, f64>)> {
-    let (stream, bank, config) = owned_inputs(
-        &trajectory,
-        &descriptions,
-        min_step,
-        kernel,
-        threads,
-        scales,
-    )?;
+    let (stream, config) = owned_inputs(&trajectory, min_step, kernel, threads)?;
+    let bank = &bank.get().bank;
     let n = stream.len();
     let mut best = memory::filled("Q (one per frame)", &[n], -1_i64).map_err(to_pyerr)?;
     let mut response = memory::filled("L (one per frame)", &[n], 0.0).map_err(to_pyerr)?;
     // in parts, so Ctrl-C is seen within a part (the parts' results are the whole call's)
-    in_parts(py, n, response::part_length(&bank), |start, end| {
+    in_parts(py, n, response::part_length(bank), |start, end| {
         let (q, l) = (&mut best[start..end], &mut response[start..end]);
-        response::best_response_part(&stream, &bank, &config, start, q, l)
+        response::best_response_part(&stream, bank, &config, start, q, l)
     })?;
     Ok((best.into_pyarray(py), response.into_pyarray(py)))
 }
 
-/// `responses(trajectory, descriptions, min_step, kernel, threads, scales=None) -> (R, Q, L)`.
+/// `responses(trajectory, bank, min_step, kernel, threads) -> (R, Q, L)`.
 #[pyfunction]
-#[pyo3(signature = (trajectory, descriptions, min_step, kernel, threads, scales=None))]
 fn responses<'py>(
     py: Python<'py>,
     trajectory: PyReadonlyArray2<'py, f64>,
-    descriptions: Vec<PyReadonlyArray2<'py, f64>>,
+    bank: &Bound<'py, PyPrimitiveBank>,
     min_step: f64,
     kernel: &str,
     threads: usize,
-    scales: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<(Matrix<'py>, Vector<'py, i64>, Vector<'py, f64>)> {
-    let (stream, bank, config) = owned_inputs(
-        &trajectory,
-        &descriptions,
-        min_step,
-        kernel,
-        threads,
-        scales,
-    )?;
+    let (stream, config) = owned_inputs(&trajectory, min_step, kernel, threads)?;
+    let bank = &bank.get().bank;
     let n = stream.len();
     let what = "responses (descriptions x frames)";
     let mut matrix = memory::zeros(what, (bank.len(), n)).map_err(to_pyerr)?;
     let mut best = memory::filled("Q (one per frame)", &[n], -1_i64).map_err(to_pyerr)?;
     let mut response = memory::filled("L (one per frame)", &[n], 0.0).map_err(to_pyerr)?;
-    in_parts(py, n, response::part_length(&bank), |start, end| {
+    in_parts(py, n, response::part_length(bank), |start, end| {
         let columns = matrix.slice_axis_mut(Axis(1), Slice::from(start..end));
         let (q, l) = (&mut best[start..end], &mut response[start..end]);
-        response::responses_part(&stream, &bank, &config, start, columns, q, l)
+        response::responses_part(&stream, bank, &config, start, columns, q, l)
     })?;
     Ok((
         matrix.into_pyarray(py),
