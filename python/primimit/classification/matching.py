@@ -19,6 +19,7 @@ from .._common.validate import as_trajectory, check_choice
 from ..errors import ParameterError, ShapeError
 from ..primitives import ARMS, PrimitiveSet
 from ..primitives.encoding import encode, in_range
+from ._bank import bank as native_bank
 
 __all__ = ["CALIBRATED_BAND", "MATCH_MODES", "Match", "match", "match_many", "resample_path"]
 
@@ -245,8 +246,7 @@ def _distances(
     threads: int,
 ) -> FloatArray:
     """``(S, N)`` distances of the mode, inf for the descriptions not competing."""
-    gradients = primitives.gradients
-    everyone = len(competing) == len(gradients)
+    everyone = len(competing) == len(primitives)
     if not segments:
         return np.full((0, len(primitives)), np.inf)
     if mode == "paper":
@@ -260,11 +260,7 @@ def _distances(
     band = max(1, int(length * CALIBRATED_BAND)) if calibrated else None
     # (the native side scales each sequence into range itself, as in_range does)
     costs = _core.match_distances(
-        segments,
-        gradients if everyone else [gradients[i] for i in competing],
-        length,
-        band,
-        threads,
+        segments, native_bank(primitives, competing), length, band, threads
     )
     if calibrated:
         costs /= 2.0 * length
