@@ -41,10 +41,8 @@ __all__ = [
 
 DEFAULT_THRESHOLD = 0.02
 """Default validation fraction ``a`` of Eq. 6 (a segment is valid when its weight exceeds
-``a`` times the stream's largest weight). The paper gives no value; this is the largest of
-0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2 that recovers every ground-truth segment of the
-synthetic training motion the default set was derived from (``docs/classify.md`` has the
-measurement and the command that prints it)."""
+``a`` times the stream's largest weight). The paper gives no value; ``docs/classify.md``
+says how this one was chosen, with the command that measures it."""
 
 MODES = ("paper", "decoder", "calibrated")
 """Classification modes: ``"paper"`` is Eq. 5 and 6 exactly; ``"decoder"`` is one dynamic

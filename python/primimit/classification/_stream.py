@@ -1,4 +1,4 @@
-"""The decoder run live: frames in, final segments out, in bounded memory (issue 24).
+"""The decoder run live: frames in, final segments out, in bounded memory.
 
 :class:`Stream` feeds one end-point stream to the Rust decoder (``rust/decoder/stream.rs``)
 a chunk at a time. The decoder's Viterbi runs sample by sample; a segment is final when

@@ -33,11 +33,9 @@ baseline."""
 
 CALIBRATED_BAND = 1 / 16
 """Band half-width of the calibrated match, as a fraction of ``length`` (at least one
-gradient). Chosen on the pre-cut MSRC-12 repetitions of persons p01 and p03 among 1/16, 1/8,
-1/4 and no band (leave-one-out 1-NN 0.95, 0.90, 0.82, 0.82); persons p11 and p28, not used
-for the choice, give 0.83, 0.82, 0.80, 0.78 (Eq. 3: 0.82). ``docs/matching.md`` has the
-measurement. A wider band lets a gesture's unit gradients slide into an unrelated one's;
-smoothing the paths first (tried) lowered the accuracy on both halves."""
+gradient): how far in time one gesture's unit gradients may slide against a description's.
+A wider band lets a gesture slide into an unrelated one; ``docs/matching.md`` says how the
+value was chosen."""
 
 
 @dataclass(frozen=True, slots=True)

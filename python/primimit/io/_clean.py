@@ -22,10 +22,9 @@
 5. **Smoothing** (optional), per run of valid samples, never across a gap; see
    `primimit.io._smooth` for the filters and their lags.
 
-The defaults come from the MSRC-12 Kinect streams (see docs/io.md): real arm motion, even
-fast circles, keeps the hand within 0.45 shoulder widths of its 7-sample median, while
-tracker glitches (a hand flicking to the hip for one to three frames) go beyond 0.6; the
-default threshold is half a shoulder width.
+The default glitch threshold is half a shoulder width: between the farthest real arm motion
+gets from its window's median and the nearest a tracker glitch does. docs/io.md says how the
+defaults were chosen.
 """
 
 from __future__ import annotations

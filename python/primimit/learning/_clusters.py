@@ -136,8 +136,7 @@ def choose_k(
 
     The share explained grows with k (more medoids, each segment nearer one), so k is
     found by bisection over ``1 ..= min(max_primitives, n_segments)``: about log2 of that
-    many k-medoids fits rather than one per k (on the 48 MSRC-12 recordings, 3,862
-    segments, one fit takes about 1.6 s). Returns the medoids, labels and, per k tried in
+    many k-medoids fits rather than one per k. Returns the medoids, labels and, per k tried in
     order, the share explained; the largest k when none reaches the share.
     """
     n = costs.shape[0]

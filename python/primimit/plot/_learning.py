@@ -1,4 +1,4 @@
-"""The learned descriptions with their clusters' members (issue 27)."""
+"""The learned descriptions with their clusters' members."""
 
 from __future__ import annotations
 

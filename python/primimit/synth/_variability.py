@@ -69,7 +69,7 @@ class Variability:
         ratio and ``phase`` drawn uniformly per action; every revolution keeps its start
         frame and duration (the ground truth is unchanged). Multiplies the stroke's own
         timing profile; arcs and figure eights are not affected. Default 1 (even speed).
-        Real arm circles reach about 10 (0.005 to 0.07 m per frame on mocap, issue 20).
+        Real arm circles reach about 10 (0.005 to 0.07 m per frame on motion capture).
 
     Examples
     --------
