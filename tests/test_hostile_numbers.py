@@ -337,7 +337,7 @@ def _legitimately_slow(case: str, value: Any) -> bool:
     """A rollout the limits accept but that takes long: seconds of motion are real work.
 
     Three via-point frames at ``fps`` last ``3 / fps`` seconds, ``3 / fps / dt_s`` physics
-    steps; up to `primimit._limits.STEPS` (10**7) are accepted, and past some 10**5 the
+    steps; up to `primimit._common.limits.STEPS` (10**7) are accepted, and past some 10**5 the
     articulated engine takes more than the time limit. Such values are not drawn.
     """
     from primimit._common import limits as _limits

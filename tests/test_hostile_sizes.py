@@ -3,7 +3,7 @@
 Each case once asked for gigabytes (a 60-line Kinect file with one 3-year timestamp jump:
 22.4 GiB in ``clean``) or ran for a minute (a 10-million-column table header). Every size
 an allocation will take is now computed first and compared with a limit of
-`primimit._limits`; each call here runs in a child process under 200 MB more address space
+`primimit._common.limits`; each call here runs in a child process under 200 MB more address space
 and must be refused within a second (tests/bounded.py).
 """
 

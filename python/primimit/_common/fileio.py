@@ -155,7 +155,7 @@ def _json_int(digits: str) -> int | float:
 def parse_json(text: str | bytes, **options: Any) -> Any:
     """``json.loads`` for untrusted text: integers of 300 digits or more are read as floats.
 
-    A text of more than `primimit._limits.JSON_VALUES` values (counted by its commas,
+    A text of more than `primimit._common.limits.JSON_VALUES` values (counted by its commas,
     before parsing: each becomes a Python object of some 32 bytes) is refused as a
     ``json.JSONDecodeError`` saying so, which each reader turns into its own error naming
     the file. ``options`` go to ``json.loads`` (``parse_constant=``, ...). Raises what
@@ -204,7 +204,7 @@ def zip_directory(handle: BinaryIO) -> tuple[int, int]:
 
 
 def zip_too_large(handle: BinaryIO) -> str | None:
-    """Why the archive's directory is past `primimit._limits.MEMBERS`, or None.
+    """Why the archive's directory is past `primimit._common.limits.MEMBERS`, or None.
 
     The directory's bytes are bounded too (a member takes at least 46 of them, and a
     name of 1,000 characters fits), since ``zipfile`` parses the bytes the end record
@@ -234,7 +234,7 @@ def load_npz(
 ) -> dict[str, np.ndarray]:
     """Load the arrays of an ``.npz`` archive without pickle, after checking every size.
 
-    An archive declaring more than `primimit._limits.MEMBERS` members is refused before
+    An archive declaring more than `primimit._common.limits.MEMBERS` members is refused before
     its directory is parsed. Each ``.npy`` member's header is read first; an array
     holding Python objects, or arrays declaring more than ``8 * max_values`` bytes
     together (the decompressed size, whatever the archive's compressed size), are refused

@@ -5,8 +5,8 @@ A :class:`Field` is one value of a document and the key path that leads to it
 the JSON type before converting (no ``str()`` or ``float()`` of whatever is there: ``"0.5"``
 or ``true`` where a number belongs is refused), and a wrong value raises :class:`Malformed`,
 which the public loaders turn into ``TrackingFormatError`` naming the key path and the
-file. Used by the results files (:mod:`primimit._results_json`) and the primitive-set
-files (:mod:`primimit._primitive_files`); it imports nothing else of the package but its
+file. Used by the results files (:mod:`primimit.evaluation._results_json`) and the primitive-set
+files (:mod:`primimit.primitives._files`); it imports nothing else of the package but its
 errors, so both can use it.
 """
 

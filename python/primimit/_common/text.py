@@ -45,7 +45,7 @@ def fail(
 def check_size(path: Path, max_bytes: int | None = None) -> int:
     """Return the size of ``path`` in bytes, refusing missing, special or oversized files.
 
-    ``max_bytes`` defaults to `primimit._limits.FILE_BYTES`. For a reader that hands the
+    ``max_bytes`` defaults to `primimit._common.limits.FILE_BYTES`. For a reader that hands the
     path to another library (OpenCV); the others open it with `open_regular`.
     """
     limit = _limits.FILE_BYTES if max_bytes is None else max_bytes
@@ -61,7 +61,7 @@ def check_size(path: Path, max_bytes: int | None = None) -> int:
 
 
 def check_values(n_values: int, path: Path, where: str | None = None) -> None:
-    """Refuse to allocate more than `primimit._limits.VALUES` numbers for one recording."""
+    """Refuse to allocate more than `primimit._common.limits.VALUES` numbers for one recording."""
     if n_values > _limits.VALUES:
         raise fail(_limits.too_large("recording too large", n_values, _limits.VALUES), path, where)
 
@@ -104,7 +104,7 @@ def _count_lines(data: bytes) -> int:
 
 
 def _check_line_bytes(data: bytes, path: Path) -> None:
-    """Refuse a line of more than `primimit._limits.LINE_BYTES` bytes, before decoding.
+    """Refuse a line of more than `primimit._common.limits.LINE_BYTES` bytes, before decoding.
 
     A reader splits each line into cells: one line of 128 MB (a 10-million-column header)
     cost three copies of itself and its cells before any check on them. The breaks are
@@ -140,9 +140,9 @@ def _check_line_bytes(data: bytes, path: Path) -> None:
 def read_lines(path: Path) -> list[str]:
     """Read a text file as in `read_text` and split it into lines, counting them first.
 
-    Lines break where ``str.splitlines`` breaks them; more than `primimit._limits.LINES`
+    Lines break where ``str.splitlines`` breaks them; more than `primimit._common.limits.LINES`
     are refused before the list is built (each line costs a Python string), and so is a
-    line longer than `primimit._limits.LINE_BYTES`. Both are measured in the UTF-8 bytes,
+    line longer than `primimit._common.limits.LINE_BYTES`. Both are measured in the UTF-8 bytes,
     where a count is a fast scan.
     """
     data = _read_text_bytes(path)

@@ -3,7 +3,7 @@
 Layout: ``RESULTS/<table>/<file_id>.parquet`` for each table of `_tables.TABLES`; each
 table's folder reads as one dataset (``pandas.read_parquet("RESULTS/segments")``). A
 file's tables are written data first and its ``files`` row last, each under a hidden
-temporary name renamed into place (`primimit._fileio.atomic_output`), so the ``files``
+temporary name renamed into place (`primimit._common.fileio.atomic_output`), so the ``files``
 row is the file's commit: a run stopped at any instant leaves every table whole, and a
 file whose ``files`` row is missing or carries another ``result_key`` is done again.
 Tables a new result does not have (``imitations`` after a run without ``imitate``) are

@@ -3,8 +3,8 @@
 :class:`MotionResult` holds one :class:`StreamResult` per arm (its signals in a
 :class:`StreamTrace`, each valid segment's own reconstruction a :class:`SegmentPath`) and
 the robot's imitation (:class:`RobotResult`); :func:`pool` sums validities over arms. The
-noise sweep's types are in :mod:`primimit._sweep_results`, the whole experiment's in
-:mod:`primimit._results`, which re-exports these.
+noise sweep's types are in :mod:`primimit.evaluation._sweep_results`, the whole experiment's in
+:mod:`primimit.evaluation._results`, which re-exports these.
 """
 
 from __future__ import annotations

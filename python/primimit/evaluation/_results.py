@@ -1,15 +1,15 @@
 """The whole experiment's results (:class:`ExperimentResults`) and their JSON file.
 
 The result types of the paper's experiment (:mod:`primimit.experiment`) are split by what
-they hold: per stream and per motion in :mod:`primimit._motion_results`, the noise sweep in
-:mod:`primimit._sweep_results`, the JSON helpers they share in :mod:`primimit._results_json`.
-This module holds what ties them together and re-exports them all, so
-``primimit._results`` stays the one place to import a result type from.
+they hold: per stream and per motion in ``_motion_results``, the noise sweep in
+``_sweep_results``, the JSON helpers they share in ``_results_json`` (all in
+``primimit.evaluation``). This module holds what ties them together and re-exports them
+all, so ``primimit.evaluation._results`` stays the one place to import a result type from.
 
 Every type is a frozen dataclass with ``to_dict`` (plain JSON data) and ``from_dict``;
 :class:`ExperimentResults` adds ``save``/``load``. Loading treats the file as untrusted:
 the format name and version are checked, the size is bounded, and every value's JSON type
-is checked before it is used (:mod:`primimit._results_json`), so a malformed field (a
+is checked before it is used (:mod:`primimit.evaluation._results_json`), so a malformed field (a
 missing key, a string where a number belongs, a list where an object belongs, NaN where a
 count belongs...) raises ``TrackingFormatError`` naming its key path and the file, e.g.
 ``results.tests[2].streams.left.n_frames: expected an integer >= 0, got 'ten':

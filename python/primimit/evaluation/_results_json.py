@@ -1,11 +1,10 @@
 """Helpers that turn the experiment's result types into JSON data and back.
 
-Shared by :mod:`primimit._motion_results`, :mod:`primimit._sweep_results` and
-:mod:`primimit._results` (each type's ``to_dict``/``from_dict``); kept apart so that those
+Shared by ``_motion_results``, ``_sweep_results`` and ``_results`` (each type's ``to_dict``/``from_dict``); kept apart so that those
 modules import these helpers, not each other.
 
 Reading is strict, since a results file is untrusted input: each value goes through a
-``Field`` (:mod:`primimit._json_fields`), which knows its key path
+``Field`` (:mod:`primimit._common.json_fields`), which knows its key path
 (``results.tests[2].streams.left.n_frames``) and checks the JSON type before converting (a
 number where a string belongs is refused, not turned into ``"3"``). A wrong value raises
 ``Malformed``, which each public ``from_dict`` turns into ``TrackingFormatError`` naming

@@ -1,9 +1,8 @@
 """Result types of the noise sweep (:func:`primimit.experiment.noise_sweep`), with their JSON form.
 
 :class:`NoiseSweep` holds one :class:`SweepLevel` per distortion level, each with every
-metric once per seed. Separate from the per-motion types (:mod:`primimit._motion_results`)
-because a sweep keeps per-seed numbers, not per-stream results; :mod:`primimit._results`
-re-exports these.
+metric once per seed. Separate from the per-motion types (``_motion_results``) because a
+sweep keeps per-seed numbers, not per-stream results; ``_results`` re-exports these.
 """
 
 from __future__ import annotations

@@ -220,7 +220,7 @@ def read_csv(
 def load_npz(path: Path) -> dict[str, np.ndarray]:
     """Load every array of an ``.npz`` archive without pickle, after checking sizes.
 
-    See `primimit._fileio.load_npz`: the limits are `primimit._limits.FILE_BYTES` for the
-    file and `primimit._limits.VALUES` float64 values for its arrays together.
+    See `primimit._common.fileio.load_npz`: the limits are `primimit._common.limits`'s
+    ``FILE_BYTES`` for the file and ``VALUES`` float64 values for its arrays together.
     """
     return load_npz_file(path, max_bytes=_limits.FILE_BYTES, max_values=_limits.VALUES)

@@ -3,7 +3,7 @@
 Writing (``to_dict``, ``to_json``) and strict reading (``from_dict``, ``load``); the
 format is described in :mod:`primimit.primitives`. Reading checks every field: gradients
 must be JSON numbers (``"0.5"`` or ``true`` is refused, naming its key path such as
-``primitives[3].gradients[2][0]``, with the same :class:`~primimit._json_fields.Field`
+``primitives[3].gradients[2][0]``, with the same :class:`~primimit._common.json_fields.Field`
 check as a results file's embedded set), then :class:`Primitive` checks shape, finiteness
 and unit length.
 """

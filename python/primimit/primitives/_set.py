@@ -22,7 +22,7 @@ Floats are written with Python's shortest round-trip ``repr``, so a save/load cy
 exact and the same set always gives the same bytes. Reading is strict (a file is untrusted
 input): a gradient must be a JSON number, not ``"0.5"`` or ``true``, and a wrong value is
 named by its key path, ``primitives[3].gradients[2][0]``, as in a results file. Reading and
-writing live in :mod:`primimit._primitive_files`.
+writing live in :mod:`primimit.primitives._files`.
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ def _check_geometric_size(
     arc_frames: Sequence[int],
     n_degrees: int,
 ) -> None:
-    """Refuse durations whose paths together pass `primimit._limits.VALUES` values."""
+    """Refuse durations whose paths together pass `primimit._common.limits.VALUES` values."""
     from ._geometric import _DIRECTIONS, _STARTS
 
     # Per duration: a line per direction, a circle per sense, an arc per start, sense and
@@ -297,8 +297,8 @@ class PrimitiveSet:
     def _cached(self, key: Hashable, build: Callable[[], _T]) -> _T:
         """The value kept under ``key``, built by ``build()`` on first use.
 
-        For the set's native forms (``primimit._bank``): a set never changes, so a form
-        built from it never goes stale. Two threads may both build one; either is kept.
+        For the set's native forms (``primimit.classification._bank``): a set never changes,
+        so a form built from it never goes stale. Two threads may both build one; either is kept.
         """
         cache = self._native
         if key not in cache:
@@ -526,7 +526,7 @@ class PrimitiveSet:
         text = resource.read_text(encoding="utf-8")
         return cls.from_dict(json.loads(text), source=f"primimit/data/{_DEFAULT_RESOURCE}")
 
-    # -- files (read and written by primimit._primitive_files) ---------------------------
+    # -- files (read and written by primimit.primitives._files) ---------------------------
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of the file format (plain lists and scalars)."""
         return _primitive_files.to_dict(self)

@@ -224,7 +224,7 @@ def reconstruct_segments(
         running sum starts); ``"nan"`` makes them NaN, e.g. to score covered frames only.
     step_length : float or "median", default 1.0
         Basic mode only: the length of each reconstructed step, in data units, at most
-        `primimit._limits.STEP_LENGTH` (1e9). The paper's reading is unit steps (1.0);
+        `primimit._common.limits.STEP_LENGTH` (1e9). The paper's reading is unit steps (1.0);
         ``"median"`` takes the median length of the input's non-zero steps, which restores
         the typical speed (1.0 if the input never moves).
     anchor : {"start", "best"}, default "start"

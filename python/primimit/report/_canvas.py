@@ -1,7 +1,7 @@
 """What the report's figure modules share: a Figure to draw on, a figure as shown, a slug.
 
 A leaf (it imports matplotlib only when a figure is made), so that
-`primimit._report_figures` and `primimit._report_paths` draw on the same canvas without
+`primimit.report._figures` and `primimit.report._paths` draw on the same canvas without
 importing each other.
 """
 

@@ -2,9 +2,9 @@
 
 :mod:`primimit.report` assembles the page (tables, checks, HTML); this module draws what
 the page shows: :func:`_figures` yields every figure of the paper's Section 6 as a
-`primimit._report_canvas.Shown` (key, title, caption, Figure, section), in the paper's
+`primimit.report._canvas.Shown` (key, title, caption, Figure, section), in the paper's
 order (Fig. 6 to 12, the reconstructions of Fig. 8 and 12 drawn by
-`primimit._report_paths`), then the noise sweep and the robot; :func:`_torso_animation`
+`primimit.report._paths`), then the noise sweep and the robot; :func:`_torso_animation`
 writes the torso's stick-figure GIF. It is separate so that the page assembly reads
 without the plotting; matplotlib is imported only when a figure is drawn.
 """

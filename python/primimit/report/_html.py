@@ -12,7 +12,7 @@ folder:
 
 Library code never prints: long steps call ``progress(message, done, total)``.
 This module assembles the page (tables, checks, HTML); the figures are drawn in
-``primimit._report_figures``.
+``primimit.report._figures``.
 :func:`summary_markdown` gives the tables as Markdown (for docs), and
 :func:`expectations` checks the paper's three claims against the numbers.
 

@@ -489,7 +489,7 @@ def actuate(
     ------
     ShapeError, ParameterError
         Malformed via-points or options; via-points that last less than one physics step
-        (``n_frames / fps < dt_s``) or more than `primimit._limits.STEPS` steps; a
+        (``n_frames / fps < dt_s``) or more than `primimit._common.limits.STEPS` steps; a
         ``torso`` another thread is using.
     SimulationError
         The simulation diverged (with the time and the joint); never returns garbage.

@@ -21,10 +21,10 @@ NPZ (``.npz``): an array ``figure`` (float64, frames x joints x 2, NaN = dropped
 array ``meta`` holding one string: the JSON document above without ``figure``.
 
 Both are read as untrusted input: only a regular file is opened, its size is checked
-before reading and NPZ members' declared sizes before decompressing (`primimit._limits`),
+before reading and NPZ members' declared sizes before decompressing (`primimit._common.limits`),
 ``allow_pickle=False``, every field's type and range is checked, and anything wrong raises
 :class:`~primimit.errors.TrackingFormatError` naming the field and, last, the file. Files
-are written as `primimit._fileio.write_atomic` promises.
+are written as `primimit._common.fileio.write_atomic` promises.
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ def load_motion(path: str | os.PathLike[str], kind: Callable[..., _M]) -> _M:
     Raises
     ------
     TrackingFormatError
-        Missing, not a regular file, too large (`primimit._limits`), unknown suffix, or
+        Missing, not a regular file, too large (`primimit._common.limits`), unknown suffix, or
         malformed content (the message names the field, then the file).
     """
     source = Path(path)
