@@ -1,7 +1,8 @@
 """Helpers that turn the experiment's result types into JSON data and back.
 
-Shared by ``_motion_results``, ``_sweep_results`` and ``_results`` (each type's ``to_dict``/``from_dict``); kept apart so that those
-modules import these helpers, not each other.
+Shared by ``_motion_results``, ``_sweep_results`` and ``_results`` (each type's
+``to_dict``/``from_dict``); kept apart so that those modules import these helpers, not each
+other.
 
 Reading is strict, since a results file is untrusted input: each value goes through a
 ``Field`` (:mod:`primimit._common.json_fields`), which knows its key path
