@@ -34,7 +34,8 @@ from .._common.validate import check_choice
 from ..errors import TrackingFormatError
 from ._bvh import LENGTH_UNITS, read_bvh
 from ._c3d import read_c3d
-from ._clean import ARM_ROLES, CleaningReport, Gap, clean, split_gaps
+from ._clean import ARM_ROLES, clean, split_gaps
+from ._cleaning_report import CleaningReport, Gap
 from ._common import fail
 from ._joints import DEFAULT_JOINTS, ROLES, resolve_joints
 from ._kinect import read_kinect, read_tagstream
