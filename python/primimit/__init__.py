@@ -10,7 +10,7 @@ See the README for a quickstart and DESIGN.md for how each equation is read.
 """
 
 from . import evaluate, experiment, io, learning, pipeline, plot, report, synth
-from .actuation import Imitation, ImpedanceGains, Torso, actuate
+from .actuation import Imitation, ImpedanceGains, LiveImitation, Torso, actuate
 from .attention import Attention, attend
 from .classification import (
     DEFAULT_THRESHOLD,
@@ -74,6 +74,7 @@ __all__ = [
     "ImpedanceGains",
     "LearnConfig",
     "LearningError",
+    "LiveImitation",
     "Match",
     "NotFittedError",
     "ParameterError",

@@ -176,6 +176,9 @@ class RolloutOptions:
         record: str = "frame",
         every: int = 1,
         rms_after_s: float = 0.0,
+        start_at_first_target: bool = True,
+        start_frame: int = 0,
+        frames: int | None = None,
     ) -> RolloutOptions: ...
     @property
     def fps(self) -> float: ...

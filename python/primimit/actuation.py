@@ -9,10 +9,13 @@ from .robot.actuation import (
     Torso,
     actuate,
 )
+from .robot.live import LiveImitation, Played
 
 __all__ = [
     "Imitation",
     "ImpedanceGains",
+    "LiveImitation",
+    "Played",
     "Torso",
     "actuate",
 ]

@@ -194,12 +194,21 @@ impl PyTorsoSim {
                 ))
             }
         };
-        // Run one frame period past the last via-point so every frame gets its row.
+        // Run one frame period past the last via-point so every frame gets its row (or the
+        // frames asked for, from the start frame).
         let (fps, dt_s) = (options.fps, options.dt_s);
-        let run_options = options
-            .options
-            .clone()
-            .duration_s(left.nrows() as f64 / fps);
+        let frames = options
+            .frames
+            .unwrap_or_else(|| left.nrows().saturating_sub(options.start_frame));
+        if options.start_frame + frames > left.nrows() {
+            return Err(ParameterError::new_err(format!(
+                "options: expected start_frame + frames within the {} via-points, got {} + {}",
+                left.nrows(),
+                options.start_frame,
+                frames
+            )));
+        }
+        let run_options = options.options.clone().duration_s(frames as f64 / fps);
         let mut run = self
             .sim
             .begin_rollout_with_elbows(

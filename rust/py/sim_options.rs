@@ -169,23 +169,50 @@ impl PyGains {
     }
 }
 
-/// `RolloutOptions(*, fps, dt_s, record="frame", every=1, rms_after_s=0.0)`: the via-points'
+/// `RolloutOptions(*, fps, dt_s, record="frame", every=1, rms_after_s=0.0,
+/// start_at_first_target=True, start_frame=0, frames=None)`: the via-points'
 /// rate (frames per second), the physics step (seconds), which steps to record (`"step"`,
 /// `"frame"`, `"none"`, or `"every"` n-th step with `every` = n) and when the tracking RMS
-/// starts (seconds). The rollout lasts one frame period per via-point.
+/// starts (seconds). The rollout lasts one frame period per via-point. With
+/// `start_at_first_target` (the default) the arms start at the first via-points, at rest;
+/// without it they go on from the simulator's current state, at its speed. `start_frame` and
+/// `frames` simulate only those frames (default: all); the via-points around them shape the
+/// spline, so that a stream's next frames go on from the last rollout's targets.
 #[pyclass(name = "RolloutOptions", module = "primimit._core", frozen)]
 pub(crate) struct PyRolloutOptions {
     pub(crate) fps: f64,
     pub(crate) dt_s: f64,
     record: &'static str,
+    pub(crate) start_frame: usize,
+    pub(crate) frames: Option<usize>,
     pub(crate) options: RolloutOptions,
 }
 
 #[pymethods]
 impl PyRolloutOptions {
     #[new]
-    #[pyo3(signature = (*, fps, dt_s, record = "frame", every = 1, rms_after_s = 0.0))]
-    fn new(fps: f64, dt_s: f64, record: &str, every: usize, rms_after_s: f64) -> PyResult<Self> {
+    #[pyo3(signature = (
+        *,
+        fps,
+        dt_s,
+        record = "frame",
+        every = 1,
+        rms_after_s = 0.0,
+        start_at_first_target = true,
+        start_frame = 0,
+        frames = None,
+    ))]
+    #[allow(clippy::too_many_arguments)] // keyword-only, one per option
+    fn new(
+        fps: f64,
+        dt_s: f64,
+        record: &str,
+        every: usize,
+        rms_after_s: f64,
+        start_at_first_target: bool,
+        start_frame: usize,
+        frames: Option<usize>,
+    ) -> PyResult<Self> {
         let (name, kind) = match record {
             "step" => ("step", Record::EveryStep),
             "frame" => ("frame", Record::EveryFrame),
@@ -206,12 +233,16 @@ impl PyRolloutOptions {
         check_dt(dt_s).map_err(to_pyerr)?;
         let options = RolloutOptions::default()
             .record(kind)
-            .rms_after_s(rms_after_s);
+            .rms_after_s(rms_after_s)
+            .start_at_first_target(start_at_first_target)
+            .start_frame(start_frame);
         options.check().map_err(to_pyerr)?;
         Ok(Self {
             fps,
             dt_s,
             record: name,
+            start_frame,
+            frames,
             options,
         })
     }

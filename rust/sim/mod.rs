@@ -544,13 +544,15 @@ impl TorsoSim {
         let run = RolloutRun::new(plan, dt_s, options)?;
         self.set_dt(dt_s)?;
         self.set_gains(gains.clone());
-        self.time_s = 0.0;
+        let first = options.first_frame();
+        let t0_s = first as f64 / fps;
+        self.time_s = t0_s;
         self.torques = [0.0; N_DOF];
         if options.start_at_first_target_enabled() {
             let mut q = state.joint_angles;
             for side in 0..2 {
-                let target = run.plan().via_point(side, 0);
-                if let Some(pose) = run.plan().posture(side, 0.0) {
+                let target = run.plan().via_point(side, first);
+                if let Some(pose) = run.plan().posture(side, t0_s) {
                     q[ARM_BASE[side]..ARM_BASE[side] + ARM_DOF].copy_from_slice(&pose);
                 } else {
                     kinematics::reach(&self.model, &mut q, side, &target, &gains.arm_posture());

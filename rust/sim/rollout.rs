@@ -33,6 +33,7 @@ pub struct RolloutOptions {
     rms_after_s: f64,
     start_at_first_target: bool,
     duration_s: Option<f64>,
+    start_frame: usize,
 }
 
 impl Default for RolloutOptions {
@@ -42,6 +43,7 @@ impl Default for RolloutOptions {
             rms_after_s: 0.0,
             start_at_first_target: true,
             duration_s: None,
+            start_frame: 0,
         }
     }
 }
@@ -68,7 +70,17 @@ impl RolloutOptions {
         self
     }
 
-    /// Simulated duration, seconds (default: until the last via-point frame).
+    /// The via-point frame whose time the rollout starts at (default 0). The frames before it
+    /// are not simulated; they only shape the spline into it, so that a rollout of the next
+    /// frames of a stream goes on from the last one's targets and speeds.
+    #[must_use]
+    pub fn start_frame(mut self, frame: usize) -> Self {
+        self.start_frame = frame;
+        self
+    }
+
+    /// Simulated duration from the start frame, seconds (default: until the last via-point
+    /// frame).
     #[must_use]
     pub fn duration_s(mut self, t: f64) -> Self {
         self.duration_s = Some(t);
@@ -97,6 +109,10 @@ impl RolloutOptions {
 
     pub(crate) fn start_at_first_target_enabled(&self) -> bool {
         self.start_at_first_target
+    }
+
+    pub(crate) fn first_frame(&self) -> usize {
+        self.start_frame
     }
 }
 
@@ -136,6 +152,7 @@ pub struct Rollout {
 pub struct RolloutRun {
     plan: ViaPlan,
     dt_s: f64,
+    t0_s: f64,
     n_steps: usize,
     step: usize,
     record: Record,
@@ -155,7 +172,17 @@ pub struct RolloutRun {
 
 impl RolloutRun {
     pub(crate) fn new(plan: ViaPlan, dt_s: f64, options: &RolloutOptions) -> Result<Self> {
-        let duration = options.duration_s.unwrap_or_else(|| plan.duration_s());
+        if options.start_frame >= plan.n_frames() {
+            return Err(Error::InvalidParameter {
+                name: "start_frame",
+                expected: "a frame of the via-points",
+                got: options.start_frame as f64,
+            });
+        }
+        let t0_s = options.start_frame as f64 / plan.fps();
+        let duration = options
+            .duration_s
+            .unwrap_or_else(|| plan.duration_s() - t0_s);
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "duration_s",
@@ -198,11 +225,12 @@ impl RolloutRun {
         Ok(Self {
             plan,
             dt_s,
+            t0_s,
             n_steps,
             step: 0,
             record: options.record,
             rms_after_s: options.rms_after_s,
-            next_frame: 0,
+            next_frame: options.start_frame,
             times: Vec::new(),
             q: Vec::new(),
             qd: Vec::new(),
@@ -260,7 +288,7 @@ impl RolloutRun {
     pub(crate) fn advance(&mut self, sim: &mut TorsoSim, max_steps: usize) -> Result<bool> {
         let end = self.n_steps.min(self.step.saturating_add(max_steps));
         while self.step < end {
-            let t = self.step as f64 * self.dt_s;
+            let t = self.t0_s + self.step as f64 * self.dt_s;
             let mut goal = [Vector3::zeros(); 2];
             let mut goal_v = [Vector3::zeros(); 2];
             for side in 0..2 {
@@ -270,7 +298,7 @@ impl RolloutRun {
             let before = record.then(|| sim.physics.state());
             let postures = [0, 1].map(|side| self.plan.posture(side, t));
             let report = sim.control_step(&goal, &goal_v, &postures)?;
-            if t >= self.rms_after_s {
+            if t - self.t0_s >= self.rms_after_s {
                 for ((sq, hand), g) in self.sq_err.iter_mut().zip(&report.hands).zip(&goal) {
                     *sq += (hand - g).norm_squared();
                 }

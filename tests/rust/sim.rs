@@ -251,6 +251,68 @@ fn chunked_rollout_equals_whole_rollout() {
 }
 
 #[test]
+fn rollouts_of_a_streams_next_frames_go_on_from_the_last_one() {
+    // A stream's frames simulated a few at a time, each rollout given a frame before and two
+    // after for the targets' spline and started from the simulator's state, follow the
+    // whole rollout's hands; a start frame past the via-points is refused.
+    for engine in ENGINES {
+        let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();
+        let [l, r] = circles(&sim, 30.0, 2.0);
+        let g = Gains::default();
+        let whole = sim
+            .rollout(
+                l.view(),
+                r.view(),
+                30.0,
+                &g,
+                0.001,
+                &RolloutOptions::default(),
+            )
+            .unwrap();
+        sim.reset();
+        let (n, chunk) = (l.nrows(), 7);
+        let mut hands = Vec::new();
+        for a in (0..n - 1).step_by(chunk) {
+            let b = (a + chunk).min(n - 1);
+            let (lo, hi) = (a.saturating_sub(1), (b + 2).min(n));
+            let opts = RolloutOptions::default()
+                .start_at_first_target(a == 0)
+                .start_frame(a - lo)
+                .duration_s((b - a) as f64 / 30.0);
+            let part = sim
+                .rollout(
+                    l.slice_axis(ndarray::Axis(0), ndarray::Slice::from(lo..hi)),
+                    r.slice_axis(ndarray::Axis(0), ndarray::Slice::from(lo..hi)),
+                    30.0,
+                    &g,
+                    0.001,
+                    &opts,
+                )
+                .unwrap();
+            assert_finite(&part);
+            hands.extend(
+                part.hand_positions[0]
+                    .rows()
+                    .into_iter()
+                    .map(|h| h.to_owned()),
+            );
+        }
+        assert_eq!(hands.len(), whole.hand_positions[0].nrows());
+        let sq: f64 = hands
+            .iter()
+            .zip(whole.hand_positions[0].rows())
+            .map(|(a, b)| (a - &b).mapv(|v| v * v).sum())
+            .sum();
+        let rms = (sq / hands.len() as f64).sqrt();
+        assert!(rms < 0.003, "{engine:?}: {rms} m");
+        let past = RolloutOptions::default().start_frame(n);
+        assert!(sim
+            .rollout(l.view(), r.view(), 30.0, &g, 0.001, &past)
+            .is_err());
+    }
+}
+
+#[test]
 fn tracks_a_circle_to_the_goal() {
     for engine in ENGINES {
         let mut sim = TorsoSim::new(&TorsoConfig::default().engine(engine)).unwrap();

@@ -33,6 +33,7 @@ from ..io import (
     resolve_joints,
 )
 from ..io.attention import attend
+from ..reconstruction import IMITATE_BLEND
 from ..robot.retarget import PerformerProportions
 
 __all__ = [
@@ -199,10 +200,6 @@ def streams_from_file(
     return tracking_streams(
         read_tracking(path, format=kind, **options), projection=projection, joints=joints
     )
-
-
-IMITATE_BLEND = 10
-"""``primimit imitate``'s junction blending window, frames (docs/reconstruction.md)."""
 
 
 def basic_step(streams: Streams) -> float | str:

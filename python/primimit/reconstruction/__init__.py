@@ -8,6 +8,7 @@ array kernels (basic overlay, positioned and scaled Eq. 7, time-warped descripti
 from ._reconstruct import (
     ANCHORS,
     FILLS,
+    IMITATE_BLEND,
     MODES,
     Reconstruction,
     SegmentReconstruction,
@@ -18,6 +19,7 @@ from ._reconstruct import (
 __all__ = [
     "ANCHORS",
     "FILLS",
+    "IMITATE_BLEND",
     "MODES",
     "Reconstruction",
     "SegmentReconstruction",

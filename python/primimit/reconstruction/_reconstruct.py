@@ -54,6 +54,7 @@ from ._kernels import (
 __all__ = [
     "ANCHORS",
     "FILLS",
+    "IMITATE_BLEND",
     "MODES",
     "Reconstruction",
     "SegmentReconstruction",
@@ -139,6 +140,10 @@ class Reconstruction:
     def n_frames(self) -> int:
         """Frames in the reconstruction (the input's)."""
         return int(self.trajectory.shape[0])
+
+
+IMITATE_BLEND = 10
+"""``primimit imitate``'s junction blending window, frames (docs/reconstruction.md)."""
 
 
 def _check_step_length(step_length: float | str, trajectory: FloatArray) -> float:

@@ -24,7 +24,13 @@ from .. import _core
 from .._common import limits as _limits
 from .._common.arrays import ArrayLike, FloatArray
 from .._common.reprs import summary
-from .._common.validate import as_float_array, check_choice, check_nonnegative, check_positive
+from .._common.validate import (
+    as_float_array,
+    check_choice,
+    check_count,
+    check_nonnegative,
+    check_positive,
+)
 from ..errors import ParameterError, PrimimitWarning, ShapeError
 
 __all__ = ["Imitation", "ImpedanceGains", "Torso", "actuate"]
@@ -439,6 +445,8 @@ def actuate(
     rms_after_s: float = 0.0,
     elbows: Mapping[str, ArrayLike] | None = None,
     from_current: bool = False,
+    start_frame: int = 0,
+    frames: int | None = None,
 ) -> Imitation:
     """Make the torso's hands follow via-points under Cartesian impedance control.
 
@@ -478,8 +486,13 @@ def actuate(
         target's direction holds (before the first one, the paper's posture).
     from_current : bool, default False
         Start from the torso's current state (where a previous rollout or
-        :meth:`Torso.set_state` left it) instead of its initial state; either way
-        ``Imitation.started_from`` says which.
+        :meth:`Torso.set_state` left it) instead of its initial state, the arms going on at
+        their speed; either way ``Imitation.started_from`` says which.
+    start_frame, frames : int
+        Simulate only ``frames`` via-point frames from ``start_frame`` (default: all); the
+        via-points around them shape the spline the targets follow, so that a stream's next
+        frames, given with a frame before and two after and ``from_current``, go on from the
+        last call's targets and speeds (`primimit.LiveImitation`). The rows are those frames'.
 
     Returns
     -------
@@ -517,7 +530,15 @@ def actuate(
     check_choice(record, "record", ("frame", "step", "none"))
     settle = check_nonnegative(rms_after_s, "rms_after_s")
     arrays = _per_arm(via_points, "via_points")
-    n_steps = _physics_steps(len(arrays["left"]), rate, step, record)
+    n_frames = len(arrays["left"])
+    first = check_count(start_frame, "start_frame", minimum=0, maximum=max(n_frames - 1, 0))
+    count = n_frames - first if frames is None else check_count(frames, "frames", minimum=1)
+    if first + count > n_frames:
+        raise ParameterError(
+            f"frames: expected at most {n_frames - first} frames from start_frame {first} of "
+            f"{n_frames} via-points, got {count}"
+        )
+    n_steps = _physics_steps(count, rate, step, record)
     targets = None
     if elbows is not None:
         targets = _per_arm(elbows, "elbows")
@@ -530,7 +551,17 @@ def actuate(
     if not from_current:  # a batch call must not depend on what ran before it
         robot.reset()
     native = (gains if gains is not None else ImpedanceGains())._native()
-    options = _core.RolloutOptions(fps=rate, dt_s=step, record=record, rms_after_s=settle)
+    # From the current state the arms go on from where they are, at their speed; from home
+    # they start at the first via-points (placed by inverse kinematics, at rest).
+    options = _core.RolloutOptions(
+        fps=rate,
+        dt_s=step,
+        record=record,
+        rms_after_s=settle,
+        start_at_first_target=not from_current,
+        start_frame=first,
+        frames=count,
+    )
     with robot._claim(changes=True) as sim:
         out = sim.rollout(
             arrays["left"],
