@@ -38,6 +38,7 @@
 //! assert_eq!(names, vec![0, 1]);
 //! ```
 
+mod active;
 mod align;
 mod config;
 pub mod model;

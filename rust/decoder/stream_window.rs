@@ -122,16 +122,6 @@ impl Window {
             return base;
         }
         let worst = self.lattice.pool + beam;
-        if worst < BLOCKED {
-            for v in &mut self.lattice.old_v {
-                if *v > worst {
-                    *v = BLOCKED;
-                }
-            }
-            if self.lattice.idle > worst {
-                self.lattice.idle = BLOCKED;
-            }
-        }
         self.marks.clear();
         self.marks.resize(t - base + 1, false);
         let marks = &mut self.marks;
@@ -146,14 +136,19 @@ impl Window {
             }
         };
         mark(t);
+        if self.lattice.idle > worst {
+            self.lattice.idle = BLOCKED;
+        }
         if self.lattice.idle < BLOCKED {
             mark(self.lattice.idle_began);
         }
-        for (v, &b) in self.lattice.old_v.iter().zip(&self.lattice.old_b) {
-            if *v < BLOCKED {
+        self.lattice.retain(|v, b| {
+            let kept = v <= worst;
+            if kept {
                 mark(b);
             }
-        }
+            kept
+        });
         for k in (base + 1..=t).rev() {
             if !self.marks[k - base] {
                 continue;
@@ -284,11 +279,7 @@ impl Window {
         }
         let passes = |b: usize| b >= k && ok.get(b - k).copied().unwrap_or(false);
         let lattice = &mut self.lattice;
-        for (v, &b) in lattice.old_v.iter_mut().zip(&lattice.old_b) {
-            if *v < BLOCKED && !passes(b) {
-                *v = BLOCKED;
-            }
-        }
+        lattice.retain(|_, b| passes(b));
         if !passes(lattice.idle_began) {
             lattice.idle = BLOCKED;
         }

@@ -21,6 +21,7 @@
 //! then advance, then skips, then entry; unexplained, then idle, then exits by state), so
 //! the result is deterministic.
 
+use super::active::{self, Buffers, Links, Positions};
 use super::model::{Model, BLOCKED};
 use crate::error::Result;
 use crate::interrupt::Stop;
@@ -92,12 +93,15 @@ pub(crate) fn forward(
 /// The forward pass's state between two samples: every state's cost and segment start,
 /// the idle run's, and the pool. [`forward`] steps it over a whole stream; a live stream
 /// (`super::stream`) steps it one sample at a time.
+///
+/// A step visits every state while at least half the positions can be finite, and only
+/// the reachable ones otherwise ([`super::active`]); both give the same bits.
 pub(crate) struct Lattice {
     /// Per state the cost of entering it from the pool (blocked where not allowed).
     entry: Vec<f64>,
     /// Costs and segment starts after the last sample (`pad` leading blocked slots).
-    pub(super) old_v: Vec<f64>,
-    pub(super) old_b: Vec<usize>,
+    old_v: Vec<f64>,
+    old_b: Vec<usize>,
     new_v: Vec<f64>,
     new_b: Vec<usize>,
     held_v: Vec<f64>,
@@ -109,6 +113,15 @@ pub(crate) struct Lattice {
     pub(super) idle_began: usize,
     /// Samples stepped.
     pub(super) t: usize,
+    /// The positions that may be finite in `old_v` and in `new_v`, scratch for the next,
+    /// and what the sparse step reads of the model.
+    old_live: Positions,
+    new_live: Positions,
+    visit: Positions,
+    scratch: Positions,
+    links: Links,
+    /// The model's `(pad, depth)`.
+    layout: (usize, usize),
 }
 
 impl Lattice {
@@ -129,7 +142,14 @@ impl Lattice {
         let old_b = vec![0usize; pad + states];
         let positions = states / model.depth;
         let skips = model.advance.len();
+        let links = Links::new(model, &entry);
         Self {
+            old_live: Positions::new(positions),
+            new_live: Positions::new(positions),
+            visit: Positions::new(positions),
+            scratch: Positions::new(positions),
+            links,
+            layout: (pad, model.depth),
             entry,
             new_v: old_v.clone(),
             new_b: old_b.clone(),
@@ -147,6 +167,95 @@ impl Lattice {
     /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
     /// it began)`.
     pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
+        let sparse = 2 * self.old_live.len() < model.n_states / model.depth;
+        self.step_as(model, (g, w), sparse)
+    }
+
+    /// [`Lattice::step`], over the reachable positions alone or over every state.
+    fn step_as(
+        &mut self,
+        model: &Model,
+        (g, w): (&[f64], f64),
+        sparse: bool,
+    ) -> (f64, Ended, usize) {
+        let t = self.t;
+        let pad = model.step.len();
+        let depth = model.depth;
+        let positions = model.n_states / depth;
+        if self.pool < self.idle {
+            self.idle = self.pool;
+            self.idle_began = t;
+        }
+        self.idle += model.idle_cost(g);
+        let pool = self.pool;
+        let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
+        if self.idle < best {
+            (best, ended, began) = (self.idle, Ended::Idle, self.idle_began);
+        }
+        if sparse {
+            let buffers = Buffers {
+                old_v: &self.old_v,
+                old_b: &self.old_b,
+                new_v: &mut self.new_v,
+                new_b: &mut self.new_b,
+                old_live: &self.old_live,
+                new_live: &mut self.new_live,
+                entry: &self.entry,
+            };
+            let exit = active::step(
+                model,
+                &self.links,
+                buffers,
+                (&mut self.visit, &mut self.scratch),
+                (g, w, t, pool),
+            );
+            if let Some((v, e)) = exit.filter(|&(v, _)| v < best) {
+                best = v;
+                ended = Ended::Description(model.owner[e]);
+                began = self.new_b[pad + e];
+            }
+        } else {
+            self.dense(model, g, w);
+            self.new_live.fill(positions);
+            for &e in &model.exits {
+                if self.new_v[pad + e] < best {
+                    best = self.new_v[pad + e];
+                    ended = Ended::Description(model.owner[e]);
+                    began = self.new_b[pad + e];
+                }
+            }
+        }
+        self.pool = best;
+        std::mem::swap(&mut self.old_v, &mut self.new_v);
+        std::mem::swap(&mut self.old_b, &mut self.new_b);
+        std::mem::swap(&mut self.old_live, &mut self.new_live);
+        self.t += 1;
+        (best, ended, began)
+    }
+
+    /// Blocks every finite state whose `(cost, segment start)` `keep` refuses (a beam, a
+    /// commitment of a live stream), visiting only the positions that may be finite.
+    pub(super) fn retain(&mut self, mut keep: impl FnMut(f64, usize) -> bool) {
+        let (pad, depth) = self.layout;
+        self.scratch.clear();
+        for p in self.old_live.iter() {
+            let range = pad + p * depth..pad + (p + 1) * depth;
+            let mut finite = false;
+            for (v, &b) in self.old_v[range.clone()].iter_mut().zip(&self.old_b[range]) {
+                if *v < BLOCKED && !keep(*v, b) {
+                    *v = BLOCKED;
+                }
+                finite |= *v < BLOCKED;
+            }
+            if finite {
+                self.scratch.insert(p);
+            }
+        }
+        std::mem::swap(&mut self.old_live, &mut self.scratch);
+    }
+
+    /// The full step over every state, before the pool's choice.
+    fn dense(&mut self, model: &Model, g: &[f64], w: f64) {
         let t = self.t;
         let pad = model.step.len();
         let depth = model.depth;
@@ -160,15 +269,8 @@ impl Lattice {
             held_v,
             held_b,
             pool,
-            idle,
-            idle_began,
             ..
         } = self;
-        if *pool < *idle {
-            *idle = *pool;
-            *idle_began = t;
-        }
-        *idle += model.idle_cost(g);
         step_positions(
             model,
             Frame {
@@ -193,22 +295,6 @@ impl Lattice {
                 *v += c;
             }
         }
-        let (mut best, mut ended, mut began) = (*pool, Ended::Unexplained, t);
-        if *idle < best {
-            (best, ended, began) = (*idle, Ended::Idle, *idle_began);
-        }
-        for &e in &model.exits {
-            if new_v[pad + e] < best {
-                best = new_v[pad + e];
-                ended = Ended::Description(model.owner[e]);
-                began = new_b[pad + e];
-            }
-        }
-        *pool = best;
-        std::mem::swap(old_v, new_v);
-        std::mem::swap(old_b, new_b);
-        self.t += 1;
-        (best, ended, began)
     }
 }
 
@@ -236,14 +322,7 @@ fn step_positions(
     let positions = model.n_states / depth;
     let stay = &model.step[0];
     for p in 0..positions {
-        let base = pad + p * depth;
-        let (mut v, mut b) = (old_v[base + depth - 1], old_b[base + depth - 1]);
-        for r in (0..depth - 1).rev() {
-            if old_v[base + r] < v {
-                v = old_v[base + r];
-                b = old_b[base + r];
-            }
-        }
+        let (v, b) = active::held(model, (old_v, old_b), p);
         held_v[skips + p] = v;
         held_b[skips + p] = b;
     }
@@ -307,4 +386,77 @@ pub(crate) fn traceback(pass: &Pass) -> Vec<Piece> {
         }
     }
     merged
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decoder::DecoderConfig;
+    use ndarray::Array2;
+
+    fn model() -> Model {
+        let config =
+            DecoderConfig::new(0.3, 3.0, 0.3, 2, 2, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0).unwrap();
+        let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
+        let circle = Array2::from_shape_fn((40, 2), |(j, c)| {
+            let a = std::f64::consts::TAU * (j as f64 + 0.5) / 40.0;
+            if c == 0 {
+                -a.sin()
+            } else {
+                a.cos()
+            }
+        });
+        Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap()
+    }
+
+    #[test]
+    fn the_sparse_step_gives_the_full_steps_bits() {
+        let model = model();
+        let allowed = vec![true; model.descriptions.len()];
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for beam in [f64::INFINITY, 6.0, 2.0] {
+            let (mut full, mut sparse) = (
+                Lattice::new(&model, &allowed),
+                Lattice::new(&model, &allowed),
+            );
+            let mut visited_sparse = 0;
+            for t in 0..300 {
+                let a = 0.05 * f64::from(t) + 0.3 * next();
+                let still = next() < 0.1;
+                let g = if still {
+                    [0.0, 0.0]
+                } else {
+                    [a.cos(), a.sin()]
+                };
+                let w = if still { 0.0 } else { 1.0 };
+                let choose = 2 * sparse.old_live.len() < model.n_states / model.depth;
+                visited_sparse += usize::from(choose);
+                assert_eq!(
+                    full.step_as(&model, (&g, w), false),
+                    sparse.step_as(&model, (&g, w), choose)
+                );
+                for (lattice, prune) in [(&mut full, beam), (&mut sparse, beam)] {
+                    let worst = lattice.pool + prune;
+                    lattice.retain(|v, _| v <= worst);
+                }
+                for s in 0..full.old_v.len() {
+                    assert_eq!(
+                        full.old_v[s].to_bits(),
+                        sparse.old_v[s].to_bits(),
+                        "t {t} s {s}"
+                    );
+                    if full.old_v[s] < BLOCKED {
+                        assert_eq!(full.old_b[s], sparse.old_b[s], "t {t} s {s}");
+                    }
+                }
+            }
+            assert!(visited_sparse > 0, "beam {beam}: the sparse step never ran");
+        }
+    }
 }
