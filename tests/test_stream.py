@@ -61,6 +61,20 @@ def test_chunk_sizes_never_change_the_final_segments(sizes: list[int]) -> None:
     assert [_key(s) for s in chunked] == [_key(s) for s in one]
 
 
+def test_strided_frames_are_read_as_contiguous_ones() -> None:
+    x, fps = _right_hand(seed=1)
+    x = x[:300]
+    wide = np.zeros((2 * len(x), 3), order="F")
+    wide[::2, 1:] = x  # every other row of a column-major array: neither stride is 1 element
+    config = StreamConfig(max_lag_s=0.5, warmup_s=1.0)
+    contiguous = _stream_all(Stream(PrimitiveSet.default(), config=config, fps=fps), x, [7])
+    strided = _stream_all(
+        Stream(PrimitiveSet.default(), config=config, fps=fps), wide[::2, 1:], [7]
+    )
+    assert contiguous
+    assert [_key(s) for s in strided] == [_key(s) for s in contiguous]
+
+
 def test_decisions_come_within_the_lag_and_partial_guesses_ahead() -> None:
     x, fps = _right_hand(seed=2)
     stream = Stream(PrimitiveSet.default(), config=StreamConfig(max_lag_s=0.5), fps=fps)

@@ -203,7 +203,7 @@ class Stream:
             raise ShapeError(
                 f"frames: expected shape (n_frames, {self._n_dims}), got {array.shape}"
             )
-        return np.ascontiguousarray(array)
+        return array  # any strides: the binding copies the rows before decoding
 
     def _segment(
         self,
@@ -231,6 +231,8 @@ class Stream:
 
     def _decisions(self, out: Any) -> list[Decision]:
         table, positions, phases, decided, _idle = out
+        if not positions:  # most pushes decide nothing
+            return []
         index, first, last, cost, confidence, turns = (np.asarray(c).tolist() for c in table)
         return [
             Decision(
