@@ -34,6 +34,10 @@ impl Positions {
         self.words[p / 64] |= 1 << (p % 64);
     }
 
+    pub(super) fn contains(&self, p: usize) -> bool {
+        self.words[p / 64] & (1 << (p % 64)) != 0
+    }
+
     pub(super) fn clear(&mut self) {
         self.words.fill(0);
     }
@@ -201,8 +205,8 @@ pub(super) fn held(model: &Model, (old_v, old_b): (&[f64], &[usize]), p: usize) 
 }
 
 /// Steps the positions that can be finite over sample `g` of weight `w` at sample `t`
-/// with pool `pool`; `visit` and `live` are scratch. Returns the cheapest exit `(cost, state)`, the
-/// lowest state among equal costs.
+/// with pool `pool`; `visit` and `live` are scratch. Returns the cheapest exit `(cost,
+/// state)`, the lowest state among equal costs.
 pub(super) fn step(
     model: &Model,
     links: &Links,
@@ -218,9 +222,9 @@ pub(super) fn step(
         old_b,
         new_v,
         new_b,
+        old_live,
         new_live,
         entry,
-        ..
     } = buf;
     // what the buffer held two samples ago and is not visited now becomes blocked
     for p in new_live.minus(visit) {
@@ -235,6 +239,9 @@ pub(super) fn step(
             let Some(from) = q.checked_sub(1 + m) else {
                 break;
             };
+            if !old_live.contains(from) {
+                continue; // every state of it is blocked
+            }
             let (h, hb) = held(model, (old_v, old_b), from);
             let c = h + advance[q];
             if c < v {
