@@ -18,7 +18,7 @@
 //! sample is never final before the run ends: frames that yield no sample after it would
 //! join it at the end of a run (`super::piece_frames`).
 
-use std::collections::VecDeque;
+use std::collections::{BinaryHeap, VecDeque};
 
 use super::model::{Model, BLOCKED};
 use super::viterbi::{Ended, Lattice, Piece};
@@ -46,8 +46,15 @@ pub(super) struct Window {
     /// Per frame from `progress_base` on, where along the samples it ends.
     pub(super) progress: VecDeque<f64>,
     pub(super) progress_base: usize,
-    /// Scratch: which nodes of the window a hypothesis hangs from.
+    /// Scratch: which nodes of the window a hypothesis hangs from (all false between
+    /// calls).
     marks: Vec<bool>,
+    /// Scratch: the marked nodes, newest first.
+    heap: BinaryHeap<usize>,
+    /// Scratch of `prune`: per node of the window, its answer once known (all `None`
+    /// between calls), and the nodes answered.
+    known: Vec<Option<bool>>,
+    touched: Vec<usize>,
     d: usize,
 }
 
@@ -68,6 +75,9 @@ impl Window {
             progress: VecDeque::new(),
             progress_base: 0,
             marks: Vec::new(),
+            heap: BinaryHeap::new(),
+            known: Vec::new(),
+            touched: Vec::new(),
             d: model.n_dims,
         }
     }
@@ -116,22 +126,26 @@ impl Window {
 
     /// The deepest node every surviving hypothesis passes (the frontier if none newer),
     /// after dropping the hypotheses costlier than the pool by more than `beam`.
+    ///
+    /// The nodes the survivors hang from are walked up the tree newest first (a heap), so
+    /// the work is the nodes on their paths, not the window: a hand at rest for minutes
+    /// is one idle piece, its window as long, and two survivors one step from the root.
     fn converged(&mut self, beam: f64) -> usize {
         let (base, t) = (self.base, self.lattice.t);
         if t == base {
             return base;
         }
         let worst = self.lattice.pool + beam;
-        self.marks.clear();
+        // all false between calls, so the frontier's moves need no shift
         self.marks.resize(t - base + 1, false);
-        let marks = &mut self.marks;
-        let mut count = 0usize;
+        self.heap.clear();
+        let (marks, heap) = (&mut self.marks, &mut self.heap);
         let mut mark = |k: usize| {
             debug_assert!(k >= base, "a survivor hangs from before the frontier");
             if let Some(m) = k.checked_sub(base).and_then(|i| marks.get_mut(i)) {
                 if !*m {
                     *m = true;
-                    count += 1;
+                    heap.push(k);
                 }
             }
         };
@@ -149,22 +163,24 @@ impl Window {
             }
             kept
         });
-        for k in (base + 1..=t).rev() {
-            if !self.marks[k - base] {
-                continue;
-            }
-            if count == 1 {
-                return k;
+        let mut agreed = base;
+        while let Some(k) = self.heap.pop() {
+            if k == base || self.heap.is_empty() {
+                self.marks[k - base] = false;
+                agreed = k;
+                break;
             }
             self.marks[k - base] = false;
-            count -= 1;
             let p = self.parent(k);
             if !self.marks[p - base] {
                 self.marks[p - base] = true;
-                count += 1;
+                self.heap.push(p);
             }
         }
-        base
+        for k in self.heap.drain() {
+            self.marks[k - base] = false;
+        }
+        agreed
     }
 
     /// The pieces of the pool's traceback from node `k` back to the frontier, in order,
@@ -266,22 +282,47 @@ impl Window {
 
     /// Drops every hypothesis whose traceback misses node `k` or has a node after `k`
     /// whose last frame is at most `limit` (the pool's own is kept: it is the best path,
-    /// which has none).
+    /// which has none). Each survivor's traceback is walked up to `k` once, remembering
+    /// each node's answer, so the work is the nodes on the survivors' paths, not the
+    /// window.
     fn prune(&mut self, k: usize, limit: usize) {
-        let t = self.lattice.t;
-        // ok[j - k]: node j's traceback passes node k and no node after it ends by `limit`
-        let mut ok = vec![false; t + 1 - k];
-        ok[0] = true;
-        for j in k + 1..=t {
-            let p = self.began[j - 1 - self.base];
-            let fresh = self.frame[j - 1 - self.base] > limit || j == t;
-            ok[j - k] = fresh && p >= k && ok[p - k];
-        }
-        let passes = |b: usize| b >= k && ok.get(b - k).copied().unwrap_or(false);
+        let (t, base) = (self.lattice.t, self.base);
+        let (began, frame) = (&self.began, &self.frame);
+        // per node j - base: unknown, or whether j's traceback passes node k and no node
+        // after it ends by `limit` (all unknown between calls)
+        self.known.resize(t - base + 1, None);
+        let (known, touched) = (&mut self.known, &mut self.touched);
+        let mut passes = |b: usize| {
+            let from = touched.len();
+            let mut j = b;
+            let ok = loop {
+                if j == k {
+                    break true;
+                }
+                if j < k {
+                    break false;
+                }
+                if let Some(ok) = known[j - base] {
+                    break ok;
+                }
+                touched.push(j);
+                if frame[j - 1 - base] <= limit && j != t {
+                    break false;
+                }
+                j = began[j - 1 - base];
+            };
+            for &node in &touched[from..] {
+                known[node - base] = Some(ok);
+            }
+            ok
+        };
         let lattice = &mut self.lattice;
         lattice.retain(|_, b| passes(b));
         if !passes(lattice.idle_began) {
             lattice.idle = BLOCKED;
+        }
+        for node in self.touched.drain(..) {
+            self.known[node - base] = None;
         }
     }
 
