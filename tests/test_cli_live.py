@@ -95,3 +95,30 @@ def test_replay_plays_a_recording_as_fast_as_possible_or_at_its_rate() -> None:
     again = [d.segment for _, ds in replay(timed, x, chunk_frames=40, fps=600.0) for d in ds]
     assert time.perf_counter() - start >= 80 / 600.0
     assert again == got
+
+
+def test_the_robot_follows_and_writes_a_line_per_frame(tmp_path: Path) -> None:
+    motion = synth.test_motion("arm_waves", seed=0)
+    body = tmp_path / "body.npz"
+    motion.save(body)
+    lines = _frames(120)
+    angles = tmp_path / "angles.jsonl"
+    done = _live(
+        "--extent",
+        "150",
+        "--robot",
+        str(angles),
+        "--body",
+        str(body),
+        "--delay-s",
+        "1.5",
+        stdin="\n".join(lines) + "\n",
+    )
+    assert done.returncode == 0, done.stderr
+    docs = [json.loads(line) for line in angles.read_text(encoding="utf-8").splitlines()]
+    assert [d["frame"] for d in docs] == list(range(len(lines)))
+    assert len(docs[0]["joint_angles"]) == 20
+    left = np.array([d["joint_angles"]["left_shoulder_flexion"] for d in docs])
+    assert np.isfinite(left).all() and np.ptp(left) > 0.05  # the arm moves
+    missing = _live("--robot", str(tmp_path / "a.jsonl"), stdin="")
+    assert missing.returncode == 1 and "--body" in missing.stderr

@@ -6,6 +6,11 @@ or ``null`` is a tracker gap. A malformed line is a :class:`TrackingFormatError`
 the line: by default a warning and the line is a gap (``--on-error skip``), or the end of
 the command (``--on-error stop``). Ctrl-C (or the end of the input) flushes both hands'
 streams and prints what they still held.
+
+With ``--robot FILE`` the torso follows (`primimit.LiveImitation`), ``--delay-s`` behind
+the input, and each frame it plays is a JSON line of its joint angles in ``FILE``; the
+performer's proportions are measured on ``--body``, a recording of the same performer in
+the same coordinates (any file `primimit.read_tracking` reads).
 """
 
 from __future__ import annotations
@@ -23,8 +28,9 @@ from typing import Any, TextIO
 import numpy as np
 
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
-from ..errors import PrimimitWarning, TrackingFormatError
+from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
 from ..primitives import PrimitiveSet
+from ..robot.live import LiveImitation, Played
 
 __all__ = ["add_live_parser", "cmd_live", "parse_frame", "replay"]
 
@@ -64,7 +70,26 @@ def add_live_parser(sub: Any) -> None:
         default=DEFAULT_THRESHOLD,
         help=f"confidence a segment needs to be valid (default {DEFAULT_THRESHOLD})",
     )
-    live.set_defaults(run=cmd_live, paths={"--input": "input"})
+    live.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="drive the torso too, writing each frame's joint angles here as JSON lines",
+    )
+    live.add_argument(
+        "--body",
+        metavar="RECORDING",
+        help="with --robot: a recording of the performer to measure the arms on",
+    )
+    live.add_argument(
+        "--delay-s",
+        type=float,
+        default=2.0,
+        help="with --robot: how far behind the input the robot plays (default %(default)s s; "
+        "docs/live.md)",
+    )
+    live.set_defaults(
+        run=cmd_live, paths={"--input": "input", "--robot": "file", "--body": "input"}
+    )
 
 
 def parse_frame(line: str, number: int, joints: tuple[str, str], n_dims: int) -> np.ndarray:
@@ -148,8 +173,53 @@ def _show(decision: Decision, fps: float, *, as_json: bool, out: TextIO) -> None
     out.flush()
 
 
+def _robot(args: argparse.Namespace) -> LiveImitation | None:
+    """The live robot ``--robot`` asks for, measured on ``--body``."""
+    if args.robot is None:
+        return None
+    if args.body is None:
+        raise ParameterError("--robot: expected --body RECORDING to measure the performer on")
+    from ..io import read_tracking, resolve_joints
+    from ..io.attention import attend
+    from ..robot.retarget import PerformerProportions
+
+    body = read_tracking(args.body)
+    roles = resolve_joints(body.joint_names, body.format)
+    missing = [r for r in ("left_shoulder", "right_shoulder") if r not in roles]
+    if missing:
+        raise ParameterError(f"--body: expected shoulders, got no {missing[0]}: {args.body}")
+    # the shoulders where the live frames have them (the recording's coordinates, median
+    # over its frames), the arm lengths as attend measures them
+    shoulders = {arm: np.nanmedian(body.joint(roles[f"{arm}_shoulder"]), axis=0) for arm in _ARMS}
+    measured = attend(body, normalize=None).measurements
+    fixed = PerformerProportions(shoulders, dict(measured.arm_length), measured.units)
+    return LiveImitation(fixed, fps=args.fps, delay_s=args.delay_s)
+
+
+def _write_played(played: Played | None, fps: float, out: TextIO) -> None:
+    if played is None:
+        return
+    im = played.imitation
+    for k, row in enumerate(im.joint_angles):
+        frame = played.first_frame + k
+        angles = dict(zip(im.joint_names, (round(float(v), 6) for v in row), strict=True))
+        out.write(json.dumps({"frame": frame, "time_s": frame / fps, "joint_angles": angles}))
+        out.write("\n")
+    out.flush()
+
+
 def cmd_live(args: argparse.Namespace) -> int:
     """Run ``primimit live``."""
+    robot = _robot(args)
+    if robot is None:
+        return _run_live(args, None, None)
+    # a stream, written line by line as the robot plays (like standard output), not at the end
+    with Path(args.robot).open("w", encoding="utf-8") as angles:
+        return _run_live(args, robot, angles)
+
+
+def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: TextIO | None) -> int:
+    """Read the frames, print the decisions, drive the robot if there is one."""
     primitives = PrimitiveSet.default()
     n_dims = int(primitives.gradients[0].shape[1])
     config = StreamConfig(max_lag_s=args.max_lag_s)
@@ -168,9 +238,13 @@ def cmd_live(args: argparse.Namespace) -> int:
     source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
     out = sys.stdout
 
-    def show(decisions: Iterable[Decision]) -> None:
+    def show(decisions: list[Decision], hands: np.ndarray) -> None:
+        """Print the decisions; the robot takes the frames ``hands`` (2, n, n_dims) too."""
         for d in decisions:
             _show(d, args.fps, as_json=args.json, out=out)
+        if robot is not None and angles is not None:
+            rows = {arm: hands[k] for k, arm in enumerate(_ARMS)}
+            _write_played(robot.push(rows, decisions), args.fps, angles)
 
     try:
         for number, line in enumerate(_lines(source), start=1):
@@ -183,13 +257,15 @@ def cmd_live(args: argparse.Namespace) -> int:
                     raise
                 warnings.warn(f"{exc}; read as a gap", PrimimitWarning, stacklevel=1)
                 hands = np.full((2, n_dims), math.nan)
-            for stream, row in zip(streams, hands, strict=True):
-                show(stream.push_decisions(row))
+            pairs = zip(streams, hands, strict=True)
+            show([d for stream, row in pairs for d in stream.push_decisions(row)], hands[:, None])
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
         if source is not sys.stdin:
             source.close()
-        for stream in streams:
-            show(stream.flush_decisions())
+        flushed = [d for stream in streams for d in stream.flush_decisions()]
+        show(flushed, np.zeros((2, 0, n_dims)))
+        if robot is not None and angles is not None:
+            _write_played(robot.flush(), args.fps, angles)
     return 0
