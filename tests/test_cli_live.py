@@ -122,3 +122,36 @@ def test_the_robot_follows_and_writes_a_line_per_frame(tmp_path: Path) -> None:
     assert np.isfinite(left).all() and np.ptp(left) > 0.05  # the arm moves
     missing = _live("--robot", str(tmp_path / "a.jsonl"), stdin="")
     assert missing.returncode == 1 and "--body" in missing.stderr
+
+
+def test_the_lines_times_are_the_streams_clock() -> None:
+    from primimit.cli._live import FrameClock
+    from primimit.errors import TrackingFormatError
+
+    clock = FrameClock(30.0)
+    assert clock.frames(10.0, 1) == 1  # the first line: frame 0
+    assert clock.frames(10.0 + 1 / 30, 2) == 1
+    assert clock.frames(10.0 + 4 / 30, 3) == 3  # two dropped frames, then this one
+    assert clock.frames(10.0 + 4.2 / 30, 4) == 0  # the same frame again: skipped
+    assert clock.frames(None, 5) == 1  # no time: the next frame
+    with pytest.raises(TrackingFormatError, match="line 6: expected time_s after"):
+        clock.frames(9.0, 6)
+    with pytest.raises(TrackingFormatError, match=r"line 7: .* after the previous frame"):
+        clock.frames(10.0 + 7200.0, 7)
+
+
+def test_a_dropped_frame_is_a_gap_like_a_missing_hand() -> None:
+    # the same recording with every 50th line removed, its times kept: the segments are those
+    # of the recording with those frames' hands missing (null)
+    lines = _frames()
+    dropped = [line for k, line in enumerate(lines) if k % 50 != 25]
+    nulls = []
+    for k, line in enumerate(lines):
+        doc = json.loads(line)
+        if k % 50 == 25:
+            doc["joints"] = {}
+        nulls.append(json.dumps(doc))
+    a = _live("--json", "--extent", "150", stdin="\n".join(dropped) + "\n")
+    b = _live("--json", "--extent", "150", stdin="\n".join(nulls) + "\n")
+    assert a.returncode == b.returncode == 0, a.stderr + b.stderr
+    assert a.stdout == b.stdout and a.stdout

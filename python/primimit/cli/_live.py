@@ -32,7 +32,7 @@ from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
 from ..primitives import PrimitiveSet
 from ..robot.live import LiveImitation, Played
 
-__all__ = ["add_live_parser", "cmd_live", "parse_frame", "replay"]
+__all__ = ["FrameClock", "add_live_parser", "cmd_live", "parse_frame", "replay"]
 
 _ARMS = ("left", "right")
 
@@ -92,8 +92,12 @@ def add_live_parser(sub: Any) -> None:
     )
 
 
-def parse_frame(line: str, number: int, joints: tuple[str, str], n_dims: int) -> np.ndarray:
-    """The ``(2, n_dims)`` hands of one JSON line (NaN rows for missing hands).
+def parse_frame(
+    line: str, number: int, joints: tuple[str, str], n_dims: int
+) -> tuple[np.ndarray, float | None]:
+    """The ``(2, n_dims)`` hands of one JSON line (NaN rows for missing hands), and its time.
+
+    The time is the line's ``time_s`` in seconds, or None where the line has none.
 
     Raises
     ------
@@ -125,7 +129,57 @@ def parse_frame(line: str, number: int, joints: tuple[str, str], n_dims: int) ->
         if not np.all(np.isfinite(row)):
             raise TrackingFormatError(f"line {number}: expected finite {name}, got {value!r}")
         out[k] = row
-    return out
+    time_s = doc.get("time_s")
+    if time_s is None:
+        return out, None
+    if (
+        not isinstance(time_s, int | float)
+        or isinstance(time_s, bool)
+        or not math.isfinite(time_s)
+    ):
+        raise TrackingFormatError(
+            f"line {number}: expected time_s in seconds, got {time_s!r}"[:120]
+        )
+    return out, float(time_s)
+
+
+class FrameClock:
+    """The stream's frames from the lines' times, on a clock of ``fps`` frames per second.
+
+    A line at ``time_s`` is frame ``round((time_s - t0) * fps)``. The frames a tracker
+    dropped (a jump in time) become gaps, NaN rows, as in the batch's cleaning; a line with
+    no ``time_s`` is the next frame. A line at a frame already taken (a tracker faster than
+    ``--fps``) is skipped, and one more than ``max_gap_s`` after the last, or before it, is
+    a `TrackingFormatError` naming the line.
+    """
+
+    def __init__(self, fps: float, max_gap_s: float = 3600.0) -> None:
+        self._fps, self._max_gap = fps, int(max_gap_s * fps)
+        self._t0: float | None = None
+        self._next = 0  # the next frame the stream takes
+
+    def frames(self, time_s: float | None, number: int) -> int:
+        """How many frames this line advances the stream by: 0 (skip it), 1, or 1 + gaps."""
+        if time_s is None:
+            self._next += 1
+            return 1
+        if self._t0 is None:
+            self._t0 = time_s - self._next / self._fps
+        frame = round((time_s - self._t0) * self._fps)
+        if frame < self._next - 1:
+            raise TrackingFormatError(
+                f"line {number}: expected time_s after the previous frame's, got {time_s!r}"
+            )
+        if frame < self._next:
+            return 0
+        if frame - self._next > self._max_gap:
+            raise TrackingFormatError(
+                f"line {number}: time_s {time_s!r} is {(frame - self._next) / self._fps:.0f} s "
+                "after the previous frame (at most an hour's gap)"
+            )
+        advance = frame - self._next + 1
+        self._next = frame + 1
+        return advance
 
 
 def replay(
@@ -235,6 +289,7 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
         for arm in _ARMS
     ]
     joints = (args.left_joint, args.right_joint)
+    clock = FrameClock(args.fps)
     source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
     out = sys.stdout
 
@@ -251,14 +306,20 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
             if not line.strip():
                 continue
             try:
-                hands = parse_frame(line, number, joints, n_dims)
+                hands, time_s = parse_frame(line, number, joints, n_dims)
+                advance = clock.frames(time_s, number)
             except TrackingFormatError as exc:
                 if args.on_error == "stop":
                     raise
                 warnings.warn(f"{exc}; read as a gap", PrimimitWarning, stacklevel=1)
-                hands = np.full((2, n_dims), math.nan)
-            pairs = zip(streams, hands, strict=True)
-            show([d for stream, row in pairs for d in stream.push_decisions(row)], hands[:, None])
+                hands, advance = np.full((2, n_dims), math.nan), clock.frames(None, number)
+            if not advance:
+                continue
+            # the frames a jump in time skipped are gaps, then this line's frame
+            rows = np.full((2, advance, n_dims), math.nan)
+            rows[:, -1] = hands
+            pairs = zip(streams, rows, strict=True)
+            show([d for stream, part in pairs for d in stream.push_decisions(part)], rows)
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
