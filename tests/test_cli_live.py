@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import signal
 import subprocess
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 from command import interruptible
+from conftest import SHARED_DATA
 from primimit import PrimitiveSet, Stream, synth
 from primimit.cli._live import replay
 
@@ -155,3 +157,30 @@ def test_a_dropped_frame_is_a_gap_like_a_missing_hand() -> None:
     b = _live("--json", "--extent", "150", stdin="\n".join(nulls) + "\n")
     assert a.returncode == b.returncode == 0, a.stderr + b.stderr
     assert a.stdout == b.stdout and a.stdout
+
+
+VIDEO = SHARED_DATA / "video" / "tfjs_pose_1.mp4"
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("mediapipe") is None,
+    reason="MediaPipe (the video extra) is not installed",
+)
+@pytest.mark.skipif(
+    not VIDEO.exists(), reason=f"the shared video is not beside the clone: {VIDEO}"
+)
+def test_a_video_is_tracked_and_classified_as_it_plays() -> None:
+    done = _live("--json", "--video", str(VIDEO), stdin="")
+    assert done.returncode == 0, done.stderr
+    docs = [json.loads(line) for line in done.stdout.splitlines()]
+    assert docs and {d["arm"] for d in docs} <= {"left", "right"}
+    assert all(d["decided_frame"] >= d["last_frame"] for d in docs)
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("mediapipe") is None,
+    reason="MediaPipe (the video extra) is not installed",
+)
+def test_a_camera_that_does_not_open_is_an_error_naming_it() -> None:
+    done = _live("--camera", "97", stdin="")
+    assert done.returncode == 1 and "camera 97" in done.stderr

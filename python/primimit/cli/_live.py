@@ -42,9 +42,25 @@ def add_live_parser(sub: Any) -> None:
     live = sub.add_parser(
         "live", help="classify frames from standard input (JSON lines) as they arrive"
     )
-    live.add_argument("--input", help="read the JSON lines from this file (default: stdin)")
+    where = live.add_mutually_exclusive_group()
+    where.add_argument("--input", help="read the JSON lines from this file (default: stdin)")
+    where.add_argument(
+        "--video",
+        metavar="FILE",
+        help="track a video file with MediaPipe Pose, played at its own rate (video extra)",
+    )
+    where.add_argument(
+        "--camera",
+        type=int,
+        metavar="INDEX",
+        help="track a camera with MediaPipe Pose (video extra), e.g. 0",
+    )
     live.add_argument("--json", action="store_true", help="print each segment as a JSON line")
-    live.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30)")
+    live.add_argument(
+        "--fps",
+        type=float,
+        help="frame rate (default: a video's own, else 30)",
+    )
     live.add_argument(
         "--max-lag-s",
         type=float,
@@ -211,6 +227,29 @@ def _lines(source: TextIO) -> Iterable[str]:
     yield from source
 
 
+_Frames = Iterator[tuple[float, dict[str, Any], float]]
+
+
+def _video_lines(frames: _Frames, pace: bool) -> Iterator[str]:
+    """A video's frames as the JSON lines `parse_frame` reads; a file paced at its own rate.
+
+    Each joint is there under its role name too (``left_wrist``, ``left_shoulder``, ...).
+    """
+    from ..io import resolve_joints
+
+    roles: dict[str, str] | None = None
+    started = time.perf_counter()
+    for time_s, joints, _rate in frames:
+        if roles is None:
+            roles = resolve_joints(tuple(joints), "video")
+        named = {**joints, **{role: joints[name] for role, name in roles.items()}}
+        if pace:
+            wait = started + time_s - time.perf_counter()
+            if wait > 0:
+                time.sleep(wait)
+        yield json.dumps({"time_s": time_s, "joints": named}) + "\n"
+
+
 def _show(decision: Decision, fps: float, *, as_json: bool, out: TextIO) -> None:
     s = decision.segment
     if as_json:
@@ -262,8 +301,34 @@ def _write_played(played: Played | None, fps: float, out: TextIO) -> None:
     out.flush()
 
 
+def _source(args: argparse.Namespace) -> tuple[Iterable[str], TextIO | None]:
+    """The input's lines, and the file to close after (None for a video or a camera).
+
+    For a video or a camera, ``args.fps`` becomes its frame rate unless given.
+    """
+    if args.video is None and args.camera is None:
+        source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
+        return _lines(source), source
+    from ..io import video_frames
+
+    frames = video_frames(args.video if args.video is not None else args.camera)
+    first = next(frames, None)
+    if first is None:
+        raise TrackingFormatError(f"expected at least one video frame, decoded none: {args.video}")
+    if args.fps is None:
+        args.fps = first[2]
+
+    def all_frames() -> _Frames:
+        yield first
+        yield from frames
+
+    return _video_lines(all_frames(), pace=args.video is not None), None
+
+
 def cmd_live(args: argparse.Namespace) -> int:
     """Run ``primimit live``."""
+    if args.fps is None and args.video is None and args.camera is None:
+        args.fps = 30.0
     robot = _robot(args)
     if robot is None:
         return _run_live(args, None, None)
@@ -274,6 +339,7 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: TextIO | None) -> int:
     """Read the frames, print the decisions, drive the robot if there is one."""
+    lines, source = _source(args)  # first: a video's frame rate is the stream's
     primitives = PrimitiveSet.default()
     n_dims = int(primitives.gradients[0].shape[1])
     config = StreamConfig(max_lag_s=args.max_lag_s)
@@ -290,7 +356,6 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     ]
     joints = (args.left_joint, args.right_joint)
     clock = FrameClock(args.fps)
-    source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
     out = sys.stdout
 
     def show(decisions: list[Decision], hands: np.ndarray) -> None:
@@ -302,7 +367,7 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
             _write_played(robot.push(rows, decisions), args.fps, angles)
 
     try:
-        for number, line in enumerate(_lines(source), start=1):
+        for number, line in enumerate(lines, start=1):
             if not line.strip():
                 continue
             try:
@@ -323,7 +388,7 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
-        if source is not sys.stdin:
+        if source is not None and source is not sys.stdin:
             source.close()
         flushed = [d for stream in streams for d in stream.flush_decisions()]
         show(flushed, np.zeros((2, 0, n_dims)))

@@ -44,7 +44,7 @@ from ._model import Annotation, Tracking
 from ._openpose import read_openpose
 from ._synth import motion_to_tracking
 from ._table import read_table, write_table
-from ._video import VIDEO_SUFFIXES, read_video
+from ._video import VIDEO_SUFFIXES, read_video, video_frames
 
 __all__ = [
     "ARM_ROLES",
@@ -71,6 +71,7 @@ __all__ = [
     "read_video",
     "resolve_joints",
     "split_gaps",
+    "video_frames",
     "write_table",
 ]
 

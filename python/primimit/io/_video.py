@@ -29,6 +29,7 @@ import importlib
 import math
 import os
 import sys
+import time
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -38,12 +39,12 @@ from typing import Any
 import numpy as np
 
 from .._common.validate import check_choice, check_positive
-from ..errors import ParameterError
+from ..errors import ParameterError, TrackingFormatError
 from ._common import check_size, check_values, fail, finish, frame_clock
 from ._mediapipe import LANDMARKS
 from ._model import Tracking
 
-__all__ = ["INSTALL_HINT", "UPPER_BODY", "VIDEO_SUFFIXES", "read_video"]
+__all__ = ["INSTALL_HINT", "UPPER_BODY", "VIDEO_SUFFIXES", "read_video", "video_frames"]
 
 INSTALL_HINT = "pip install 'primimit[video]'"
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".avi", ".mov", ".webm", ".m4v", ".mpg", ".mpeg")
@@ -115,6 +116,39 @@ def _open(cv2: Any, path: Path) -> tuple[Any, float | None, tuple[int, int]]:
     return capture, (rate if usable else None), size
 
 
+def _landmark_rows(
+    cv2: Any, capture: Any, pose: Any, path: Path | str, n_landmarks: int
+) -> Iterator[tuple[np.ndarray, tuple[int, int]]]:
+    """Decode frames in order and run the pose tracker on each, one frame at a time.
+
+    Yields ``(n_landmarks, 3)`` rows of normalised x, y and visibility (NaN where no person
+    was found), and the frame's size.
+    """
+    size: tuple[int, int] | None = None
+    missing = np.full((n_landmarks, 3), np.nan)
+    number = 0
+    while True:
+        ok, frame = capture.read()
+        if not ok or frame is None:
+            return
+        height, width = frame.shape[:2]
+        if size is None:
+            size = (int(width), int(height))
+        elif size != (width, height):
+            raise fail(
+                f"expected every frame to be {size[0]} x {size[1]} px, got {width} x {height}",
+                path,
+                f"frame {number}",
+            )
+        result = pose.process(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB))
+        number += 1
+        if result.pose_landmarks is None:
+            yield missing, size
+            continue
+        marks = result.pose_landmarks.landmark
+        yield np.array([(m.x, m.y, m.visibility) for m in marks[:n_landmarks]]), size
+
+
 def _track(
     cv2: Any,
     capture: Any,
@@ -124,37 +158,96 @@ def _track(
     max_frames: int | None,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> tuple[list[np.ndarray], tuple[int, int] | None]:
-    """Decode frames in order and run the pose tracker on each; rows are (n_landmarks, 3)."""
+    """Every frame's landmark rows (see `_landmark_rows`), and the frames' size."""
     total = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))  # the container's count, may be 0
     total = min(total, max_frames) if max_frames is not None and total > 0 else total
     rows: list[np.ndarray] = []
     size: tuple[int, int] | None = None
-    missing = np.full((n_landmarks, 3), np.nan)
-    while max_frames is None or len(rows) < max_frames:
-        ok, frame = capture.read()
-        if not ok or frame is None:
-            break
-        height, width = frame.shape[:2]
-        if size is None:
-            size = (int(width), int(height))
-        elif size != (width, height):
-            raise fail(
-                f"expected every frame to be {size[0]} x {size[1]} px, got {width} x {height}",
-                path,
-                f"frame {len(rows)}",
-            )
+    for row, frame_size in _landmark_rows(cv2, capture, pose, path, n_landmarks):
+        size = frame_size
         check_values((len(rows) + 1) * n_landmarks * 3, path, f"frame {len(rows)}")
-        result = pose.process(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB))
+        rows.append(row)
         if progress is not None:  # between native calls, never inside one
-            progress("pose estimation", len(rows) + 1, max(total, len(rows) + 1))
-        if result.pose_landmarks is None:
-            rows.append(missing)
-            continue
-        marks = result.pose_landmarks.landmark
-        rows.append(
-            np.array([(m.x, m.y, m.visibility) for m in marks[:n_landmarks]], dtype=np.float64)
-        )
+            progress("pose estimation", len(rows), max(total, len(rows)))
+        if max_frames is not None and len(rows) >= max_frames:
+            break
     return rows, size
+
+
+@contextlib.contextmanager
+def _pose(mediapipe: Any, model_complexity: int) -> Iterator[Any]:
+    with warnings.catch_warnings(), _native_log_silenced():
+        # protobuf 4 deprecates an API mediapipe 0.10.14 calls on every frame; the
+        # warning is about mediapipe's code, not the user's, and would fail -W error runs.
+        warnings.filterwarnings("ignore", "SymbolDatabase.GetPrototype", UserWarning)
+        with mediapipe.solutions.pose.Pose(
+            static_image_mode=False, model_complexity=model_complexity
+        ) as pose:
+            yield pose
+
+
+def video_frames(
+    source: str | os.PathLike[str] | int, *, model_complexity: int = 1
+) -> Iterator[tuple[float, dict[str, tuple[float, float] | None], float]]:
+    """MediaPipe Pose run on a video file or a camera, frame by frame, as it decodes.
+
+    Parameters
+    ----------
+    source : path-like or int
+        A video file OpenCV can decode, or a camera's index (``0`` the first camera).
+    model_complexity : {0, 1, 2}
+        MediaPipe's model (as in `read_video`).
+
+    Yields
+    ------
+    time_s : float
+        The frame's time: the file's frame clock, or the wall clock since the camera opened.
+    joints : dict of str to (x, y) or None
+        Every landmark of `UPPER_BODY` in pixels (x right, y down), None where MediaPipe
+        found no person.
+    fps : float
+        The file's frame rate (the camera's reported one; 30 if it reports none).
+
+    Raises
+    ------
+    ImportError
+        MediaPipe or OpenCV is missing (the ``video`` extra).
+    TrackingFormatError
+        A file OpenCV cannot open, or a camera that does not open.
+    """
+    if isinstance(model_complexity, bool) or model_complexity not in (0, 1, 2):
+        raise ParameterError(f"model_complexity: expected 0, 1 or 2, got {model_complexity!r}")
+    mediapipe = _import_mediapipe()
+    cv2 = _import("cv2")
+    if isinstance(source, int) and not isinstance(source, bool):
+        capture, name = cv2.VideoCapture(source), f"camera {source}"
+        if not capture.isOpened():
+            capture.release()
+            raise TrackingFormatError(f"cannot open the camera: {name}")
+        reported = float(capture.get(cv2.CAP_PROP_FPS))
+        rate = reported if math.isfinite(reported) and 0.0 < reported <= 1000.0 else 30.0
+        camera = True
+    elif isinstance(source, str | os.PathLike):
+        path = Path(source)
+        check_size(path)
+        capture, container_rate, _ = _open(cv2, path)
+        rate, name, camera = container_rate or 30.0, os.fspath(path), False
+    else:
+        raise ParameterError(f"source: expected a video file or a camera index, got {source!r}")
+    n = len(UPPER_BODY)
+    started = time.perf_counter()
+    try:
+        with _pose(mediapipe, model_complexity) as pose:
+            for k, (row, size) in enumerate(_landmark_rows(cv2, capture, pose, name, n)):
+                time_s = time.perf_counter() - started if camera else k / rate
+                xy = row[:, :2] * np.array(size, dtype=np.float64)
+                joints = {
+                    label: None if np.isnan(xy[j, 0]) else (float(xy[j, 0]), float(xy[j, 1]))
+                    for j, label in enumerate(UPPER_BODY)
+                }
+                yield time_s, joints, rate
+    finally:
+        capture.release()
 
 
 def read_video(
