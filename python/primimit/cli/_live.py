@@ -29,6 +29,7 @@ import numpy as np
 
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
 from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
+from ..io import GapBridge
 from ..primitives import PrimitiveSet
 from ..robot.live import LiveImitation, Played
 
@@ -71,6 +72,13 @@ def add_live_parser(sub: Any) -> None:
         "--extent",
         type=float,
         help="the workspace's size in the input's units (default: measured on the warm-up)",
+    )
+    live.add_argument(
+        "--max-gap-s",
+        type=float,
+        default=0.2,
+        help="bridge a hand's tracker gaps up to this long, as `clean` does (default "
+        "%(default)s s; frames wait for the hand to come back at most this long)",
     )
     live.add_argument("--left-joint", default="left_wrist", help="the left hand's joint name")
     live.add_argument("--right-joint", default="right_wrist", help="the right hand's joint name")
@@ -356,6 +364,7 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     ]
     joints = (args.left_joint, args.right_joint)
     clock = FrameClock(args.fps)
+    bridge = GapBridge(args.fps, args.max_gap_s, n_streams=len(_ARMS))
     out = sys.stdout
 
     def show(decisions: list[Decision], hands: np.ndarray) -> None:
@@ -365,6 +374,12 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
         if robot is not None and angles is not None:
             rows = {arm: hands[k] for k, arm in enumerate(_ARMS)}
             _write_played(robot.push(rows, decisions), args.fps, angles)
+
+    def push(frames: np.ndarray) -> None:
+        """The bridged ``(n, 2, n_dims)`` frames into both streams and the robot."""
+        rows = frames.transpose(1, 0, 2)
+        pairs = zip(streams, rows, strict=True)
+        show([d for stream, part in pairs for d in stream.push_decisions(part)], rows)
 
     try:
         for number, line in enumerate(lines, start=1):
@@ -381,15 +396,15 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
             if not advance:
                 continue
             # the frames a jump in time skipped are gaps, then this line's frame
-            rows = np.full((2, advance, n_dims), math.nan)
-            rows[:, -1] = hands
-            pairs = zip(streams, rows, strict=True)
-            show([d for stream, part in pairs for d in stream.push_decisions(part)], rows)
+            frames = np.full((advance, 2, n_dims), math.nan)
+            frames[-1] = hands
+            push(bridge.push(frames))
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
         if source is not None and source is not sys.stdin:
             source.close()
+        push(bridge.flush())
         flushed = [d for stream in streams for d in stream.flush_decisions()]
         show(flushed, np.zeros((2, 0, n_dims)))
         if robot is not None and angles is not None:

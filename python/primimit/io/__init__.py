@@ -32,6 +32,7 @@ from .._common import limits as _limits
 from .._common.fileio import open_regular, zip_too_large
 from .._common.validate import check_choice
 from ..errors import TrackingFormatError
+from ._bridge import GapBridge
 from ._bvh import LENGTH_UNITS, read_bvh
 from ._c3d import read_c3d
 from ._clean import ARM_ROLES, clean, split_gaps
@@ -56,6 +57,7 @@ __all__ = [
     "Annotation",
     "CleaningReport",
     "Gap",
+    "GapBridge",
     "Tracking",
     "clean",
     "guess_format",
