@@ -35,7 +35,12 @@ def scheduler() -> Iterator[str]:
     from distributed import LocalCluster
 
     with LocalCluster(  # type: ignore[no-untyped-call]  # distributed's is unannotated
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        # its health routes on a free port, not on 8787 (which another test's cluster holds)
+        scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
     ) as cluster:
         yield str(cluster.scheduler_address)
 

@@ -134,6 +134,8 @@ _UNWATCHED = {
 }
 """The local cluster's Dask settings when no one watches its dashboard (benches/README.md)."""
 
+_NO_DASHBOARD = {"dashboard": False, "dashboard_address": ":0"}
+
 
 @contextlib.contextmanager
 def _client(config: BatchConfig) -> Iterator[Any]:
@@ -160,6 +162,12 @@ def _client(config: BatchConfig) -> Iterator[Any]:
             ) from None
     settings: dict[str, object] = {
         "distributed.scheduler.allowed-failures": config.allowed_failures,
+        # Dask sets MALLOC_TRIM_THRESHOLD_=65536 in its workers to hand freed memory back
+        # at once; that also fixes glibc's mmap threshold at 128 KiB, so every array of a
+        # take is mapped and zeroed anew: 3.6 times the page faults and 5 ms more CPU a
+        # file than the same work in one process (benches/README.md). A worker peaks at
+        # under 200 MiB without it, so the workers allocate as the single-file commands do.
+        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     }
     if not config.dashboard:
         settings.update(_UNWATCHED)
@@ -171,6 +179,10 @@ def _client(config: BatchConfig) -> Iterator[Any]:
             processes=True,
             memory_limit=config.memory_limit,
             dashboard_address=":8787" if config.dashboard else None,
+            # without a dashboard the scheduler still serves its health and metrics
+            # routes, on 8787 if free: on any free port instead, so that two batches (or
+            # a batch and another cluster) on one machine do not warn of a port in use
+            scheduler_kwargs={} if config.dashboard else _NO_DASHBOARD,
             silence_logs=logging.ERROR,
             env={"RAYON_NUM_THREADS": str(config.rust_threads)},
             preload=["primimit.batch._worker_setup"],
