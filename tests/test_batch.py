@@ -240,3 +240,67 @@ def test_imitation_gives_one_row_per_hand(tmp_path: Path) -> None:
     rows = result.tables["imitations"].to_pylist()
     assert [r["arm"] for r in rows] == ["left", "right"]
     assert all(r["engine"] == "articulated" and 0 <= r["tracking_rms_m"] < 0.05 for r in rows)
+
+
+def test_files_are_grouped_in_order_into_tasks_that_shrink_toward_the_end() -> None:
+    from primimit.batch._run import tasks
+
+    sizes = [100] * 1000
+    groups = tasks(sizes, task_bytes=1000, n_threads=2)
+    assert [i for g in groups for i in g] == list(range(1000))  # each file once, in order
+    lengths = [len(g) for g in groups]
+    assert lengths[0] == 10 and max(lengths) == 10  # task_bytes holds 10 files
+    assert lengths == sorted(lengths, reverse=True) and lengths[-4:] == [1, 1, 1, 1]
+    # a file larger than task_bytes is a task of its own; the last tasks shrink to one file
+    sizes = [10, 5000, 10, 10, 10, 10]
+    assert [list(g) for g in tasks(sizes, task_bytes=25, n_threads=1)] == [
+        [0],
+        [1],
+        [2, 3],
+        [4],
+        [5],
+    ]
+    # as many threads as files: one file each
+    assert [len(g) for g in tasks([100] * 4, task_bytes=1000, n_threads=4)] == [1] * 4
+    assert tasks([], task_bytes=1000, n_threads=2) == []
+
+
+def test_a_task_that_kills_its_worker_is_split_and_loses_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # another cluster of this process (the module's) put Dask's trim setting in the
+    # environment its workers would inherit; the batch's own workers do not set it
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    paths = _corpus(tmp_path / "in", n=8)[:-1]
+    crash = paths[0]
+    environments: list[dict[str, str | None]] = []
+    pids: list[int] = []
+
+    def crash_on_first_file() -> None:
+        # in each worker as it is now: the first file kills it; the nanny's new one is sound
+        from primimit.batch import _store, _work
+
+        process_file = _work.process_file
+
+        def crashing(path: str, *args: Any, **kwargs: Any) -> Any:
+            if path == str(crash):
+                os._exit(1)
+            return process_file(path, *args, **kwargs)
+
+        _store.process_file = crashing  # type: ignore[attr-defined, assignment]  # _store calls it
+
+    def before_any_task(client: Any) -> None:
+        environments.append(client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_"))
+        pids.extend(client.run(os.getpid).values())
+        client.run(crash_on_first_file)
+
+    # one worker, no retries: the first task (half the files) fails when the file kills
+    # its worker, and its files are done again one task each
+    config = BatchConfig(workers=1, allowed_failures=0, task_bytes=1 << 30)
+    summary = run(paths, tmp_path / "out", config=config, on_client=before_any_task)
+    assert (summary.n_done, summary.n_failed) == (len(paths), 0), summary.failures
+    files = _rows(tmp_path / "out", "files")
+    assert sorted(r["path"] for r in files) == sorted(str(p) for p in paths)
+    assert all(r["status"] == "ok" for r in files)
+    assert pids[0] not in {r["worker_pid"] for r in files}  # the first worker died
+    assert set(environments[0].values()) == {None}

@@ -89,6 +89,12 @@ class BatchConfig:
         Each worker writes its files' tables into the results folder itself, in parallel
         (the folder must be one the workers can write: the local cluster's is); False:
         the workers send the tables to this process, which writes them all.
+    task_bytes : int, default 8 MiB
+        How much input one Dask task takes: files are grouped, in input order, into tasks
+        of about this many bytes (a larger file is a task alone), and tasks shrink toward
+        the end of the corpus so that the workers finish together. Several files per task
+        spread Dask's own cost per task (its scheduling, messages and bookkeeping) over
+        them; a worker killed mid-task costs the task's files that were not yet stored.
     force : bool, default False
         Redo every file, even those whose results are complete for these settings.
     allowed_failures : int, default 3
@@ -117,6 +123,7 @@ class BatchConfig:
     scheduler: str | None = None
     dashboard: bool = False
     store_on_workers: bool = True
+    task_bytes: int = 8 << 20
     force: bool = False
     allowed_failures: int = 3
 
@@ -140,6 +147,7 @@ class BatchConfig:
             "threads_per_worker": (self.threads_per_worker, 1),
             "rust_threads": (self.rust_threads, 1),
             "allowed_failures": (self.allowed_failures, 0),
+            "task_bytes": (self.task_bytes, 1),
             "workers": (1 if self.workers is None else self.workers, 1),
         }
         for name, (count, least) in counts.items():

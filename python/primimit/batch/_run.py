@@ -1,12 +1,14 @@
-"""A corpus on Dask: which files to do, one task each, their results stored as they come.
+"""A corpus on Dask: which files to do, in tasks of several, their results stored as they come.
 
 The driver (this process) lists the inputs, skips those whose committed results have the
-same content and settings (`ResultStore.committed`), submits one `process_file` task per
-remaining file to a ``dask.distributed`` cluster (a `LocalCluster` by default) and stores
-each result the moment it arrives. A worker killed mid-task costs only its task, which
-the scheduler gives to another worker; a task that kills ``allowed_failures`` workers
-(the file crashes the process) is recorded as failed with ``KilledWorker``. Ctrl-C
-(``KeyboardInterrupt``) stops the cluster and leaves only whole per-file results.
+same content and settings (`ResultStore.committed`), groups the remaining files into
+tasks of about ``task_bytes`` of input (`tasks`), submits them to a ``dask.distributed``
+cluster (a `LocalCluster` by default) and stores each file's result as it arrives (or the
+workers store them, ``store_on_workers``). A worker killed mid-task costs only its task,
+which the scheduler gives to another worker; a task that kills ``allowed_failures``
+workers is split into one task per file, and a file that still does (it crashes the
+process) is recorded as failed with ``KilledWorker``. Ctrl-C (``KeyboardInterrupt``)
+stops the cluster and leaves only whole per-file results.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import glob
 import logging
 import os
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,9 +29,9 @@ from ..io._video import VIDEO_SUFFIXES
 from ._config import BatchConfig, file_sha256
 from ._store import ResultStore, process_and_store
 from ._tables import table
-from ._work import FileResult, file_id, process_file, result_key
+from ._work import FileResult, file_id, result_key
 
-__all__ = ["RECORDING_SUFFIXES", "BatchSummary", "find_inputs", "run"]
+__all__ = ["RECORDING_SUFFIXES", "BatchSummary", "find_inputs", "run", "tasks"]
 
 RECORDING_SUFFIXES = (".csv", ".npz", ".bvh", ".c3d", *VIDEO_SUFFIXES)
 """The files a folder given to `find_inputs` contributes (a pattern takes what it matches)."""
@@ -117,6 +119,37 @@ def _todo(paths: list[Path], store: ResultStore, config: BatchConfig, settings: 
                 pass
         todo.append(path)
     return todo
+
+
+def tasks(sizes: Sequence[int], *, task_bytes: int, n_threads: int) -> list[range]:
+    """Group files, in order, into tasks: the positions in ``sizes`` (bytes) of each task.
+
+    A task takes files until it holds ``task_bytes``, or a share of what is left of the
+    corpus, ``remaining / (2 * n_threads)``, if that is less: the last tasks get smaller,
+    so no worker is left with a long task while the others idle (guided self-scheduling;
+    the 2 because each worker holds a task queued behind the one it runs). Every task has
+    at least one file.
+    """
+    groups = []
+    remaining = sum(sizes)
+    first = 0
+    while first < len(sizes):
+        share = min(task_bytes, remaining / (2 * max(n_threads, 1)))
+        last, held = first, 0
+        while last < len(sizes) and (last == first or held + sizes[last] <= share):
+            held += sizes[last]
+            last += 1
+        groups.append(range(first, last))
+        remaining -= held
+        first = last
+    return groups
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:  # the task records why it cannot be read
+        return 0
 
 
 _UNWATCHED = {
@@ -274,8 +307,7 @@ def run(
                 counts["frames"] += result.n_frames
                 if result.status != "ok":
                     counts["failed"] += 1
-                    error = result.tables["files"].column("error")[0].as_py()
-                    failures.append((result.path, result.error_type, str(error)))
+                    failures.append((result.path, result.error_type, result.error))
                 if progress is not None:
                     rate = counts["frames"] / max(time.perf_counter() - started, 1e-9)
                     progress(
@@ -299,22 +331,37 @@ def run(
 def _results(
     client: Any, todo: list[Path], config: BatchConfig, settings: str, out: Path
 ) -> Iterator[FileResult]:
-    """Each file's result as its task finishes (a task whose workers died: a failure)."""
+    """Each file's result as its task finishes (a file whose workers died: a failure)."""
     from distributed import as_completed
 
-    inputs = [os.fspath(p) for p in todo]
-    options: dict[str, Any] = {"config": config, "settings_sha256": settings, "pure": False}
-    if config.store_on_workers:
-        futures = client.map(process_and_store, inputs, out=os.fspath(out.absolute()), **options)
-    else:
-        futures = client.map(process_file, inputs, **options)
-    where = {f.key: path for f, path in zip(futures, todo, strict=True)}
+    options: dict[str, Any] = {
+        "config": config,
+        "settings_sha256": settings,
+        "out": os.fspath(out.absolute()) if config.store_on_workers else None,
+        "pure": False,
+    }
+    if config.scheduler is None:
+        n_threads = config.n_workers * config.threads_per_worker
+    else:  # the threads connected now (the tail's tasks are sized for them)
+        n_threads = sum(client.nthreads().values())
+    groups = tasks([_size(p) for p in todo], task_bytes=config.task_bytes, n_threads=n_threads)
+    batches = [[os.fspath(todo[i]) for i in group] for group in groups]
+    futures = client.map(process_and_store, batches, **options)
+    where = {f.key: batch for f, batch in zip(futures, batches, strict=True)}
     pending = as_completed(futures)  # type: ignore[no-untyped-call]
     del futures  # as_completed holds each future until it is yielded, then it is released
     for future in pending:
-        if future.status == "error":
-            yield _lost(where.pop(future.key), future.exception(), settings)
+        batch = where.pop(future.key)
+        if future.status != "error":
+            yield from future.result()
+        elif len(batch) > 1:
+            # the task took down its workers: again one task per file, to find the file
+            singles = [[path] for path in batch]
+            for one, single in zip(
+                client.map(process_and_store, singles, **options), singles, strict=True
+            ):
+                where[one.key] = single
+                pending.add(one)  # type: ignore[no-untyped-call]
         else:
-            where.pop(future.key)
-            yield future.result()
+            yield _lost(Path(batch[0]), future.exception(), settings)
         future.release()

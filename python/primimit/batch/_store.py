@@ -7,7 +7,7 @@ temporary name renamed into place (`primimit._fileio.atomic_output`), so the ``f
 row is the file's commit: a run stopped at any instant leaves every table whole, and a
 file whose ``files`` row is missing or carries another ``result_key`` is done again.
 Tables a new result does not have (``imitations`` after a run without ``imitate``) are
-removed after the commit. Each input file is one task, so one writer writes its parts
+removed after the commit. Each input file is in one task, so one writer writes its parts
 (the worker that ran it, or the driver); a task run again after its worker was thought
 lost writes the same bytes, and the last rename wins.
 """
@@ -15,6 +15,7 @@ lost writes the same bytes, and the last rename wins.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -101,22 +102,32 @@ class ResultStore:
 
 
 def process_and_store(
-    path: str | os.PathLike[str],
+    paths: Sequence[str | os.PathLike[str]],
     config: BatchConfig,
     *,
     settings_sha256: str,
-    out: str,
-) -> FileResult:
-    """`process_file`, then its tables stored in the results folder ``out`` by the worker.
+    out: str | None,
+) -> list[FileResult]:
+    """The task: `process_file` for each of ``paths`` in turn, stored by the worker if ``out``.
 
-    The task when ``config.store_on_workers``: the driver then receives the ``files`` row
-    only, and the workers' writes run in parallel as their work does.
+    With ``out`` (the results folder, when ``config.store_on_workers``) each file's tables
+    are stored the moment it is done, so a task stopped midway leaves its finished files
+    committed, and the driver receives results without tables (``stored``); the workers'
+    writes then run in parallel as their work does. Without it, the results come back
+    whole for the driver to store.
 
     Raises
     ------
     OSError
-        The results could not be written (the driver records the file as failed).
+        The results could not be written (the driver records the files as failed).
     """
-    result = process_file(path, config, settings_sha256=settings_sha256)
-    ResultStore(out).write(result)
-    return replace(result, tables={"files": result.tables["files"]}, stored=True)
+    store = None if out is None else ResultStore(out)
+    results = []
+    for path in paths:
+        result = process_file(path, config, settings_sha256=settings_sha256)
+        if store is not None:
+            store.write(result)
+            # the driver needs the status and counts, not the tables it would unpickle
+            result = replace(result, tables={}, stored=True)
+        results.append(result)
+    return results

@@ -57,9 +57,11 @@ class FileResult:
         Frames classified (both hands' streams have as many), 0 on failure.
     tables : dict of str to pyarrow.Table
         The file's rows of each table (``files`` always; ``segments``; ``imitations``,
-        ``evaluations`` and ``events`` when asked); only ``files`` once ``stored``.
+        ``evaluations`` and ``events`` when asked); empty once ``stored``.
     stored : bool
         The task has stored the tables itself (`_store.process_and_store`).
+    error : str
+        The exception's message, or "" (also the ``files`` row's ``error``).
     """
 
     file_id: str
@@ -70,6 +72,7 @@ class FileResult:
     n_frames: int
     tables: dict[str, Any] = field(default_factory=dict)
     stored: bool = False
+    error: str = ""
 
     @property
     def retry(self) -> bool:
@@ -172,7 +175,7 @@ def process_file(
     tables["files"] = [files]
     out = {name: table(name, rows, file_id=ident, result_key=key) for name, rows in tables.items()}
     n_frames = int(info.get("n_frames", 0))
-    return FileResult(ident, where, key, status, error_type, n_frames, out)
+    return FileResult(ident, where, key, status, error_type, n_frames, out, error=error)
 
 
 def _pipeline(
