@@ -68,10 +68,13 @@ def test_segments_are_the_single_file_pipelines_and_faults_are_typed(
     out = tmp_path / "out"
     summary = run(paths, out, config=BatchConfig(scheduler=scheduler))
     assert (summary.n_files, summary.n_done, summary.n_failed) == (4, 4, 1)
+    ((failed, error_type, message),) = summary.failures
+    assert (failed, error_type) == (str(paths[-1]), "TrackingFormatError")
     files = {Path(r["path"]).name: r for r in _rows(out, "files")}
     assert files["corrupt.csv"]["status"] == "failed"
     assert files["corrupt.csv"]["error_type"] == "TrackingFormatError"
     assert files["corrupt.csv"]["error"].endswith(str(paths[-1]))
+    assert files["corrupt.csv"]["error"] == message
     segments = _rows(out, "segments")
     primitives = PrimitiveSet.default()
     for path in paths[:-1]:
@@ -210,9 +213,11 @@ def test_a_file_that_killed_its_workers_is_recorded_and_retried(tmp_path: Path) 
     config = BatchConfig()
     settings = config.settings_hash()
     store = ResultStore(tmp_path / "out")
-    store.write(_lost(path, KilledWorker("attempted to run task 'x' on 4 workers"), settings))
+    lost = _lost(path, KilledWorker("attempted to run task 'x' on 4 workers"), settings)
+    store.write(lost)
     (row,) = _rows(tmp_path / "out", "files")
     assert (row["status"], row["error_type"]) == ("failed", "KilledWorker")
+    assert lost.error == row["error"] == "attempted to run task 'x' on 4 workers"
     assert store.committed()[row["file_id"]].retry
     assert _todo([path], store, config, settings) == [path]
     # a primimit error is the file's: the same file and settings are not tried again

@@ -238,7 +238,14 @@ def _lost(path: Path, exc: BaseException, settings: str) -> FileResult:
     }
     files = table("files", [row], file_id=ident, result_key=key)
     return FileResult(
-        ident, os.fspath(path), key, "failed", type(exc).__name__, 0, {"files": files}
+        ident,
+        os.fspath(path),
+        key,
+        "failed",
+        type(exc).__name__,
+        0,
+        {"files": files},
+        error=str(exc),
     )
 
 
