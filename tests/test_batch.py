@@ -35,7 +35,12 @@ def scheduler() -> Iterator[str]:
     from distributed import LocalCluster
 
     with LocalCluster(  # type: ignore[no-untyped-call]  # distributed's is unannotated
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        # its health routes on a free port, not on 8787 (which another test's cluster holds)
+        scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
     ) as cluster:
         yield str(cluster.scheduler_address)
 
@@ -63,10 +68,13 @@ def test_segments_are_the_single_file_pipelines_and_faults_are_typed(
     out = tmp_path / "out"
     summary = run(paths, out, config=BatchConfig(scheduler=scheduler))
     assert (summary.n_files, summary.n_done, summary.n_failed) == (4, 4, 1)
+    ((failed, error_type, message),) = summary.failures
+    assert (failed, error_type) == (str(paths[-1]), "TrackingFormatError")
     files = {Path(r["path"]).name: r for r in _rows(out, "files")}
     assert files["corrupt.csv"]["status"] == "failed"
     assert files["corrupt.csv"]["error_type"] == "TrackingFormatError"
     assert files["corrupt.csv"]["error"].endswith(str(paths[-1]))
+    assert files["corrupt.csv"]["error"] == message
     segments = _rows(out, "segments")
     primitives = PrimitiveSet.default()
     for path in paths[:-1]:
@@ -205,9 +213,11 @@ def test_a_file_that_killed_its_workers_is_recorded_and_retried(tmp_path: Path) 
     config = BatchConfig()
     settings = config.settings_hash()
     store = ResultStore(tmp_path / "out")
-    store.write(_lost(path, KilledWorker("attempted to run task 'x' on 4 workers"), settings))
+    lost = _lost(path, KilledWorker("attempted to run task 'x' on 4 workers"), settings)
+    store.write(lost)
     (row,) = _rows(tmp_path / "out", "files")
     assert (row["status"], row["error_type"]) == ("failed", "KilledWorker")
+    assert lost.error == row["error"] == "attempted to run task 'x' on 4 workers"
     assert store.committed()[row["file_id"]].retry
     assert _todo([path], store, config, settings) == [path]
     # a primimit error is the file's: the same file and settings are not tried again
@@ -235,3 +245,67 @@ def test_imitation_gives_one_row_per_hand(tmp_path: Path) -> None:
     rows = result.tables["imitations"].to_pylist()
     assert [r["arm"] for r in rows] == ["left", "right"]
     assert all(r["engine"] == "articulated" and 0 <= r["tracking_rms_m"] < 0.05 for r in rows)
+
+
+def test_files_are_grouped_in_order_into_tasks_that_shrink_toward_the_end() -> None:
+    from primimit.batch._run import tasks
+
+    sizes = [100] * 1000
+    groups = tasks(sizes, task_bytes=1000, n_threads=2)
+    assert [i for g in groups for i in g] == list(range(1000))  # each file once, in order
+    lengths = [len(g) for g in groups]
+    assert lengths[0] == 10 and max(lengths) == 10  # task_bytes holds 10 files
+    assert lengths == sorted(lengths, reverse=True) and lengths[-4:] == [1, 1, 1, 1]
+    # a file larger than task_bytes is a task of its own; the last tasks shrink to one file
+    sizes = [10, 5000, 10, 10, 10, 10]
+    assert [list(g) for g in tasks(sizes, task_bytes=25, n_threads=1)] == [
+        [0],
+        [1],
+        [2, 3],
+        [4],
+        [5],
+    ]
+    # as many threads as files: one file each
+    assert [len(g) for g in tasks([100] * 4, task_bytes=1000, n_threads=4)] == [1] * 4
+    assert tasks([], task_bytes=1000, n_threads=2) == []
+
+
+def test_a_task_that_kills_its_worker_is_split_and_loses_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # another cluster of this process (the module's) put Dask's trim setting in the
+    # environment its workers would inherit; the batch's own workers do not set it
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    paths = _corpus(tmp_path / "in", n=8)[:-1]
+    crash = paths[0]
+    environments: list[dict[str, str | None]] = []
+    pids: list[int] = []
+
+    def crash_on_first_file() -> None:
+        # in each worker as it is now: the first file kills it; the nanny's new one is sound
+        from primimit.batch import _store, _work
+
+        process_file = _work.process_file
+
+        def crashing(path: str, *args: Any, **kwargs: Any) -> Any:
+            if path == str(crash):
+                os._exit(1)
+            return process_file(path, *args, **kwargs)
+
+        _store.process_file = crashing  # type: ignore[attr-defined, assignment]  # _store calls it
+
+    def before_any_task(client: Any) -> None:
+        environments.append(client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_"))
+        pids.extend(client.run(os.getpid).values())
+        client.run(crash_on_first_file)
+
+    # one worker, no retries: the first task (half the files) fails when the file kills
+    # its worker, and its files are done again one task each
+    config = BatchConfig(workers=1, allowed_failures=0, task_bytes=1 << 30)
+    summary = run(paths, tmp_path / "out", config=config, on_client=before_any_task)
+    assert (summary.n_done, summary.n_failed) == (len(paths), 0), summary.failures
+    files = _rows(tmp_path / "out", "files")
+    assert sorted(r["path"] for r in files) == sorted(str(p) for p in paths)
+    assert all(r["status"] == "ok" for r in files)
+    assert pids[0] not in {r["worker_pid"] for r in files}  # the first worker died
+    assert set(environments[0].values()) == {None}
