@@ -184,3 +184,21 @@ def test_a_video_is_tracked_and_classified_as_it_plays() -> None:
 def test_a_camera_that_does_not_open_is_an_error_naming_it() -> None:
     done = _live("--camera", "97", stdin="")
     assert done.returncode == 1 and "camera 97" in done.stderr
+
+
+def test_a_glitch_is_repaired_like_a_dropped_sample() -> None:
+    # one frame's right hand flung 200 px away, with a glitch threshold, gives the segments
+    # of the same frame's right hand missing (both then bridged as clean bridges them)
+    lines = _frames()
+    flung, missing = list(lines), list(lines)
+    doc = json.loads(lines[150])
+    x, y = doc["joints"]["right_wrist"]
+    doc["joints"]["right_wrist"] = [x + 200.0, y]
+    flung[150] = json.dumps(doc)
+    doc["joints"]["right_wrist"] = None
+    missing[150] = json.dumps(doc)
+    args = ("--json", "--extent", "150", "--glitch-threshold", "20")
+    a = _live(*args, stdin="\n".join(flung) + "\n")
+    b = _live(*args, stdin="\n".join(missing) + "\n")
+    assert a.returncode == b.returncode == 0, a.stderr + b.stderr
+    assert a.stdout == b.stdout and a.stdout

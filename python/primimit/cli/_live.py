@@ -29,7 +29,7 @@ import numpy as np
 
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
 from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
-from ..io import GapBridge
+from ..io import GapBridge, GlitchFilter
 from ..primitives import PrimitiveSet
 from ..robot.live import LiveImitation, Played
 
@@ -72,6 +72,12 @@ def add_live_parser(sub: Any) -> None:
         "--extent",
         type=float,
         help="the workspace's size in the input's units (default: measured on the warm-up)",
+    )
+    live.add_argument(
+        "--glitch-threshold",
+        type=float,
+        help="repair glitches farther than this from their 7-frame median, as `clean` does "
+        "(default: half the --body recording's shoulder width; none without --body)",
     )
     live.add_argument(
         "--max-gap-s",
@@ -274,6 +280,18 @@ def _show(decision: Decision, fps: float, *, as_json: bool, out: TextIO) -> None
     out.flush()
 
 
+def _glitch_threshold(args: argparse.Namespace) -> float | None:
+    """``--glitch-threshold``, or half the ``--body`` recording's shoulder width, or None."""
+    if args.glitch_threshold is not None:
+        return float(args.glitch_threshold)
+    if args.body is None:
+        return None
+    from ..io import read_tracking
+    from ..io.attention import attend
+
+    return 0.5 * attend(read_tracking(args.body), normalize=None).measurements.shoulder_width
+
+
 def _robot(args: argparse.Namespace) -> LiveImitation | None:
     """The live robot ``--robot`` asks for, measured on ``--body``."""
     if args.robot is None:
@@ -365,6 +383,8 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     joints = (args.left_joint, args.right_joint)
     clock = FrameClock(args.fps)
     bridge = GapBridge(args.fps, args.max_gap_s, n_streams=len(_ARMS))
+    threshold = _glitch_threshold(args)
+    glitches = None if threshold is None else GlitchFilter(threshold, n_streams=len(_ARMS))
     out = sys.stdout
 
     def show(decisions: list[Decision], hands: np.ndarray) -> None:
@@ -398,12 +418,14 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
             # the frames a jump in time skipped are gaps, then this line's frame
             frames = np.full((advance, 2, n_dims), math.nan)
             frames[-1] = hands
-            push(bridge.push(frames))
+            push(bridge.push(frames if glitches is None else glitches.push(frames)))
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
         if source is not None and source is not sys.stdin:
             source.close()
+        if glitches is not None:
+            push(bridge.push(glitches.flush()))
         push(bridge.flush())
         flushed = [d for stream in streams for d in stream.flush_decisions()]
         show(flushed, np.zeros((2, 0, n_dims)))

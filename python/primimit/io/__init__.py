@@ -32,7 +32,7 @@ from .._common import limits as _limits
 from .._common.fileio import open_regular, zip_too_large
 from .._common.validate import check_choice
 from ..errors import TrackingFormatError
-from ._bridge import GapBridge
+from ._bridge import GapBridge, GlitchFilter
 from ._bvh import LENGTH_UNITS, read_bvh
 from ._c3d import read_c3d
 from ._clean import ARM_ROLES, clean, split_gaps
@@ -58,6 +58,7 @@ __all__ = [
     "CleaningReport",
     "Gap",
     "GapBridge",
+    "GlitchFilter",
     "Tracking",
     "clean",
     "guess_format",

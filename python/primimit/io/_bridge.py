@@ -1,10 +1,13 @@
-"""Gap filling as frames arrive: `clean`'s short-gap bridging with a bounded look-ahead.
+"""Cleaning as frames arrive: `clean`'s glitch repair and gap bridging, with bounded look-ahead.
 
-`GapBridge` holds back the frames of a gap until it knows what the gap is: when the stream
-comes back within ``max_gap_s`` of its last valid frame the gap is bridged by linear
-interpolation, as `clean` bridges it on a regular recording; once it has lasted longer it is
-long, and its frames go out as NaN (a tracker gap) without waiting. A frame is held at most
-``max_gap_s``, so the look-ahead, and the delay the bridge adds, are bounded by it.
+`GlitchFilter` is `clean`'s Hampel test on a centred window of ``2 * glitch_window + 1``
+frames: a frame leaves once the ``glitch_window`` frames after it have arrived, a glitch as a
+gap (NaN). `GapBridge` holds back the frames of a gap until it knows what the gap is: when
+the stream comes back within ``max_gap_s`` of its last valid frame the gap is bridged by
+linear interpolation, as `clean` bridges it on a regular recording; once it has lasted
+longer it is long, and its frames go out as NaN (a tracker gap) without waiting. A frame
+is held at most ``max_gap_s``, so the look-ahead, and the delay the bridge adds, are
+bounded by it.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from .._common.arrays import ArrayLike, FloatArray
 from .._common.validate import check_count, check_nonnegative, check_positive
 from ..errors import ShapeError
 
-__all__ = ["GapBridge"]
+__all__ = ["GapBridge", "GlitchFilter"]
 
 
 class GapBridge:
@@ -111,3 +114,90 @@ class GapBridge:
         del self._queue[:n]
         self._open = [max(0, o - n) for o in self._open]
         return out
+
+
+class GlitchFilter:
+    """`clean`'s glitch repair on streams of frames as they arrive: the same frames flagged.
+
+    A joint's sample is a glitch when it lies farther than ``threshold`` from the per-axis
+    median of its centred window of ``2 * half + 1`` frames (windows holding a NaN are
+    skipped; the first and last frames' windows repeat them), and goes out as NaN. A frame is
+    final once ``half`` frames after it have arrived, so the filter delays the stream by
+    ``half`` frames; `flush` ends the stream.
+
+    Parameters
+    ----------
+    threshold : float
+        The distance, in the data's units (`clean`'s ``glitch_threshold``: by default half
+        the median shoulder width).
+    half : int
+        `clean`'s ``glitch_window`` (default 3: excursions of up to 3 frames are caught).
+    n_streams : int
+        How many streams each frame holds (2: both hands).
+    """
+
+    def __init__(self, threshold: float, half: int = 3, *, n_streams: int = 2) -> None:
+        self._threshold = check_positive(threshold, "threshold")
+        self._half = check_count(half, "half", minimum=1)
+        self._streams = check_count(n_streams, "n_streams", minimum=1)
+        self._window: list[FloatArray] = []  # the last 2 half + 1 raw frames, oldest first
+        self._first: FloatArray | None = None  # frame 0, the start's padding
+        self._next = 0  # the next frame to go out
+        self._received = 0
+        self._n_dims: int | None = None
+
+    def push(self, frames: ArrayLike) -> FloatArray:
+        """Take ``(n, n_streams, n_dims)`` frames; the frames now final, glitches as NaN."""
+        rows = np.asarray(frames, dtype=np.float64)
+        dims_ok = self._n_dims is None or rows.ndim != 3 or rows.shape[2] == self._n_dims
+        if rows.ndim != 3 or rows.shape[1] != self._streams or not dims_ok:
+            raise ShapeError(
+                f"frames: expected shape (n, {self._streams}, "
+                f"{self._n_dims or 'n_dims'}), got {rows.shape}"
+            )
+        self._n_dims = rows.shape[2]
+        out = []
+        for frame in rows:
+            if self._first is None:
+                self._first = frame.copy()
+            self._window.append(frame.copy())
+            self._received += 1
+            if self._received - 1 - self._next >= self._half:
+                out.append(self._judge(self._window[-1]))
+            del self._window[: max(0, len(self._window) - (2 * self._half + 1))]
+        return self._stack(out)
+
+    def flush(self) -> FloatArray:
+        """The frames still waiting, their windows padded with the last frame."""
+        out = []
+        while self._next < self._received:
+            out.append(self._judge(self._window[-1]))
+        self._window, self._first = [], None
+        self._next = self._received = 0
+        return self._stack(out)
+
+    def _judge(self, last: FloatArray) -> FloatArray:
+        """Frame ``_next`` with its glitches NaN; the window padded with frame 0 and ``last``."""
+        h, i = self._half, self._next
+        first = self._first if self._first is not None else last
+        # window frames i - h .. i + h, as stream indices; the kept raw frames start at
+        # stream frame received - len(window)
+        base = self._received - len(self._window)
+        window = np.stack(
+            [
+                first if j < 0 else (self._window[j - base] if j < self._received else last)
+                for j in range(i - h, i + h + 1)
+            ]
+        )
+        frame: FloatArray = window[h].copy()
+        with np.errstate(invalid="ignore"):
+            median = np.median(window, axis=0)
+            distance = np.linalg.norm(frame - median, axis=1)
+        finite = np.isfinite(window).all(axis=(0, 2))
+        frame[finite & (distance > self._threshold)] = np.nan
+        self._next += 1
+        return frame
+
+    def _stack(self, frames: list[FloatArray]) -> FloatArray:
+        shape = (len(frames), self._streams, self._n_dims or 0)
+        return np.asarray(np.array(frames, dtype=np.float64).reshape(shape))
