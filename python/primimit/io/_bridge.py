@@ -62,13 +62,7 @@ class GapBridge:
 
     def push(self, frames: ArrayLike) -> FloatArray:
         """Take ``(n, n_streams, n_dims)`` frames; the frames now final, in order."""
-        rows = np.asarray(frames, dtype=np.float64)
-        dims_ok = self._n_dims is None or rows.ndim != 3 or rows.shape[2] == self._n_dims
-        if rows.ndim != 3 or rows.shape[1] != self._streams or not dims_ok:
-            raise ShapeError(
-                f"frames: expected shape (n, {self._streams}, "
-                f"{self._n_dims or 'n_dims'}), got {rows.shape}"
-            )
+        rows = _frames(frames, self._streams, self._n_dims)
         self._n_dims = rows.shape[2]
         for frame in rows:
             self._take(frame.copy())
@@ -148,13 +142,7 @@ class GlitchFilter:
 
     def push(self, frames: ArrayLike) -> FloatArray:
         """Take ``(n, n_streams, n_dims)`` frames; the frames now final, glitches as NaN."""
-        rows = np.asarray(frames, dtype=np.float64)
-        dims_ok = self._n_dims is None or rows.ndim != 3 or rows.shape[2] == self._n_dims
-        if rows.ndim != 3 or rows.shape[1] != self._streams or not dims_ok:
-            raise ShapeError(
-                f"frames: expected shape (n, {self._streams}, "
-                f"{self._n_dims or 'n_dims'}), got {rows.shape}"
-            )
+        rows = _frames(frames, self._streams, self._n_dims)
         self._n_dims = rows.shape[2]
         out = []
         for frame in rows:
@@ -201,3 +189,13 @@ class GlitchFilter:
     def _stack(self, frames: list[FloatArray]) -> FloatArray:
         shape = (len(frames), self._streams, self._n_dims or 0)
         return np.asarray(np.array(frames, dtype=np.float64).reshape(shape))
+
+
+def _frames(frames: ArrayLike, n_streams: int, n_dims: int | None) -> FloatArray:
+    """``frames`` as an ``(n, n_streams, n_dims)`` float array, or a ShapeError."""
+    rows = np.asarray(frames, dtype=np.float64)
+    if rows.ndim != 3 or rows.shape[1] != n_streams or n_dims not in (None, rows.shape[2]):
+        raise ShapeError(
+            f"frames: expected shape (n, {n_streams}, {n_dims or 'n_dims'}), got {rows.shape}"
+        )
+    return rows
