@@ -176,3 +176,23 @@ def test_the_kept_rows_stay_bounded(motion: synth.Motion) -> None:
         robot.push({arm: rest[None, :] for arm in ARMS})
     assert robot.received == 300 and robot.played == 300 - 15
     assert robot._tracked["left"].shape[0] <= 15 + 30 + 1
+
+
+def test_targets_out_of_reach_warn_once_and_are_counted(motion: synth.Motion) -> None:
+    performer = PerformerProportions.from_motion(motion)
+    robot = LiveImitation(
+        performer, fps=30.0, delay_s=0.1, torso=primimit.Torso(engine="articulated")
+    )
+    far = performer.shoulders["left"] + 10 * performer.arm_length["left"] * np.array([1.0, 0.0])
+    near = performer.shoulders["left"] + np.array([20.0, 40.0])
+
+    def play() -> None:
+        for k in range(40):
+            hands = far if 10 <= k < 20 else near
+            robot.push({arm: hands[None, :] for arm in ARMS})
+        robot.flush()
+
+    with pytest.warns(primimit.PrimimitWarning, match="unreachable_frames") as caught:
+        play()
+    assert len([w for w in caught if "reach" in str(w.message)]) == 1
+    assert robot.unreachable_frames["left"] == 10 and robot.unreachable_frames["right"] == 10

@@ -14,6 +14,7 @@ delay is what the robot trades for following reconstructions instead of the trac
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
@@ -22,7 +23,7 @@ import numpy as np
 from .._common.arrays import ArrayLike, FloatArray
 from .._common.validate import as_trajectory, check_count, check_nonnegative, check_positive
 from ..classification import Decision
-from ..errors import ParameterError, ShapeError
+from ..errors import ParameterError, PrimimitWarning, ShapeError
 from ..reconstruction import IMITATE_BLEND
 from .actuation import Imitation, ImpedanceGains, Torso, actuate
 from .retarget import PerformerProportions, RobotProportions, retarget
@@ -145,6 +146,9 @@ class LiveImitation:
         self._via = {arm: np.zeros((0, self._n_dims)) for arm in _ARMS}
         self._from_segment = {arm: np.zeros(0, dtype=bool) for arm in _ARMS}
         self._played = 0  # the next stream frame to play
+        # the workspace actuate saturates targets at: the torso's reach about its shoulders
+        self._workspace = (self._torso.shoulder_positions(), self._torso.reach)
+        self._unreachable = dict.fromkeys(_ARMS, 0)
 
     @property
     def received(self) -> int:
@@ -155,6 +159,16 @@ class LiveImitation:
     def played(self) -> int:
         """Frames played so far."""
         return self._played
+
+    @property
+    def unreachable_frames(self) -> dict[str, int]:
+        """Per robot arm, the frames played so far whose target was out of reach.
+
+        Such a target is moved onto the workspace boundary, as `actuate` moves it; the first
+        one is a `PrimimitWarning`, the others are counted here (one warning per push of a
+        live stream would drown the output).
+        """
+        return dict(self._unreachable)
 
     def push(
         self, hands: Mapping[str, ArrayLike], decisions: Iterable[Decision] = ()
@@ -270,16 +284,19 @@ class LiveImitation:
         targets = retarget(
             via, self._performer, self._robot, depth_m=self._depth_m, mirror=self._mirror
         )
-        imitation = actuate(
-            targets,
-            fps=self._fps,
-            torso=self._torso,
-            gains=self._gains,
-            dt_s=self._dt,
-            from_current=self._played > 0,
-            start_frame=self._played - lo,
-            frames=until - self._played,
-        )
+        self._count_unreachable(targets, self._played - lo, until - self._played)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", ".*out of reach", PrimimitWarning)
+            imitation = actuate(
+                targets,
+                fps=self._fps,
+                torso=self._torso,
+                gains=self._gains,
+                dt_s=self._dt,
+                from_current=self._played > 0,
+                start_frame=self._played - lo,
+                frames=until - self._played,
+            )
         played_rows = slice(self._played - self._start, until - self._start)
         played = Played(
             self._played,
@@ -289,6 +306,20 @@ class LiveImitation:
         self._played = until
         self._forget()
         return played
+
+    def _count_unreachable(self, targets: dict[str, FloatArray], first: int, n: int) -> None:
+        shoulders, reach = self._workspace
+        before = sum(self._unreachable.values())
+        for arm, path in targets.items():
+            distance = np.linalg.norm(path[first : first + n] - shoulders[arm], axis=1)
+            self._unreachable[arm] += int(np.sum(distance > reach))
+        if before == 0 and sum(self._unreachable.values()) > 0:
+            warnings.warn(
+                "via-points out of the torso's reach are moved onto its workspace boundary; "
+                "LiveImitation.unreachable_frames counts them",
+                PrimimitWarning,
+                stacklevel=4,
+            )
 
     def _forget(self) -> None:
         """Drop the rows played more than ``history_s`` ago: memory stays bounded."""
