@@ -24,13 +24,23 @@ Laid = tuple[Segment, IntArray, FloatArray, FloatArray, FloatArray]
 """One valid segment: the segment, its frames, its reconstructed path, offset and scale."""
 
 
-def _weights(n_points: int, blend: int) -> FloatArray:
+def blend_weights(n_points: int, blend: int) -> FloatArray:
     """Blend weights that fade a path in and out over ``blend`` frames (1 without)."""
     if not blend:
         return np.ones(n_points)
     k = np.arange(n_points)
     ramp = np.minimum(k + 1, n_points - k) / (blend + 1.0)
     return np.asarray(np.minimum(1.0, ramp), dtype=np.float64)
+
+
+def eq7_scale(path: FloatArray, seen_extent: FloatArray) -> FloatArray:
+    """Eq. 7's per-axis scale of a laid ``path``: the input's extent over the path's.
+
+    An axis along which the path is flat keeps scale 1 (DESIGN.md 3.9).
+    """
+    extent = np.ptp(path, axis=0)
+    flat = extent <= _FLAT
+    return np.asarray(np.where(flat, 1.0, seen_extent / np.where(flat, 1.0, extent)))
 
 
 def laid_segments(
@@ -47,10 +57,7 @@ def laid_segments(
         path = decoding.positions[k] - decoding.positions[k][0]
         offset = bridged[segment.first_frame].copy()
         if step_length is None:
-            seen = bridged[frames]
-            extent = np.ptp(path, axis=0)
-            flat = extent <= _FLAT
-            scale = np.where(flat, 1.0, np.ptp(seen, axis=0) / np.where(flat, 1.0, extent))
+            scale = eq7_scale(path, np.ptp(bridged[frames], axis=0))
         else:
             scale = np.full(bridged.shape[1], step_length)
         out.append((segment, frames, offset + scale * path, offset, scale))
@@ -72,7 +79,7 @@ def overlay(
     summed = np.zeros((n_frames, n_dims))
     total = np.zeros(n_frames)
     for _segment, frames, path, _offset, _scale in laid:
-        w = _weights(frames.size, blend)
+        w = blend_weights(frames.size, blend)
         np.add.at(summed, frames, w[:, None] * path)
         np.add.at(total, frames, w)
     covered = total > 0

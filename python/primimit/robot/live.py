@@ -24,14 +24,13 @@ from .._common.arrays import ArrayLike, FloatArray
 from .._common.validate import as_trajectory, check_count, check_nonnegative, check_positive
 from ..classification import Decision
 from ..errors import ParameterError, PrimimitWarning, ShapeError
-from ..reconstruction import IMITATE_BLEND
+from ..reconstruction import IMITATE_BLEND, blend_weights, eq7_scale
 from .actuation import Imitation, ImpedanceGains, Torso, actuate
 from .retarget import PerformerProportions, RobotProportions, retarget
 
 __all__ = ["LiveImitation", "Played"]
 
 _ARMS = ("left", "right")
-_FLAT = 1e-12  # an axis of a laid path with less extent keeps scale 1, as in reconstruct
 
 
 @dataclass(frozen=True, slots=True)
@@ -242,24 +241,17 @@ class LiveImitation:
         anchor = int(np.argmax(finite))
         path = path - path[lo - first + anchor]
         offset = tracked[anchor]
-        extent = np.ptp(path, axis=0)
-        flat = extent <= _FLAT
         seen = np.nanmax(tracked, axis=0) - np.nanmin(tracked, axis=0)
-        scale = np.where(flat, 1.0, seen / np.where(flat, 1.0, extent))
+        scale = eq7_scale(path, seen)
         n = last - first + 1
-        k = np.arange(n)
-        weight = (
-            np.minimum(1.0, np.minimum(k + 1, n - k) / (self._blend + 1.0))
-            if self._blend
-            else np.ones(n)
-        )
+        weight = blend_weights(n, self._blend)
         laid = offset + scale * path
         start = max(lo, self._played)  # what is played is played
         if start > last:
             return
         part = slice(start - first, n)
         rows = slice(start - self._start, last + 1 - self._start)
-        w = np.asarray(weight)[part]
+        w = weight[part]
         if start > first and self._blend:
             # the segment's first frames were played from the tracker: fade in from there,
             # so the targets do not jump where the played frames end
