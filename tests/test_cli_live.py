@@ -169,12 +169,19 @@ VIDEO = SHARED_DATA / "video" / "tfjs_pose_1.mp4"
 @pytest.mark.skipif(
     not VIDEO.exists(), reason=f"the shared video is not beside the clone: {VIDEO}"
 )
-def test_a_video_is_tracked_and_classified_as_it_plays() -> None:
-    done = _live("--json", "--video", str(VIDEO), stdin="")
+def test_a_video_is_tracked_and_classified_as_it_plays(tmp_path: Path) -> None:
+    # the robot too, its performer measured on the same video (the stream's rate is the
+    # video's, known only once it is open)
+    angles = tmp_path / "angles.jsonl"
+    done = _live(
+        "--json", "--video", str(VIDEO), "--robot", str(angles), "--body", str(VIDEO), stdin=""
+    )
     assert done.returncode == 0, done.stderr
     docs = [json.loads(line) for line in done.stdout.splitlines()]
     assert docs and {d["arm"] for d in docs} <= {"left", "right"}
     assert all(d["decided_frame"] >= d["last_frame"] for d in docs)
+    played = angles.read_text(encoding="utf-8").splitlines()
+    assert played and json.loads(played[-1])["frame"] == len(played) - 1
 
 
 @pytest.mark.skipif(

@@ -29,7 +29,8 @@ import numpy as np
 
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
 from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
-from ..io import GapBridge, GlitchFilter
+from ..io import GapBridge, GlitchFilter, Tracking
+from ..io.attention import BodyMeasurements
 from ..primitives import PrimitiveSet
 from ..robot.live import LiveImitation, Played
 
@@ -280,29 +281,36 @@ def _show(decision: Decision, fps: float, *, as_json: bool, out: TextIO) -> None
     out.flush()
 
 
-def _glitch_threshold(args: argparse.Namespace) -> float | None:
-    """``--glitch-threshold``, or half the ``--body`` recording's shoulder width, or None."""
-    if args.glitch_threshold is not None:
-        return float(args.glitch_threshold)
+def _measured_body(args: argparse.Namespace) -> tuple[Tracking, BodyMeasurements] | None:
+    """The ``--body`` recording and ``attend``'s measurements of it (None without it)."""
     if args.body is None:
         return None
     from ..io import read_tracking
     from ..io.attention import attend
 
-    return 0.5 * attend(read_tracking(args.body), normalize=None).measurements.shoulder_width
+    body = read_tracking(args.body)
+    return body, attend(body, normalize=None).measurements
 
 
-def _robot(args: argparse.Namespace) -> LiveImitation | None:
-    """The live robot ``--robot`` asks for, measured on ``--body``."""
-    if args.robot is None:
+def _glitch_threshold(
+    args: argparse.Namespace, measured: tuple[Tracking, BodyMeasurements] | None
+) -> float | None:
+    """``--glitch-threshold``, or half the ``--body`` recording's shoulder width, or None."""
+    if args.glitch_threshold is not None:
+        return float(args.glitch_threshold)
+    return None if measured is None else 0.5 * measured[1].shoulder_width
+
+
+def _robot(
+    args: argparse.Namespace, measured: tuple[Tracking, BodyMeasurements] | None
+) -> LiveImitation | None:
+    """The live robot ``--robot`` asks for, its performer measured on ``--body``."""
+    if args.robot is None or measured is None:
         return None
-    if args.body is None:
-        raise ParameterError("--robot: expected --body RECORDING to measure the performer on")
-    from ..io import read_tracking, resolve_joints
-    from ..io.attention import attend
+    from ..io import resolve_joints
     from ..robot.retarget import PerformerProportions
 
-    body = read_tracking(args.body)
+    body, measurements = measured
     roles = resolve_joints(body.joint_names, body.format)
     missing = [r for r in ("left_shoulder", "right_shoulder") if r not in roles]
     if missing:
@@ -310,9 +318,8 @@ def _robot(args: argparse.Namespace) -> LiveImitation | None:
     # the shoulders where the live frames have them (the recording's coordinates, median
     # over its frames), the arm lengths as attend measures them
     shoulders = {arm: np.nanmedian(body.joint(roles[f"{arm}_shoulder"]), axis=0) for arm in _ARMS}
-    measured = attend(body, normalize=None).measurements
-    fixed = PerformerProportions(shoulders, dict(measured.arm_length), measured.units)
-    return LiveImitation(fixed, fps=args.fps, delay_s=args.delay_s)
+    performer = PerformerProportions(shoulders, dict(measurements.arm_length), measurements.units)
+    return LiveImitation(performer, fps=args.fps, delay_s=args.delay_s)
 
 
 def _write_played(played: Played | None, fps: float, out: TextIO) -> None:
@@ -353,19 +360,33 @@ def _source(args: argparse.Namespace) -> tuple[Iterable[str], TextIO | None]:
 
 def cmd_live(args: argparse.Namespace) -> int:
     """Run ``primimit live``."""
+    if args.robot is not None and args.body is None:
+        raise ParameterError("--robot: expected --body RECORDING to measure the performer on")
     if args.fps is None and args.video is None and args.camera is None:
         args.fps = 30.0
-    robot = _robot(args)
-    if robot is None:
-        return _run_live(args, None, None)
-    # a stream, written line by line as the robot plays (like standard output), not at the end
-    with Path(args.robot).open("w", encoding="utf-8") as angles:
-        return _run_live(args, robot, angles)
-
-
-def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: TextIO | None) -> int:
-    """Read the frames, print the decisions, drive the robot if there is one."""
     lines, source = _source(args)  # first: a video's frame rate is the stream's
+    try:
+        measured = _measured_body(args)  # read once, for the robot and the glitch threshold
+        robot = _robot(args, measured)
+        threshold = _glitch_threshold(args, measured)
+        if robot is None:
+            return _run_live(args, lines, threshold, None, None)
+        # a stream, written line by line as the robot plays (like standard output)
+        with Path(args.robot).open("w", encoding="utf-8") as angles:
+            return _run_live(args, lines, threshold, robot, angles)
+    finally:
+        if source is not None and source is not sys.stdin:
+            source.close()
+
+
+def _run_live(
+    args: argparse.Namespace,
+    lines: Iterable[str],
+    threshold: float | None,
+    robot: LiveImitation | None,
+    angles: TextIO | None,
+) -> int:
+    """Read the frames, print the decisions, drive the robot if there is one."""
     primitives = PrimitiveSet.default()
     n_dims = int(primitives.gradients[0].shape[1])
     config = StreamConfig(max_lag_s=args.max_lag_s)
@@ -383,7 +404,6 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     joints = (args.left_joint, args.right_joint)
     clock = FrameClock(args.fps)
     bridge = GapBridge(args.fps, args.max_gap_s, n_streams=len(_ARMS))
-    threshold = _glitch_threshold(args)
     glitches = None if threshold is None else GlitchFilter(threshold, n_streams=len(_ARMS))
     out = sys.stdout
 
@@ -422,8 +442,6 @@ def _run_live(args: argparse.Namespace, robot: LiveImitation | None, angles: Tex
     except KeyboardInterrupt:
         pass  # flush below: Ctrl-C ends the stream, not the segments it held
     finally:
-        if source is not None and source is not sys.stdin:
-            source.close()
         if glitches is not None:
             push(bridge.push(glitches.flush()))
         push(bridge.flush())
