@@ -175,13 +175,17 @@ def _track(
 
 
 @contextlib.contextmanager
-def _pose(mediapipe: Any, model_complexity: int) -> Iterator[Any]:
+def _pose(mediapipe: Any, model_complexity: int, **options: Any) -> Iterator[Any]:
+    """MediaPipe's video-mode pose tracker, its native log and its protobuf warning quiet.
+
+    ``options`` are `mediapipe.solutions.pose.Pose`'s (its defaults where not given).
+    """
     with warnings.catch_warnings(), _native_log_silenced():
         # protobuf 4 deprecates an API mediapipe 0.10.14 calls on every frame; the
         # warning is about mediapipe's code, not the user's, and would fail -W error runs.
         warnings.filterwarnings("ignore", "SymbolDatabase.GetPrototype", UserWarning)
         with mediapipe.solutions.pose.Pose(
-            static_image_mode=False, model_complexity=model_complexity
+            static_image_mode=False, model_complexity=model_complexity, **options
         ) as pose:
             yield pose
 
@@ -349,20 +353,16 @@ def read_video(
     n_landmarks = _LANDMARK_SETS[landmarks]
     capture, container_rate, size = _open(cv2, path)
     try:
-        with warnings.catch_warnings(), _native_log_silenced():
-            # protobuf 4 deprecates an API mediapipe 0.10.14 calls on every frame; the
-            # warning is about mediapipe's code, not the user's, and would fail -W error runs.
-            warnings.filterwarnings("ignore", "SymbolDatabase.GetPrototype", UserWarning)
-            with mediapipe.solutions.pose.Pose(
-                static_image_mode=False,
-                model_complexity=model_complexity,
-                smooth_landmarks=smooth_landmarks,
-                min_detection_confidence=float(min_detection_confidence),
-                min_tracking_confidence=float(min_tracking_confidence),
-            ) as pose:
-                rows, decoded_size = _track(
-                    cv2, capture, pose, path, n_landmarks, max_frames, progress
-                )
+        with _pose(
+            mediapipe,
+            model_complexity,
+            smooth_landmarks=smooth_landmarks,
+            min_detection_confidence=float(min_detection_confidence),
+            min_tracking_confidence=float(min_tracking_confidence),
+        ) as pose:
+            rows, decoded_size = _track(
+                cv2, capture, pose, path, n_landmarks, max_frames, progress
+            )
     finally:
         capture.release()
     if not rows:
