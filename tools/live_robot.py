@@ -14,7 +14,9 @@ Run: ``python tools/live_robot.py [--delays 1 2 4]``.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,16 +25,10 @@ from primimit import LiveImitation, PrimitiveSet, Stream, StreamConfig, synth
 from primimit.reconstruction import IMITATE_BLEND
 from primimit.robot.retarget import PerformerProportions, RobotProportions
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from live_stream import _extent as extent  # the body's extent, as live_stream.py gives it
+
 ARMS = ("left", "right")
-
-
-def extent(hands: dict[str, np.ndarray]) -> float:
-    ranges = []
-    for x in hands.values():
-        finite = x[np.isfinite(x).all(axis=1)]
-        hi, lo = np.percentile(finite, [98.0, 2.0], axis=0)
-        ranges.append(float(np.max(hi - lo)))
-    return max(ranges)
 
 
 def batch(motion: synth.Motion, hands: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
