@@ -12,8 +12,7 @@ from .._common.fileio import open_regular
 from .._common.limits import FILE_BYTES
 from ..classification import DEFAULT_MODE, DEFAULT_THRESHOLD, MODES
 from ..errors import ParameterError
-from ..pipeline import IMITATE_BLEND
-from ..reconstruction import ANCHORS
+from ..reconstruction import ANCHORS, IMITATE_BLEND
 from ..robot.actuation import ENGINES
 
 __all__ = ["BatchConfig"]

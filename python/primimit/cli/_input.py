@@ -19,14 +19,13 @@ from ..classification import DEFAULT_MODE, MODES, Classification, classify_body
 from ..errors import ParameterError, PrimimitError
 from ..io import LENGTH_UNITS, guess_format
 from ..pipeline import (
-    IMITATE_BLEND,
     FrameMap,
     Streams,
     streams_from_file,
     untracked_runs,
 )
 from ..primitives import PrimitiveSet, SegmentRow
-from ..reconstruction import ANCHORS
+from ..reconstruction import ANCHORS, IMITATE_BLEND
 from ._progress import Progress
 
 __all__ = [

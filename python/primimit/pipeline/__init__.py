@@ -7,7 +7,6 @@
 
 from ._frames import FrameMap
 from ._streams import (
-    IMITATE_BLEND,
     Streams,
     basic_step,
     motion_streams,
@@ -17,7 +16,6 @@ from ._streams import (
 )
 
 __all__ = [
-    "IMITATE_BLEND",
     "FrameMap",
     "Streams",
     "basic_step",

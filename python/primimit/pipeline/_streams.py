@@ -33,11 +33,9 @@ from ..io import (
     resolve_joints,
 )
 from ..io.attention import attend
-from ..reconstruction import IMITATE_BLEND
 from ..robot.retarget import PerformerProportions
 
 __all__ = [
-    "IMITATE_BLEND",
     "Streams",
     "basic_step",
     "motion_streams",

@@ -75,7 +75,7 @@ class LiveImitation:
         The robot's proportions for retargeting (default: the torso's own).
     blend : int
         Frames over which a segment's reconstruction fades in and out (``primimit
-        imitate``'s default, `primimit.pipeline.IMITATE_BLEND`); 0 switches.
+        imitate``'s default, `primimit.reconstruction.IMITATE_BLEND`); 0 switches.
     depth_m, mirror
         As in `primimit.retarget`.
     gains : ImpedanceGains, optional
