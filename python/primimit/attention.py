@@ -5,12 +5,14 @@ The public path of these names; the code is in ``primimit/io/attention.py``.
 
 from .io.attention import (
     Attention,
+    BodyFrame,
     BodyMeasurements,
     attend,
 )
 
 __all__ = [
     "Attention",
+    "BodyFrame",
     "BodyMeasurements",
     "attend",
 ]

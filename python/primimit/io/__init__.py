@@ -19,7 +19,9 @@ format         files                                                       units
 Then `clean` makes gaps explicit, repairs glitches, resamples to a constant rate and
 reports every change; docs/io.md has the details and the MSRC-12 measurements.
 ``attention`` (`primimit.attend`; its documented path is `primimit.attention`) takes the
-cleaned arms into a body frame, the end-points every classifier reads.
+cleaned arms into a body frame, the end-points every classifier reads; `LiveAttention` does
+the same frame by frame for a live stream, and `GapBridge` and `GlitchFilter` clean it as
+it comes.
 """
 
 from __future__ import annotations
@@ -40,25 +42,30 @@ from ._cleaning_report import CleaningReport, Gap
 from ._common import fail
 from ._joints import DEFAULT_JOINTS, ROLES, resolve_joints
 from ._kinect import read_kinect, read_tagstream
+from ._live_attention import LIVE_ROLES, LiveAttention
 from ._mediapipe import read_mediapipe
 from ._model import Annotation, Tracking
 from ._openpose import read_openpose
 from ._synth import motion_to_tracking
 from ._table import read_table, write_table
 from ._video import VIDEO_SUFFIXES, read_video, video_frames
+from .attention import BodyFrame
 
 __all__ = [
     "ARM_ROLES",
     "DEFAULT_JOINTS",
     "FORMATS",
     "LENGTH_UNITS",
+    "LIVE_ROLES",
     "ROLES",
     "VIDEO_SUFFIXES",
     "Annotation",
+    "BodyFrame",
     "CleaningReport",
     "Gap",
     "GapBridge",
     "GlitchFilter",
+    "LiveAttention",
     "Tracking",
     "clean",
     "guess_format",

@@ -41,7 +41,7 @@ from ._joints import resolve_joints
 from ._model import Annotation, Tracking
 from ._synth import MotionLike, motion_to_tracking
 
-__all__ = ["Attention", "BodyMeasurements", "attend"]
+__all__ = ["Attention", "BodyFrame", "BodyMeasurements", "attend"]
 
 ARMS = ("left", "right")
 
@@ -102,6 +102,76 @@ class BodyMeasurements:
                 f"factor: expected a number keeping the measurements finite, got {factor!r}"
             )
         return out
+
+
+@dataclass(frozen=True, slots=True)
+class BodyFrame:
+    """Where `attend` puts a frame's points: the origin, axes and scale it measured.
+
+    A point ``x`` of a frame whose shoulders are ``l`` and ``r`` goes to ``((x - c) @
+    matrix.T) / scale``, with ``c`` the frame's shoulder centre ``(l + r) / 2`` (or the fixed
+    ``centre``). `attend` maps every frame of a recording this way, and
+    `primimit.io.LiveAttention` maps frames one at a time with a frame measured once.
+
+    Attributes
+    ----------
+    frame : str
+        The axes: ``"image"`` (the image's own), ``"frontal"`` or ``"body"``, as
+        `Attention.frame`.
+    matrix : ndarray of shape (n_dims_out, n_dims_in) or None
+        The body axes as rows, in the recording's coordinates; None for image data (the
+        axes stay as they are).
+    scale : float
+        Data units per end-point unit (the shoulder width or arm length).
+    units : str
+        The end-points' units, as `Attention.units`.
+    data_units : str
+        The recording's units, ``"px"`` or ``"m"``.
+    centre : ndarray of shape (n_dims_in,) or None
+        The fixed origin (``origin="mean"``: the recording's median shoulder centre); None
+        for each frame's own shoulder centre.
+    """
+
+    frame: str
+    matrix: FloatArray | None
+    scale: float
+    units: str
+    data_units: str
+    centre: FloatArray | None = None
+
+    @property
+    def n_dims_in(self) -> int:
+        """The recording's dimensions: 2 for image data, 3 for 3D data."""
+        return 2 if self.matrix is None else int(self.matrix.shape[1])
+
+    @property
+    def n_dims_out(self) -> int:
+        """The end-points' dimensions."""
+        return 2 if self.matrix is None else int(self.matrix.shape[0])
+
+    def origin(self, left_shoulder: FloatArray, right_shoulder: FloatArray) -> FloatArray:
+        """The ``(n, n_dims_in)`` origins of frames with these shoulders (NaN where missing)."""
+        centre = (left_shoulder + right_shoulder) / 2
+        if self.centre is None:
+            return np.asarray(centre)
+        return np.array(np.broadcast_to(self.centre, centre.shape), dtype=np.float64)
+
+    def unscaled(self, points: FloatArray, origin: FloatArray) -> FloatArray:
+        """``points`` in the body's axes relative to ``origin``, still in the data's units."""
+        offset = np.asarray(points - origin)
+        if self.matrix is None:
+            return offset
+        # Row by row in a fixed order, not a matrix product: BLAS may sum a block of rows
+        # in another order than a single row, and frames mapped one at a time
+        # (LiveAttention) must give the bits of a whole recording's.
+        out = np.zeros((*offset.shape[:-1], self.matrix.shape[0]))
+        for k in range(self.matrix.shape[1]):
+            out += offset[..., k : k + 1] * self.matrix[:, k]
+        return out
+
+    def apply(self, points: FloatArray, origin: FloatArray) -> FloatArray:
+        """``points`` in the body frame and units: `unscaled`, divided by ``scale``."""
+        return self.unscaled(points, origin) / self.scale
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,6 +243,9 @@ class Attention:
     annotations: tuple[Annotation, ...] = field(default=())
     endpoint_joints: dict[str, str] = field(default_factory=dict)
     elbows: dict[str, FloatArray] = field(default_factory=dict)
+    body_frame: BodyFrame | None = None
+    """The origin, axes and scale the end-points were put in, for frames to come
+    (`primimit.io.LiveAttention`); None only for an `Attention` built by hand."""
 
     def __repr__(self) -> str:
         """A summary: source, frames, rate, units, frame, end-point joints; no arrays."""
@@ -350,26 +423,21 @@ def attend(
     centre = (left_sh + right_sh) / 2
     if not np.isfinite(centre).all(axis=1).any():
         raise ParameterError("tracking: the shoulders are never tracked together")
-    planar = tracking.n_dims == 2
-    if origin == "mean":
-        centre = np.broadcast_to(np.nanmedian(centre, axis=0), centre.shape).copy()
-
-    if planar:
-        axes = None
-        frame = "image"
-
-        def to_body(points: FloatArray) -> FloatArray:
-            return np.asarray(points - centre)
+    fixed = np.nanmedian(centre, axis=0) if origin == "mean" else None
+    if tracking.n_dims == 2:
+        frame, axes, matrix = "image", None, None
     else:
         axes = _body_axes(tracking, roles, left_sh, right_sh, centre)
         frame = "frontal" if projection == "frontal" else "body"
         # Frontal: (left, -up), what a camera facing the performer sees, y down.
         matrix = np.stack([axes[1], -axes[2]]) if frame == "frontal" else axes
+    unscaled = BodyFrame(frame, matrix, 1.0, tracking.units, tracking.units, fixed)
+    centre = unscaled.origin(left_sh, right_sh)
 
-        def to_body(points: FloatArray) -> FloatArray:
-            return np.asarray((points - centre) @ matrix.T)
+    def to_body(points: FloatArray) -> FloatArray:
+        return unscaled.unscaled(points, centre)
 
-    measurements = _measure(tracking, roles, chosen, to_body, planar)
+    measurements = _measure(tracking, roles, chosen, to_body, tracking.n_dims == 2)
     if normalize is None:
         scale, units = 1.0, tracking.units
     elif normalize == "shoulder_width":
@@ -379,11 +447,12 @@ def attend(
         units = "arm_length"
     if not (np.isfinite(scale) and scale > 0):
         raise ParameterError(f"normalize: cannot measure the {normalize} of this recording")
-    endpoints = {arm: to_body(tracking.joint(chosen[arm])) / scale for arm in ARMS}
+    body = BodyFrame(frame, matrix, float(scale), units, tracking.units, fixed)
+    endpoints = {arm: body.apply(tracking.joint(chosen[arm]), centre) for arm in ARMS}
     parts = {arm: "hand" if chosen[arm] == roles.get(f"{arm}_hand") else "wrist" for arm in ARMS}
     elbow_roles = [f"{arm}_elbow" for arm in ARMS]
     elbows = (
-        {arm: to_body(tracking.joint(roles[f"{arm}_elbow"])) / scale for arm in ARMS}
+        {arm: body.apply(tracking.joint(roles[f"{arm}_elbow"]), centre) for arm in ARMS}
         if all(r in roles for r in elbow_roles)
         else {}
     )
@@ -405,6 +474,7 @@ def attend(
         annotations=tracking.annotations,
         endpoint_joints=parts,
         elbows=elbows,
+        body_frame=body,
     )
 
 

@@ -1,0 +1,87 @@
+"""``primimit live`` in the body frame: a walking performer, 3-D Kinect-like lines."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import tracking_fixtures as FX
+
+from primimit import synth
+
+
+def _live(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "primimit", "live", "--json", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def _lines(figure: np.ndarray, names: tuple[str, ...], fps: float) -> str:
+    lines = []
+    for t in range(len(figure)):
+        joints = {
+            name: None if np.isnan(figure[t, j, 0]) else figure[t, j].tolist()
+            for j, name in enumerate(names)
+        }
+        lines.append(json.dumps({"time_s": t / fps, "joints": joints}))
+    return "\n".join(lines) + "\n"
+
+
+def _segments(done: subprocess.CompletedProcess[str]) -> list[tuple[str, str, int, int]]:
+    assert done.returncode == 0, done.stderr
+    docs = [json.loads(line) for line in done.stdout.splitlines()]
+    return [(d["arm"], d["name"], d["first_frame"], d["last_frame"]) for d in docs]
+
+
+def _close(a: list[tuple[str, str, int, int]], b: list[tuple[str, str, int, int]]) -> bool:
+    return len(a) == len(b) and all(
+        x[:2] == y[:2] and abs(x[2] - y[2]) <= 1 and abs(x[3] - y[3]) <= 1
+        for x, y in zip(sorted(a), sorted(b), strict=True)
+    )
+
+
+def test_a_walking_performer_reads_as_one_standing_in_the_body_frame() -> None:
+    motion = synth.test_motion("arm_waves", seed=0)
+    names, fps = tuple(motion.joint_names), motion.fps
+    still = motion.figure[:300].copy()
+    walking = still.copy()
+    walking[:, :, 0] += np.linspace(0.0, 120.0, len(walking))[:, None]  # across the image
+    here = _segments(_live("--extent", "150", stdin=_lines(still, names, fps)))
+    assert here and {s[0] for s in here} == {"left", "right"}
+    walked = _segments(_live("--extent", "150", stdin=_lines(walking, names, fps)))
+    assert _close(walked, here)
+    # read as they are, the walk adds a drift to every hand path: other segments
+    raw = _segments(
+        _live("--frame", "input", "--extent", "150", stdin=_lines(walking, names, fps))
+    )
+    assert not _close(raw, here)
+
+
+def test_kinect_like_3d_lines_are_read_in_the_body_frame() -> None:
+    skeleton = FX.kinect_skeleton(240)
+    roles = {
+        "SHOULDER_LEFT": "left_shoulder",
+        "SHOULDER_RIGHT": "right_shoulder",
+        "HAND_LEFT": "left_hand",
+        "HAND_RIGHT": "right_hand",
+        "HIP_CENTER": "hip_centre",
+    }
+    names = tuple(roles.values())
+    figure = np.stack([skeleton[:, FX.KINECT_JOINTS.index(k)] for k in roles], axis=1)
+    hands = ("--left-joint", "left_hand", "--right-joint", "right_hand")
+    segments = _segments(_live(*hands, stdin=_lines(figure, names, 30.0)))
+    # the hands circle at 1 Hz in the frontal plane, seen as a front camera would: most of
+    # each arm's frames are in circle segments
+    for arm in ("left", "right"):
+        circling = sum(b - a + 1 for s, name, a, b in segments if s == arm and "circle" in name)
+        assert circling >= 0.7 * len(figure), segments
+    flat = _live("--frame", "input", *hands, stdin=_lines(figure, names, 30.0))
+    assert flat.returncode == 1
+    assert "3-D input needs the body frame" in flat.stderr
