@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import tracking_fixtures as FX
@@ -32,6 +33,22 @@ def _lines(figure: np.ndarray, names: tuple[str, ...], fps: float) -> str:
         }
         lines.append(json.dumps({"time_s": t / fps, "joints": joints}))
     return "\n".join(lines) + "\n"
+
+
+def _kinect_lines(
+    n: int, hand: str = "left_wrist", right: str = "right_wrist"
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """A Kinect fixture's shoulders, hands and hip centre under role names (or ``hand``)."""
+    skeleton = FX.kinect_skeleton(n)
+    roles = {
+        "SHOULDER_LEFT": "left_shoulder",
+        "SHOULDER_RIGHT": "right_shoulder",
+        "HAND_LEFT": hand,
+        "HAND_RIGHT": right,
+        "HIP_CENTER": "hip_centre",
+    }
+    figure = np.stack([skeleton[:, FX.KINECT_JOINTS.index(k)] for k in roles], axis=1)
+    return figure, tuple(roles.values())
 
 
 def _segments(done: subprocess.CompletedProcess[str]) -> list[tuple[str, str, int, int]]:
@@ -65,16 +82,7 @@ def test_a_walking_performer_reads_as_one_standing_in_the_body_frame() -> None:
 
 
 def test_kinect_like_3d_lines_are_read_in_the_body_frame() -> None:
-    skeleton = FX.kinect_skeleton(240)
-    roles = {
-        "SHOULDER_LEFT": "left_shoulder",
-        "SHOULDER_RIGHT": "right_shoulder",
-        "HAND_LEFT": "left_hand",
-        "HAND_RIGHT": "right_hand",
-        "HIP_CENTER": "hip_centre",
-    }
-    names = tuple(roles.values())
-    figure = np.stack([skeleton[:, FX.KINECT_JOINTS.index(k)] for k in roles], axis=1)
+    figure, names = _kinect_lines(240, hand="left_hand", right="right_hand")
     hands = ("--left-joint", "left_hand", "--right-joint", "right_hand")
     segments = _segments(_live(*hands, stdin=_lines(figure, names, 30.0)))
     # the hands circle at 1 Hz in the frontal plane, seen as a front camera would: most of
@@ -85,3 +93,21 @@ def test_kinect_like_3d_lines_are_read_in_the_body_frame() -> None:
     flat = _live("--frame", "input", *hands, stdin=_lines(figure, names, 30.0))
     assert flat.returncode == 1
     assert "3-D input needs the body frame" in flat.stderr
+
+
+def test_a_replayed_recording_is_its_frames_as_json_lines(tmp_path: Path) -> None:
+    motion = synth.test_motion("arm_waves", seed=0)
+    path = motion.save(tmp_path / "waves.npz")
+    replayed = _live("--replay", str(path), "--extent", "150", stdin="")
+    names = tuple(motion.joint_names)
+    fed = _live("--extent", "150", stdin=_lines(motion.figure, names, motion.fps))
+    assert _segments(replayed) == _segments(fed) and replayed.stdout
+
+
+def test_lines_before_the_first_position_are_gaps_of_the_later_dimension() -> None:
+    figure, names = _kinect_lines(200)
+    figure[:5] = np.nan  # nobody in view yet: 2-D or 3-D is not known
+    done = _live(stdin=_lines(figure, names, 30.0))
+    assert done.returncode == 0, done.stderr
+    assert "warning" not in done.stderr
+    assert _segments(done)

@@ -51,8 +51,10 @@ def test_cli_lines_run(tmp_path: Path) -> None:
     assert demo.returncode == 0, demo.stderr
     assert (tmp_path / "primimit-demo" / "results.json").is_file()
     assert (tmp_path / "primimit-demo" / "report.html").is_file()
-    commands = re.findall(r"^primimit (?:classify|imitate|evaluate|match) .*$", README, flags=re.M)
-    assert len(commands) == 4
+    commands = re.findall(
+        r"^primimit (?:classify|imitate|evaluate|match|live) .*$", README, flags=re.M
+    )
+    assert len(commands) == 5
     for line in commands:
         run = subprocess.run(
             [sys.executable, "-m", "primimit", *line.split()[1:]],
@@ -65,5 +67,7 @@ def test_cli_lines_run(tmp_path: Path) -> None:
         assert run.returncode == 0, run.stderr
         if line.startswith("primimit match"):  # the training motion's large circle
             assert "circle" in run.stdout.splitlines()[1], run.stdout
+        if line.startswith("primimit live"):  # the throws, each as it is decided
+            assert "right" in run.stdout and "decided +" in run.stdout, run.stdout
     assert (tmp_path / "segments.json").is_file()
     assert (tmp_path / "robot" / "torso.bvh").is_file()

@@ -29,10 +29,10 @@ import numpy as np
 
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
 from ..errors import ParameterError, TrackingFormatError
+from ..io import Tracking
 from ._live_input import FrameClock, parse_frame
 
 __all__ = ["FrameClock", "add_live_parser", "cmd_live", "parse_frame", "replay"]
-
 
 
 def add_live_parser(sub: Any) -> None:
@@ -52,6 +52,15 @@ def add_live_parser(sub: Any) -> None:
         type=int,
         metavar="INDEX",
         help="track a camera with MediaPipe Pose (video extra), e.g. 0",
+    )
+    where.add_argument(
+        "--replay",
+        metavar="RECORDING",
+        help="play a recording (any file `primimit classify` reads) frame by frame, as fast "
+        "as possible (--pace: at its own rate)",
+    )
+    live.add_argument(
+        "--pace", action="store_true", help="with --replay: play at the recording's own rate"
     )
     live.add_argument("--json", action="store_true", help="print each segment as a JSON line")
     live.add_argument(
@@ -125,7 +134,8 @@ def add_live_parser(sub: Any) -> None:
         "docs/live.md)",
     )
     live.set_defaults(
-        run=cmd_live, paths={"--input": "input", "--robot": "file", "--body": "input"}
+        run=cmd_live,
+        paths={"--input": "input", "--robot": "file", "--body": "input", "--replay": "input"},
     )
 
 
@@ -161,31 +171,51 @@ def _lines(source: TextIO) -> Iterable[str]:
 _Frames = Iterator[tuple[float, dict[str, Any], float]]
 
 
-def _video_lines(frames: _Frames, pace: bool) -> Iterator[str]:
-    """A video's frames as the JSON lines `parse_frame` reads; a file paced at its own rate.
+def _video_lines(frames: _Frames, pace: bool, format: str = "video") -> Iterator[str]:
+    """Tracked frames as the JSON lines `parse_frame` reads; paced at their own rate if asked.
 
-    Each joint is there under its role name too (``left_wrist``, ``left_shoulder``, ...).
+    Each joint is there under its role name too (``left_wrist``, ``left_shoulder``, ...),
+    the roles of ``format``'s joint names.
     """
     from ..io import resolve_joints
 
     roles: dict[str, str] | None = None
-    started = time.perf_counter()
+    started, first = time.perf_counter(), None
     for time_s, joints, _rate in frames:
         if roles is None:
-            roles = resolve_joints(tuple(joints), "video")
+            roles = resolve_joints(tuple(joints), format)
+            first = time_s
         named = {**joints, **{role: joints[name] for role, name in roles.items()}}
-        if pace:
-            wait = started + time_s - time.perf_counter()
+        if pace and first is not None:
+            wait = started + (time_s - first) - time.perf_counter()
             if wait > 0:
                 time.sleep(wait)
         yield json.dumps({"time_s": time_s, "joints": named}) + "\n"
 
 
-def _source(args: argparse.Namespace) -> tuple[Iterable[str], TextIO | None]:
-    """The input's lines, and the file to close after (None for a video or a camera).
+def _recording_frames(tracking: Tracking) -> _Frames:
+    """A recording's frames as a tracker delivers them: time, joints (None untracked), rate."""
+    for t in range(tracking.n_frames):
+        joints = {
+            name: None if not np.isfinite(row).all() else row.tolist()
+            for name, row in zip(tracking.joint_names, tracking.positions[t], strict=True)
+        }
+        yield float(tracking.timestamps_s[t]), joints, tracking.fps
 
-    For a video or a camera, ``args.fps`` becomes its frame rate unless given.
+
+def _source(args: argparse.Namespace) -> tuple[Iterable[str], TextIO | None]:
+    """The input's lines, and the file to close after (None for a video, camera or replay).
+
+    For a video, a camera or a replayed recording, ``args.fps`` becomes its frame rate
+    unless given.
     """
+    if args.replay is not None:
+        from ..io import read_tracking
+
+        tracking = read_tracking(args.replay)
+        if args.fps is None:
+            args.fps = tracking.fps
+        return _video_lines(_recording_frames(tracking), args.pace, tracking.format), None
     if args.video is None and args.camera is None:
         source = sys.stdin if args.input is None else Path(args.input).open(encoding="utf-8")  # noqa: SIM115
         return _lines(source), source
@@ -211,7 +241,7 @@ def cmd_live(args: argparse.Namespace) -> int:
 
     if args.robot is not None and args.body is None:
         raise ParameterError("--robot: expected --body RECORDING to measure the performer on")
-    if args.fps is None and args.video is None and args.camera is None:
+    if args.fps is None and args.video is None and args.camera is None and args.replay is None:
         args.fps = 30.0
     lines, source = _source(args)  # first: a video's frame rate is the stream's
     try:

@@ -106,6 +106,7 @@ class LiveRun:
         self.clock = FrameClock(args.fps)
         self.joints: tuple[str, ...] = ()  # the joints read from each line, in order
         self.n_dims: int | None = None
+        self.waiting = 0  # frames read before the first position: gaps of unknown size
         self.attention: LiveAttention | None = None
         self.performer: PerformerProportions | None = None
         self.streams: list[Stream] = []
@@ -156,7 +157,12 @@ class LiveRun:
         if not advance:
             return
         if self.n_dims is None:
+            if not np.isfinite(joints).any():
+                # no position yet to tell 2-D from 3-D: a gap, pushed once that is known
+                self.waiting += advance
+                return
             self.n_dims = joints.shape[1]
+            advance += self.waiting
         # the frames a jump in time skipped are gaps, then this line's frame
         frames = np.full((advance, *joints.shape), math.nan)
         frames[-1] = joints
@@ -166,6 +172,9 @@ class LiveRun:
         """Flush every step in order: the cleaning, the body frame, the streams, the robot."""
         if self.cleaners is None:
             return
+        if self.n_dims is None and self.waiting:  # never a position: all gaps, 2-D
+            self.n_dims = 2
+            self._cleaned(np.full((self.waiting, len(self.joints), 2), math.nan))
         glitches, bridge = self.cleaners
         if glitches is not None:
             self._attended(bridge.push(glitches.flush()))
