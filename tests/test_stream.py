@@ -23,7 +23,7 @@ def _right_hand(seed: int = 0, name: str = "arm_waves") -> tuple[np.ndarray, flo
 
 
 def _key(s: Segment) -> tuple[object, ...]:
-    return (s.start, s.end, s.index, s.name, s.weight, s.confidence, s.turns, s.valid)
+    return (s.start, s.end, s.index, s.name, s.arm, s.weight, s.confidence, s.turns, s.valid)
 
 
 def _stream_all(stream: Stream, x: np.ndarray, sizes: list[int]) -> list[Segment]:
@@ -47,6 +47,11 @@ def test_a_long_lag_gives_the_batch_segments() -> None:
     live = _stream_all(stream, x, [37, 1, 200])
     assert [_key(s) for s in live] == [_key(s) for s in batch.segments]
     assert stream.levels == (floor, extent)
+    # the hand is the decision's; a segment's arm is its description's, as in the batch
+    again = Stream(primitives, config=LONG, fps=fps, arm="right", floor=floor, extent=extent)
+    decisions = again.push_decisions(x) + again.flush_decisions()
+    assert {d.arm for d in decisions} == {"right"}
+    assert [d.segment.arm for d in decisions] == [primitives.arms[s.index] for s in batch.segments]
 
 
 @settings(max_examples=5, deadline=None)

@@ -65,7 +65,11 @@ class Decision:
     Attributes
     ----------
     segment : Segment
-        The segment, as ``classify(..., mode="decoder")`` reports it.
+        The segment, as ``classify(..., mode="decoder")`` reports it (its ``arm`` is its
+        description's, as there).
+    arm : str
+        The stream's arm, the hand the segment was found on (``Stream(arm=...)``; ``""``
+        when the stream was given none).
     decided_frame : int
         The newest position frame received when it became final.
     positions : ndarray of shape (last_frame - first_frame + 1, n_dims)
@@ -75,6 +79,7 @@ class Decision:
     """
 
     segment: Segment
+    arm: str
     decided_frame: int
     positions: FloatArray
     phases: IntArray
@@ -93,8 +98,9 @@ class Stream:
         Frame rate of the stream (frames per second), which turns the config's seconds
         into frames.
     arm : str, optional
-        The performer's arm this stream is (reported on the segments; with
-        ``arms="same"`` only that arm's descriptions compete).
+        The performer's arm this stream is (reported on the decisions, `Decision.arm`; a
+        segment's own ``arm`` is its description's, as in `classify`; with ``arms="same"``
+        only that arm's descriptions compete).
     arms : {"all", "same"}
         Which descriptions compete (DESIGN.md section 3.4).
     threshold : float
@@ -221,7 +227,7 @@ class Stream:
             index=i,
             name=self._primitives.names[i],
             kind=self._primitives.kinds[i],
-            arm=self._arm,
+            arm=self._primitives.arms[i],
             length=1,
             weight=-cost,
             valid=confidence is not None and confidence >= self._threshold,
@@ -237,6 +243,7 @@ class Stream:
         return [
             Decision(
                 segment=self._segment(i, a, b, c, p, n),
+                arm=self._arm,
                 decided_frame=int(f),
                 positions=np.asarray(pos, dtype=np.float64),
                 phases=np.asarray(ph, dtype=np.int64),

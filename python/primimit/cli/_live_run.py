@@ -259,12 +259,14 @@ class _Show:
     def __call__(self, decision: Decision) -> None:
         s, fps = decision.segment, self.fps
         if self.as_json:
-            doc = {**s.to_dict(), "decided_frame": decision.decided_frame}
+            # as `primimit batch`'s tables: the hand, and the description's own arm
+            doc = {**s.to_dict(), "arm": decision.arm, "primitive_arm": s.arm}
+            doc["decided_frame"] = decision.decided_frame
             doc["latency_s"] = (decision.decided_frame - s.last_frame) / fps
             self.out.write(json.dumps(doc) + "\n")
         else:
             self.out.write(
-                f"{s.arm:5}  {s.first_frame / fps:8.2f}-{s.last_frame / fps:8.2f} s  "
+                f"{decision.arm:5}  {s.first_frame / fps:8.2f}-{s.last_frame / fps:8.2f} s  "
                 f"{s.name} ({s.kind})  confidence {s.confidence or 0.0:.2f}  "
                 f"decided +{(decision.decided_frame - s.last_frame) / fps:.2f} s"
                 f"{'' if s.valid else '  (not valid)'}\n"

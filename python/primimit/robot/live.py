@@ -90,10 +90,10 @@ class LiveImitation:
     --------
     A stream and the robot, fed frame by frame (``hands`` the new rows of both hands)::
 
-        streams = {arm: primimit.Stream(ps, fps=30.0) for arm in ("left", "right")}
+        streams = {arm: primimit.Stream(ps, fps=30.0, arm=arm) for arm in ("left", "right")}
         robot = LiveImitation(performer, fps=30.0, delay_s=1.0)
         for hands in frames:
-            decisions = [d for arm in streams for d in streams[arm].push(hands[arm])]
+            decisions = [d for arm in streams for d in streams[arm].push_decisions(hands[arm])]
             played = robot.push(hands, decisions)
     """
 
@@ -179,7 +179,8 @@ class LiveImitation:
         hands : mapping of {"left", "right"} to array_like of shape (n, n_dims)
             The new frames of each hand (the same ``n`` for both; NaN rows are tracker gaps).
         decisions : iterable of Decision
-            The segments that became final with these frames, from either hand's `Stream`.
+            The segments that became final with these frames, from either hand's `Stream`
+            (`Decision.arm` says which hand; a stream given no ``arm`` drives nothing).
 
         Returns
         -------
@@ -222,8 +223,8 @@ class LiveImitation:
         """Write a final segment's reconstruction over its frames not yet played."""
         if not isinstance(decision, Decision):
             raise ParameterError(f"decisions: expected Decision, got {type(decision).__name__}")
-        segment = decision.segment
-        if not segment.valid or segment.arm not in _ARMS:
+        segment, arm = decision.segment, decision.arm
+        if not segment.valid or arm not in _ARMS:
             return
         first, last = segment.first_frame, segment.last_frame
         if last >= self.received:
@@ -232,7 +233,7 @@ class LiveImitation:
                 "pushed"
             )
         lo = max(first, self._start)  # frames older than the kept rows are gone
-        tracked = self._tracked[segment.arm][lo - self._start : last + 1 - self._start]
+        tracked = self._tracked[arm][lo - self._start : last + 1 - self._start]
         path = decision.positions - decision.positions[0]
         finite = np.asarray(np.isfinite(tracked).all(axis=1))
         if not finite.any():
@@ -257,9 +258,9 @@ class LiveImitation:
             # so the targets do not jump where the played frames end
             w = np.minimum(w, np.arange(1, w.size + 1) / (self._blend + 1.0))
         w = w[:, None]
-        via = w * laid[part] + (1.0 - w) * self._tracked[segment.arm][rows]
-        self._via[segment.arm][rows] = via
-        self._from_segment[segment.arm][rows] = True
+        via = w * laid[part] + (1.0 - w) * self._tracked[arm][rows]
+        self._via[arm][rows] = via
+        self._from_segment[arm][rows] = True
 
     def _play(self, until: int) -> Played | None:
         until = min(until, self.received)
