@@ -126,20 +126,19 @@ def test_the_robot_follows_and_writes_a_line_per_frame(tmp_path: Path) -> None:
     assert missing.returncode == 1 and "--body" in missing.stderr
 
 
-def test_the_lines_times_are_the_streams_clock() -> None:
-    from primimit.cli._live import FrameClock
+def test_the_lines_times_are_the_samples_clock() -> None:
+    from primimit.cli._live import SampleClock
     from primimit.errors import TrackingFormatError
 
-    clock = FrameClock(30.0)
-    assert clock.frames(10.0, 1) == 1  # the first line: frame 0
-    assert clock.frames(10.0 + 1 / 30, 2) == 1
-    assert clock.frames(10.0 + 4 / 30, 3) == 3  # two dropped frames, then this one
-    assert clock.frames(10.0 + 4.2 / 30, 4) == 0  # the same frame again: skipped
-    assert clock.frames(None, 5) == 1  # no time: the next frame
-    with pytest.raises(TrackingFormatError, match="line 6: expected time_s after"):
-        clock.frames(9.0, 6)
-    with pytest.raises(TrackingFormatError, match=r"line 7: .* after the previous frame"):
-        clock.frames(10.0 + 7200.0, 7)
+    clock = SampleClock(30.0)
+    assert clock.time(10.0, 1) == 10.0
+    assert clock.time(10.0 + 4 / 30, 2) == 10.0 + 4 / 30  # a jump: the grid has a gap there
+    assert clock.time(10.0 + 4 / 30, 3) is None  # the same time again: skipped
+    assert clock.time(None, 4) == 10.0 + 5 / 30  # no time: one frame on
+    with pytest.raises(TrackingFormatError, match="line 5: expected time_s after"):
+        clock.time(9.0, 5)
+    with pytest.raises(TrackingFormatError, match=r"line 6: .* after the previous line"):
+        clock.time(10.0 + 7200.0, 6)
 
 
 def test_a_dropped_frame_is_a_gap_like_a_missing_hand() -> None:

@@ -200,10 +200,11 @@ def main() -> None:
     parser.add_argument("--rss-frames", type=int, default=108_000)
     parser.add_argument("--beam", type=float, help="StreamConfig.beam (default: its default)")
     parser.add_argument("--max-lag-s", type=float, help="StreamConfig.max_lag_s")
+    parser.add_argument("--warmup-s", type=float, help="StreamConfig.warmup_s")
     parser.add_argument("--skip", default="", help="comma-separated: throughput,memory")
     args = parser.parse_args()
     global CONFIG
-    fields = {"beam": args.beam, "max_lag_s": args.max_lag_s}
+    fields = {"beam": args.beam, "max_lag_s": args.max_lag_s, "warmup_s": args.warmup_s}
     CONFIG = StreamConfig(**{k: v for k, v in fields.items() if v is not None})
     cpu = subprocess.run(["lscpu"], capture_output=True, text=True, check=False).stdout
     model = next(

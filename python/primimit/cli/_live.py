@@ -30,9 +30,9 @@ import numpy as np
 from ..classification import DEFAULT_THRESHOLD, Decision, Stream, StreamConfig
 from ..errors import ParameterError, TrackingFormatError
 from ..io import Tracking
-from ._live_input import FrameClock, parse_frame
+from ._live_input import SampleClock, parse_frame
 
-__all__ = ["FrameClock", "add_live_parser", "cmd_live", "parse_frame", "replay"]
+__all__ = ["SampleClock", "add_live_parser", "cmd_live", "parse_frame", "replay"]
 
 
 def add_live_parser(sub: Any) -> None:

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import TrackingFormatError
 
-__all__ = ["FrameClock", "joints_object", "parse_frame"]
+__all__ = ["SampleClock", "joints_object", "parse_frame"]
 
 
 def parse_frame(
@@ -75,40 +75,37 @@ def joints_object(line: str, number: int) -> dict[str, Any]:
     return doc
 
 
-class FrameClock:
-    """The stream's frames from the lines' times, on a clock of ``fps`` frames per second.
+class SampleClock:
+    """Each line's sample time, checked: its ``time_s``, or the previous one's plus ``1 / fps``.
 
-    A line at ``time_s`` is frame ``round((time_s - t0) * fps)``. The frames a tracker
-    dropped (a jump in time) become gaps, NaN rows, as in the batch's cleaning; a line with
-    no ``time_s`` is the next frame. A line at a frame already taken (a tracker faster than
-    ``--fps``) is skipped, and one more than ``max_gap_s`` after the last, or before it, is
-    a `TrackingFormatError` naming the line.
+    The times go with the samples to `primimit.io.Resampler`, which puts them on the
+    stream's grid of ``fps`` rows a second as `clean` puts a recording (interpolated between
+    samples, short gaps bridged, a jump in time a gap). A line at the previous line's time
+    (a repeated frame) is skipped; one before it, or more than ``max_gap_s`` after it, is a
+    `TrackingFormatError` naming the line.
     """
 
     def __init__(self, fps: float, max_gap_s: float = 3600.0) -> None:
-        self._fps, self._max_gap = fps, int(max_gap_s * fps)
-        self._t0: float | None = None
-        self._next = 0  # the next frame the stream takes
+        self._step, self._max_gap = 1.0 / fps, max_gap_s
+        self._last: float | None = None
 
-    def frames(self, time_s: float | None, number: int) -> int:
-        """How many frames this line advances the stream by: 0 (skip it), 1, or 1 + gaps."""
+    def time(self, time_s: float | None, number: int) -> float | None:
+        """The line's sample time, seconds; None to skip the line."""
         if time_s is None:
-            self._next += 1
-            return 1
-        if self._t0 is None:
-            self._t0 = time_s - self._next / self._fps
-        frame = round((time_s - self._t0) * self._fps)
-        if frame < self._next - 1:
-            raise TrackingFormatError(
-                f"line {number}: expected time_s after the previous frame's, got {time_s!r}"
-            )
-        if frame < self._next:
-            return 0
-        if frame - self._next > self._max_gap:
-            raise TrackingFormatError(
-                f"line {number}: time_s {time_s!r} is {(frame - self._next) / self._fps:.0f} s "
-                "after the previous frame (at most an hour's gap)"
-            )
-        advance = frame - self._next + 1
-        self._next = frame + 1
-        return advance
+            time_s = 0.0 if self._last is None else self._last + self._step
+        last = self._last
+        if last is not None:
+            if time_s < last:
+                raise TrackingFormatError(
+                    f"line {number}: expected time_s after the previous line's ({last!r}), "
+                    f"got {time_s!r}"
+                )
+            if time_s == last:
+                return None
+            if time_s - last > self._max_gap:
+                raise TrackingFormatError(
+                    f"line {number}: time_s {time_s!r} is {time_s - last:.0f} s after the "
+                    "previous line's (at most an hour's gap)"
+                )
+        self._last = time_s
+        return time_s

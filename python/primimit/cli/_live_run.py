@@ -1,8 +1,9 @@
 """One run of ``primimit live``: lines to frames, cleaned, attended, classified, played.
 
 Each line's joints go through the steps the batch takes on a recording, frame by frame:
-the clock (`FrameClock`), glitch repair (`GlitchFilter`) and gap bridging (`GapBridge`) on
-every joint read, the body frame (`LiveAttention`) in the ``body`` frame, then one
+the sample's time (`SampleClock`), glitch repair (`GlitchFilter`, on the samples as they
+come) and `clean`'s constant-rate grid with its gap bridging (`Resampler`) on every joint
+read, the body frame (`LiveAttention`) in the ``body`` frame, then one
 `Stream` per hand, and the robot (`LiveImitation`) if there is one.
 """
 
@@ -10,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import warnings
 from collections.abc import Iterable
@@ -21,12 +21,12 @@ import numpy as np
 
 from ..classification import Decision, Stream, StreamConfig
 from ..errors import ParameterError, PrimimitWarning, TrackingFormatError
-from ..io import GapBridge, GlitchFilter, LiveAttention, Tracking
+from ..io import GlitchFilter, LiveAttention, Resampler, Tracking
 from ..io.attention import Attention, BodyFrame, attend
 from ..primitives import PrimitiveSet
 from ..robot.live import LiveImitation, Played
 from ..robot.retarget import PerformerProportions
-from ._live_input import FrameClock, joints_object, parse_frame
+from ._live_input import SampleClock, joints_object, parse_frame
 
 __all__ = ["Body", "LiveRun"]
 
@@ -103,15 +103,16 @@ class LiveRun:
     ) -> None:
         self.args, self.body, self.show, self.angles = args, body, show, angles
         self.primitives = PrimitiveSet.default()
-        self.clock = FrameClock(args.fps)
+        self.clock = SampleClock(args.fps)
         self.joints: tuple[str, ...] = ()  # the joints read from each line, in order
         self.n_dims: int | None = None
-        self.waiting = 0  # frames read before the first position: gaps of unknown size
+        self.waiting: list[float] = []  # times of the samples before the first position
+        self.pending: list[float] = []  # times of the samples the glitch filter holds
         self.attention: LiveAttention | None = None
         self.performer: PerformerProportions | None = None
         self.streams: list[Stream] = []
         self.robot: LiveImitation | None = None
-        self.cleaners: tuple[GlitchFilter | None, GapBridge] | None = None
+        self.cleaners: tuple[GlitchFilter | None, Resampler] | None = None
 
     def start(self, line: str, number: int) -> None:
         """Choose the frame (``--frame auto``: body if this line names both shoulders)."""
@@ -139,46 +140,43 @@ class LiveRun:
             threshold = self.body.glitch_threshold()
         n = len(self.joints)
         glitches = None if threshold is None else GlitchFilter(threshold, n_streams=n)
-        self.cleaners = (glitches, GapBridge(args.fps, args.max_gap_s, n_streams=n))
+        self.cleaners = (glitches, Resampler(args.fps, args.max_gap_s, n_streams=n))
 
     def line(self, line: str, number: int) -> None:
-        """Read one line (a malformed one a gap, or the end with ``--on-error stop``)."""
+        """Read one line (a malformed one is skipped, or the end with ``--on-error stop``)."""
         if self.cleaners is None:
             self.start(line, number)
         try:
             joints, time_s = parse_frame(line, number, self.joints, self.n_dims)
-            advance = self.clock.frames(time_s, number)
+            t = self.clock.time(time_s, number)
         except TrackingFormatError as exc:
             if self.args.on_error == "stop":
                 raise
-            warnings.warn(f"{exc}; read as a gap", PrimimitWarning, stacklevel=1)
-            joints = np.full((len(self.joints), self.n_dims or 2), math.nan)
-            advance = self.clock.frames(None, number)
-        if not advance:
+            warnings.warn(f"{exc}; skipped", PrimimitWarning, stacklevel=1)
+            return
+        if t is None:
             return
         if self.n_dims is None:
             if not np.isfinite(joints).any():
-                # no position yet to tell 2-D from 3-D: a gap, pushed once that is known
-                self.waiting += advance
+                # no position yet to tell 2-D from 3-D: pushed once that is known
+                self.waiting.append(t)
                 return
             self.n_dims = joints.shape[1]
-            advance += self.waiting
-        # the frames a jump in time skipped are gaps, then this line's frame
-        frames = np.full((advance, *joints.shape), math.nan)
-        frames[-1] = joints
-        self._cleaned(frames)
+            self._unwait()
+        self._cleaned([t], joints[None])
 
     def finish(self) -> None:
         """Flush every step in order: the cleaning, the body frame, the streams, the robot."""
         if self.cleaners is None:
             return
-        if self.n_dims is None and self.waiting:  # never a position: all gaps, 2-D
+        if self.n_dims is None:  # never a position: all gaps, 2-D
             self.n_dims = 2
-            self._cleaned(np.full((self.waiting, len(self.joints), 2), math.nan))
-        glitches, bridge = self.cleaners
+            self._unwait()
+        glitches, resampler = self.cleaners
         if glitches is not None:
-            self._attended(bridge.push(glitches.flush()))
-        self._attended(bridge.flush())
+            rows = glitches.flush()
+            self._attended(resampler.push(self.pending[: len(rows)], rows))
+        self._attended(resampler.flush())
         if self.attention is not None:
             self._hands(self.attention.flush())
         n_dims = int(self.primitives.gradients[0].shape[1])
@@ -187,10 +185,26 @@ class LiveRun:
         if self.robot is not None and self.angles is not None:
             _write_played(self.robot.flush(), self.args.fps, self.angles)
 
-    def _cleaned(self, frames: np.ndarray) -> None:
+    def _unwait(self) -> None:
+        """The samples before the first position, as untracked samples of the known size."""
+        if self.waiting:
+            n_dims = self.n_dims or 2
+            self._cleaned(
+                self.waiting, np.full((len(self.waiting), len(self.joints), n_dims), np.nan)
+            )
+            self.waiting = []
+
+    def _cleaned(self, times: list[float], samples: np.ndarray) -> None:
+        """Samples through the glitch filter and onto the grid, then on."""
         assert self.cleaners is not None
-        glitches, bridge = self.cleaners
-        self._attended(bridge.push(frames if glitches is None else glitches.push(frames)))
+        glitches, resampler = self.cleaners
+        if glitches is None:
+            self._attended(resampler.push(times, samples))
+            return
+        self.pending += times
+        rows = glitches.push(samples)
+        out, self.pending = self.pending[: len(rows)], self.pending[len(rows) :]
+        self._attended(resampler.push(out, rows))
 
     def _attended(self, frames: np.ndarray) -> None:
         """``(n, joints, d)`` cleaned frames to ``(n, 2, d')`` hands, in the chosen frame."""

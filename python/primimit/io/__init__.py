@@ -46,6 +46,7 @@ from ._live_attention import LIVE_ROLES, LiveAttention
 from ._mediapipe import read_mediapipe
 from ._model import Annotation, Tracking
 from ._openpose import read_openpose
+from ._resample import Resampler
 from ._synth import motion_to_tracking
 from ._table import read_table, write_table
 from ._video import VIDEO_SUFFIXES, read_video, video_frames
@@ -66,6 +67,7 @@ __all__ = [
     "GapBridge",
     "GlitchFilter",
     "LiveAttention",
+    "Resampler",
     "Tracking",
     "clean",
     "guess_format",
