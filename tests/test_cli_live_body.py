@@ -111,3 +111,14 @@ def test_lines_before_the_first_position_are_gaps_of_the_later_dimension() -> No
     assert done.returncode == 0, done.stderr
     assert "warning" not in done.stderr
     assert _segments(done)
+
+
+def test_a_shorter_warm_up_decides_sooner() -> None:
+    motion = synth.test_motion("arm_waves", seed=0)
+    lines = _lines(motion.figure, tuple(motion.joint_names), motion.fps)
+    first = []
+    for warmup in ("1", "5"):
+        done = _live("--warmup-s", warmup, "--extent", "150", stdin=lines)
+        assert done.returncode == 0, done.stderr
+        first.append(min(json.loads(line)["decided_frame"] for line in done.stdout.splitlines()))
+    assert first[0] < first[1] and first[1] >= 5 * motion.fps - 1

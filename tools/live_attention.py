@@ -6,7 +6,7 @@ measured on the stream's first ``--warmup-s`` (the live default without ``--body
 recording: the scale's ratio, the angle between the two frames' axes, and the RMS distance
 between the two hand paths in shoulder widths. Prints the median and the worst.
 
-Run: ``python tools/live_attention.py [--data DIR] [--warmup-s 2]`` (docs/live.md).
+Run: ``python tools/live_attention.py [--data DIR] [--warmup-s 3]`` (docs/live.md).
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ def main() -> None:
     """Print the per-recording figures' median and worst."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DATA)
-    parser.add_argument("--warmup-s", type=float, default=2.0)
+    parser.add_argument("--warmup-s", type=float, default=3.0)
     args = parser.parse_args()
     files = sorted(args.data.glob("*.csv"))
     if not files:

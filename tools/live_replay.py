@@ -10,7 +10,8 @@ whose first and last frames are within ``--frames`` frames of its own (compared 
 the two runs number frames from different starts). Prints the share reproduced and the live
 decisions' latency, per source and pooled.
 
-Run: ``python tools/live_replay.py [--msrc N] [--synthetic] [--frames 2]`` (docs/live.md).
+Run: ``python tools/live_replay.py [--msrc N] [--synthetic] [--frames 2] [--warmup-s 3]
+[--batch-extent]`` (docs/live.md).
 """
 
 from __future__ import annotations
@@ -76,12 +77,13 @@ def batch_extent(path: Path) -> float:
     return max(ranges) * scale
 
 
-def live(path: Path, extent: float | None) -> tuple[list[Segment], list[float]]:
+def live(path: Path, extent: float | None, warmup_s: float) -> tuple[list[Segment], list[float]]:
     """The live run's valid segments (timed from the first frame's time) and latencies."""
     tracking = primimit.read_tracking(path)
     t0, rate = float(tracking.timestamps_s[0]), float(tracking.fps)
     given = () if extent is None else ("--extent", repr(extent))
-    lines = _cli("live", "--replay", str(path), "--json", *given).splitlines()
+    warmup = ("--warmup-s", repr(warmup_s))
+    lines = _cli("live", "--replay", str(path), "--json", *warmup, *given).splitlines()
     docs = [json.loads(line) for line in lines]
     segments = [
         (d["arm"], d["name"], t0 + d["first_frame"] / rate, t0 + d["last_frame"] / rate)
@@ -109,6 +111,7 @@ def main() -> None:
     parser.add_argument("--msrc", type=int, default=48, help="the first N MSRC-12 recordings")
     parser.add_argument("--synthetic", action="store_true", help="the six test motions too")
     parser.add_argument("--frames", type=int, default=2, help="boundary tolerance, frames")
+    parser.add_argument("--warmup-s", type=float, default=3.0, help="live --warmup-s")
     parser.add_argument(
         "--batch-extent",
         action="store_true",
@@ -132,7 +135,8 @@ def main() -> None:
             for path in paths:
                 rate = float(primimit.read_tracking(path).fps)
                 truth = batch(path, Path(tmp) / "batch.json")
-                found, lat = live(path, batch_extent(path) if args.batch_extent else None)
+                extent = batch_extent(path) if args.batch_extent else None
+                found, lat = live(path, extent, args.warmup_s)
                 hits += reproduced(truth, found, (args.frames + 0.5) / rate)
                 total += len(truth)
                 latencies += lat

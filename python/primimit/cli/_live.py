@@ -75,6 +75,13 @@ def add_live_parser(sub: Any) -> None:
         help="longest a decision waits after a segment's last frame (default %(default)s s)",
     )
     live.add_argument(
+        "--warmup-s",
+        type=float,
+        default=StreamConfig().warmup_s,
+        help="how much of the stream the noise floor, the extent and the body frame are "
+        "measured on when not given (default %(default)s s; docs/live.md)",
+    )
+    live.add_argument(
         "--extent",
         type=float,
         help="the workspace's size in the input's units (default: measured on the stream's "

@@ -129,7 +129,7 @@ class LiveRun:
             known = None
             if self.body is not None:
                 known, self.performer = self.body.body_frame()
-            self.attention = LiveAttention(known, fps=args.fps)
+            self.attention = LiveAttention(known, fps=args.fps, warmup_s=args.warmup_s)
             self.joints = (*_SHOULDERS, *hands, *(() if known is not None else _UP))
         else:
             self.joints = hands
@@ -240,7 +240,7 @@ class LiveRun:
         if self.attention is not None and self.attention.body_frame is not None:
             scale = self.attention.body_frame.scale
         extent = None if args.extent is None else args.extent / scale
-        config = StreamConfig(max_lag_s=args.max_lag_s)
+        config = StreamConfig(max_lag_s=args.max_lag_s, warmup_s=args.warmup_s)
         self.streams = [
             Stream(
                 self.primitives,

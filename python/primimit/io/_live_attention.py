@@ -45,7 +45,7 @@ class LiveAttention:
         The body frame; None to measure it on the warm-up.
     fps : float
         The frames' rate, frames per second.
-    warmup_s : float, default 2.0
+    warmup_s : float, default 3.0
         How much of the stream the body frame is measured on, in seconds (without ``body``).
         If it cannot be measured there (a hand, or in 3D the trunk, not yet tracked), the
         frames wait another ``warmup_s``, up to 60 s, then `push` raises.
@@ -69,7 +69,7 @@ class LiveAttention:
         body: BodyFrame | None = None,
         *,
         fps: float,
-        warmup_s: float = 2.0,
+        warmup_s: float = 3.0,
         normalize: str | None = "shoulder_width",
         projection: str = "frontal",
         origin: str = "per_frame",
