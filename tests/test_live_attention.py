@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -64,7 +65,7 @@ def _batch(att: Attention) -> np.ndarray:
 @settings(max_examples=25, deadline=None)
 @given(cuts=st.lists(st.integers(0, 200), max_size=8))
 def test_known_body_frame_gives_attends_bits_for_any_chunking(
-    options: dict[str, str], cuts: list[int]
+    options: dict[str, Any], cuts: list[int]
 ) -> None:
     rec = _kinect()
     att = attend(rec, **options)
