@@ -14,6 +14,7 @@ import primimit
 from decoder_oracle import alignment_cost, viterbi
 from primimit import DecoderConfig, PrimitiveSet, classify
 from primimit.decoder import decoder_model
+from primimit.classification._options import KERNELS
 from primimit.errors import ParameterError, ShapeError
 
 RAW = DecoderConfig(smoothing_frames=0.0, floor_sigmas=0.0)
@@ -212,6 +213,29 @@ def test_results_do_not_depend_on_the_thread_count() -> None:
         np.testing.assert_array_equal(one.table[key], two.table[key])
     assert one.decoding is not None and two.decoding is not None
     np.testing.assert_array_equal(one.decoding.phases, two.decoding.phases)
+
+
+def test_every_instruction_set_decodes_the_same_bits() -> None:
+    rng = np.random.default_rng(4)
+    x = np.vstack([_circle(60, 2.0), _line(40, 1.0)[1:] + np.array([20.0, 0.0])])
+    x = np.vstack([x, x + 5.0]) + rng.normal(scale=0.3, size=(2 * x.shape[0], 2))
+    scalar = classify(x, _set(), mode="decoder", kernel="fast-scalar")
+    assert scalar.decoding is not None and len(scalar.segments) > 0
+    ran = []
+    for kernel in KERNELS:
+        try:
+            other = classify(x, _set(), mode="decoder", kernel=kernel)
+        except ParameterError as e:  # an instruction set this CPU does not run
+            assert kernel.startswith("fast-") and "this CPU runs" in str(e)
+            continue
+        ran.append(kernel)
+        assert other.decoding is not None
+        for key in scalar.table:
+            assert scalar.table[key].tobytes() == other.table[key].tobytes(), (kernel, key)
+        np.testing.assert_array_equal(scalar.decoding.phases, other.decoding.phases)
+        for a, b in zip(scalar.decoding.positions, other.decoding.positions, strict=True):
+            assert a.tobytes() == b.tobytes()
+    assert {"fast", "direct", "fast-scalar"} <= set(ran)
 
 
 def test_nan_rows_split_the_stream_and_no_segment_spans_them() -> None:

@@ -14,6 +14,7 @@
 //! The positions that may be finite are a bit set per cost buffer (a superset: a position
 //! whose states were all blocked since, by a beam, is dropped at the next step).
 
+use super::dense::Tables;
 use super::model::{Model, BLOCKED};
 
 /// A set of positions, one bit each.
@@ -155,29 +156,28 @@ impl Links {
     }
 }
 
-/// The buffers one step reads and writes.
+/// The buffers one step reads and writes (in [`super::dense`]'s layout).
 pub(super) struct Buffers<'a> {
     pub(super) old_v: &'a [f64],
-    pub(super) old_b: &'a [usize],
+    pub(super) old_b: &'a [u64],
     pub(super) new_v: &'a mut [f64],
-    pub(super) new_b: &'a mut [usize],
+    pub(super) new_b: &'a mut [u64],
     /// Positions that may be finite in `old_v`, and in `new_v` before the step (after it:
     /// the positions the step left finite).
     pub(super) old_live: &'a Positions,
     pub(super) new_live: &'a mut Positions,
-    pub(super) entry: &'a [f64],
+    /// The lattice's tables: the layout and the entry costs in use.
+    pub(super) entry: &'a Tables,
 }
 
 /// The positions the step visits: every live position with a finite state, its
 /// successors, the targets of its cross-chain edges, and every entry.
-fn reachable(model: &Model, links: &Links, buf: &Buffers<'_>, out: &mut Positions) {
-    let (pad, depth) = (model.step.len(), model.depth);
-    let positions = model.n_states / depth;
-    let skips = model.advance.len();
+fn reachable(links: &Links, buf: &Buffers<'_>, out: &mut Positions) {
+    let tables = buf.entry;
+    let (positions, depth, skips) = (tables.positions, tables.depth, tables.skips);
     out.clear();
     for p in buf.old_live.iter() {
-        let states = &buf.old_v[pad + p * depth..pad + (p + 1) * depth];
-        if states.iter().all(|&v| v >= BLOCKED) {
+        if (0..depth).all(|r| buf.old_v[r * positions + p] >= BLOCKED) {
             continue;
         }
         for q in p..(p + 1 + skips).min(positions) {
@@ -191,14 +191,14 @@ fn reachable(model: &Model, links: &Links, buf: &Buffers<'_>, out: &mut Position
 }
 
 /// The cheapest state of position `p` in `old` (ties to the longest held).
-pub(super) fn held(model: &Model, (old_v, old_b): (&[f64], &[usize]), p: usize) -> (f64, usize) {
-    let (pad, depth) = (model.step.len(), model.depth);
-    let base = pad + p * depth;
-    let (mut v, mut b) = (old_v[base + depth - 1], old_b[base + depth - 1]);
+fn held(tables: &Tables, (old_v, old_b): (&[f64], &[u64]), p: usize) -> (f64, u64) {
+    let (positions, depth) = (tables.positions, tables.depth);
+    let last = (depth - 1) * positions + p;
+    let (mut v, mut b) = (old_v[last], old_b[last]);
     for r in (0..depth - 1).rev() {
-        if old_v[base + r] < v {
-            v = old_v[base + r];
-            b = old_b[base + r];
+        if old_v[r * positions + p] < v {
+            v = old_v[r * positions + p];
+            b = old_b[r * positions + p];
         }
     }
     (v, b)
@@ -212,10 +212,9 @@ pub(super) fn step(
     links: &Links,
     buf: Buffers<'_>,
     (visit, live): (&mut Positions, &mut Positions),
-    (g, w, t, pool): (&[f64], f64, usize, f64),
+    (g, w, t, pool): (&[f64], f64, u64, f64),
 ) -> Option<(f64, usize)> {
-    let (pad, depth) = (model.step.len(), model.depth);
-    reachable(model, links, &buf, visit);
+    reachable(links, &buf, visit);
     live.clear();
     let Buffers {
         old_v,
@@ -224,11 +223,14 @@ pub(super) fn step(
         new_b,
         old_live,
         new_live,
-        entry,
+        entry: tables,
     } = buf;
+    let (positions, depth) = (tables.positions, tables.depth);
     // what the buffer held two samples ago and is not visited now becomes blocked
     for p in new_live.minus(visit) {
-        new_v[pad + p * depth..pad + (p + 1) * depth].fill(BLOCKED);
+        for r in 0..depth {
+            new_v[r * positions + p] = BLOCKED;
+        }
     }
     let stay = &model.step[0];
     let mut exit: Option<(f64, usize)> = None;
@@ -242,35 +244,37 @@ pub(super) fn step(
             if !old_live.contains(from) {
                 continue; // every state of it is blocked
             }
-            let (h, hb) = held(model, (old_v, old_b), from);
+            let (h, hb) = held(tables, (old_v, old_b), from);
             let c = h + advance[q];
             if c < v {
                 v = c;
                 b = hb;
             }
         }
-        let e = pool + entry[s];
+        let e = pool + tables.entry(q);
         if e < v {
             v = e;
             b = t;
         }
-        new_v[pad + s] = v;
-        new_b[pad + s] = b;
+        new_v[q] = v;
+        new_b[q] = b;
         for r in 1..depth {
-            new_v[pad + s + r] = old_v[pad + s + r - 1] + stay[s + r];
-            new_b[pad + s + r] = old_b[pad + s + r - 1];
+            let (to, from) = (r * positions + q, (r - 1) * positions + q);
+            new_v[to] = old_v[from] + stay[s + r];
+            new_b[to] = old_b[from];
         }
         for &(from, to, penalty) in &links.into[links.into_start[q]..links.into_start[q + 1]] {
-            let c = old_v[pad + from] + penalty;
-            if c < new_v[pad + to] {
-                new_v[pad + to] = c;
-                new_b[pad + to] = old_b[pad + from];
+            let (from, to) = (tables.slot(from), tables.slot(to));
+            let c = old_v[from] + penalty;
+            if c < new_v[to] {
+                new_v[to] = c;
+                new_b[to] = old_b[from];
             }
         }
         let c = model.cost(g, w, s);
         let mut finite = false;
         for r in 0..depth {
-            let v = &mut new_v[pad + s + r];
+            let v = &mut new_v[r * positions + q];
             *v += c;
             finite |= *v < BLOCKED;
             if links.is_exit[s + r] && exit.is_none_or(|(best, _)| *v < best) {

@@ -41,6 +41,7 @@
 mod active;
 mod align;
 mod config;
+mod dense;
 pub mod model;
 mod prepare;
 mod shape;

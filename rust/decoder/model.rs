@@ -35,6 +35,7 @@ use super::shape::{resample, smooth, unit_steps, unravel, winding};
 use crate::encoding::check_finite;
 use crate::error::{Error, Result};
 use crate::memory;
+use crate::response::InstructionSet;
 
 /// A transition that is not allowed.
 pub(crate) const BLOCKED: f64 = f64::INFINITY;
@@ -126,6 +127,9 @@ pub struct Model {
     pub(crate) floor_sigmas: f64,
     /// The sampling step, a fraction of the stream's extent.
     pub(crate) sample_step: f64,
+    /// The instruction set the forward pass's full step runs on (every one gives the same
+    /// bits).
+    pub(crate) instruction_set: InstructionSet,
 }
 
 /// A lap and whether the path is cyclic. A path that winds a full turn about its centroid
@@ -545,7 +549,25 @@ impl Model {
             smoothing: config.smoothing_frames(),
             floor_sigmas: config.floor_sigmas(),
             sample_step: config.sample_step(),
+            instruction_set: InstructionSet::Best,
         })
+    }
+
+    /// The same model with the forward pass's full step forced onto one instruction set
+    /// (for benchmarks and tests); `None` when this CPU does not run it. Every instruction
+    /// set gives the same decoding, bit for bit.
+    #[must_use]
+    pub fn with_instruction_set(self, instruction_set: InstructionSet) -> Option<Self> {
+        instruction_set.is_available().then_some(Self {
+            instruction_set,
+            ..self
+        })
+    }
+
+    /// The instruction set the forward pass's full step runs on.
+    #[must_use]
+    pub fn instruction_set(&self) -> InstructionSet {
+        self.instruction_set
     }
 
     /// The modelled descriptions, each at every tempo (its copies consecutive), in the

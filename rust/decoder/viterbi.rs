@@ -21,7 +21,10 @@
 //! then advance, then skips, then entry; unexplained, then idle, then exits by state), so
 //! the result is deterministic.
 
+use pulp::Arch;
+
 use super::active::{self, Buffers, Links, Positions};
+use super::dense::{DenseOp, Tables};
 use super::model::{Model, BLOCKED};
 use crate::error::Result;
 use crate::interrupt::Stop;
@@ -94,18 +97,24 @@ pub(crate) fn forward(
 /// the idle run's, and the pool. [`forward`] steps it over a whole stream; a live stream
 /// (`super::stream`) steps it one sample at a time.
 ///
-/// A step visits every state while at least half the positions can be finite, and only
-/// the reachable ones otherwise ([`super::active`]); both give the same bits.
+/// The buffers hold one plane of positions per stay count ([`super::dense`]'s layout). A
+/// step visits every state while at least half the positions can be finite, vectorised on
+/// the model's instruction set ([`Model::with_instruction_set`]), and only the reachable
+/// ones otherwise ([`super::active`]); all give the same bits.
 pub(crate) struct Lattice {
-    /// Per state the cost of entering it from the pool (blocked where not allowed).
-    entry: Vec<f64>,
-    /// Costs and segment starts after the last sample (`pad` leading blocked slots).
+    /// What the steps read of the model, per position.
+    tables: Tables,
+    /// Costs and segment starts after the last sample, and scratch for the next.
     old_v: Vec<f64>,
-    old_b: Vec<usize>,
+    old_b: Vec<u64>,
     new_v: Vec<f64>,
-    new_b: Vec<usize>,
+    new_b: Vec<u64>,
+    /// Per position its cheapest state (after `skips` blocked slots), and the cheapest
+    /// cross-chain edge into it.
     held_v: Vec<f64>,
-    held_b: Vec<usize>,
+    held_b: Vec<u64>,
+    extra_v: Vec<f64>,
+    extra_b: Vec<u64>,
     /// `F(t - 1)`.
     pub(super) pool: f64,
     /// The idle run's cost and first sample.
@@ -120,15 +129,24 @@ pub(crate) struct Lattice {
     visit: Positions,
     scratch: Positions,
     links: Links,
-    /// The model's `(pad, depth)`.
-    layout: (usize, usize),
+    /// The instruction set of the dense step.
+    arch: Arch,
+}
+
+/// A sample index as the buffers hold it.
+fn sample_u64(t: usize) -> u64 {
+    u64::try_from(t).unwrap_or(u64::MAX) // lossless where usize is at most 64 bits
+}
+
+/// A segment start as the pass records it.
+pub(super) fn sample_usize(b: u64) -> usize {
+    usize::try_from(b).unwrap_or(usize::MAX) // every start is a sample index, a usize
 }
 
 impl Lattice {
     /// Before the first sample, with `allowed` as in [`forward`].
     pub(crate) fn new(model: &Model, allowed: &[bool]) -> Self {
         let states = model.n_states;
-        let pad = model.step.len(); // 1 + max_skip leading slots that stay blocked
         let entry: Vec<f64> = (0..states)
             .map(|s| {
                 if allowed[model.owner[s]] {
@@ -138,36 +156,39 @@ impl Lattice {
                 }
             })
             .collect();
-        let old_v = vec![BLOCKED; pad + states];
-        let old_b = vec![0usize; pad + states];
         let positions = states / model.depth;
         let skips = model.advance.len();
         let links = Links::new(model, &entry);
+        let tables = Tables::new(model, &entry);
+        let old_v = vec![BLOCKED; states];
+        let old_b = vec![0u64; states];
         Self {
             old_live: Positions::new(positions),
             new_live: Positions::new(positions),
             visit: Positions::new(positions),
             scratch: Positions::new(positions),
             links,
-            layout: (pad, model.depth),
-            entry,
+            tables,
             new_v: old_v.clone(),
             new_b: old_b.clone(),
             old_v,
             old_b,
             held_v: vec![BLOCKED; skips + positions],
-            held_b: vec![0usize; skips + positions],
+            held_b: vec![0u64; skips + positions],
+            extra_v: vec![BLOCKED; positions],
+            extra_b: vec![0u64; positions],
             pool: 0.0,
             idle: BLOCKED,
             idle_began: 0,
             t: 0,
+            arch: model.instruction_set.arch().unwrap_or_default(),
         }
     }
 
     /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
     /// it began)`.
     pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
-        let sparse = 2 * self.old_live.len() < model.n_states / model.depth;
+        let sparse = 2 * self.old_live.len() < self.tables.positions;
         self.step_as(model, (g, w), sparse)
     }
 
@@ -179,9 +200,6 @@ impl Lattice {
         sparse: bool,
     ) -> (f64, Ended, usize) {
         let t = self.t;
-        let pad = model.step.len();
-        let depth = model.depth;
-        let positions = model.n_states / depth;
         if self.pool < self.idle {
             self.idle = self.pool;
             self.idle_began = t;
@@ -200,28 +218,28 @@ impl Lattice {
                 new_b: &mut self.new_b,
                 old_live: &self.old_live,
                 new_live: &mut self.new_live,
-                entry: &self.entry,
+                entry: &self.tables,
             };
             let exit = active::step(
                 model,
                 &self.links,
                 buffers,
                 (&mut self.visit, &mut self.scratch),
-                (g, w, t, pool),
+                (g, w, sample_u64(t), pool),
             );
             if let Some((v, e)) = exit.filter(|&(v, _)| v < best) {
                 best = v;
                 ended = Ended::Description(model.owner[e]);
-                began = self.new_b[pad + e];
+                began = sample_usize(self.new_b[self.tables.slot(e)]);
             }
         } else {
-            self.dense(model, g, w);
-            self.new_live.fill(positions);
-            for &e in &model.exits {
-                if self.new_v[pad + e] < best {
-                    best = self.new_v[pad + e];
+            self.dense(g, w);
+            self.new_live.fill(self.tables.positions);
+            for &(slot, e) in &self.tables.exits {
+                if self.new_v[slot] < best {
+                    best = self.new_v[slot];
                     ended = Ended::Description(model.owner[e]);
-                    began = self.new_b[pad + e];
+                    began = sample_usize(self.new_b[slot]);
                 }
             }
         }
@@ -236,13 +254,14 @@ impl Lattice {
     /// Blocks every finite state whose `(cost, segment start)` `keep` refuses (a beam, a
     /// commitment of a live stream), visiting only the positions that may be finite.
     pub(super) fn retain(&mut self, mut keep: impl FnMut(f64, usize) -> bool) {
-        let (pad, depth) = self.layout;
+        let (positions, depth) = (self.tables.positions, self.tables.depth);
         self.scratch.clear();
         for p in self.old_live.iter() {
-            let range = pad + p * depth..pad + (p + 1) * depth;
             let mut finite = false;
-            for (v, &b) in self.old_v[range.clone()].iter_mut().zip(&self.old_b[range]) {
-                if *v < BLOCKED && !keep(*v, b) {
+            for r in 0..depth {
+                let slot = r * positions + p;
+                let v = &mut self.old_v[slot];
+                if *v < BLOCKED && !keep(*v, sample_usize(self.old_b[slot])) {
                     *v = BLOCKED;
                 }
                 finite |= *v < BLOCKED;
@@ -254,99 +273,46 @@ impl Lattice {
         std::mem::swap(&mut self.old_live, &mut self.scratch);
     }
 
-    /// The full step over every state, before the pool's choice.
-    fn dense(&mut self, model: &Model, g: &[f64], w: f64) {
-        let t = self.t;
-        let pad = model.step.len();
-        let depth = model.depth;
-        let positions = model.n_states / depth;
+    /// The full step over every state, before the pool's choice: the cross-chain edges'
+    /// cheapest candidate per target position (scalar, a few per chain), then every
+    /// position vectorised ([`super::dense`]).
+    fn dense(&mut self, g: &[f64], w: f64) {
         let Self {
-            entry,
+            tables,
             old_v,
             old_b,
             new_v,
             new_b,
             held_v,
             held_b,
+            extra_v,
+            extra_b,
             pool,
+            t,
+            arch,
             ..
         } = self;
-        step_positions(
-            model,
-            Frame {
-                t,
-                pool: *pool,
-                entry,
-            },
-            (old_v, old_b),
-            (new_v, new_b),
-            (held_v, held_b),
-        );
-        for &(from, to, penalty) in &model.extra {
-            let c = old_v[pad + from] + penalty;
-            if c < new_v[pad + to] {
-                new_v[pad + to] = c;
-                new_b[pad + to] = old_b[pad + from];
+        for &q in &tables.targets {
+            extra_v[q] = BLOCKED;
+        }
+        for &(from, to, penalty) in &tables.extra {
+            let c = old_v[from] + penalty;
+            if c < extra_v[to] {
+                extra_v[to] = c;
+                extra_b[to] = old_b[from];
             }
         }
-        for p in 0..positions {
-            let c = model.cost(g, w, p * depth);
-            for v in &mut new_v[pad + p * depth..pad + (p + 1) * depth] {
-                *v += c;
-            }
-        }
-    }
-}
-
-/// The sample being stepped to, as the per-position update needs it.
-struct Frame<'a> {
-    t: usize,
-    pool: f64,
-    entry: &'a [f64],
-}
-
-/// Every state's best predecessor at one sample, before the sample's cost and the
-/// cross-chain edges: the cheapest state of each position (ties to the longest held, as the
-/// edges of `Model::graph` are ordered), then each position's first state from those (an
-/// advance, a skip or an entry), and each later state from the one before it (a stay).
-#[allow(clippy::type_complexity)] // value and segment-start buffers, read and written in pairs
-fn step_positions(
-    model: &Model,
-    frame: Frame<'_>,
-    (old_v, old_b): (&[f64], &[usize]),
-    (new_v, new_b): (&mut [f64], &mut [usize]),
-    (held_v, held_b): (&mut [f64], &mut [usize]),
-) {
-    let pad = model.step.len();
-    let (depth, skips) = (model.depth, model.advance.len());
-    let positions = model.n_states / depth;
-    let stay = &model.step[0];
-    for p in 0..positions {
-        let (v, b) = active::held(model, (old_v, old_b), p);
-        held_v[skips + p] = v;
-        held_b[skips + p] = b;
-    }
-    for p in 0..positions {
-        let (mut v, mut b) = (BLOCKED, 0);
-        for (m, advance) in model.advance.iter().enumerate() {
-            let c = held_v[skips + p - 1 - m] + advance[p];
-            if c < v {
-                v = c;
-                b = held_b[skips + p - 1 - m];
-            }
-        }
-        let s = p * depth;
-        let e = frame.pool + frame.entry[s];
-        if e < v {
-            v = e;
-            b = frame.t;
-        }
-        new_v[pad + s] = v;
-        new_b[pad + s] = b;
-        for r in 1..depth {
-            new_v[pad + s + r] = old_v[pad + s + r - 1] + stay[s + r];
-            new_b[pad + s + r] = old_b[pad + s + r - 1];
-        }
+        arch.dispatch(DenseOp {
+            tables,
+            old: (old_v, old_b),
+            new: (new_v, new_b),
+            held: (held_v, held_b),
+            extra: (extra_v, extra_b),
+            g,
+            w,
+            t: sample_u64(*t),
+            pool: *pool,
+        });
     }
 }
 
@@ -392,6 +358,7 @@ pub(crate) fn traceback(pass: &Pass) -> Vec<Piece> {
 mod tests {
     use super::*;
     use crate::decoder::DecoderConfig;
+    use crate::response::InstructionSet;
     use ndarray::Array2;
 
     fn model() -> Model {
@@ -409,37 +376,99 @@ mod tests {
         Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap()
     }
 
-    #[test]
-    fn the_sparse_step_gives_the_full_steps_bits() {
-        let model = model();
-        let allowed = vec![true; model.descriptions.len()];
-        let mut seed = 7u64;
+    /// Samples along a wandering direction, a tenth of them still.
+    fn samples(n: usize, mut seed: u64) -> (Vec<f64>, Vec<f64>) {
         let mut next = move || {
             seed = seed
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
+        let (mut g, mut w) = (Vec::new(), Vec::new());
+        for t in 0..n {
+            let a = 0.05 * t as f64 + 0.3 * next();
+            let still = next() < 0.1;
+            g.extend(if still {
+                [0.0, 0.0]
+            } else {
+                [a.cos(), a.sin()]
+            });
+            w.push(if still { 0.0 } else { 1.0 });
+        }
+        (g, w)
+    }
+
+    /// Every instruction set this CPU runs steps every state to the scalar step's bits, at
+    /// position counts that leave a partial vector, at several depths and skips.
+    #[test]
+    fn every_instruction_set_gives_the_scalar_steps_bits() {
+        let (g, w) = samples(400, 11);
+        let line = Array2::from_shape_fn((21, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
+        let circle = Array2::from_shape_fn((39, 2), |(j, c)| {
+            let a = std::f64::consts::TAU * (j as f64 + 0.5) / 39.0;
+            if c == 0 {
+                -a.sin()
+            } else {
+                a.cos()
+            }
+        });
+        let mut tails = 0;
+        for (stays, skip) in [(1, 1), (0, 0), (3, 2)] {
+            let config =
+                DecoderConfig::new(0.3, 3.0, 0.3, stays, skip, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0)
+                    .unwrap();
+            let scalar = Model::new(&[line.view(), circle.view()], &[0, 1], &config)
+                .unwrap()
+                .with_instruction_set(InstructionSet::Scalar)
+                .unwrap();
+            tails += usize::from((scalar.n_states / scalar.depth) % 8 != 0);
+            let allowed = vec![true; scalar.descriptions.len()];
+            for set in [
+                InstructionSet::Best,
+                InstructionSet::Avx2,
+                InstructionSet::Avx512,
+            ] {
+                let Some(model) = scalar.clone().with_instruction_set(set) else {
+                    continue; // not on this CPU
+                };
+                let (mut a, mut b) = (
+                    Lattice::new(&scalar, &allowed),
+                    Lattice::new(&model, &allowed),
+                );
+                for t in 0..w.len() {
+                    let sample = (&g[2 * t..2 * t + 2], w[t]);
+                    assert_eq!(
+                        a.step_as(&scalar, sample, false),
+                        b.step_as(&model, sample, false)
+                    );
+                    let bits =
+                        |l: &Lattice| -> Vec<u64> { l.old_v.iter().map(|v| v.to_bits()).collect() };
+                    assert_eq!(bits(&a), bits(&b), "{set:?} t {t}");
+                    assert_eq!(a.old_b, b.old_b, "{set:?} t {t}");
+                }
+            }
+        }
+        assert!(tails > 0, "no model left a partial vector");
+    }
+
+    #[test]
+    fn the_sparse_step_gives_the_full_steps_bits() {
+        let model = model();
+        let allowed = vec![true; model.descriptions.len()];
+        let (g, w) = samples(300, 7);
         for beam in [f64::INFINITY, 6.0, 2.0] {
             let (mut full, mut sparse) = (
                 Lattice::new(&model, &allowed),
                 Lattice::new(&model, &allowed),
             );
             let mut visited_sparse = 0;
-            for t in 0..300 {
-                let a = 0.05 * f64::from(t) + 0.3 * next();
-                let still = next() < 0.1;
-                let g = if still {
-                    [0.0, 0.0]
-                } else {
-                    [a.cos(), a.sin()]
-                };
-                let w = if still { 0.0 } else { 1.0 };
+            for t in 0..w.len() {
+                let (g, w) = (&g[2 * t..2 * t + 2], w[t]);
                 let choose = 2 * sparse.old_live.len() < model.n_states / model.depth;
                 visited_sparse += usize::from(choose);
                 assert_eq!(
-                    full.step_as(&model, (&g, w), false),
-                    sparse.step_as(&model, (&g, w), choose)
+                    full.step_as(&model, (g, w), false),
+                    sparse.step_as(&model, (g, w), choose)
                 );
                 for (lattice, prune) in [(&mut full, beam), (&mut sparse, beam)] {
                     let worst = lattice.pool + prune;

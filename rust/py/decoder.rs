@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use super::bank::PyPrimitiveBank;
 use super::{errors::to_pyerr, interruptible};
 use crate::decoder::{decode_with_stop, steps, DecoderConfig, Model};
+use crate::response::{InstructionSet, Kernel};
 
 pub(super) type Vector<'py, T> = Bound<'py, PyArray1<T>>;
 pub(super) type Matrix<'py> = Bound<'py, PyArray2<f64>>;
@@ -33,8 +34,9 @@ pub(super) fn to_i64(v: usize) -> i64 {
 }
 
 /// `DecoderModel(bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config
-/// from the set's `PrimitiveBank`.
+/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, kernel="fast")`: built once
+/// per set and config from the set's `PrimitiveBank`. `kernel` is parsed as the response's
+/// (`convert::response_config`): its instruction set is the Viterbi step's ("direct": scalar).
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
 pub(super) struct PyDecoderModel {
     pub(super) model: Model,
@@ -43,6 +45,8 @@ pub(super) struct PyDecoderModel {
 #[pymethods]
 impl PyDecoderModel {
     #[new]
+    #[pyo3(signature = (bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
+        sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, kernel="fast"))]
     #[allow(clippy::too_many_arguments)] // the config's fields, one each
     fn new(
         bank: &Bound<'_, PyPrimitiveBank>,
@@ -57,7 +61,13 @@ impl PyDecoderModel {
         lap: f64,
         smoothing_frames: f64,
         floor_sigmas: f64,
+        kernel: &str,
     ) -> PyResult<Self> {
+        let forced = super::convert::response_config(kernel, 0)?;
+        let instruction_set = match forced.kernel() {
+            Kernel::Direct => InstructionSet::Scalar,
+            Kernel::Fast => forced.instruction_set(),
+        };
         let config = DecoderConfig::new(
             kappa,
             segment_cost,
@@ -72,6 +82,10 @@ impl PyDecoderModel {
         )
         .map_err(to_pyerr)?;
         let model = Model::new(&bank.get().views(), &groups, &config).map_err(to_pyerr)?;
+        // response_config admitted only instruction sets this CPU runs
+        let model = model.with_instruction_set(instruction_set).ok_or_else(|| {
+            pyo3::exceptions::PyRuntimeError::new_err("instruction set not available")
+        })?;
         Ok(Self { model })
     }
 

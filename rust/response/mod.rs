@@ -107,6 +107,11 @@ impl InstructionSet {
     pub fn is_available(self) -> bool {
         fast::arch(self).is_some()
     }
+
+    /// Its `pulp` dispatcher, `None` when this CPU does not run it.
+    pub(crate) fn arch(self) -> Option<pulp::Arch> {
+        fast::arch(self)
+    }
 }
 
 /// How to evaluate the response.

@@ -438,7 +438,9 @@ def classify(
     kernel : {"fast", "direct", "fast-scalar", "fast-avx2", "fast-avx512"}, default "fast"
         Response kernel; all give the same ``Q`` and segments. ``"fast-<set>"`` forces the
         fast kernel onto one instruction set (benchmarks; ``ParameterError`` where this CPU
-        lacks it); ``"fast"`` takes the widest this CPU runs.
+        lacks it); ``"fast"`` takes the widest this CPU runs. In decoder mode it picks the
+        instruction set of the decoder's Viterbi step the same way (``"direct"``: scalar);
+        every choice decodes the same, bit for bit.
     threads : int, default 0
         Threads for the kernel; 0 uses every core. Results never depend on it.
     nan : {"raise", "split"}, default "raise"
@@ -603,7 +605,15 @@ def _classify_decoder(
         )
     stream = check_stream(trajectory, primitives, options, copy=False)
     competing = list(range(len(primitives))) if stream.competing is None else stream.competing
-    out = run_decoder(stream.trajectory, primitives, competing, config, stream.threads, extent)
+    out = run_decoder(
+        stream.trajectory,
+        primitives,
+        competing,
+        config,
+        stream.threads,
+        extent,
+        kernel=options.kernel,
+    )
     t = out.table
     n = stream.trajectory.shape[0] - 1
     best = np.full(n, -1, dtype=np.int64)

@@ -135,11 +135,14 @@ class DecoderOutput:
 
 
 def decoder_model(
-    primitives: PrimitiveSet, competing: list[int], config: DecoderConfig
+    primitives: PrimitiveSet, competing: list[int], config: DecoderConfig, kernel: str = "fast"
 ) -> _core.DecoderModel:
     """The Rust model of the ``competing`` descriptions; groups are their kinds.
 
-    Built once per set, competing descriptions and config, and kept on the set.
+    ``kernel`` (as :func:`primimit.classify` takes it) picks the instruction set of the
+    Viterbi step: ``"fast"`` the widest this CPU runs, ``"fast-<set>"`` that one,
+    ``"direct"`` scalar; every choice decodes the same, bit for bit. Built once per set,
+    competing descriptions, config and kernel, and kept on the set.
     """
 
     def build() -> _core.DecoderModel:
@@ -150,9 +153,10 @@ def decoder_model(
             native_bank(primitives, competing),
             [group_of[k] for k in kinds],
             *astuple(config),
+            kernel=kernel,
         )
 
-    key = ("decoder", tuple(competing), config)
+    key = ("decoder", tuple(competing), config, kernel)
     try:
         hash(key)
     except TypeError:  # a field given as a list or an array: built, not kept
@@ -167,12 +171,14 @@ def run_decoder(
     config: DecoderConfig,
     threads: int,
     extent: float | None = None,
+    kernel: str = "fast",
 ) -> DecoderOutput:
     """Decode one checked stream (NaN rows split it) against the competing descriptions.
 
     ``extent`` (trajectory units) sets the sampling step; default the stream's own.
+    ``kernel`` picks the Viterbi step's instruction set (:func:`decoder_model`).
     """
-    model = decoder_model(primitives, competing, config)
+    model = decoder_model(primitives, competing, config, kernel)
     table, positions, phases, idle, runs = model.decode(trajectory, threads, extent)
     index, start, end, cost, confidence, turns = table
     to_set = np.asarray(competing, dtype=np.int64)
