@@ -139,7 +139,9 @@ fn bench_response(c: &mut Criterion) {
 /// The decoder (`decoder::decode`, `mode="decoder"`) at its default configuration on a
 /// 20,000-frame path against the 24 descriptions; throughput in frames. (It reads about
 /// two orders of magnitude fewer frames per second than the response kernel: about 22,000
-/// states per sample; `benches/README.md`.)
+/// states per sample; `benches/README.md`.) Cases `decoder/<set>/<threads>threads`: the
+/// Viterbi step on each instruction set this CPU runs (`best`: the widest), one thread,
+/// and the widest on two.
 fn bench_decoder(c: &mut Criterion) {
     let (trajectory, descriptions) = path_and_descriptions(20_001, 13);
     let views: Vec<_> = descriptions.iter().map(|d| d.view()).collect();
@@ -149,8 +151,16 @@ fn bench_decoder(c: &mut Criterion) {
     group
         .sample_size(10)
         .throughput(Throughput::Elements(20_000));
-    for threads in [2, 1] {
-        group.bench_function(BenchmarkId::new(format!("{threads}threads"), 20_000), |b| {
+    let sets = InstructionSet::FORCED
+        .into_iter()
+        .map(|set| (set, 1))
+        .chain([(InstructionSet::Best, 2)]);
+    for (set, threads) in sets {
+        let Some(model) = model.clone().with_instruction_set(set) else {
+            continue; // not on this CPU
+        };
+        let id = format!("{}/{threads}threads", set.name());
+        group.bench_function(BenchmarkId::new(id, 20_000), |b| {
             b.iter(|| decoder::decode(trajectory.view(), &model, threads, None).unwrap());
         });
     }

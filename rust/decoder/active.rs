@@ -177,7 +177,7 @@ fn reachable(links: &Links, buf: &Buffers<'_>, out: &mut Positions) {
     let (positions, depth, skips) = (tables.positions, tables.depth, tables.skips);
     out.clear();
     for p in buf.old_live.iter() {
-        if (0..depth).all(|r| buf.old_v[r * positions + p] >= BLOCKED) {
+        if (0..depth).all(|r| buf.old_v[tables.at(r, p)] >= BLOCKED) {
             continue;
         }
         for q in p..(p + 1 + skips).min(positions) {
@@ -192,13 +192,13 @@ fn reachable(links: &Links, buf: &Buffers<'_>, out: &mut Positions) {
 
 /// The cheapest state of position `p` in `old` (ties to the longest held).
 fn held(tables: &Tables, (old_v, old_b): (&[f64], &[u64]), p: usize) -> (f64, u64) {
-    let (positions, depth) = (tables.positions, tables.depth);
-    let last = (depth - 1) * positions + p;
+    let last = tables.at(tables.depth - 1, p);
     let (mut v, mut b) = (old_v[last], old_b[last]);
-    for r in (0..depth - 1).rev() {
-        if old_v[r * positions + p] < v {
-            v = old_v[r * positions + p];
-            b = old_b[r * positions + p];
+    for r in (0..tables.depth - 1).rev() {
+        let slot = tables.at(r, p);
+        if old_v[slot] < v {
+            v = old_v[slot];
+            b = old_b[slot];
         }
     }
     (v, b)
@@ -225,11 +225,11 @@ pub(super) fn step(
         new_live,
         entry: tables,
     } = buf;
-    let (positions, depth) = (tables.positions, tables.depth);
+    let depth = tables.depth;
     // what the buffer held two samples ago and is not visited now becomes blocked
     for p in new_live.minus(visit) {
         for r in 0..depth {
-            new_v[r * positions + p] = BLOCKED;
+            new_v[tables.at(r, p)] = BLOCKED;
         }
     }
     let stay = &model.step[0];
@@ -256,10 +256,10 @@ pub(super) fn step(
             v = e;
             b = t;
         }
-        new_v[q] = v;
-        new_b[q] = b;
+        new_v[tables.at(0, q)] = v;
+        new_b[tables.at(0, q)] = b;
         for r in 1..depth {
-            let (to, from) = (r * positions + q, (r - 1) * positions + q);
+            let (to, from) = (tables.at(r, q), tables.at(r - 1, q));
             new_v[to] = old_v[from] + stay[s + r];
             new_b[to] = old_b[from];
         }
@@ -274,7 +274,7 @@ pub(super) fn step(
         let c = model.cost(g, w, s);
         let mut finite = false;
         for r in 0..depth {
-            let v = &mut new_v[r * positions + q];
+            let v = &mut new_v[tables.at(r, q)];
             *v += c;
             finite |= *v < BLOCKED;
             if links.is_exit[s + r] && exit.is_none_or(|(best, _)| *v < best) {

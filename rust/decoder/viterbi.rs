@@ -109,10 +109,7 @@ pub(crate) struct Lattice {
     old_b: Vec<u64>,
     new_v: Vec<f64>,
     new_b: Vec<u64>,
-    /// Per position its cheapest state (after `skips` blocked slots), and the cheapest
-    /// cross-chain edge into it.
-    held_v: Vec<f64>,
-    held_b: Vec<u64>,
+    /// Per position the cheapest cross-chain edge into it.
     extra_v: Vec<f64>,
     extra_b: Vec<u64>,
     /// `F(t - 1)`.
@@ -157,11 +154,10 @@ impl Lattice {
             })
             .collect();
         let positions = states / model.depth;
-        let skips = model.advance.len();
         let links = Links::new(model, &entry);
         let tables = Tables::new(model, &entry);
-        let old_v = vec![BLOCKED; states];
-        let old_b = vec![0u64; states];
+        let old_v = vec![BLOCKED; tables.slots()];
+        let old_b = vec![0u64; tables.slots()];
         Self {
             old_live: Positions::new(positions),
             new_live: Positions::new(positions),
@@ -173,8 +169,6 @@ impl Lattice {
             new_b: old_b.clone(),
             old_v,
             old_b,
-            held_v: vec![BLOCKED; skips + positions],
-            held_b: vec![0u64; skips + positions],
             extra_v: vec![BLOCKED; positions],
             extra_b: vec![0u64; positions],
             pool: 0.0,
@@ -233,14 +227,12 @@ impl Lattice {
                 began = sample_usize(self.new_b[self.tables.slot(e)]);
             }
         } else {
-            self.dense(g, w);
+            let (v, e) = self.dense(g, w);
             self.new_live.fill(self.tables.positions);
-            for &(slot, e) in &self.tables.exits {
-                if self.new_v[slot] < best {
-                    best = self.new_v[slot];
-                    ended = Ended::Description(model.owner[e]);
-                    began = sample_usize(self.new_b[slot]);
-                }
+            if v < best {
+                best = v;
+                ended = Ended::Description(model.owner[e]);
+                began = sample_usize(self.new_b[self.tables.slot(e)]);
             }
         }
         self.pool = best;
@@ -254,12 +246,11 @@ impl Lattice {
     /// Blocks every finite state whose `(cost, segment start)` `keep` refuses (a beam, a
     /// commitment of a live stream), visiting only the positions that may be finite.
     pub(super) fn retain(&mut self, mut keep: impl FnMut(f64, usize) -> bool) {
-        let (positions, depth) = (self.tables.positions, self.tables.depth);
         self.scratch.clear();
         for p in self.old_live.iter() {
             let mut finite = false;
-            for r in 0..depth {
-                let slot = r * positions + p;
+            for r in 0..self.tables.depth {
+                let slot = self.tables.at(r, p);
                 let v = &mut self.old_v[slot];
                 if *v < BLOCKED && !keep(*v, sample_usize(self.old_b[slot])) {
                     *v = BLOCKED;
@@ -275,16 +266,15 @@ impl Lattice {
 
     /// The full step over every state, before the pool's choice: the cross-chain edges'
     /// cheapest candidate per target position (scalar, a few per chain), then every
-    /// position vectorised ([`super::dense`]).
-    fn dense(&mut self, g: &[f64], w: f64) {
+    /// position vectorised ([`super::dense`]). Returns the cheapest exit `(cost, state)`,
+    /// the lowest state of equal costs.
+    fn dense(&mut self, g: &[f64], w: f64) -> (f64, usize) {
         let Self {
             tables,
             old_v,
             old_b,
             new_v,
             new_b,
-            held_v,
-            held_b,
             extra_v,
             extra_b,
             pool,
@@ -306,13 +296,12 @@ impl Lattice {
             tables,
             old: (old_v, old_b),
             new: (new_v, new_b),
-            held: (held_v, held_b),
             extra: (extra_v, extra_b),
             g,
             w,
             t: sample_u64(*t),
             pool: *pool,
-        });
+        })
     }
 }
 
