@@ -57,11 +57,15 @@ pub(super) struct Tables {
     pub(super) targets: Vec<usize>,
     /// Per position `0` where its states are exits, blocked where not.
     exit: Vec<f64>,
+    /// The runs `[a, b)` of positions of allowed descriptions, ascending: the others stay
+    /// blocked (never entered, no edge from another description), so the step skips them.
+    ranges: Vec<(usize, usize)>,
 }
 
 impl Tables {
-    /// For `model` with `entry` the per-state entry costs in use.
-    pub(super) fn new(model: &Model, entry: &[f64]) -> Self {
+    /// For `model` with `entry` the per-state entry costs in use and `allowed[i]` whether
+    /// description `i` may be entered.
+    pub(super) fn new(model: &Model, entry: &[f64], allowed: &[bool]) -> Self {
         let depth = model.depth;
         let positions = model.n_states / depth;
         let first = |s_of: &dyn Fn(usize) -> f64| -> Vec<f64> {
@@ -80,15 +84,24 @@ impl Tables {
         let skips = model.advance.len();
         let stride = skips + positions;
         let slot = |s: usize| (s % depth) * stride + skips + s / depth;
+        // an edge of a description not allowed leaves a blocked state: it is dropped
         let extra: Vec<(usize, usize, f64)> = model
             .extra
             .iter()
+            .filter(|&&(from, _, _)| allowed[model.owner[from]])
             .map(|&(from, to, penalty)| {
                 // the model links a chain's end only into a position's first state
                 debug_assert!(to % depth == 0, "a cross-chain edge into a held state");
                 (slot(from), to / depth, penalty)
             })
             .collect();
+        let mut ranges: Vec<(usize, usize)> = Vec::new();
+        for p in (0..positions).filter(|&p| allowed[model.owner[p * depth]]) {
+            match ranges.last_mut() {
+                Some((_, b)) if *b == p => *b += 1,
+                _ => ranges.push((p, p + 1)),
+            }
+        }
         let mut targets: Vec<usize> = extra.iter().map(|e| e.1).collect();
         targets.sort_unstable();
         targets.dedup();
@@ -116,6 +129,7 @@ impl Tables {
                 );
                 exit
             },
+            ranges,
         }
     }
 
@@ -216,8 +230,6 @@ impl WithSimd for DenseOp<'_> {
             t,
             pool,
         } = self;
-        let n = tables.positions;
-        let full = n - n % S::F64_LANES;
         let sample = Sample {
             g,
             w,
@@ -227,32 +239,36 @@ impl WithSimd for DenseOp<'_> {
         };
         let (new_v, new_b) = new;
         let (mut exit, mut tail) = (Exit::new(simd), Exit::new(Scalar::new()));
-        // the default depth and skips compiled as constants (0: read from the tables)
-        macro_rules! shapes {
-            ($(($depth:literal, $skips:literal)),*) => {
-                match (tables.depth, tables.skips) {
-                    $(($depth, $skips) => {
-                        for p in (0..full).step_by(S::F64_LANES) {
-                            let new = (&mut *new_v, &mut *new_b);
-                            let (sample, at) = (&sample, (p, &mut exit));
-                            update::<S, $depth, $skips>(simd, tables, sample, (old, extra), new, at);
-                        }
-                    })*
-                    _ => {
-                        for p in (0..full).step_by(S::F64_LANES) {
-                            let new = (&mut *new_v, &mut *new_b);
-                            let (sample, at) = (&sample, (p, &mut exit));
-                            update::<S, 0, 0>(simd, tables, sample, (old, extra), new, at);
+        let lanes = S::F64_LANES;
+        for &(a, b) in &tables.ranges {
+            let full = b - (b - a) % lanes;
+            // the default depth and skips compiled as constants (0: read from the tables)
+            macro_rules! shapes {
+                ($(($depth:literal, $skips:literal)),*) => {
+                    match (tables.depth, tables.skips) {
+                        $(($depth, $skips) => {
+                            for p in (a..full).step_by(lanes) {
+                                let new = (&mut *new_v, &mut *new_b);
+                                let (sample, at) = (&sample, (p, &mut exit));
+                                update::<S, $depth, $skips>(simd, tables, sample, (old, extra), new, at);
+                            }
+                        })*
+                        _ => {
+                            for p in (a..full).step_by(lanes) {
+                                let new = (&mut *new_v, &mut *new_b);
+                                let (sample, at) = (&sample, (p, &mut exit));
+                                update::<S, 0, 0>(simd, tables, sample, (old, extra), new, at);
+                            }
                         }
                     }
-                }
-            };
-        }
-        shapes!((2, 2));
-        for p in full..n {
-            let new = (&mut *new_v, &mut *new_b);
-            let at = (p, &mut tail);
-            update::<Scalar, 0, 0>(Scalar::new(), tables, &sample, (old, extra), new, at);
+                };
+            }
+            shapes!((2, 2));
+            for p in full..b {
+                let new = (&mut *new_v, &mut *new_b);
+                let at = (p, &mut tail);
+                update::<Scalar, 0, 0>(Scalar::new(), tables, &sample, (old, extra), new, at);
+            }
         }
         let (a, b) = (exit.reduce(S::F64_LANES), tail.reduce(1));
         let (v, state) = if cheaper(b, a) { b } else { a };

@@ -155,7 +155,7 @@ impl Lattice {
             .collect();
         let positions = states / model.depth;
         let links = Links::new(model, &entry);
-        let tables = Tables::new(model, &entry);
+        let tables = Tables::new(model, &entry, allowed);
         let old_v = vec![BLOCKED; tables.slots()];
         let old_b = vec![0u64; tables.slots()];
         Self {
@@ -443,9 +443,17 @@ mod tests {
     #[test]
     fn the_sparse_step_gives_the_full_steps_bits() {
         let model = model();
-        let allowed = vec![true; model.descriptions.len()];
         let (g, w) = samples(300, 7);
-        for beam in [f64::INFINITY, 6.0, 2.0] {
+        // every description, and each left out (a confidence's pass skips its positions)
+        let runs = [None, Some(0), Some(1)]
+            .into_iter()
+            .flat_map(|out| [f64::INFINITY, 6.0, 2.0].map(|beam| (out, beam)));
+        for (out, beam) in runs {
+            let allowed: Vec<bool> = model
+                .descriptions
+                .iter()
+                .map(|d| Some(d.description) != out)
+                .collect();
             let (mut full, mut sparse) = (
                 Lattice::new(&model, &allowed),
                 Lattice::new(&model, &allowed),
