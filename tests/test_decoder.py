@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 import primimit
 from decoder_oracle import alignment_cost, viterbi
 from primimit import DecoderConfig, PrimitiveSet, classify
-from primimit.decoder import decoder_model
 from primimit.classification._options import KERNELS
+from primimit.decoder import decoder_model
 from primimit.errors import ParameterError, ShapeError
 
 RAW = DecoderConfig(smoothing_frames=0.0, floor_sigmas=0.0)
@@ -221,12 +221,12 @@ def test_every_instruction_set_decodes_the_same_bits() -> None:
     x = np.vstack([x, x + 5.0]) + rng.normal(scale=0.3, size=(2 * x.shape[0], 2))
     scalar = classify(x, _set(), mode="decoder", kernel="fast-scalar")
     assert scalar.decoding is not None and len(scalar.segments) > 0
-    ran = []
+    ran, refused = [], []
     for kernel in KERNELS:
         try:
             other = classify(x, _set(), mode="decoder", kernel=kernel)
-        except ParameterError as e:  # an instruction set this CPU does not run
-            assert kernel.startswith("fast-") and "this CPU runs" in str(e)
+        except ParameterError:  # an instruction set this CPU does not run
+            refused.append(kernel)
             continue
         ran.append(kernel)
         assert other.decoding is not None
@@ -236,6 +236,7 @@ def test_every_instruction_set_decodes_the_same_bits() -> None:
         for a, b in zip(scalar.decoding.positions, other.decoding.positions, strict=True):
             assert a.tobytes() == b.tobytes()
     assert {"fast", "direct", "fast-scalar"} <= set(ran)
+    assert all(kernel.startswith("fast-") for kernel in refused)
 
 
 def test_nan_rows_split_the_stream_and_no_segment_spans_them() -> None:

@@ -33,6 +33,13 @@ use crate::memory;
 /// Frames between two checks of the caller's [`Stop`] (a few tens of milliseconds).
 const STOP_FRAMES: usize = 1024;
 
+/// A step visits only the reachable positions while fewer than `1 / SPARSE_BELOW` of the
+/// positions can be finite, and every position otherwise. Both give the same bits, so this
+/// sets the speed alone: with the vectorised full step, 16 to 64 and "never sparse" ran the
+/// six test motions and a live stream about equally fast and 1.5x faster than 2
+/// (docs/decoder.md, "Speed").
+const SPARSE_BELOW: usize = 16;
+
 /// What the pool took at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Ended {
@@ -98,9 +105,9 @@ pub(crate) fn forward(
 /// (`super::stream`) steps it one sample at a time.
 ///
 /// The buffers hold one plane of positions per stay count ([`super::dense`]'s layout). A
-/// step visits every state while at least half the positions can be finite, vectorised on
-/// the model's instruction set ([`Model::with_instruction_set`]), and only the reachable
-/// ones otherwise ([`super::active`]); all give the same bits.
+/// step visits every state while at least `1 / SPARSE_BELOW` of the positions can be
+/// finite, vectorised on the model's instruction set ([`Model::with_instruction_set`]),
+/// and only the reachable ones otherwise ([`super::active`]); all give the same bits.
 pub(crate) struct Lattice {
     /// What the steps read of the model, per position.
     tables: Tables,
@@ -182,7 +189,7 @@ impl Lattice {
     /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
     /// it began)`.
     pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
-        let sparse = 2 * self.old_live.len() < self.tables.positions;
+        let sparse = SPARSE_BELOW * self.old_live.len() < self.tables.positions;
         self.step_as(model, (g, w), sparse)
     }
 
