@@ -92,17 +92,19 @@ def pooled(
     return v.f1
 
 
-def speed(frames: int, repeat: int = 3) -> dict[str, float]:
+def speed(frames: int, kernels: list[str], repeat: int = 3) -> dict[str, float]:
+    """Median frames/s of the paper mode and of the decoder on each kernel, taking turns."""
     rng = np.random.default_rng(0)
     x = np.cumsum(rng.normal(size=(frames, 2)), axis=0)
     ps = primimit.PrimitiveSet.default()
-    rates: dict[str, list[float]] = {"paper": [], "decoder": []}
+    rates: dict[str, list[float]] = {"paper": []} | {k: [] for k in kernels}
     for _ in range(repeat):
-        for mode in rates:
+        for case in rates:
+            mode, kernel = ("paper", "fast") if case == "paper" else ("decoder", case)
             t = time.perf_counter()
-            primimit.classify(x, ps, mode=mode, threads=2)
-            rates[mode].append(frames / (time.perf_counter() - t))
-    return {mode: float(np.median(r)) for mode, r in rates.items()}
+            primimit.classify(x, ps, mode=mode, threads=2, kernel=kernel)
+            rates[case].append(frames / (time.perf_counter() - t))
+    return {case: float(np.median(r)) for case, r in rates.items()}
 
 
 def config_from(settings: list[str]) -> primimit.DecoderConfig:
@@ -127,6 +129,11 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     parser.add_argument("--only", default="", help="run only the rows whose label contains this")
     parser.add_argument("--modes", default="paper,decoder", help="comma-separated modes")
+    parser.add_argument(
+        "--kernels",
+        default="fast",
+        help="comma-separated kernels the speed row times the decoder on (fast-scalar, ...)",
+    )
     args = parser.parse_args()
     global CONFIG, MODES
     MODES = tuple(args.modes.split(","))
@@ -150,11 +157,15 @@ def main() -> None:
     training = synth.default_training_motion()
     cells = [f"{validity(training, mode, ps, 0.0, 0).f1:.3f}" for mode in MODES]
     print("| training motion, d = 0 | " + " | ".join(cells) + " |")
-    rate = speed(args.frames)
-    print(
-        f"speed, T = {args.frames}, N = 24, 2 threads: paper {rate['paper']:.3g} frames/s,"
-        f" decoder {rate['decoder']:.3g} frames/s, ratio {rate['decoder'] / rate['paper']:.3f}"
-    )
+    kernels = args.kernels.split(",")
+    rate = speed(args.frames, kernels)
+    cells = [f"paper {rate['paper']:.3g} frames/s"]
+    for kernel in kernels:
+        name = "decoder" if kernel == "fast" else f"decoder ({kernel})"
+        cells.append(
+            f"{name} {rate[kernel]:.3g} frames/s, ratio {rate[kernel] / rate['paper']:.4f}"
+        )
+    print(f"speed, T = {args.frames}, N = 24, 2 threads: " + "; ".join(cells))
 
 
 if __name__ == "__main__":
