@@ -83,6 +83,7 @@ class DecoderModel:
         lap: float,
         smoothing_frames: float,
         floor_sigmas: float,
+        *,
         kernel: str = "fast",
     ) -> DecoderModel: ...
     def descriptions(self) -> tuple[list[int], list[float], list[bool], list[int]]: ...

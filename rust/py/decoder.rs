@@ -34,7 +34,7 @@ pub(super) fn to_i64(v: usize) -> i64 {
 }
 
 /// `DecoderModel(bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, kernel="fast")`: built once
+/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, *, kernel="fast")`: built once
 /// per set and config from the set's `PrimitiveBank`. `kernel` is parsed as the response's
 /// (`convert::response_config`): its instruction set is the Viterbi step's ("direct": scalar).
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
@@ -46,7 +46,7 @@ pub(super) struct PyDecoderModel {
 impl PyDecoderModel {
     #[new]
     #[pyo3(signature = (bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-        sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, kernel="fast"))]
+        sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, *, kernel="fast"))]
     #[allow(clippy::too_many_arguments)] // the config's fields, one each
     fn new(
         bank: &Bound<'_, PyPrimitiveBank>,

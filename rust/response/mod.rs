@@ -74,6 +74,8 @@ pub enum Kernel {
 
 /// The instruction set the fast kernel runs on. Every one gives the same `Q`, and `L`
 /// within `1e-12` relative of the scalar code's (the vector paths fuse multiply-adds).
+/// The decoder's Viterbi step takes one too ([`crate::decoder::Model::with_instruction_set`]),
+/// where every one gives the scalar step's bits (no fused multiply-add there).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum InstructionSet {
     /// The widest this CPU runs, detected at run time: AVX-512, AVX2 + FMA, NEON or scalar.

@@ -18,7 +18,9 @@ KERNELS = ("fast", "direct", "fast-scalar", "fast-avx2", "fast-avx512")
 """Response kernels: ``"fast"`` (correlation form, SIMD, threads) and ``"direct"`` (the
 formula as written; the reference). ``"fast-<set>"`` forces the fast kernel onto one
 instruction set, for benchmarks and tests (:func:`primimit._core.instruction_sets` lists
-those this CPU runs; the others raise :class:`~primimit.ParameterError`)."""
+those this CPU runs; the others raise :class:`~primimit.ParameterError`). In decoder mode
+they pick the Viterbi step's instruction set the same way (``"direct"``: scalar), every
+choice giving the same bits."""
 
 
 @dataclass(frozen=True, slots=True)
