@@ -12,8 +12,10 @@
 //!
 //! **Bits.** Every value is computed with the scalar step's operations in its order: no
 //! fused multiply-add, the candidates compared with strict `<` in the order the scalar
-//! step tries them (stay, advances by skip, entry, then the cross-chain edges), each
-//! segment start chosen by the same mask as its cost. So every instruction set `pulp`
+//! step tries them (a position's states from the longest held; then advances by skip,
+//! the entry, the cross-chain edges), each segment start chosen by the same mask as its
+//! cost. Positions of descriptions the lattice does not allow are not visited: they stay
+//! blocked, as the full step would leave them. So every instruction set `pulp`
 //! dispatches to ([`crate::response::InstructionSet`]) gives the scalar step's bits, and
 //! those of [`super::active`]'s sparse step, which computes each visited position the same
 //! way one at a time.
