@@ -254,6 +254,29 @@ impl Lattice {
     /// commitment of a live stream), visiting only the positions that may be finite.
     pub(super) fn retain(&mut self, mut keep: impl FnMut(f64, usize) -> bool) {
         self.scratch.clear();
+        let positions = self.tables.positions;
+        if self.old_live.len() == positions {
+            // After a full step every position may be finite: visit the planes' slots in
+            // memory order instead of each position's states in turn. The states blocked
+            // and kept are the same; `keep` sees them in another order, which its callers
+            // do not depend on (a threshold, marks in a set, a memoised walk up a tree).
+            for r in 0..self.tables.depth {
+                let a = self.tables.at(r, 0);
+                let values = &mut self.old_v[a..a + positions];
+                let starts = &self.old_b[a..a + positions];
+                for (p, (v, &b)) in values.iter_mut().zip(starts).enumerate() {
+                    if *v < BLOCKED {
+                        if keep(*v, sample_usize(b)) {
+                            self.scratch.insert(p);
+                        } else {
+                            *v = BLOCKED;
+                        }
+                    }
+                }
+            }
+            std::mem::swap(&mut self.old_live, &mut self.scratch);
+            return;
+        }
         for p in self.old_live.iter() {
             let mut finite = false;
             for r in 0..self.tables.depth {
