@@ -26,9 +26,17 @@ class OracleSegment:
 
 
 def viterbi(
-    graph: tuple[Any, ...], gradients: FloatArray, weights: FloatArray, kappa: float
+    graph: tuple[Any, ...],
+    gradients: FloatArray,
+    weights: FloatArray,
+    kappa: float,
+    rest: tuple[FloatArray, float] | None = None,
 ) -> tuple[list[OracleSegment], list[bool]]:
-    """Segments (description, first, last gradient, cost, phases) and the idle mask."""
+    """Segments (description, first, last gradient, cost, phases) and the idle mask.
+
+    ``rest = (positions, radius)``: the idle run is anchored at the position of its first
+    sample, and a sample closer to the anchor than ``radius`` costs it as a still one.
+    """
     grads, energy, chance, entry, exits, owner, phase, edges, extra = graph
     n_states = grads.shape[0]
     n = gradients.shape[0]
@@ -45,6 +53,8 @@ def viterbi(
     pool_back: list[tuple[Any, ...]] = []
     idle_back: list[tuple[Any, ...]] = []
     pool_prev, idle = 0.0, inf
+    positions, radius = rest if rest is not None else (np.zeros_like(gradients), 0.0)
+    anchor = positions[0]
     pools = []
     for t in range(n):
         g = gradients[t]
@@ -71,9 +81,11 @@ def viterbi(
         ib: tuple[Any, ...]
         if pool_prev < idle:
             idle, ib = pool_prev, ("pool",)
+            anchor = positions[t]
         else:
             ib = ("idle",)
-        idle += g @ g - kappa
+        away = sum((a - b) * (a - b) for a, b in zip(positions[t], anchor, strict=True))
+        idle += (0.0 if away < radius * radius else g @ g) - kappa
         idle_back.append(ib)
         best = pool_prev
         arg = ("un",)

@@ -73,6 +73,7 @@ def _cases(draw: st.DrawFn) -> tuple[PrimitiveSet, np.ndarray, DecoderConfig]:
         sample_step=0.999 / extent,
         tempo_range=draw(st.sampled_from([(1.0, 1.0), (0.7, 1.4), (0.5, 2.0)])),
         lap=draw(st.sampled_from([0.5, 0.75, 0.9])),
+        rest_radius=draw(st.sampled_from([0.0, 0.1, 0.3])),
     )
     return PrimitiveSet.from_arrays(gradients, kinds=kinds), x, config
 
@@ -85,10 +86,12 @@ def test_decoder_equals_the_slow_oracle(
     ps, x, config = case
     c = classify(x, ps, mode="decoder", config=config)
     model = decoder_model(ps, list(range(len(ps))), config)
-    gradients, weights, frame = model.prepared(x)
+    gradients, weights, frame, positions, radius = model.prepared(x)
     assert frame.tolist() == list(range(x.shape[0] - 1))
     np.testing.assert_allclose(gradients, primimit.encode(x), atol=1e-12)
-    expected, idle = viterbi(model.graph(), gradients, weights, config.kappa)
+    np.testing.assert_array_equal(positions, x[1:])  # unsmoothed: each frame's end
+    rest = (positions, radius)
+    expected, idle = viterbi(model.graph(), gradients, weights, config.kappa, rest)
     described = model.descriptions()[0]  # the description of each tempo copy
     assert c.decoding is not None
     t = c.decoding.table
@@ -153,8 +156,8 @@ def test_the_path_is_sampled_in_equal_steps_whatever_the_speed() -> None:
         ]
     )
     # a step just under 2 units, so that rounding never drops a sample
-    _, w_even, f_even = model.prepared(even, 99.99)
-    g, w, f = model.prepared(uneven, 99.99)
+    _, w_even, f_even, _, _ = model.prepared(even, 99.99)
+    g, w, f, _, _ = model.prepared(uneven, 99.99)
     assert f_even.tolist() == list(range(50)) and (w_even == 1.0).all()
     assert np.count_nonzero(w == 0.0) == 5  # the pause
     assert np.count_nonzero(w == 1.0) == 50
@@ -184,6 +187,28 @@ def test_a_resting_arm_is_read_at_the_bodys_scale() -> None:
         classify(left, _set(), mode="decoder", extent=0.0)
     with pytest.raises(ParameterError, match=r"^extent:"):
         classify(left, _set(), extent=10.0)
+
+
+def test_a_jittering_rest_is_idle_within_the_rest_radius() -> None:
+    # a still hand, a stroke 60 units right, then the tracker jitters about the stroke's end
+    # by up to 1.5 units a frame (a Kinect burst: far above the white-noise floor of the
+    # still stretches), then stillness again
+    rng = np.random.default_rng(3)
+    still = np.zeros((100, 2)) + rng.normal(scale=0.01, size=(100, 2))
+    stroke = _line(30, 0.0, step=2.0)[1:]
+    burst = np.array([60.0, 0.0]) + rng.uniform(-1.5, 1.5, size=(40, 2))
+    after = np.array([60.0, 0.0]) + rng.normal(scale=0.01, size=(100, 2))
+    x = np.vstack([still, stroke, burst, after])
+    frames = slice(131, 170)  # the burst's gradients, from its second frame
+    idle = {}
+    for r in (0.0, 0.1):  # 0.1 of the extent: 6 units
+        c = classify(x, _set(), mode="decoder", config=DecoderConfig(rest_radius=r))
+        assert [s.name for s in c.segments] == ["right"]
+        assert c.idle is not None
+        idle[r] = float(np.mean(c.idle[frames]))
+    # not all of it: the idle run that follows the stroke takes the stroke's last frames
+    # within the radius and is anchored there, a few units short of the burst's centre
+    assert idle[0.0] < 0.5 and idle[0.1] > 0.8, idle
 
 
 @pytest.mark.parametrize("speed", [0.5, 0.7, 1.4, 2.0])

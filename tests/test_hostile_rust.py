@@ -50,7 +50,7 @@ from primimit.decoder import DecoderConfig
 c = DecoderConfig()
 one = np.tile([1.0, 0.0], (20, 1))
 fields = (c.kappa, c.segment_cost, c.warp_cost, c.max_stays, c.max_skip, c.sample_step,
-          c.tempo_range, c.lap, c.smoothing_frames, c.floor_sigmas)
+          c.tempo_range, c.lap, c.smoothing_frames, c.floor_sigmas, c.rest_radius)
 """
 
 

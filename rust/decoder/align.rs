@@ -16,7 +16,7 @@
 //! explains them as well.
 
 use super::model::{Model, BLOCKED};
-use super::viterbi::forward;
+use super::viterbi::{forward, Read};
 use crate::error::Result;
 use crate::interrupt::Stop;
 use crate::memory;
@@ -149,13 +149,12 @@ fn index_u32(s: usize) -> u32 {
     u32::try_from(s).unwrap_or(ENTERED - 1)
 }
 
-/// The confidence of a segment of description `index` with cost `cost` over `gradients`
-/// (its samples); fails as [`forward`] does.
+/// The confidence of a segment of description `index` with cost `cost` over `read` (its
+/// samples); fails as [`forward`] does.
 pub(crate) fn confidence(
     model: &Model,
     index: usize,
-    gradients: &[f64],
-    weights: &[f64],
+    read: Read<'_>,
     cost: f64,
     stop: &Stop,
 ) -> Result<f64> {
@@ -168,7 +167,7 @@ pub(crate) fn confidence(
         .iter()
         .map(|other| other.group != group)
         .collect();
-    let pass = forward(model, gradients, weights, &allowed, stop)?;
+    let pass = forward(model, read, &allowed, stop)?;
     let alt = pass.pool.last().copied().unwrap_or(0.0);
     Ok(((alt - cost) / -cost).clamp(0.0, 1.0))
 }

@@ -21,6 +21,7 @@ pub struct DecoderConfig {
     lap: f64,
     smoothing_frames: f64,
     floor_sigmas: f64,
+    rest_radius: f64,
 }
 
 impl Default for DecoderConfig {
@@ -36,6 +37,7 @@ impl Default for DecoderConfig {
             lap: 0.75,
             smoothing_frames: 1.5,
             floor_sigmas: 3.0,
+            rest_radius: 0.0,
         }
     }
 }
@@ -76,7 +78,12 @@ impl DecoderConfig {
     /// - `smoothing_frames` in [0, 20]: the Gaussian width (frames) the stream and the
     ///   descriptions are smoothed with;
     /// - `floor_sigmas >= 0`: steps shorter than this many standard deviations of a step of
-    ///   the smoothed white tracker noise are "no motion".
+    ///   the smoothed white tracker noise are "no motion";
+    /// - `rest_radius` in [0, 0.5]: how far a resting hand wanders from where it came to
+    ///   rest, as a fraction of the stream's extent (as `sample_step`): the idle state is
+    ///   anchored at the position of its first sample, and a sample within this distance
+    ///   of the anchor costs it as a still one. `0` (the default): only still samples do;
+    ///   `docs/decoder.md` measures why it is off.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first field out of range.
@@ -92,6 +99,7 @@ impl DecoderConfig {
         lap: f64,
         smoothing_frames: f64,
         floor_sigmas: f64,
+        rest_radius: f64,
     ) -> Result<Self> {
         check(
             "kappa",
@@ -160,6 +168,12 @@ impl DecoderConfig {
             floor_sigmas >= 0.0,
             "a finite number >= 0",
         )?;
+        check(
+            "rest_radius",
+            rest_radius,
+            (0.0..=0.5).contains(&rest_radius),
+            "a number in [0, 0.5]",
+        )?;
         Ok(Self {
             kappa,
             segment_cost,
@@ -171,6 +185,7 @@ impl DecoderConfig {
             lap,
             smoothing_frames,
             floor_sigmas,
+            rest_radius,
         })
     }
 
@@ -240,6 +255,11 @@ impl DecoderConfig {
     pub fn floor_sigmas(&self) -> f64 {
         self.floor_sigmas
     }
+    /// The rest radius, a fraction of the stream's extent.
+    #[must_use]
+    pub fn rest_radius(&self) -> f64 {
+        self.rest_radius
+    }
     /// The entry phases of a cyclic description: `round(1 / (1 - lap))`.
     #[must_use]
     pub fn phases(&self) -> usize {
@@ -269,6 +289,7 @@ mod tests {
             d.lap,
             d.smoothing_frames,
             d.floor_sigmas,
+            d.rest_radius,
         )
         .unwrap();
         assert_eq!(again, d);
@@ -276,17 +297,32 @@ mod tests {
         let tempos = d.tempos();
         assert_eq!(tempos.len(), 9);
         assert!((tempos[8] - 5.6).abs() < 1e-9, "{tempos:?}");
-        let bad =
-            DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (2.0, 1.0), 0.75, 1.5, 3.0).unwrap_err();
-        assert!(bad.to_string().starts_with("tempo_range:"));
-        let bad =
-            DecoderConfig::new(0.0, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0).unwrap_err();
-        assert!(bad.to_string().starts_with("kappa:"));
-        let bad =
-            DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 1.0, 1.5, 3.0).unwrap_err();
-        assert!(bad.to_string().starts_with("lap:"));
-        let bad = DecoderConfig::new(0.3, f64::NAN, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0)
+        let bad = DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (2.0, 1.0), 0.75, 1.5, 3.0, 0.1)
             .unwrap_err();
+        assert!(bad.to_string().starts_with("tempo_range:"));
+        let bad = DecoderConfig::new(0.0, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0, 0.1)
+            .unwrap_err();
+        assert!(bad.to_string().starts_with("kappa:"));
+        let bad = DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 1.0, 1.5, 3.0, 0.1)
+            .unwrap_err();
+        assert!(bad.to_string().starts_with("lap:"));
+        let bad = DecoderConfig::new(
+            0.3,
+            f64::NAN,
+            0.1,
+            3,
+            1,
+            0.02,
+            (0.7, 5.6),
+            0.75,
+            1.5,
+            3.0,
+            0.1,
+        )
+        .unwrap_err();
         assert!(bad.to_string().starts_with("segment_cost:"));
+        let bad = DecoderConfig::new(0.3, 1.0, 0.1, 3, 1, 0.02, (0.7, 5.6), 0.75, 1.5, 3.0, 0.6)
+            .unwrap_err();
+        assert!(bad.to_string().starts_with("rest_radius:"));
     }
 }

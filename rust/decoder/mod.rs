@@ -13,7 +13,8 @@
 //! distance of a random unit gradient), so a sample explained better than that gains. A
 //! sample of path has weight `w = 1`; a still frame is one zero sample of weight 0 (it
 //! earns no credit, and costs `||p||^2` on a description). The idle state is the zero
-//! gradient (a still sample gains `kappa`), unexplained samples cost 0, entering a
+//! gradient (a still sample gains `kappa`; with a `rest_radius`, so does any sample near
+//! where the idle run began), unexplained samples cost 0, entering a
 //! description costs `segment_cost`. Pieces of the traceback are mapped back to frames
 //! (`piece_frames`). Streams with NaN rows (tracker gaps) are decoded run by run; runs
 //! and segments are processed in parallel, with results identical for any number of
@@ -60,7 +61,7 @@ pub use stream_config::StreamConfig;
 use crate::error::{Error, Result};
 use crate::interrupt::Stop;
 use crate::parallel;
-use viterbi::{forward, traceback, Ended, Piece};
+use viterbi::{forward, traceback, Ended, Piece, Read};
 
 /// One decoded segment of a description.
 #[derive(Debug, Clone, PartialEq)]
@@ -259,9 +260,23 @@ pub fn decode_given(
     Ok(out)
 }
 
+/// The samples [`decode`] reads of one finite stream ([`prepared`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledStream {
+    /// Per sample its gradient, `m x d` row-major.
+    pub gradients: Vec<f64>,
+    /// Per sample its weight (1 a step of path, 0 a still frame).
+    pub weights: Vec<f64>,
+    /// Per sample its frame (gradient index).
+    pub frame: Vec<usize>,
+    /// Per sample the hand's smoothed position, `m x d` row-major, trajectory units.
+    pub positions: Vec<f64>,
+    /// The rest radius, trajectory units.
+    pub radius: f64,
+}
+
 /// The samples `decode` reads for a finite `(n, d)` trajectory (with `extent` as there),
-/// for tests: per sample its gradient (`m x d` row-major), weight and frame (gradient
-/// index).
+/// for tests.
 ///
 /// # Errors
 /// As [`decode`], and [`Error::NonFinite`] for any NaN.
@@ -269,7 +284,7 @@ pub fn prepared(
     trajectory: ArrayView2<'_, f64>,
     model: &Model,
     extent: Option<f64>,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<usize>)> {
+) -> Result<SampledStream> {
     check_shape(trajectory, model)?;
     check_extent(extent)?;
     crate::encoding::check_finite("trajectory", trajectory)?;
@@ -280,8 +295,15 @@ pub fn prepared(
         (model.smoothing, model.floor_sigmas),
         None,
     );
-    let samples = prepare::sample(&p, model.n_dims, model.sample_step, extent);
-    Ok((samples.gradients, samples.weights, samples.frame))
+    let samples = prepare::sample(&p, model.n_dims, model.steps(), extent);
+    let positions = samples.positions.iter().map(|v| v * p.scale).collect();
+    Ok(SampledStream {
+        gradients: samples.gradients,
+        weights: samples.weights,
+        frame: samples.frame,
+        positions,
+        radius: samples.radius * p.scale,
+    })
 }
 
 /// What the decoder's preparation measures of one finite stream: the speed a boundary
@@ -395,10 +417,16 @@ fn decode_run(
     let frames = path.len() / d;
     let smoothing = (model.smoothing, model.floor_sigmas);
     let prepared = prepare::prepare(path, d, smoothing, levels.floor);
-    let samples = prepare::sample(&prepared, d, model.sample_step, levels.extent);
-    let (g, w) = (&samples.gradients, &samples.weights);
+    let samples = prepare::sample(&prepared, d, model.steps(), levels.extent);
+    let (g, w, x) = (&samples.gradients, &samples.weights, &samples.positions);
     let everything = vec![true; model.descriptions.len()];
-    let pieces = traceback(&forward(model, g, w, &everything, stop)?);
+    let all = Read {
+        gradients: g,
+        weights: w,
+        positions: x,
+        radius: samples.radius,
+    };
+    let pieces = traceback(&forward(model, all, &everything, stop)?);
     let spans = piece_frames(&pieces, &samples.frame, frames - 1);
     let mut idle = vec![false; frames - 1];
     let mut wanted = Vec::new();
@@ -412,16 +440,23 @@ fn decode_run(
     }
     let samples = &samples;
     let segments = parallel::map(threads, wanted, |(i, piece, first, last)| {
-        let read = &g[piece.first * d..(piece.last + 1) * d];
+        let span = piece.first * d..(piece.last + 1) * d;
+        let read = &g[span.clone()];
         let weights = &w[piece.first..=piece.last];
         let alignment = align::align(model, i, read, weights)?;
+        let own = Read {
+            gradients: read,
+            weights,
+            positions: &x[span],
+            radius: samples.radius,
+        };
         let (phases, positions) = per_frame(&alignment, samples, (piece.first, first, last), d);
         Ok(DecodedSegment {
             description: model.descriptions[i].description,
             first: offset + first,
             last: offset + last,
             cost: piece.cost,
-            confidence: align::confidence(model, i, read, weights, piece.cost, stop)?,
+            confidence: align::confidence(model, i, own, piece.cost, stop)?,
             turns: alignment.turns,
             phases,
             positions,

@@ -126,6 +126,8 @@ pub struct Model {
     pub(crate) floor_sigmas: f64,
     /// The sampling step, a fraction of the stream's extent.
     pub(crate) sample_step: f64,
+    /// The rest radius, a fraction of the stream's extent.
+    pub(crate) rest_radius: f64,
 }
 
 /// A lap and whether the path is cyclic. A path that winds a full turn about its centroid
@@ -545,7 +547,13 @@ impl Model {
             smoothing: config.smoothing_frames(),
             floor_sigmas: config.floor_sigmas(),
             sample_step: config.sample_step(),
+            rest_radius: config.rest_radius(),
         })
+    }
+
+    /// The sampling step and the rest radius, fractions of the stream's extent.
+    pub(crate) fn steps(&self) -> (f64, f64) {
+        (self.sample_step, self.rest_radius)
     }
 
     /// The modelled descriptions, each at every tempo (its copies consecutive), in the
@@ -603,10 +611,17 @@ impl Model {
         energy + self.energy[s] - 2.0 * cross - w * self.chance[s]
     }
 
-    /// The cost of frame gradient `g` on the idle state (a still hand: zero gradient).
+    /// The cost of sample gradient `g` at position `at` on the idle state anchored at
+    /// `anchor` with rest radius `radius`: a still hand (zero gradient), so a sample within
+    /// the radius of the anchor costs as a still one.
     #[inline]
-    pub(crate) fn idle_cost(&self, g: &[f64]) -> f64 {
-        g.iter().map(|v| v * v).sum::<f64>() - self.kappa
+    pub(crate) fn idle_cost(&self, g: &[f64], at: &[f64], anchor: &[f64], radius: f64) -> f64 {
+        let away: f64 = at.iter().zip(anchor).map(|(a, b)| (a - b) * (a - b)).sum();
+        if away < radius * radius {
+            -self.kappa
+        } else {
+            g.iter().map(|v| v * v).sum::<f64>() - self.kappa
+        }
     }
 }
 
@@ -629,7 +644,7 @@ mod tests {
     #[test]
     fn a_loop_is_cyclic_with_phase_chains_and_a_stroke_is_linear() {
         let config =
-            DecoderConfig::new(0.3, 3.0, 0.1, 3, 1, 0.02, (1.0, 2.0), 0.75, 1.5, 3.0).unwrap();
+            DecoderConfig::new(0.3, 3.0, 0.1, 3, 1, 0.02, (1.0, 2.0), 0.75, 1.5, 3.0, 0.1).unwrap();
         let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = loop_gradients(60, 1.3);
         let model = Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap();

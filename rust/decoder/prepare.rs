@@ -27,6 +27,8 @@ pub(crate) struct Prepared {
     pub(crate) gradients: Vec<f64>,
     /// Per gradient, its smoothed step length (unit extent).
     pub(crate) lengths: Vec<f64>,
+    /// The smoothed path, `n x d` row-major (unit extent).
+    smoothed: Vec<f64>,
     /// The robust extent of the path (unit extent): the largest 2nd-to-98th percentile
     /// range of a coordinate.
     extent: f64,
@@ -180,6 +182,7 @@ pub(crate) fn prepare(
     Prepared {
         gradients,
         lengths,
+        smoothed,
         extent: robust_extent(path, d),
         unit_floor: floor,
         scale,
@@ -205,14 +208,25 @@ pub(crate) struct Samples {
     pub(crate) weights: Vec<f64>,
     /// Per sample the frame (gradient index) it lies in, non-decreasing.
     pub(crate) frame: Vec<usize>,
+    /// Per sample, where the hand is: the smoothed position at the end of its frame, `m x
+    /// d` row-major (unit extent). The idle state measures the rest radius on it.
+    pub(crate) positions: Vec<f64>,
+    /// The rest radius, unit extent ([`rest_radius`]).
+    pub(crate) radius: f64,
     /// Per frame, the samples read by its end plus the fraction of a sampling step covered
     /// since the last one: where along the samples the frame ends.
     pub(crate) progress: Vec<f64>,
 }
 
+/// The rest radius (unit extent) of a stream read at extent `extent` (unit extent):
+/// `rest_radius` of it.
+pub(crate) fn rest_radius(rest_radius: f64, extent: f64) -> f64 {
+    rest_radius * extent
+}
+
 /// Reads a prepared stream at equal steps of path length, one step being `sample_step`
 /// times `extent` (trajectory units; `None`: the path's own robust extent) and at least
-/// the noise floor: a frame that covers `k`
+/// the noise floor, with the rest radius `rest` of the same extent: a frame that covers `k`
 /// steps yields `k` samples (at most `MAX_SAMPLES_PER_FRAME`), a slow frame a share of one,
 /// and a still frame (below the floor) one zero sample, so that stillness keeps its
 /// duration. So the decoder's states advance with the path drawn, not with the clock: a
@@ -222,7 +236,7 @@ pub(crate) struct Samples {
 pub(crate) fn sample(
     prepared: &Prepared,
     d: usize,
-    sample_step: f64,
+    (sample_step, rest): (f64, f64),
     extent: Option<f64>,
 ) -> Samples {
     let n = prepared.lengths.len();
@@ -232,6 +246,8 @@ pub(crate) fn sample(
         gradients: Vec::with_capacity(n * d),
         weights: Vec::with_capacity(n),
         frame: Vec::with_capacity(n),
+        positions: Vec::with_capacity(n * d),
+        radius: rest_radius(rest, extent),
         progress: Vec::with_capacity(n),
     };
     for t in 0..n {
@@ -242,6 +258,8 @@ pub(crate) fn sample(
                 .extend(g.iter().map(|&v| if sampler.moving { v } else { 0.0 }));
             out.weights.push(sampler.weight());
             out.frame.push(t);
+            out.positions
+                .extend_from_slice(&prepared.smoothed[(t + 1) * d..(t + 2) * d]);
         }
         out.progress.push(sampler.progress());
     }

@@ -52,11 +52,14 @@ use std::collections::VecDeque;
 
 use ndarray::ArrayView2;
 
-use super::prepare::{jitter, robust_extent, step_gain, unit_scale, unit_step, Levels, Sampler};
+use super::prepare::{
+    jitter, rest_radius, robust_extent, step_gain, unit_scale, unit_step, Levels, Sampler,
+};
 use super::shape::{kernel, smooth_row, smoothing_radius};
 use super::stream_config::{frames_of, StreamConfig};
 use super::stream_window::{Framed, Window};
 use super::viterbi::Ended;
+use super::viterbi::Read;
 use super::{align, per_frame, prepare::Samples, DecodedSegment, Model, Run};
 use crate::error::{Error, Result};
 use crate::interrupt::Stop;
@@ -82,6 +85,8 @@ struct Resolved {
     scale: f64,
     unit_floor: f64,
     unit_step: f64,
+    /// The rest radius, unit extent.
+    unit_radius: f64,
     floor: f64,
     extent: f64,
     jitter: f64,
@@ -314,6 +319,7 @@ impl Stream {
             scale,
             unit_floor: floor / scale,
             unit_step: self.model.sample_step * (extent / scale),
+            unit_radius: rest_radius(self.model.rest_radius, extent / scale),
             floor,
             extent,
             jitter: if self.given.floor.is_some() {
@@ -348,7 +354,7 @@ impl Stream {
             smoothed_prev: None,
             n_gradients: 0,
             sampler: Sampler::new(levels.unit_step, levels.unit_floor),
-            window: Window::new(&self.model),
+            window: Window::new(&self.model, levels.unit_radius),
         });
         let unit: Vec<f64> = row.iter().map(|v| v / levels.scale).collect();
         if live.n_raw == 0 {
@@ -445,6 +451,11 @@ impl Stream {
             .copied()
             .collect();
         let weights: Vec<f64> = window.weights.range(a..=b).copied().collect();
+        let at: Vec<f64> = window
+            .positions
+            .range(a * d..(b + 1) * d)
+            .copied()
+            .collect();
         let alignment = align::align(model, i, &read, &weights)?;
         // the piece's samples and frames, counted from its own first ones (its first
         // sample may lie in the frame the piece before it took: frame 0 then)
@@ -454,6 +465,8 @@ impl Stream {
         let samples = Samples {
             gradients: Vec::new(),
             weights: Vec::new(),
+            positions: Vec::new(),
+            radius: window.lattice.radius(),
             frame: window
                 .frame
                 .range(a..=b)
@@ -469,7 +482,18 @@ impl Stream {
             first: live.first_frame + first,
             last: live.first_frame + last,
             cost,
-            confidence: align::confidence(model, i, &read, &weights, cost, &self.stop)?,
+            confidence: align::confidence(
+                model,
+                i,
+                Read {
+                    gradients: &read,
+                    weights: &weights,
+                    positions: &at,
+                    radius: window.lattice.radius(),
+                },
+                cost,
+                &self.stop,
+            )?,
             turns: alignment.turns,
             phases,
             positions,
@@ -508,7 +532,7 @@ fn smooth_next(live: &mut Live, kernel: &[f64], model: &Model, unit_floor: f64) 
             g.fill(0.0);
         }
         for _ in 0..taken {
-            live.window.sample(model, &g, w, frame);
+            live.window.sample(model, (&g, w, &row), frame);
         }
         live.window.progress.push_back(live.sampler.progress());
         live.n_gradients += 1;

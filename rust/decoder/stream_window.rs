@@ -21,7 +21,7 @@
 use std::collections::{BinaryHeap, VecDeque};
 
 use super::model::{Model, BLOCKED};
-use super::viterbi::{Ended, Lattice, Piece};
+use super::viterbi::{Ended, Lattice, Piece, Sample};
 
 /// A final (or tentative) piece and the frames it covers (run-relative gradient indices;
 /// `None`: its samples all lie in a frame the piece before it took).
@@ -39,9 +39,11 @@ pub(super) struct Window {
     ended: VecDeque<Ended>,
     began: VecDeque<usize>,
     pool: VecDeque<f64>,
-    /// Per sample since `base`: its gradient (`d` values), weight and frame.
+    /// Per sample since `base`: its gradient (`d` values), weight, position (`d` values)
+    /// and frame.
     pub(super) gradients: VecDeque<f64>,
     pub(super) weights: VecDeque<f64>,
+    pub(super) positions: VecDeque<f64>,
     pub(super) frame: VecDeque<usize>,
     /// Per frame from `progress_base` on, where along the samples it ends.
     pub(super) progress: VecDeque<f64>,
@@ -59,10 +61,11 @@ pub(super) struct Window {
 }
 
 impl Window {
-    pub(super) fn new(model: &Model) -> Self {
+    /// Before the first sample, with the rest radius `radius` (unit extent).
+    pub(super) fn new(model: &Model, radius: f64) -> Self {
         let everything = vec![true; model.descriptions.len()];
         Self {
-            lattice: Lattice::new(model, &everything),
+            lattice: Lattice::new(model, &everything, radius),
             base: 0,
             base_pool: 0.0,
             base_frame: None,
@@ -71,6 +74,7 @@ impl Window {
             pool: VecDeque::new(),
             gradients: VecDeque::new(),
             weights: VecDeque::new(),
+            positions: VecDeque::new(),
             frame: VecDeque::new(),
             progress: VecDeque::new(),
             progress_base: 0,
@@ -88,13 +92,15 @@ impl Window {
     }
 
     /// Steps the pass over one sample of frame `frame`.
-    pub(super) fn sample(&mut self, model: &Model, g: &[f64], w: f64, frame: usize) {
-        let (best, ended, began) = self.lattice.step(model, g, w);
+    pub(super) fn sample(&mut self, model: &Model, sample: Sample<'_>, frame: usize) {
+        let (best, ended, began) = self.lattice.step(model, sample);
+        let (g, w, at) = sample;
         self.ended.push_back(ended);
         self.began.push_back(began);
         self.pool.push_back(best);
         self.gradients.extend(g.iter().copied());
         self.weights.push_back(w);
+        self.positions.extend(at.iter().copied());
         self.frame.push_back(frame);
     }
 
@@ -229,6 +235,7 @@ impl Window {
         self.pool.drain(..drop);
         self.gradients.drain(..drop * d);
         self.weights.drain(..drop);
+        self.positions.drain(..drop * d);
         self.frame.drain(..drop);
         self.base = k;
         if let Some(f) = self.base_frame {

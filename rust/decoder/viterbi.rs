@@ -10,9 +10,13 @@
 //! D_s(t) = cost(g_t, s) + min( D_s(t-1) + warp,                      stay
 //!                              D_{s-1-m}(t-1) + m warp  (m <= max_skip, inside a chain),
 //!                              F(t-1) + segment_cost    (s an entry state) )
-//! I(t)   = ||g_t||^2 - kappa + min(I(t-1), F(t-1))                    idle
+//! I(t)   = i(g_t, x_t, a) - kappa + min(I(t-1), F(t-1))               idle
 //! F(t)   = min( F(t-1) + 0 (unexplained), I(t), min_{s exit} D_s(t) )
 //! ```
+//!
+//! The idle run is anchored at `a`, the position `x` of its first sample (the sample at
+//! which it took `F(t-1)`), and `i(g, x, a)` is `0` (a still sample) when `x` lies within
+//! the rest radius of `a`, `||g||^2` otherwise.
 //!
 //! Each state carries the first sample of the segment it is in, so the traceback needs only
 //! the pool's choice per sample (`O(T)` memory: which description, idle or nothing ended at
@@ -59,19 +63,28 @@ pub(crate) struct Piece {
     pub(crate) cost: f64,
 }
 
-/// The forward pass over `gradients` (`T x d` row-major). `allowed[i] == false` removes
-/// description `i` (its states are never entered). Fails when `stop` is requested or the
-/// per-frame record does not fit in memory.
+/// Samples as the pass reads them: per sample its gradient and position (`T x d`
+/// row-major) and weight, and the rest radius the positions are read against.
+#[derive(Clone, Copy)]
+pub(crate) struct Read<'a> {
+    pub(crate) gradients: &'a [f64],
+    pub(crate) weights: &'a [f64],
+    pub(crate) positions: &'a [f64],
+    pub(crate) radius: f64,
+}
+
+/// The forward pass over `read`. `allowed[i] == false` removes description `i` (its
+/// states are never entered). Fails when `stop` is requested or the per-frame record does
+/// not fit in memory.
 pub(crate) fn forward(
     model: &Model,
-    gradients: &[f64],
-    weights: &[f64],
+    read: Read<'_>,
     allowed: &[bool],
     stop: &Stop,
 ) -> Result<Pass> {
     let d = model.n_dims;
-    let n = gradients.len() / d;
-    let mut lattice = Lattice::new(model, allowed);
+    let n = read.weights.len();
+    let mut lattice = Lattice::new(model, allowed, read.radius);
     let what = "decoder forward pass (one record per frame)";
     let mut pass = Pass {
         ended: memory::with_capacity(what, &[n])?,
@@ -82,7 +95,13 @@ pub(crate) fn forward(
         if t % STOP_FRAMES == 0 {
             stop.check()?;
         }
-        let (best, ended, began) = lattice.step(model, &gradients[t * d..(t + 1) * d], weights[t]);
+        let at = t * d..(t + 1) * d;
+        let sample = (
+            &read.gradients[at.clone()],
+            read.weights[t],
+            &read.positions[at],
+        );
+        let (best, ended, began) = lattice.step(model, sample);
         pass.ended.push(ended);
         pass.began.push(began);
         pass.pool.push(best);
@@ -108,9 +127,12 @@ pub(crate) struct Lattice {
     held_b: Vec<usize>,
     /// `F(t - 1)`.
     pub(super) pool: f64,
-    /// The idle run's cost and first sample.
+    /// The idle run's cost, first sample, and anchor (its first sample's position).
     pub(super) idle: f64,
     pub(super) idle_began: usize,
+    anchor: Vec<f64>,
+    /// The rest radius (the positions' units).
+    radius: f64,
     /// Samples stepped.
     pub(super) t: usize,
     /// The positions that may be finite in `old_v` and in `new_v`, scratch for the next,
@@ -125,8 +147,9 @@ pub(crate) struct Lattice {
 }
 
 impl Lattice {
-    /// Before the first sample, with `allowed` as in [`forward`].
-    pub(crate) fn new(model: &Model, allowed: &[bool]) -> Self {
+    /// Before the first sample, with `allowed` as in [`forward`] and the rest radius
+    /// `radius`.
+    pub(crate) fn new(model: &Model, allowed: &[bool], radius: f64) -> Self {
         let states = model.n_states;
         let pad = model.step.len(); // 1 + max_skip leading slots that stay blocked
         let entry: Vec<f64> = (0..states)
@@ -160,22 +183,24 @@ impl Lattice {
             pool: 0.0,
             idle: BLOCKED,
             idle_began: 0,
+            anchor: vec![0.0; model.n_dims],
+            radius,
             t: 0,
         }
     }
 
-    /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
-    /// it began)`.
-    pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
+    /// Steps over one sample `(g, w, at)` (gradient, weight, position): the pool's `(F(t),
+    /// what ended at t, where it began)`.
+    pub(crate) fn step(&mut self, model: &Model, sample: Sample<'_>) -> (f64, Ended, usize) {
         let sparse = 2 * self.old_live.len() < model.n_states / model.depth;
-        self.step_as(model, (g, w), sparse)
+        self.step_as(model, sample, sparse)
     }
 
     /// [`Lattice::step`], over the reachable positions alone or over every state.
     fn step_as(
         &mut self,
         model: &Model,
-        (g, w): (&[f64], f64),
+        (g, w, at): Sample<'_>,
         sparse: bool,
     ) -> (f64, Ended, usize) {
         let t = self.t;
@@ -185,8 +210,9 @@ impl Lattice {
         if self.pool < self.idle {
             self.idle = self.pool;
             self.idle_began = t;
+            self.anchor.copy_from_slice(at);
         }
-        self.idle += model.idle_cost(g);
+        self.idle += model.idle_cost(g, at, &self.anchor, self.radius);
         let pool = self.pool;
         let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
         if self.idle < best {
@@ -231,6 +257,11 @@ impl Lattice {
         std::mem::swap(&mut self.old_live, &mut self.new_live);
         self.t += 1;
         (best, ended, began)
+    }
+
+    /// The rest radius the idle state reads positions against.
+    pub(crate) fn radius(&self) -> f64 {
+        self.radius
     }
 
     /// Blocks every finite state whose `(cost, segment start)` `keep` refuses (a beam, a
@@ -297,6 +328,9 @@ impl Lattice {
         }
     }
 }
+
+/// One sample: its gradient, weight and position.
+pub(crate) type Sample<'a> = (&'a [f64], f64, &'a [f64]);
 
 /// The sample being stepped to, as the per-position update needs it.
 struct Frame<'a> {
@@ -396,7 +430,7 @@ mod tests {
 
     fn model() -> Model {
         let config =
-            DecoderConfig::new(0.3, 3.0, 0.3, 2, 2, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0).unwrap();
+            DecoderConfig::new(0.3, 3.0, 0.3, 2, 2, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0, 0.1).unwrap();
         let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = Array2::from_shape_fn((40, 2), |(j, c)| {
             let a = std::f64::consts::TAU * (j as f64 + 0.5) / 40.0;
@@ -422,8 +456,8 @@ mod tests {
         };
         for beam in [f64::INFINITY, 6.0, 2.0] {
             let (mut full, mut sparse) = (
-                Lattice::new(&model, &allowed),
-                Lattice::new(&model, &allowed),
+                Lattice::new(&model, &allowed, 0.5),
+                Lattice::new(&model, &allowed, 0.5),
             );
             let mut visited_sparse = 0;
             for t in 0..300 {
@@ -435,11 +469,12 @@ mod tests {
                     [a.cos(), a.sin()]
                 };
                 let w = if still { 0.0 } else { 1.0 };
+                let at = [a.sin(), 0.1 * f64::from(t % 7)];
                 let choose = 2 * sparse.old_live.len() < model.n_states / model.depth;
                 visited_sparse += usize::from(choose);
                 assert_eq!(
-                    full.step_as(&model, (&g, w), false),
-                    sparse.step_as(&model, (&g, w), choose)
+                    full.step_as(&model, (&g, w, &at), false),
+                    sparse.step_as(&model, (&g, w, &at), choose)
                 );
                 for (lattice, prune) in [(&mut full, beam), (&mut sparse, beam)] {
                     let worst = lattice.pool + prune;

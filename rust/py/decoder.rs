@@ -33,7 +33,8 @@ pub(super) fn to_i64(v: usize) -> i64 {
 }
 
 /// `DecoderModel(bank, groups, kappa, segment_cost, warp_cost, max_stays, max_skip,
-/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas)`: built once per set and config
+/// sample_step, tempo_range, lap, smoothing_frames, floor_sigmas, rest_radius)`: built once per
+/// set and config
 /// from the set's `PrimitiveBank`.
 #[pyclass(name = "DecoderModel", module = "primimit._core", frozen)]
 pub(super) struct PyDecoderModel {
@@ -57,6 +58,7 @@ impl PyDecoderModel {
         lap: f64,
         smoothing_frames: f64,
         floor_sigmas: f64,
+        rest_radius: f64,
     ) -> PyResult<Self> {
         let config = DecoderConfig::new(
             kappa,
@@ -69,6 +71,7 @@ impl PyDecoderModel {
             lap,
             smoothing_frames,
             floor_sigmas,
+            rest_radius,
         )
         .map_err(to_pyerr)?;
         let model = Model::new(&bank.get().views(), &groups, &config).map_err(to_pyerr)?;
@@ -92,27 +95,38 @@ impl PyDecoderModel {
         self.model.n_states()
     }
 
-    /// `prepared(trajectory, extent=None) -> (gradients (m, d), weights (m,), frame (m,))`:
-    /// the samples the decoder reads, for tests.
+    /// `prepared(trajectory, extent=None) -> (gradients (m, d), weights (m,), frame (m,),
+    /// positions (m, d), rest radius)`: the samples the decoder reads, for tests.
     #[pyo3(signature = (trajectory, extent=None))]
+    #[allow(clippy::type_complexity)] // the sampled stream's fields, named in the stub
     fn prepared<'py>(
         &self,
         py: Python<'py>,
         trajectory: PyReadonlyArray2<'py, f64>,
         extent: Option<f64>,
-    ) -> PyResult<(Matrix<'py>, Vector<'py, f64>, Vector<'py, i64>)> {
+    ) -> PyResult<(
+        Matrix<'py>,
+        Vector<'py, f64>,
+        Vector<'py, i64>,
+        Matrix<'py>,
+        f64,
+    )> {
         let view = trajectory.as_array();
         let d = view.ncols();
-        let (g, w, frame) =
-            crate::decoder::prepared(view, &self.model, extent).map_err(to_pyerr)?;
-        let rows = w.len();
-        let g = ndarray::Array2::from_shape_vec((rows, d), g)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        let frame: Vec<i64> = frame.into_iter().map(to_i64).collect();
+        let s = crate::decoder::prepared(view, &self.model, extent).map_err(to_pyerr)?;
+        let rows = s.weights.len();
+        let matrix = |v: Vec<f64>| {
+            ndarray::Array2::from_shape_vec((rows, d), v)
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+        };
+        let (g, x) = (matrix(s.gradients)?, matrix(s.positions)?);
+        let frame: Vec<i64> = s.frame.into_iter().map(to_i64).collect();
         Ok((
             g.into_pyarray(py),
-            w.into_pyarray(py),
+            s.weights.into_pyarray(py),
             frame.into_pyarray(py),
+            x.into_pyarray(py),
+            s.radius,
         ))
     }
 
@@ -241,7 +255,19 @@ impl PyDecoderModel {
 /// The config's defaults, in field order.
 #[pyfunction]
 #[allow(clippy::type_complexity)] // the fields in order, named in the stub
-fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, (f64, f64), f64, f64, f64) {
+fn decoder_defaults() -> (
+    f64,
+    f64,
+    f64,
+    usize,
+    usize,
+    f64,
+    (f64, f64),
+    f64,
+    f64,
+    f64,
+    f64,
+) {
     let c = DecoderConfig::default();
     (
         c.kappa(),
@@ -254,6 +280,7 @@ fn decoder_defaults() -> (f64, f64, f64, usize, usize, f64, (f64, f64), f64, f64
         c.lap(),
         c.smoothing_frames(),
         c.floor_sigmas(),
+        c.rest_radius(),
     )
 }
 
@@ -279,6 +306,7 @@ fn stream_steps<'py>(
         d.lap(),
         smoothing_frames,
         floor_sigmas,
+        d.rest_radius(),
     )
     .map_err(to_pyerr)?;
     let view = trajectory.as_array().to_owned();

@@ -45,7 +45,9 @@ fn circle(n: usize) -> Array2<f64> {
 }
 
 fn model() -> Model {
-    let config = DecoderConfig::new(0.3, 3.0, 0.3, 1, 1, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0).unwrap();
+    // a rest radius, so that the stream is held to the batch with the idle anchor at work
+    let config =
+        DecoderConfig::new(0.3, 3.0, 0.3, 1, 1, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0, 0.1).unwrap();
     let descriptions = [
         line(1.0, 0.0, 20),
         line(0.0, -1.0, 20),

@@ -7,7 +7,8 @@ circle whose speed varies within a turn, is read the same. Every description is 
 of states per tempo (its path smoothed and resampled evenly along its length to ``l /
 tempo`` positions, for tempos ``sqrt(2)`` apart across ``tempo_range``); a description
 whose path winds a full turn is cyclic (entered at any phase, run any number of turns,
-but at least ``lap`` of one before it may end). One idle state (a still hand) and one
+but at least ``lap`` of one before it may end). One idle state (a still hand; with
+``rest_radius``, anchored where its run began, so that a sample near there is still) and one
 unexplained state. Each sample is aligned to one state: inside a description the state
 stays (up to ``max_stays`` samples), advances, or skips up to ``max_skip`` states, so
 size, speed changes and an ellipse's uneven turning are absorbed by the tempo and the
@@ -85,6 +86,13 @@ class DecoderConfig:
         >= 0: steps shorter than this many standard deviations of a smoothed step of the
         stream's white tracker noise (estimated from its fourth differences) are "no
         motion" (zero gradients, which the idle state explains).
+    rest_radius : float
+        In [0, 0.5]: how far a resting hand wanders from where it came to rest, as a
+        fraction of the stream's extent (as ``sample_step``). The idle state is anchored
+        at the position of its first sample; a sample within this distance of the anchor
+        costs it as a still one (Kinect's resting hand sways and its tracker jitters in
+        bursts well above a white-noise floor). ``0`` (the default): only still samples
+        do; ``docs/decoder.md`` measures the trade-off that keeps it off.
     """
 
     kappa: float = _DEFAULTS[0]
@@ -97,6 +105,7 @@ class DecoderConfig:
     lap: float = _DEFAULTS[7]
     smoothing_frames: float = _DEFAULTS[8]
     floor_sigmas: float = _DEFAULTS[9]
+    rest_radius: float = _DEFAULTS[10]
 
     def __post_init__(self) -> None:
         # The Rust validates every field; a count that is not an integer it can take (-1,
