@@ -8,6 +8,7 @@ can be compared on small random cases.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,8 +35,10 @@ def viterbi(
 ) -> tuple[list[OracleSegment], list[bool]]:
     """Segments (description, first, last gradient, cost, phases) and the idle mask.
 
-    ``rest = (positions, radius)``: the idle run is anchored at the position of its first
-    sample, and a sample closer to the anchor than ``radius`` costs it as a still one.
+    ``rest = (positions, radius)``: the idle run is anchored at the position of its last
+    still sample (of its first before any); within ``radius`` of the anchor a sample costs
+    it as a still one once the path drawn since the anchor is at least ``radius``, and at
+    most 0 before.
     """
     grads, energy, chance, entry, exits, owner, phase, edges, extra = graph
     n_states = grads.shape[0]
@@ -54,7 +57,7 @@ def viterbi(
     idle_back: list[tuple[Any, ...]] = []
     pool_prev, idle = 0.0, inf
     positions, radius = rest if rest is not None else (np.zeros_like(gradients), 0.0)
-    anchor = positions[0]
+    anchor, last, path = positions[0], positions[0], 0.0
     pools = []
     for t in range(n):
         g = gradients[t]
@@ -79,13 +82,22 @@ def viterbi(
             new[s] = best + cost[s]
             row[s] = arg
         ib: tuple[Any, ...]
+        at = [float(v) for v in positions[t]]
         if pool_prev < idle:
             idle, ib = pool_prev, ("pool",)
-            anchor = positions[t]
+            anchor, path = at, 0.0
         else:
             ib = ("idle",)
-        away = sum((a - b) * (a - b) for a, b in zip(positions[t], anchor, strict=True))
-        idle += (0.0 if away < radius * radius else g @ g) - kappa
+            path += math.sqrt(sum((a - b) * (a - b) for a, b in zip(at, last, strict=True)))
+        last = at
+        moved = sum(float(v) * float(v) for v in g) - kappa
+        away = sum((a - b) * (a - b) for a, b in zip(at, anchor, strict=True))
+        if away >= radius * radius:
+            idle += moved
+        else:
+            idle += -kappa if path >= radius else min(moved, 0.0)
+        if weights[t] == 0.0:  # a still sample: the hand stands here
+            anchor, path = at, 0.0
         idle_back.append(ib)
         best = pool_prev
         arg = ("un",)

@@ -200,15 +200,16 @@ def test_a_jittering_rest_is_idle_within_the_rest_radius() -> None:
     after = np.array([60.0, 0.0]) + rng.normal(scale=0.01, size=(100, 2))
     x = np.vstack([still, stroke, burst, after])
     frames = slice(131, 170)  # the burst's gradients, from its second frame
-    idle = {}
+    idle, strokes = {}, {}
     for r in (0.0, 0.1):  # 0.1 of the extent: 6 units
         c = classify(x, _set(), mode="decoder", config=DecoderConfig(rest_radius=r))
-        assert [s.name for s in c.segments] == ["right"]
+        strokes[r] = [(s.name, s.first_frame, s.last_frame) for s in c.segments]
         assert c.idle is not None
         idle[r] = float(np.mean(c.idle[frames]))
-    # not all of it: the idle run that follows the stroke takes the stroke's last frames
-    # within the radius and is anchored there, a few units short of the burst's centre
-    assert idle[0.0] < 0.5 and idle[0.1] > 0.8, idle
+    # the burst winds about where the stroke stopped: idle once it has drawn more path than
+    # the radius; the stroke, which goes somewhere, keeps its frames
+    assert idle[0.0] < 0.5 and idle[0.1] == 1.0, idle
+    assert strokes[0.1] == strokes[0.0] and [s[0] for s in strokes[0.0]] == ["right"]
 
 
 @pytest.mark.parametrize("speed", [0.5, 0.7, 1.4, 2.0])

@@ -79,11 +79,12 @@ impl DecoderConfig {
     ///   descriptions are smoothed with;
     /// - `floor_sigmas >= 0`: steps shorter than this many standard deviations of a step of
     ///   the smoothed white tracker noise are "no motion";
-    /// - `rest_radius` in [0, 0.5]: how far a resting hand wanders from where it came to
-    ///   rest, as a fraction of the stream's extent (as `sample_step`): the idle state is
-    ///   anchored at the position of its first sample, and a sample within this distance
-    ///   of the anchor costs it as a still one. `0` (the default): only still samples do;
-    ///   `docs/decoder.md` measures why it is off.
+    /// - `rest_radius` in [0, 0.5]: how far a resting hand wanders from where it stood
+    ///   still, as a fraction of the stream's extent (as `sample_step`): the idle state is
+    ///   anchored at its last still sample (its first before any), and a sample within this
+    ///   distance of the anchor costs it as a still one once the idle run has drawn at
+    ///   least this much path since the anchor (as unexplained before). `0` (the
+    ///   default): only still samples do; `docs/decoder.md` measures why it is off.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first field out of range.

@@ -13,8 +13,8 @@
 //! distance of a random unit gradient), so a sample explained better than that gains. A
 //! sample of path has weight `w = 1`; a still frame is one zero sample of weight 0 (it
 //! earns no credit, and costs `||p||^2` on a description). The idle state is the zero
-//! gradient (a still sample gains `kappa`; with a `rest_radius`, so does any sample near
-//! where the idle run began), unexplained samples cost 0, entering a
+//! gradient (a still sample gains `kappa`; with a `rest_radius`, so does a sample that
+//! winds about where the hand stood still), unexplained samples cost 0, entering a
 //! description costs `segment_cost`. Pieces of the traceback are mapped back to frames
 //! (`piece_frames`). Streams with NaN rows (tracker gaps) are decoded run by run; runs
 //! and segments are processed in parallel, with results identical for any number of

@@ -611,16 +611,26 @@ impl Model {
         energy + self.energy[s] - 2.0 * cross - w * self.chance[s]
     }
 
-    /// The cost of sample gradient `g` at position `at` on the idle state anchored at
-    /// `anchor` with rest radius `radius`: a still hand (zero gradient), so a sample within
-    /// the radius of the anchor costs as a still one.
+    /// The cost of sample gradient `g` at position `at` on the idle state (a still hand:
+    /// zero gradient) anchored at `anchor`, with rest radius `radius` and `path` drawn
+    /// since the anchor: within the radius, a sample costs as a still one once the path is
+    /// at least the radius (the hand winds about where it stood), and no more than
+    /// unexplained before (`viterbi` states the model).
     #[inline]
-    pub(crate) fn idle_cost(&self, g: &[f64], at: &[f64], anchor: &[f64], radius: f64) -> f64 {
+    pub(crate) fn idle_cost(
+        &self,
+        g: &[f64],
+        (at, anchor): (&[f64], &[f64]),
+        (radius, path): (f64, f64),
+    ) -> f64 {
+        let moved = g.iter().map(|v| v * v).sum::<f64>() - self.kappa;
         let away: f64 = at.iter().zip(anchor).map(|(a, b)| (a - b) * (a - b)).sum();
-        if away < radius * radius {
+        if away >= radius * radius {
+            moved
+        } else if path >= radius {
             -self.kappa
         } else {
-            g.iter().map(|v| v * v).sum::<f64>() - self.kappa
+            moved.min(0.0)
         }
     }
 }

@@ -14,9 +14,13 @@
 //! F(t)   = min( F(t-1) + 0 (unexplained), I(t), min_{s exit} D_s(t) )
 //! ```
 //!
-//! The idle run is anchored at `a`, the position `x` of its first sample (the sample at
-//! which it took `F(t-1)`), and `i(g, x, a)` is `0` (a still sample) when `x` lies within
-//! the rest radius of `a`, `||g||^2` otherwise.
+//! The idle run is anchored at `a`: the position `x` of its last still sample (weight 0),
+//! or of its first (the sample at which it took `F(t-1)`) before any; `l` is the path its
+//! samples drew since (the distances between consecutive positions). `i(g, x, a)` is
+//! `||g||^2` when `x` lies outside the rest radius `r` of `a`; inside, `0` (a still sample)
+//! once `l >= r` (the hand has drawn more path than the radius and is still within it: it
+//! winds about where it stood), and `min(||g||^2, kappa)` (a moving sample costs the idle
+//! state what it costs unexplained) before.
 //!
 //! Each state carries the first sample of the segment it is in, so the traceback needs only
 //! the pool's choice per sample (`O(T)` memory: which description, idle or nothing ended at
@@ -127,10 +131,14 @@ pub(crate) struct Lattice {
     held_b: Vec<usize>,
     /// `F(t - 1)`.
     pub(super) pool: f64,
-    /// The idle run's cost, first sample, and anchor (its first sample's position).
+    /// The idle run's cost, first sample, and anchor (the position of its last still
+    /// sample, or of its first sample before any).
     pub(super) idle: f64,
     pub(super) idle_began: usize,
     anchor: Vec<f64>,
+    /// The last sample's position, and the path the idle run drew since its anchor.
+    last_at: Vec<f64>,
+    path: f64,
     /// The rest radius (the positions' units).
     radius: f64,
     /// Samples stepped.
@@ -184,6 +192,8 @@ impl Lattice {
             idle: BLOCKED,
             idle_began: 0,
             anchor: vec![0.0; model.n_dims],
+            last_at: vec![0.0; model.n_dims],
+            path: 0.0,
             radius,
             t: 0,
         }
@@ -211,8 +221,17 @@ impl Lattice {
             self.idle = self.pool;
             self.idle_began = t;
             self.anchor.copy_from_slice(at);
+            self.path = 0.0;
+        } else {
+            self.path += distance(at, &self.last_at);
         }
-        self.idle += model.idle_cost(g, at, &self.anchor, self.radius);
+        self.last_at.copy_from_slice(at);
+        self.idle += model.idle_cost(g, (at, &self.anchor), (self.radius, self.path));
+        if w == 0.0 {
+            // a still sample: the hand stands here
+            self.anchor.copy_from_slice(at);
+            self.path = 0.0;
+        }
         let pool = self.pool;
         let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
         if self.idle < best {
@@ -327,6 +346,15 @@ impl Lattice {
             }
         }
     }
+}
+
+/// The distance between two positions.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// One sample: its gradient, weight and position.

@@ -8,8 +8,8 @@ of states per tempo (its path smoothed and resampled evenly along its length to 
 tempo`` positions, for tempos ``sqrt(2)`` apart across ``tempo_range``); a description
 whose path winds a full turn is cyclic (entered at any phase, run any number of turns,
 but at least ``lap`` of one before it may end). One idle state (a still hand; with
-``rest_radius``, anchored where its run began, so that a sample near there is still) and one
-unexplained state. Each sample is aligned to one state: inside a description the state
+``rest_radius``, anchored where the hand stood still, so that jitter about there is still)
+and one unexplained state. Each sample is aligned to one state: inside a description the state
 stays (up to ``max_stays`` samples), advances, or skips up to ``max_skip`` states, so
 size, speed changes and an ellipse's uneven turning are absorbed by the tempo and the
 alignment. A sample costs
@@ -87,11 +87,13 @@ class DecoderConfig:
         stream's white tracker noise (estimated from its fourth differences) are "no
         motion" (zero gradients, which the idle state explains).
     rest_radius : float
-        In [0, 0.5]: how far a resting hand wanders from where it came to rest, as a
+        In [0, 0.5]: how far a resting hand wanders from where it stood still, as a
         fraction of the stream's extent (as ``sample_step``). The idle state is anchored
-        at the position of its first sample; a sample within this distance of the anchor
-        costs it as a still one (Kinect's resting hand sways and its tracker jitters in
-        bursts well above a white-noise floor). ``0`` (the default): only still samples
+        at its last still sample (its first before any); a sample within this distance of
+        the anchor costs it as a still one once the idle run has drawn at least this much
+        path since the anchor, and as unexplained before (Kinect's resting hand sways and
+        its tracker jitters in bursts well above a white-noise floor: path that goes
+        nowhere). ``0`` (the default): only still samples
         do; ``docs/decoder.md`` measures the trade-off that keeps it off.
     """
 
