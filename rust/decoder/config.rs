@@ -37,7 +37,7 @@ impl Default for DecoderConfig {
             lap: 0.75,
             smoothing_frames: 1.5,
             floor_sigmas: 3.0,
-            rest_radius: 0.0,
+            rest_radius: 0.07,
         }
     }
 }
@@ -83,8 +83,8 @@ impl DecoderConfig {
     ///   still, as a fraction of the stream's extent (as `sample_step`): the idle state is
     ///   anchored at its last still sample (its first before any), and a sample within this
     ///   distance of the anchor costs it as a still one once the idle run has drawn at
-    ///   least this much path since the anchor (as unexplained before). `0` (the
-    ///   default): only still samples do; `docs/decoder.md` measures why it is off.
+    ///   least this much path since the anchor (as unexplained before); `0`: only still
+    ///   samples do. `docs/decoder.md` measures the default, 0.07.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first field out of range.

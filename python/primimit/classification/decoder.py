@@ -93,8 +93,8 @@ class DecoderConfig:
         the anchor costs it as a still one once the idle run has drawn at least this much
         path since the anchor, and as unexplained before (Kinect's resting hand sways and
         its tracker jitters in bursts well above a white-noise floor: path that goes
-        nowhere). ``0`` (the default): only still samples
-        do; ``docs/decoder.md`` measures the trade-off that keeps it off.
+        nowhere). ``0``: only still samples do. ``docs/decoder.md`` measures the default,
+        0.07.
     """
 
     kappa: float = _DEFAULTS[0]
