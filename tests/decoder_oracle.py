@@ -8,6 +8,7 @@ can be compared on small random cases.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,9 +27,19 @@ class OracleSegment:
 
 
 def viterbi(
-    graph: tuple[Any, ...], gradients: FloatArray, weights: FloatArray, kappa: float
+    graph: tuple[Any, ...],
+    gradients: FloatArray,
+    weights: FloatArray,
+    kappa: float,
+    rest: tuple[FloatArray, float] | None = None,
 ) -> tuple[list[OracleSegment], list[bool]]:
-    """Segments (description, first, last gradient, cost, phases) and the idle mask."""
+    """Segments (description, first, last gradient, cost, phases) and the idle mask.
+
+    ``rest = (positions, radius)``: the idle run is anchored at the position of its last
+    still sample (of its first before any); within ``radius`` of the anchor a sample costs
+    it as a still one once the path drawn since the anchor is at least ``radius``, and at
+    most 0 before.
+    """
     grads, energy, chance, entry, exits, owner, phase, edges, extra = graph
     n_states = grads.shape[0]
     n = gradients.shape[0]
@@ -45,6 +56,8 @@ def viterbi(
     pool_back: list[tuple[Any, ...]] = []
     idle_back: list[tuple[Any, ...]] = []
     pool_prev, idle = 0.0, inf
+    positions, radius = rest if rest is not None else (np.zeros_like(gradients), 0.0)
+    anchor, last, path = positions[0], positions[0], 0.0
     pools = []
     for t in range(n):
         g = gradients[t]
@@ -69,11 +82,22 @@ def viterbi(
             new[s] = best + cost[s]
             row[s] = arg
         ib: tuple[Any, ...]
+        at = [float(v) for v in positions[t]]
         if pool_prev < idle:
             idle, ib = pool_prev, ("pool",)
+            anchor, path = at, 0.0
         else:
             ib = ("idle",)
-        idle += g @ g - kappa
+            path += math.sqrt(sum((a - b) * (a - b) for a, b in zip(at, last, strict=True)))
+        last = at
+        moved = sum(float(v) * float(v) for v in g) - kappa
+        away = sum((a - b) * (a - b) for a, b in zip(at, anchor, strict=True))
+        if away >= radius * radius:
+            idle += moved
+        else:
+            idle += -kappa if path >= radius else min(moved, 0.0)
+        if weights[t] == 0.0:  # a still sample: the hand stands here
+            anchor, path = at, 0.0
         idle_back.append(ib)
         best = pool_prev
         arg = ("un",)

@@ -130,6 +130,8 @@ pub struct Model {
     /// The instruction set the forward pass's full step runs on (every one gives the same
     /// bits).
     pub(crate) instruction_set: InstructionSet,
+    /// The rest radius, a fraction of the stream's extent.
+    pub(crate) rest_radius: f64,
 }
 
 /// A lap and whether the path is cyclic. A path that winds a full turn about its centroid
@@ -550,7 +552,13 @@ impl Model {
             floor_sigmas: config.floor_sigmas(),
             sample_step: config.sample_step(),
             instruction_set: InstructionSet::Best,
+            rest_radius: config.rest_radius(),
         })
+    }
+
+    /// The sampling step and the rest radius, fractions of the stream's extent.
+    pub(crate) fn steps(&self) -> (f64, f64) {
+        (self.sample_step, self.rest_radius)
     }
 
     /// The same model with the forward pass's full step forced onto one instruction set
@@ -625,10 +633,27 @@ impl Model {
         energy + self.energy[s] - 2.0 * cross - w * self.chance[s]
     }
 
-    /// The cost of frame gradient `g` on the idle state (a still hand: zero gradient).
+    /// The cost of sample gradient `g` at position `at` on the idle state (a still hand:
+    /// zero gradient) anchored at `anchor`, with rest radius `radius` and `path` drawn
+    /// since the anchor: within the radius, a sample costs as a still one once the path is
+    /// at least the radius (the hand winds about where it stood), and no more than
+    /// unexplained before (`viterbi` states the model).
     #[inline]
-    pub(crate) fn idle_cost(&self, g: &[f64]) -> f64 {
-        g.iter().map(|v| v * v).sum::<f64>() - self.kappa
+    pub(crate) fn idle_cost(
+        &self,
+        g: &[f64],
+        (at, anchor): (&[f64], &[f64]),
+        (radius, path): (f64, f64),
+    ) -> f64 {
+        let moved = g.iter().map(|v| v * v).sum::<f64>() - self.kappa;
+        let away: f64 = at.iter().zip(anchor).map(|(a, b)| (a - b) * (a - b)).sum();
+        if away >= radius * radius {
+            moved
+        } else if path >= radius {
+            -self.kappa
+        } else {
+            moved.min(0.0)
+        }
     }
 }
 
@@ -651,7 +676,7 @@ mod tests {
     #[test]
     fn a_loop_is_cyclic_with_phase_chains_and_a_stroke_is_linear() {
         let config =
-            DecoderConfig::new(0.3, 3.0, 0.1, 3, 1, 0.02, (1.0, 2.0), 0.75, 1.5, 3.0).unwrap();
+            DecoderConfig::new(0.3, 3.0, 0.1, 3, 1, 0.02, (1.0, 2.0), 0.75, 1.5, 3.0, 0.1).unwrap();
         let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = loop_gradients(60, 1.3);
         let model = Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap();

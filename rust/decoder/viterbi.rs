@@ -10,9 +10,17 @@
 //! D_s(t) = cost(g_t, s) + min( D_s(t-1) + warp,                      stay
 //!                              D_{s-1-m}(t-1) + m warp  (m <= max_skip, inside a chain),
 //!                              F(t-1) + segment_cost    (s an entry state) )
-//! I(t)   = ||g_t||^2 - kappa + min(I(t-1), F(t-1))                    idle
+//! I(t)   = i(g_t, x_t, a) - kappa + min(I(t-1), F(t-1))               idle
 //! F(t)   = min( F(t-1) + 0 (unexplained), I(t), min_{s exit} D_s(t) )
 //! ```
+//!
+//! The idle run is anchored at `a`: the position `x` of its last still sample (weight 0),
+//! or of its first (the sample at which it took `F(t-1)`) before any; `l` is the path its
+//! samples drew since (the distances between consecutive positions). `i(g, x, a)` is
+//! `||g||^2` when `x` lies outside the rest radius `r` of `a`; inside, `0` (a still sample)
+//! once `l >= r` (the hand has drawn more path than the radius and is still within it: it
+//! winds about where it stood), and `min(||g||^2, kappa)` (a moving sample costs the idle
+//! state what it costs unexplained) before.
 //!
 //! Each state carries the first sample of the segment it is in, so the traceback needs only
 //! the pool's choice per sample (`O(T)` memory: which description, idle or nothing ended at
@@ -69,19 +77,28 @@ pub(crate) struct Piece {
     pub(crate) cost: f64,
 }
 
-/// The forward pass over `gradients` (`T x d` row-major). `allowed[i] == false` removes
-/// description `i` (its states are never entered). Fails when `stop` is requested or the
-/// per-frame record does not fit in memory.
+/// Samples as the pass reads them: per sample its gradient and position (`T x d`
+/// row-major) and weight, and the rest radius the positions are read against.
+#[derive(Clone, Copy)]
+pub(crate) struct Read<'a> {
+    pub(crate) gradients: &'a [f64],
+    pub(crate) weights: &'a [f64],
+    pub(crate) positions: &'a [f64],
+    pub(crate) radius: f64,
+}
+
+/// The forward pass over `read`. `allowed[i] == false` removes description `i` (its
+/// states are never entered). Fails when `stop` is requested or the per-frame record does
+/// not fit in memory.
 pub(crate) fn forward(
     model: &Model,
-    gradients: &[f64],
-    weights: &[f64],
+    read: Read<'_>,
     allowed: &[bool],
     stop: &Stop,
 ) -> Result<Pass> {
     let d = model.n_dims;
-    let n = gradients.len() / d;
-    let mut lattice = Lattice::new(model, allowed);
+    let n = read.weights.len();
+    let mut lattice = Lattice::new(model, allowed, read.radius);
     let what = "decoder forward pass (one record per frame)";
     let mut pass = Pass {
         ended: memory::with_capacity(what, &[n])?,
@@ -92,7 +109,13 @@ pub(crate) fn forward(
         if t % STOP_FRAMES == 0 {
             stop.check()?;
         }
-        let (best, ended, began) = lattice.step(model, &gradients[t * d..(t + 1) * d], weights[t]);
+        let at = t * d..(t + 1) * d;
+        let sample = (
+            &read.gradients[at.clone()],
+            read.weights[t],
+            &read.positions[at],
+        );
+        let (best, ended, began) = lattice.step(model, sample);
         pass.ended.push(ended);
         pass.began.push(began);
         pass.pool.push(best);
@@ -121,9 +144,16 @@ pub(crate) struct Lattice {
     extra_b: Vec<u64>,
     /// `F(t - 1)`.
     pub(super) pool: f64,
-    /// The idle run's cost and first sample.
+    /// The idle run's cost, first sample, and anchor (the position of its last still
+    /// sample, or of its first sample before any).
     pub(super) idle: f64,
     pub(super) idle_began: usize,
+    anchor: Vec<f64>,
+    /// The last sample's position, and the path the idle run drew since its anchor.
+    last_at: Vec<f64>,
+    path: f64,
+    /// The rest radius (the positions' units).
+    radius: f64,
     /// Samples stepped.
     pub(super) t: usize,
     /// The positions that may be finite in `old_v` and in `new_v`, scratch for the next,
@@ -142,14 +172,27 @@ fn sample_u64(t: usize) -> u64 {
     u64::try_from(t).unwrap_or(u64::MAX) // lossless where usize is at most 64 bits
 }
 
+/// The distance between two positions.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// One sample: its gradient, weight and position.
+pub(crate) type Sample<'a> = (&'a [f64], f64, &'a [f64]);
+
 /// A segment start as the pass records it.
 pub(super) fn sample_usize(b: u64) -> usize {
     usize::try_from(b).unwrap_or(usize::MAX) // every start is a sample index, a usize
 }
 
 impl Lattice {
-    /// Before the first sample, with `allowed` as in [`forward`].
-    pub(crate) fn new(model: &Model, allowed: &[bool]) -> Self {
+    /// Before the first sample, with `allowed` as in [`forward`] and the rest radius
+    /// `radius`.
+    pub(crate) fn new(model: &Model, allowed: &[bool], radius: f64) -> Self {
         let states = model.n_states;
         let entry: Vec<f64> = (0..states)
             .map(|s| {
@@ -181,31 +224,45 @@ impl Lattice {
             pool: 0.0,
             idle: BLOCKED,
             idle_began: 0,
+            anchor: vec![0.0; model.n_dims],
+            last_at: vec![0.0; model.n_dims],
+            path: 0.0,
+            radius,
             t: 0,
             arch: model.instruction_set.arch().unwrap_or_default(),
         }
     }
 
-    /// Steps over one sample `g` of weight `w`: the pool's `(F(t), what ended at t, where
-    /// it began)`.
-    pub(crate) fn step(&mut self, model: &Model, g: &[f64], w: f64) -> (f64, Ended, usize) {
+    /// Steps over one sample `(g, w, at)` (gradient, weight, position): the pool's `(F(t),
+    /// what ended at t, where it began)`.
+    pub(crate) fn step(&mut self, model: &Model, sample: Sample<'_>) -> (f64, Ended, usize) {
         let sparse = SPARSE_BELOW * self.old_live.len() < self.tables.positions;
-        self.step_as(model, (g, w), sparse)
+        self.step_as(model, sample, sparse)
     }
 
     /// [`Lattice::step`], over the reachable positions alone or over every state.
     fn step_as(
         &mut self,
         model: &Model,
-        (g, w): (&[f64], f64),
+        (g, w, at): Sample<'_>,
         sparse: bool,
     ) -> (f64, Ended, usize) {
         let t = self.t;
         if self.pool < self.idle {
             self.idle = self.pool;
             self.idle_began = t;
+            self.anchor.copy_from_slice(at);
+            self.path = 0.0;
+        } else {
+            self.path += distance(at, &self.last_at);
         }
-        self.idle += model.idle_cost(g);
+        self.last_at.copy_from_slice(at);
+        self.idle += model.idle_cost(g, (at, &self.anchor), (self.radius, self.path));
+        if w == 0.0 {
+            // a still sample: the hand stands here
+            self.anchor.copy_from_slice(at);
+            self.path = 0.0;
+        }
         let pool = self.pool;
         let (mut best, mut ended, mut began) = (pool, Ended::Unexplained, t);
         if self.idle < best {
@@ -248,6 +305,11 @@ impl Lattice {
         std::mem::swap(&mut self.old_live, &mut self.new_live);
         self.t += 1;
         (best, ended, began)
+    }
+
+    /// The rest radius the idle state reads positions against.
+    pub(crate) fn radius(&self) -> f64 {
+        self.radius
     }
 
     /// Blocks every finite state whose `(cost, segment start)` `keep` refuses (a beam, a
@@ -382,7 +444,7 @@ mod tests {
 
     fn model() -> Model {
         let config =
-            DecoderConfig::new(0.3, 3.0, 0.3, 2, 2, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0).unwrap();
+            DecoderConfig::new(0.3, 3.0, 0.3, 2, 2, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0, 0.1).unwrap();
         let line = Array2::from_shape_fn((20, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = Array2::from_shape_fn((40, 2), |(j, c)| {
             let a = std::f64::consts::TAU * (j as f64 + 0.5) / 40.0;
@@ -395,15 +457,16 @@ mod tests {
         Model::new(&[line.view(), circle.view()], &[0, 1], &config).unwrap()
     }
 
-    /// Samples along a wandering direction, a tenth of them still.
-    fn samples(n: usize, mut seed: u64) -> (Vec<f64>, Vec<f64>) {
+    /// Samples along a wandering direction, a tenth of them still, with positions that
+    /// wander too (for the idle state's anchor).
+    fn samples(n: usize, mut seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let mut next = move || {
             seed = seed
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        let (mut g, mut w) = (Vec::new(), Vec::new());
+        let (mut g, mut w, mut at) = (Vec::new(), Vec::new(), Vec::new());
         for t in 0..n {
             let a = 0.05 * t as f64 + 0.3 * next();
             let still = next() < 0.1;
@@ -413,15 +476,16 @@ mod tests {
                 [a.cos(), a.sin()]
             });
             w.push(if still { 0.0 } else { 1.0 });
+            at.extend([a.sin(), 0.1 * (t % 7) as f64]);
         }
-        (g, w)
+        (g, w, at)
     }
 
     /// Every instruction set this CPU runs steps every state to the scalar step's bits, at
     /// position counts that leave a partial vector, at several depths and skips.
     #[test]
     fn every_instruction_set_gives_the_scalar_steps_bits() {
-        let (g, w) = samples(400, 11);
+        let (g, w, at) = samples(400, 11);
         let line = Array2::from_shape_fn((21, 2), |(_, c)| if c == 0 { 1.0 } else { 0.0 });
         let circle = Array2::from_shape_fn((39, 2), |(j, c)| {
             let a = std::f64::consts::TAU * (j as f64 + 0.5) / 39.0;
@@ -433,9 +497,20 @@ mod tests {
         });
         let mut tails = 0;
         for (stays, skip) in [(1, 1), (0, 0), (3, 2)] {
-            let config =
-                DecoderConfig::new(0.3, 3.0, 0.3, stays, skip, 0.02, (0.5, 2.0), 0.75, 1.5, 3.0)
-                    .unwrap();
+            let config = DecoderConfig::new(
+                0.3,
+                3.0,
+                0.3,
+                stays,
+                skip,
+                0.02,
+                (0.5, 2.0),
+                0.75,
+                1.5,
+                3.0,
+                0.1,
+            )
+            .unwrap();
             let scalar = Model::new(&[line.view(), circle.view()], &[0, 1], &config)
                 .unwrap()
                 .with_instruction_set(InstructionSet::Scalar)
@@ -451,11 +526,11 @@ mod tests {
                     continue; // not on this CPU
                 };
                 let (mut a, mut b) = (
-                    Lattice::new(&scalar, &allowed),
-                    Lattice::new(&model, &allowed),
+                    Lattice::new(&scalar, &allowed, 0.5),
+                    Lattice::new(&model, &allowed, 0.5),
                 );
                 for t in 0..w.len() {
-                    let sample = (&g[2 * t..2 * t + 2], w[t]);
+                    let sample = (&g[2 * t..2 * t + 2], w[t], &at[2 * t..2 * t + 2]);
                     assert_eq!(
                         a.step_as(&scalar, sample, false),
                         b.step_as(&model, sample, false)
@@ -473,7 +548,7 @@ mod tests {
     #[test]
     fn the_sparse_step_gives_the_full_steps_bits() {
         let model = model();
-        let (g, w) = samples(300, 7);
+        let (g, w, at) = samples(300, 7);
         // every description, and each left out (a confidence's pass skips its positions)
         let runs = [None, Some(0), Some(1)]
             .into_iter()
@@ -485,17 +560,17 @@ mod tests {
                 .map(|d| Some(d.description) != out)
                 .collect();
             let (mut full, mut sparse) = (
-                Lattice::new(&model, &allowed),
-                Lattice::new(&model, &allowed),
+                Lattice::new(&model, &allowed, 0.5),
+                Lattice::new(&model, &allowed, 0.5),
             );
             let mut visited_sparse = 0;
             for t in 0..w.len() {
-                let (g, w) = (&g[2 * t..2 * t + 2], w[t]);
+                let sample = (&g[2 * t..2 * t + 2], w[t], &at[2 * t..2 * t + 2]);
                 let choose = 2 * sparse.old_live.len() < model.n_states / model.depth;
                 visited_sparse += usize::from(choose);
                 assert_eq!(
-                    full.step_as(&model, (g, w), false),
-                    sparse.step_as(&model, (g, w), choose)
+                    full.step_as(&model, sample, false),
+                    sparse.step_as(&model, sample, choose)
                 );
                 for (lattice, prune) in [(&mut full, beam), (&mut sparse, beam)] {
                     let worst = lattice.pool + prune;
