@@ -20,8 +20,8 @@ Then `clean` makes gaps explicit, repairs glitches, resamples to a constant rate
 reports every change; docs/io.md has the details and the MSRC-12 measurements.
 ``attention`` (`primimit.attend`; its documented path is `primimit.attention`) takes the
 cleaned arms into a body frame, the end-points every classifier reads; `LiveAttention` does
-the same frame by frame for a live stream, and `GapBridge` and `GlitchFilter` clean it as
-it comes.
+the same frame by frame for a live stream, which `GlitchFilter` and `Resampler` clean as it
+comes (`GapBridge` bridges the gaps of frames already on a regular clock).
 """
 
 from __future__ import annotations
