@@ -37,11 +37,12 @@ _UP = ("hip_centre", "left_hip", "right_hip", "head")
 
 @dataclass(frozen=True)
 class Body:
-    """The ``--body`` recording, read once, and what the run takes from it."""
+    """The ``--body`` recording, read and attended once, and what the run takes from it."""
 
     tracking: Tracking
-    raw: Attention
-    """`attend` in the recording's own units and origin-free coordinates (input frame)."""
+    attention: Attention
+    """`attend`'s: its measurements are in the recording's units, its end-points and
+    ``normalized`` in the body frame."""
 
     @classmethod
     def read(cls, path: str) -> Body:
@@ -49,33 +50,27 @@ class Body:
         from ..io import read_tracking
 
         tracking = read_tracking(path)
-        return cls(tracking, attend(tracking, normalize=None))
+        return cls(tracking, attend(tracking))
 
     def glitch_threshold(self) -> float:
         """`clean`'s default: half the median shoulder width, in the recording's units."""
-        return 0.5 * self.raw.measurements.shoulder_width
+        return 0.5 * self.attention.measurements.shoulder_width
 
     def body_frame(self) -> tuple[BodyFrame, PerformerProportions]:
         """The body frame `attend` puts this performer in, and the proportions in it."""
-        attention = attend(self.tracking)
-        assert attention.body_frame is not None
-        return attention.body_frame, PerformerProportions.from_attention(attention)
+        assert self.attention.body_frame is not None
+        return self.attention.body_frame, PerformerProportions.from_attention(self.attention)
 
-    def input_performer(self, source: str) -> PerformerProportions:
+    def input_performer(self) -> PerformerProportions:
         """The proportions in the recording's own coordinates (the input frame)."""
-        from ..io import resolve_joints
-
-        roles = resolve_joints(self.tracking.joint_names, self.tracking.format)
-        missing = [r for r in _SHOULDERS if r not in roles]
-        if missing:
-            raise ParameterError(f"--body: expected shoulders, got no {missing[0]}: {source}")
+        roles = self.attention.joints  # attend found both shoulders among them
         # the shoulders where the live frames have them (the recording's coordinates,
         # median over its frames), the arm lengths as attend measures them
         shoulders = {
             arm: np.nanmedian(self.tracking.joint(roles[f"{arm}_shoulder"]), axis=0)
             for arm in _ARMS
         }
-        m = self.raw.measurements
+        m = self.attention.measurements
         return PerformerProportions(shoulders, dict(m.arm_length), m.units)
 
 
@@ -134,7 +129,7 @@ class LiveRun:
         else:
             self.joints = hands
             if self.body is not None:
-                self.performer = self.body.input_performer(args.body)
+                self.performer = self.body.input_performer()
         threshold = args.glitch_threshold
         if threshold is None and self.body is not None:
             threshold = self.body.glitch_threshold()
