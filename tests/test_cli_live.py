@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from command import interruptible
+from command import interruptible, live_lines, run_live
 from conftest import SHARED_DATA
 from primimit import PrimitiveSet, Stream, synth
 from primimit.cli._live import replay
@@ -21,25 +21,10 @@ from primimit.cli._live import replay
 
 def _frames(n: int = 300) -> list[str]:
     motion = synth.test_motion("arm_waves", seed=0)
-    lines = []
-    for t in range(min(n, len(motion.figure))):
-        joints = {
-            name: None if np.isnan(motion.figure[t, j, 0]) else motion.figure[t, j].tolist()
-            for j, name in enumerate(motion.joint_names)
-        }
-        lines.append(json.dumps({"time_s": t / motion.fps, "joints": joints}))
-    return lines
+    return live_lines(motion.figure[:n], motion.joint_names, motion.fps)
 
 
-def _live(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "primimit", "live", *args],
-        input=stdin,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
+_live = run_live
 
 
 def test_json_lines_in_segments_out(tmp_path: Path) -> None:

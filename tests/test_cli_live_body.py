@@ -4,35 +4,21 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import tracking_fixtures as FX
 
+from command import live_lines, run_live
 from primimit import synth
 
 
 def _live(*args: str, stdin: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "primimit", "live", "--json", *args],
-        input=stdin,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
+    return run_live("--json", *args, stdin=stdin)
 
 
 def _lines(figure: np.ndarray, names: tuple[str, ...], fps: float) -> str:
-    lines = []
-    for t in range(len(figure)):
-        joints = {
-            name: None if np.isnan(figure[t, j, 0]) else figure[t, j].tolist()
-            for j, name in enumerate(names)
-        }
-        lines.append(json.dumps({"time_s": t / fps, "joints": joints}))
-    return "\n".join(lines) + "\n"
+    return "\n".join(live_lines(figure, names, fps)) + "\n"
 
 
 def _kinect_lines(
