@@ -27,7 +27,11 @@ import numpy as np
 
 import primimit
 from primimit import synth
+from primimit.io import Tracking
 from primimit.pipeline import streams_from_file
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from live_stream import _extent as body_extent  # classify_body's extent, as there
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "msrc12" / "data"
 
@@ -58,28 +62,23 @@ def batch(path: Path, out: Path) -> list[Segment]:
     ]
 
 
-def batch_extent(path: Path) -> float:
+def batch_extent(path: Path, tracking: Tracking) -> float:
     """The extent the batch reads the recording at, in the input's units.
 
-    `classify_body`'s: the largest 2nd-to-98th percentile coordinate range of the arms'
-    streams, here times the streams' unit (a shoulder width, or 1 for a synthetic motion).
+    `classify_body`'s, times the streams' unit (a shoulder width, or 1 for a synthetic
+    motion).
     """
     streams = streams_from_file(path)
-    ranges = []
-    for x in streams.endpoints.values():
-        finite = x[np.isfinite(x).all(axis=1)]
-        hi, lo = np.percentile(finite, [98.0, 2.0], axis=0)
-        ranges.append(float(np.max(hi - lo)))
     scale = 1.0
     if streams.units == "shoulder_width":
-        rec, _ = primimit.clean(primimit.read_tracking(path))
-        scale = primimit.attend(rec).scale
-    return max(ranges) * scale
+        scale = primimit.attend(primimit.clean(tracking)[0]).scale
+    return body_extent(streams.endpoints) * scale
 
 
-def live(path: Path, extent: float | None, warmup_s: float) -> tuple[list[Segment], list[float]]:
+def live(
+    path: Path, tracking: Tracking, extent: float | None, warmup_s: float
+) -> tuple[list[Segment], list[float]]:
     """The live run's valid segments (timed from the first frame's time) and latencies."""
-    tracking = primimit.read_tracking(path)
     t0, rate = float(tracking.timestamps_s[0]), float(tracking.fps)
     given = () if extent is None else ("--extent", repr(extent))
     warmup = ("--warmup-s", repr(warmup_s))
@@ -133,11 +132,11 @@ def main() -> None:
             hits = total = 0
             latencies: list[float] = []
             for path in paths:
-                rate = float(primimit.read_tracking(path).fps)
+                tracking = primimit.read_tracking(path)
                 truth = batch(path, Path(tmp) / "batch.json")
-                extent = batch_extent(path) if args.batch_extent else None
-                found, lat = live(path, extent, args.warmup_s)
-                hits += reproduced(truth, found, (args.frames + 0.5) / rate)
+                extent = batch_extent(path, tracking) if args.batch_extent else None
+                found, lat = live(path, tracking, extent, args.warmup_s)
+                hits += reproduced(truth, found, (args.frames + 0.5) / tracking.fps)
                 total += len(truth)
                 latencies += lat
             pooled[0] += hits
